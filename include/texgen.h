@@ -1,0 +1,462 @@
+/*
+ * texgen.h - fixed-function texture-coordinate generation on the CPU.
+ *
+ * texgen computes the texture coordinates that Direct3D 7-9 and OpenGL fixed-function
+ * hardware generate (camera-space normal, position, reflection vector, sphere maps, the
+ * texture matrix and projection, vertex blending, normal normalization) over
+ * structure-of-arrays (SoA) or interleaved (AoS) vertex streams. It is a drop-in software
+ * fallback for hardware without T&L and a reference that gives the same answers on every ISA.
+ *
+ * Usage:
+ *     tg_state st;
+ *     tg_state_init_d3d(&st);                 // D3D defaults: identity matrices, PASSTHRU
+ *     st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+ *     st.ttff = TG_TTFF_COUNT2;
+ *     memcpy(st.texture, my_matrix, sizeof st.texture);
+ *     tg_plan *plan;
+ *     if (tg_plan_create(&st, &plan) != TG_OK) ...; // validates and precomputes once
+ *     tg_run_soa(plan, &in, &out, n);                  // any number of times, any thread
+ *     tg_plan_destroy(plan);
+ *
+ * Conventions
+ *  - Matrices are 16 floats in memory order. D3D: _11,_12,...,_44 with row vectors (p' = p*M,
+ *    translation in _41.._43). OpenGL: glLoadMatrixf order (column-major) with column vectors
+ *    (p' = M*p). Both memory layouts describe the same linear map, so texgen stores either one
+ *    unchanged and applies it as out[c] = sum_r in[r] * m[4*r + c].
+ *  - D3D camera space is whatever the view matrix produces; the non-local viewer and the
+ *    sphere-map variants assume the usual left-handed space (eye at the origin looking along +z).
+ *    OpenGL eye space is right-handed, the viewer looks along -z.
+ *  - World-view is WV = World * View (world applied first).
+ *
+ * Numerical policy (every tier, every ISA):
+ *  - Lengths are computed with power-of-two prescaling, so normalizing a finite vector never
+ *    overflows or underflows: (1e20,0,0) and (1e-30,0,0) and denormal vectors normalize to unit
+ *    length. A zero vector normalizes to zero (the D3D9 legacy rule 0*inf = 0).
+ *  - Sphere-map s and t are finite and inside [0,1] for every input whose camera-space vectors
+ *    are finite. At the singular point (m = 0) they are (0.5, 0.5). Near it they follow the
+ *    exact mapping, which is discontinuous there; everywhere else they are continuous.
+ *  - A non-finite input (NaN, +-Inf) makes every sphere-map output of that vertex NaN; in the
+ *    other modes, the outputs that depend on it follow IEEE arithmetic (NaN or +-Inf). Other
+ *    vertices are never affected.
+ *  - The scalar reference is the `exact` tier: no FMA, IEEE sqrt and division, a fixed order of
+ *    operations. Every SIMD kernel reproduces it bit for bit in that tier.
+ *
+ * Threads: a tg_plan is immutable after tg_plan_create; any number of threads may run the same
+ * plan concurrently on disjoint outputs. tg_state is plain data owned by the caller.
+ */
+#ifndef TEXGEN_H
+#define TEXGEN_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32)
+#define TG_API
+#elif defined(__GNUC__)
+#define TG_API __attribute__((visibility("default")))
+#else
+#define TG_API
+#endif
+
+#define TG_VERSION_MAJOR 0
+#define TG_VERSION_MINOR 1
+#define TG_VERSION_PATCH 0
+
+/* ---------------------------------------------------------------------------------------------
+ * Status codes. Every public function that can fail returns one; on failure nothing is written
+ * to any output.
+ */
+typedef enum tg_status {
+    TG_OK = 0,
+    TG_ERR_NULL = -1,           /* a required pointer is NULL */
+    TG_ERR_ENUM = -2,           /* an enum or flag value is not one texgen knows */
+    TG_ERR_STATE = -3,          /* a combination of valid values that is invalid (COUNT1|PROJECTED) */
+    TG_ERR_MATRIX = -4,         /* a matrix or plane holds NaN or Inf */
+    TG_ERR_STRIDE = -5,         /* a stride is smaller than its element, or misaligned to float */
+    TG_ERR_OVERFLOW = -6,       /* count * stride (or count * 4) overflows the address space */
+    TG_ERR_OVERLAP = -7,        /* an output overlaps an input or another output */
+    TG_ERR_MISSING_STREAM = -8, /* the state needs an input stream that was not given */
+    TG_ERR_COMPONENTS = -9,     /* a component count is outside 1..4 (or outside 2..4 where 2 are needed) */
+    TG_ERR_NOMEM = -10,         /* allocation failed */
+    TG_ERR_UNSUPPORTED = -11,   /* the request is valid but this CPU or build cannot do it */
+} tg_status;
+
+/* A static English message for a status, never NULL ("unknown status" for foreign values). */
+TG_API const char *tg_status_str(tg_status s);
+
+/* ---------------------------------------------------------------------------------------------
+ * Enumerations. D3D and GL values are the documented numeric values, so a wrapper can pass its
+ * state straight through. Values marked "texgen extension" live outside the ranges D3D and GL use.
+ */
+
+typedef enum tg_api {
+    TG_API_D3D = 0, /* Direct3D 7-9 fixed-function conventions */
+    TG_API_GL = 1,  /* OpenGL 1.x fixed-function conventions */
+} tg_api;
+
+/* D3DTSS_TCI_* (the high word of D3DTSS_TEXCOORDINDEX). */
+enum {
+    TG_TCI_PASSTHRU = 0x00000,
+    TG_TCI_CAMERASPACENORMAL = 0x10000,
+    TG_TCI_CAMERASPACEPOSITION = 0x20000,
+    TG_TCI_CAMERASPACEREFLECTIONVECTOR = 0x30000,
+    TG_TCI_SPHEREMAP = 0x40000, /* D3D9 only; formula chosen by tg_state.spheremap */
+    /* texgen extensions: the DirectX 7 SDK SPHEREMAP sample's mapping (the article's Listing 1).
+     * tu = 0.5*(1 + n.[m11,m21,m31]), tv = 0.5*(1 - n.[m12,m22,m32]) with m = the plain 3x3 of
+     * World*View, the normal neither inverse-transposed nor normalized. Both ignore blending,
+     * NORMALIZENORMALS and the texture transform (the state must have blend DISABLE and
+     * ttff DISABLE), and write (tu, tv) to the first two output components. */
+    TG_TCI_SDK_SPHEREMAP = 0x7F010000, /* the mapping without the z-check: correct, branchless */
+    TG_TCI_LEGACY_SDK_SPHEREMAP = 0x7F020000, /* LEGACY, kept for comparison only: exactly the
+        published loop, including `if (nz' > 0) continue;` which leaves the old output values of
+        vertices whose camera-space normal z is positive in place. Never chosen by default. */
+};
+
+/* D3DTEXTURETRANSFORMFLAGS. */
+enum {
+    TG_TTFF_DISABLE = 0,
+    TG_TTFF_COUNT1 = 1,
+    TG_TTFF_COUNT2 = 2,
+    TG_TTFF_COUNT3 = 3,
+    TG_TTFF_COUNT4 = 4,
+    TG_TTFF_PROJECTED = 256,
+};
+
+/* D3DVERTEXBLENDFLAGS 0..3: number of weights per vertex; 1 more world matrix than weights is
+ * used, the last weight being 1 - (sum of the others). */
+enum {
+    TG_VBLEND_DISABLE = 0,
+    TG_VBLEND_1WEIGHTS = 1,
+    TG_VBLEND_2WEIGHTS = 2,
+    TG_VBLEND_3WEIGHTS = 3,
+};
+
+/* GL texgen modes (values from gl.h). */
+enum {
+    TG_GL_NONE = 0,               /* no texgen: the coordinate comes from the input texcoord */
+    TG_GL_EYE_LINEAR = 0x2400,
+    TG_GL_OBJECT_LINEAR = 0x2401,
+    TG_GL_SPHERE_MAP = 0x2402,
+    TG_GL_NORMAL_MAP = 0x8511,
+    TG_GL_REFLECTION_MAP = 0x8512,
+};
+
+/* Precision tiers. The scalar path always computes `exact`; the SIMD kernels may use the
+ * freedom a lower tier gives. */
+typedef enum tg_tier {
+    TG_TIER_EXACT = 0,  /* no FMA, IEEE sqrt/div, bit-identical on every ISA */
+    TG_TIER_FAST = 1,   /* FMA, rsqrt estimate + one Newton-Raphson step */
+    TG_TIER_APPROX = 2, /* raw rsqrt/rcp estimates */
+} tg_tier;
+
+/* ---------------------------------------------------------------------------------------------
+ * Policies: where real implementations disagree, texgen makes the choice explicit. Each has a
+ * default set by tg_state_init_d3d / tg_state_init_gl.
+ */
+
+/* D3D9 SPHEREMAP formula. R is the camera-space reflection vector (tg_state.nonlocal and
+ * local_viewer apply to it).
+ *  TG_SPHEREMAP_LH_MIRROR (default): the GL mapping mirrored for left-handed camera space,
+ *      as SwiftShader's D3D9 pipeline does it: R' = normalize(Rx, Ry, Rz - 1),
+ *      u = 0.5*R'x + 0.5, v = 0.5*R'y + 0.5, output (u, v, 1, 0) (a 2D texcoord, so a texture
+ *      matrix takes its translation from _31/_32). Singular at R = (0,0,1): a reflection that
+ *      points away from the viewer, the rim of the map, as in GL.
+ *  TG_SPHEREMAP_GL_VERBATIM: the GL formula applied verbatim in D3D camera space, as Wine and
+ *      DXVK do: m = 2|R + (0,0,1)|, u = Rx/m + 0.5, v = Ry/m + 0.5, output (u, v, 0, 1).
+ *      Singular at R = (0,0,-1): the centre of a camera-facing surface. */
+typedef enum tg_spheremap_policy {
+    TG_SPHEREMAP_LH_MIRROR = 0,
+    TG_SPHEREMAP_GL_VERBATIM = 1,
+} tg_spheremap_policy;
+
+/* Camera-space reflection vector when LOCALVIEWER is FALSE (D3D only).
+ *  TG_NONLOCAL_VIEWER_MINUS_Z (default): the viewer at -z infinity, I = (0,0,1):
+ *      R = I - 2 Nz N = (-2NzNx, -2NzNy, 1 - 2Nz^2). SwiftShader; consistent with the local
+ *      formula and with Wine's and DXVK's non-local specular.
+ *  TG_NONLOCAL_DOC_FORMULA: the documented R = 2 Nz N - I, the negation of the above.
+ *  TG_NONLOCAL_AS_LOCAL: LOCALVIEWER is ignored and the local formula is always used (Wine,
+ *      DXVK). */
+typedef enum tg_nonlocal_policy {
+    TG_NONLOCAL_VIEWER_MINUS_Z = 0,
+    TG_NONLOCAL_DOC_FORMULA = 1,
+    TG_NONLOCAL_AS_LOCAL = 2,
+} tg_nonlocal_policy;
+
+/* D3DTTFF_COUNT1 (without PROJECTED, which is always TG_ERR_STATE).
+ *  TG_COUNT1_NO_TRANSFORM (default): COUNT1 behaves like DISABLE (Wine, current DXVK, NVIDIA).
+ *  TG_COUNT1_TRANSFORM: the matrix is applied and the first result passed on (AMD). */
+typedef enum tg_count1_policy {
+    TG_COUNT1_NO_TRANSFORM = 0,
+    TG_COUNT1_TRANSFORM = 1,
+} tg_count1_policy;
+
+/* How blended normals are transformed (D3D vertex blending).
+ *  TG_BLEND_NORMAL_INVERSE_TRANSPOSE (default): each normal goes through the inverse-transpose
+ *      of its World_i * View, as the D3D documentation and SwiftShader do.
+ *  TG_BLEND_NORMAL_PLAIN_3X3: through the plain 3x3 of World_i * View (upstream Wine, DXVK);
+ *      wrong under non-uniform scale. Without blending the inverse-transpose is always used. */
+typedef enum tg_blend_normal_policy {
+    TG_BLEND_NORMAL_INVERSE_TRANSPOSE = 0,
+    TG_BLEND_NORMAL_PLAIN_3X3 = 1,
+} tg_blend_normal_policy;
+
+/* Normal matrix when World*View (GL: the modelview) is not invertible, i.e. its 3x3 determinant
+ * is 0 or its inverse is not finite in float.
+ *  TG_SINGULAR_PLAIN_3X3: use the plain 3x3 (reported native D3D9 behaviour; D3D default).
+ *  TG_SINGULAR_IDENTITY: use the identity (DXVK, Mesa; GL default). */
+typedef enum tg_singular_policy {
+    TG_SINGULAR_PLAIN_3X3 = 0,
+    TG_SINGULAR_IDENTITY = 1,
+} tg_singular_policy;
+
+/* D3D CAMERASPACEPOSITION (and the eye vector) when the camera-space w is not 1.
+ *  TG_POSITION_RAW (default): use P.xyz as transformed (DXVK, Mesa).
+ *  TG_POSITION_DIVIDE_W: divide by w first (Wine). */
+typedef enum tg_position_policy {
+    TG_POSITION_RAW = 0,
+    TG_POSITION_DIVIDE_W = 1,
+} tg_position_policy;
+
+/* D3DTTFF_PROJECTED with COUNTn.
+ *  TG_PROJECTED_DIVIDE (default): components 0..n-2 are divided by component n-1 and component
+ *      n-1 is written as 1: the per-vertex lookup coordinates (a rasterizer that divides again
+ *      sees the same values).
+ *  TG_PROJECTED_KEEP: the undivided components are written, for a rasterizer that divides per
+ *      pixel (perspective-correct projective texturing). */
+typedef enum tg_projected_policy {
+    TG_PROJECTED_DIVIDE = 0,
+    TG_PROJECTED_KEEP = 1,
+} tg_projected_policy;
+
+/* ---------------------------------------------------------------------------------------------
+ * What is computed, per vertex (object-space position p = (x,y,z,1), normal n).
+ *
+ * Direct3D:
+ *  1. Camera space. Without blending: P = p * WV, N = n * NM with WV = world[0]*view and NM the
+ *     3x3 of (WV^-1)^T (policy `singular` when WV is not invertible). With k = vertex_blend
+ *     weights w0..w(k-1) and wk = 1 - w0 - ... - w(k-1) (subtracted in that order):
+ *     P = sum_i wi * (p * WV_i), N = sum_i wi * (n * NM_i), with WV_i = world[i]*view and NM_i
+ *     per `blend_normal`; the sum is accumulated from i = 0 upwards.
+ *     `position` policy: with TG_POSITION_DIVIDE_W, P.xyz /= P.w.
+ *  2. N = normalize(N) if normalize_normals.
+ *  3. The source vector v (4 components) by tci:
+ *     PASSTHRU: the input texcoord padded (k components: a 1 in slot k, zeros after).
+ *     CAMERASPACENORMAL: (N, 1). CAMERASPACEPOSITION: (P.xyz, 1).
+ *     CAMERASPACEREFLECTIONVECTOR: (R, 1) with, if local_viewer (or nonlocal == AS_LOCAL),
+ *       I = normalize(P.xyz), R = I - 2 (N.I) N; else R per `nonlocal`.
+ *     SPHEREMAP: from R as above, per `spheremap`.
+ *  4. Texture transform by ttff: DISABLE (and COUNT1 under TG_COUNT1_NO_TRANSFORM): t = v.
+ *     COUNTn: t = v * texture (row vector), components n..3 set to 0.
+ *     PROJECTED with COUNTn (n >= 2): per `projected`.
+ *  5. Store components 0..count-1 of t.
+ *
+ * OpenGL (column vectors; the same arithmetic on the same memory layout):
+ *  1. P = MV * p (4 components, w not divided out), N = (MV^-1)^T n (3x3), then
+ *     N = normalize(N) if gl_normalize, else N *= f if gl_rescale_normal, where f = 1/length of
+ *     the third row of MV^-1's 3x3 (the spec's rescale factor).
+ *  2. u = normalize(P.xyz), r = u - 2 (N.u) N (only if a coordinate needs it).
+ *  3. Per coordinate c in S,T,R,Q by gl_texgen[c]:
+ *     NONE: the input texcoord component (missing components padded (0,0,0,1)).
+ *     OBJECT_LINEAR: object_plane[c] . p. EYE_LINEAR: eye_plane[c] . P.
+ *     SPHERE_MAP (S, T): m = 2 sqrt(rx^2 + ry^2 + (rz+1)^2), s = rx/m + 0.5, t = ry/m + 0.5.
+ *     REFLECTION_MAP (S, T, R): r.x, r.y, r.z. NORMAL_MAP (S, T, R): N.x, N.y, N.z.
+ *  4. t = texture * (s,t,r,q) (always; identity is skipped); 5. store as above.
+ *
+ * Sphere maps at the singular point (m = 0 or |R'| = 0) give (0.5, 0.5).
+ */
+
+/* ---------------------------------------------------------------------------------------------
+ * State: plain data mirroring fixed-function state. Initialise it with tg_state_init_d3d or
+ * tg_state_init_gl, then change fields. Fields of the other API are ignored.
+ */
+typedef struct tg_state {
+    tg_api api;
+
+    /* --- Direct3D (api == TG_API_D3D) --- */
+    float world[4][16];       /* D3DTS_WORLDMATRIX(0..3); world[0] alone without blending */
+    float view[16];           /* D3DTS_VIEW */
+    uint32_t vertex_blend;    /* TG_VBLEND_* (number of weights in the blend-weight stream) */
+    uint32_t tci;             /* TG_TCI_* */
+    uint32_t ttff;            /* TG_TTFF_COUNTn, optionally | TG_TTFF_PROJECTED */
+    int normalize_normals;    /* D3DRS_NORMALIZENORMALS (default 0) */
+    int local_viewer;         /* D3DRS_LOCALVIEWER (default 1) */
+
+    /* --- OpenGL (api == TG_API_GL) --- */
+    float modelview[16];      /* glLoadMatrixf order */
+    uint32_t gl_texgen[4];    /* TG_GL_* for S, T, R, Q. SPHERE_MAP is valid for S and T only;
+                                 NORMAL_MAP and REFLECTION_MAP for S, T and R only. */
+    float eye_plane[4][4];    /* per coordinate, in eye space (as GL stores it after multiplying
+                                 by the inverse modelview in effect at glTexGen time; see
+                                 tg_gl_eye_plane) */
+    float object_plane[4][4]; /* per coordinate, in object space */
+    int gl_normalize;         /* GL_NORMALIZE */
+    int gl_rescale_normal;    /* GL_RESCALE_NORMAL (ignored when gl_normalize is set) */
+
+    /* --- both --- */
+    float texture[16];        /* D3DTS_TEXTUREn / GL_TEXTURE matrix */
+
+    /* policies (see above) */
+    tg_spheremap_policy spheremap;
+    tg_nonlocal_policy nonlocal;
+    tg_count1_policy count1;
+    tg_blend_normal_policy blend_normal;
+    tg_singular_policy singular;
+    tg_position_policy position;
+    tg_projected_policy projected;
+
+    tg_tier tier;
+} tg_state;
+
+/* D3D defaults: identity matrices, blend DISABLE, TCI PASSTHRU, TTFF DISABLE,
+ * NORMALIZENORMALS FALSE, LOCALVIEWER TRUE, tier exact, the default of every policy
+ * (singular: TG_SINGULAR_PLAIN_3X3). */
+TG_API void tg_state_init_d3d(tg_state *st);
+
+/* GL defaults: identity matrices, no texgen on any coordinate, planes S=(1,0,0,0), T=(0,1,0,0),
+ * R=Q=(0,0,0,0) (the GL initial values), GL_NORMALIZE and GL_RESCALE_NORMAL off, tier exact,
+ * singular: TG_SINGULAR_IDENTITY. */
+TG_API void tg_state_init_gl(tg_state *st);
+
+/* The eye-space plane GL stores for glTexGenfv(GL_EYE_PLANE, plane) while `modelview` is current:
+ * out = plane * modelview^-1. Returns TG_ERR_MATRIX if the modelview is not invertible. */
+TG_API tg_status tg_gl_eye_plane(const float plane[4], const float modelview[16], float out[4]);
+
+/* The article's texture matrix for "normal" sphere mapping from a normal copied into a
+ * 3-component texcoord (D3D, COUNT2): _11,_21,_31 = 0.5*L_11,L_21,L_31, _41 = 0.5,
+ * _12,_22,_32 = -0.5*L_12,L_22,L_32, _42 = bias42, the rest of the identity kept. With
+ * bias42 = +0.5 it reproduces the SDK loop's (tu, tv); the article prints -0.5, which gives
+ * tv - 1. `local_to_eye` is Local*World(*View), D3D memory order. */
+TG_API void tg_article_texture_matrix(const float local_to_eye[16], float bias42, float out[16]);
+
+/* ---------------------------------------------------------------------------------------------
+ * Streams.
+ *
+ * SoA input: separate float arrays. Which ones are needed depends on the state:
+ *  - x, y, z: object-space position (w = 1). D3D POSITION/REFLECTION/SPHEREMAP (local viewer),
+ *    GL EYE/OBJECT_LINEAR, SPHERE_MAP and REFLECTION_MAP.
+ *  - nx, ny, nz: object-space normal. Every normal-based mode and the SDK mappings.
+ *  - weight[0..vertex_blend-1]: blend weights (D3D vertex blending).
+ *  - tex[0..tex_count-1]: input texcoords (PASSTHRU, GL coordinates without texgen). Missing
+ *    components are padded the D3D way (k components: a 1 in slot k, zeros after) or the GL way
+ *    (0,0,0,1). With tex_count = 0 the texcoord reads as (0,0) padded, as in D3D.
+ * Unneeded pointers may be NULL. Pointers must be aligned to float (4 bytes; TG_ERR_STRIDE
+ * otherwise); no further alignment is required.
+ */
+typedef struct tg_soa_in {
+    const float *x, *y, *z;
+    const float *nx, *ny, *nz;
+    const float *weight[3];
+    const float *tex[4];
+    uint32_t tex_count; /* 0..4 */
+} tg_soa_in;
+
+/* SoA output: `count` (1..4) float arrays, one per texture-coordinate component. Component c of
+ * the generated 4-vector goes to out[c]. TG_TCI_LEGACY_SDK_SPHEREMAP leaves out[0][i], out[1][i]
+ * untouched for the vertices it skips. */
+typedef struct tg_soa_out {
+    float *c[4];
+    uint32_t count; /* 1..4 */
+} tg_soa_out;
+
+/* Interleaved (AoS) input, D3D vertex-buffer style: element i of a stream is at
+ * base + offset + i*stride (bytes). A stream with a NULL base is absent. Bases, offsets and
+ * strides need no alignment (elements are copied bytewise); a stride must be at least the
+ * element size. Position and normal are
+ * 3 floats; weights `vertex_blend` floats; texcoords tex_count floats. */
+typedef struct tg_aos_stream {
+    const void *base;
+    size_t offset;
+    size_t stride;
+} tg_aos_stream;
+
+typedef struct tg_aos_in {
+    tg_aos_stream position, normal, weights, tex;
+    uint32_t tex_count;
+} tg_aos_in;
+
+/* Interleaved output: `count` floats per vertex at base + offset + i*stride. The destination may
+ * be the same vertex buffer as the input (ProcessVertices into place) as long as the bytes
+ * written do not overlap bytes read. */
+typedef struct tg_aos_out {
+    void *base;
+    size_t offset;
+    size_t stride;
+    uint32_t count; /* 1..4 */
+} tg_aos_out;
+
+/* ---------------------------------------------------------------------------------------------
+ * Plans.
+ */
+typedef struct tg_plan tg_plan;
+
+/* Validates `st` and precomputes everything that does not depend on the vertices (world-view
+ * products, normal matrices, the list of stages). Errors: TG_ERR_NULL, TG_ERR_ENUM (unknown
+ * api, tci, ttff, blend, GL mode, policy or tier), TG_ERR_STATE (COUNT1|PROJECTED, PROJECTED
+ * without a count, GL SPHERE_MAP on R or Q, NORMAL/REFLECTION_MAP on Q, an SDK mapping with
+ * blending or a texture transform), TG_ERR_MATRIX (a non-finite matrix or plane), TG_ERR_NOMEM.
+ * On error *plan is set to NULL. */
+TG_API tg_status tg_plan_create(const tg_state *st, tg_plan **plan);
+TG_API void tg_plan_destroy(tg_plan *plan);
+
+/* A short human-readable list of the plan's stages, e.g. "transform-normal normalize reflect
+ * spheremap-lh store". Static storage owned by the plan. */
+TG_API const char *tg_plan_describe(const tg_plan *plan);
+
+/* Run a plan over n vertices. Errors (nothing is written): TG_ERR_NULL, TG_ERR_MISSING_STREAM,
+ * TG_ERR_COMPONENTS, TG_ERR_STRIDE, TG_ERR_OVERFLOW, TG_ERR_OVERLAP. n = 0 is valid and
+ * writes nothing. */
+TG_API tg_status tg_run_soa(const tg_plan *plan, const tg_soa_in *in, const tg_soa_out *out,
+                            size_t n);
+TG_API tg_status tg_run_aos(const tg_plan *plan, const tg_aos_in *in, const tg_aos_out *out,
+                            size_t n);
+
+/* One-shot conveniences: create a plan, run it, destroy it. */
+TG_API tg_status tg_eval_soa(const tg_state *st, const tg_soa_in *in, const tg_soa_out *out,
+                             size_t n);
+TG_API tg_status tg_eval_aos(const tg_state *st, const tg_aos_in *in, const tg_aos_out *out,
+                             size_t n);
+
+/* ---------------------------------------------------------------------------------------------
+ * CPU and ISA information.
+ */
+typedef enum tg_isa {
+    TG_ISA_SCALAR = 0, /* portable C, the exact reference */
+    TG_ISA_SSE2 = 1,
+    TG_ISA_AVX2 = 2,   /* AVX2 + FMA */
+    TG_ISA_AVX512 = 3, /* AVX-512 F, VL, DQ */
+} tg_isa;
+
+/* CPU feature bits reported by tg_cpu_flags. The OS bits say that the OS saves the YMM / ZMM
+ * state (XGETBV); an ISA is usable only with its OS bit. */
+enum {
+    TG_CPU_SSE2 = 1u << 0,
+    TG_CPU_SSE41 = 1u << 1,
+    TG_CPU_AVX = 1u << 2,
+    TG_CPU_FMA = 1u << 3,
+    TG_CPU_AVX2 = 1u << 4,
+    TG_CPU_AVX512F = 1u << 5,
+    TG_CPU_AVX512VL = 1u << 6,
+    TG_CPU_AVX512DQ = 1u << 7,
+    TG_CPU_AVX512BW = 1u << 8,
+    TG_CPU_OS_YMM = 1u << 9,
+    TG_CPU_OS_ZMM = 1u << 10,
+};
+
+/* Features of the running CPU (detected once, thread-safe). */
+TG_API uint32_t tg_cpu_flags(void);
+/* The ISA that tg_run_* use. */
+TG_API tg_isa tg_isa_active(void);
+/* "scalar", "sse2", "avx2", "avx512"; "unknown" for other values. */
+TG_API const char *tg_isa_name(tg_isa isa);
+
+TG_API const char *tg_version(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* TEXGEN_H */

@@ -1,0 +1,46 @@
+project('texgen', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>= 1.0.0',
+  default_options : [
+    'c_std=c11',
+    'warning_level=2',
+    'buildtype=release',
+    'b_ndebug=if-release',
+    'default_library=both',
+  ])
+
+cc = meson.get_compiler('c')
+
+# Floating point is a policy: no contraction into FMA behind our back, no fast-math.
+project_c_args = cc.get_supported_arguments([
+  '-ffp-contract=off',
+  '-fno-fast-math',
+  '-fvisibility=hidden',
+  '-Wshadow',
+  '-Wstrict-prototypes',
+  '-Wmissing-prototypes',
+  '-Wdouble-promotion',
+])
+add_project_arguments(project_c_args, language : 'c')
+add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
+
+m_dep = cc.find_library('m', required : false)
+
+inc = include_directories('include')
+install_headers('include/texgen.h')
+
+subdir('src')
+
+pkg = import('pkgconfig')
+pkg.generate(libtexgen,
+  name : 'texgen',
+  description : 'Fixed-function texture-coordinate generation (sphere maps, reflection, texture matrix) on the CPU',
+  libraries_private : ['-lm'])
+
+texgen_dep = declare_dependency(link_with : libtexgen_static, include_directories : inc,
+  dependencies : m_dep)
+
+if get_option('tests')
+  subdir('tests')
+endif

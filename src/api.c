@@ -1,0 +1,355 @@
+/* api.c - the public run entry points: argument validation at the boundary, the block loop,
+ * and the loads and stores between the caller's streams and the SoA scratch block. */
+#include <string.h>
+
+#include "internal.h"
+
+const char *tg_status_str(tg_status s)
+{
+    switch (s) {
+    case TG_OK:
+        return "success";
+    case TG_ERR_NULL:
+        return "a required pointer is NULL";
+    case TG_ERR_ENUM:
+        return "an enum or flag value is not valid";
+    case TG_ERR_STATE:
+        return "invalid combination of state values";
+    case TG_ERR_MATRIX:
+        return "a matrix or plane is not finite (or not invertible where it must be)";
+    case TG_ERR_STRIDE:
+        return "a stride is smaller than its element, or a pointer is misaligned";
+    case TG_ERR_OVERFLOW:
+        return "the vertex count overflows the buffer's address range";
+    case TG_ERR_OVERLAP:
+        return "an output overlaps an input or another output";
+    case TG_ERR_MISSING_STREAM:
+        return "an input stream the state needs is missing";
+    case TG_ERR_COMPONENTS:
+        return "a component count is out of range";
+    case TG_ERR_NOMEM:
+        return "out of memory";
+    case TG_ERR_UNSUPPORTED:
+        return "not supported by this CPU or build";
+    }
+    return "unknown status";
+}
+
+const char *tg_version(void)
+{
+    return "0.1.0";
+}
+
+/* ----------------------------------------------------------------------------------------- */
+/* Byte ranges for overlap checks: [lo, hi). An empty range never overlaps. */
+typedef struct range {
+    uintptr_t lo, hi;
+} range;
+
+static int ranges_overlap(range a, range b)
+{
+    return a.lo < a.hi && b.lo < b.hi && a.lo < b.hi && b.lo < a.hi;
+}
+
+/* The byte range of n floats at p; 0 if it wraps the address space. */
+static int soa_range(const float *p, size_t n, range *r)
+{
+    uintptr_t lo = (uintptr_t)p;
+    size_t bytes = n * sizeof(float); /* n <= SIZE_MAX / 4 checked by the caller */
+    if (lo + bytes < lo)
+        return 0;
+    r->lo = lo, r->hi = lo + bytes;
+    return 1;
+}
+
+static int aligned_float(const void *p)
+{
+    return ((uintptr_t)p % _Alignof(float)) == 0;
+}
+
+/* Inputs the plan reads, as float pointers (NULL where not read). */
+typedef struct soa_inputs {
+    const float *p[16];
+    unsigned count;
+} soa_inputs;
+
+static tg_status collect_soa_inputs(const tg_plan *p, const tg_soa_in *in, soa_inputs *si)
+{
+    si->count = 0;
+    if (in->tex_count > 4)
+        return TG_ERR_COMPONENTS;
+    if (p->needs & TG_NEED_POSITION) {
+        if (!in->x || !in->y || !in->z)
+            return TG_ERR_MISSING_STREAM;
+        si->p[si->count++] = in->x, si->p[si->count++] = in->y, si->p[si->count++] = in->z;
+    }
+    if (p->needs & TG_NEED_NORMAL) {
+        if (!in->nx || !in->ny || !in->nz)
+            return TG_ERR_MISSING_STREAM;
+        si->p[si->count++] = in->nx, si->p[si->count++] = in->ny, si->p[si->count++] = in->nz;
+    }
+    if (p->needs & TG_NEED_WEIGHTS)
+        for (uint32_t j = 0; j < p->nweights; j++) {
+            if (!in->weight[j])
+                return TG_ERR_MISSING_STREAM;
+            si->p[si->count++] = in->weight[j];
+        }
+    if (p->needs & TG_NEED_TEX)
+        for (uint32_t j = 0; j < in->tex_count; j++) {
+            if (!in->tex[j])
+                return TG_ERR_MISSING_STREAM;
+            si->p[si->count++] = in->tex[j];
+        }
+    return TG_OK;
+}
+
+/* Pad the input texcoord of a block: D3D puts a 1 after the last given component (and reads
+ * a missing set as (0,0)); GL fills (0,0,0,1). */
+static void pad_tex(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
+{
+    for (uint32_t c = k; c < 4; c++) {
+        float v;
+        if (p->gl_pad)
+            v = c == 3 ? 1.0f : 0.0f;
+        else
+            v = c == (k == 0 ? 2u : k) ? 1.0f : 0.0f;
+        for (size_t i = 0; i < n; i++)
+            b->t[c][i] = v;
+    }
+}
+
+static void run_stages(const tg_plan *p, tg_block *b, size_t n)
+{
+    const tg_stage_fn *tbl = tg_active_stages();
+    for (uint32_t s = 0; s < p->nstages; s++)
+        tbl[p->stages[s]](p, b, n);
+}
+
+tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+{
+    if (!p || !in || !out)
+        return TG_ERR_NULL;
+    if (out->count < 1 || out->count > 4)
+        return TG_ERR_COMPONENTS;
+    for (uint32_t c = 0; c < out->count; c++)
+        if (!out->c[c])
+            return TG_ERR_NULL;
+    soa_inputs si;
+    tg_status s = collect_soa_inputs(p, in, &si);
+    if (s != TG_OK)
+        return s;
+    if (n > SIZE_MAX / sizeof(float))
+        return TG_ERR_OVERFLOW;
+    range ro[4], ri;
+    for (uint32_t c = 0; c < out->count; c++) {
+        if (!aligned_float(out->c[c]))
+            return TG_ERR_STRIDE;
+        if (!soa_range(out->c[c], n, &ro[c]))
+            return TG_ERR_OVERFLOW;
+    }
+    for (unsigned j = 0; j < si.count; j++) {
+        if (!aligned_float(si.p[j]))
+            return TG_ERR_STRIDE;
+        if (!soa_range(si.p[j], n, &ri))
+            return TG_ERR_OVERFLOW;
+        for (uint32_t c = 0; c < out->count; c++)
+            if (ranges_overlap(ri, ro[c]))
+                return TG_ERR_OVERLAP;
+    }
+    for (uint32_t c = 0; c < out->count; c++)
+        for (uint32_t d = c + 1; d < out->count; d++)
+            if (ranges_overlap(ro[c], ro[d]))
+                return TG_ERR_OVERLAP;
+
+    tg_block b;
+    uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        size_t bytes = m * sizeof(float);
+        if (p->needs & TG_NEED_POSITION) {
+            memcpy(b.x, in->x + base, bytes);
+            memcpy(b.y, in->y + base, bytes);
+            memcpy(b.z, in->z + base, bytes);
+        }
+        if (p->needs & TG_NEED_NORMAL) {
+            memcpy(b.nx, in->nx + base, bytes);
+            memcpy(b.ny, in->ny + base, bytes);
+            memcpy(b.nz, in->nz + base, bytes);
+        }
+        for (uint32_t j = 0; j < p->nweights; j++)
+            memcpy(b.w[j], in->weight[j] + base, bytes);
+        for (uint32_t j = 0; j < k; j++)
+            memcpy(b.t[j], in->tex[j] + base, bytes);
+        pad_tex(p, &b, k, m);
+        run_stages(p, &b, m);
+        if (p->legacy) {
+            for (uint32_t c = 0; c < out->count; c++)
+                for (size_t i = 0; i < m; i++)
+                    if (!b.skip[i])
+                        out->c[c][base + i] = b.o[c][i];
+        } else {
+            for (uint32_t c = 0; c < out->count; c++)
+                memcpy(out->c[c] + base, b.o[c], bytes);
+        }
+    }
+    return TG_OK;
+}
+
+/* ----------------------------------------------------------------------------------------- */
+/* Interleaved streams. */
+
+typedef struct aos_field {
+    const unsigned char *base; /* base + offset */
+    size_t stride, size;
+} aos_field;
+
+/* Validates one stream of `size` bytes per element and returns its byte span. */
+static tg_status aos_span(const void *base, size_t offset, size_t stride, size_t size, size_t n,
+                          aos_field *f, range *r)
+{
+    if (stride < size)
+        return TG_ERR_STRIDE;
+    uintptr_t lo = (uintptr_t)base;
+    if (lo + offset < lo)
+        return TG_ERR_OVERFLOW;
+    lo += offset;
+    f->base = (const unsigned char *)base + offset;
+    f->stride = stride, f->size = size;
+    if (n == 0) {
+        r->lo = r->hi = lo;
+        return TG_OK;
+    }
+    if (stride && (n - 1) > (SIZE_MAX - size) / stride)
+        return TG_ERR_OVERFLOW;
+    size_t bytes = (n - 1) * stride + size;
+    if (lo + bytes < lo)
+        return TG_ERR_OVERFLOW;
+    r->lo = lo, r->hi = lo + bytes;
+    return TG_OK;
+}
+
+/* Do the bytes of two strided streams whose spans intersect overlap? With equal strides the
+ * fields repeat with the same period, so they are disjoint exactly when their intervals are
+ * disjoint modulo the stride (ProcessVertices into the same buffer). Otherwise: overlap. */
+static int aos_overlap(const aos_field *a, range ra, const aos_field *b, range rb)
+{
+    if (!ranges_overlap(ra, rb))
+        return 0;
+    if (a->stride != b->stride || a->stride == 0)
+        return 1;
+    size_t s = a->stride;
+    size_t d = rb.lo >= ra.lo ? (rb.lo - ra.lo) % s           /* b's field start relative */
+                              : (s - (ra.lo - rb.lo) % s) % s; /* to a's, mod s */
+    size_t e = (s - d) % s;                                    /* a's relative to b's */
+    return d < a->size || e < b->size;
+}
+
+static void gather(float *dst, const aos_field *f, size_t comp, size_t first, size_t m)
+{
+    const unsigned char *p = f->base + first * f->stride + comp * sizeof(float);
+    for (size_t i = 0; i < m; i++, p += f->stride)
+        memcpy(&dst[i], p, sizeof(float));
+}
+
+tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *out, size_t n)
+{
+    if (!p || !in || !out || !out->base)
+        return TG_ERR_NULL;
+    if (out->count < 1 || out->count > 4)
+        return TG_ERR_COMPONENTS;
+    if (in->tex_count > 4)
+        return TG_ERR_COMPONENTS;
+    aos_field fo, fi[4];
+    range ro, ri[4];
+    unsigned nin = 0;
+    tg_status s = aos_span(out->base, out->offset, out->stride, out->count * sizeof(float), n,
+                           &fo, &ro);
+    if (s != TG_OK)
+        return s;
+    struct {
+        uint32_t need;
+        const tg_aos_stream *st;
+        size_t size;
+    } want[4] = {
+        {TG_NEED_POSITION, &in->position, 3 * sizeof(float)},
+        {TG_NEED_NORMAL, &in->normal, 3 * sizeof(float)},
+        {TG_NEED_WEIGHTS, &in->weights, p->nweights * sizeof(float)},
+        {TG_NEED_TEX, &in->tex, in->tex_count * sizeof(float)},
+    };
+    aos_field *fpos = NULL, *fnrm = NULL, *fw = NULL, *ftex = NULL;
+    for (int j = 0; j < 4; j++) {
+        if (!(p->needs & want[j].need) || want[j].size == 0)
+            continue;
+        if (!want[j].st->base)
+            return TG_ERR_MISSING_STREAM;
+        s = aos_span(want[j].st->base, want[j].st->offset, want[j].st->stride, want[j].size, n,
+                     &fi[nin], &ri[nin]);
+        if (s != TG_OK)
+            return s;
+        if (aos_overlap(&fi[nin], ri[nin], &fo, ro))
+            return TG_ERR_OVERLAP;
+        aos_field *f = &fi[nin++];
+        if (j == 0)
+            fpos = f;
+        else if (j == 1)
+            fnrm = f;
+        else if (j == 2)
+            fw = f;
+        else
+            ftex = f;
+    }
+
+    tg_block b;
+    uint32_t k = ftex ? in->tex_count : 0;
+    unsigned char *obase = (unsigned char *)out->base + out->offset;
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        if (fpos) {
+            gather(b.x, fpos, 0, base, m);
+            gather(b.y, fpos, 1, base, m);
+            gather(b.z, fpos, 2, base, m);
+        }
+        if (fnrm) {
+            gather(b.nx, fnrm, 0, base, m);
+            gather(b.ny, fnrm, 1, base, m);
+            gather(b.nz, fnrm, 2, base, m);
+        }
+        if (fw)
+            for (uint32_t j = 0; j < p->nweights; j++)
+                gather(b.w[j], fw, j, base, m);
+        for (uint32_t j = 0; j < k; j++)
+            gather(b.t[j], ftex, j, base, m);
+        pad_tex(p, &b, k, m);
+        run_stages(p, &b, m);
+        unsigned char *dst = obase + base * out->stride;
+        for (size_t i = 0; i < m; i++, dst += out->stride) {
+            if (p->legacy && b.skip[i])
+                continue;
+            for (uint32_t c = 0; c < out->count; c++)
+                memcpy(dst + c * sizeof(float), &b.o[c][i], sizeof(float));
+        }
+    }
+    return TG_OK;
+}
+
+tg_status tg_eval_soa(const tg_state *st, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+{
+    tg_plan *p;
+    tg_status s = tg_plan_create(st, &p);
+    if (s != TG_OK)
+        return s;
+    s = tg_run_soa(p, in, out, n);
+    tg_plan_destroy(p);
+    return s;
+}
+
+tg_status tg_eval_aos(const tg_state *st, const tg_aos_in *in, const tg_aos_out *out, size_t n)
+{
+    tg_plan *p;
+    tg_status s = tg_plan_create(st, &p);
+    if (s != TG_OK)
+        return s;
+    s = tg_run_aos(p, in, out, n);
+    tg_plan_destroy(p);
+    return s;
+}

@@ -1,0 +1,113 @@
+/* internal.h - texgen's internal pipeline: plans, SoA blocks and the stage tables.
+ *
+ * A tg_state compiles into a tg_plan: precomputed matrices and a short list of stage ids.
+ * tg_run_* cut the vertex range into blocks of TG_BLOCK vertices, load each block into SoA
+ * scratch arrays (small enough to stay in L1), run the plan's stages over it in order, and
+ * store the result. Each ISA provides a table of stage functions indexed by stage id; the
+ * scalar table (ref.c) is the exact reference that every other table reproduces bit for bit in
+ * the exact tier.
+ */
+#ifndef TG_INTERNAL_H
+#define TG_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "texgen.h"
+
+#define TG_BLOCK 256
+
+/* Scratch for one block. Arrays are 64-byte aligned so SIMD stages can use aligned access. */
+typedef struct tg_block {
+    _Alignas(64) float x[TG_BLOCK], y[TG_BLOCK], z[TG_BLOCK];  /* object-space position */
+    _Alignas(64) float nx[TG_BLOCK], ny[TG_BLOCK], nz[TG_BLOCK]; /* object-space normal */
+    _Alignas(64) float w[3][TG_BLOCK];                          /* blend weights */
+    _Alignas(64) float t[4][TG_BLOCK];                          /* input texcoord, padded */
+    _Alignas(64) float px[TG_BLOCK], py[TG_BLOCK], pz[TG_BLOCK], pw[TG_BLOCK]; /* camera P */
+    _Alignas(64) float cx[TG_BLOCK], cy[TG_BLOCK], cz[TG_BLOCK]; /* camera-space normal N */
+    _Alignas(64) float ix[TG_BLOCK], iy[TG_BLOCK], iz[TG_BLOCK]; /* eye vector I */
+    _Alignas(64) float rx[TG_BLOCK], ry[TG_BLOCK], rz[TG_BLOCK]; /* reflection vector R */
+    _Alignas(64) float o[4][TG_BLOCK];                          /* output vector */
+    _Alignas(64) unsigned char skip[TG_BLOCK]; /* legacy SDK loop: 1 = vertex left untouched */
+} tg_block;
+
+/* Stage ids, in the order a plan may list them. */
+typedef enum tg_stage {
+    TG_ST_POSITION,      /* P = p * WV (4 components) */
+    TG_ST_NORMAL,        /* N = n * NM */
+    TG_ST_BLEND_POSITION, /* P = sum wi * (p * WV_i) */
+    TG_ST_BLEND_NORMAL,  /* N = sum wi * (n * NM_i) */
+    TG_ST_DIVIDE_W,      /* P.xyz /= P.w */
+    TG_ST_NORMALIZE,     /* N = normalize(N) */
+    TG_ST_RESCALE,       /* N *= rescale */
+    TG_ST_EYE,           /* I = normalize(P.xyz) */
+    TG_ST_REFLECT,       /* R = I - 2 (N.I) N */
+    TG_ST_REFLECT_MINUS_Z, /* R = (0,0,1) - 2 Nz N */
+    TG_ST_REFLECT_DOC,   /* R = 2 Nz N - (0,0,1) */
+    TG_ST_SPHERE_GL,     /* o = (R.xy / (2|R + (0,0,1)|) + 0.5, sphere_zw) */
+    TG_ST_SPHERE_LH,     /* o = (0.5 normalize(R - (0,0,1)).xy + 0.5, sphere_zw) */
+    TG_ST_SRC_TEX,       /* o = t */
+    TG_ST_SRC_NORMAL,    /* o = (N, 1) */
+    TG_ST_SRC_POSITION,  /* o = (P.xyz, 1) */
+    TG_ST_SRC_REFLECT,   /* o = (R, 1) */
+    TG_ST_SDK,           /* o = (tu, tv, 0, 1) from the SDK sample's formula */
+    TG_ST_SDK_LEGACY,    /* the same behind the SDK's z-check; sets skip[] */
+    TG_ST_GL_COORDS,     /* per-coordinate GL texgen into o */
+    TG_ST_TEXMAT,        /* o = o * T, components >= count set to 0 */
+    TG_ST_PROJECT,       /* o[0..n-2] /= o[n-1], o[n-1] = 1 */
+    TG_ST_COUNT_
+} tg_stage;
+
+#define TG_MAX_STAGES 16
+
+/* Which input streams a plan reads. */
+enum {
+    TG_NEED_POSITION = 1u << 0,
+    TG_NEED_NORMAL = 1u << 1,
+    TG_NEED_WEIGHTS = 1u << 2,
+    TG_NEED_TEX = 1u << 3,
+};
+
+struct tg_plan {
+    tg_api api;
+    uint32_t needs;          /* TG_NEED_* */
+    uint32_t nweights;       /* blend weights read per vertex (0..3) */
+    uint32_t nmat;           /* matrices blended (1..4) */
+    float wv[4][16];         /* camera matrices: world_i*view (D3D) or the modelview (GL) */
+    float nm[4][9];          /* normal matrices, 3x3 row-vector: N_c = sum_r n_r nm[3r+c] */
+    float rescale;           /* GL_RESCALE_NORMAL factor */
+    float tex[16];           /* texture matrix */
+    uint32_t tex_outputs;    /* TEXMAT: components computed (the rest set to 0) */
+    uint32_t project_count;  /* PROJECT: n (divide 0..n-2 by n-1) */
+    float sphere_zw[2];      /* components 2, 3 written by the sphere stages */
+    uint32_t gl_mode[4];     /* GL: TG_GL_* per coordinate */
+    float planes[4][4];      /* GL: the plane used by each linear coordinate */
+    int legacy;              /* the legacy SDK loop: store honours skip[] */
+    int gl_pad;              /* pad the input texcoord the GL way (0,0,0,1) instead of D3D's */
+    uint32_t nstages;
+    tg_stage stages[TG_MAX_STAGES];
+    char desc[256];
+};
+
+typedef void (*tg_stage_fn)(const tg_plan *p, tg_block *b, size_t n);
+
+/* The scalar reference table (ref.c). Entries are never NULL. */
+extern const tg_stage_fn tg_stages_scalar[TG_ST_COUNT_];
+/* Stage names for tg_plan_describe. */
+extern const char *const tg_stage_names[TG_ST_COUNT_];
+
+/* The stage table of the active ISA (cpu.c). */
+const tg_stage_fn *tg_active_stages(void);
+
+/* Matrix helpers (mat.c). Row-vector convention: c = a * b applies a first. */
+int tg_mat_finite(const float *m, size_t n);
+/* c = a * b, computed in double and rounded once; returns 0 if the result is not finite. */
+int tg_mat_mul(const float a[16], const float b[16], float c[16]);
+/* The 3x3 of (A^-1)^T for the 3x3 of a, in double, rounded once; returns 0 if a's 3x3 is
+ * singular or the result is not finite in float (out is then unchanged). */
+int tg_normal_matrix(const float a[16], float out[9]);
+/* The plain 3x3 of a. */
+void tg_mat3(const float a[16], float out[9]);
+int tg_mat_is_identity(const float m[16]);
+
+#endif

@@ -1,0 +1,394 @@
+/* plan.c - state defaults, validation, and compilation of a tg_state into a tg_plan. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+static void identity(float m[16])
+{
+    for (int i = 0; i < 16; i++)
+        m[i] = (i % 5 == 0) ? 1.0f : 0.0f;
+}
+
+static void init_common(tg_state *st)
+{
+    memset(st, 0, sizeof *st);
+    for (int i = 0; i < 4; i++)
+        identity(st->world[i]);
+    identity(st->view);
+    identity(st->modelview);
+    identity(st->texture);
+    st->local_viewer = 1;
+    st->eye_plane[0][0] = st->object_plane[0][0] = 1.0f;
+    st->eye_plane[1][1] = st->object_plane[1][1] = 1.0f;
+}
+
+void tg_state_init_d3d(tg_state *st)
+{
+    if (!st)
+        return;
+    init_common(st);
+    st->api = TG_API_D3D;
+    st->singular = TG_SINGULAR_PLAIN_3X3;
+}
+
+void tg_state_init_gl(tg_state *st)
+{
+    if (!st)
+        return;
+    init_common(st);
+    st->api = TG_API_GL;
+    st->singular = TG_SINGULAR_IDENTITY;
+}
+
+tg_status tg_gl_eye_plane(const float plane[4], const float modelview[16], float out[4])
+{
+    if (!plane || !modelview || !out)
+        return TG_ERR_NULL;
+    if (!tg_mat_finite(plane, 4) || !tg_mat_finite(modelview, 16))
+        return TG_ERR_MATRIX;
+    /* GL: p_eye_plane = p * M^-1 (row vector times the inverse of the math matrix M, whose
+     * memory is column-major). In texgen's row-vector view of the same memory (A = M^T) this is
+     * out_c = sum_r plane_r * Minv[r][c], computed by Gauss-Jordan in double. */
+    double a[4][8];
+    for (int r = 0; r < 4; r++)
+        for (int c = 0; c < 4; c++) {
+            a[r][c] = modelview[4 * c + r]; /* M[r][c] */
+            a[r][4 + c] = r == c ? 1.0 : 0.0;
+        }
+    for (int col = 0; col < 4; col++) {
+        int piv = col;
+        for (int r = col + 1; r < 4; r++)
+            if (fabs(a[r][col]) > fabs(a[piv][col]))
+                piv = r;
+        if (a[piv][col] == 0.0)
+            return TG_ERR_MATRIX;
+        if (piv != col)
+            for (int c = 0; c < 8; c++) {
+                double t = a[col][c];
+                a[col][c] = a[piv][c];
+                a[piv][c] = t;
+            }
+        double d = a[col][col];
+        for (int c = 0; c < 8; c++)
+            a[col][c] /= d;
+        for (int r = 0; r < 4; r++)
+            if (r != col) {
+                double f = a[r][col];
+                for (int c = 0; c < 8; c++)
+                    a[r][c] -= f * a[col][c];
+            }
+    }
+    float res[4];
+    for (int c = 0; c < 4; c++) {
+        double s = 0.0;
+        for (int r = 0; r < 4; r++)
+            s += (double)plane[r] * a[r][4 + c];
+        res[c] = (float)s;
+    }
+    if (!tg_mat_finite(res, 4))
+        return TG_ERR_MATRIX;
+    memcpy(out, res, sizeof res);
+    return TG_OK;
+}
+
+void tg_article_texture_matrix(const float local_to_eye[16], float bias42, float out[16])
+{
+    if (!local_to_eye || !out)
+        return;
+    float t[16];
+    identity(t);
+    t[0] = 0.5f * local_to_eye[0];   /* _11 */
+    t[4] = 0.5f * local_to_eye[4];   /* _21 */
+    t[8] = 0.5f * local_to_eye[8];   /* _31 */
+    t[12] = 0.5f;                    /* _41 */
+    t[1] = -0.5f * local_to_eye[1];  /* _12 */
+    t[5] = -0.5f * local_to_eye[5];  /* _22 */
+    t[9] = -0.5f * local_to_eye[9];  /* _32 */
+    t[13] = bias42;                  /* _42 */
+    memcpy(out, t, sizeof t);
+}
+
+static int policies_valid(const tg_state *st)
+{
+    return (unsigned)st->spheremap <= TG_SPHEREMAP_GL_VERBATIM &&
+           (unsigned)st->nonlocal <= TG_NONLOCAL_AS_LOCAL &&
+           (unsigned)st->count1 <= TG_COUNT1_TRANSFORM &&
+           (unsigned)st->blend_normal <= TG_BLEND_NORMAL_PLAIN_3X3 &&
+           (unsigned)st->singular <= TG_SINGULAR_IDENTITY &&
+           (unsigned)st->position <= TG_POSITION_DIVIDE_W &&
+           (unsigned)st->projected <= TG_PROJECTED_KEEP && (unsigned)st->tier <= TG_TIER_APPROX;
+}
+
+static void add(tg_plan *p, tg_stage s)
+{
+    p->stages[p->nstages++] = s;
+}
+
+/* The normal matrix of camera matrix i (policy `singular` when it is not invertible). */
+static void normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain)
+{
+    if (plain || !tg_normal_matrix(p->wv[i], p->nm[i])) {
+        if (!plain && st->singular == TG_SINGULAR_IDENTITY) {
+            memset(p->nm[i], 0, sizeof p->nm[i]);
+            p->nm[i][0] = p->nm[i][4] = p->nm[i][8] = 1.0f;
+        } else {
+            tg_mat3(p->wv[i], p->nm[i]);
+        }
+    }
+}
+
+static tg_status compile_d3d(const tg_state *st, tg_plan *p)
+{
+    uint32_t tci = st->tci;
+    if (tci != TG_TCI_PASSTHRU && tci != TG_TCI_CAMERASPACENORMAL &&
+        tci != TG_TCI_CAMERASPACEPOSITION && tci != TG_TCI_CAMERASPACEREFLECTIONVECTOR &&
+        tci != TG_TCI_SPHEREMAP && tci != TG_TCI_SDK_SPHEREMAP &&
+        tci != TG_TCI_LEGACY_SDK_SPHEREMAP)
+        return TG_ERR_ENUM;
+    uint32_t count = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+    int projected = (st->ttff & TG_TTFF_PROJECTED) != 0;
+    if (count > TG_TTFF_COUNT4)
+        return TG_ERR_ENUM;
+    if (st->vertex_blend > TG_VBLEND_3WEIGHTS)
+        return TG_ERR_ENUM;
+    if (projected && count <= TG_TTFF_COUNT1)
+        return TG_ERR_STATE;
+    int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+    if (sdk && (st->vertex_blend != TG_VBLEND_DISABLE || st->ttff != TG_TTFF_DISABLE))
+        return TG_ERR_STATE;
+    for (int i = 0; i < 4; i++)
+        if (!tg_mat_finite(st->world[i], 16))
+            return TG_ERR_MATRIX;
+    if (!tg_mat_finite(st->view, 16) || !tg_mat_finite(st->texture, 16))
+        return TG_ERR_MATRIX;
+
+    p->nweights = st->vertex_blend;
+    p->nmat = sdk ? 1 : st->vertex_blend + 1;
+    for (uint32_t i = 0; i < p->nmat; i++)
+        if (!tg_mat_mul(st->world[i], st->view, p->wv[i]))
+            return TG_ERR_MATRIX;
+
+    if (sdk) {
+        p->needs = TG_NEED_NORMAL;
+        p->legacy = tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+        add(p, p->legacy ? TG_ST_SDK_LEGACY : TG_ST_SDK);
+        return TG_OK;
+    }
+
+    int local = st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL;
+    int reflect = tci == TG_TCI_CAMERASPACEREFLECTIONVECTOR || tci == TG_TCI_SPHEREMAP;
+    int need_pos = tci == TG_TCI_CAMERASPACEPOSITION || (reflect && local);
+    int need_nrm = tci == TG_TCI_CAMERASPACENORMAL || reflect;
+    int blend = st->vertex_blend != TG_VBLEND_DISABLE;
+
+    p->needs = (need_pos ? TG_NEED_POSITION : 0) | (need_nrm ? TG_NEED_NORMAL : 0) |
+               (blend && (need_pos || need_nrm) ? TG_NEED_WEIGHTS : 0) |
+               (tci == TG_TCI_PASSTHRU ? TG_NEED_TEX : 0);
+    if (!(p->needs & TG_NEED_WEIGHTS))
+        p->nweights = 0;
+
+    if (need_pos) {
+        add(p, blend ? TG_ST_BLEND_POSITION : TG_ST_POSITION);
+        if (st->position == TG_POSITION_DIVIDE_W)
+            add(p, TG_ST_DIVIDE_W);
+    }
+    if (need_nrm) {
+        int plain = blend && st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
+        for (uint32_t i = 0; i < p->nmat; i++)
+            normal_matrix(st, p, i, plain);
+        add(p, blend ? TG_ST_BLEND_NORMAL : TG_ST_NORMAL);
+        if (st->normalize_normals)
+            add(p, TG_ST_NORMALIZE);
+    }
+    if (reflect) {
+        if (local) {
+            add(p, TG_ST_EYE);
+            add(p, TG_ST_REFLECT);
+        } else {
+            add(p, st->nonlocal == TG_NONLOCAL_DOC_FORMULA ? TG_ST_REFLECT_DOC
+                                                           : TG_ST_REFLECT_MINUS_Z);
+        }
+    }
+    switch (tci) {
+    case TG_TCI_PASSTHRU:
+        add(p, TG_ST_SRC_TEX);
+        break;
+    case TG_TCI_CAMERASPACENORMAL:
+        add(p, TG_ST_SRC_NORMAL);
+        break;
+    case TG_TCI_CAMERASPACEPOSITION:
+        add(p, TG_ST_SRC_POSITION);
+        break;
+    case TG_TCI_CAMERASPACEREFLECTIONVECTOR:
+        add(p, TG_ST_SRC_REFLECT);
+        break;
+    default: /* TG_TCI_SPHEREMAP */
+        if (st->spheremap == TG_SPHEREMAP_LH_MIRROR) {
+            p->sphere_zw[0] = 1.0f, p->sphere_zw[1] = 0.0f;
+            add(p, TG_ST_SPHERE_LH);
+        } else {
+            p->sphere_zw[0] = 0.0f, p->sphere_zw[1] = 1.0f;
+            add(p, TG_ST_SPHERE_GL);
+        }
+        break;
+    }
+    int transform = count >= TG_TTFF_COUNT2 ||
+                    (count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
+    if (transform) {
+        memcpy(p->tex, st->texture, sizeof p->tex);
+        p->tex_outputs = count;
+        add(p, TG_ST_TEXMAT);
+    }
+    if (projected && st->projected == TG_PROJECTED_DIVIDE) {
+        p->project_count = count;
+        add(p, TG_ST_PROJECT);
+    }
+    return TG_OK;
+}
+
+static int gl_mode_valid(uint32_t m, int coord)
+{
+    switch (m) {
+    case TG_GL_NONE:
+    case TG_GL_EYE_LINEAR:
+    case TG_GL_OBJECT_LINEAR:
+    case TG_GL_SPHERE_MAP:
+    case TG_GL_NORMAL_MAP:
+    case TG_GL_REFLECTION_MAP:
+        (void)coord;
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+static tg_status compile_gl(const tg_state *st, tg_plan *p)
+{
+    int need_pos = 0, need_nrm = 0, need_refl = 0, need_obj = 0, sphere = 0, need_tex = 0;
+    for (int c = 0; c < 4; c++)
+        if (!gl_mode_valid(st->gl_texgen[c], c))
+            return TG_ERR_ENUM;
+    for (int c = 0; c < 4; c++) {
+        uint32_t m = st->gl_texgen[c];
+        if (m == TG_GL_SPHERE_MAP && c >= 2)
+            return TG_ERR_STATE;
+        if ((m == TG_GL_NORMAL_MAP || m == TG_GL_REFLECTION_MAP) && c == 3)
+            return TG_ERR_STATE;
+        p->gl_mode[c] = m;
+        switch (m) {
+        case TG_GL_NONE:
+            need_tex = 1;
+            break;
+        case TG_GL_OBJECT_LINEAR:
+            need_obj = 1;
+            memcpy(p->planes[c], st->object_plane[c], sizeof p->planes[c]);
+            break;
+        case TG_GL_EYE_LINEAR:
+            need_pos = 1;
+            memcpy(p->planes[c], st->eye_plane[c], sizeof p->planes[c]);
+            break;
+        case TG_GL_SPHERE_MAP:
+            sphere = 1;
+            need_refl = need_pos = need_nrm = 1;
+            break;
+        case TG_GL_REFLECTION_MAP:
+            need_refl = need_pos = need_nrm = 1;
+            break;
+        default: /* TG_GL_NORMAL_MAP */
+            need_nrm = 1;
+            break;
+        }
+    }
+    if (!tg_mat_finite(st->modelview, 16) || !tg_mat_finite(st->texture, 16) ||
+        !tg_mat_finite(&st->eye_plane[0][0], 16) || !tg_mat_finite(&st->object_plane[0][0], 16))
+        return TG_ERR_MATRIX;
+
+    p->nmat = 1;
+    memcpy(p->wv[0], st->modelview, sizeof p->wv[0]);
+    p->gl_pad = 1;
+    p->needs = (need_pos || need_obj ? TG_NEED_POSITION : 0) | (need_nrm ? TG_NEED_NORMAL : 0) |
+               (need_tex ? TG_NEED_TEX : 0);
+    if (need_pos)
+        add(p, TG_ST_POSITION);
+    if (need_nrm) {
+        normal_matrix(st, p, 0, 0);
+        add(p, TG_ST_NORMAL);
+        if (st->gl_normalize) {
+            add(p, TG_ST_NORMALIZE);
+        } else if (st->gl_rescale_normal) {
+            /* f = 1 / |third row of the inverse modelview's 3x3|; in texgen's row-vector view
+             * the inverse modelview is the normal matrix nm, so this is nm's third row. */
+            const float *r = &p->nm[0][6];
+            double r0 = r[0], r1 = r[1], r2 = r[2];
+            double l2 = r0 * r0 + r1 * r1 + r2 * r2;
+            p->rescale = l2 > 0.0 ? (float)(1.0 / sqrt(l2)) : 1.0f;
+            add(p, TG_ST_RESCALE);
+        }
+    }
+    if (need_refl) {
+        add(p, TG_ST_EYE);
+        add(p, TG_ST_REFLECT);
+    }
+    if (sphere) {
+        p->sphere_zw[0] = 0.0f, p->sphere_zw[1] = 1.0f; /* overwritten by gl-coords for R, Q */
+        add(p, TG_ST_SPHERE_GL);
+    }
+    add(p, TG_ST_GL_COORDS);
+    if (!tg_mat_is_identity(st->texture)) {
+        memcpy(p->tex, st->texture, sizeof p->tex);
+        p->tex_outputs = 4;
+        add(p, TG_ST_TEXMAT);
+    }
+    return TG_OK;
+}
+
+static void describe(tg_plan *p)
+{
+    size_t len = 0;
+    p->desc[0] = '\0';
+    for (uint32_t i = 0; i <= p->nstages; i++) {
+        const char *name = i < p->nstages ? tg_stage_names[p->stages[i]] : "store";
+        size_t l = strlen(name);
+        if (len + l + 2 > sizeof p->desc)
+            break;
+        if (len)
+            p->desc[len++] = ' ';
+        memcpy(p->desc + len, name, l + 1);
+        len += l;
+    }
+}
+
+tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
+{
+    if (!plan)
+        return TG_ERR_NULL;
+    *plan = NULL;
+    if (!st)
+        return TG_ERR_NULL;
+    if ((unsigned)st->api > TG_API_GL || !policies_valid(st))
+        return TG_ERR_ENUM;
+    tg_plan *p = calloc(1, sizeof *p);
+    if (!p)
+        return TG_ERR_NOMEM;
+    p->api = st->api;
+    tg_status s = st->api == TG_API_D3D ? compile_d3d(st, p) : compile_gl(st, p);
+    if (s != TG_OK) {
+        free(p);
+        return s;
+    }
+    describe(p);
+    *plan = p;
+    return TG_OK;
+}
+
+void tg_plan_destroy(tg_plan *plan)
+{
+    free(plan);
+}
+
+const char *tg_plan_describe(const tg_plan *plan)
+{
+    return plan ? plan->desc : "";
+}

@@ -1,0 +1,437 @@
+/* ref.c - the scalar reference stages: the `exact` tier, in portable C.
+ *
+ * Every stage has a fixed order of operations written out with explicit parentheses; with
+ * -ffp-contract=off and IEEE sqrt/division this is what each SIMD table reproduces bit for bit.
+ * Helpers are written so that their SIMD forms are single instructions:
+ *   tg_max(a, b) = a > b ? a : b   (MAXPS a, b: returns b when either is NaN)
+ *   tg_min(a, b) = a < b ? a : b   (MINPS a, b)
+ */
+#include <math.h>
+
+#include "internal.h"
+
+static inline float tg_max(float a, float b)
+{
+    return a > b ? a : b;
+}
+
+static inline float tg_min(float a, float b)
+{
+    return a < b ? a : b;
+}
+
+/* Power-of-two prescale for a length computation: with s = max(|x|,|y|,|z|), the scaled
+ * components lie in [2^-50, 2^50] (or are 0), so their squares neither overflow nor underflow.
+ * The scale is exact, and it cancels in every quotient that uses it. */
+static inline float tg_prescale(float x, float y, float z)
+{
+    float s = tg_max(tg_max(fabsf(x), fabsf(y)), fabsf(z));
+    float k = s > 0x1p50f ? 0x1p-100f : 1.0f;
+    k = s < 0x1p-50f ? 0x1p100f : k;
+    return k;
+}
+
+/* 1/|v| for an already prescaled v; 0 for the zero vector (and for +inf). */
+static inline float tg_rlen(float x, float y, float z)
+{
+    float l2 = ((x * x) + (y * y)) + (z * z);
+    float r = 1.0f / sqrtf(l2);
+    return l2 > 0.0f ? r : 0.0f;
+}
+
+/* v = normalize(v); 0 stays 0; non-finite components give NaN. */
+static inline void tg_normalize3(float *x, float *y, float *z)
+{
+    float k = tg_prescale(*x, *y, *z);
+    float sx = *x * k, sy = *y * k, sz = *z * k;
+    float r = tg_rlen(sx, sy, sz);
+    *x = sx * r;
+    *y = sy * r;
+    *z = sz * r;
+}
+
+/* 0 for finite a, b, c; NaN if any is NaN or infinite. */
+static inline float tg_poison(float a, float b, float c)
+{
+    return ((a - a) + (b - b)) + (c - c);
+}
+
+/* Clamp to [0, 1], keeping NaN (MAXPS/MINPS with the variable as second operand). */
+static inline float tg_clamp01(float v)
+{
+    return tg_min(1.0f, tg_max(0.0f, v));
+}
+
+static void st_position(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->wv[0];
+    for (size_t i = 0; i < n; i++) {
+        float x = b->x[i], y = b->y[i], z = b->z[i];
+        b->px[i] = ((x * m[0]) + (y * m[4])) + ((z * m[8]) + m[12]);
+        b->py[i] = ((x * m[1]) + (y * m[5])) + ((z * m[9]) + m[13]);
+        b->pz[i] = ((x * m[2]) + (y * m[6])) + ((z * m[10]) + m[14]);
+        b->pw[i] = ((x * m[3]) + (y * m[7])) + ((z * m[11]) + m[15]);
+    }
+}
+
+static void st_normal(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->nm[0];
+    for (size_t i = 0; i < n; i++) {
+        float x = b->nx[i], y = b->ny[i], z = b->nz[i];
+        b->cx[i] = ((x * m[0]) + (y * m[3])) + (z * m[6]);
+        b->cy[i] = ((x * m[1]) + (y * m[4])) + (z * m[7]);
+        b->cz[i] = ((x * m[2]) + (y * m[5])) + (z * m[8]);
+    }
+}
+
+/* The last blend weight: 1 - w0 - w1 - ..., subtracted in order. */
+static inline float tg_last_weight(const tg_block *b, uint32_t k, size_t i)
+{
+    float wl = 1.0f;
+    for (uint32_t j = 0; j < k; j++)
+        wl = wl - b->w[j][i];
+    return wl;
+}
+
+static void st_blend_position(const tg_plan *p, tg_block *b, size_t n)
+{
+    uint32_t k = p->nweights;
+    for (size_t i = 0; i < n; i++) {
+        float x = b->x[i], y = b->y[i], z = b->z[i];
+        float ax = 0.0f, ay = 0.0f, az = 0.0f, aw = 0.0f;
+        float wl = tg_last_weight(b, k, i);
+        for (uint32_t j = 0; j <= k; j++) {
+            const float *m = p->wv[j];
+            float wj = j < k ? b->w[j][i] : wl;
+            float qx = ((x * m[0]) + (y * m[4])) + ((z * m[8]) + m[12]);
+            float qy = ((x * m[1]) + (y * m[5])) + ((z * m[9]) + m[13]);
+            float qz = ((x * m[2]) + (y * m[6])) + ((z * m[10]) + m[14]);
+            float qw = ((x * m[3]) + (y * m[7])) + ((z * m[11]) + m[15]);
+            if (j == 0) {
+                ax = wj * qx, ay = wj * qy, az = wj * qz, aw = wj * qw;
+            } else {
+                ax = ax + wj * qx, ay = ay + wj * qy, az = az + wj * qz, aw = aw + wj * qw;
+            }
+        }
+        b->px[i] = ax, b->py[i] = ay, b->pz[i] = az, b->pw[i] = aw;
+    }
+}
+
+static void st_blend_normal(const tg_plan *p, tg_block *b, size_t n)
+{
+    uint32_t k = p->nweights;
+    for (size_t i = 0; i < n; i++) {
+        float x = b->nx[i], y = b->ny[i], z = b->nz[i];
+        float ax = 0.0f, ay = 0.0f, az = 0.0f;
+        float wl = tg_last_weight(b, k, i);
+        for (uint32_t j = 0; j <= k; j++) {
+            const float *m = p->nm[j];
+            float wj = j < k ? b->w[j][i] : wl;
+            float qx = ((x * m[0]) + (y * m[3])) + (z * m[6]);
+            float qy = ((x * m[1]) + (y * m[4])) + (z * m[7]);
+            float qz = ((x * m[2]) + (y * m[5])) + (z * m[8]);
+            if (j == 0) {
+                ax = wj * qx, ay = wj * qy, az = wj * qz;
+            } else {
+                ax = ax + wj * qx, ay = ay + wj * qy, az = az + wj * qz;
+            }
+        }
+        b->cx[i] = ax, b->cy[i] = ay, b->cz[i] = az;
+    }
+}
+
+static void st_divide_w(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < n; i++) {
+        float w = b->pw[i];
+        b->px[i] = b->px[i] / w;
+        b->py[i] = b->py[i] / w;
+        b->pz[i] = b->pz[i] / w;
+    }
+}
+
+static void st_normalize(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < n; i++)
+        tg_normalize3(&b->cx[i], &b->cy[i], &b->cz[i]);
+}
+
+static void st_rescale(const tg_plan *p, tg_block *b, size_t n)
+{
+    float f = p->rescale;
+    for (size_t i = 0; i < n; i++) {
+        b->cx[i] = b->cx[i] * f;
+        b->cy[i] = b->cy[i] * f;
+        b->cz[i] = b->cz[i] * f;
+    }
+}
+
+static void st_eye(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < n; i++) {
+        float x = b->px[i], y = b->py[i], z = b->pz[i];
+        tg_normalize3(&x, &y, &z);
+        b->ix[i] = x, b->iy[i] = y, b->iz[i] = z;
+    }
+}
+
+static void st_reflect(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < n; i++) {
+        float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
+        float ix = b->ix[i], iy = b->iy[i], iz = b->iz[i];
+        float d = ((nx * ix) + (ny * iy)) + (nz * iz);
+        float d2 = d + d;
+        b->rx[i] = ix - (d2 * nx);
+        b->ry[i] = iy - (d2 * ny);
+        b->rz[i] = iz - (d2 * nz);
+    }
+}
+
+static void st_reflect_minus_z(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < n; i++) {
+        float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
+        float d2 = nz + nz;
+        b->rx[i] = 0.0f - (d2 * nx);
+        b->ry[i] = 0.0f - (d2 * ny);
+        b->rz[i] = 1.0f - (d2 * nz);
+    }
+}
+
+static void st_reflect_doc(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < n; i++) {
+        float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
+        float d2 = nz + nz;
+        b->rx[i] = (d2 * nx) - 0.0f;
+        b->ry[i] = (d2 * ny) - 0.0f;
+        b->rz[i] = (d2 * nz) - 1.0f;
+    }
+}
+
+/* u = a/|(a,b,c)|, v = b/|(a,b,c)| mapped to [0,1] as 0.5*u + 0.5, with (0.5, 0.5) for the zero
+ * vector and NaN when R is not finite. The length keeps all three squares: near the singular
+ * point c -> 0 and a^2 + b^2 carries the length accurately, where the shortcut
+ * |R + (0,0,1)|^2 = 2(1 + rz) (valid only for unit R) loses every bit to cancellation. */
+static inline void tg_sphere(float a, float b, float c, float poison, float *u, float *v)
+{
+    float k = tg_prescale(a, b, c);
+    float sa = a * k, sb = b * k, sc = c * k;
+    float r = tg_rlen(sa, sb, sc);
+    *u = tg_clamp01((0.5f * (sa * r)) + 0.5f) + poison;
+    *v = tg_clamp01((0.5f * (sb * r)) + 0.5f) + poison;
+}
+
+static void st_sphere_gl(const tg_plan *p, tg_block *b, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        float rx = b->rx[i], ry = b->ry[i], rz = b->rz[i];
+        tg_sphere(rx, ry, rz + 1.0f, tg_poison(rx, ry, rz), &b->o[0][i], &b->o[1][i]);
+        b->o[2][i] = p->sphere_zw[0];
+        b->o[3][i] = p->sphere_zw[1];
+    }
+}
+
+static void st_sphere_lh(const tg_plan *p, tg_block *b, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        float rx = b->rx[i], ry = b->ry[i], rz = b->rz[i];
+        tg_sphere(rx, ry, rz - 1.0f, tg_poison(rx, ry, rz), &b->o[0][i], &b->o[1][i]);
+        b->o[2][i] = p->sphere_zw[0];
+        b->o[3][i] = p->sphere_zw[1];
+    }
+}
+
+static void st_src_tex(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (int c = 0; c < 4; c++)
+        for (size_t i = 0; i < n; i++)
+            b->o[c][i] = b->t[c][i];
+}
+
+static void st_src_vec(tg_block *b, size_t n, const float *x, const float *y, const float *z)
+{
+    for (size_t i = 0; i < n; i++) {
+        b->o[0][i] = x[i];
+        b->o[1][i] = y[i];
+        b->o[2][i] = z[i];
+        b->o[3][i] = 1.0f;
+    }
+}
+
+static void st_src_normal(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    st_src_vec(b, n, b->cx, b->cy, b->cz);
+}
+
+static void st_src_position(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    st_src_vec(b, n, b->px, b->py, b->pz);
+}
+
+static void st_src_reflect(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    st_src_vec(b, n, b->rx, b->ry, b->rz);
+}
+
+/* The DirectX 7 SDK sample's mapping, as in ApplySphereMapToObject():
+ *   tu = 0.5f * (1.0f + (nx*m11 + ny*m21 + nz*m31));
+ *   tv = 0.5f * (1.0f - (nx*m12 + ny*m22 + nz*m32));  with m = the 3x3 of World*View. */
+static inline void tg_sdk_uv(const float *m, float nx, float ny, float nz, float *tu, float *tv)
+{
+    *tu = 0.5f * (1.0f + (((nx * m[0]) + (ny * m[4])) + (nz * m[8])));
+    *tv = 0.5f * (1.0f - (((nx * m[1]) + (ny * m[5])) + (nz * m[9])));
+}
+
+static void st_sdk(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->wv[0];
+    for (size_t i = 0; i < n; i++) {
+        tg_sdk_uv(m, b->nx[i], b->ny[i], b->nz[i], &b->o[0][i], &b->o[1][i]);
+        b->o[2][i] = 0.0f;
+        b->o[3][i] = 1.0f;
+    }
+}
+
+/* LEGACY: the published loop including its z-check, which is wrong (vertices do not face away;
+ * polygons do) and costs a mispredicted branch. Skipped vertices keep their old output. */
+static void st_sdk_legacy(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->wv[0];
+    for (size_t i = 0; i < n; i++) {
+        float nx = b->nx[i], ny = b->ny[i], nz = b->nz[i];
+        if (((nx * m[2]) + (ny * m[6])) + (nz * m[10]) > 0.0f) {
+            b->skip[i] = 1;
+            continue;
+        }
+        b->skip[i] = 0;
+        tg_sdk_uv(m, nx, ny, nz, &b->o[0][i], &b->o[1][i]);
+        b->o[2][i] = 0.0f;
+        b->o[3][i] = 1.0f;
+    }
+}
+
+static void st_gl_coords(const tg_plan *p, tg_block *b, size_t n)
+{
+    for (int c = 0; c < 4; c++) {
+        const float *pl = p->planes[c];
+        float *o = b->o[c];
+        switch (p->gl_mode[c]) {
+        case TG_GL_NONE:
+            for (size_t i = 0; i < n; i++)
+                o[i] = b->t[c][i];
+            break;
+        case TG_GL_OBJECT_LINEAR:
+            for (size_t i = 0; i < n; i++)
+                o[i] = ((b->x[i] * pl[0]) + (b->y[i] * pl[1])) + ((b->z[i] * pl[2]) + pl[3]);
+            break;
+        case TG_GL_EYE_LINEAR:
+            for (size_t i = 0; i < n; i++)
+                o[i] = ((b->px[i] * pl[0]) + (b->py[i] * pl[1])) +
+                       ((b->pz[i] * pl[2]) + (b->pw[i] * pl[3]));
+            break;
+        case TG_GL_SPHERE_MAP:
+            break; /* written by TG_ST_SPHERE_GL */
+        case TG_GL_NORMAL_MAP: {
+            const float *src = c == 0 ? b->cx : c == 1 ? b->cy : b->cz;
+            for (size_t i = 0; i < n; i++)
+                o[i] = src[i];
+            break;
+        }
+        case TG_GL_REFLECTION_MAP: {
+            const float *src = c == 0 ? b->rx : c == 1 ? b->ry : b->rz;
+            for (size_t i = 0; i < n; i++)
+                o[i] = src[i];
+            break;
+        }
+        default:
+            break;
+        }
+    }
+}
+
+static void st_texmat(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->tex;
+    uint32_t k = p->tex_outputs;
+    for (size_t i = 0; i < n; i++) {
+        float v0 = b->o[0][i], v1 = b->o[1][i], v2 = b->o[2][i], v3 = b->o[3][i];
+        for (uint32_t c = 0; c < 4; c++)
+            b->o[c][i] = c < k ? ((v0 * m[c]) + (v1 * m[4 + c])) +
+                                     ((v2 * m[8 + c]) + (v3 * m[12 + c]))
+                               : 0.0f;
+    }
+}
+
+static void st_project(const tg_plan *p, tg_block *b, size_t n)
+{
+    uint32_t k = p->project_count;
+    for (size_t i = 0; i < n; i++) {
+        float q = b->o[k - 1][i];
+        for (uint32_t c = 0; c + 1 < k; c++)
+            b->o[c][i] = b->o[c][i] / q;
+        b->o[k - 1][i] = 1.0f;
+    }
+}
+
+const tg_stage_fn tg_stages_scalar[TG_ST_COUNT_] = {
+    [TG_ST_POSITION] = st_position,
+    [TG_ST_NORMAL] = st_normal,
+    [TG_ST_BLEND_POSITION] = st_blend_position,
+    [TG_ST_BLEND_NORMAL] = st_blend_normal,
+    [TG_ST_DIVIDE_W] = st_divide_w,
+    [TG_ST_NORMALIZE] = st_normalize,
+    [TG_ST_RESCALE] = st_rescale,
+    [TG_ST_EYE] = st_eye,
+    [TG_ST_REFLECT] = st_reflect,
+    [TG_ST_REFLECT_MINUS_Z] = st_reflect_minus_z,
+    [TG_ST_REFLECT_DOC] = st_reflect_doc,
+    [TG_ST_SPHERE_GL] = st_sphere_gl,
+    [TG_ST_SPHERE_LH] = st_sphere_lh,
+    [TG_ST_SRC_TEX] = st_src_tex,
+    [TG_ST_SRC_NORMAL] = st_src_normal,
+    [TG_ST_SRC_POSITION] = st_src_position,
+    [TG_ST_SRC_REFLECT] = st_src_reflect,
+    [TG_ST_SDK] = st_sdk,
+    [TG_ST_SDK_LEGACY] = st_sdk_legacy,
+    [TG_ST_GL_COORDS] = st_gl_coords,
+    [TG_ST_TEXMAT] = st_texmat,
+    [TG_ST_PROJECT] = st_project,
+};
+
+const char *const tg_stage_names[TG_ST_COUNT_] = {
+    [TG_ST_POSITION] = "transform-position",
+    [TG_ST_NORMAL] = "transform-normal",
+    [TG_ST_BLEND_POSITION] = "blend-position",
+    [TG_ST_BLEND_NORMAL] = "blend-normal",
+    [TG_ST_DIVIDE_W] = "divide-w",
+    [TG_ST_NORMALIZE] = "normalize",
+    [TG_ST_RESCALE] = "rescale-normal",
+    [TG_ST_EYE] = "eye-vector",
+    [TG_ST_REFLECT] = "reflect-local",
+    [TG_ST_REFLECT_MINUS_Z] = "reflect-nonlocal",
+    [TG_ST_REFLECT_DOC] = "reflect-nonlocal-doc",
+    [TG_ST_SPHERE_GL] = "spheremap-gl",
+    [TG_ST_SPHERE_LH] = "spheremap-lh",
+    [TG_ST_SRC_TEX] = "passthru",
+    [TG_ST_SRC_NORMAL] = "camera-normal",
+    [TG_ST_SRC_POSITION] = "camera-position",
+    [TG_ST_SRC_REFLECT] = "camera-reflection",
+    [TG_ST_SDK] = "sdk-spheremap",
+    [TG_ST_SDK_LEGACY] = "LEGACY-sdk-spheremap-zcheck",
+    [TG_ST_GL_COORDS] = "gl-coords",
+    [TG_ST_TEXMAT] = "texture-matrix",
+    [TG_ST_PROJECT] = "project",
+};

@@ -1,0 +1,32 @@
+# cmocka test suite. Every test program links the static library (so internal symbols are
+# reachable where a test needs them) and the double-precision oracle.
+cmocka_dep = dependency('cmocka')
+
+oracle_lib = static_library('oracle', 'oracle.c',
+  include_directories : inc,
+  dependencies : m_dep)
+
+unit_tests = {
+  'modes' : 'test_modes.c',
+  'policies' : 'test_policies.c',
+  'article' : 'test_article.c',
+  'hardcases' : 'test_hardcases.c',
+  'api' : 'test_api.c',
+  'streams' : 'test_streams.c',
+}
+
+foreach name, src : unit_tests
+  exe = executable('test_' + name, src, 'testutil.c',
+    include_directories : [inc, include_directories('../src')],
+    link_with : [libtexgen_static, oracle_lib],
+    dependencies : [cmocka_dep, m_dep])
+  test(name, exe, timeout : 120)
+endforeach
+
+nm = find_program('nm', required : false)
+if nm.found()
+  test('symbols', find_program('check_symbols.sh'),
+    args : [libtexgen.get_shared_lib(), libtexgen_static, nm.full_path()])
+endif
+
+test('cli', find_program('test_cli.sh'), args : [texgen_exe], timeout : 120)

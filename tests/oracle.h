@@ -1,0 +1,25 @@
+/* oracle.h - independent double-precision oracle for the tests.
+ *
+ * Computes, from the formulas documented in include/texgen.h and docs (D3D and GL
+ * fixed-function texgen), the texture coordinate of one vertex in double precision. It shares
+ * no code with src/: it reads a tg_state only as plain data. */
+#ifndef TG_TEST_ORACLE_H
+#define TG_TEST_ORACLE_H
+
+#include "texgen.h"
+
+typedef struct oracle_vertex {
+    double x, y, z;       /* object-space position, w = 1 */
+    double nx, ny, nz;    /* object-space normal */
+    double w[3];          /* blend weights (first st->vertex_blend used) */
+    double tex[4];        /* input texcoord */
+    unsigned tex_count;   /* 0..4 */
+    double old_uv[2];     /* previous output of the legacy SDK loop (kept for skipped vertices) */
+} oracle_vertex;
+
+/* The 4-component output vector of one vertex (components the state leaves meaningless are
+ * whatever the documented padding gives). Returns 0, or -1 if the state is one the library must
+ * reject (so a test can cross-check the error). */
+int oracle_eval(const tg_state *st, const oracle_vertex *v, double out[4]);
+
+#endif
