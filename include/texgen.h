@@ -448,8 +448,29 @@ enum {
 
 /* Features of the running CPU (detected once, thread-safe). */
 TG_API uint32_t tg_cpu_flags(void);
-/* The ISA that tg_run_* use. */
+/* Is `isa` usable on this CPU and OS? SSE2: SSE2. AVX2: AVX, AVX2 and FMA (FMA is checked
+ * apart from AVX2) with the OS saving YMM state. AVX512: F, VL and DQ with ZMM state, plus
+ * everything AVX2 needs. Scalar: always. */
+TG_API int tg_isa_supported(tg_isa isa);
+/* The best ISA this CPU supports. */
+TG_API tg_isa tg_isa_best(void);
+/* The ISA that tg_run_* use: min(tg_isa_best(), cap). */
 TG_API tg_isa tg_isa_active(void);
+/* The cap: at first use it is read from the environment variable TEXGEN_ISA
+ * (scalar|sse2|avx2|avx512; unset or unknown values mean no cap), and tg_isa_set_cap changes
+ * it. Cumulative: `avx2` means "at most AVX2"; a cap above what the CPU has changes nothing.
+ * tg_isa_set_cap returns TG_ERR_ENUM for values outside tg_isa. Thread-safe: runs already in
+ * progress finish on the ISA they started with. */
+TG_API tg_isa tg_isa_cap(void);
+TG_API tg_status tg_isa_set_cap(tg_isa cap);
+/* Make a plan run on exactly `isa`, whatever the cap (for tests and benchmarks). Refused with
+ * TG_ERR_UNSUPPORTED, the plan unchanged, where the CPU lacks it; TG_ERR_ENUM for unknown
+ * values. Call it before the plan is shared between threads. */
+TG_API tg_status tg_plan_set_isa(tg_plan *plan, tg_isa isa);
+/* The ISA a plan runs on now (its forced ISA, else tg_isa_active()). */
+TG_API tg_isa tg_plan_isa(const tg_plan *plan);
+/* The plan's tier (from tg_state.tier). */
+TG_API tg_tier tg_plan_tier(const tg_plan *plan);
 /* "scalar", "sse2", "avx2", "avx512"; "unknown" for other values. */
 TG_API const char *tg_isa_name(tg_isa isa);
 

@@ -118,11 +118,38 @@ static void pad_tex(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
     }
 }
 
-static void run_stages(const tg_plan *p, tg_block *b, size_t n)
+/* SIMD stages run over whole vectors: clear the lanes of a partial block's inputs past n so
+ * they compute on defined values (never stored). TG_BLOCK is a multiple of every width. */
+#define TG_LANES 16
+static void zero_tail(float *a, size_t n)
 {
-    const tg_stage_fn *tbl = tg_active_stages();
+    size_t end = (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
+    for (size_t i = n; i < end; i++)
+        a[i] = 0.0f;
+}
+
+static void finish_load(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
+{
+    if (n % TG_LANES) {
+        if (p->needs & TG_NEED_POSITION) {
+            zero_tail(b->x, n), zero_tail(b->y, n), zero_tail(b->z, n);
+        }
+        if (p->needs & TG_NEED_NORMAL) {
+            zero_tail(b->nx, n), zero_tail(b->ny, n), zero_tail(b->nz, n);
+        }
+        for (uint32_t j = 0; j < p->nweights; j++)
+            zero_tail(b->w[j], n);
+        for (uint32_t j = 0; j < k; j++)
+            zero_tail(b->t[j], n);
+    }
+    size_t lanes = (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
+    pad_tex(p, b, k, lanes);
+}
+
+static void run_stages(const tg_kernels *kern, const tg_plan *p, tg_block *b, size_t n)
+{
     for (uint32_t s = 0; s < p->nstages; s++)
-        tbl[p->stages[s]](p, b, n);
+        kern->stage[p->stages[s]](p, b, n);
 }
 
 tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
@@ -161,6 +188,11 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
             if (ranges_overlap(ro[c], ro[d]))
                 return TG_ERR_OVERLAP;
 
+    const tg_kernels *kern = tg_kernels_for(p);
+    if (p->fused != TG_FUSED_NONE && kern->fused[p->fused]) {
+        kern->fused[p->fused](p, in, out, n);
+        return TG_OK;
+    }
     tg_block b;
     uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
     for (size_t base = 0; base < n; base += TG_BLOCK) {
@@ -180,8 +212,8 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
             memcpy(b.w[j], in->weight[j] + base, bytes);
         for (uint32_t j = 0; j < k; j++)
             memcpy(b.t[j], in->tex[j] + base, bytes);
-        pad_tex(p, &b, k, m);
-        run_stages(p, &b, m);
+        finish_load(p, &b, k, m);
+        run_stages(kern, p, &b, m);
         if (p->legacy) {
             for (uint32_t c = 0; c < out->count; c++)
                 for (size_t i = 0; i < m; i++)
@@ -299,6 +331,7 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
             ftex = f;
     }
 
+    const tg_kernels *kern = tg_kernels_for(p);
     tg_block b;
     uint32_t k = ftex ? in->tex_count : 0;
     unsigned char *obase = (unsigned char *)out->base + out->offset;
@@ -319,8 +352,8 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
                 gather(b.w[j], fw, j, base, m);
         for (uint32_t j = 0; j < k; j++)
             gather(b.t[j], ftex, j, base, m);
-        pad_tex(p, &b, k, m);
-        run_stages(p, &b, m);
+        finish_load(p, &b, k, m);
+        run_stages(kern, p, &b, m);
         unsigned char *dst = obase + base * out->stride;
         for (size_t i = 0; i < m; i++, dst += out->stride) {
             if (p->legacy && b.skip[i])

@@ -1,14 +1,18 @@
-/* cpu.c - CPU feature detection and the active stage table.
+/* cpu.c - CPU feature detection, the ISA cap, and the choice of kernel table.
  *
  * Compiled with baseline flags only: nothing here may use an instruction the CPU might lack.
  * Detection checks the maximum CPUID leaf before reading leaf 7, OSXSAVE before XGETBV, and
- * the OS-saved state (YMM: XCR0 bits 1-2; ZMM: bits 1-2 and 5-7) before reporting AVX or
- * AVX-512 as usable. FMA is reported apart from AVX2. */
+ * the OS-saved state (YMM: XCR0 bits 1-2; ZMM: bits 1-2 and 5-7) before an ISA is usable. FMA
+ * is checked apart from AVX2. Detection and the cap are published with atomics: racing first
+ * calls compute the same values, so no lock is needed. */
 #include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "internal.h"
 
 #if defined(__x86_64__) || defined(__i386__)
+#define TG_X86 1
 #include <cpuid.h>
 
 static uint64_t xgetbv0(void)
@@ -30,18 +34,17 @@ static uint32_t detect(void)
         f |= TG_CPU_SSE2;
     if (c & (1u << 19))
         f |= TG_CPU_SSE41;
-    int osxsave = (c & (1u << 27)) != 0;
-    int avx = (c & (1u << 28)) != 0;
-    int fma = (c & (1u << 12)) != 0;
-    uint64_t xcr0 = osxsave ? xgetbv0() : 0;
-    if ((xcr0 & 0x6) == 0x6)
-        f |= TG_CPU_OS_YMM;
-    if ((xcr0 & 0xE6) == 0xE6)
-        f |= TG_CPU_OS_ZMM;
-    if (avx)
+    if (c & (1u << 28))
         f |= TG_CPU_AVX;
-    if (fma)
+    if (c & (1u << 12))
         f |= TG_CPU_FMA;
+    if (c & (1u << 27)) { /* OSXSAVE: XGETBV is available */
+        uint64_t xcr0 = xgetbv0();
+        if ((xcr0 & 0x6) == 0x6)
+            f |= TG_CPU_OS_YMM;
+        if ((xcr0 & 0xE6) == 0xE6)
+            f |= TG_CPU_OS_ZMM;
+    }
     if (max >= 7) {
         __cpuid_count(7, 0, a, b, c, d);
         if (b & (1u << 5))
@@ -58,28 +61,93 @@ static uint32_t detect(void)
     return f;
 }
 #else
+#define TG_X86 0
 static uint32_t detect(void)
 {
     return 0;
 }
 #endif
 
-/* 0 means "not detected yet"; bit 31 marks a completed detection. */
-static _Atomic uint32_t cpu_flags;
+#define TG_DETECTED 0x80000000u
+static _Atomic uint32_t cpu_flags; /* 0: not detected yet */
 
 uint32_t tg_cpu_flags(void)
 {
     uint32_t f = atomic_load_explicit(&cpu_flags, memory_order_acquire);
     if (!f) {
-        f = detect() | 0x80000000u; /* racing threads compute the same value */
+        f = detect() | TG_DETECTED;
         atomic_store_explicit(&cpu_flags, f, memory_order_release);
     }
-    return f & 0x7FFFFFFFu;
+    return f & ~TG_DETECTED;
+}
+
+int tg_isa_supported(tg_isa isa)
+{
+    uint32_t f = tg_cpu_flags();
+    const uint32_t avx2 = TG_CPU_AVX | TG_CPU_AVX2 | TG_CPU_FMA | TG_CPU_OS_YMM;
+    const uint32_t avx512 = avx2 | TG_CPU_AVX512F | TG_CPU_AVX512VL | TG_CPU_AVX512DQ |
+                            TG_CPU_OS_ZMM;
+    if (!TG_X86 && isa != TG_ISA_SCALAR)
+        return 0;
+    switch (isa) {
+    case TG_ISA_SCALAR:
+        return 1;
+    case TG_ISA_SSE2:
+        return (f & TG_CPU_SSE2) != 0;
+    case TG_ISA_AVX2:
+        return (f & avx2) == avx2 && (f & TG_CPU_SSE2);
+    case TG_ISA_AVX512:
+        return (f & avx512) == avx512 && (f & TG_CPU_SSE2);
+    }
+    return 0;
+}
+
+tg_isa tg_isa_best(void)
+{
+    for (int i = TG_ISA_AVX512; i > TG_ISA_SCALAR; i--)
+        if (tg_isa_supported((tg_isa)i))
+            return (tg_isa)i;
+    return TG_ISA_SCALAR;
+}
+
+static int parse_isa(const char *s, tg_isa *out)
+{
+    static const char *const names[] = {"scalar", "sse2", "avx2", "avx512"};
+    for (int i = 0; i < 4; i++)
+        if (s && strcmp(s, names[i]) == 0) {
+            *out = (tg_isa)i;
+            return 1;
+        }
+    return 0;
+}
+
+static _Atomic int isa_cap = -1; /* -1: not read from the environment yet */
+
+tg_isa tg_isa_cap(void)
+{
+    int c = atomic_load_explicit(&isa_cap, memory_order_acquire);
+    if (c < 0) {
+        tg_isa e;
+        int v = parse_isa(getenv("TEXGEN_ISA"), &e) ? (int)e : (int)TG_ISA_AVX512;
+        int expected = -1;
+        atomic_compare_exchange_strong(&isa_cap, &expected, v);
+        c = atomic_load_explicit(&isa_cap, memory_order_acquire);
+    }
+    return (tg_isa)c;
+}
+
+tg_status tg_isa_set_cap(tg_isa cap)
+{
+    if ((unsigned)cap > TG_ISA_AVX512)
+        return TG_ERR_ENUM;
+    atomic_store_explicit(&isa_cap, (int)cap, memory_order_release);
+    return TG_OK;
 }
 
 tg_isa tg_isa_active(void)
 {
-    return TG_ISA_SCALAR;
+    tg_isa best = tg_isa_best(), cap = tg_isa_cap();
+    return cap < best ? cap : best;
 }
 
 const char *tg_isa_name(tg_isa isa)
@@ -97,7 +165,50 @@ const char *tg_isa_name(tg_isa isa)
     return "unknown";
 }
 
-const tg_stage_fn *tg_active_stages(void)
+const tg_kernels *tg_kernels_of(tg_isa isa, tg_tier tier)
 {
-    return tg_stages_scalar;
+#if TG_X86
+    switch (isa) {
+    case TG_ISA_SSE2:
+        return &tg_kernels_sse2[tier];
+    case TG_ISA_AVX2:
+        return &tg_kernels_avx2[tier];
+    case TG_ISA_AVX512:
+        return &tg_kernels_avx512[tier];
+    default:
+        break;
+    }
+#else
+    (void)isa, (void)tier;
+#endif
+    return &tg_kernels_scalar;
+}
+
+tg_isa tg_plan_isa(const tg_plan *p)
+{
+    if (!p)
+        return tg_isa_active();
+    return p->forced_isa >= 0 ? (tg_isa)p->forced_isa : tg_isa_active();
+}
+
+tg_tier tg_plan_tier(const tg_plan *p)
+{
+    return p ? p->tier : TG_TIER_EXACT;
+}
+
+const tg_kernels *tg_kernels_for(const tg_plan *p)
+{
+    return tg_kernels_of(tg_plan_isa(p), p->tier);
+}
+
+tg_status tg_plan_set_isa(tg_plan *p, tg_isa isa)
+{
+    if (!p)
+        return TG_ERR_NULL;
+    if ((unsigned)isa > TG_ISA_AVX512)
+        return TG_ERR_ENUM;
+    if (!tg_isa_supported(isa))
+        return TG_ERR_UNSUPPORTED;
+    p->forced_isa = (int)isa;
+    return TG_OK;
 }

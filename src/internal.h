@@ -58,6 +58,14 @@ typedef enum tg_stage {
     TG_ST_COUNT_
 } tg_stage;
 
+/* Fused kernels: whole plans with their own loop over caller memory. */
+typedef enum tg_fused {
+    TG_FUSED_NONE,
+    TG_FUSED_SDK,        /* TG_ST_SDK alone */
+    TG_FUSED_SDK_LEGACY, /* TG_ST_SDK_LEGACY alone: masked store keeps skipped outputs */
+    TG_FUSED_COUNT_
+} tg_fused;
+
 #define TG_MAX_STAGES 16
 
 /* Which input streams a plan reads. */
@@ -84,20 +92,39 @@ struct tg_plan {
     float planes[4][4];      /* GL: the plane used by each linear coordinate */
     int legacy;              /* the legacy SDK loop: store honours skip[] */
     int gl_pad;              /* pad the input texcoord the GL way (0,0,0,1) instead of D3D's */
+    tg_tier tier;
+    int forced_isa;          /* -1, or the tg_isa this plan must run on */
+    tg_fused fused;          /* a fused kernel that replaces the stages for SoA runs */
     uint32_t nstages;
     tg_stage stages[TG_MAX_STAGES];
     char desc[256];
 };
 
 typedef void (*tg_stage_fn)(const tg_plan *p, tg_block *b, size_t n);
+/* A fused kernel runs a whole plan straight from caller SoA memory to caller SoA memory,
+ * tails included (arguments already validated). */
+typedef void (*tg_fused_fn)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                            size_t n);
 
-/* The scalar reference table (ref.c). Entries are never NULL. */
-extern const tg_stage_fn tg_stages_scalar[TG_ST_COUNT_];
+/* One ISA's kernels for one tier. Every stage entry is non-NULL. */
+typedef struct tg_kernels {
+    tg_stage_fn stage[TG_ST_COUNT_];
+    tg_fused_fn fused[TG_FUSED_COUNT_];
+} tg_kernels;
+
+/* The scalar reference (ref.c): the exact tier, used for every tier. */
+extern const tg_kernels tg_kernels_scalar;
+/* Per-ISA tables, one per tier (src/x86/stages_<isa>.c). */
+extern const tg_kernels tg_kernels_sse2[3];
+extern const tg_kernels tg_kernels_avx2[3];
+extern const tg_kernels tg_kernels_avx512[3];
 /* Stage names for tg_plan_describe. */
 extern const char *const tg_stage_names[TG_ST_COUNT_];
 
-/* The stage table of the active ISA (cpu.c). */
-const tg_stage_fn *tg_active_stages(void);
+/* The kernels a plan runs with: its forced ISA if set, else the active one, at its tier. */
+const tg_kernels *tg_kernels_for(const tg_plan *p);
+/* The table of one ISA and tier (no CPU check). */
+const tg_kernels *tg_kernels_of(tg_isa isa, tg_tier tier);
 
 /* Matrix helpers (mat.c). Row-vector convention: c = a * b applies a first. */
 int tg_mat_finite(const float *m, size_t n);

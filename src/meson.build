@@ -6,7 +6,16 @@ libtexgen_sources = files(
   'ref.c',
 )
 
+isa_objects = []
+if host_machine.cpu_family() in ['x86', 'x86_64']
+  subdir('x86')
+  foreach l : isa_libs
+    isa_objects += l.extract_all_objects(recursive : false)
+  endforeach
+endif
+
 libtexgen = both_libraries('texgen', libtexgen_sources,
+  objects : isa_objects,
   include_directories : inc,
   dependencies : m_dep,
   version : meson.project_version(),

@@ -373,11 +373,17 @@ tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
     if (!p)
         return TG_ERR_NOMEM;
     p->api = st->api;
+    p->tier = st->tier;
+    p->forced_isa = -1;
     tg_status s = st->api == TG_API_D3D ? compile_d3d(st, p) : compile_gl(st, p);
     if (s != TG_OK) {
         free(p);
         return s;
     }
+    if (p->nstages == 1 && p->stages[0] == TG_ST_SDK)
+        p->fused = TG_FUSED_SDK;
+    else if (p->nstages == 1 && p->stages[0] == TG_ST_SDK_LEGACY)
+        p->fused = TG_FUSED_SDK_LEGACY;
     describe(p);
     *plan = p;
     return TG_OK;

@@ -386,7 +386,41 @@ static void st_project(const tg_plan *p, tg_block *b, size_t n)
     }
 }
 
-const tg_stage_fn tg_stages_scalar[TG_ST_COUNT_] = {
+/* Fused: the SDK mapping straight over caller SoA memory. */
+static void fused_sdk(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+{
+    const float *m = p->wv[0];
+    float pad[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    for (size_t i = 0; i < n; i++) {
+        tg_sdk_uv(m, in->nx[i], in->ny[i], in->nz[i], &pad[0], &pad[1]);
+        for (uint32_t c = 0; c < out->count; c++)
+            out->c[c][i] = pad[c];
+    }
+}
+
+/* LEGACY: ApplySphereMapToObject() as published, over SoA: a real branch per vertex. */
+static void fused_sdk_legacy(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                             size_t n)
+{
+    const float *m = p->wv[0];
+    float pad[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    for (size_t i = 0; i < n; i++) {
+        float nx = in->nx[i], ny = in->ny[i], nz = in->nz[i];
+        /* Check the z-component, to skip any vertices that face backwards */
+        if (((nx * m[2]) + (ny * m[6])) + (nz * m[10]) > 0.0f)
+            continue;
+        tg_sdk_uv(m, nx, ny, nz, &pad[0], &pad[1]);
+        for (uint32_t c = 0; c < out->count; c++)
+            out->c[c][i] = pad[c];
+    }
+}
+
+const tg_kernels tg_kernels_scalar = {
+    .fused = {
+        [TG_FUSED_SDK] = fused_sdk,
+        [TG_FUSED_SDK_LEGACY] = fused_sdk_legacy,
+    },
+    .stage = {
     [TG_ST_POSITION] = st_position,
     [TG_ST_NORMAL] = st_normal,
     [TG_ST_BLEND_POSITION] = st_blend_position,
@@ -409,7 +443,7 @@ const tg_stage_fn tg_stages_scalar[TG_ST_COUNT_] = {
     [TG_ST_GL_COORDS] = st_gl_coords,
     [TG_ST_TEXMAT] = st_texmat,
     [TG_ST_PROJECT] = st_project,
-};
+    }};
 
 const char *const tg_stage_names[TG_ST_COUNT_] = {
     [TG_ST_POSITION] = "transform-position",

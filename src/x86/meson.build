@@ -1,0 +1,14 @@
+# One static library per ISA, each with its own flags; no ISA flag reaches shared code.
+# LTO stays off for these objects: GCC's LTO merges per-file target flags.
+isa_flags = {
+  'sse2' : ['-msse2'],
+  'avx2' : ['-mavx2', '-mfma'],
+  'avx512' : ['-mavx512f', '-mavx512vl', '-mavx512dq', '-mavx2', '-mfma'],
+}
+isa_libs = []
+foreach isa, flags : isa_flags
+  isa_libs += static_library('texgen_' + isa, 'stages_' + isa + '.c',
+    include_directories : [inc, include_directories('..')],
+    c_args : flags + ['-fno-lto'],
+    pic : true)
+endforeach

@@ -1,0 +1,571 @@
+/* stages_body.h - one body for every SIMD stage and fused kernel, for every ISA and tier.
+ *
+ * Included by stages_<isa>.c after vec_<isa>.h, once per tier with TG_TIER defined as 0
+ * (exact), 1 (fast) or 2 (approx). In the exact tier every expression below is the scalar
+ * reference's (src/ref.c) expression, operation for operation: mad(a, b, c) is (a*b) + c,
+ * nmad(a, b, c) is c - (a*b), rlen is 1/sqrt, and IEEE addition and multiplication are
+ * commutative, so the results are bit-identical. The fast tier fuses mad/nmad into FMA (where
+ * the ISA has it) and refines the rsqrt estimate with one Newton-Raphson step; approx uses the
+ * raw estimate.
+ *
+ * Stages work on tg_block arrays, which are 64-byte aligned and TG_BLOCK long (a multiple of
+ * every vector width), over n rounded up to the vector width: the lanes past n hold zeros
+ * written by the loader and are never stored. Fused kernels read and write caller memory and
+ * handle their tails themselves.
+ */
+
+#define TG_CAT2(a, b) a##_##b
+#define TG_CAT(a, b) TG_CAT2(a, b)
+#define FN(name) TG_CAT(TG_CAT(name, TG_ISA_SUFFIX), TG_TIER)
+
+/* (a*b) + c */
+static inline tg_v FN(mad)(tg_v a, tg_v b, tg_v c)
+{
+#if TG_TIER == 0
+    return v_add(v_mul(a, b), c);
+#else
+    return v_madd(a, b, c);
+#endif
+}
+
+/* c - (a*b) */
+static inline tg_v FN(nmad)(tg_v a, tg_v b, tg_v c)
+{
+#if TG_TIER == 0
+    return v_sub(c, v_mul(a, b));
+#else
+    return v_nmadd(a, b, c);
+#endif
+}
+
+/* The power-of-two prescale of ref.c's tg_prescale. */
+static inline tg_v FN(prescale)(tg_v x, tg_v y, tg_v z)
+{
+    tg_v s = v_max(v_max(v_abs(x), v_abs(y)), v_abs(z));
+    tg_v k = v_sel(v_gt(s, v_set1(0x1p50f)), v_set1(0x1p-100f), v_set1(1.0f));
+    return v_sel(v_lt(s, v_set1(0x1p-50f)), v_set1(0x1p100f), k);
+}
+
+/* 1/|v| of a prescaled v; 0 for the zero vector. */
+static inline tg_v FN(rlen)(tg_v x, tg_v y, tg_v z)
+{
+    /* l2 = ((x*x) + (y*y)) + (z*z) */
+    tg_v l2 = FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y)));
+#if TG_TIER == 0
+    tg_v r = v_div(v_set1(1.0f), v_sqrt(l2));
+#elif TG_TIER == 1
+    /* r = e * (1.5 - 0.5 * l2 * e * e), one Newton-Raphson step */
+    tg_v e = v_rsqrt_est(l2);
+    tg_v h = v_mul(v_mul(v_set1(0.5f), l2), e);
+    tg_v r = v_mul(e, FN(nmad)(h, e, v_set1(1.5f)));
+#else
+    tg_v r = v_rsqrt_est(l2);
+#endif
+    return v_sel(v_gt(l2, v_set1(0.0f)), r, v_set1(0.0f));
+}
+
+static inline void FN(normalize3)(tg_v *x, tg_v *y, tg_v *z)
+{
+    tg_v k = FN(prescale)(*x, *y, *z);
+    tg_v sx = v_mul(*x, k), sy = v_mul(*y, k), sz = v_mul(*z, k);
+    tg_v r = FN(rlen)(sx, sy, sz);
+    *x = v_mul(sx, r);
+    *y = v_mul(sy, r);
+    *z = v_mul(sz, r);
+}
+
+/* Lane count of a block stage: n rounded up to the vector width. */
+static inline size_t FN(lanes)(size_t n)
+{
+    return (n + TG_VW - 1) & ~(size_t)(TG_VW - 1);
+}
+
+/* ((x*m0) + (y*m1)) + ((z*m2) + m3): a position row (w = 1). */
+static inline tg_v FN(row4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2, float m3)
+{
+    return v_add(FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))),
+                 FN(mad)(z, v_set1(m2), v_set1(m3)));
+}
+
+/* ((x*m0) + (y*m1)) + (z*m2) */
+static inline tg_v FN(row3)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2)
+{
+    return FN(mad)(z, v_set1(m2), FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))));
+}
+
+static void FN(st_position)(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->wv[0];
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v x = v_load(b->x + i), y = v_load(b->y + i), z = v_load(b->z + i);
+        v_store(b->px + i, FN(row4)(x, y, z, m[0], m[4], m[8], m[12]));
+        v_store(b->py + i, FN(row4)(x, y, z, m[1], m[5], m[9], m[13]));
+        v_store(b->pz + i, FN(row4)(x, y, z, m[2], m[6], m[10], m[14]));
+        v_store(b->pw + i, FN(row4)(x, y, z, m[3], m[7], m[11], m[15]));
+    }
+}
+
+static void FN(st_normal)(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->nm[0];
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v x = v_load(b->nx + i), y = v_load(b->ny + i), z = v_load(b->nz + i);
+        v_store(b->cx + i, FN(row3)(x, y, z, m[0], m[3], m[6]));
+        v_store(b->cy + i, FN(row3)(x, y, z, m[1], m[4], m[7]));
+        v_store(b->cz + i, FN(row3)(x, y, z, m[2], m[5], m[8]));
+    }
+}
+
+/* wl = 1 - w0 - w1 - ..., in order */
+static inline tg_v FN(last_weight)(const tg_block *b, uint32_t k, size_t i)
+{
+    tg_v wl = v_set1(1.0f);
+    for (uint32_t j = 0; j < k; j++)
+        wl = v_sub(wl, v_load(b->w[j] + i));
+    return wl;
+}
+
+static void FN(st_blend_position)(const tg_plan *p, tg_block *b, size_t n)
+{
+    uint32_t k = p->nweights;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v x = v_load(b->x + i), y = v_load(b->y + i), z = v_load(b->z + i);
+        tg_v wl = FN(last_weight)(b, k, i);
+        tg_v a[4];
+        for (uint32_t j = 0; j <= k; j++) {
+            const float *m = p->wv[j];
+            tg_v wj = j < k ? v_load(b->w[j] + i) : wl;
+            for (int c = 0; c < 4; c++) {
+                tg_v q = FN(row4)(x, y, z, m[c], m[4 + c], m[8 + c], m[12 + c]);
+                a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
+            }
+        }
+        v_store(b->px + i, a[0]);
+        v_store(b->py + i, a[1]);
+        v_store(b->pz + i, a[2]);
+        v_store(b->pw + i, a[3]);
+    }
+}
+
+static void FN(st_blend_normal)(const tg_plan *p, tg_block *b, size_t n)
+{
+    uint32_t k = p->nweights;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v x = v_load(b->nx + i), y = v_load(b->ny + i), z = v_load(b->nz + i);
+        tg_v wl = FN(last_weight)(b, k, i);
+        tg_v a[3];
+        for (uint32_t j = 0; j <= k; j++) {
+            const float *m = p->nm[j];
+            tg_v wj = j < k ? v_load(b->w[j] + i) : wl;
+            for (int c = 0; c < 3; c++) {
+                tg_v q = FN(row3)(x, y, z, m[c], m[3 + c], m[6 + c]);
+                a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
+            }
+        }
+        v_store(b->cx + i, a[0]);
+        v_store(b->cy + i, a[1]);
+        v_store(b->cz + i, a[2]);
+    }
+}
+
+static void FN(st_divide_w)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v w = v_load(b->pw + i);
+        v_store(b->px + i, v_div(v_load(b->px + i), w));
+        v_store(b->py + i, v_div(v_load(b->py + i), w));
+        v_store(b->pz + i, v_div(v_load(b->pz + i), w));
+    }
+}
+
+static void FN(st_normalize)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v x = v_load(b->cx + i), y = v_load(b->cy + i), z = v_load(b->cz + i);
+        FN(normalize3)(&x, &y, &z);
+        v_store(b->cx + i, x);
+        v_store(b->cy + i, y);
+        v_store(b->cz + i, z);
+    }
+}
+
+static void FN(st_rescale)(const tg_plan *p, tg_block *b, size_t n)
+{
+    tg_v f = v_set1(p->rescale);
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        v_store(b->cx + i, v_mul(v_load(b->cx + i), f));
+        v_store(b->cy + i, v_mul(v_load(b->cy + i), f));
+        v_store(b->cz + i, v_mul(v_load(b->cz + i), f));
+    }
+}
+
+static void FN(st_eye)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v x = v_load(b->px + i), y = v_load(b->py + i), z = v_load(b->pz + i);
+        FN(normalize3)(&x, &y, &z);
+        v_store(b->ix + i, x);
+        v_store(b->iy + i, y);
+        v_store(b->iz + i, z);
+    }
+}
+
+static void FN(st_reflect)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
+        tg_v ix = v_load(b->ix + i), iy = v_load(b->iy + i), iz = v_load(b->iz + i);
+        /* d = ((nx*ix) + (ny*iy)) + (nz*iz); R = I - 2d N */
+        tg_v d = FN(mad)(nz, iz, FN(mad)(nx, ix, v_mul(ny, iy)));
+        tg_v d2 = v_add(d, d);
+        v_store(b->rx + i, FN(nmad)(d2, nx, ix));
+        v_store(b->ry + i, FN(nmad)(d2, ny, iy));
+        v_store(b->rz + i, FN(nmad)(d2, nz, iz));
+    }
+}
+
+static void FN(st_reflect_minus_z)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
+        tg_v d2 = v_add(nz, nz);
+        v_store(b->rx + i, FN(nmad)(d2, nx, zero));
+        v_store(b->ry + i, FN(nmad)(d2, ny, zero));
+        v_store(b->rz + i, FN(nmad)(d2, nz, one));
+    }
+}
+
+static void FN(st_reflect_doc)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
+        tg_v d2 = v_add(nz, nz);
+        v_store(b->rx + i, v_sub(v_mul(d2, nx), zero));
+        v_store(b->ry + i, v_sub(v_mul(d2, ny), zero));
+        v_store(b->rz + i, v_sub(v_mul(d2, nz), one));
+    }
+}
+
+/* ref.c's tg_sphere: (0.5 a/|v| + 0.5, 0.5 b/|v| + 0.5), clamped, NaN-poisoned. */
+static inline void FN(sphere)(tg_v a, tg_v bb, tg_v c, tg_v poison, tg_v *u, tg_v *v)
+{
+    tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
+    tg_v k = FN(prescale)(a, bb, c);
+    tg_v sa = v_mul(a, k), sb = v_mul(bb, k), sc = v_mul(c, k);
+    tg_v r = FN(rlen)(sa, sb, sc);
+    *u = v_add(v_min(one, v_max(zero, FN(mad)(half, v_mul(sa, r), half))), poison);
+    *v = v_add(v_min(one, v_max(zero, FN(mad)(half, v_mul(sb, r), half))), poison);
+}
+
+/* ((a - a) + (b - b)) + (c - c): 0 for finite lanes, NaN otherwise */
+static inline tg_v FN(poison)(tg_v a, tg_v b, tg_v c)
+{
+    return v_add(v_add(v_sub(a, a), v_sub(b, b)), v_sub(c, c));
+}
+
+static inline void FN(sphere_stage)(const tg_plan *p, tg_block *b, size_t n, float cz)
+{
+    tg_v z2 = v_set1(p->sphere_zw[0]), w2 = v_set1(p->sphere_zw[1]), off = v_set1(cz);
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v rx = v_load(b->rx + i), ry = v_load(b->ry + i), rz = v_load(b->rz + i);
+        tg_v u, v;
+        FN(sphere)(rx, ry, v_add(rz, off), FN(poison)(rx, ry, rz), &u, &v);
+        v_store(b->o[0] + i, u);
+        v_store(b->o[1] + i, v);
+        v_store(b->o[2] + i, z2);
+        v_store(b->o[3] + i, w2);
+    }
+}
+
+/* rz + 1 (GL) and rz - 1 == rz + (-1) (LH mirror; IEEE a - b is a + (-b) exactly). */
+static void FN(st_sphere_gl)(const tg_plan *p, tg_block *b, size_t n)
+{
+    FN(sphere_stage)(p, b, n, 1.0f);
+}
+
+static void FN(st_sphere_lh)(const tg_plan *p, tg_block *b, size_t n)
+{
+    FN(sphere_stage)(p, b, n, -1.0f);
+}
+
+static void FN(st_src_tex)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    for (int c = 0; c < 4; c++)
+        for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
+            v_store(b->o[c] + i, v_load(b->t[c] + i));
+}
+
+static inline void FN(src_vec)(tg_block *b, size_t n, const float *x, const float *y,
+                               const float *z)
+{
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        v_store(b->o[0] + i, v_load(x + i));
+        v_store(b->o[1] + i, v_load(y + i));
+        v_store(b->o[2] + i, v_load(z + i));
+        v_store(b->o[3] + i, v_set1(1.0f));
+    }
+}
+
+static void FN(st_src_normal)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    FN(src_vec)(b, n, b->cx, b->cy, b->cz);
+}
+
+static void FN(st_src_position)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    FN(src_vec)(b, n, b->px, b->py, b->pz);
+}
+
+static void FN(st_src_reflect)(const tg_plan *p, tg_block *b, size_t n)
+{
+    (void)p;
+    FN(src_vec)(b, n, b->rx, b->ry, b->rz);
+}
+
+/* The SDK sample's tu = 0.5*(1 + (((nx*m11) + (ny*m21)) + (nz*m31))), tv likewise with 1 - .
+ * The 0.5*(...) product stays a plain multiply in every tier: it is exact. */
+static inline void FN(sdk_uv)(const float *m, tg_v nx, tg_v ny, tg_v nz, tg_v *tu, tg_v *tv)
+{
+    tg_v half = v_set1(0.5f), one = v_set1(1.0f);
+    *tu = v_mul(half, v_add(one, FN(row3)(nx, ny, nz, m[0], m[4], m[8])));
+    *tv = v_mul(half, v_sub(one, FN(row3)(nx, ny, nz, m[1], m[5], m[9])));
+}
+
+static inline tg_v FN(sdk_z)(const float *m, tg_v nx, tg_v ny, tg_v nz)
+{
+    return FN(row3)(nx, ny, nz, m[2], m[6], m[10]);
+}
+
+static void FN(st_sdk)(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->wv[0];
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v tu, tv;
+        FN(sdk_uv)(m, v_load(b->nx + i), v_load(b->ny + i), v_load(b->nz + i), &tu, &tv);
+        v_store(b->o[0] + i, tu);
+        v_store(b->o[1] + i, tv);
+        v_store(b->o[2] + i, v_set1(0.0f));
+        v_store(b->o[3] + i, v_set1(1.0f));
+    }
+}
+
+/* The legacy z-check as a lane mask: skip[] records it for the store. */
+static void FN(st_sdk_legacy)(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->wv[0];
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v nx = v_load(b->nx + i), ny = v_load(b->ny + i), nz = v_load(b->nz + i);
+        unsigned bits = v_mask_bits(v_gt(FN(sdk_z)(m, nx, ny, nz), v_set1(0.0f)));
+        for (unsigned j = 0; j < TG_VW; j++)
+            b->skip[i + j] = (unsigned char)((bits >> j) & 1u);
+        tg_v tu, tv;
+        FN(sdk_uv)(m, nx, ny, nz, &tu, &tv);
+        v_store(b->o[0] + i, tu);
+        v_store(b->o[1] + i, tv);
+        v_store(b->o[2] + i, v_set1(0.0f));
+        v_store(b->o[3] + i, v_set1(1.0f));
+    }
+}
+
+static void FN(st_gl_coords)(const tg_plan *p, tg_block *b, size_t n)
+{
+    for (int c = 0; c < 4; c++) {
+        const float *pl = p->planes[c];
+        float *o = b->o[c];
+        const float *src = NULL;
+        switch (p->gl_mode[c]) {
+        case TG_GL_NONE:
+            src = b->t[c];
+            break;
+        case TG_GL_OBJECT_LINEAR:
+            for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
+                v_store(o + i, FN(row4)(v_load(b->x + i), v_load(b->y + i), v_load(b->z + i),
+                                        pl[0], pl[1], pl[2], pl[3]));
+            break;
+        case TG_GL_EYE_LINEAR:
+            /* ((px*p0) + (py*p1)) + ((pz*p2) + (pw*p3)) */
+            for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+                tg_v lo = FN(mad)(v_load(b->px + i), v_set1(pl[0]),
+                                  v_mul(v_load(b->py + i), v_set1(pl[1])));
+                tg_v hi = FN(mad)(v_load(b->pz + i), v_set1(pl[2]),
+                                  v_mul(v_load(b->pw + i), v_set1(pl[3])));
+                v_store(o + i, v_add(lo, hi));
+            }
+            break;
+        case TG_GL_NORMAL_MAP:
+            src = c == 0 ? b->cx : c == 1 ? b->cy : b->cz;
+            break;
+        case TG_GL_REFLECTION_MAP:
+            src = c == 0 ? b->rx : c == 1 ? b->ry : b->rz;
+            break;
+        default: /* SPHERE_MAP: written by the sphere stage */
+            break;
+        }
+        if (src)
+            for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
+                v_store(o + i, v_load(src + i));
+    }
+}
+
+static void FN(st_texmat)(const tg_plan *p, tg_block *b, size_t n)
+{
+    const float *m = p->tex;
+    uint32_t k = p->tex_outputs;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v v0 = v_load(b->o[0] + i), v1 = v_load(b->o[1] + i);
+        tg_v v2 = v_load(b->o[2] + i), v3 = v_load(b->o[3] + i);
+        for (uint32_t c = 0; c < 4; c++) {
+            /* ((v0*m0c) + (v1*m1c)) + ((v2*m2c) + (v3*m3c)) */
+            tg_v r = v_set1(0.0f);
+            if (c < k)
+                r = v_add(FN(mad)(v0, v_set1(m[c]), v_mul(v1, v_set1(m[4 + c]))),
+                          FN(mad)(v2, v_set1(m[8 + c]), v_mul(v3, v_set1(m[12 + c]))));
+            v_store(b->o[c] + i, r);
+        }
+    }
+}
+
+static void FN(st_project)(const tg_plan *p, tg_block *b, size_t n)
+{
+    uint32_t k = p->project_count;
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v q = v_load(b->o[k - 1] + i);
+        for (uint32_t c = 0; c + 1 < k; c++)
+            v_store(b->o[c] + i, v_div(v_load(b->o[c] + i), q));
+        v_store(b->o[k - 1] + i, v_set1(1.0f));
+    }
+}
+
+/* ----------------------------------------------------------------------------------------- */
+/* Fused kernels over caller SoA memory. */
+
+/* One vector of the SDK mapping at i, with n_here (1..TG_VW) valid lanes. With a full vector
+ * the loads and stores go straight to caller memory; a tail goes through a small stack copy
+ * (SSE2, AVX2) or masked loads and stores (AVX-512). Only the tail is masked. */
+static inline void FN(sdk_vec)(const float *m, const tg_soa_in *in, const tg_soa_out *out,
+                               size_t i, unsigned n_here, int legacy)
+{
+    tg_v nx, ny, nz;
+    if (n_here == TG_VW) {
+        nx = v_loadu(in->nx + i), ny = v_loadu(in->ny + i), nz = v_loadu(in->nz + i);
+    } else {
+#ifdef TG_HAVE_MASKED
+        nx = v_loadu_n(in->nx + i, n_here), ny = v_loadu_n(in->ny + i, n_here);
+        nz = v_loadu_n(in->nz + i, n_here);
+#else
+        _Alignas(64) float t[3][TG_VW] = {{0}};
+        memcpy(t[0], in->nx + i, n_here * sizeof(float));
+        memcpy(t[1], in->ny + i, n_here * sizeof(float));
+        memcpy(t[2], in->nz + i, n_here * sizeof(float));
+        nx = v_load(t[0]), ny = v_load(t[1]), nz = v_load(t[2]);
+#endif
+    }
+    tg_v res[4];
+    FN(sdk_uv)(m, nx, ny, nz, &res[0], &res[1]);
+    res[2] = v_set1(0.0f), res[3] = v_set1(1.0f);
+    if (!legacy) {
+        for (uint32_t c = 0; c < out->count; c++) {
+            if (n_here == TG_VW) {
+                v_storeu(out->c[c] + i, res[c]);
+            } else {
+#ifdef TG_HAVE_MASKED
+                v_storeu_n(out->c[c] + i, res[c], n_here);
+#else
+                _Alignas(64) float t[TG_VW];
+                v_store(t, res[c]);
+                memcpy(out->c[c] + i, t, n_here * sizeof(float));
+#endif
+            }
+        }
+        return;
+    }
+    /* LEGACY: keep the old values where nz' > 0 (write where !(nz' > 0), NaN included, as the
+     * scalar `if (z > 0) continue;` does), with a masked store. */
+    tg_m wm = v_ngt(FN(sdk_z)(m, nx, ny, nz), v_set1(0.0f));
+    unsigned write = v_mask_bits(wm) & ((1u << n_here) - 1u);
+    if (write == (1u << TG_VW) - 1u) {
+        for (uint32_t c = 0; c < out->count; c++)
+            v_storeu(out->c[c] + i, res[c]);
+        return;
+    }
+#ifdef TG_HAVE_MASKED
+    for (uint32_t c = 0; c < out->count; c++)
+        v_storeu_mask(out->c[c] + i, (tg_m)write, res[c]);
+#else
+    if (n_here == TG_VW) {
+        for (uint32_t c = 0; c < out->count; c++)
+            v_storeu_mask(out->c[c] + i, wm, res[c]);
+        return;
+    }
+    _Alignas(64) float t[TG_VW];
+    for (uint32_t c = 0; c < out->count; c++) {
+        v_store(t, res[c]);
+        for (unsigned j = 0; j < n_here; j++)
+            if (write & (1u << j))
+                out->c[c][i + j] = t[j];
+    }
+#endif
+}
+
+static void FN(fused_sdk)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+{
+    size_t i = 0;
+    for (; i + TG_VW <= n; i += TG_VW)
+        FN(sdk_vec)(p->wv[0], in, out, i, TG_VW, 0);
+    if (i < n)
+        FN(sdk_vec)(p->wv[0], in, out, i, (unsigned)(n - i), 0);
+}
+
+static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                                 size_t n)
+{
+    size_t i = 0;
+    for (; i + TG_VW <= n; i += TG_VW)
+        FN(sdk_vec)(p->wv[0], in, out, i, TG_VW, 1);
+    if (i < n)
+        FN(sdk_vec)(p->wv[0], in, out, i, (unsigned)(n - i), 1);
+}
+
+#define TG_KERNELS_INIT                                                                            \
+    {                                                                                              \
+        .stage =                                                                                   \
+            {                                                                                      \
+                [TG_ST_POSITION] = FN(st_position),                                                \
+                [TG_ST_NORMAL] = FN(st_normal),                                                    \
+                [TG_ST_BLEND_POSITION] = FN(st_blend_position),                                    \
+                [TG_ST_BLEND_NORMAL] = FN(st_blend_normal),                                        \
+                [TG_ST_DIVIDE_W] = FN(st_divide_w),                                                \
+                [TG_ST_NORMALIZE] = FN(st_normalize),                                              \
+                [TG_ST_RESCALE] = FN(st_rescale),                                                  \
+                [TG_ST_EYE] = FN(st_eye),                                                          \
+                [TG_ST_REFLECT] = FN(st_reflect),                                                  \
+                [TG_ST_REFLECT_MINUS_Z] = FN(st_reflect_minus_z),                                  \
+                [TG_ST_REFLECT_DOC] = FN(st_reflect_doc),                                          \
+                [TG_ST_SPHERE_GL] = FN(st_sphere_gl),                                              \
+                [TG_ST_SPHERE_LH] = FN(st_sphere_lh),                                              \
+                [TG_ST_SRC_TEX] = FN(st_src_tex),                                                  \
+                [TG_ST_SRC_NORMAL] = FN(st_src_normal),                                            \
+                [TG_ST_SRC_POSITION] = FN(st_src_position),                                        \
+                [TG_ST_SRC_REFLECT] = FN(st_src_reflect),                                          \
+                [TG_ST_SDK] = FN(st_sdk),                                                          \
+                [TG_ST_SDK_LEGACY] = FN(st_sdk_legacy),                                            \
+                [TG_ST_GL_COORDS] = FN(st_gl_coords),                                              \
+                [TG_ST_TEXMAT] = FN(st_texmat),                                                    \
+                [TG_ST_PROJECT] = FN(st_project),                                                  \
+            },                                                                                     \
+        .fused = {                                                                                 \
+            [TG_FUSED_SDK] = FN(fused_sdk),                                                        \
+            [TG_FUSED_SDK_LEGACY] = FN(fused_sdk_legacy),                                          \
+        },                                                                                         \
+    }

@@ -1,0 +1,41 @@
+/* vec_avx2.h - texgen's vector layer for AVX2 + FMA: 8 floats. See vec_sse2.h. */
+#ifndef TG_VEC_AVX2_H
+#define TG_VEC_AVX2_H
+#if !defined(__AVX2__) || !defined(__FMA__)
+#error "vec_avx2.h needs -mavx2 -mfma"
+#endif
+#include <immintrin.h>
+
+#define TG_VW 8
+#define TG_ISA_SUFFIX avx2
+#define TG_HAVE_FMA 1
+typedef __m256 tg_v;
+typedef __m256 tg_m;
+
+static inline tg_v v_set1(float a) { return _mm256_set1_ps(a); }
+static inline tg_v v_load(const float *p) { return _mm256_load_ps(p); }
+static inline tg_v v_loadu(const float *p) { return _mm256_loadu_ps(p); }
+static inline void v_store(float *p, tg_v a) { _mm256_store_ps(p, a); }
+static inline void v_storeu(float *p, tg_v a) { _mm256_storeu_ps(p, a); }
+static inline tg_v v_add(tg_v a, tg_v b) { return _mm256_add_ps(a, b); }
+static inline tg_v v_sub(tg_v a, tg_v b) { return _mm256_sub_ps(a, b); }
+static inline tg_v v_mul(tg_v a, tg_v b) { return _mm256_mul_ps(a, b); }
+static inline tg_v v_div(tg_v a, tg_v b) { return _mm256_div_ps(a, b); }
+static inline tg_v v_sqrt(tg_v a) { return _mm256_sqrt_ps(a); }
+static inline tg_v v_max(tg_v a, tg_v b) { return _mm256_max_ps(a, b); }
+static inline tg_v v_min(tg_v a, tg_v b) { return _mm256_min_ps(a, b); }
+static inline tg_v v_abs(tg_v a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
+static inline tg_m v_gt(tg_v a, tg_v b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+static inline tg_m v_lt(tg_v a, tg_v b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+static inline tg_v v_sel(tg_m m, tg_v a, tg_v b) { return _mm256_blendv_ps(b, a, m); }
+static inline unsigned v_mask_bits(tg_m m) { return (unsigned)_mm256_movemask_ps(m); }
+static inline tg_v v_rsqrt_est(tg_v a) { return _mm256_rsqrt_ps(a); }
+static inline tg_v v_rcp_est(tg_v a) { return _mm256_rcp_ps(a); }
+static inline tg_v v_madd(tg_v a, tg_v b, tg_v c) { return _mm256_fmadd_ps(a, b, c); }
+
+static inline tg_v v_nmadd(tg_v a, tg_v b, tg_v c) { return _mm256_fnmadd_ps(a, b, c); }
+static inline void v_storeu_mask(float *p, tg_m m, tg_v a) { _mm256_maskstore_ps(p, _mm256_castps_si256(m), a); }
+
+static inline tg_m v_ngt(tg_v a, tg_v b) { return _mm256_cmp_ps(a, b, _CMP_NGT_UQ); }
+
+#endif

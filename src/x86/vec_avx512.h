@@ -1,0 +1,48 @@
+/* vec_avx512.h - texgen's vector layer for AVX-512 F/VL/DQ: 16 floats, k-register masks.
+ * See vec_sse2.h. */
+#ifndef TG_VEC_AVX512_H
+#define TG_VEC_AVX512_H
+#if !defined(__AVX512F__) || !defined(__AVX512VL__) || !defined(__AVX512DQ__)
+#error "vec_avx512.h needs -mavx512f -mavx512vl -mavx512dq"
+#endif
+#include <immintrin.h>
+
+#define TG_VW 16
+#define TG_ISA_SUFFIX avx512
+#define TG_HAVE_FMA 1
+#define TG_HAVE_MASKED 1
+typedef __m512 tg_v;
+typedef __mmask16 tg_m;
+
+static inline tg_v v_set1(float a) { return _mm512_set1_ps(a); }
+static inline tg_v v_load(const float *p) { return _mm512_load_ps(p); }
+static inline tg_v v_loadu(const float *p) { return _mm512_loadu_ps(p); }
+static inline void v_store(float *p, tg_v a) { _mm512_store_ps(p, a); }
+static inline void v_storeu(float *p, tg_v a) { _mm512_storeu_ps(p, a); }
+static inline tg_v v_add(tg_v a, tg_v b) { return _mm512_add_ps(a, b); }
+static inline tg_v v_sub(tg_v a, tg_v b) { return _mm512_sub_ps(a, b); }
+static inline tg_v v_mul(tg_v a, tg_v b) { return _mm512_mul_ps(a, b); }
+static inline tg_v v_div(tg_v a, tg_v b) { return _mm512_div_ps(a, b); }
+static inline tg_v v_sqrt(tg_v a) { return _mm512_sqrt_ps(a); }
+/* VMAXPS/VMINPS keep the SSE semantics: a > b ? a : b, second operand on NaN. */
+static inline tg_v v_max(tg_v a, tg_v b) { return _mm512_max_ps(a, b); }
+static inline tg_v v_min(tg_v a, tg_v b) { return _mm512_min_ps(a, b); }
+static inline tg_v v_abs(tg_v a) { return _mm512_abs_ps(a); }
+static inline tg_m v_gt(tg_v a, tg_v b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
+static inline tg_m v_lt(tg_v a, tg_v b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+static inline tg_v v_sel(tg_m m, tg_v a, tg_v b) { return _mm512_mask_blend_ps(m, b, a); }
+static inline unsigned v_mask_bits(tg_m m) { return (unsigned)m; }
+static inline tg_v v_rsqrt_est(tg_v a) { return _mm512_rsqrt14_ps(a); }
+static inline tg_v v_rcp_est(tg_v a) { return _mm512_rcp14_ps(a); }
+static inline tg_v v_madd(tg_v a, tg_v b, tg_v c) { return _mm512_fmadd_ps(a, b, c); }
+/* Tail: the first n (< 16) lanes. */
+static inline tg_m v_first(unsigned n) { return (tg_m)((1u << n) - 1u); }
+static inline tg_v v_loadu_n(const float *p, unsigned n) { return _mm512_maskz_loadu_ps(v_first(n), p); }
+static inline void v_storeu_n(float *p, tg_v a, unsigned n) { _mm512_mask_storeu_ps(p, v_first(n), a); }
+static inline void v_storeu_mask(float *p, tg_m m, tg_v a) { _mm512_mask_storeu_ps(p, m, a); }
+
+static inline tg_v v_nmadd(tg_v a, tg_v b, tg_v c) { return _mm512_fnmadd_ps(a, b, c); }
+
+static inline tg_m v_ngt(tg_v a, tg_v b) { return _mm512_cmp_ps_mask(a, b, _CMP_NGT_UQ); }
+
+#endif

@@ -1,0 +1,52 @@
+/* vec_sse2.h - texgen's vector layer for SSE2: 4 floats, masks as all-ones/zero lanes.
+ * Each operation is one IEEE-exact instruction (or an exact bit operation), so a kernel body
+ * written with these computes what the scalar reference computes, lane by lane. */
+#ifndef TG_VEC_SSE2_H
+#define TG_VEC_SSE2_H
+#ifndef __SSE2__
+#error "vec_sse2.h needs -msse2"
+#endif
+#include <emmintrin.h>
+
+#define TG_VW 4
+#define TG_ISA_SUFFIX sse2
+#define TG_HAVE_FMA 0
+typedef __m128 tg_v;
+typedef __m128 tg_m;
+
+static inline tg_v v_set1(float a) { return _mm_set1_ps(a); }
+static inline tg_v v_load(const float *p) { return _mm_load_ps(p); }   /* aligned (block) */
+static inline tg_v v_loadu(const float *p) { return _mm_loadu_ps(p); } /* caller memory */
+static inline void v_store(float *p, tg_v a) { _mm_store_ps(p, a); }
+static inline void v_storeu(float *p, tg_v a) { _mm_storeu_ps(p, a); }
+static inline tg_v v_add(tg_v a, tg_v b) { return _mm_add_ps(a, b); }
+static inline tg_v v_sub(tg_v a, tg_v b) { return _mm_sub_ps(a, b); }
+static inline tg_v v_mul(tg_v a, tg_v b) { return _mm_mul_ps(a, b); }
+static inline tg_v v_div(tg_v a, tg_v b) { return _mm_div_ps(a, b); }
+static inline tg_v v_sqrt(tg_v a) { return _mm_sqrt_ps(a); }
+/* a > b ? a : b and a < b ? a : b, exactly (MAXPS/MINPS return the second operand on NaN). */
+static inline tg_v v_max(tg_v a, tg_v b) { return _mm_max_ps(a, b); }
+static inline tg_v v_min(tg_v a, tg_v b) { return _mm_min_ps(a, b); }
+static inline tg_v v_abs(tg_v a) { return _mm_andnot_ps(_mm_set1_ps(-0.0f), a); }
+static inline tg_m v_gt(tg_v a, tg_v b) { return _mm_cmpgt_ps(a, b); }
+static inline tg_m v_lt(tg_v a, tg_v b) { return _mm_cmplt_ps(a, b); }
+/* m ? a : b */
+static inline tg_v v_sel(tg_m m, tg_v a, tg_v b)
+{
+    return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b));
+}
+static inline unsigned v_mask_bits(tg_m m) { return (unsigned)_mm_movemask_ps(m); }
+/* Estimates (about 12 bits). */
+static inline tg_v v_rsqrt_est(tg_v a) { return _mm_rsqrt_ps(a); }
+static inline tg_v v_rcp_est(tg_v a) { return _mm_rcp_ps(a); }
+/* a*b + c: fused where the ISA has FMA, otherwise two rounded operations. Used only by the
+ * fast and approx tiers. */
+static inline tg_v v_madd(tg_v a, tg_v b, tg_v c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
+
+static inline tg_v v_nmadd(tg_v a, tg_v b, tg_v c) { return _mm_sub_ps(c, _mm_mul_ps(a, b)); }
+/* Masked store of the lanes of m: SSE2 has no masked store, so read, blend, write back. */
+static inline void v_storeu_mask(float *p, tg_m m, tg_v a) { _mm_storeu_ps(p, v_sel(m, a, _mm_loadu_ps(p))); }
+
+static inline tg_m v_ngt(tg_v a, tg_v b) { return _mm_cmpngt_ps(a, b); } /* !(a > b) */
+
+#endif
