@@ -109,11 +109,13 @@ enum {
      * tu = 0.5*(1 + n.[m11,m21,m31]), tv = 0.5*(1 - n.[m12,m22,m32]) with m = the plain 3x3 of
      * World*View, the normal neither inverse-transposed nor normalized. Both ignore blending,
      * NORMALIZENORMALS and the texture transform (the state must have blend DISABLE and
-     * ttff DISABLE), and write (tu, tv) to the first two output components. */
+     * ttff DISABLE), and produce the vector (tu, tv, 0, 1), of which the output takes its
+     * first `count` components. */
     TG_TCI_SDK_SPHEREMAP = 0x7F010000, /* the mapping without the z-check: correct, branchless */
     TG_TCI_LEGACY_SDK_SPHEREMAP = 0x7F020000, /* LEGACY, kept for comparison only: exactly the
         published loop, including `if (nz' > 0) continue;` which leaves the old output values of
-        vertices whose camera-space normal z is positive in place. Never chosen by default. */
+        vertices whose camera-space normal z is positive in place (all `count` components
+        untouched). Never chosen by default. */
 };
 
 /* D3DTEXTURETRANSFORMFLAGS. */

@@ -48,7 +48,7 @@ int tg_normal_matrix(const float a[16], float out[9])
     double m[3][3];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++)
-            m[r][c] = a[4 * r + c];
+            m[r][c] = (double)a[4 * r + c];
     /* cof[r][c] is the cofactor of m[r][c]; (m^-1)^T = cof / det. */
     double cof[3][3];
     for (int r = 0; r < 3; r++)

@@ -54,7 +54,7 @@ tg_status tg_gl_eye_plane(const float plane[4], const float modelview[16], float
     double a[4][8];
     for (int r = 0; r < 4; r++)
         for (int c = 0; c < 4; c++) {
-            a[r][c] = modelview[4 * c + r]; /* M[r][c] */
+            a[r][c] = (double)modelview[4 * c + r]; /* M[r][c] */
             a[r][4 + c] = r == c ? 1.0 : 0.0;
         }
     for (int col = 0; col < 4; col++) {
@@ -321,7 +321,7 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
             /* f = 1 / |third row of the inverse modelview's 3x3|; in texgen's row-vector view
              * the inverse modelview is the normal matrix nm, so this is nm's third row. */
             const float *r = &p->nm[0][6];
-            double r0 = r[0], r1 = r[1], r2 = r[2];
+            double r0 = (double)r[0], r1 = (double)r[1], r2 = (double)r[2];
             double l2 = r0 * r0 + r1 * r1 + r2 * r2;
             p->rescale = l2 > 0.0 ? (float)(1.0 / sqrt(l2)) : 1.0f;
             add(p, TG_ST_RESCALE);

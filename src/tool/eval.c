@@ -1,0 +1,794 @@
+/* eval.c - `texgen eval`: texture coordinates for vertices read as text.
+ *
+ * Reads one vertex per line, evaluates the vertices in chunks through one plan (tg_plan_create
+ * once, tg_run_soa per chunk), and writes one line "s t r q" per vertex. Output goes to a staging
+ * file first and reaches stdout (or --output, by rename) only after the whole input has been read
+ * and evaluated, so bad input never leaves half an answer behind, while memory stays bounded. */
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "tool.h"
+
+enum {
+    CHUNK = 4096,       /* vertices per tg_run_soa call */
+    LINE_MAX_LEN = 4096 /* longest accepted data line (comment lines may be longer) */
+};
+
+static const char eval_help[] =
+    "Usage: texgen eval [OPTIONS] [< vertices]\n"
+    "\n"
+    "Computes fixed-function texture coordinates for vertices read as text.\n"
+    "\n"
+    "Input (stdin or --input FILE), one vertex per line, numbers separated by blanks:\n"
+    "    x y z nx ny nz [w0 .. w(B-1)] [t0 .. t(K-1)]\n"
+    "  B = --vertex-blend (0..3) blend weights, then K = --tex-count (0..4) input texcoords.\n"
+    "  Blank lines and lines whose first non-blank character is '#' are skipped. Numbers are\n"
+    "  read with strtof (decimal or hex float); NaN, Inf, out-of-range values, trailing garbage\n"
+    "  and a wrong count of numbers are errors.\n"
+    "\n"
+    "Output, one line per vertex: the 4-component result \"s t r q\" (printf %.9g). Components a\n"
+    "mode leaves meaningless hold texgen's padding. Before each run the output is prefilled with\n"
+    "the vertex's input texcoords (0 where there are fewer than 4), so components a mode does not\n"
+    "write (the SDK mappings write s, t only; the legacy SDK loop skips vertices with nz' > 0)\n"
+    "print the input texcoords.\n"
+    "\n"
+    "Common options:\n"
+    "  --api d3d|gl             conventions (default d3d)\n"
+    "  --input FILE             read FILE instead of stdin\n"
+    "  --output FILE            write FILE (atomically, by rename) instead of stdout\n"
+    "  --tex-count K            input texcoords per vertex, 0..4 (default 0)\n"
+    "  --texture-matrix M       texture matrix (D3DTS_TEXTUREn / GL_TEXTURE)\n"
+    "  --tier exact|fast|approx precision tier (default exact)\n"
+    "  --help                   this text\n"
+    "\n"
+    "Policies (see texgen.h; 'texgen info' prints the defaults):\n"
+    "  --spheremap lh-mirror|gl-verbatim\n"
+    "  --nonlocal minus-z|doc|as-local\n"
+    "  --count1 no-transform|transform\n"
+    "  --blend-normal inverse-transpose|plain-3x3\n"
+    "  --singular plain-3x3|identity\n"
+    "  --position raw|divide-w\n"
+    "  --projected-policy divide|keep\n"
+    "\n"
+    "Direct3D options (--api d3d):\n"
+    "  --tci MODE               passthru|normal|position|reflection|spheremap|sdk-spheremap\n"
+    "                           (default passthru; legacy-sdk-spheremap = --legacy-sdk-loop)\n"
+    "  --legacy-sdk-loop        the DX7 SDK loop verbatim: vertices with camera-space nz' > 0\n"
+    "                           are skipped and print their input texcoords (0 if none)\n"
+    "  --world M                D3DTS_WORLD (WORLDMATRIX(0))\n"
+    "  --world1 M, --world2 M, --world3 M   WORLDMATRIX(1..3) for vertex blending\n"
+    "  --vertex-blend B         D3DRS_VERTEXBLEND: 0..3 weights per vertex (B+1 matrices)\n"
+    "  --view M                 D3DTS_VIEW\n"
+    "  --localviewer 0|1        D3DRS_LOCALVIEWER (default 1)\n"
+    "  --normalizenormals 0|1   D3DRS_NORMALIZENORMALS (default 0)\n"
+    "  --ttff disable|count1|count2|count3|count4   D3DTSS_TEXTURETRANSFORMFLAGS count\n"
+    "  --projected              add D3DTTFF_PROJECTED\n"
+    "\n"
+    "OpenGL options (--api gl):\n"
+    "  --texgen MODE            enable texgen as a typical application does:\n"
+    "                             sphere:        S,T = GL_SPHERE_MAP      (R,Q from texcoords)\n"
+    "                             reflection:    S,T,R = GL_REFLECTION_MAP (Q from texcoords)\n"
+    "                             normal:        S,T,R = GL_NORMAL_MAP     (Q from texcoords)\n"
+    "                             eye-linear:    S,T,R,Q = GL_EYE_LINEAR\n"
+    "                             object-linear: S,T,R,Q = GL_OBJECT_LINEAR\n"
+    "                             none:          S,T,R,Q from texcoords (the default)\n"
+    "  --texgen-s MODE, --texgen-t MODE, --texgen-r MODE, --texgen-q MODE\n"
+    "                           one coordinate (MODE as above, applied in command-line order)\n"
+    "  --modelview M            GL_MODELVIEW matrix\n"
+    "  --normalize              GL_NORMALIZE\n"
+    "  --rescale-normal         GL_RESCALE_NORMAL\n"
+    "  --eye-plane-s P, --eye-plane-t P, --eye-plane-r P, --eye-plane-q P\n"
+    "                           GL_EYE_PLANE as stored (eye space). Defaults: S (1,0,0,0),\n"
+    "                           T (0,1,0,0), R and Q (0,0,0,0), as in GL\n"
+    "  --eye-plane-modelview M  treat the given eye planes as passed to glTexGen while M was\n"
+    "                           the modelview: stored = P * M^-1 (tg_gl_eye_plane)\n"
+    "  --object-plane-s P, --object-plane-t P, --object-plane-r P, --object-plane-q P\n"
+    "                           GL_OBJECT_PLANE (defaults as for the eye planes)\n"
+    "\n"
+    "M is 16 comma-separated numbers in memory order: _11,_12,...,_44 for D3D (row vectors),\n"
+    "glLoadMatrixf order for GL (column-major). P is 4 comma-separated numbers. Matrices\n"
+    "default to the identity. A value can be attached: --world=1,0,...\n"
+    "\n"
+    "Exit status: 0 success; 1 library or I/O failure; 2 bad options, bad input or a state the\n"
+    "library rejects (message 'texgen: FILE:LINE: reason' for bad input).\n";
+
+/* Option ids. */
+enum {
+    O_HELP,
+    O_API,
+    O_INPUT,
+    O_OUTPUT,
+    O_TEX_COUNT,
+    O_TEXTURE,
+    O_TIER,
+    O_POLICY, /* O_POLICY + i for tool_policies[i] */
+    O_TCI = O_POLICY + TOOL_POLICY_COUNT,
+    O_LEGACY,
+    O_WORLD, /* O_WORLD + i for world[i] */
+    O_VIEW = O_WORLD + 4,
+    O_BLEND,
+    O_LOCALVIEWER,
+    O_NORMALIZENORMALS,
+    O_TTFF,
+    O_PROJECTED,
+    O_TEXGEN,
+    O_TEXGEN_C, /* O_TEXGEN_C + c for S, T, R, Q */
+    O_MODELVIEW = O_TEXGEN_C + 4,
+    O_NORMALIZE,
+    O_RESCALE,
+    O_EYE_PLANE,                      /* + c */
+    O_OBJECT_PLANE = O_EYE_PLANE + 4, /* + c */
+    O_EYE_PLANE_MV = O_OBJECT_PLANE + 4,
+    O_COUNT
+};
+
+static const tool_opt eval_opts[] = {
+    {"help", 0, O_HELP},
+    {"api", 1, O_API},
+    {"input", 1, O_INPUT},
+    {"output", 1, O_OUTPUT},
+    {"tex-count", 1, O_TEX_COUNT},
+    {"texture-matrix", 1, O_TEXTURE},
+    {"tier", 1, O_TIER},
+    {"spheremap", 1, O_POLICY + 0},
+    {"nonlocal", 1, O_POLICY + 1},
+    {"count1", 1, O_POLICY + 2},
+    {"blend-normal", 1, O_POLICY + 3},
+    {"singular", 1, O_POLICY + 4},
+    {"position", 1, O_POLICY + 5},
+    {"projected-policy", 1, O_POLICY + 6},
+    {"tci", 1, O_TCI},
+    {"legacy-sdk-loop", 0, O_LEGACY},
+    {"world", 1, O_WORLD + 0},
+    {"world1", 1, O_WORLD + 1},
+    {"world2", 1, O_WORLD + 2},
+    {"world3", 1, O_WORLD + 3},
+    {"view", 1, O_VIEW},
+    {"vertex-blend", 1, O_BLEND},
+    {"localviewer", 1, O_LOCALVIEWER},
+    {"normalizenormals", 1, O_NORMALIZENORMALS},
+    {"ttff", 1, O_TTFF},
+    {"projected", 0, O_PROJECTED},
+    {"texgen", 1, O_TEXGEN},
+    {"texgen-s", 1, O_TEXGEN_C + 0},
+    {"texgen-t", 1, O_TEXGEN_C + 1},
+    {"texgen-r", 1, O_TEXGEN_C + 2},
+    {"texgen-q", 1, O_TEXGEN_C + 3},
+    {"modelview", 1, O_MODELVIEW},
+    {"normalize", 0, O_NORMALIZE},
+    {"rescale-normal", 0, O_RESCALE},
+    {"eye-plane-s", 1, O_EYE_PLANE + 0},
+    {"eye-plane-t", 1, O_EYE_PLANE + 1},
+    {"eye-plane-r", 1, O_EYE_PLANE + 2},
+    {"eye-plane-q", 1, O_EYE_PLANE + 3},
+    {"object-plane-s", 1, O_OBJECT_PLANE + 0},
+    {"object-plane-t", 1, O_OBJECT_PLANE + 1},
+    {"object-plane-r", 1, O_OBJECT_PLANE + 2},
+    {"object-plane-q", 1, O_OBJECT_PLANE + 3},
+    {"eye-plane-modelview", 1, O_EYE_PLANE_MV},
+    {NULL, 0, 0},
+};
+
+/* Which API an option belongs to: -1 both. */
+static int opt_api(int id)
+{
+    if (id >= O_TCI && id <= O_PROJECTED)
+        return TG_API_D3D;
+    if (id >= O_TEXGEN && id < O_COUNT)
+        return TG_API_GL;
+    return -1;
+}
+
+typedef struct eval_cfg {
+    tg_state st;
+    unsigned blend;     /* weights per line */
+    unsigned tex_count; /* texcoords per line */
+    const char *input;  /* NULL: stdin */
+    const char *output; /* NULL: stdout */
+    int tci_given;
+    int legacy;
+    uint32_t ttff_count;
+    int projected;
+    int eye_given[4];
+    int eye_mv_given;
+    float eye_mv[16];
+} eval_cfg;
+
+/* Applies one option (the API is already known). Returns 0 or TOOL_EXIT_USAGE. */
+static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg)
+{
+    tg_state *st = &cfg->st;
+    char err[320];
+    char list[160];
+    uint32_t v;
+    unsigned long u;
+
+    if (opt_api(id) >= 0 && (tg_api)opt_api(id) != st->api)
+        return tool_usage_error("eval", "--%s is %s option (use --api %s)", name,
+                                opt_api(id) == TG_API_D3D ? "a Direct3D" : "an OpenGL",
+                                opt_api(id) == TG_API_D3D ? "d3d" : "gl");
+
+    if (id >= O_POLICY && id < O_POLICY + TOOL_POLICY_COUNT) {
+        const tool_policy *p = &tool_policies[id - O_POLICY];
+        if (tool_lookup(p->values, arg, &v) != 0) {
+            tool_name_list(p->values, list, sizeof list);
+            return tool_usage_error("eval", "--%s: unknown value '%s' (expected %s)", name, arg,
+                                    list);
+        }
+        tool_policy_set(st, id - O_POLICY, v);
+        return 0;
+    }
+    if (id >= O_WORLD && id < O_WORLD + 4) {
+        if (tool_parse_list(arg, st->world[id - O_WORLD], 16, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        return 0;
+    }
+    if (id >= O_TEXGEN_C && id < O_TEXGEN_C + 4) {
+        if (tool_lookup(tool_gl_names, arg, &v) != 0) {
+            tool_name_list(tool_gl_names, list, sizeof list);
+            return tool_usage_error("eval", "--%s: unknown mode '%s' (expected %s)", name, arg,
+                                    list);
+        }
+        st->gl_texgen[id - O_TEXGEN_C] = v;
+        return 0;
+    }
+    if (id >= O_EYE_PLANE && id < O_EYE_PLANE + 4) {
+        if (tool_parse_list(arg, st->eye_plane[id - O_EYE_PLANE], 4, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        cfg->eye_given[id - O_EYE_PLANE] = 1;
+        return 0;
+    }
+    if (id >= O_OBJECT_PLANE && id < O_OBJECT_PLANE + 4) {
+        if (tool_parse_list(arg, st->object_plane[id - O_OBJECT_PLANE], 4, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        return 0;
+    }
+
+    switch (id) {
+    case O_API: /* handled by the first pass */
+        return 0;
+    case O_INPUT:
+        cfg->input = arg;
+        return 0;
+    case O_OUTPUT:
+        cfg->output = arg;
+        return 0;
+    case O_TEX_COUNT:
+        if (tool_parse_uint(arg, 0, 4, &u, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        cfg->tex_count = (unsigned)u;
+        return 0;
+    case O_BLEND:
+        if (tool_parse_uint(arg, 0, 3, &u, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        cfg->blend = (unsigned)u;
+        st->vertex_blend = (uint32_t)u;
+        return 0;
+    case O_TEXTURE:
+        if (tool_parse_list(arg, st->texture, 16, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        return 0;
+    case O_VIEW:
+        if (tool_parse_list(arg, st->view, 16, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        return 0;
+    case O_MODELVIEW:
+        if (tool_parse_list(arg, st->modelview, 16, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        return 0;
+    case O_EYE_PLANE_MV:
+        if (tool_parse_list(arg, cfg->eye_mv, 16, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        cfg->eye_mv_given = 1;
+        return 0;
+    case O_TIER:
+        if (tool_lookup(tool_tier_names, arg, &v) != 0)
+            return tool_usage_error("eval",
+                                    "--tier: unknown tier '%s' (expected exact|fast|approx)", arg);
+        st->tier = (tg_tier)v;
+        return 0;
+    case O_TCI:
+        if (tool_lookup(tool_tci_names, arg, &v) != 0) {
+            tool_name_list(tool_tci_names, list, sizeof list);
+            return tool_usage_error("eval", "--tci: unknown mode '%s' (expected %s)", arg, list);
+        }
+        st->tci = v;
+        cfg->tci_given = 1;
+        return 0;
+    case O_LEGACY:
+        cfg->legacy = 1;
+        return 0;
+    case O_LOCALVIEWER:
+    case O_NORMALIZENORMALS:
+        if (tool_parse_uint(arg, 0, 1, &u, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        if (id == O_LOCALVIEWER)
+            st->local_viewer = (int)u;
+        else
+            st->normalize_normals = (int)u;
+        return 0;
+    case O_TTFF:
+        if (tool_lookup(tool_ttff_names, arg, &v) != 0) {
+            tool_name_list(tool_ttff_names, list, sizeof list);
+            return tool_usage_error("eval", "--ttff: unknown value '%s' (expected %s)", arg, list);
+        }
+        cfg->ttff_count = v;
+        return 0;
+    case O_PROJECTED:
+        cfg->projected = 1;
+        return 0;
+    case O_TEXGEN:
+        if (tool_lookup(tool_gl_names, arg, &v) != 0) {
+            tool_name_list(tool_gl_names, list, sizeof list);
+            return tool_usage_error("eval", "--texgen: unknown mode '%s' (expected %s)", arg, list);
+        }
+        /* What a typical application enables for each mode (documented in --help). */
+        switch (v) {
+        case TG_GL_SPHERE_MAP:
+            st->gl_texgen[0] = st->gl_texgen[1] = v;
+            st->gl_texgen[2] = st->gl_texgen[3] = TG_GL_NONE;
+            break;
+        case TG_GL_NORMAL_MAP:
+        case TG_GL_REFLECTION_MAP:
+            st->gl_texgen[0] = st->gl_texgen[1] = st->gl_texgen[2] = v;
+            st->gl_texgen[3] = TG_GL_NONE;
+            break;
+        default: /* none, eye-linear, object-linear: all four */
+            for (int c = 0; c < 4; c++)
+                st->gl_texgen[c] = v;
+            break;
+        }
+        return 0;
+    case O_NORMALIZE:
+        st->gl_normalize = 1;
+        return 0;
+    case O_RESCALE:
+        st->gl_rescale_normal = 1;
+        return 0;
+    default:
+        return 0;
+    }
+}
+
+/* Parses the command line into cfg. Returns -1 to continue, or an exit status (help: 0). */
+static int parse_args(eval_cfg *cfg, int argc, char **argv)
+{
+    const char *arg;
+    tg_api api = TG_API_D3D;
+
+    /* Pass 1: syntax, --help and the API, which decides the defaults the other options modify. */
+    for (int i = 1; i < argc;) {
+        int k = tool_getopt("eval", eval_opts, argc, argv, &i, &arg);
+        if (k < 0)
+            return TOOL_EXIT_USAGE;
+        if (eval_opts[k].id == O_HELP) {
+            fputs(eval_help, stdout);
+            return TOOL_EXIT_OK;
+        }
+        if (eval_opts[k].id == O_API) {
+            uint32_t v;
+            if (tool_lookup(tool_api_names, arg, &v) != 0)
+                return tool_usage_error("eval", "--api: unknown API '%s' (expected d3d|gl)", arg);
+            api = (tg_api)v;
+        }
+    }
+
+    memset(cfg, 0, sizeof *cfg);
+    if (api == TG_API_GL)
+        tg_state_init_gl(&cfg->st);
+    else
+        tg_state_init_d3d(&cfg->st);
+    cfg->ttff_count = cfg->st.ttff;
+
+    /* Pass 2: apply in command-line order, so a later option overrides an earlier one. */
+    for (int i = 1; i < argc;) {
+        int k = tool_getopt("eval", eval_opts, argc, argv, &i, &arg);
+        int rc = apply_option(cfg, eval_opts[k].name, eval_opts[k].id, arg);
+        if (rc != 0)
+            return rc;
+    }
+
+    tg_state *st = &cfg->st;
+    if (cfg->legacy) {
+        if (cfg->tci_given && st->tci != TG_TCI_SDK_SPHEREMAP &&
+            st->tci != TG_TCI_LEGACY_SDK_SPHEREMAP)
+            return tool_usage_error("eval", "--legacy-sdk-loop conflicts with --tci %s",
+                                    tool_name_of(tool_tci_names, st->tci));
+        st->tci = TG_TCI_LEGACY_SDK_SPHEREMAP;
+    }
+    if (api == TG_API_D3D)
+        st->ttff = cfg->ttff_count | (cfg->projected ? (uint32_t)TG_TTFF_PROJECTED : 0u);
+
+    if (cfg->eye_mv_given) {
+        for (int c = 0; c < 4; c++) {
+            if (!cfg->eye_given[c])
+                continue;
+            float plane[4];
+            memcpy(plane, st->eye_plane[c], sizeof plane);
+            tg_status s = tg_gl_eye_plane(plane, cfg->eye_mv, st->eye_plane[c]);
+            if (s != TG_OK) {
+                tool_error("--eye-plane-modelview: %s", tg_status_str(s));
+                return TOOL_EXIT_USAGE;
+            }
+        }
+    }
+    return -1;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Input. */
+
+typedef struct reader {
+    FILE *f;
+    const char *name;
+    unsigned long line;
+    char buf[LINE_MAX_LEN + 1];
+} reader;
+
+/* Reads the next line into r->buf (without its newline). Returns 1 for a line, 0 at the end of
+ * the input, -1 after reporting an error. */
+static int next_line(reader *r)
+{
+    size_t n = 0;
+    int too_long = 0, nul = 0;
+    int c = getc_unlocked(r->f);
+    if (c == EOF) {
+        if (ferror(r->f)) {
+            tool_error("%s: read error: %s", r->name, strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
+    r->line++;
+    while (c != EOF && c != '\n') {
+        if (c == '\0')
+            nul = 1;
+        if (n < LINE_MAX_LEN)
+            r->buf[n++] = (char)c;
+        else
+            too_long = 1;
+        c = getc_unlocked(r->f);
+    }
+    if (c == EOF && ferror(r->f)) {
+        tool_error("%s:%lu: read error: %s", r->name, r->line, strerror(errno));
+        return -1;
+    }
+    r->buf[n] = '\0';
+    if (nul) {
+        tool_error("%s:%lu: NUL byte in line", r->name, r->line);
+        return -1;
+    }
+    if (too_long) {
+        const char *p = r->buf;
+        while (isspace((unsigned char)*p))
+            p++;
+        if (*p != '#') {
+            tool_error("%s:%lu: line longer than %d characters", r->name, r->line, LINE_MAX_LEN);
+            return -1;
+        }
+    }
+    return 1;
+}
+
+/* Parses exactly `want` blank-separated numbers. Returns 0, or -1 with a reason in err. */
+static int parse_vertex(const char *s, float *vals, size_t want, const char *layout, char *err,
+                        size_t errlen)
+{
+    size_t got = 0;
+    const char *p = s;
+    for (;;) {
+        while (isspace((unsigned char)*p))
+            p++;
+        if (*p == '\0')
+            break;
+        if (got == want) {
+            size_t total = got;
+            while (*p) {
+                total++;
+                while (*p && !isspace((unsigned char)*p))
+                    p++;
+                while (isspace((unsigned char)*p))
+                    p++;
+            }
+            snprintf(err, errlen, "expected %zu numbers (%s), got %zu", want, layout, total);
+            return -1;
+        }
+        char *e;
+        float v;
+        if (tool_parse_float(p, &e, &v, err, errlen) != 0) {
+            size_t l = strlen(err);
+            snprintf(err + l, errlen - l, " (number %zu)", got + 1);
+            return -1;
+        }
+        if (*e != '\0' && !isspace((unsigned char)*e)) {
+            char q[TOOL_QUOTE_MAX];
+            tool_quote(p, strcspn(p, " \t\r\n\v\f"), q, sizeof q);
+            snprintf(err, errlen, "'%s' is not a number (number %zu)", q, got + 1);
+            return -1;
+        }
+        vals[got++] = v;
+        p = e;
+    }
+    if (got != want) {
+        snprintf(err, errlen, "expected %zu numbers (%s), got %zu", want, layout, got);
+        return -1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Evaluation and output. */
+
+typedef struct chunk {
+    float *store;
+    float *pos[3], *nrm[3], *w[3], *tex[4], *out[4];
+    size_t n;
+} chunk;
+
+static int chunk_alloc(chunk *c)
+{
+    float **arrays[] = {&c->pos[0], &c->pos[1], &c->pos[2], &c->nrm[0], &c->nrm[1], &c->nrm[2],
+                        &c->w[0],   &c->w[1],   &c->w[2],   &c->tex[0], &c->tex[1], &c->tex[2],
+                        &c->tex[3], &c->out[0], &c->out[1], &c->out[2], &c->out[3]};
+    size_t na = sizeof arrays / sizeof arrays[0];
+    c->store = malloc(na * CHUNK * sizeof(float));
+    if (!c->store)
+        return -1;
+    for (size_t k = 0; k < na; k++)
+        *arrays[k] = c->store + k * CHUNK;
+    c->n = 0;
+    return 0;
+}
+
+/* Runs the plan over the chunk and appends its lines to `stage`. Returns 0 or an exit status. */
+static int run_chunk(const tg_plan *plan, chunk *c, const eval_cfg *cfg, FILE *stage)
+{
+    tg_soa_in in;
+    tg_soa_out out;
+    memset(&in, 0, sizeof in);
+    memset(&out, 0, sizeof out);
+    in.x = c->pos[0];
+    in.y = c->pos[1];
+    in.z = c->pos[2];
+    in.nx = c->nrm[0];
+    in.ny = c->nrm[1];
+    in.nz = c->nrm[2];
+    for (unsigned k = 0; k < cfg->blend; k++)
+        in.weight[k] = c->w[k];
+    for (unsigned k = 0; k < cfg->tex_count; k++)
+        in.tex[k] = c->tex[k];
+    in.tex_count = cfg->tex_count;
+    out.count = 4;
+
+    /* Prefill: what a component holds if the mode does not write it (see --help). */
+    for (unsigned k = 0; k < 4; k++) {
+        out.c[k] = c->out[k];
+        if (k < cfg->tex_count)
+            memcpy(c->out[k], c->tex[k], c->n * sizeof(float));
+        else
+            memset(c->out[k], 0, c->n * sizeof(float));
+    }
+
+    tg_status s = tg_run_soa(plan, &in, &out, c->n);
+    if (s != TG_OK) {
+        tool_error("evaluation failed: %s", tg_status_str(s));
+        return TOOL_EXIT_FAIL;
+    }
+    for (size_t i = 0; i < c->n; i++) {
+        if (fprintf(stage, "%.9g %.9g %.9g %.9g\n", (double)c->out[0][i], (double)c->out[1][i],
+                    (double)c->out[2][i], (double)c->out[3][i]) < 0) {
+            tool_error("cannot write the staged output: %s", strerror(errno));
+            return TOOL_EXIT_FAIL;
+        }
+    }
+    c->n = 0;
+    return 0;
+}
+
+/* Where the output is staged until everything has been evaluated. */
+typedef struct stage {
+    FILE *f;
+    char *tmp_path; /* --output: the temporary file renamed over it at the end */
+} stage;
+
+static int stage_open(stage *sg, const char *output)
+{
+    sg->f = NULL;
+    sg->tmp_path = NULL;
+    if (!output) {
+        sg->f = tmpfile();
+        if (!sg->f) {
+            tool_error("cannot create a temporary file for the output: %s", strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
+    size_t len = strlen(output);
+    sg->tmp_path = malloc(len + 8);
+    if (!sg->tmp_path) {
+        tool_error("out of memory");
+        return -1;
+    }
+    memcpy(sg->tmp_path, output, len);
+    memcpy(sg->tmp_path + len, ".XXXXXX", 8);
+    int fd = mkstemp(sg->tmp_path);
+    if (fd < 0) {
+        tool_error("%s: cannot create a temporary file beside it: %s", output, strerror(errno));
+        free(sg->tmp_path);
+        sg->tmp_path = NULL;
+        return -1;
+    }
+    mode_t mask = umask(0);
+    umask(mask);
+    (void)fchmod(fd, 0666 & ~mask);
+    sg->f = fdopen(fd, "w");
+    if (!sg->f) {
+        tool_error("%s: %s", sg->tmp_path, strerror(errno));
+        close(fd);
+        unlink(sg->tmp_path);
+        free(sg->tmp_path);
+        sg->tmp_path = NULL;
+        return -1;
+    }
+    return 0;
+}
+
+/* Discards the staged output. */
+static void stage_abort(stage *sg)
+{
+    if (sg->f)
+        fclose(sg->f);
+    if (sg->tmp_path) {
+        unlink(sg->tmp_path);
+        free(sg->tmp_path);
+    }
+    sg->f = NULL;
+    sg->tmp_path = NULL;
+}
+
+/* Publishes the staged output. Returns 0 or an exit status. */
+static int stage_commit(stage *sg, const char *output)
+{
+    if (sg->tmp_path) {
+        int bad = fflush(sg->f) != 0 || ferror(sg->f);
+        bad |= fclose(sg->f) != 0;
+        sg->f = NULL;
+        if (bad || rename(sg->tmp_path, output) != 0) {
+            tool_error("%s: %s", output, strerror(errno));
+            stage_abort(sg);
+            return TOOL_EXIT_FAIL;
+        }
+        free(sg->tmp_path);
+        sg->tmp_path = NULL;
+        return 0;
+    }
+    char buf[1 << 16];
+    size_t n;
+    if (fflush(sg->f) != 0 || fseek(sg->f, 0, SEEK_SET) != 0) {
+        tool_error("cannot read back the staged output: %s", strerror(errno));
+        stage_abort(sg);
+        return TOOL_EXIT_FAIL;
+    }
+    while ((n = fread(buf, 1, sizeof buf, sg->f)) > 0) {
+        if (fwrite(buf, 1, n, stdout) != n)
+            break;
+    }
+    int bad = ferror(sg->f) || ferror(stdout) || fflush(stdout) != 0;
+    stage_abort(sg);
+    if (bad) {
+        tool_error("write error: %s", strerror(errno));
+        return TOOL_EXIT_FAIL;
+    }
+    return 0;
+}
+
+static int is_state_error(tg_status s)
+{
+    return s == TG_ERR_ENUM || s == TG_ERR_STATE || s == TG_ERR_MATRIX || s == TG_ERR_COMPONENTS;
+}
+
+int tool_eval(int argc, char **argv)
+{
+    eval_cfg cfg;
+    int rc = parse_args(&cfg, argc, argv);
+    if (rc >= 0)
+        return rc;
+
+    tg_plan *plan = NULL;
+    tg_status s = tg_plan_create(&cfg.st, &plan);
+    if (s != TG_OK) {
+        tool_error("invalid state: %s", tg_status_str(s));
+        return is_state_error(s) ? TOOL_EXIT_USAGE : TOOL_EXIT_FAIL;
+    }
+
+    reader *r = malloc(sizeof *r);
+    chunk c;
+    stage sg = {NULL, NULL};
+    c.store = NULL;
+    if (!r || chunk_alloc(&c) != 0) {
+        tool_error("out of memory");
+        free(r);
+        tg_plan_destroy(plan);
+        return TOOL_EXIT_FAIL;
+    }
+    r->line = 0;
+    if (cfg.input && strcmp(cfg.input, "-") != 0) {
+        r->name = cfg.input;
+        r->f = fopen(cfg.input, "r");
+        if (!r->f) {
+            tool_error("%s: %s", cfg.input, strerror(errno));
+            rc = TOOL_EXIT_USAGE;
+            goto done;
+        }
+    } else {
+        r->name = "<stdin>";
+        r->f = stdin;
+    }
+    if (stage_open(&sg, cfg.output) != 0) {
+        rc = TOOL_EXIT_FAIL;
+        goto done;
+    }
+
+    char layout[96];
+    int lw = snprintf(layout, sizeof layout, "x y z nx ny nz");
+    if (cfg.blend)
+        lw += snprintf(layout + lw, sizeof layout - (size_t)lw, ", %u blend weight%s", cfg.blend,
+                       cfg.blend > 1 ? "s" : "");
+    if (cfg.tex_count)
+        snprintf(layout + lw, sizeof layout - (size_t)lw, ", %u texcoord%s", cfg.tex_count,
+                 cfg.tex_count > 1 ? "s" : "");
+    size_t want = 6 + cfg.blend + cfg.tex_count;
+
+    rc = 0;
+    for (;;) {
+        int got = next_line(r);
+        if (got < 0) {
+            rc = TOOL_EXIT_USAGE;
+            break;
+        }
+        if (got == 0)
+            break;
+        const char *p = r->buf;
+        while (isspace((unsigned char)*p))
+            p++;
+        if (*p == '\0' || *p == '#')
+            continue;
+
+        float vals[6 + 3 + 4];
+        char err[320];
+        if (parse_vertex(p, vals, want, layout, err, sizeof err) != 0) {
+            tool_error("%s:%lu: %s", r->name, r->line, err);
+            rc = TOOL_EXIT_USAGE;
+            break;
+        }
+        size_t i = c.n++;
+        for (int k = 0; k < 3; k++) {
+            c.pos[k][i] = vals[k];
+            c.nrm[k][i] = vals[3 + k];
+        }
+        for (unsigned k = 0; k < cfg.blend; k++)
+            c.w[k][i] = vals[6 + k];
+        for (unsigned k = 0; k < cfg.tex_count; k++)
+            c.tex[k][i] = vals[6 + cfg.blend + k];
+        if (c.n == CHUNK && (rc = run_chunk(plan, &c, &cfg, sg.f)) != 0)
+            break;
+    }
+    if (rc == 0 && c.n > 0)
+        rc = run_chunk(plan, &c, &cfg, sg.f);
+    if (rc == 0)
+        rc = stage_commit(&sg, cfg.output);
+
+done:
+    stage_abort(&sg);
+    if (r->f && r->f != stdin)
+        fclose(r->f);
+    free(r);
+    free(c.store);
+    tg_plan_destroy(plan);
+    return rc;
+}

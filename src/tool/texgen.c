@@ -1,0 +1,192 @@
+/* texgen.c - the texgen command-line tool: subcommand dispatch and `texgen info`. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tool.h"
+
+static const char main_help[] =
+    "Usage: texgen COMMAND [OPTIONS]\n"
+    "\n"
+    "Fixed-function Direct3D 7-9 / OpenGL texture-coordinate generation on the CPU.\n"
+    "\n"
+    "Commands:\n"
+    "  info     version, CPU features, the ISA in use, modes, policies and their defaults,\n"
+    "           and the stages of each mode's plan\n"
+    "  eval     texture coordinates for vertices read as text (texgen eval --help)\n"
+    "  demo     a torus through every mode: timings, ranges, the SDK loop's artifact\n"
+    "  help     this text (texgen help COMMAND: that command's help)\n"
+    "\n"
+    "  texgen --version   print the version\n";
+
+static void print_names(const char *title, const tool_name *t, int hex)
+{
+    printf("%s\n", title);
+    for (; t->name; t++) {
+        if (hex)
+            printf("  %-22s 0x%08x  %s\n", t->name, (unsigned)t->value, t->desc);
+        else
+            printf("  %-22s %10u  %s\n", t->name, (unsigned)t->value, t->desc);
+    }
+}
+
+/* One line per mode of the demo's catalogue: the stages of its plan (tier exact, identity
+ * camera), plus the other tiers' stages where they differ. */
+static int print_kernels(void)
+{
+    tool_camera cam;
+    int failures = 0;
+    tool_camera_identity(&cam);
+    printf("Kernels (the plan's stages per mode, from tg_plan_describe):\n");
+    for (size_t k = 0; k < tool_mode_count; k++) {
+        const tool_mode *m = &tool_modes[k];
+        char first[256] = "";
+        for (int tier = TG_TIER_EXACT; tier <= TG_TIER_APPROX; tier++) {
+            tg_state st;
+            tg_plan *plan;
+            tool_mode_state(m, &cam, (tg_tier)tier, &st);
+            tg_status s = tg_plan_create(&st, &plan);
+            if (s != TG_OK) {
+                printf("  %-26s %-6s plan rejected: %s\n", m->name,
+                       tool_name_of(tool_tier_names, (uint32_t)tier), tg_status_str(s));
+                failures++;
+                continue;
+            }
+            const char *d = tg_plan_describe(plan);
+            if (tier == TG_TIER_EXACT) {
+                snprintf(first, sizeof first, "%s", d ? d : "(null)");
+                printf("  %-26s %s\n", m->name, first);
+            } else if (!d || strcmp(d, first) != 0) {
+                printf("  %-26s %-6s %s\n", "", tool_name_of(tool_tier_names, (uint32_t)tier),
+                       d ? d : "(null)");
+            }
+            tg_plan_destroy(plan);
+        }
+    }
+    return failures;
+}
+
+int tool_info(int argc, char **argv)
+{
+    if (argc > 1) {
+        if (strcmp(argv[1], "--help") == 0) {
+            printf("Usage: texgen info\n\nPrints the version, the CPU features texgen detected, "
+                   "the ISA its kernels use,\nthe D3D and GL modes, the policies with their "
+                   "defaults and each mode's plan stages.\n");
+            return TOOL_EXIT_OK;
+        }
+        return tool_usage_error("info", "unexpected argument '%s'", argv[1]);
+    }
+
+    printf("texgen %s (header %d.%d.%d)\n\n", tg_version(), TG_VERSION_MAJOR, TG_VERSION_MINOR,
+           TG_VERSION_PATCH);
+
+    static const struct {
+        uint32_t bit;
+        const char *name;
+    } flags[] = {
+        {TG_CPU_SSE2, "sse2"},         {TG_CPU_SSE41, "sse4.1"},      {TG_CPU_AVX, "avx"},
+        {TG_CPU_FMA, "fma"},           {TG_CPU_AVX2, "avx2"},         {TG_CPU_AVX512F, "avx512f"},
+        {TG_CPU_AVX512VL, "avx512vl"}, {TG_CPU_AVX512DQ, "avx512dq"}, {TG_CPU_AVX512BW, "avx512bw"},
+        {TG_CPU_OS_YMM, "os-ymm"},     {TG_CPU_OS_ZMM, "os-zmm"},
+    };
+    uint32_t f = tg_cpu_flags(), known = 0;
+    printf("CPU features (tg_cpu_flags = 0x%08x):\n  present:", (unsigned)f);
+    for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++) {
+        known |= flags[k].bit;
+        if (f & flags[k].bit)
+            printf(" %s", flags[k].name);
+    }
+    printf("\n  absent: ");
+    for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++)
+        if (!(f & flags[k].bit))
+            printf(" %s", flags[k].name);
+    if (f & ~known)
+        printf("\n  unknown bits: 0x%08x", (unsigned)(f & ~known));
+    printf("\n");
+
+    /* What the flags allow, by the header's rules (an ISA needs its OS bit). */
+    int sse2 = (f & TG_CPU_SSE2) != 0;
+    int avx2 = (f & TG_CPU_AVX2) && (f & TG_CPU_FMA) && (f & TG_CPU_OS_YMM);
+    int avx512 = (f & TG_CPU_AVX512F) && (f & TG_CPU_AVX512VL) && (f & TG_CPU_AVX512DQ) &&
+                 (f & TG_CPU_OS_ZMM);
+    printf("  ISAs the CPU and OS allow: scalar%s%s%s\n", sse2 ? " sse2" : "", avx2 ? " avx2" : "",
+           avx512 ? " avx512" : "");
+    tg_isa isa = tg_isa_active();
+    printf("ISA in use: %s (tg_isa_active = %d)\n", tg_isa_name(isa), (int)isa);
+    /* The library caps the ISA by the TEXGEN_ISA environment variable; a value that is not an
+     * ISA name is ignored there, so say so here. */
+    const char *cap = getenv("TEXGEN_ISA");
+    if (cap) {
+        int known_isa = 0;
+        for (int i = TG_ISA_SCALAR; i <= TG_ISA_AVX512; i++)
+            known_isa |= strcmp(cap, tg_isa_name((tg_isa)i)) == 0;
+        printf("  TEXGEN_ISA=%s%s\n", cap, known_isa ? "" : " (not an ISA name: no cap applied)");
+    }
+    printf("\n");
+
+    print_names("D3D texture-coordinate index modes (eval --tci):", tool_tci_names, 1);
+    print_names("D3D texture transform counts (eval --ttff, plus --projected = 0x100):",
+                tool_ttff_names, 1);
+    print_names("GL texgen modes (eval --texgen / --texgen-s/t/r/q):", tool_gl_names, 1);
+    print_names("Precision tiers (--tier):", tool_tier_names, 0);
+
+    tg_state d3d, gl;
+    tg_state_init_d3d(&d3d);
+    tg_state_init_gl(&gl);
+    printf("\nPolicies (eval --<policy> VALUE; defaults from tg_state_init_d3d / _gl):\n");
+    for (int i = 0; i < TOOL_POLICY_COUNT; i++) {
+        const tool_policy *p = &tool_policies[i];
+        if (p->d3d_only)
+            printf("  --%-17s %s (D3D only); default: %s\n", p->option, p->what,
+                   tool_name_of(p->values, tool_policy_get(&d3d, i)));
+        else
+            printf("  --%-17s %s; default d3d: %s, gl: %s\n", p->option, p->what,
+                   tool_name_of(p->values, tool_policy_get(&d3d, i)),
+                   tool_name_of(p->values, tool_policy_get(&gl, i)));
+        for (const tool_name *v = p->values; v->name; v++)
+            printf("      %-18s %s\n", v->name, v->desc);
+    }
+    printf("  tier default d3d: %s, gl: %s\n\n", tool_name_of(tool_tier_names, d3d.tier),
+           tool_name_of(tool_tier_names, gl.tier));
+
+    return print_kernels() ? TOOL_EXIT_FAIL : TOOL_EXIT_OK;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(main_help, stderr);
+        return TOOL_EXIT_USAGE;
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "info") == 0)
+        return tool_info(argc - 1, argv + 1);
+    if (strcmp(cmd, "eval") == 0)
+        return tool_eval(argc - 1, argv + 1);
+    if (strcmp(cmd, "demo") == 0)
+        return tool_demo(argc - 1, argv + 1);
+    if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "version") == 0) {
+        printf("texgen %s\n", tg_version());
+        return TOOL_EXIT_OK;
+    }
+    if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {
+        if (argc > 2) {
+            char help_arg[] = "--help";
+            char *sub[3] = {argv[2], help_arg, NULL};
+            if (strcmp(argv[2], "info") == 0)
+                return tool_info(2, sub);
+            if (strcmp(argv[2], "eval") == 0)
+                return tool_eval(2, sub);
+            if (strcmp(argv[2], "demo") == 0)
+                return tool_demo(2, sub);
+            fprintf(stderr, "texgen: unknown command '%s'\n", argv[2]);
+            return TOOL_EXIT_USAGE;
+        }
+        fputs(main_help, stdout);
+        return TOOL_EXIT_OK;
+    }
+    fprintf(stderr, "texgen: unknown command '%s'\n\n", cmd);
+    fputs(main_help, stderr);
+    return TOOL_EXIT_USAGE;
+}
