@@ -356,12 +356,30 @@ typedef struct tg_soa_in {
     uint32_t tex_count; /* 0..4 */
 } tg_soa_in;
 
+/* Output flags: where the destination lives and which kind of store to use.
+ *  0 (default): texgen chooses: normal stores for small outputs, streaming (non-temporal)
+ *      stores from TG_STREAM_MIN_BYTES of output per call on, where they avoid reading the
+ *      destination lines into the cache.
+ *  TG_OUT_WRITE_COMBINED: the destination is write-combined (AGP or video memory): always
+ *      streaming stores, and never read back.
+ *  TG_OUT_STREAM / TG_OUT_CACHED: force streaming / normal stores (at most one of the two).
+ * Streaming stores are used by the fused kernels (SoA sphere maps, interleaved outputs); other
+ * plans store normally. Either way the values written are the same. Unknown bits give
+ * TG_ERR_ENUM, STREAM together with CACHED TG_ERR_STATE. */
+enum {
+    TG_OUT_WRITE_COMBINED = 1u << 0,
+    TG_OUT_STREAM = 1u << 1,
+    TG_OUT_CACHED = 1u << 2,
+};
+#define TG_STREAM_MIN_BYTES ((size_t)4 << 20)
+
 /* SoA output: `count` (1..4) float arrays, one per texture-coordinate component. Component c of
  * the generated 4-vector goes to out[c]. TG_TCI_LEGACY_SDK_SPHEREMAP leaves out[0][i], out[1][i]
  * untouched for the vertices it skips. */
 typedef struct tg_soa_out {
     float *c[4];
     uint32_t count; /* 1..4 */
+    uint32_t flags; /* TG_OUT_* */
 } tg_soa_out;
 
 /* Interleaved (AoS) input, D3D vertex-buffer style: element i of a stream is at
@@ -388,6 +406,7 @@ typedef struct tg_aos_out {
     size_t offset;
     size_t stride;
     uint32_t count; /* 1..4 */
+    uint32_t flags; /* TG_OUT_* */
 } tg_aos_out;
 
 /* ---------------------------------------------------------------------------------------------

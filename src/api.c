@@ -152,12 +152,32 @@ static void run_stages(const tg_kernels *kern, const tg_plan *p, tg_block *b, si
         kern->stage[p->stages[s]](p, b, n);
 }
 
+static tg_status check_out_flags(uint32_t f)
+{
+    if (f & ~(uint32_t)(TG_OUT_WRITE_COMBINED | TG_OUT_STREAM | TG_OUT_CACHED))
+        return TG_ERR_ENUM;
+    if ((f & TG_OUT_STREAM) && (f & TG_OUT_CACHED))
+        return TG_ERR_STATE;
+    return TG_OK;
+}
+
+/* Streaming stores: forced, for write-combined memory, or by size unless CACHED is forced. */
+static int use_stream(uint32_t f, size_t out_bytes)
+{
+    if (f & (TG_OUT_WRITE_COMBINED | TG_OUT_STREAM))
+        return 1;
+    return !(f & TG_OUT_CACHED) && out_bytes >= TG_STREAM_MIN_BYTES;
+}
+
 tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
 {
     if (!p || !in || !out)
         return TG_ERR_NULL;
     if (out->count < 1 || out->count > 4)
         return TG_ERR_COMPONENTS;
+    tg_status fs = check_out_flags(out->flags);
+    if (fs != TG_OK)
+        return fs;
     for (uint32_t c = 0; c < out->count; c++)
         if (!out->c[c])
             return TG_ERR_NULL;
@@ -190,7 +210,7 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
 
     const tg_kernels *kern = tg_kernels_for(p);
     if (p->fused != TG_FUSED_NONE && kern->fused[p->fused]) {
-        kern->fused[p->fused](p, in, out, n);
+        kern->fused[p->fused](p, in, out, n, use_stream(out->flags, n > SIZE_MAX / 16 ? SIZE_MAX : n * out->count * 4));
         return TG_OK;
     }
     tg_block b;
@@ -289,6 +309,9 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
         return TG_ERR_NULL;
     if (out->count < 1 || out->count > 4)
         return TG_ERR_COMPONENTS;
+    tg_status fs = check_out_flags(out->flags);
+    if (fs != TG_OK)
+        return fs;
     if (in->tex_count > 4)
         return TG_ERR_COMPONENTS;
     aos_field fo, fi[4];

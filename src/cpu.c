@@ -102,12 +102,21 @@ int tg_isa_supported(tg_isa isa)
     return 0;
 }
 
+static _Atomic int best_isa = -1; /* -1: not computed yet */
+
 tg_isa tg_isa_best(void)
 {
-    for (int i = TG_ISA_AVX512; i > TG_ISA_SCALAR; i--)
-        if (tg_isa_supported((tg_isa)i))
-            return (tg_isa)i;
-    return TG_ISA_SCALAR;
+    int b = atomic_load_explicit(&best_isa, memory_order_acquire);
+    if (b < 0) {
+        b = TG_ISA_SCALAR;
+        for (int i = TG_ISA_AVX512; i > TG_ISA_SCALAR; i--)
+            if (tg_isa_supported((tg_isa)i)) {
+                b = i;
+                break;
+            }
+        atomic_store_explicit(&best_isa, b, memory_order_release);
+    }
+    return (tg_isa)b;
 }
 
 static int parse_isa(const char *s, tg_isa *out)

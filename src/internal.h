@@ -46,6 +46,9 @@ typedef enum tg_stage {
     TG_ST_REFLECT_DOC,   /* R = 2 Nz N - (0,0,1) */
     TG_ST_SPHERE_GL,     /* o = (R.xy / (2|R + (0,0,1)|) + 0.5, sphere_zw) */
     TG_ST_SPHERE_LH,     /* o = (0.5 normalize(R - (0,0,1)).xy + 0.5, sphere_zw) */
+    TG_ST_SPHERE_GL_LOCAL, /* EYE + REFLECT + SPHERE_GL in one: the eye vector's length
+                              cancels, R' = P - 2(N.P)N, a = R' + |P| (0,0,1) */
+    TG_ST_SPHERE_LH_LOCAL, /* the same for SPHERE_LH: a = R' - |P| (0,0,1) */
     TG_ST_SRC_TEX,       /* o = t */
     TG_ST_SRC_NORMAL,    /* o = (N, 1) */
     TG_ST_SRC_POSITION,  /* o = (P.xyz, 1) */
@@ -102,9 +105,10 @@ struct tg_plan {
 
 typedef void (*tg_stage_fn)(const tg_plan *p, tg_block *b, size_t n);
 /* A fused kernel runs a whole plan straight from caller SoA memory to caller SoA memory,
- * tails included (arguments already validated). */
+ * tails included (arguments already validated). With `stream` set it may use streaming
+ * (non-temporal) stores, followed by a store fence. */
 typedef void (*tg_fused_fn)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
-                            size_t n);
+                            size_t n, int stream);
 
 /* One ISA's kernels for one tier. Every stage entry is non-NULL. */
 typedef struct tg_kernels {

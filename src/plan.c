@@ -202,7 +202,9 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
         if (st->normalize_normals)
             add(p, TG_ST_NORMALIZE);
     }
-    if (reflect) {
+    /* SPHEREMAP with a local viewer needs neither I nor R on their own: one fused stage. */
+    int fused_sphere = tci == TG_TCI_SPHEREMAP && local;
+    if (reflect && !fused_sphere) {
         if (local) {
             add(p, TG_ST_EYE);
             add(p, TG_ST_REFLECT);
@@ -227,10 +229,10 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     default: /* TG_TCI_SPHEREMAP */
         if (st->spheremap == TG_SPHEREMAP_LH_MIRROR) {
             p->sphere_zw[0] = 1.0f, p->sphere_zw[1] = 0.0f;
-            add(p, TG_ST_SPHERE_LH);
+            add(p, fused_sphere ? TG_ST_SPHERE_LH_LOCAL : TG_ST_SPHERE_LH);
         } else {
             p->sphere_zw[0] = 0.0f, p->sphere_zw[1] = 1.0f;
-            add(p, TG_ST_SPHERE_GL);
+            add(p, fused_sphere ? TG_ST_SPHERE_GL_LOCAL : TG_ST_SPHERE_GL);
         }
         break;
     }
@@ -267,6 +269,7 @@ static int gl_mode_valid(uint32_t m, int coord)
 static tg_status compile_gl(const tg_state *st, tg_plan *p)
 {
     int need_pos = 0, need_nrm = 0, need_refl = 0, need_obj = 0, sphere = 0, need_tex = 0;
+    int need_r = 0; /* a coordinate reads R itself (REFLECTION_MAP) */
     for (int c = 0; c < 4; c++)
         if (!gl_mode_valid(st->gl_texgen[c], c))
             return TG_ERR_ENUM;
@@ -294,7 +297,7 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
             need_refl = need_pos = need_nrm = 1;
             break;
         case TG_GL_REFLECTION_MAP:
-            need_refl = need_pos = need_nrm = 1;
+            need_refl = need_pos = need_nrm = need_r = 1;
             break;
         default: /* TG_GL_NORMAL_MAP */
             need_nrm = 1;
@@ -327,13 +330,15 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
             add(p, TG_ST_RESCALE);
         }
     }
-    if (need_refl) {
+    /* Sphere map without a REFLECTION_MAP coordinate: R is not needed on its own. */
+    int fused_sphere = sphere && !need_r;
+    if (need_refl && !fused_sphere) {
         add(p, TG_ST_EYE);
         add(p, TG_ST_REFLECT);
     }
     if (sphere) {
         p->sphere_zw[0] = 0.0f, p->sphere_zw[1] = 1.0f; /* overwritten by gl-coords for R, Q */
-        add(p, TG_ST_SPHERE_GL);
+        add(p, fused_sphere ? TG_ST_SPHERE_GL_LOCAL : TG_ST_SPHERE_GL);
     }
     add(p, TG_ST_GL_COORDS);
     if (!tg_mat_is_identity(st->texture)) {

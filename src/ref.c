@@ -7,6 +7,7 @@
  *   tg_min(a, b) = a < b ? a : b   (MINPS a, b)
  */
 #include <math.h>
+#include <string.h>
 
 #include "internal.h"
 
@@ -29,6 +30,31 @@ static inline float tg_prescale(float x, float y, float z)
     float k = s > 0x1p50f ? 0x1p-100f : 1.0f;
     k = s < 0x1p-50f ? 0x1p100f : k;
     return k;
+}
+
+/* The power of two 2^(126-E) for a normal float s with biased exponent E: s * it is in
+ * [0.5, 1). Built from the exponent bits, as the SIMD kernels do. */
+static inline float tg_exp_scale(float s)
+{
+    uint32_t b;
+    memcpy(&b, &s, sizeof b);
+    b = 0x7E800000u - (b & 0x7F800000u);
+    float k;
+    memcpy(&k, &b, sizeof k);
+    return k;
+}
+
+/* Prescale to unit size: v * k0 * k1 has its largest component in [0.5, 1) (any finite,
+ * nonzero v; both factors are exact powers of two, applied one after the other). Where a
+ * product of the vector with a large normal must not overflow sooner than it would for a unit
+ * vector, this is the prescale to use. */
+static inline void tg_prescale_unit(float x, float y, float z, float *k0, float *k1)
+{
+    float s = tg_max(tg_max(fabsf(x), fabsf(y)), fabsf(z));
+    float a = s < 0x1p-64f ? 0x1p64f : 1.0f;
+    a = s > 0x1p64f ? 0x1p-64f : a;
+    *k0 = a;
+    *k1 = tg_exp_scale(s * a);
 }
 
 /* 1/|v| for an already prescaled v; 0 for the zero vector (and for +inf). */
@@ -250,6 +276,44 @@ static void st_sphere_lh(const tg_plan *p, tg_block *b, size_t n)
     }
 }
 
+/* Eye vector, local reflection and sphere map in one. With L = |P|, I = P/L and
+ * R = I - 2(N.I)N = R'/L for R' = P - 2(N.P)N, so R +- (0,0,1) = (R' +- L(0,0,1))/L and L
+ * cancels in the normalized sphere-map vector: one square root and one division fewer. P is
+ * prescaled to unit size (the result is scale-invariant in P), so R' overflows only where R
+ * itself would. */
+static inline void tg_sphere_local(const tg_block *b, size_t i, float sgn, float *u, float *v)
+{
+    float px = b->px[i], py = b->py[i], pz = b->pz[i];
+    float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
+    float k0, k1;
+    tg_prescale_unit(px, py, pz, &k0, &k1);
+    float x = (px * k0) * k1, y = (py * k0) * k1, z = (pz * k0) * k1;
+    float len = sqrtf(((x * x) + (y * y)) + (z * z));
+    float d = ((nx * x) + (ny * y)) + (nz * z);
+    float d2 = d + d;
+    float rx = x - (d2 * nx), ry = y - (d2 * ny), rz = z - (d2 * nz);
+    float c = rz + (sgn * len);
+    tg_sphere(rx, ry, c, tg_poison(rx, ry, c), u, v);
+}
+
+static void st_sphere_gl_local(const tg_plan *p, tg_block *b, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        tg_sphere_local(b, i, 1.0f, &b->o[0][i], &b->o[1][i]);
+        b->o[2][i] = p->sphere_zw[0];
+        b->o[3][i] = p->sphere_zw[1];
+    }
+}
+
+static void st_sphere_lh_local(const tg_plan *p, tg_block *b, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        tg_sphere_local(b, i, -1.0f, &b->o[0][i], &b->o[1][i]);
+        b->o[2][i] = p->sphere_zw[0];
+        b->o[3][i] = p->sphere_zw[1];
+    }
+}
+
 static void st_src_tex(const tg_plan *p, tg_block *b, size_t n)
 {
     (void)p;
@@ -387,8 +451,10 @@ static void st_project(const tg_plan *p, tg_block *b, size_t n)
 }
 
 /* Fused: the SDK mapping straight over caller SoA memory. */
-static void fused_sdk(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+static void fused_sdk(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n,
+                      int stream)
 {
+    (void)stream; /* portable C: normal stores only */
     const float *m = p->wv[0];
     float pad[4] = {0.0f, 0.0f, 0.0f, 1.0f};
     for (size_t i = 0; i < n; i++) {
@@ -400,8 +466,9 @@ static void fused_sdk(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *o
 
 /* LEGACY: ApplySphereMapToObject() as published, over SoA: a real branch per vertex. */
 static void fused_sdk_legacy(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
-                             size_t n)
+                             size_t n, int stream)
 {
+    (void)stream;
     const float *m = p->wv[0];
     float pad[4] = {0.0f, 0.0f, 0.0f, 1.0f};
     for (size_t i = 0; i < n; i++) {
@@ -434,6 +501,8 @@ const tg_kernels tg_kernels_scalar = {
     [TG_ST_REFLECT_DOC] = st_reflect_doc,
     [TG_ST_SPHERE_GL] = st_sphere_gl,
     [TG_ST_SPHERE_LH] = st_sphere_lh,
+    [TG_ST_SPHERE_GL_LOCAL] = st_sphere_gl_local,
+    [TG_ST_SPHERE_LH_LOCAL] = st_sphere_lh_local,
     [TG_ST_SRC_TEX] = st_src_tex,
     [TG_ST_SRC_NORMAL] = st_src_normal,
     [TG_ST_SRC_POSITION] = st_src_position,
@@ -459,6 +528,8 @@ const char *const tg_stage_names[TG_ST_COUNT_] = {
     [TG_ST_REFLECT_DOC] = "reflect-nonlocal-doc",
     [TG_ST_SPHERE_GL] = "spheremap-gl",
     [TG_ST_SPHERE_LH] = "spheremap-lh",
+    [TG_ST_SPHERE_GL_LOCAL] = "eye-reflect-spheremap-gl",
+    [TG_ST_SPHERE_LH_LOCAL] = "eye-reflect-spheremap-lh",
     [TG_ST_SRC_TEX] = "passthru",
     [TG_ST_SRC_NORMAL] = "camera-normal",
     [TG_ST_SRC_POSITION] = "camera-position",

@@ -296,6 +296,52 @@ static void FN(st_sphere_lh)(const tg_plan *p, tg_block *b, size_t n)
     FN(sphere_stage)(p, b, n, -1.0f);
 }
 
+/* ref.c's tg_sphere_local: eye vector, local reflection and sphere map in one. */
+static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t n, float sgn)
+{
+    tg_v z2 = v_set1(p->sphere_zw[0]), w2 = v_set1(p->sphere_zw[1]), sg = v_set1(sgn);
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
+        tg_v px = v_load(b->px + i), py = v_load(b->py + i), pz = v_load(b->pz + i);
+        tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
+        /* ref.c's tg_prescale_unit: largest component into [0.5, 1) */
+        tg_v s = v_max(v_max(v_abs(px), v_abs(py)), v_abs(pz));
+        tg_v k0 = v_sel(v_lt(s, v_set1(0x1p-64f)), v_set1(0x1p64f), v_set1(1.0f));
+        k0 = v_sel(v_gt(s, v_set1(0x1p64f)), v_set1(0x1p-64f), k0);
+        tg_v k1 = v_exp_scale(v_mul(s, k0));
+        tg_v x = v_mul(v_mul(px, k0), k1), y = v_mul(v_mul(py, k0), k1);
+        tg_v z = v_mul(v_mul(pz, k0), k1);
+#if TG_TIER == 0
+        /* len = sqrt(((x*x) + (y*y)) + (z*z)) */
+        tg_v len = v_sqrt(FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y))));
+#else
+        /* len = l2 * (1/len), the estimate giving 0 for 0 */
+        tg_v l2 = FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y)));
+        tg_v len = v_mul(l2, FN(rlen)(x, y, z));
+#endif
+        /* d = ((nx*x) + (ny*y)) + (nz*z); R' = P - 2d N */
+        tg_v d = FN(mad)(nz, z, FN(mad)(nx, x, v_mul(ny, y)));
+        tg_v d2 = v_add(d, d);
+        tg_v rx = FN(nmad)(d2, nx, x), ry = FN(nmad)(d2, ny, y), rz = FN(nmad)(d2, nz, z);
+        tg_v c = v_add(rz, v_mul(sg, len)); /* rz + (sgn * len) */
+        tg_v u, v;
+        FN(sphere)(rx, ry, c, FN(poison)(rx, ry, c), &u, &v);
+        v_store(b->o[0] + i, u);
+        v_store(b->o[1] + i, v);
+        v_store(b->o[2] + i, z2);
+        v_store(b->o[3] + i, w2);
+    }
+}
+
+static void FN(st_sphere_gl_local)(const tg_plan *p, tg_block *b, size_t n)
+{
+    FN(sphere_local_stage)(p, b, n, 1.0f);
+}
+
+static void FN(st_sphere_lh_local)(const tg_plan *p, tg_block *b, size_t n)
+{
+    FN(sphere_local_stage)(p, b, n, -1.0f);
+}
+
 static void FN(st_src_tex)(const tg_plan *p, tg_block *b, size_t n)
 {
     (void)p;
@@ -518,18 +564,48 @@ static inline void FN(sdk_vec)(const float *m, const tg_soa_in *in, const tg_soa
 #endif
 }
 
-static void FN(fused_sdk)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+/* Full vectors of the SDK mapping at i with streaming stores to 64-byte aligned addresses. */
+static inline void FN(sdk_vec_stream)(const float *m, const tg_soa_in *in, const tg_soa_out *out,
+                                      size_t i)
+{
+    tg_v res[4];
+    FN(sdk_uv)(m, v_loadu(in->nx + i), v_loadu(in->ny + i), v_loadu(in->nz + i), &res[0],
+               &res[1]);
+    res[2] = v_set1(0.0f), res[3] = v_set1(1.0f);
+    for (uint32_t c = 0; c < out->count; c++)
+        v_stream(out->c[c] + i, res[c]);
+}
+
+static void FN(fused_sdk)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n,
+                          int stream)
 {
     size_t i = 0;
-    for (; i + TG_VW <= n; i += TG_VW)
-        FN(sdk_vec)(p->wv[0], in, out, i, TG_VW, 0);
+    /* Streaming needs aligned stores: only when every output has the same misalignment,
+     * after peeling the head up to the first aligned vertex. */
+    uintptr_t mis = (uintptr_t)out->c[0] % (TG_VW * sizeof(float));
+    for (uint32_t c = 1; c < out->count; c++)
+        if ((uintptr_t)out->c[c] % (TG_VW * sizeof(float)) != mis)
+            stream = 0;
+    if (stream && n >= 2 * TG_VW) {
+        size_t head = mis ? (TG_VW * sizeof(float) - mis) / sizeof(float) : 0;
+        if (head)
+            FN(sdk_vec)(p->wv[0], in, out, 0, (unsigned)head, 0);
+        for (i = head; i + TG_VW <= n; i += TG_VW)
+            FN(sdk_vec_stream)(p->wv[0], in, out, i);
+        _mm_sfence();
+    } else {
+        for (; i + TG_VW <= n; i += TG_VW)
+            FN(sdk_vec)(p->wv[0], in, out, i, TG_VW, 0);
+    }
     if (i < n)
         FN(sdk_vec)(p->wv[0], in, out, i, (unsigned)(n - i), 0);
 }
 
+/* LEGACY: the SDK loop's z-check as a masked store; never streams (it is the comparison). */
 static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
-                                 size_t n)
+                                 size_t n, int stream)
 {
+    (void)stream;
     size_t i = 0;
     for (; i + TG_VW <= n; i += TG_VW)
         FN(sdk_vec)(p->wv[0], in, out, i, TG_VW, 1);
@@ -554,6 +630,8 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
                 [TG_ST_REFLECT_DOC] = FN(st_reflect_doc),                                          \
                 [TG_ST_SPHERE_GL] = FN(st_sphere_gl),                                              \
                 [TG_ST_SPHERE_LH] = FN(st_sphere_lh),                                              \
+                [TG_ST_SPHERE_GL_LOCAL] = FN(st_sphere_gl_local),                                  \
+                [TG_ST_SPHERE_LH_LOCAL] = FN(st_sphere_lh_local),                                  \
                 [TG_ST_SRC_TEX] = FN(st_src_tex),                                                  \
                 [TG_ST_SRC_NORMAL] = FN(st_src_normal),                                            \
                 [TG_ST_SRC_POSITION] = FN(st_src_position),                                        \
