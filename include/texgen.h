@@ -33,8 +33,9 @@
  *    overflows or underflows: (1e20,0,0) and (1e-30,0,0) and denormal vectors normalize to unit
  *    length. A zero vector normalizes to zero (the D3D9 legacy rule 0*inf = 0).
  *  - Sphere-map s and t are finite and inside [0,1] for every input whose camera-space vectors
- *    are finite. At the singular point (m = 0) they are (0.5, 0.5). Near it they follow the
- *    exact mapping, which is discontinuous there; everywhere else they are continuous.
+ *    (P, N and the reflection vector R, as computed in float) are finite. At the singular
+ *    point (m = 0) they are (0.5, 0.5). Near it they follow the exact mapping, which is
+ *    discontinuous there; everywhere else they are continuous.
  *  - A non-finite input (NaN, +-Inf) makes every sphere-map output of that vertex NaN; in the
  *    other modes, the outputs that depend on it follow IEEE arithmetic (NaN or +-Inf). Other
  *    vertices are never affected.
@@ -76,7 +77,8 @@ typedef enum tg_status {
     TG_ERR_ENUM = -2,           /* an enum or flag value is not one texgen knows */
     TG_ERR_STATE = -3,          /* a combination of valid values that is invalid (COUNT1|PROJECTED) */
     TG_ERR_MATRIX = -4,         /* a matrix or plane holds NaN or Inf */
-    TG_ERR_STRIDE = -5,         /* a stride is smaller than its element, or misaligned to float */
+    TG_ERR_STRIDE = -5,         /* an AoS stride is smaller than its element, or a SoA pointer is
+                                   not aligned to float */
     TG_ERR_OVERFLOW = -6,       /* count * stride (or count * 4) overflows the address space */
     TG_ERR_OVERLAP = -7,        /* an output overlaps an input or another output */
     TG_ERR_MISSING_STREAM = -8, /* the state needs an input stream that was not given */
@@ -110,7 +112,7 @@ enum {
      * World*View, the normal neither inverse-transposed nor normalized. Both ignore blending,
      * NORMALIZENORMALS and the texture transform (the state must have blend DISABLE and
      * ttff DISABLE), and produce the vector (tu, tv, 0, 1), of which the output takes its
-     * first `count` components. */
+     * first `count` (2..4: TG_ERR_COMPONENTS for 1) components. */
     TG_TCI_SDK_SPHEREMAP = 0x7F010000, /* the mapping without the z-check: correct, branchless */
     TG_TCI_LEGACY_SDK_SPHEREMAP = 0x7F020000, /* LEGACY, kept for comparison only: exactly the
         published loop, including `if (nz' > 0) continue;` which leaves the old output values of

@@ -173,7 +173,7 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
 {
     if (!p || !in || !out)
         return TG_ERR_NULL;
-    if (out->count < 1 || out->count > 4)
+    if (out->count < p->min_count || out->count > 4)
         return TG_ERR_COMPONENTS;
     tg_status fs = check_out_flags(out->flags);
     if (fs != TG_OK)
@@ -307,7 +307,7 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
 {
     if (!p || !in || !out || !out->base)
         return TG_ERR_NULL;
-    if (out->count < 1 || out->count > 4)
+    if (out->count < p->min_count || out->count > 4)
         return TG_ERR_COMPONENTS;
     tg_status fs = check_out_flags(out->flags);
     if (fs != TG_OK)

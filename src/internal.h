@@ -94,6 +94,7 @@ struct tg_plan {
     uint32_t gl_mode[4];     /* GL: TG_GL_* per coordinate */
     float planes[4][4];      /* GL: the plane used by each linear coordinate */
     int legacy;              /* the legacy SDK loop: store honours skip[] */
+    uint32_t min_count;      /* smallest output count the plan accepts (1, or 2 for SDK) */
     int gl_pad;              /* pad the input texcoord the GL way (0,0,0,1) instead of D3D's */
     tg_tier tier;
     int forced_isa;          /* -1, or the tg_isa this plan must run on */

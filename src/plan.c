@@ -172,6 +172,7 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
 
     if (sdk) {
         p->needs = TG_NEED_NORMAL;
+        p->min_count = 2; /* (tu, tv) */
         p->legacy = tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
         add(p, p->legacy ? TG_ST_SDK_LEGACY : TG_ST_SDK);
         return TG_OK;
@@ -380,6 +381,7 @@ tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
     p->api = st->api;
     p->tier = st->tier;
     p->forced_isa = -1;
+    p->min_count = 1;
     tg_status s = st->api == TG_API_D3D ? compile_d3d(st, p) : compile_gl(st, p);
     if (s != TG_OK) {
         free(p);

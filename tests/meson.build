@@ -13,6 +13,13 @@ unit_tests = {
   'hardcases' : 'test_hardcases.c',
   'api' : 'test_api.c',
   'streams' : 'test_streams.c',
+  'isa' : 'test_isa.c',
+}
+
+# Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x
+# count and must also pass under qemu (with meson's --timeout-multiplier).
+unit_timeouts = {
+  'isa' : 600,
 }
 
 foreach name, src : unit_tests
@@ -20,7 +27,7 @@ foreach name, src : unit_tests
     include_directories : [inc, include_directories('../src')],
     link_with : [libtexgen_static, oracle_lib],
     dependencies : [cmocka_dep, m_dep])
-  test(name, exe, timeout : 120)
+  test(name, exe, timeout : unit_timeouts.get(name, 120), suite : 'unit')
 endforeach
 
 nm = find_program('nm', required : false)

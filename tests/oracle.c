@@ -1,0 +1,546 @@
+/* oracle.c - independent double-precision oracle for the tests.
+ *
+ * Written from the formulas in include/texgen.h (the "What is computed" section and the
+ * policy comments) and shares no code with src/: it reads tg_state as plain data and does all
+ * arithmetic in double on the float inputs. Matrices use texgen's memory convention for both
+ * APIs: out[c] = sum_r in[r] * m[4*r + c], i.e. a row vector times the row-major 4x4 M[r][c].
+ *
+ * Conventions for things the contract leaves to the tests:
+ *  - the normal matrix is the inverse-transpose of the upper 3x3 (equal to the 3x3 of the 4x4
+ *    inverse-transpose whenever the last column of the matrix is (0,0,0,s), which is all the
+ *    tests use);
+ *  - "not invertible" = the 3x3 determinant is exactly 0 in double, or an element of the inverse
+ *    does not fit in a float;
+ *  - the SDK mappings return (tu, tv, 0, 1); only the first two components are specified;
+ *  - TG_ERR_MATRIX: any non-finite matrix or plane of the active API's state is rejected,
+ *    whether the state uses it or not (the literal reading of tg_plan_create's doc).
+ */
+#include "oracle.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+typedef struct {
+    double m[4][4];
+} dmat4;
+
+typedef struct {
+    double m[3][3];
+} dmat3;
+
+static dmat4 load4(const float f[16])
+{
+    dmat4 r;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            r.m[i][j] = (double)f[4 * i + j];
+    return r;
+}
+
+/* a * b (row vectors: a applied first) */
+static dmat4 mul4(dmat4 a, dmat4 b)
+{
+    dmat4 r;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double s = 0.0;
+            for (int k = 0; k < 4; k++)
+                s += a.m[i][k] * b.m[k][j];
+            r.m[i][j] = s;
+        }
+    return r;
+}
+
+/* row vector v (4) times m */
+static void vmul4(const double v[4], const dmat4 *m, double out[4])
+{
+    double t[4];
+    for (int c = 0; c < 4; c++) {
+        double s = 0.0;
+        for (int r = 0; r < 4; r++)
+            s += v[r] * m->m[r][c];
+        t[c] = s;
+    }
+    memcpy(out, t, sizeof t);
+}
+
+/* row vector v (3) times m */
+static void vmul3(const double v[3], const dmat3 *m, double out[3])
+{
+    double t[3];
+    for (int c = 0; c < 3; c++) {
+        double s = 0.0;
+        for (int r = 0; r < 3; r++)
+            s += v[r] * m->m[r][c];
+        t[c] = s;
+    }
+    memcpy(out, t, sizeof t);
+}
+
+static dmat3 upper3(const dmat4 *a)
+{
+    dmat3 r;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            r.m[i][j] = a->m[i][j];
+    return r;
+}
+
+static dmat3 ident3(void)
+{
+    dmat3 r;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            r.m[i][j] = i == j ? 1.0 : 0.0;
+    return r;
+}
+
+/* The inverse-transpose of a (cofactor matrix / det). Returns 0 if a is not invertible. */
+static int inv_transpose3(const dmat3 *a, dmat3 *out)
+{
+    const double(*m)[3] = a->m;
+    double c[3][3];
+    c[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    c[0][1] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    c[0][2] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    c[1][0] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+    c[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+    c[1][2] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+    c[2][0] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+    c[2][1] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+    c[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    double det = m[0][0] * c[0][0] + m[0][1] * c[0][1] + m[0][2] * c[0][2];
+    if (det == 0.0 || !isfinite(det))
+        return 0;
+    /* (A^-1)^T = cofactor(A) / det */
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double v = c[i][j] / det;
+            if (!isfinite(v) || fabs(v) > (double)FLT_MAX)
+                return 0;
+            out->m[i][j] = v;
+        }
+    return 1;
+}
+
+static int finite_floats(const float *f, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(f[i]))
+            return 0;
+    return 1;
+}
+
+/* Are the vertex inputs finite? (Sphere maps turn any non-finite input into NaN.) */
+static int vertex_finite(const oracle_vertex *vx, unsigned nweights)
+{
+    if (!isfinite(vx->x) || !isfinite(vx->y) || !isfinite(vx->z) || !isfinite(vx->nx) ||
+        !isfinite(vx->ny) || !isfinite(vx->nz))
+        return 0;
+    for (unsigned i = 0; i < nweights && i < 3u; i++)
+        if (!isfinite(vx->w[i]))
+            return 0;
+    return 1;
+}
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* normalize; a zero vector stays zero. Uses scaling so that huge/tiny doubles are fine. */
+static void normalize3(double v[3])
+{
+    double mx = fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2])));
+    if (mx == 0.0 || !isfinite(mx)) {
+        if (!isfinite(mx) || isnan(v[0] + v[1] + v[2])) {
+            /* non-finite input: IEEE propagation of the naive formula */
+            double l = sqrt(dot3(v, v));
+            v[0] /= l;
+            v[1] /= l;
+            v[2] /= l;
+        }
+        return;
+    }
+    double a = v[0] / mx, b = v[1] / mx, c = v[2] / mx;
+    double l = sqrt(a * a + b * b + c * c);
+    v[0] = a / l;
+    v[1] = b / l;
+    v[2] = c / l;
+}
+
+/* r = i - 2 (n.i) n */
+static void reflect3(const double i[3], const double n[3], double r[3])
+{
+    double d = 2.0 * dot3(n, i);
+    for (int k = 0; k < 3; k++)
+        r[k] = i[k] - d * n[k];
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Direct3D
+ */
+
+static int valid_tci(uint32_t tci)
+{
+    switch (tci) {
+    case TG_TCI_PASSTHRU:
+    case TG_TCI_CAMERASPACENORMAL:
+    case TG_TCI_CAMERASPACEPOSITION:
+    case TG_TCI_CAMERASPACEREFLECTIONVECTOR:
+    case TG_TCI_SPHEREMAP:
+    case TG_TCI_SDK_SPHEREMAP:
+    case TG_TCI_LEGACY_SDK_SPHEREMAP:
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+static int valid_policies(const tg_state *st)
+{
+    return (unsigned)st->spheremap <= 1u && (unsigned)st->nonlocal <= 2u &&
+           (unsigned)st->count1 <= 1u && (unsigned)st->blend_normal <= 1u &&
+           (unsigned)st->singular <= 1u && (unsigned)st->position <= 1u &&
+           (unsigned)st->projected <= 1u && (unsigned)st->tier <= 2u;
+}
+
+/* normal matrix for one world-view */
+static dmat3 normal_matrix(const tg_state *st, const dmat4 *wv, int plain)
+{
+    dmat3 a = upper3(wv);
+    if (plain)
+        return a;
+    dmat3 it;
+    if (inv_transpose3(&a, &it))
+        return it;
+    return st->singular == TG_SINGULAR_IDENTITY ? ident3() : a;
+}
+
+/* D3D sphere map from a reflection vector */
+static void d3d_spheremap(const tg_state *st, const double r[3], double v[4])
+{
+    if (st->spheremap == TG_SPHEREMAP_LH_MIRROR) {
+        double q[3] = {r[0], r[1], r[2] - 1.0};
+        double l2 = dot3(q, q);
+        if (l2 == 0.0) {
+            v[0] = v[1] = 0.5;
+        } else {
+            normalize3(q);
+            v[0] = 0.5 * q[0] + 0.5;
+            v[1] = 0.5 * q[1] + 0.5;
+        }
+        v[2] = 1.0;
+        v[3] = 0.0;
+    } else {
+        double q[3] = {r[0], r[1], r[2] + 1.0};
+        double m = 2.0 * sqrt(dot3(q, q));
+        if (m == 0.0) {
+            v[0] = v[1] = 0.5;
+        } else {
+            v[0] = r[0] / m + 0.5;
+            v[1] = r[1] / m + 0.5;
+        }
+        v[2] = 0.0;
+        v[3] = 1.0;
+    }
+}
+
+static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4])
+{
+    const uint32_t tci = st->tci;
+    const uint32_t ttff = st->ttff;
+    const uint32_t count = ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+    const int projected = (ttff & TG_TTFF_PROJECTED) != 0;
+    const uint32_t k = st->vertex_blend;
+    const int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+
+    /* validation */
+    if (!valid_tci(tci) || count > 4u || k > 3u || !valid_policies(st))
+        return -1;
+    if (projected && (count == 0u || count == 1u))
+        return -1; /* PROJECTED without a count, COUNT1|PROJECTED */
+    if (sdk && (k != 0u || ttff != TG_TTFF_DISABLE))
+        return -1;
+    /* "a non-finite matrix": every matrix of the API's state, used or not */
+    for (uint32_t i = 0; i < 4u; i++)
+        if (!finite_floats(st->world[i], 16))
+            return -1;
+    if (!finite_floats(st->view, 16) || !finite_floats(st->texture, 16))
+        return -1;
+
+    const double p[4] = {vx->x, vx->y, vx->z, 1.0};
+    const double n[3] = {vx->nx, vx->ny, vx->nz};
+    const dmat4 view = load4(st->view);
+    double v[4];
+    /* a World*View that overflows float cannot be used (finite inputs, infinite product) */
+    for (uint32_t i = 0; i <= (sdk ? 0u : k); i++) {
+        dmat4 wv = mul4(load4(st->world[i]), view);
+        for (int r = 0; r < 4; r++)
+            for (int c = 0; c < 4; c++)
+                if (!(fabs(wv.m[r][c]) <= (double)FLT_MAX))
+                    return -1;
+    }
+
+    if (sdk) {
+        dmat4 wv = mul4(load4(st->world[0]), view);
+        double nzc = n[0] * wv.m[0][2] + n[1] * wv.m[1][2] + n[2] * wv.m[2][2];
+        if (tci == TG_TCI_LEGACY_SDK_SPHEREMAP && nzc > 0.0) {
+            v[0] = vx->old_uv[0];
+            v[1] = vx->old_uv[1];
+        } else {
+            v[0] = 0.5 * (1.0 + (n[0] * wv.m[0][0] + n[1] * wv.m[1][0] + n[2] * wv.m[2][0]));
+            v[1] = 0.5 * (1.0 - (n[0] * wv.m[0][1] + n[1] * wv.m[1][1] + n[2] * wv.m[2][1]));
+        }
+        out[0] = v[0];
+        out[1] = v[1];
+        out[2] = 0.0;
+        out[3] = 1.0;
+        return 0;
+    }
+
+    /* 1. camera space */
+    double P[4] = {0, 0, 0, 0}, N[3] = {0, 0, 0};
+    double w[4];
+    if (k == 0) {
+        w[0] = 1.0;
+    } else {
+        double last = 1.0;
+        for (uint32_t i = 0; i < k; i++) {
+            w[i] = vx->w[i];
+            last -= vx->w[i];
+        }
+        w[k] = last;
+    }
+    for (uint32_t i = 0; i <= k; i++) {
+        dmat4 wv = mul4(load4(st->world[i]), view);
+        int plain = k > 0 && st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
+        dmat3 nm = normal_matrix(st, &wv, plain);
+        double pi[4], ni[3];
+        vmul4(p, &wv, pi);
+        vmul3(n, &nm, ni);
+        for (int c = 0; c < 4; c++)
+            P[c] += w[i] * pi[c];
+        for (int c = 0; c < 3; c++)
+            N[c] += w[i] * ni[c];
+    }
+    if (st->position == TG_POSITION_DIVIDE_W) {
+        P[0] /= P[3];
+        P[1] /= P[3];
+        P[2] /= P[3];
+    }
+    /* 2. */
+    if (st->normalize_normals)
+        normalize3(N);
+
+    /* 3. source vector */
+    switch (tci) {
+    case TG_TCI_PASSTHRU: {
+        unsigned tc = vx->tex_count > 4u ? 4u : vx->tex_count;
+        double t[4] = {0, 0, 0, 0};
+        unsigned have = tc;
+        for (unsigned c = 0; c < tc; c++)
+            t[c] = vx->tex[c];
+        if (tc == 0u)
+            have = 2u; /* a missing texcoord reads as (0,0) */
+        if (have < 4u)
+            t[have] = 1.0;
+        memcpy(v, t, sizeof v);
+        break;
+    }
+    case TG_TCI_CAMERASPACENORMAL:
+        v[0] = N[0];
+        v[1] = N[1];
+        v[2] = N[2];
+        v[3] = 1.0;
+        break;
+    case TG_TCI_CAMERASPACEPOSITION:
+        v[0] = P[0];
+        v[1] = P[1];
+        v[2] = P[2];
+        v[3] = 1.0;
+        break;
+    default: { /* REFLECTIONVECTOR, SPHEREMAP */
+        double R[3];
+        if (st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL) {
+            double I[3] = {P[0], P[1], P[2]};
+            normalize3(I);
+            reflect3(I, N, R);
+        } else {
+            R[0] = -2.0 * N[2] * N[0];
+            R[1] = -2.0 * N[2] * N[1];
+            R[2] = 1.0 - 2.0 * N[2] * N[2];
+            if (st->nonlocal == TG_NONLOCAL_DOC_FORMULA) {
+                R[0] = -R[0];
+                R[1] = -R[1];
+                R[2] = -R[2];
+            }
+        }
+        if (tci == TG_TCI_SPHEREMAP) {
+            if (!vertex_finite(vx, k) || !isfinite(R[0]) || !isfinite(R[1]) || !isfinite(R[2])) {
+                v[0] = v[1] = NAN;
+                v[2] = st->spheremap == TG_SPHEREMAP_LH_MIRROR ? 1.0 : 0.0;
+                v[3] = 1.0 - v[2];
+            } else {
+                d3d_spheremap(st, R, v);
+            }
+        } else {
+            v[0] = R[0];
+            v[1] = R[1];
+            v[2] = R[2];
+            v[3] = 1.0;
+        }
+        break;
+    }
+    }
+
+    /* 4. texture transform */
+    if (count == 0u || (count == 1u && st->count1 == TG_COUNT1_NO_TRANSFORM)) {
+        memcpy(out, v, sizeof v);
+        return 0;
+    }
+    dmat4 tex = load4(st->texture);
+    double t[4];
+    vmul4(v, &tex, t);
+    for (uint32_t c = count; c < 4u; c++)
+        t[c] = 0.0;
+    if (projected && st->projected == TG_PROJECTED_DIVIDE) {
+        double q = t[count - 1];
+        for (uint32_t c = 0; c + 1 < count; c++)
+            t[c] /= q;
+        t[count - 1] = 1.0;
+    }
+    memcpy(out, t, sizeof t);
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * OpenGL
+ */
+
+static int valid_gl_mode(uint32_t m, int coord)
+{
+    switch (m) {
+    case TG_GL_NONE:
+    case TG_GL_EYE_LINEAR:
+    case TG_GL_OBJECT_LINEAR:
+        return 1;
+    case TG_GL_SPHERE_MAP:
+        return coord < 2 ? 1 : 0;
+    case TG_GL_NORMAL_MAP:
+    case TG_GL_REFLECTION_MAP:
+        return coord < 3 ? 1 : 0;
+    default:
+        return -1; /* unknown value */
+    }
+}
+
+static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
+{
+    if (!valid_policies(st))
+        return -1;
+    for (int c = 0; c < 4; c++)
+        if (valid_gl_mode(st->gl_texgen[c], c) != 1)
+            return -1;
+    if (!finite_floats(st->modelview, 16) || !finite_floats(st->texture, 16))
+        return -1;
+    for (int c = 0; c < 4; c++)
+        if (!finite_floats(st->eye_plane[c], 4) || !finite_floats(st->object_plane[c], 4))
+            return -1;
+
+    const double p[4] = {vx->x, vx->y, vx->z, 1.0};
+    const dmat4 mv = load4(st->modelview);
+    double P[4];
+    vmul4(p, &mv, P);
+
+    /* N = (MV^-1)^T n, in memory convention n * NM with NM the inverse-transpose of the upper
+     * 3x3 of the row-major memory matrix (same linear map) */
+    dmat3 a = upper3(&mv);
+    dmat3 nm;
+    int inv_ok = inv_transpose3(&a, &nm);
+    if (!inv_ok)
+        nm = st->singular == TG_SINGULAR_IDENTITY ? ident3() : a;
+    const double n[3] = {vx->nx, vx->ny, vx->nz};
+    double N[3];
+    vmul3(n, &nm, N);
+    if (st->gl_normalize) {
+        normalize3(N);
+    } else if (st->gl_rescale_normal) {
+        /* f = 1/|third row of the 3x3 of MV^-1| in GL (column-vector) terms = the entries
+         * inv[2], inv[6], inv[10] of the inverse in glLoadMatrixf memory order = column 2 of
+         * the row-major inverse = row 2 of its transpose, nm. */
+        double l =
+            sqrt(nm.m[2][0] * nm.m[2][0] + nm.m[2][1] * nm.m[2][1] + nm.m[2][2] * nm.m[2][2]);
+        double f = 1.0 / l;
+        N[0] *= f;
+        N[1] *= f;
+        N[2] *= f;
+    }
+
+    double u[3] = {P[0], P[1], P[2]};
+    normalize3(u);
+    double r[3];
+    reflect3(u, N, r);
+
+    double tin[4] = {0.0, 0.0, 0.0, 1.0};
+    unsigned tc = vx->tex_count > 4u ? 4u : vx->tex_count;
+    for (unsigned c = 0; c < tc; c++)
+        tin[c] = vx->tex[c];
+
+    double s[4];
+    for (int c = 0; c < 4; c++) {
+        switch (st->gl_texgen[c]) {
+        case TG_GL_NONE:
+            s[c] = tin[c];
+            break;
+        case TG_GL_OBJECT_LINEAR: {
+            double acc = 0.0;
+            for (int j = 0; j < 4; j++)
+                acc += (double)st->object_plane[c][j] * p[j];
+            s[c] = acc;
+            break;
+        }
+        case TG_GL_EYE_LINEAR: {
+            double acc = 0.0;
+            for (int j = 0; j < 4; j++)
+                acc += (double)st->eye_plane[c][j] * P[j];
+            s[c] = acc;
+            break;
+        }
+        case TG_GL_SPHERE_MAP: {
+            if (!vertex_finite(vx, 0) || !isfinite(r[0]) || !isfinite(r[1]) || !isfinite(r[2])) {
+                s[c] = NAN;
+                break;
+            }
+            double q[3] = {r[0], r[1], r[2] + 1.0};
+            double m = 2.0 * sqrt(dot3(q, q));
+            s[c] = m == 0.0 ? 0.5 : r[c] / m + 0.5;
+            break;
+        }
+        case TG_GL_REFLECTION_MAP:
+            s[c] = r[c];
+            break;
+        default: /* NORMAL_MAP */
+            s[c] = N[c];
+            break;
+        }
+    }
+    dmat4 tex = load4(st->texture);
+    vmul4(s, &tex, out);
+    return 0;
+}
+
+int oracle_eval(const tg_state *st, const oracle_vertex *v, double out[4])
+{
+    if (!st || !v || !out)
+        return -1;
+    switch (st->api) {
+    case TG_API_D3D:
+        return oracle_d3d(st, v, out);
+    case TG_API_GL:
+        return oracle_gl(st, v, out);
+    default:
+        return -1;
+    }
+}

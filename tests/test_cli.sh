@@ -1,0 +1,301 @@
+#!/bin/sh
+# test_cli.sh - end-to-end checks of the texgen command-line tool against hand-computed values.
+#
+# usage: test_cli.sh PATH/TO/texgen
+# Every check runs; the script lists each failure and exits 1 if there was any, 0 otherwise.
+set -eu
+
+if [ "$#" -ne 1 ] || [ ! -x "$1" ]; then
+    echo "usage: $0 PATH/TO/texgen" >&2
+    exit 2
+fi
+T=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT INT TERM
+fails=0
+checks=0
+
+fail() {
+    echo "FAIL: $*" >&2
+    fails=$((fails + 1))
+}
+
+# same NAME WANT_FILE GOT_FILE: every line of WANT (blank-separated numbers) must match the same
+# line of GOT field by field within 1e-6 relative; GOT may have more fields per line (compared
+# only as far as WANT goes) but exactly as many lines, and every field must be a plain number.
+same() {
+    awk -v tol=1e-6 '
+        function abs(x) { return x < 0 ? -x : x }
+        FNR == NR { want[FNR] = $0; nw = FNR; next }
+        {
+            ng = FNR
+            n = split(want[FNR], w, " ")
+            if (NF < n) { bad = 1; next }
+            for (i = 1; i <= NF; i++)
+                if ($i !~ /^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/) bad = 1
+            for (i = 1; i <= n; i++)
+                if (abs($i - w[i]) > tol * (1 + abs(w[i]))) bad = 1
+        }
+        END { exit (bad || ng != nw) ? 1 : 0 }' "$2" "$3"
+}
+
+# eval_is NAME 'EXPECTED LINES' 'INPUT LINES' EVAL-ARGS...
+eval_is() {
+    name=$1 want=$2 input=$3
+    shift 3
+    checks=$((checks + 1))
+    printf '%s\n' "$want" >"$tmp/want"
+    st=0
+    printf '%s\n' "$input" | "$T" eval "$@" >"$tmp/got" 2>"$tmp/err" || st=$?
+    if [ "$st" -ne 0 ]; then
+        fail "$name: exit status $st: $(cat "$tmp/err")"
+    elif ! same "$name" "$tmp/want" "$tmp/got"; then
+        fail "$name: got '$(tr '\n' '|' <"$tmp/got")', want '$(printf '%s' "$want" | tr '\n' '|')'"
+    fi
+}
+
+# eval_fails NAME 'INPUT' 'STDERR PATTERN' EVAL-ARGS...: exit status 2, nothing on stdout, and a
+# message matching the pattern (grep -E) on stderr. INPUT is printf %b text (\n = newline).
+eval_fails() {
+    name=$1 input=$2 pattern=$3
+    shift 3
+    checks=$((checks + 1))
+    st=0
+    printf '%b' "$input" | "$T" eval "$@" >"$tmp/got" 2>"$tmp/err" || st=$?
+    if [ "$st" -ne 2 ]; then
+        fail "$name: exit status $st, want 2 ($(cat "$tmp/err"))"
+    elif [ -s "$tmp/got" ]; then
+        fail "$name: wrote to stdout despite the error: $(head -c 200 "$tmp/got")"
+    elif ! grep -Eq -- "$pattern" "$tmp/err"; then
+        fail "$name: stderr '$(cat "$tmp/err")' does not match '$pattern'"
+    fi
+}
+
+# --------------------------------------------------------------------------------------------
+# info
+
+checks=$((checks + 1))
+st=0
+"$T" info >"$tmp/info" 2>"$tmp/err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "info: exit status $st: $(cat "$tmp/err")"
+elif ! grep -Eq '^ISA in use: (scalar|sse2|avx2|avx512) ' "$tmp/info"; then
+    fail "info: no 'ISA in use: <isa>' line"
+else
+    for want in 'CPU features' 'transform-normal' 'sdk-spheremap' \
+        'GL_SPHERE_MAP' '--spheremap' '--projected-policy' 'Kernels'; do
+        grep -q -- "$want" "$tmp/info" || fail "info: does not mention '$want'"
+    done
+fi
+
+# --------------------------------------------------------------------------------------------
+# eval: Direct3D, identity matrices unless given. Matrices are _11,_12,...,_44.
+
+I16=1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1
+
+# CAMERASPACENORMAL with identity World and View: N = n (not normalized by default), w = 1.
+eval_is "d3d normal" "0.6 0.8 0 1
+0 0 2 1" "0 0 0  0.6 0.8 0
+1 2 3  0 0 2" --tci normal
+# NORMALIZENORMALS: (0,0,2) -> (0,0,1).
+eval_is "d3d normal normalized" "0 0 1 1" "1 2 3 0 0 2" --tci normal --normalizenormals 1
+
+# World then View (WV = World * View): translate by (1,0,0), then scale by 2 -> P = (2,0,0);
+# the other order would give (1,0,0).
+eval_is "d3d world*view order" "2 0 0 1" "0 0 0 0 0 1" --tci position \
+    --world 1,0,0,0,0,1,0,0,0,0,1,0,1,0,0,1 --view 2,0,0,0,0,2,0,0,0,0,2,0,0,0,0,1
+
+# SDK mapping, identity WV: tu = 0.5(1 + nx) = 0.5, tv = 0.5(1 - ny) = 0.5 for n = (0,0,-1);
+# n = (0.6,0.8,0): tu = 0.8, tv = 0.1.
+eval_is "d3d sdk-spheremap" "0.5 0.5
+0.8 0.1" "0 0 0 0 0 -1
+0 0 0 0.6 0.8 0" --tci sdk-spheremap
+
+# The legacy SDK loop skips nz' > 0 (here nz' = nz): that vertex keeps its input texcoords.
+eval_is "d3d legacy loop keeps stale texcoords" "0.125 0.75
+0.5 0.5" "0 0 0 0 0 1 0.125 0.75
+0 0 0 0 0 -1 0.125 0.75" --tex-count 2 --legacy-sdk-loop
+# ... and with no input texcoords the skipped vertex prints zeros.
+eval_is "d3d legacy loop without texcoords" "0 0" "0 0 0 0 0 1" --legacy-sdk-loop
+
+# Reflection, non-local viewer, N = (0,0,-1) facing the camera:
+#   minus-z (default): R = (-2NzNx, -2NzNy, 1 - 2Nz^2) = (0,0,-1); doc: R = 2NzN - I = (0,0,1).
+eval_is "d3d reflection non-local minus-z" "0 0 -1 1" "0 0 5 0 0 -1" --tci reflection \
+    --localviewer 0
+eval_is "d3d reflection non-local doc" "0 0 1 1" "0 0 5 0 0 -1" --tci reflection \
+    --localviewer 0 --nonlocal doc
+# Local viewer: vertex (3,0,4), I = (0.6,0,0.8), N = (0,0,-1): N.I = -0.8,
+# R = I - 2(N.I)N = (0.6, 0, 0.8 - 1.6) = (0.6, 0, -0.8).
+eval_is "d3d reflection local" "0.6 0 -0.8 1" "3 0 4 0 0 -1" --tci reflection
+
+# SPHEREMAP, vertex (0,0,5) so I = (0,0,1), N = (0.6,0,-0.8): N.I = -0.8,
+#   R = I - 2(N.I)N = (0,0,1) + 1.6 N = (0.96, 0, -0.28).
+#   lh-mirror: R' = normalize(Rx, Ry, Rz - 1) = (0.96, 0, -1.28)/1.6 = (0.6, 0, -0.8),
+#     u = 0.5 R'x + 0.5 = 0.8, v = 0.5, output (u, v, 1, 0).
+#   gl-verbatim: m = 2|R + (0,0,1)| = 2|(0.96, 0, 0.72)| = 2.4, u = 0.96/2.4 + 0.5 = 0.9,
+#     v = 0.5, output (u, v, 0, 1).
+#   N = (0,0,-1) gives R = (0,0,-1): fine for lh-mirror (centre, 0.5 0.5) and gl-verbatim's
+#   singular point (m = 0), which texgen defines as (0.5, 0.5).
+eval_is "d3d spheremap lh-mirror" "0.8 0.5 1 0
+0.5 0.5 1 0" "0 0 5 0.6 0 -0.8
+0 0 5 0 0 -1" --tci spheremap
+eval_is "d3d spheremap gl-verbatim" "0.9 0.5 0 1
+0.5 0.5 0 1" "0 0 5 0.6 0 -0.8
+0 0 5 0 0 -1" --tci spheremap --spheremap gl-verbatim
+
+# COUNT2 translation. A 2D passthrough texcoord is padded (s,t,1,0), so the translation is
+# _31/_32: (0.25,0.5) + (0.1,0.2) = (0.35,0.7); components 2,3 are set to 0.
+eval_is "d3d count2 passthru 2D translation" "0.35 0.7 0 0" "0 0 0 0 0 1 0.25 0.5" \
+    --tex-count 2 --ttff count2 --texture-matrix 1,0,0,0,0,1,0,0,0.1,0.2,1,0,0,0,0,1
+# A generated vector (N,1) takes its translation from _41/_42: (0,0,1,1) -> (0.5,0.25).
+eval_is "d3d count2 normal translation" "0.5 0.25 0 0" "0 0 0 0 0 1" --tci normal \
+    --ttff count2 --texture-matrix 1,0,0,0,0,1,0,0,0,0,1,0,0.5,0.25,0,1
+# The article's S3 constant matrix on CAMERASPACENORMAL: u = 0.5 nx + 0.5, v = -0.5 ny + 0.5;
+# n = (0.6,0.8,0) -> (0.8, 0.1), as the SDK mapping.
+eval_is "d3d count2 S3 matrix" "0.8 0.1 0 0" "0 0 0 0.6 0.8 0" --tci normal --ttff count2 \
+    --texture-matrix 0.5,0,0,0,0,-0.5,0,0,0,0,0,0,0.5,0.5,0,1
+# COUNT3|PROJECTED divides by the third component: (2,4,2) -> (1,2,1), component 3 = 0.
+eval_is "d3d count3 projected" "1 2 1 0" "2 4 2 0 0 1" --tci position --ttff count3 --projected
+
+# Vertex blending, 1 weight: P = w0 (p World0) + (1 - w0)(p World1); World1 translates by
+# (4,0,0); w0 = 0.25 -> P = (0.75*4, 0, 0) + p = (4,1,0).
+eval_is "d3d vertex blend 1 weight" "4 1 0 1" "1 1 0 0 0 1 0.25" --tci position \
+    --vertex-blend 1 --world1 1,0,0,0,0,1,0,0,0,0,1,0,4,0,0,1
+
+# --------------------------------------------------------------------------------------------
+# eval: OpenGL (glLoadMatrixf order).
+
+# GL_SPHERE_MAP, modelview identity, vertex (0,0,-1), normal (0,0,1):
+#   u = normalize(P) = (0,0,-1); n.u = -1; r = u - 2(n.u)n = (0,0,-1) + (0,0,2) = (0,0,1);
+#   m = 2 sqrt(rx^2 + ry^2 + (rz+1)^2) = 2*2 = 4; s = rx/m + 0.5 = 0.5, t = ry/m + 0.5 = 0.5.
+#   R and Q are not generated: the missing texcoord reads (0,0,0,1) -> r = 0, q = 1.
+eval_is "gl sphere centre" "0.5 0.5 0 1" "0 0 -1 0 0 1" --api gl --texgen sphere
+# Same vertex, n = (1,0,1)/sqrt(2): n.u = -1/sqrt(2), r = u + sqrt(2) n = (1,0,0);
+#   m = 2 sqrt(1 + 0 + 1) = 2 sqrt(2); s = 1/(2 sqrt 2) + 0.5 = 0.8535533906, t = 0.5.
+eval_is "gl sphere off-centre" "0.8535533906 0.5 0 1" "0 0 -1 0.7071067812 0 0.7071067812" \
+    --api gl --texgen sphere
+# GL_NORMAL_MAP on S,T,R; Q from the texcoord (q = 1 when none given).
+eval_is "gl normal map" "0.6 0.8 0 1" "0 0 0 0.6 0.8 0" --api gl --texgen normal
+# GL_EYE_LINEAR with the default planes S = (1,0,0,0), T = (0,1,0,0), R = Q = 0 and a
+# modelview translating by (1,2,3) (m[12..14]): P = (2,3,4,1) for p = (1,1,1) -> (2,3,0,0);
+# with --eye-plane-q 0,0,0,1 q = P.w = 1.
+eval_is "gl eye-linear" "2 3 0 1" "1 1 1 0 0 1" --api gl --texgen eye-linear \
+    --modelview 1,0,0,0,0,1,0,0,0,0,1,0,1,2,3,1 --eye-plane-q 0,0,0,1
+# GL_OBJECT_LINEAR ignores the modelview: S plane (1,2,0,0.5) . (1,1,1,1) = 3.5.
+eval_is "gl object-linear" "3.5 1 0 0" "1 1 1 0 0 1" --api gl --texgen object-linear \
+    --object-plane-s 1,2,0,0.5 --modelview 2,0,0,0,0,2,0,0,0,0,2,0,0,0,0,1
+
+# --------------------------------------------------------------------------------------------
+# eval: input format and chunking.
+
+# Comments, blank lines, CRLF, hex floats, explicit --input.
+printf '# header\n\n   # indented comment\n0 0 0 0x1.8p-1 0.8 0\r\n' >"$tmp/in.txt"
+eval_is "comments, CRLF, hex" "0.75 0.8 0 1" "" --tci normal --input "$tmp/in.txt"
+
+# More vertices than one chunk (4096): every line must equal the single-vertex answer.
+checks=$((checks + 1))
+awk 'BEGIN { for (i = 0; i < 9000; i++) { a = i * 0.0007
+    printf "%.6f %.6f %.6f %.6f %.6f %.6f\n", sin(a), cos(a), 2 + a, 0.6 * cos(a), 0.6 * sin(a), -0.8 } }' \
+    >"$tmp/many.txt"
+"$T" eval --tci reflection --input "$tmp/many.txt" >"$tmp/many.out"
+for n in 1 4096 4097 8193 9000; do
+    sed -n "${n}p" "$tmp/many.txt" | "$T" eval --tci reflection >"$tmp/one.out"
+    sed -n "${n}p" "$tmp/many.out" >"$tmp/many.line"
+    cmp -s "$tmp/one.out" "$tmp/many.line" || fail "chunking: line $n differs from its single-vertex result"
+done
+[ "$(wc -l <"$tmp/many.out")" -eq 9000 ] || fail "chunking: $(wc -l <"$tmp/many.out") lines, want 9000"
+
+# The exact tier is bit-identical on every ISA: the output under TEXGEN_ISA=scalar (the
+# library's ISA cap) must equal the native one byte for byte.
+V=0.8,0.1,-0.3,0,0.2,0.9,0.4,0,0.3,-0.5,0.85,0,0.5,-1,3,1
+for args in "--tci reflection --view $V" "--tci spheremap --view $V" \
+    "--tci normal --normalizenormals 1 --ttff count3 --projected --view $V" \
+    "--api gl --texgen sphere --modelview $V"; do
+    checks=$((checks + 1))
+    # shellcheck disable=SC2086 # $args is a list of options
+    "$T" eval $args --input "$tmp/many.txt" >"$tmp/native.out"
+    # shellcheck disable=SC2086
+    TEXGEN_ISA=scalar "$T" eval $args --input "$tmp/many.txt" >"$tmp/scalar.out"
+    cmp -s "$tmp/native.out" "$tmp/scalar.out" ||
+        fail "exact tier: native ISA and TEXGEN_ISA=scalar differ for: ${args%% --*}"
+done
+
+# --------------------------------------------------------------------------------------------
+# eval: errors (exit 2, message, nothing written).
+
+eval_fails "malformed line" '0 0 0 0 0 1\n# c\n0 0 x 0 0 1\n' '^texgen: <stdin>:3: ' --tci normal
+eval_fails "too few numbers" '0 0 0 0 0\n' '<stdin>:1: .*expected 6 numbers' --tci normal
+eval_fails "too many numbers" '0 0 0 0 0 1 1\n' '<stdin>:1: .*got 7' --tci normal
+eval_fails "missing texcoords" '0 0 0 0 0 1 0.5\n' '<stdin>:1: .*expected 8' --tex-count 2
+eval_fails "trailing garbage" '0 0 0 0 0 1x\n' '<stdin>:1: ' --tci normal
+eval_fails "non-finite input" '0 0 0 0 0 inf\n' '<stdin>:1: .*not finite' --tci normal
+eval_fails "out of float range" '0 0 0 0 0 1e39\n' '<stdin>:1: .*range' --tci normal
+eval_fails "error after a full chunk" "$(cat "$tmp/many.txt")
+1 2 3
+" "<stdin>:9001: " --tci reflection
+eval_fails "bad matrix (15 numbers)" '' 'world.*16.*15' \
+    --world 1,0,0,0,0,1,0,0,0,0,1,0,0,0,0
+eval_fails "bad matrix (junk)" '' 'texture-matrix' --texture-matrix 1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1q
+eval_fails "non-finite matrix" '' 'view' --view nan,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1
+eval_fails "bad plane (3 numbers)" '' 'eye-plane-s' --api gl --eye-plane-s 1,0,0
+eval_fails "unknown option" '' 'unknown option' --no-such-option
+eval_fails "missing option value" '' 'needs a value' --tci
+eval_fails "bad enum value" '' 'tci' --tci sideways
+eval_fails "option of the other API" '' 'OpenGL' --texgen sphere
+eval_fails "tex-count out of range" '' 'tex-count' --tex-count 5
+eval_fails "COUNT1|PROJECTED rejected" '' 'invalid state' --ttff count1 --projected
+eval_fails "missing input file" '' "$tmp/none" --input "$tmp/none"
+
+checks=$((checks + 1))
+st=0
+"$T" no-such-command >/dev/null 2>&1 || st=$?
+[ "$st" -eq 2 ] || fail "unknown command: exit status $st, want 2"
+
+# --help documents the line format and the options scripts use.
+checks=$((checks + 1))
+"$T" eval --help >"$tmp/help"
+for want in 'x y z nx ny nz' '--tex-count' '--vertex-blend' '--legacy-sdk-loop' '--ttff' \
+    '--projected-policy' '--eye-plane-s' '--object-plane-q' '--texgen'; do
+    grep -q -- "$want" "$tmp/help" || fail "eval --help does not mention '$want'"
+done
+
+# --------------------------------------------------------------------------------------------
+# demo
+
+checks=$((checks + 1))
+st=0
+"$T" demo --reps 3 >"$tmp/demo" 2>"$tmp/err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "demo: exit status $st: $(cat "$tmp/err") $(tail -5 "$tmp/demo")"
+else
+    for want in 'd3d legacy sdk loop' 'd3d spheremap lh-mirror' 'd3d spheremap gl-verbatim' \
+        'd3d position count3|proj' 'd3d blend2 reflection' 'gl sphere' 'gl object-linear' \
+        'front w/ stale'; do
+        grep -qF -- "$want" "$tmp/demo" || fail "demo: summary lacks '$want'"
+    done
+    # Mode rows: NAME... VERTICES NS/VERTEX SMIN SMAX TMIN TMAX NONFINITE STAGES... (names have
+    # no all-digit word, so the first one is the vertex count). Every mode must run, be timed
+    # and give finite outputs. Camera rows: NAME (elev E) SKIPPED NZ>0 FRONT FRONT-STALE (P%):
+    # the loop skips some vertices, exactly those Listing 1's test selects, and some
+    # front-facing triangle has a stale vertex (the article's artifact; true of the default
+    # 64x32 torus from every camera, not of every coarse mesh).
+    awk '$1 == "d3d" || $1 == "gl" {
+            rows++
+            v = 0
+            for (i = 2; i <= NF; i++) if ($i ~ /^[0-9]+$/) { v = i; break }
+            if (!v || $(v + 1) !~ /^[0-9]+[.][0-9]+$/ || $(v + 6) != "0") {
+                bad = 1; print "bad mode row: " $0 > "/dev/stderr"
+            }
+        }
+        /^(edge-on|low|high|top-down|below) / {
+            cams++
+            if ($4 + 0 <= 0 || $4 != $5 || $6 + 0 <= 0 || $7 + 0 <= 0) {
+                bad = 1; print "bad camera row: " $0 > "/dev/stderr"
+            }
+        }
+        END { exit (bad || rows != 19 || cams != 5) }' "$tmp/demo" ||
+        fail "demo: summary incomplete or inconsistent"
+fi
+
+echo "test_cli: $checks checks, $fails failed"
+[ "$fails" -eq 0 ]
