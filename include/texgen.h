@@ -40,7 +40,9 @@
  *    other modes, the outputs that depend on it follow IEEE arithmetic (NaN or +-Inf). Other
  *    vertices are never affected.
  *  - The scalar reference is the `exact` tier: no FMA, IEEE sqrt and division, a fixed order of
- *    operations. Every SIMD kernel reproduces it bit for bit in that tier.
+ *    operations. Every SIMD kernel reproduces it bit for bit in that tier, except that where a
+ *    result is NaN its sign and payload are unspecified (it is NaN on every ISA; which NaN
+ *    operand propagates depends on operand order, which C leaves to the compiler).
  *
  * Threads: a tg_plan is immutable after tg_plan_create; any number of threads may run the same
  * plan concurrently on disjoint outputs. tg_state is plain data owned by the caller.

@@ -97,6 +97,47 @@ const tool_name tool_tier_names[] = {
     {NULL, 0, NULL},
 };
 
+const tool_name tool_isa_names[] = {
+    {"scalar", TG_ISA_SCALAR, "portable C, the exact reference"},
+    {"sse2", TG_ISA_SSE2, "SSE2, 4 lanes"},
+    {"avx2", TG_ISA_AVX2, "AVX2 + FMA, 8 lanes"},
+    {"avx512", TG_ISA_AVX512, "AVX-512 F, VL, DQ, 16 lanes"},
+    {NULL, 0, NULL},
+};
+
+int tool_parse_isa(const char *cmd, const char *arg, tg_isa *out)
+{
+    uint32_t v;
+    if (tool_lookup(tool_isa_names, arg, &v) != 0) {
+        char list[64], q[TOOL_QUOTE_MAX];
+        tool_name_list(tool_isa_names, list, sizeof list);
+        return tool_usage_error(cmd, "--isa: unknown ISA '%s' (expected %s)",
+                                tool_quote(arg, strlen(arg), q, sizeof q), list);
+    }
+    *out = (tg_isa)v;
+    return 0;
+}
+
+int tool_require_isa(tg_isa isa)
+{
+    if (tg_isa_supported(isa))
+        return 0;
+    tool_error("--isa %s: this CPU does not support %s (best: %s)", tg_isa_name(isa),
+               tg_isa_name(isa), tg_isa_name(tg_isa_best()));
+    return TOOL_EXIT_FAIL;
+}
+
+int tool_plan_force_isa(tg_plan *plan, tg_isa isa)
+{
+    tg_status s = tg_plan_set_isa(plan, isa);
+    if (s == TG_OK)
+        return 0;
+    if (s == TG_ERR_UNSUPPORTED && tool_require_isa(isa) != 0)
+        return TOOL_EXIT_FAIL; /* the refusal has been printed */
+    tool_error("--isa %s: tg_plan_set_isa: %s", tg_isa_name(isa), tg_status_str(s));
+    return TOOL_EXIT_FAIL;
+}
+
 static const tool_name spheremap_names[] = {
     {"lh-mirror", TG_SPHEREMAP_LH_MIRROR, "GL mirrored for LH space (SwiftShader), (u,v,1,0)"},
     {"gl-verbatim", TG_SPHEREMAP_GL_VERBATIM, "GL formula verbatim (Wine, DXVK), (u,v,0,1)"},

@@ -499,8 +499,8 @@ typedef struct artifact {
     size_t skipped, predicted, front, front_stale, mismatch;
 } artifact;
 
-static int run_artifact(const mesh *m, const tool_camera *cam, tg_tier tier, const bufs *b,
-                        artifact *res)
+static int run_artifact(const mesh *m, const tool_camera *cam, tg_tier tier, int force_isa,
+                        const bufs *b, artifact *res)
 {
     static const tool_mode legacy = {"legacy", TG_API_D3D, TOOL_TEX_UV, m_legacy};
     static const tool_mode sdk = {"sdk", TG_API_D3D, TOOL_TEX_UV, m_sdk};
@@ -523,6 +523,8 @@ static int run_artifact(const mesh *m, const tool_camera *cam, tg_tier tier, con
             tool_error("demo: artifact: %s: %s", modes[k]->name, tg_status_str(s));
             goto done;
         }
+        if (force_isa >= 0 && tool_plan_force_isa(plan[k], (tg_isa)force_isa) != 0)
+            goto done;
     }
 
     /* Camera-space positions: CAMERASPACEPOSITION, 4 components (x, y, z, 1). */
@@ -597,9 +599,263 @@ done:
 }
 
 /* ------------------------------------------------------------------------------------------ */
+/* Per-ISA timing on L1-resident data. */
+
+enum {
+    ISA_COUNT = TG_ISA_AVX512 + 1,
+    /* 32 x 16 = 512 vertices: the largest mode (blending: 8 input streams) reads 16 KiB and
+     * writes 8 KiB, so everything stays in a 32 KiB L1 data cache. */
+    ISA_MESH_U = 32,
+    ISA_MESH_V = 16,
+    ISA_CAMERA = 1,          /* angles[1], elevation +30 */
+    ISA_SAMPLE_NS = 25000,   /* each timed sample lasts about this long */
+    ISA_MAX_INNER = 1 << 16, /* calls per sample, at most */
+};
+
+/* Why an ISA has no column of numbers. */
+enum { CELL_RUN = 0, CELL_SKIPPED = 1 /* the CPU lacks it */, CELL_EXCLUDED = 2 /* --isa */ };
+
+static int bits_equal(float a, float b)
+{
+    /* The exact tier is bit-identical on every ISA; a NaN's sign and payload are left open. */
+    return memcmp(&a, &b, sizeof a) == 0 || (isnan(a) && isnan(b));
+}
+
+/* Times one mode on every ISA of `cell` that is CELL_RUN, round-robin over the ISAs so that a
+ * change of machine load or clock hits them alike. ns[i] gets the median ns/vertex. Returns the
+ * number of failures (messages printed). */
+static int isa_time_mode(const mesh *m, const tool_mode *mode, const tool_camera *cam,
+                         const int cell[ISA_COUNT], unsigned reps, float *const ref[4],
+                         float *const work[4], double *samples, double ns[ISA_COUNT])
+{
+    tg_plan *plans[ISA_COUNT] = {NULL};
+    size_t inner[ISA_COUNT] = {0};
+    tg_soa_in in;
+    tg_soa_out out;
+    int failures = 0, have_ref = 0, first = 1;
+
+    for (int i = 0; i < ISA_COUNT; i++)
+        ns[i] = 0.0; /* 0: not timed */
+    fill_in(m, mode, &in);
+    memset(&out, 0, sizeof out);
+    out.count = 4;
+    for (int i = 0; i < ISA_COUNT; i++) {
+        if (cell[i] != CELL_RUN)
+            continue;
+        tg_state st;
+        tool_mode_state(mode, cam, TG_TIER_EXACT, &st);
+        tg_status s = tg_plan_create(&st, &plans[i]);
+        if (s != TG_OK) {
+            printf("  %s: plan rejected: %s\n", mode->name, tg_status_str(s));
+            failures++;
+            goto done;
+        }
+        if (tool_plan_force_isa(plans[i], (tg_isa)i) != 0) {
+            failures++;
+            goto done;
+        }
+        if (tg_plan_isa(plans[i]) != (tg_isa)i || tg_plan_tier(plans[i]) != TG_TIER_EXACT) {
+            printf("  %s: the plan runs %s, tier %s; wanted %s, exact\n", mode->name,
+                   tg_isa_name(tg_plan_isa(plans[i])),
+                   tool_name_of(tool_tier_names, (uint32_t)tg_plan_tier(plans[i])),
+                   tg_isa_name((tg_isa)i));
+            failures++;
+            goto done;
+        }
+
+        /* One checked run: in the exact tier every ISA must give the lowest one's bytes. */
+        float *const *dst = first ? ref : work;
+        for (int k = 0; k < 4; k++)
+            out.c[k] = dst[k];
+        prefill(m, &in, out.c);
+        s = tg_run_soa(plans[i], &in, &out, m->nv);
+        if (s != TG_OK) {
+            tool_error("demo: %s on %s: tg_run_soa: %s", mode->name, tg_isa_name((tg_isa)i),
+                       tg_status_str(s));
+            failures++;
+            goto done;
+        }
+        if (first) {
+            have_ref = i == TG_ISA_SCALAR;
+            first = 0;
+        } else if (have_ref) {
+            size_t diff = 0;
+            for (int k = 0; k < 4; k++)
+                for (size_t v = 0; v < m->nv; v++)
+                    diff += !bits_equal(ref[k][v], work[k][v]);
+            if (diff) {
+                printf("  MISMATCH: %s on %s: %zu outputs differ from scalar (exact tier)\n",
+                       mode->name, tg_isa_name((tg_isa)i), diff);
+                failures++;
+            }
+        }
+    }
+
+    /* Timing writes the same values again into one set of buffers. */
+    for (int k = 0; k < 4; k++)
+        out.c[k] = work[k];
+    /* Warm up and calibrate: enough calls per sample that one lasts about ISA_SAMPLE_NS. */
+    for (int i = 0; i < ISA_COUNT; i++) {
+        if (!plans[i])
+            continue;
+        double best = HUGE_VAL;
+        for (int w = 0; w < 4; w++) {
+            double t0 = now_ns();
+            (void)tg_run_soa(plans[i], &in, &out, m->nv);
+            double t = now_ns() - t0;
+            best = t < best ? t : best;
+        }
+        double calls = ceil((double)ISA_SAMPLE_NS / (best > 1.0 ? best : 1.0));
+        inner[i] = calls > (double)ISA_MAX_INNER ? (size_t)ISA_MAX_INNER : (size_t)calls;
+    }
+    for (unsigned r = 0; r < reps; r++) {
+        for (int i = 0; i < ISA_COUNT; i++) {
+            if (!plans[i])
+                continue;
+            double t0 = now_ns();
+            for (size_t k = 0; k < inner[i]; k++)
+                (void)tg_run_soa(plans[i], &in, &out, m->nv);
+            samples[(size_t)i * reps + r] = (now_ns() - t0) / (double)(inner[i] * m->nv);
+        }
+    }
+    for (int i = 0; i < ISA_COUNT; i++) {
+        if (!plans[i])
+            continue;
+        double *t = samples + (size_t)i * reps;
+        qsort(t, reps, sizeof(double), cmp_double);
+        ns[i] = reps % 2 ? t[reps / 2] : 0.5 * (t[reps / 2 - 1] + t[reps / 2]);
+    }
+done:
+    for (int i = 0; i < ISA_COUNT; i++)
+        tg_plan_destroy(plans[i]);
+    return failures;
+}
+
+/* The per-ISA table and the quick speed check. force_isa >= 0: only that ISA runs (--isa).
+ * Returns the number of failures. */
+static int isa_table(unsigned reps, int force_isa)
+{
+    int cell[ISA_COUNT], nrun = 0, failures = 0;
+    for (int i = 0; i < ISA_COUNT; i++) {
+        if (!tg_isa_supported((tg_isa)i))
+            cell[i] = CELL_SKIPPED;
+        else if (force_isa >= 0 && i != force_isa)
+            cell[i] = CELL_EXCLUDED;
+        else
+            cell[i] = CELL_RUN;
+        nrun += cell[i] == CELL_RUN;
+    }
+
+    mesh m;
+    if (torus(ISA_MESH_U, ISA_MESH_V, &m) != 0) {
+        tool_error("out of memory");
+        return 1;
+    }
+    float *store = malloc(8 * m.nv * sizeof(float));
+    double *samples = malloc((size_t)ISA_COUNT * reps * sizeof(double));
+    double(*ns)[ISA_COUNT] = malloc(tool_mode_count * sizeof *ns);
+    if (!store || !samples || !ns) {
+        tool_error("out of memory");
+        failures = 1;
+        goto done;
+    }
+    float *ref[4], *work[4];
+    for (int k = 0; k < 4; k++) {
+        ref[k] = store + (size_t)k * m.nv;
+        work[k] = store + (size_t)(4 + k) * m.nv;
+    }
+    tool_camera cam;
+    camera_for(&angles[ISA_CAMERA], &cam);
+
+    printf("\nPer-ISA timing, L1-resident: torus %ux%u (%zu vertices), camera at elevation %+.0f,\n"
+           "tier exact (tg_plan_tier) on every ISA, each forced with tg_plan_set_isa; ns/vertex,\n"
+           "median of %u samples of about %d us taken round-robin over the ISAs; (Nx) = speedup\n"
+           "vs scalar.%s\n\n",
+           ISA_MESH_U, ISA_MESH_V, m.nv, angles[ISA_CAMERA].elev, reps, ISA_SAMPLE_NS / 1000,
+           nrun > 1 ? " Every ISA's output is checked bit-identical to scalar's." : "");
+    printf("%-26s", "mode");
+    for (int i = 0; i < ISA_COUNT; i++)
+        printf("  %14s", tg_isa_name((tg_isa)i));
+    printf("\n");
+    for (size_t k = 0; k < tool_mode_count; k++) {
+        const tool_mode *mode = &tool_modes[k];
+        failures += isa_time_mode(&m, mode, &cam, cell, reps, ref, work, samples, ns[k]);
+        printf("%-26s", mode->name);
+        for (int i = 0; i < ISA_COUNT; i++) {
+            char c[32];
+            if (cell[i] == CELL_SKIPPED)
+                snprintf(c, sizeof c, "skipped");
+            else if (cell[i] == CELL_EXCLUDED)
+                snprintf(c, sizeof c, "-");
+            else if (ns[k][i] <= 0.0)
+                snprintf(c, sizeof c, "failed");
+            else if (i == TG_ISA_SCALAR || cell[TG_ISA_SCALAR] != CELL_RUN ||
+                     ns[k][TG_ISA_SCALAR] <= 0.0)
+                snprintf(c, sizeof c, "%.3f", ns[k][i]);
+            else
+                snprintf(c, sizeof c, "%.3f (%.1fx)", ns[k][i], ns[k][TG_ISA_SCALAR] / ns[k][i]);
+            printf("  %14s", c);
+        }
+        printf("\n");
+    }
+    int skipped = 0, excluded = 0;
+    for (int i = 0; i < ISA_COUNT; i++) {
+        skipped += cell[i] == CELL_SKIPPED;
+        excluded += cell[i] == CELL_EXCLUDED;
+    }
+    if (skipped)
+        printf("skipped: this CPU does not support the ISA (best: %s)\n",
+               tg_isa_name(tg_isa_best()));
+    if (excluded)
+        printf("-: not run, --isa %s runs that ISA only\n", tg_isa_name((tg_isa)force_isa));
+
+    /* Quick speed check: informational only, since a shared or frequency-scaling machine can
+     * flip close calls. */
+    printf("\nQuick speed check (is each ISA faster than the one below it? informational, never "
+           "a failure):\n");
+    if (nrun < 2) {
+        printf("  not applicable: only %s runs%s\n",
+               nrun ? tg_isa_name((tg_isa)(force_isa >= 0 ? force_isa : TG_ISA_SCALAR)) : "no ISA",
+               force_isa >= 0 ? " (--isa)" : "");
+        goto done;
+    }
+    int faster = 0, compared = 0;
+    for (size_t k = 0; k < tool_mode_count; k++) {
+        printf("  %-26s", tool_modes[k].name);
+        for (int i = 1; i < ISA_COUNT; i++) {
+            if (cell[i] != CELL_RUN)
+                continue;
+            int lo = i - 1;
+            while (lo >= 0 && cell[lo] != CELL_RUN)
+                lo--;
+            if (lo < 0)
+                continue;
+            if (ns[k][i] <= 0.0 || ns[k][lo] <= 0.0) {
+                printf("  %s>%s: failed", tg_isa_name((tg_isa)i), tg_isa_name((tg_isa)lo));
+                continue;
+            }
+            int yes = ns[k][i] < ns[k][lo];
+            faster += yes;
+            compared++;
+            printf("  %s>%s: %-3s %4.2fx", tg_isa_name((tg_isa)i), tg_isa_name((tg_isa)lo),
+                   yes ? "yes" : "no", ns[k][lo] / ns[k][i]);
+        }
+        printf("\n");
+    }
+    printf("  %d of %d comparisons faster\n", faster, compared);
+done:
+    free(ns);
+    free(samples);
+    free(store);
+    mesh_free(&m);
+    return failures;
+}
+
+/* ------------------------------------------------------------------------------------------ */
 
 static const char demo_help[] =
     "Usage: texgen demo [--segments U,V] [--reps N] [--tier exact|fast|approx]\n"
+    "                   [--isa scalar|sse2|avx2|avx512]\n"
     "\n"
     "Runs a built-in torus (U x V segments, default 64,32; analytic normals; ring radius 1, tube\n"
     "radius 0.4) seen by a camera at distance 4 from five angles through every mode: each D3D\n"
@@ -620,17 +876,30 @@ static const char demo_help[] =
     "the exact tier the demo also checks that the library skips exactly the vertices Listing\n"
     "1's test selects and computes the others exactly like sdk-spheremap.\n"
     "\n"
+    "The third table times every mode on every ISA the CPU supports (the others are shown as\n"
+    "'skipped') over a 512-vertex torus small enough to stay in the L1 data cache, in the exact\n"
+    "tier whatever --tier says, each ISA forced with tg_plan_set_isa: the median ns/vertex of\n"
+    "4N+1 samples (N = --reps) taken round-robin over the ISAs, and the speedup over scalar.\n"
+    "Each ISA's output is checked bit-identical to scalar's. The quick speed check below it\n"
+    "says, per mode, whether each ISA beat the one below it; it is informational only (a busy\n"
+    "or frequency-scaling machine can flip close calls) and never fails the demo.\n"
+    "\n"
     "  --segments U,V   torus segments around the ring and the tube (3..4096 each, at most\n"
     "                   1048576 vertices)\n"
     "  --reps N         timed repetitions per mode (1..1000, default 15)\n"
-    "  --tier T         precision tier for every mode (default exact)\n"
+    "  --tier T         precision tier of the first two tables (default exact)\n"
+    "  --isa X          run every plan on exactly ISA X (tg_plan_set_isa), whatever TEXGEN_ISA\n"
+    "                   says; the third table then has X's column only. Default: the best ISA\n"
+    "                   the CPU has, capped by TEXGEN_ISA ('texgen info' shows both). If the CPU\n"
+    "                   lacks X, texgen says so and exits with status 1 before running anything\n"
     "\n"
-    "Exit status: 0 when every mode ran and the checks agree, 1 otherwise, 2 for bad options.\n";
+    "Exit status: 0 when every mode ran and the checks agree, 1 otherwise (also for an --isa the\n"
+    "CPU lacks), 2 for bad options (also for an unknown --isa name).\n";
 
-enum { D_HELP, D_SEGMENTS, D_REPS, D_TIER };
+enum { D_HELP, D_SEGMENTS, D_REPS, D_TIER, D_ISA };
 static const tool_opt demo_opts[] = {
-    {"help", 0, D_HELP}, {"segments", 1, D_SEGMENTS}, {"reps", 1, D_REPS}, {"tier", 1, D_TIER},
-    {NULL, 0, 0},
+    {"help", 0, D_HELP}, {"segments", 1, D_SEGMENTS}, {"reps", 1, D_REPS},
+    {"tier", 1, D_TIER}, {"isa", 1, D_ISA},           {NULL, 0, 0},
 };
 
 static int parse_segments(const char *arg, unsigned *nu, unsigned *nv)
@@ -657,6 +926,7 @@ int tool_demo(int argc, char **argv)
 {
     unsigned nu = 64, nvs = 32, reps = 15;
     tg_tier tier = TG_TIER_EXACT;
+    int force_isa = -1; /* --isa, or -1 */
     const char *arg;
     char err[320];
 
@@ -679,12 +949,46 @@ int tool_demo(int argc, char **argv)
                 return tool_usage_error("demo", "--reps: %s", err);
             reps = (unsigned)v;
             break;
+        case D_ISA: {
+            tg_isa isa;
+            if (tool_parse_isa("demo", arg, &isa) != 0)
+                return TOOL_EXIT_USAGE;
+            force_isa = (int)isa;
+            break;
+        }
         default:
             if (tool_lookup(tool_tier_names, arg, &e) != 0)
                 return tool_usage_error("demo", "--tier: unknown tier '%s'", arg);
             tier = (tg_tier)e;
             break;
         }
+    }
+
+    /* Refuse an ISA this CPU lacks before building or running anything. */
+    if (force_isa >= 0 && tool_require_isa((tg_isa)force_isa) != 0)
+        return TOOL_EXIT_FAIL;
+
+    /* What runs, as the library reports it for a plan of the first mode. */
+    tg_isa run_isa;
+    tg_tier run_tier;
+    {
+        tool_camera cam;
+        tg_state st;
+        tg_plan *probe;
+        tool_camera_identity(&cam);
+        tool_mode_state(&tool_modes[0], &cam, tier, &st);
+        tg_status s = tg_plan_create(&st, &probe);
+        if (s != TG_OK) {
+            tool_error("demo: %s: %s", tool_modes[0].name, tg_status_str(s));
+            return TOOL_EXIT_FAIL;
+        }
+        if (force_isa >= 0 && tool_plan_force_isa(probe, (tg_isa)force_isa) != 0) {
+            tg_plan_destroy(probe);
+            return TOOL_EXIT_FAIL;
+        }
+        run_isa = tg_plan_isa(probe);
+        run_tier = tg_plan_tier(probe);
+        tg_plan_destroy(probe);
     }
 
     mesh m;
@@ -709,9 +1013,15 @@ int tool_demo(int argc, char **argv)
 
     int failures = 0;
     printf("texgen %s demo: torus %ux%u (%zu vertices, %zu triangles), %d cameras, isa %s, "
-           "tier %s, median of %u reps\n\n",
-           tg_version(), nu, nvs, m.nv, m.nt, NANGLES, tg_isa_name(tg_isa_active()),
-           tool_name_of(tool_tier_names, tier), reps);
+           "tier %s, median of %u reps\n",
+           tg_version(), nu, nvs, m.nv, m.nt, NANGLES, tg_isa_name(run_isa),
+           tool_name_of(tool_tier_names, (uint32_t)run_tier), reps);
+    printf("ISA in use: %s (%s; best %s)\n", tg_isa_name(run_isa),
+           force_isa >= 0 ? "forced by --isa with tg_plan_set_isa"
+                          : "tg_isa_active: the best within the TEXGEN_ISA cap",
+           tg_isa_name(tg_isa_best()));
+    printf("tier in use: %s (tg_plan_tier; the per-ISA table below always uses exact)\n\n",
+           tool_name_of(tool_tier_names, (uint32_t)run_tier));
     printf("%-26s %8s %9s %10s %10s %10s %10s %9s  %s\n", "mode", "vertices", "ns/vertex", "s min",
            "s max", "t min", "t max", "nonfinite", "stages");
     for (size_t k = 0; k < tool_mode_count; k++) {
@@ -723,9 +1033,16 @@ int tool_demo(int argc, char **argv)
             tg_state st;
             tool_mode_state(mode, &cams[a], tier, &st);
             s = tg_plan_create(&st, &plans[a]);
+            if (s == TG_OK && force_isa >= 0)
+                s = tg_plan_set_isa(plans[a], (tg_isa)force_isa);
         }
         if (s != TG_OK) {
             printf("%-26s plan rejected: %s\n", mode->name, tg_status_str(s));
+            failures++;
+        } else if (tg_plan_isa(plans[0]) != run_isa || tg_plan_tier(plans[0]) != tier) {
+            printf("%-26s the plan runs %s, tier %s, not what the header says\n", mode->name,
+                   tg_isa_name(tg_plan_isa(plans[0])),
+                   tool_name_of(tool_tier_names, (uint32_t)tg_plan_tier(plans[0])));
             failures++;
         } else if (run_mode(&m, mode, reps, &b, &rs, plans) != 0) {
             failures++;
@@ -746,7 +1063,7 @@ int tool_demo(int argc, char **argv)
            "front w/ stale");
     for (int a = 0; a < NANGLES; a++) {
         artifact res;
-        if (run_artifact(&m, &cams[a], tier, &b, &res) != 0) {
+        if (run_artifact(&m, &cams[a], tier, force_isa, &b, &res) != 0) {
             failures++;
             continue;
         }
@@ -767,6 +1084,9 @@ int tool_demo(int argc, char **argv)
     }
     free(store);
     mesh_free(&m);
+
+    failures += isa_table(4 * reps + 1, force_isa);
+
     if (failures) {
         printf("\n%d failure%s\n", failures, failures > 1 ? "s" : "");
         return TOOL_EXIT_FAIL;

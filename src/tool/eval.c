@@ -44,6 +44,12 @@ static const char eval_help[] =
     "  --tex-count K            input texcoords per vertex, 0..4 (default 0)\n"
     "  --texture-matrix M       texture matrix (D3DTS_TEXTUREn / GL_TEXTURE)\n"
     "  --tier exact|fast|approx precision tier (default exact)\n"
+    "  --isa scalar|sse2|avx2|avx512\n"
+    "                           run exactly this ISA (tg_plan_set_isa), whatever TEXGEN_ISA\n"
+    "                           says. Default: the best the CPU has, capped by TEXGEN_ISA\n"
+    "                           ('texgen info' shows both). If the CPU lacks it, texgen says so\n"
+    "                           and exits with status 1 before reading any input. In the exact\n"
+    "                           tier every ISA prints the same bytes\n"
     "  --help                   this text\n"
     "\n"
     "Policies (see texgen.h; 'texgen info' prints the defaults):\n"
@@ -94,8 +100,9 @@ static const char eval_help[] =
     "glLoadMatrixf order for GL (column-major). P is 4 comma-separated numbers. Matrices\n"
     "default to the identity. A value can be attached: --world=1,0,...\n"
     "\n"
-    "Exit status: 0 success; 1 library or I/O failure; 2 bad options, bad input or a state the\n"
-    "library rejects (message 'texgen: FILE:LINE: reason' for bad input).\n";
+    "Exit status: 0 success; 1 library or I/O failure, or an --isa this CPU lacks; 2 bad options\n"
+    "(an unknown --isa name too), bad input or a state the library rejects (message\n"
+    "'texgen: FILE:LINE: reason' for bad input).\n";
 
 /* Option ids. */
 enum {
@@ -106,6 +113,7 @@ enum {
     O_TEX_COUNT,
     O_TEXTURE,
     O_TIER,
+    O_ISA,
     O_POLICY, /* O_POLICY + i for tool_policies[i] */
     O_TCI = O_POLICY + TOOL_POLICY_COUNT,
     O_LEGACY,
@@ -135,6 +143,7 @@ static const tool_opt eval_opts[] = {
     {"tex-count", 1, O_TEX_COUNT},
     {"texture-matrix", 1, O_TEXTURE},
     {"tier", 1, O_TIER},
+    {"isa", 1, O_ISA},
     {"spheremap", 1, O_POLICY + 0},
     {"nonlocal", 1, O_POLICY + 1},
     {"count1", 1, O_POLICY + 2},
@@ -190,6 +199,8 @@ typedef struct eval_cfg {
     unsigned tex_count; /* texcoords per line */
     const char *input;  /* NULL: stdin */
     const char *output; /* NULL: stdout */
+    int isa_given;      /* --isa: run exactly `isa` */
+    tg_isa isa;
     int tci_given;
     int legacy;
     uint32_t ttff_count;
@@ -291,6 +302,11 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
             return tool_usage_error("eval",
                                     "--tier: unknown tier '%s' (expected exact|fast|approx)", arg);
         st->tier = (tg_tier)v;
+        return 0;
+    case O_ISA:
+        if (tool_parse_isa("eval", arg, &cfg->isa) != 0)
+            return TOOL_EXIT_USAGE;
+        cfg->isa_given = 1;
         return 0;
     case O_TCI:
         if (tool_lookup(tool_tci_names, arg, &v) != 0) {
@@ -417,6 +433,9 @@ static int parse_args(eval_cfg *cfg, int argc, char **argv)
             }
         }
     }
+    /* An ISA this CPU lacks is refused here, before any input is opened or read. */
+    if (cfg->isa_given && tool_require_isa(cfg->isa) != 0)
+        return TOOL_EXIT_FAIL;
     return -1;
 }
 
@@ -704,6 +723,10 @@ int tool_eval(int argc, char **argv)
     if (s != TG_OK) {
         tool_error("invalid state: %s", tg_status_str(s));
         return is_state_error(s) ? TOOL_EXIT_USAGE : TOOL_EXIT_FAIL;
+    }
+    if (cfg.isa_given && (rc = tool_plan_force_isa(plan, cfg.isa)) != 0) {
+        tg_plan_destroy(plan);
+        return rc;
     }
 
     reader *r = malloc(sizeof *r);

@@ -11,12 +11,14 @@ static const char main_help[] =
     "Fixed-function Direct3D 7-9 / OpenGL texture-coordinate generation on the CPU.\n"
     "\n"
     "Commands:\n"
-    "  info     version, CPU features, the ISA in use, modes, policies and their defaults,\n"
-    "           and the stages of each mode's plan\n"
+    "  info     version, CPU features, the ISAs (in use, best, cap, per ISA supported or\n"
+    "           not), modes, policies and their defaults, and the stages of each mode's plan\n"
     "  eval     texture coordinates for vertices read as text (texgen eval --help)\n"
-    "  demo     a torus through every mode: timings, ranges, the SDK loop's artifact\n"
+    "  demo     a torus through every mode: timings, ranges, the SDK loop's artifact, and a\n"
+    "           per-ISA timing table with a quick speed check (texgen demo --help)\n"
     "  help     this text (texgen help COMMAND: that command's help)\n"
     "\n"
+    "  eval and demo take --isa scalar|sse2|avx2|avx512 to run exactly that ISA.\n"
     "  texgen --version   print the version\n";
 
 static void print_names(const char *title, const tool_name *t, int hex)
@@ -66,13 +68,52 @@ static int print_kernels(void)
     return failures;
 }
 
+/* The ISA in use, the best the CPU has, the cap, and per ISA whether it is supported, allowed
+ * by the cap and in use (for plans without --isa). */
+static void print_isas(void)
+{
+    tg_isa active = tg_isa_active(), best = tg_isa_best(), cap = tg_isa_cap();
+    printf("ISA in use: %s (tg_isa_active = %d: the best ISA within the cap)\n",
+           tg_isa_name(active), (int)active);
+    printf("Best ISA:   %s (tg_isa_best = %d)\n", tg_isa_name(best), (int)best);
+    printf("ISA cap:    %s (tg_isa_cap = %d%s)\n", tg_isa_name(cap), (int)cap,
+           cap == TG_ISA_AVX512 ? ", the highest: no cap" : "");
+    /* The library reads the cap from TEXGEN_ISA; a value that is not an ISA name is ignored
+     * there, so say so here. */
+    const char *env = getenv("TEXGEN_ISA");
+    if (env) {
+        uint32_t v;
+        int known_isa = tool_lookup(tool_isa_names, env, &v) == 0;
+        printf("  TEXGEN_ISA=%s%s\n", env, known_isa ? "" : " (not an ISA name: no cap applied)");
+    } else {
+        printf("  TEXGEN_ISA is not set\n");
+    }
+    printf("Per ISA (eval/demo --isa X runs exactly X where the CPU supports it, whatever the "
+           "cap):\n");
+    for (const tool_name *n = tool_isa_names; n->name; n++) {
+        tg_isa i = (tg_isa)n->value;
+        const char *what;
+        if (!tg_isa_supported(i))
+            what = "not supported by this CPU";
+        else if (i == active)
+            what = "supported, in use";
+        else if (i > cap)
+            what = "supported, above cap";
+        else
+            what = "supported, below the ISA in use";
+        printf("  %-7s %-32s %s\n", n->name, what, n->desc);
+    }
+}
+
 int tool_info(int argc, char **argv)
 {
     if (argc > 1) {
         if (strcmp(argv[1], "--help") == 0) {
-            printf("Usage: texgen info\n\nPrints the version, the CPU features texgen detected, "
-                   "the ISA its kernels use,\nthe D3D and GL modes, the policies with their "
-                   "defaults and each mode's plan stages.\n");
+            printf("Usage: texgen info\n\n"
+                   "Prints the version, the CPU features texgen detected, the ISAs (the one in\n"
+                   "use, the best the CPU has, the cap from TEXGEN_ISA, and per ISA whether it\n"
+                   "is supported, above the cap or in use), the D3D and GL modes, the policies\n"
+                   "with their defaults and each mode's plan stages.\n");
             return TOOL_EXIT_OK;
         }
         return tool_usage_error("info", "unexpected argument '%s'", argv[1]);
@@ -112,17 +153,7 @@ int tool_info(int argc, char **argv)
                  (f & TG_CPU_OS_ZMM);
     printf("  ISAs the CPU and OS allow: scalar%s%s%s\n", sse2 ? " sse2" : "", avx2 ? " avx2" : "",
            avx512 ? " avx512" : "");
-    tg_isa isa = tg_isa_active();
-    printf("ISA in use: %s (tg_isa_active = %d)\n", tg_isa_name(isa), (int)isa);
-    /* The library caps the ISA by the TEXGEN_ISA environment variable; a value that is not an
-     * ISA name is ignored there, so say so here. */
-    const char *cap = getenv("TEXGEN_ISA");
-    if (cap) {
-        int known_isa = 0;
-        for (int i = TG_ISA_SCALAR; i <= TG_ISA_AVX512; i++)
-            known_isa |= strcmp(cap, tg_isa_name((tg_isa)i)) == 0;
-        printf("  TEXGEN_ISA=%s%s\n", cap, known_isa ? "" : " (not an ISA name: no cap applied)");
-    }
+    print_isas();
     printf("\n");
 
     print_names("D3D texture-coordinate index modes (eval --tci):", tool_tci_names, 1);

@@ -49,6 +49,18 @@ const char *tool_name_of(const tool_name *t, uint32_t v);
 /* Writes "a|b|c" into buf (truncated to n). */
 void tool_name_list(const tool_name *t, char *buf, size_t n);
 
+/* ISA names for --isa (scalar|sse2|avx2|avx512, tg_isa values). */
+extern const tool_name tool_isa_names[];
+/* --isa's value for subcommand `cmd`: 0 and *out set, or a usage error printed and
+ * TOOL_EXIT_USAGE returned. */
+int tool_parse_isa(const char *cmd, const char *arg, tg_isa *out);
+/* 0 if this CPU supports `isa`; else prints "texgen: --isa X: this CPU does not support X
+ * (best: Y)" and returns TOOL_EXIT_FAIL. Call it before reading input or running anything. */
+int tool_require_isa(tg_isa isa);
+/* tg_plan_set_isa(plan, isa): 0, or TOOL_EXIT_FAIL after a message (the refusal above when the
+ * library says TG_ERR_UNSUPPORTED). */
+int tool_plan_force_isa(tg_plan *plan, tg_isa isa);
+
 /* The seven policies, in texgen.h order; each is an option `--<option> <value>`. */
 enum { TOOL_POLICY_COUNT = 7 };
 typedef struct tool_policy {

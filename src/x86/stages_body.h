@@ -4,7 +4,8 @@
  * (exact), 1 (fast) or 2 (approx). In the exact tier every expression below is the scalar
  * reference's (src/ref.c) expression, operation for operation: mad(a, b, c) is (a*b) + c,
  * nmad(a, b, c) is c - (a*b), rlen is 1/sqrt, and IEEE addition and multiplication are
- * commutative, so the results are bit-identical. The fast tier fuses mad/nmad into FMA (where
+ * commutative, so the results are bit-identical (up to which NaN propagates when two meet:
+ * x86 returns the first operand's, and C lets the compiler order operands). The fast tier fuses mad/nmad into FMA (where
  * the ISA has it) and refines the rsqrt estimate with one Newton-Raphson step; approx uses the
  * raw estimate.
  *
