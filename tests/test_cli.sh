@@ -14,6 +14,9 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT INT TERM
 fails=0
 checks=0
+# The checks that the best ISA is in use assume no cap from the caller's environment.
+TEXGEN_ISA_SET=0
+[ -z "${TEXGEN_ISA+x}" ] || TEXGEN_ISA_SET=1
 
 fail() {
     echo "FAIL: $*" >&2
@@ -87,6 +90,44 @@ else
         grep -q -- "$want" "$tmp/info" || fail "info: does not mention '$want'"
     done
 fi
+
+# The ISA section: best and cap lines, and one line per ISA saying whether this CPU supports it.
+# isa_lines FILE: "ISA STATUS..." for the four per-ISA lines of an `info` output.
+isa_lines() {
+    awk '/^Per ISA/ { on = 1; next } on && /^$/ { exit } on { print }' "$1"
+}
+checks=$((checks + 1))
+best=$(sed -n 's/^Best ISA: *\([a-z0-9]*\) .*/\1/p' "$tmp/info")
+active=$(sed -n 's/^ISA in use: *\([a-z0-9]*\) .*/\1/p' "$tmp/info")
+supported_isas=$(isa_lines "$tmp/info" | awk '$2 == "supported," { print $1 }' | tr '\n' ' ')
+unsupported_isas=$(isa_lines "$tmp/info" | awk '$2 == "not" { print $1 }' | tr '\n' ' ')
+case $best in
+scalar | sse2 | avx2 | avx512) ;;
+*) fail "info: no 'Best ISA: <isa>' line" ;;
+esac
+grep -Eq '^ISA cap: +(scalar|sse2|avx2|avx512) \(tg_isa_cap' "$tmp/info" ||
+    fail "info: no 'ISA cap: <isa> (tg_isa_cap ...' line"
+[ "$(isa_lines "$tmp/info" | wc -l)" -eq 4 ] || fail "info: want 4 per-ISA lines"
+isa_lines "$tmp/info" | grep -q '^  scalar  supported' || fail "info: scalar is not listed as supported"
+[ "$TEXGEN_ISA_SET" = 1 ] || isa_lines "$tmp/info" | grep -Eq "^  $best +supported, in use" ||
+    fail "info: the best ISA ($best) is not listed as in use"
+for i in $supported_isas; do
+    # The best supported ISA is the last one listed as supported (they come in order).
+    last_supported=$i
+done
+[ "${last_supported:-}" = "$best" ] || fail "info: best ISA $best, last supported ${last_supported:-none}"
+
+# A cap below the best ISA: every supported ISA above it reads "above cap".
+checks=$((checks + 1))
+TEXGEN_ISA=scalar "$T" info >"$tmp/info.cap" 2>"$tmp/err" || fail "info with TEXGEN_ISA=scalar failed"
+grep -Eq '^ISA in use: scalar ' "$tmp/info.cap" || fail "info: TEXGEN_ISA=scalar not in use"
+grep -Eq '^ISA cap: +scalar ' "$tmp/info.cap" || fail "info: TEXGEN_ISA=scalar not shown as the cap"
+grep -q '^  TEXGEN_ISA=scalar$' "$tmp/info.cap" || fail "info: TEXGEN_ISA=scalar not shown"
+for i in $supported_isas; do
+    [ "$i" = scalar ] && continue
+    isa_lines "$tmp/info.cap" | grep -Eq "^  $i +supported, above cap" ||
+        fail "info: with TEXGEN_ISA=scalar, $i is not 'supported, above cap'"
+done
 
 # --------------------------------------------------------------------------------------------
 # eval: Direct3D, identity matrices unless given. Matrices are _11,_12,...,_44.
@@ -218,6 +259,35 @@ for args in "--tci reflection --view $V" "--tci spheremap --view $V" \
     TEXGEN_ISA=scalar "$T" eval $args --input "$tmp/many.txt" >"$tmp/scalar.out"
     cmp -s "$tmp/native.out" "$tmp/scalar.out" ||
         fail "exact tier: native ISA and TEXGEN_ISA=scalar differ for: ${args%% --*}"
+    # --isa scalar always works and, in the exact tier, prints the native bytes; so does every
+    # other ISA this CPU supports, forced with --isa.
+    for i in scalar $supported_isas; do
+        checks=$((checks + 1))
+        st=0
+        # shellcheck disable=SC2086
+        "$T" eval $args --isa "$i" --input "$tmp/many.txt" >"$tmp/isa.out" 2>"$tmp/err" || st=$?
+        if [ "$st" -ne 0 ]; then
+            fail "--isa $i: exit status $st: $(cat "$tmp/err")"
+        elif ! cmp -s "$tmp/native.out" "$tmp/isa.out"; then
+            fail "exact tier: native ISA and --isa $i differ for: ${args%% --*}"
+        fi
+    done
+done
+
+# --isa on this CPU: an ISA it lacks is refused with status 1 before any input is read (here: an
+# input file that does not exist, and no output file is created).
+for i in $unsupported_isas; do
+    checks=$((checks + 1))
+    st=0
+    "$T" eval --isa "$i" --input "$tmp/none" --output "$tmp/refused.out" >"$tmp/got" 2>"$tmp/err" ||
+        st=$?
+    if [ "$st" -ne 1 ]; then
+        fail "--isa $i (unsupported here): exit status $st, want 1 ($(cat "$tmp/err"))"
+    elif [ "$(cat "$tmp/err")" != "texgen: --isa $i: this CPU does not support $i (best: $best)" ]; then
+        fail "--isa $i (unsupported here): stderr '$(cat "$tmp/err")'"
+    elif [ -s "$tmp/got" ] || [ -e "$tmp/refused.out" ]; then
+        fail "--isa $i (unsupported here): wrote output"
+    fi
 done
 
 # --------------------------------------------------------------------------------------------
@@ -245,6 +315,17 @@ eval_fails "option of the other API" '' 'OpenGL' --texgen sphere
 eval_fails "tex-count out of range" '' 'tex-count' --tex-count 5
 eval_fails "COUNT1|PROJECTED rejected" '' 'invalid state' --ttff count1 --projected
 eval_fails "missing input file" '' "$tmp/none" --input "$tmp/none"
+eval_fails "unknown ISA" '0 0 0 0 0 1\n' "^texgen eval: --isa: unknown ISA 'avx3' \\(expected scalar\\|sse2\\|avx2\\|avx512\\)" \
+    --isa avx3
+eval_fails "empty ISA" '0 0 0 0 0 1\n' 'unknown ISA' --isa=
+eval_fails "ISA name is case-sensitive" '0 0 0 0 0 1\n' 'unknown ISA' --isa SSE2
+eval_fails "--isa without a value" '' 'needs a value' --isa
+checks=$((checks + 1))
+st=0
+"$T" demo --isa neon >"$tmp/got" 2>"$tmp/err" || st=$?
+if [ "$st" -ne 2 ] || [ -s "$tmp/got" ] || ! grep -q 'unknown ISA' "$tmp/err"; then
+    fail "demo --isa neon: exit status $st, want 2 and a message ($(cat "$tmp/err"))"
+fi
 
 checks=$((checks + 1))
 st=0
@@ -255,9 +336,13 @@ st=0
 checks=$((checks + 1))
 "$T" eval --help >"$tmp/help"
 for want in 'x y z nx ny nz' '--tex-count' '--vertex-blend' '--legacy-sdk-loop' '--ttff' \
-    '--projected-policy' '--eye-plane-s' '--object-plane-q' '--texgen'; do
+    '--projected-policy' '--eye-plane-s' '--object-plane-q' '--texgen' \
+    '--isa scalar|sse2|avx2|avx512'; do
     grep -q -- "$want" "$tmp/help" || fail "eval --help does not mention '$want'"
 done
+checks=$((checks + 1))
+"$T" demo --help >"$tmp/help"
+grep -q -- '--isa' "$tmp/help" || fail "demo --help does not mention '--isa'"
 
 # --------------------------------------------------------------------------------------------
 # demo
@@ -279,7 +364,9 @@ else
     # the loop skips some vertices, exactly those Listing 1's test selects, and some
     # front-facing triangle has a stale vertex (the article's artifact; true of the default
     # 64x32 torus from every camera, not of every coarse mesh).
-    awk '$1 == "d3d" || $1 == "gl" {
+    awk '/^mode +vertices / { table = 1; next }
+        table && /^$/ { table = 0 }
+        table && ($1 == "d3d" || $1 == "gl") {
             rows++
             v = 0
             for (i = 2; i <= NF; i++) if ($i ~ /^[0-9]+$/) { v = i; break }
@@ -295,6 +382,136 @@ else
         }
         END { exit (bad || rows != 19 || cams != 5) }' "$tmp/demo" ||
         fail "demo: summary incomplete or inconsistent"
+    grep -Eq '^tier in use: exact ' "$tmp/demo" || fail "demo: no 'tier in use: exact' line"
+    grep -Eq "^ISA in use: ${active:-?} " "$tmp/demo" || fail "demo: no 'ISA in use: $active' line"
+    # The per-ISA table: a header naming the four ISAs, then one row per mode with a number for
+    # each ISA info calls supported ("skipped" for the others) and a speedup vs scalar beside
+    # every SIMD number; then one quick-speed-check line per mode (informational: not judged).
+    awk -v sup=" $supported_isas " '
+        /^mode +scalar +sse2 +avx2 +avx512$/ { table = 1; next }
+        table && /^$/ { table = 0 }
+        table && ($1 == "d3d" || $1 == "gl") {
+            rows++
+            # The last four cells, taken from the right: "N.NNN (N.Nx)" or "skipped".
+            line = $0
+            for (c = 4; c >= 1; c--) {
+                if (match(line, / +[0-9]+[.][0-9]+ [(][0-9]+[.][0-9]x[)]$/) ||
+                    match(line, / +[0-9]+[.][0-9]+$/) || match(line, / +skipped$/)) {
+                    cell[c] = substr(line, RSTART); sub(/^ +/, "", cell[c])
+                    line = substr(line, 1, RSTART - 1)
+                } else { cell[c] = "?" }
+            }
+            split("scalar sse2 avx2 avx512", isa, " ")
+            for (c = 1; c <= 4; c++) {
+                want_run = index(sup, " " isa[c] " ") > 0 || isa[c] == "scalar"
+                if (want_run && (cell[c] !~ /^[0-9]/ || (c > 1 && cell[c] !~ /x[)]$/)) ||
+                    !want_run && cell[c] != "skipped") {
+                    bad = 1; print "bad per-ISA row (" isa[c] ": " cell[c] "): " $0 > "/dev/stderr"
+                }
+            }
+        }
+        /^Quick speed check/ { quick = 1; next }
+        quick && /^  (d3d|gl) / { qrows++ }
+        quick && /comparisons faster$/ { summary = 1 }
+        END { exit (bad || rows != 19 || (sup != " " && (qrows != 19 || !summary))) }' "$tmp/demo" ||
+        fail "demo: per-ISA table or quick speed check incomplete"
+fi
+
+# demo --isa scalar: every plan on scalar, and the per-ISA table has the scalar column only.
+checks=$((checks + 1))
+st=0
+"$T" demo --isa scalar --reps 1 --segments 16,8 >"$tmp/demo" 2>"$tmp/err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "demo --isa scalar: exit status $st: $(cat "$tmp/err")"
+elif ! grep -Eq '^ISA in use: scalar \(forced by --isa' "$tmp/demo"; then
+    fail "demo --isa scalar: no 'ISA in use: scalar (forced by --isa' line"
+elif ! grep -q 'not applicable: only scalar runs' "$tmp/demo"; then
+    fail "demo --isa scalar: the quick speed check should not apply"
+fi
+
+# --------------------------------------------------------------------------------------------
+# qemu: a CPU without AVX (Nehalem) must refuse --isa avx2 before running anything, run
+# --isa sse2, and report sse2 as the best ISA.
+
+# qemu_run OUT ERR ARGS...: runs qemu-x86_64 -cpu Nehalem ARGS with stdout to OUT and stderr,
+# without qemu's own "TCG doesn't support requested feature" warnings, to ERR; returns its
+# exit status.
+qemu_run() {
+    qo=$1 qe=$2
+    shift 2
+    qst=0
+    qemu-x86_64 -cpu Nehalem "$@" >"$qo" 2>"$qe.raw" || qst=$?
+    grep -v "warning: TCG doesn't support requested feature" "$qe.raw" >"$qe" || true
+    return "$qst"
+}
+
+if ! command -v qemu-x86_64 >/dev/null 2>&1; then
+    echo "SKIP qemu checks (qemu-x86_64 not found)"
+elif [ "$(uname -m)" != x86_64 ]; then
+    echo "SKIP qemu checks (host is $(uname -m), not x86_64)"
+else
+    want_refusal='texgen: --isa avx2: this CPU does not support avx2 (best: sse2)'
+    # The input is valid, would fail (exit 2) if read, and the output file must not appear.
+    checks=$((checks + 1))
+    st=0
+    printf '0 0 0 0 0 1\nnot a vertex\n' |
+        qemu_run "$tmp/q.out" "$tmp/q.err" "$T" eval --isa avx2 --tci reflection || st=$?
+    if [ "$st" -ne 1 ]; then
+        fail "qemu Nehalem eval --isa avx2: exit status $st, want 1 ($(cat "$tmp/q.err"))"
+    elif [ "$(cat "$tmp/q.err")" != "$want_refusal" ]; then
+        fail "qemu Nehalem eval --isa avx2: stderr '$(cat "$tmp/q.err")', want '$want_refusal'"
+    elif [ -s "$tmp/q.out" ]; then
+        fail "qemu Nehalem eval --isa avx2: wrote to stdout"
+    fi
+    checks=$((checks + 1))
+    st=0
+    qemu_run "$tmp/q.out" "$tmp/q.err" "$T" eval --isa avx2 --input "$tmp/none" \
+        --output "$tmp/q.file" || st=$?
+    if [ "$st" -ne 1 ] || [ "$(cat "$tmp/q.err")" != "$want_refusal" ] || [ -e "$tmp/q.file" ]; then
+        fail "qemu Nehalem eval --isa avx2 --input missing: status $st, stderr '$(cat "$tmp/q.err")'"
+    fi
+    checks=$((checks + 1))
+    st=0
+    qemu_run "$tmp/q.out" "$tmp/q.err" "$T" demo --isa avx512 || st=$?
+    if [ "$st" -ne 1 ] || [ -s "$tmp/q.out" ] ||
+        [ "$(cat "$tmp/q.err")" != 'texgen: --isa avx512: this CPU does not support avx512 (best: sse2)' ]; then
+        fail "qemu Nehalem demo --isa avx512: status $st, stderr '$(cat "$tmp/q.err")'"
+    fi
+
+    # --isa sse2 (and scalar) run there, with the native exact-tier bytes.
+    V=0.8,0.1,-0.3,0,0.2,0.9,0.4,0,0.3,-0.5,0.85,0,0.5,-1,3,1
+    head -n 300 "$tmp/many.txt" >"$tmp/few.txt"
+    for args in "--tci spheremap --view $V" "--api gl --texgen sphere --modelview $V"; do
+        # shellcheck disable=SC2086
+        "$T" eval $args --isa scalar --input "$tmp/few.txt" >"$tmp/native.out"
+        for i in sse2 scalar; do
+            checks=$((checks + 1))
+            st=0
+            # shellcheck disable=SC2086
+            qemu_run "$tmp/q.out" "$tmp/q.err" "$T" eval $args --isa $i --input "$tmp/few.txt" ||
+                st=$?
+            if [ "$st" -ne 0 ]; then
+                fail "qemu Nehalem eval --isa $i: exit status $st: $(cat "$tmp/q.err")"
+            elif ! cmp -s "$tmp/native.out" "$tmp/q.out"; then
+                fail "qemu Nehalem eval --isa $i differs from native --isa scalar: ${args%% --*}"
+            fi
+        done
+    done
+
+    checks=$((checks + 1))
+    st=0
+    qemu_run "$tmp/q.out" "$tmp/q.err" "$T" info || st=$?
+    if [ "$st" -ne 0 ]; then
+        fail "qemu Nehalem info: exit status $st: $(cat "$tmp/q.err")"
+    else
+        grep -Eq '^Best ISA: +sse2 ' "$tmp/q.out" || fail "qemu Nehalem info: best ISA is not sse2"
+        grep -Eq '^ISA in use: sse2 ' "$tmp/q.out" || [ "$TEXGEN_ISA_SET" = 1 ] ||
+            fail "qemu Nehalem info: sse2 is not in use"
+        for i in avx2 avx512; do
+            isa_lines "$tmp/q.out" | grep -Eq "^  $i +not supported by this CPU" ||
+                fail "qemu Nehalem info: $i is not 'not supported by this CPU'"
+        done
+    fi
 fi
 
 echo "test_cli: $checks checks, $fails failed"
