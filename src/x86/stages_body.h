@@ -343,23 +343,23 @@ static void FN(st_sphere_lh_local)(const tg_plan *p, tg_block *b, size_t n)
     FN(sphere_local_stage)(p, b, n, -1.0f);
 }
 
+/* Plain copies go through memcpy: the C library's copy is as fast as any loop here. */
 static void FN(st_src_tex)(const tg_plan *p, tg_block *b, size_t n)
 {
     (void)p;
     for (int c = 0; c < 4; c++)
-        for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
-            v_store(b->o[c] + i, v_load(b->t[c] + i));
+        memcpy(b->o[c], b->t[c], FN(lanes)(n) * sizeof(float));
 }
 
 static inline void FN(src_vec)(tg_block *b, size_t n, const float *x, const float *y,
                                const float *z)
 {
-    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        v_store(b->o[0] + i, v_load(x + i));
-        v_store(b->o[1] + i, v_load(y + i));
-        v_store(b->o[2] + i, v_load(z + i));
+    size_t bytes = FN(lanes)(n) * sizeof(float);
+    memcpy(b->o[0], x, bytes);
+    memcpy(b->o[1], y, bytes);
+    memcpy(b->o[2], z, bytes);
+    for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
         v_store(b->o[3] + i, v_set1(1.0f));
-    }
 }
 
 static void FN(st_src_normal)(const tg_plan *p, tg_block *b, size_t n)
@@ -460,8 +460,7 @@ static void FN(st_gl_coords)(const tg_plan *p, tg_block *b, size_t n)
             break;
         }
         if (src)
-            for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
-                v_store(o + i, v_load(src + i));
+            memcpy(o, src, FN(lanes)(n) * sizeof(float));
     }
 }
 
@@ -565,53 +564,68 @@ static inline void FN(sdk_vec)(const float *m, const tg_soa_in *in, const tg_soa
 #endif
 }
 
-/* Full vectors of the SDK mapping at i with streaming stores to 64-byte aligned addresses. */
-static inline void FN(sdk_vec_stream)(const float *m, const tg_soa_in *in, const tg_soa_out *out,
-                                      size_t i)
-{
-    tg_v res[4];
-    FN(sdk_uv)(m, v_loadu(in->nx + i), v_loadu(in->ny + i), v_loadu(in->nz + i), &res[0],
-               &res[1]);
-    res[2] = v_set1(0.0f), res[3] = v_set1(1.0f);
-    for (uint32_t c = 0; c < out->count; c++)
-        v_stream(out->c[c] + i, res[c]);
-}
+/* The SDK mapping's main loop over full vectors [i, end): local copies of the matrix and the
+ * pointers, so the compiler knows the output stores alias neither (no reloads, no
+ * re-broadcasts per vector). STREAM selects non-temporal stores (aligned addresses). */
+#define TG_SDK_LOOP(STORE)                                                                         \
+    do {                                                                                           \
+        for (; i + TG_VW <= end; i += TG_VW) {                                                     \
+            tg_v tu, tv;                                                                           \
+            FN(sdk_uv)(m, v_loadu(nxp + i), v_loadu(nyp + i), v_loadu(nzp + i), &tu, &tv);        \
+            STORE(o0 + i, tu);                                                                     \
+            STORE(o1 + i, tv);                                                                     \
+            if (cnt > 2)                                                                           \
+                STORE(o2 + i, zero);                                                               \
+            if (cnt > 3)                                                                           \
+                STORE(o3 + i, one);                                                                \
+        }                                                                                          \
+    } while (0)
 
 static void FN(fused_sdk)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n,
                           int stream)
 {
-    size_t i = 0;
+    float m[12];
+    memcpy(m, p->wv[0], sizeof m);
+    const float *nxp = in->nx, *nyp = in->ny, *nzp = in->nz;
+    float *o0 = out->c[0], *o1 = out->c[1], *o2 = out->c[2], *o3 = out->c[3];
+    const uint32_t cnt = out->count;
+    const tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
+    size_t i = 0, end = n;
     /* Streaming needs aligned stores: only when every output has the same misalignment,
      * after peeling the head up to the first aligned vertex. */
-    uintptr_t mis = (uintptr_t)out->c[0] % (TG_VW * sizeof(float));
-    for (uint32_t c = 1; c < out->count; c++)
+    uintptr_t mis = (uintptr_t)o0 % (TG_VW * sizeof(float));
+    for (uint32_t c = 1; c < cnt; c++)
         if ((uintptr_t)out->c[c] % (TG_VW * sizeof(float)) != mis)
             stream = 0;
     if (stream && n >= 2 * TG_VW) {
         size_t head = mis ? (TG_VW * sizeof(float) - mis) / sizeof(float) : 0;
         if (head)
-            FN(sdk_vec)(p->wv[0], in, out, 0, (unsigned)head, 0);
-        for (i = head; i + TG_VW <= n; i += TG_VW)
-            FN(sdk_vec_stream)(p->wv[0], in, out, i);
+            FN(sdk_vec)(m, in, out, 0, (unsigned)head, 0);
+        i = head;
+        TG_SDK_LOOP(v_stream);
         _mm_sfence();
     } else {
-        for (; i + TG_VW <= n; i += TG_VW)
-            FN(sdk_vec)(p->wv[0], in, out, i, TG_VW, 0);
+        TG_SDK_LOOP(v_storeu);
     }
     if (i < n)
-        FN(sdk_vec)(p->wv[0], in, out, i, (unsigned)(n - i), 0);
+        FN(sdk_vec)(m, in, out, i, (unsigned)(n - i), 0);
 }
+#undef TG_SDK_LOOP
 
 /* LEGACY: the SDK loop's z-check as a masked store; never streams (it is the comparison). */
 static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                                  size_t n, int stream)
 {
     (void)stream;
+    float m[12];
+    memcpy(m, p->wv[0], sizeof m);
+    tg_soa_in li = *in;
+    tg_soa_out lo = *out;
     size_t i = 0;
     for (; i + TG_VW <= n; i += TG_VW)
-        FN(sdk_vec)(p->wv[0], in, out, i, TG_VW, 1);
+        FN(sdk_vec)(m, &li, &lo, i, TG_VW, 1);
     if (i < n)
-        FN(sdk_vec)(p->wv[0], in, out, i, (unsigned)(n - i), 1);
+        FN(sdk_vec)(m, &li, &lo, i, (unsigned)(n - i), 1);
 }
 
 #define TG_KERNELS_INIT                                                                            \
