@@ -242,9 +242,10 @@ typedef enum tg_projected_policy {
  * What is computed, per vertex (object-space position p = (x,y,z,1), normal n).
  *
  * Direct3D:
- *  1. Camera space. Without blending: P = p * WV, N = n * NM with WV = world[0]*view and NM the
- *     3x3 of (WV^-1)^T (policy `singular` when WV is not invertible). With k = vertex_blend
- *     weights w0..w(k-1) and wk = 1 - w0 - ... - w(k-1) (subtracted in that order):
+ *  1. Camera space. Without blending: P = p * WV, N = n * NM with WV = world[0]*view and NM
+ *     the inverse-transpose of WV's upper 3x3 (policy `singular` when that 3x3 is not
+ *     invertible). With k = vertex_blend weights w0..w(k-1) and wk = 1 - w0 - ... - w(k-1)
+ *     (subtracted in that order):
  *     P = sum_i wi * (p * WV_i), N = sum_i wi * (n * NM_i), with WV_i = world[i]*view and NM_i
  *     per `blend_normal`; the sum is accumulated from i = 0 upwards.
  *     `position` policy: with TG_POSITION_DIVIDE_W, P.xyz /= P.w.

@@ -11,9 +11,13 @@
  *    tests use);
  *  - "not invertible" = the 3x3 determinant is exactly 0 in double, or an element of the inverse
  *    does not fit in a float;
- *  - the SDK mappings return (tu, tv, 0, 1); only the first two components are specified;
+ *  - the SDK mappings return the documented vector (tu, tv, 0, 1); the run-time rule that their
+ *    output needs at least 2 components (TG_ERR_COMPONENTS) is outside the oracle's reach;
  *  - TG_ERR_MATRIX: any non-finite matrix or plane of the active API's state is rejected,
- *    whether the state uses it or not (the literal reading of tg_plan_create's doc).
+ *    whether the state uses it or not (the literal reading of tg_plan_create's doc), and so is
+ *    a World*View product that overflows float;
+ *  - a non-finite vertex input poisons sphere maps only if the state reads it (the position is
+ *    not read under a D3D non-local viewer).
  */
 #include "oracle.h"
 
@@ -132,11 +136,14 @@ static int finite_floats(const float *f, int n)
     return 1;
 }
 
-/* Are the vertex inputs finite? (Sphere maps turn any non-finite input into NaN.) */
-static int vertex_finite(const oracle_vertex *vx, unsigned nweights)
+/* Are the vertex inputs the state reads finite? (Sphere maps turn any non-finite input into
+ * NaN; an input the state does not read, such as the position under a non-local viewer, cannot
+ * poison anything.) */
+static int vertex_finite(const oracle_vertex *vx, int reads_position, unsigned nweights)
 {
-    if (!isfinite(vx->x) || !isfinite(vx->y) || !isfinite(vx->z) || !isfinite(vx->nx) ||
-        !isfinite(vx->ny) || !isfinite(vx->nz))
+    if (reads_position && (!isfinite(vx->x) || !isfinite(vx->y) || !isfinite(vx->z)))
+        return 0;
+    if (!isfinite(vx->nx) || !isfinite(vx->ny) || !isfinite(vx->nz))
         return 0;
     for (unsigned i = 0; i < nweights && i < 3u; i++)
         if (!isfinite(vx->w[i]))
@@ -378,7 +385,9 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
             }
         }
         if (tci == TG_TCI_SPHEREMAP) {
-            if (!vertex_finite(vx, k) || !isfinite(R[0]) || !isfinite(R[1]) || !isfinite(R[2])) {
+            const int local = st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL;
+            if (!vertex_finite(vx, local, k) || !isfinite(R[0]) || !isfinite(R[1]) ||
+                !isfinite(R[2])) {
                 v[0] = v[1] = NAN;
                 v[2] = st->spheremap == TG_SPHEREMAP_LH_MIRROR ? 1.0 : 0.0;
                 v[3] = 1.0 - v[2];
@@ -509,7 +518,7 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
             break;
         }
         case TG_GL_SPHERE_MAP: {
-            if (!vertex_finite(vx, 0) || !isfinite(r[0]) || !isfinite(r[1]) || !isfinite(r[2])) {
+            if (!vertex_finite(vx, 1, 0) || !isfinite(r[0]) || !isfinite(r[1]) || !isfinite(r[2])) {
                 s[c] = NAN;
                 break;
             }
