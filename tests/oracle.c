@@ -388,7 +388,7 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
             const int local = st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL;
             if (!vertex_finite(vx, local, k) || !isfinite(R[0]) || !isfinite(R[1]) ||
                 !isfinite(R[2])) {
-                v[0] = v[1] = NAN;
+                v[0] = v[1] = (double)NAN;
                 v[2] = st->spheremap == TG_SPHEREMAP_LH_MIRROR ? 1.0 : 0.0;
                 v[3] = 1.0 - v[2];
             } else {
@@ -519,7 +519,7 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
         }
         case TG_GL_SPHERE_MAP: {
             if (!vertex_finite(vx, 1, 0) || !isfinite(r[0]) || !isfinite(r[1]) || !isfinite(r[2])) {
-                s[c] = NAN;
+                s[c] = (double)NAN;
                 break;
             }
             double q[3] = {r[0], r[1], r[2] + 1.0};

@@ -137,7 +137,7 @@ double tu_abs_err(double got, double want)
     if (gn && wn)
         return 0.0;
     if (gn || wn)
-        return INFINITY;
+        return (double)INFINITY;
     if (got == want) /* also equal infinities */
         return 0.0;
     return fabs(got - want);
