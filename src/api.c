@@ -210,7 +210,8 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
 
     const tg_kernels *kern = tg_kernels_for(p);
     if (p->fused != TG_FUSED_NONE && kern->fused[p->fused]) {
-        kern->fused[p->fused](p, in, out, n, use_stream(out->flags, n > SIZE_MAX / 16 ? SIZE_MAX : n * out->count * 4));
+        size_t out_bytes = n > SIZE_MAX / 16 ? SIZE_MAX : n * out->count * sizeof(float);
+        kern->fused[p->fused](p, in, out, n, use_stream(out->flags, out_bytes));
         return TG_OK;
     }
     tg_block b;
@@ -355,6 +356,12 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
     }
 
     const tg_kernels *kern = tg_kernels_for(p);
+    if (p->fused != TG_FUSED_NONE && kern->fused_aos[p->fused]) {
+        tg_aos_io io = {fnrm->base, fnrm->stride, (unsigned char *)out->base + out->offset,
+                        out->stride, out->count};
+        kern->fused_aos[p->fused](p, &io, n);
+        return TG_OK;
+    }
     tg_block b;
     uint32_t k = ftex ? in->tex_count : 0;
     unsigned char *obase = (unsigned char *)out->base + out->offset;

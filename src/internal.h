@@ -111,10 +111,22 @@ typedef void (*tg_stage_fn)(const tg_plan *p, tg_block *b, size_t n);
 typedef void (*tg_fused_fn)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                             size_t n, int stream);
 
+/* A fused kernel over interleaved memory: normals (3 floats) at nrm + i*nstride, `count`
+ * output floats at dst + i*dstride (ProcessVertices style; validated, disjoint bytes). */
+typedef struct tg_aos_io {
+    const unsigned char *nrm;
+    size_t nstride;
+    unsigned char *dst;
+    size_t dstride;
+    uint32_t count;
+} tg_aos_io;
+typedef void (*tg_fused_aos_fn)(const tg_plan *p, const tg_aos_io *io, size_t n);
+
 /* One ISA's kernels for one tier. Every stage entry is non-NULL. */
 typedef struct tg_kernels {
     tg_stage_fn stage[TG_ST_COUNT_];
     tg_fused_fn fused[TG_FUSED_COUNT_];
+    tg_fused_aos_fn fused_aos[TG_FUSED_COUNT_];
 } tg_kernels;
 
 /* The scalar reference (ref.c): the exact tier, used for every tier. */

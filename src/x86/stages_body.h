@@ -628,6 +628,54 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
         FN(sdk_vec)(m, &li, &lo, i, (unsigned)(n - i), 1);
 }
 
+/* The SDK mapping over interleaved vertices: a vector of normals is gathered into a small
+ * aligned tile, mapped, and (tu, tv, 0, 1)'s first `count` components scattered back. LEGACY
+ * writes only the lanes whose z-check passes. */
+static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, int legacy)
+{
+    float m[12];
+    memcpy(m, p->wv[0], sizeof m);
+    const unsigned char *src = io->nrm;
+    unsigned char *dst = io->dst;
+    const size_t ns = io->nstride, ds = io->dstride;
+    const size_t bytes = io->count * sizeof(float);
+    for (size_t i = 0; i < n; i += TG_VW) {
+        unsigned lanes = n - i < TG_VW ? (unsigned)(n - i) : TG_VW;
+        _Alignas(64) float t[3][TG_VW];
+        _Alignas(64) float r[4][TG_VW];
+        for (unsigned j = 0; j < TG_VW; j++) {
+            float v[3] = {0.0f, 0.0f, 0.0f};
+            if (j < lanes)
+                memcpy(v, src + (i + j) * ns, sizeof v);
+            t[0][j] = v[0], t[1][j] = v[1], t[2][j] = v[2];
+        }
+        tg_v nx = v_load(t[0]), ny = v_load(t[1]), nz = v_load(t[2]);
+        tg_v tu, tv;
+        FN(sdk_uv)(m, nx, ny, nz, &tu, &tv);
+        v_store(r[0], tu);
+        v_store(r[1], tv);
+        unsigned write = (1u << lanes) - 1u;
+        if (legacy)
+            write &= v_mask_bits(v_ngt(FN(sdk_z)(m, nx, ny, nz), v_set1(0.0f)));
+        for (unsigned j = 0; j < lanes; j++) {
+            if (!(write & (1u << j)))
+                continue;
+            float o[4] = {r[0][j], r[1][j], 0.0f, 1.0f};
+            memcpy(dst + (i + j) * ds, o, bytes);
+        }
+    }
+}
+
+static void FN(fused_aos_sdk)(const tg_plan *p, const tg_aos_io *io, size_t n)
+{
+    FN(sdk_aos)(p, io, n, 0);
+}
+
+static void FN(fused_aos_sdk_legacy)(const tg_plan *p, const tg_aos_io *io, size_t n)
+{
+    FN(sdk_aos)(p, io, n, 1);
+}
+
 #define TG_KERNELS_INIT                                                                            \
     {                                                                                              \
         .stage =                                                                                   \
@@ -660,5 +708,9 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
         .fused = {                                                                                 \
             [TG_FUSED_SDK] = FN(fused_sdk),                                                        \
             [TG_FUSED_SDK_LEGACY] = FN(fused_sdk_legacy),                                          \
+        },                                                                                         \
+        .fused_aos = {                                                                             \
+            [TG_FUSED_SDK] = FN(fused_aos_sdk),                                                    \
+            [TG_FUSED_SDK_LEGACY] = FN(fused_aos_sdk_legacy),                                      \
         },                                                                                         \
     }
