@@ -44,3 +44,5 @@ texgen_dep = declare_dependency(link_with : libtexgen_static, include_directorie
 if get_option('tests')
   subdir('tests')
 endif
+
+subdir('bench')

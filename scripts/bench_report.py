@@ -1,0 +1,851 @@
+#!/usr/bin/env python3
+"""bench_report.py - turn texgen_bench's Google Benchmark JSON into Markdown tables and PNGs.
+
+    scripts/bench_report.py BENCH.json [-o out/bench] [--no-plots]
+
+Writes OUT/report.md (every table), OUT/summary.md (the speed goals, PASS/MISS) and OUT/*.png,
+and prints the summary. All times are medians over the repetitions of one run (Google
+Benchmark's `median` aggregate; the per-pass median for the hand-timed cases), and every ratio
+compares cases of the same run. Automatically timed cases use process CPU time.
+
+Case names are '/'-separated fields (see bench/cases.c). Ratios:
+  fraction of the floor = floor ns / kernel ns, the floor being the fastest copy (any width,
+      normal or streaming stores) with the kernel's streams at the same size;
+  the goals use the `pair/` cases (reference and candidate alternated sample by sample), which
+      are robust to a noisy neighbour; the ratio of the separate cases is shown beside them.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import statistics
+import sys
+
+# ------------------------------------------------------------------------------------------
+# loading
+
+
+def clean(name):
+    name = re.sub(r"/iterations:\d+", "", name)
+    name = re.sub(r"/(manual_time|real_time)", "", name)
+    return name
+
+
+def load(path):
+    with open(path) as f:
+        d = json.load(f)
+    ctx = d.get("context", {})
+    bench = d.get("benchmarks", [])
+    have_agg = any(b.get("run_type") == "aggregate" for b in bench)
+    runs, reps, errors = {}, {}, {}
+    for b in bench:
+        name = clean(b.get("run_name", b["name"]))
+        if b.get("error_occurred"):
+            errors[name] = b.get("error_message", "error")
+            continue
+        if have_agg:
+            if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "median":
+                runs[name] = b
+        else:
+            reps.setdefault(name, []).append(b)
+    for name, lst in reps.items():  # no aggregates: median of each numeric field
+        m = dict(lst[0])
+        for k, v in lst[0].items():
+            if isinstance(v, (int, float)) and not isinstance(v, bool):
+                m[k] = statistics.median(x.get(k, v) for x in lst)
+        runs[name] = m
+    return ctx, runs, errors
+
+
+class Data:
+    def __init__(self, ctx, runs, errors):
+        self.ctx, self.runs, self.errors = ctx, runs, errors
+        self.by = {}
+        for name in runs:
+            f = name.split("/")
+            self.by.setdefault(f[0], {})[tuple(f[1:])] = runs[name]
+        clk = self.get("clock", ("dep-add", "na", "na", str(1 << 16)))
+        g = None
+        if clk and clk.get("ns_per_vertex"):
+            g = 1.0 / clk["ns_per_vertex"]
+        if not g:
+            try:
+                g = float(ctx.get("core_ghz_dep_add", "0"))
+            except ValueError:
+                g = 0.0
+        self.ghz = g or float("nan")
+        self.reps = max([int(r.get("repetitions", 1)) for r in runs.values()] or [1])
+
+    def get(self, group, key):
+        return self.by.get(group, {}).get(tuple(str(k) for k in key))
+
+    def ns(self, group, key, field=None):
+        r = self.get(group, key)
+        if not r:
+            return None
+        if field is None:
+            field = "ns_per_vertex_median" if group == "branch" else "ns_per_vertex"
+        v = r.get(field)
+        return float(v) if v is not None else None
+
+    def keys(self, group):
+        return list(self.by.get(group, {}).keys())
+
+    def sizes(self, group):
+        return sorted({int(k[-1]) for k in self.keys(group)})
+
+
+# ------------------------------------------------------------------------------------------
+# formatting
+
+
+def fmt(v, digits=3):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    if v == 0:
+        return "0"
+    a = abs(v)
+    if a >= 1000:
+        return "%.0f" % v
+    if a >= 100:
+        return "%.1f" % v
+    if a >= 0.01:
+        return "%.*g" % (digits, v)
+    return "%.2e" % v
+
+
+def ratio(a, b):
+    if a is None or b is None or b == 0:
+        return None
+    return a / b
+
+
+def sz(n):
+    n = int(n)
+    if n >= 1 << 20 and n % (1 << 20) == 0:
+        return "%dM" % (n >> 20)
+    if n >= 1024 and n % 1024 == 0:
+        return "%dk" % (n >> 10)
+    return str(n)
+
+
+def table(head, rows):
+    out = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for r in rows:
+        out.append("| " + " | ".join(str(c) for c in r) + " |")
+    return "\n".join(out) + "\n"
+
+
+ISAS = ["scalar", "sse2", "avx2", "avx512"]
+TIERS = ["exact", "fast", "approx"]
+
+
+def combos(d):
+    isas = [i for i in ISAS if any(k[1] == i for k in d.keys("sweep"))]
+    out = []
+    for i in isas:
+        for t in TIERS:
+            if any(k[1] == i and k[2] == t for k in d.keys("sweep")):
+                out.append((i, t))
+    return out
+
+
+def best_isa(d):
+    return d.ctx.get("texgen_isa_active") or "avx512"
+
+
+# ------------------------------------------------------------------------------------------
+# floors
+
+
+def floor_soa(d, r, w, n, store=None):
+    best = None
+    for k in d.keys("floor"):
+        if k[0] != "copy%dx%d" % (r, w) or k[3] != str(n):
+            continue
+        if store and k[2] != store:
+            continue
+        v = d.ns("floor", k)
+        if v is not None and (best is None or v < best):
+            best = v
+    return best
+
+
+def floor_aos(d, n):
+    vals = [d.ns("floor", k) for k in d.keys("floor") if k[0] == "aos-inplace" and k[3] == str(n)]
+    vals = [v for v in vals if v is not None]
+    return min(vals) if vals else None
+
+
+def floor_for(d, key):
+    """floor ns/vertex for a sweep key (mode, isa, tier, layout, n)"""
+    r = d.get("sweep", key)
+    n = key[4]
+    if key[3] == "aos":
+        return floor_aos(d, n)
+    if not r or "streams_in" not in r:
+        return None
+    ri, wo = int(r["streams_in"]), int(r["streams_out"])
+    ri = 2 if ri <= 2 else 3 if ri <= 3 else 6
+    return floor_soa(d, ri, wo, n)
+
+
+# ------------------------------------------------------------------------------------------
+# sections
+
+
+def sec_sweep(d, out):
+    modes = []
+    for k in d.keys("sweep"):
+        if k[0] not in modes:
+            modes.append(k[0])
+    cs = combos(d)
+    for layout in ("soa", "aos"):
+        for n in d.sizes("sweep"):
+            rows = []
+            for m in modes:
+                row = [m]
+                for i, t in cs:
+                    key = (m, i, t, layout, str(n))
+                    v = d.ns("sweep", key)
+                    if v is None:
+                        row.append(d.errors.get("sweep/" + "/".join(key), "-"))
+                        continue
+                    fl = floor_for(d, key)
+                    frac = ratio(fl, v)
+                    row.append("%s (%s)" % (fmt(v), "%.0f%%" % (100 * frac) if frac else "-"))
+                rows.append(row)
+            out.append("### Sweep, %s output, %s vertices: ns/vertex (fraction of the memory floor)\n\n"
+                       % ("SoA" if layout == "soa" else "interleaved 32-byte", sz(n)))
+            out.append(table(["mode"] + ["%s %s" % c for c in cs], rows) + "\n")
+
+
+def sec_floor(d, out):
+    rows = []
+    kinds = sorted({k[0] for k in d.keys("floor")}, key=lambda s: (s.startswith("aos"), s))
+    sizes = d.sizes("floor")
+    for kind in kinds:
+        for isa in ISAS:
+            for st in ("cached", "stream"):
+                vals = [d.ns("floor", (kind, isa, st, n)) for n in sizes]
+                if all(v is None for v in vals):
+                    continue
+                rows.append([kind, isa, st] + [fmt(v) for v in vals])
+    out.append("### Memory floor: ns/vertex of the copies (r reads, w writes of 4 bytes per vertex)\n\n")
+    out.append(table(["copy", "width", "stores"] + [sz(n) for n in sizes], rows) + "\n")
+    out.append("copy3x2 is the SDK mapping's access pattern (3 float streams read, 2 written: "
+               "20 B/vertex); aos-inplace reads each 32-byte vertex and writes its tu, tv (8 B) "
+               "in place, as the interleaved kernels do.\n\n")
+
+
+def sec_stores(d, out):
+    modes = sorted({k[0] for k in d.keys("stores")})
+    isa = best_isa(d)
+    for m in modes:
+        rows = []
+        for layout in ("soa", "aos"):
+            for n in d.sizes("stores"):
+                vals = {f: d.ns("stores", (m, isa, f, layout, n)) for f in ("default", "cached", "stream", "wc")}
+                if all(v is None for v in vals.values()):
+                    continue
+                rows.append([layout, sz(n)] + [fmt(vals[f]) for f in ("default", "cached", "stream", "wc")] +
+                            [fmt(ratio(vals["stream"], vals["cached"])),
+                             fmt(ratio(vals["default"], min(v for v in (vals["cached"], vals["stream"]) if v)))
+                             if vals["cached"] and vals["stream"] else "-"])
+        out.append("### Store kinds (TG_OUT_*), %s on %s, exact: ns/vertex\n\n" % (m, isa))
+        out.append(table(["layout", "n", "default", "CACHED", "STREAM", "WRITE_COMBINED",
+                          "stream/cached", "default/best"], rows) + "\n")
+
+
+def sec_wc(d, out):
+    rows = []
+    isa = best_isa(d)
+    for n in d.sizes("wc"):
+        fc = d.ns("wc", ("aos-full", "sse2", "cached", n))
+        fs = d.ns("wc", ("aos-full", "sse2", "stream", n))
+        pc = d.ns("wc", ("aos-partial", "sse2", "cached", n))
+        ps = d.ns("wc", ("aos-partial", "sse2", "stream", n))
+        tc = d.ns("wc", ("texgen-aos", isa, "cached", n))
+        tw = d.ns("wc", ("texgen-aos", isa, "wc", n))
+        td = d.ns("wc", ("texgen-aos", isa, "default", n))
+        sc = d.ns("stores", ("sdk", isa, "cached", "soa", n))
+        sw = d.ns("stores", ("sdk", isa, "wc", "soa", n))
+        rows.append([sz(n), fmt(fc), fmt(ratio(fs, fc)), fmt(pc), fmt(ratio(ps, pc)), fmt(ratio(ps, fs)),
+                     fmt(tc), fmt(ratio(tw, tc)), fmt(ratio(td, tc)), fmt(sc), fmt(ratio(sw, sc))])
+    out.append("### Write-combined destination (simulated with streaming stores): ratio to the cached baseline\n\n")
+    out.append(table(["n", "full 32 B vertex, cached ns/v", "full: stream/cached", "partial 8 B of 32, cached ns/v",
+                      "partial: stream/cached", "partial stream / full stream", "texgen AoS (sdk) cached ns/v",
+                      "texgen AoS: WC/cached", "texgen AoS: default/cached", "texgen SoA (sdk) cached ns/v",
+                      "texgen SoA: WC/cached"], rows) + "\n")
+    out.append("Full: whole vertices written (every line complete); partial: only tu, tv of each 32-byte "
+               "vertex (MOVNTI), so every write-combining buffer leaves the core partly filled. texgen AoS "
+               "reads normals from a packed system-memory copy and writes tu, tv into a separate vertex buffer.\n\n")
+
+
+def sec_readback(d, out):
+    names = ["cached", "uncached-line", "uncached-vertex", "fence-only", "fix-sysmem", "fix-sysmem-stream",
+             "texgen-inplace", "texgen-fix-wc"]
+    rows = []
+    for n in d.sizes("readback"):
+        base = d.ns("readback", ("cached", n))
+        for v in names:
+            t = d.ns("readback", (v, n))
+            rows.append([sz(n), v, fmt(t), fmt(ratio(t, base)), fmt(t * n / max(1, n // 2) if t else None)])
+    out.append("### Uncached read-back (simulated) and the article's fix: ratio to the cached loop\n\n")
+    out.append(table(["n", "variant", "ns/vertex", "ratio to cached", "ns per 64-byte line"], rows) + "\n")
+    out.append("cached: the SDK mapping reading normals from the vertex buffer it writes; uncached-line: every "
+               "line CLFLUSHOPTed and fenced before its first load (one DRAM round trip per line); "
+               "uncached-vertex: before every vertex's load (two per line); fence-only: the MFENCE without the "
+               "flush; fix-sysmem: normals from a packed system-memory copy (normal / streaming stores into the "
+               "vertex buffer); texgen-*: the library in place, and with the fix and TG_OUT_WRITE_COMBINED.\n\n")
+
+
+def branch_costs(d, n, kernel):
+    """per pattern: (ns/vertex, expected, skipped, extra ns per expected mispredict)"""
+    front = d.get("branch", (kernel, "front", n))
+    back = d.get("branch", (kernel, "back", n))
+    res = {}
+    for k in d.keys("branch"):
+        if k[0] != kernel or k[2] != str(n):
+            continue
+        r = d.get("branch", k)
+        t = d.ns("branch", k)
+        exp = r.get("exp_mispredicts", 0.0)
+        skipped = r.get("skipped", 0.0)
+        cost = None
+        if front and back and exp and exp > 0.5 and t is not None:
+            s = skipped / float(n)
+            base = (1 - s) * front["ns_per_vertex_median"] + s * back["ns_per_vertex_median"]
+            cost = (t - base) * float(n) / exp
+        res[k[1]] = (t, exp, skipped, cost)
+    return res
+
+
+PATTERNS = ["front", "back", "sorted", "rand50", "rand10", "rand1", "torus-e0", "torus-e45", "torus-e90",
+            "lathe-e0", "lathe-e45", "lathe-e90"]
+
+
+def sec_branch(d, out):
+    kernels = []
+    for k in d.keys("branch"):
+        if k[0] not in kernels:
+            kernels.append(k[0])
+    for n in d.sizes("branch"):
+        rows = []
+        for p in PATTERNS:
+            r0 = None
+            row = [p]
+            for kern in kernels:
+                r = d.get("branch", (kern, p, n))
+                if r0 is None and r:
+                    r0 = r
+                row.append(fmt(d.ns("branch", (kern, p, n))) if r else
+                           d.errors.get("branch/%s/%s/%d" % (kern, p, n), "-"))
+            if r0 is None:
+                continue
+            row.insert(1, fmt(r0.get("exp_mispredicts")))
+            row.insert(2, "%.1f%%" % (100.0 * r0.get("skipped", 0) / n))
+            rows.append(row)
+        out.append("### Branch study, %s vertices: ns/vertex (median pass; fresh pattern every pass)\n\n" % sz(n))
+        out.append(table(["pattern", "expected mispredicts/pass", "skipped"] + kernels, rows) + "\n")
+        rows = []
+        # only the kernels whose branch is the per-vertex z-check, and only patterns with enough
+        # expected mispredicts for the difference to be more than noise
+        for kern in ("legacy-scalar", "naive-legacy"):
+            c = branch_costs(d, n, kern)
+            if not c:
+                continue
+            for p in PATTERNS:
+                if p not in c or c[p][3] is None or c[p][1] < max(8.0, n / 64.0):
+                    continue
+                t, exp, skipped, cost = c[p]
+                rows.append([kern, p, fmt(exp), fmt(cost), fmt(cost * d.ghz if cost is not None else None)])
+        out.append("Cost per expected mispredict, %s vertices: (pass time - the no-mispredict time of the same "
+                   "skipped fraction, interpolated between front and back) / expected mispredicts. Cycles at "
+                   "%.2f GHz (measured: dependent adds). For meshes the expected count is the number of sign "
+                   "changes, which a history-based predictor can beat: a cost near 0 means it learned the "
+                   "mesh. naive-legacy is gcc's if-converted loop (AVX-512 masked stores): no branch left. "
+                   "The SIMD legacy kernels have no per-vertex branch but one per vector (all lanes written "
+                   "or not), which the random 10%% and 1%% patterns make unpredictable.\n\n" % (sz(n), d.ghz))
+        out.append(table(["kernel", "pattern", "expected", "ns / mispredict", "cycles / mispredict"], rows) + "\n")
+
+
+def pareto(points):
+    """indices of the non-dominated points (lower time, lower error)"""
+    idx = []
+    for i, (t, e) in enumerate(points):
+        dom = any((t2 <= t and e2 <= e) and (t2 < t or e2 < e) for j, (t2, e2) in enumerate(points) if j != i)
+        if not dom:
+            idx.append(i)
+    return idx
+
+
+def accuracy_points(d):
+    """mode -> list of (label, ns/vertex, err_abs, err_texels)"""
+    res = {}
+    naive_of = {"sdk": "sdk", "legacy-sdk": "legacy-sdk", "gl-sphere": "gl-sphere"}
+    for k in d.keys("sweep"):
+        m, isa, tier, layout, n = k
+        if layout != "soa" or n != "1024":
+            continue
+        r = d.get("sweep", k)
+        if "err_abs" not in r:
+            continue
+        res.setdefault(m, []).append(("%s %s" % (isa, tier), d.ns("sweep", k), r["err_abs"], r.get("err_texels")))
+    for m, w in naive_of.items():
+        r = d.get("naive", (w, "native", "1024"))
+        if r and "err_abs" in r and m in res:
+            res[m].append(("naive gcc", d.ns("naive", (w, "native", "1024")), r["err_abs"], r.get("err_texels")))
+    return res
+
+
+def sec_accuracy(d, out):
+    pts = accuracy_points(d)
+    rows = []
+    for m, lst in pts.items():
+        front = set(pareto([(p[1], p[2]) for p in lst]))
+        for i, p in enumerate(lst):
+            rows.append([m, p[0], fmt(p[1]), fmt(p[2]), fmt(p[3]), "**yes**" if i in front else ""])
+    out.append("### Accuracy vs time (L1: 1k vertices, SoA): max error against the double oracle\n\n")
+    out.append(table(["mode", "isa tier", "ns/vertex", "max abs error", "texels (1024 map)", "Pareto"], rows) + "\n")
+    out.append("Max over %s ordinary vertices (sphere-map vertices within 0.1 of the singular direction and "
+               "legacy-loop vertices with |z'| < 1e-4 excluded); texels only for unit-range outputs.\n\n" % "16384")
+
+
+def sec_naive(d, out):
+    isa = best_isa(d)
+    rows = []
+    for n in d.sizes("naive"):
+        for w, mode, tiers in (("sdk", "sdk", ["exact"]), ("legacy-sdk", "legacy-sdk", ["exact"]),
+                               ("gl-sphere", "gl-sphere", ["exact", "fast", "approx"])):
+            nv = d.ns("naive", (w, "native", n))
+            for t in tiers:
+                tv = d.ns("sweep", (mode, isa, t, "soa", n))
+                rows.append([sz(n), w, fmt(nv), "%s %s" % (isa, t), fmt(tv), fmt(ratio(nv, tv))])
+    out.append("### The naive loops (gcc -O3 -march=native -fno-math-errno -ffp-contract=fast) against texgen\n\n")
+    out.append(table(["n", "loop", "naive ns/v", "texgen", "texgen ns/v", "naive / texgen"], rows) + "\n")
+
+
+def call_fit(d, mode):
+    pts = []
+    for k in d.keys("call"):
+        if k[0] != mode:
+            continue
+        r = d.get("call", k)
+        pts.append((int(k[2]), float(r["cpu_time"])))
+    pts.sort()
+    if len(pts) < 2:
+        return pts, None, None
+    xs = [p[0] for p in pts]
+    ys = [p[1] for p in pts]
+    mx, my = statistics.mean(xs), statistics.mean(ys)
+    b = sum((x - mx) * (y - my) for x, y in pts) / sum((x - mx) ** 2 for x in xs)
+    a = my - b * mx
+    return pts, a, b
+
+
+def sec_call(d, out):
+    rows = []
+    for mode in sorted({k[0] for k in d.keys("call")}):
+        pts, a, b = call_fit(d, mode)
+        rows.append([mode] + [fmt(t) for _, t in pts] + [fmt(a), fmt(b)])
+    ns = sorted({int(k[2]) for k in d.keys("call")})
+    out.append("### Per-call cost: ns per tg_run_soa call of n vertices (L1), and the fit a + b n\n\n")
+    out.append(table(["mode"] + ["n=%d" % n for n in ns] + ["a: ns/call", "b: ns/vertex"], rows) + "\n")
+
+
+def pair(d, goal, n):
+    r = d.get("pair", (goal, n))
+    if not r:
+        return None
+    return r.get("a_ns_per_vertex"), r.get("b_ns_per_vertex"), r.get("ratio_median")
+
+
+def sec_pairs(d, out):
+    rows = []
+    for k in sorted(d.keys("pair"), key=lambda k: (k[0], int(k[1]))):
+        a, b, rm = pair(d, k[0], k[1])
+        rows.append([k[0], sz(k[1]), fmt(a), fmt(b), fmt(ratio(b, a)), fmt(rm)])
+    out.append("### Paired cases (reference A and candidate B alternated sample by sample)\n\n")
+    out.append(table(["pair (A-vs-B)", "n", "A ns/v", "B ns/v", "B/A (of medians)", "median of B/A"], rows) + "\n")
+
+
+# ------------------------------------------------------------------------------------------
+# goals
+
+
+def goals(d):
+    """list of (goal, measured, target, verdict, note)"""
+    res = []
+    isa = best_isa(d)
+
+    def verdict(ok):
+        return "n/a" if ok is None else ("PASS" if ok else "MISS")
+
+    def sep_ratio(a, b):
+        return fmt(ratio(b, a)) if a and b else "-"
+
+    # G1a
+    p = pair(d, "copy-vs-sdk", 1024)
+    sep = sep_ratio(floor_soa(d, 3, 2, 1024, "cached"), d.ns("sweep", ("sdk", isa, "exact", "soa", 1024)))
+    v = ratio(p[1], p[0]) if p else None
+    res.append(("Normal sphere map (SDK mapping, %s exact), L1: time / copy3x2 (normal stores)" % isa,
+                fmt(v), "<= 1.15", verdict(v <= 1.15 if v else None), "separate cases: %s" % sep))
+    # G1b
+    p = pair(d, "naive-vs-sdk", 1024)
+    v = ratio(p[0], p[1]) if p else None
+    sep = sep_ratio(d.ns("sweep", ("sdk", isa, "exact", "soa", 1024)), d.ns("naive", ("sdk", "native", 1024)))
+    res.append(("Normal sphere map, L1: naive gcc loop / texgen", fmt(v), ">= 1.2",
+                verdict(v >= 1.2 if v else None), "separate cases: %s" % sep))
+    worst, where = None, None
+    for n in d.sizes("pair"):
+        p = pair(d, "naive-vs-sdk", n)
+        if p:
+            r = ratio(p[0], p[1])
+            if r is not None and (worst is None or r < worst):
+                worst, where = r, n
+    res.append(("Normal sphere map, every size: naive / texgen (worst size)", fmt(worst) +
+                (" at %s" % sz(where) if where else ""), ">= 1.0 (never slower)",
+                verdict(worst >= 1.0 if worst else None), ""))
+    # G1c
+    p = pair(d, "scalar-vs-sdk", 1024)
+    v = ratio(p[0], p[1]) if p else None
+    res.append(("Normal sphere map, L1: texgen scalar / texgen %s" % isa, fmt(v), ">= 15",
+                verdict(v >= 15 if v else None), "legacy scalar loop (front): %s" %
+                fmt(ratio(d.ns("branch", ("legacy-scalar", "front", 1024)),
+                          d.ns("branch", ("sdk-%s" % isa, "front", 1024))))))
+    # G1d
+    p = pair(d, "copystream-vs-sdk", 16777216)
+    v = ratio(p[1], p[0]) if p else None
+    note = ""
+    if not p:
+        p2 = pair(d, "copystream-vs-sdk", 262144)
+        note = "quick sweep has no 16M case (scripts/bench.sh --full); at 256k: %s" % (
+            fmt(ratio(p2[1], p2[0])) if p2 else "-")
+    res.append(("Normal sphere map, 16M: time / copy3x2 with streaming stores", fmt(v), "<= 1.05",
+                verdict(v <= 1.05 if v else None), note))
+    # G1e: store choice
+    worst, where = None, None
+    for n in d.sizes("pair"):
+        pc, ps = pair(d, "cached-vs-default", n), pair(d, "stream-vs-default", n)
+        if pc and ps:
+            best = min(pc[0], ps[0])
+            r = ratio(pc[1], best)  # default / best forced kind
+            if r is not None and (worst is None or r > worst):
+                worst, where = r, n
+    res.append(("Store kind chosen by texgen: default / best of CACHED, STREAM (worst size)",
+                fmt(worst) + (" at %s" % sz(where) if where else ""), "<= 1.05",
+                verdict(worst <= 1.05 if worst else None), "informational (texgen chooses by size)"))
+    # G2
+    acc = {p[0]: p for p in accuracy_points(d).get("gl-sphere", [])}
+    naive_err = acc.get("naive gcc", (None, None, None))[2]
+    for tier, target, cmp in (("fast", 1.5, "<="), ("exact", 1.0, "<")):
+        p = pair(d, "naive-vs-gl-%s" % tier, 1024)
+        v = ratio(p[0], p[1]) if p else None
+        err = acc.get("%s %s" % (isa, tier), (None, None, None))[2]
+        err_ok = None
+        if err is not None and naive_err is not None:
+            err_ok = err <= naive_err if cmp == "<=" else err < naive_err
+        ok = None if v is None else (v >= target and (err_ok is not False))
+        res.append(("GL sphere map (local viewer), L1: naive / texgen %s %s" % (isa, tier), fmt(v),
+                    ">= %g, max error %s naive" % (target, cmp), verdict(ok),
+                    "max error %s vs naive %s" % (fmt(err), fmt(naive_err))))
+    # G3
+    worst, where = None, None
+    for n in d.sizes("pair"):
+        p = pair(d, "aoscopy-vs-sdk-aos", n)
+        if p:
+            r = ratio(p[1], p[0])
+            if r is not None and (worst is None or r > worst):
+                worst, where = r, n
+    res.append(("Interleaved 32-byte output (SDK mapping): time / in-place copy (worst size)",
+                fmt(worst) + (" at %s" % sz(where) if where else ""), "<= 1.2",
+                verdict(worst <= 1.2 if worst else None), ""))
+    # G4
+    for n in (1024, 16384):
+        a = d.ns("branch", ("legacy-scalar", "rand50", n))
+        b = d.ns("branch", ("sdk-%s" % isa, "rand50", n))
+        v = ratio(a, b)
+        res.append(("Fresh random z-signs (50%%), %s: SDK loop / branchless %s" % (sz(n), isa), fmt(v), ">= 30",
+                    verdict(v >= 30 if v else None), "10%%: %s, 1%%: %s" % (
+                        fmt(ratio(d.ns("branch", ("legacy-scalar", "rand10", n)),
+                                  d.ns("branch", ("sdk-%s" % isa, "rand10", n)))),
+                        fmt(ratio(d.ns("branch", ("legacy-scalar", "rand1", n)),
+                                  d.ns("branch", ("sdk-%s" % isa, "rand1", n)))))))
+    # G5
+    for mode in ("sdk", "gl-sphere", "d3d-normal"):
+        pts, a, b = call_fit(d, mode)
+        if not pts:
+            continue
+        res.append(("Per-call overhead, %s: intercept of ns/call over n = 1..64" % mode, fmt(a), "< 10 ns",
+                    verdict(a < 10 if a is not None else None),
+                    "1 vertex: %s ns/call; slope %s ns/vertex" % (fmt(pts[0][1]), fmt(b))))
+    p = pair(d, "null-sdk-vs-sdk", 1024)
+    if p:
+        res.append(("(calibration) the same case paired with itself, L1: B/A", fmt(ratio(p[1], p[0])), "1.00",
+                    "-", "the pair method's bias and noise"))
+    return res
+
+
+def summary(d):
+    lines = []
+    lines.append("## texgen benchmark summary (%s sweep)\n" % d.ctx.get("sweep", "?"))
+    lines.append("Machine: %s, %s CPUs; core clock %.2f GHz (dependent adds); texgen %s, best ISA %s; "
+                 "medians of %d repetitions, all in one run.\n" % (
+                     d.ctx.get("host_name", "?"), d.ctx.get("num_cpus", "?"), d.ghz,
+                     d.ctx.get("texgen_version", "?"), best_isa(d), d.reps))
+    lines.append(table(["speed goal", "measured", "target", "verdict", "notes"],
+                       [list(g) for g in goals(d)]))
+    c = branch_costs(d, 1024, "legacy-scalar")
+    costs = [c[p][3] for p in ("rand50", "rand10", "rand1") if p in c and c[p][3] is not None]
+    if costs:
+        m = statistics.median(costs)
+        lines.append("\nMispredicted z-check (legacy scalar loop, 1k, random 50/10/1%%): %s ns = %s cycles "
+                     "per expected mispredict (median of the three patterns).\n" % (fmt(m), fmt(m * d.ghz)))
+    rb = d.sizes("readback")
+    if rb:
+        n = rb[0]
+        base = d.ns("readback", ("cached", n))
+        lines.append("Uncached read-back (%s vertices): %sx the cached loop; the article's fix (system-memory "
+                     "normals, streaming stores): %sx.\n" % (
+                         sz(n), fmt(ratio(d.ns("readback", ("uncached-line", n)), base)),
+                         fmt(ratio(d.ns("readback", ("fix-sysmem-stream", n)), base))))
+    if d.errors:
+        kinds = {}
+        for k, v in d.errors.items():
+            kinds.setdefault(v, 0)
+            kinds[v] += 1
+        lines.append("Skipped cases: " + ", ".join("%d (%s)" % (c, m) for m, c in kinds.items()) + "\n")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------------
+# plots
+
+
+def plots(d, outdir):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("bench_report: matplotlib missing, no plots (scripts/bootstrap.sh installs it)", file=sys.stderr)
+        return []
+    from matplotlib.ticker import NullFormatter
+
+    def tidy(ax):
+        # log axes over a narrow range would show no major tick and label their minor ticks
+        # into a smear: widen them to a decade around their data and label major ticks only
+        for get, put in ((ax.get_xlim, ax.set_xlim), (ax.get_ylim, ax.set_ylim)):
+            lo, hi = get()
+            if lo > 0 and hi / lo < 10.0:
+                g = math.sqrt(lo * hi)
+                put(g / 3.2, g * 3.2)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_minor_formatter(NullFormatter())
+
+    made = []
+    colors = {"scalar": "tab:gray", "sse2": "tab:blue", "avx2": "tab:orange", "avx512": "tab:green",
+              "naive": "tab:red", "naive gcc": "tab:red"}
+
+    # sweep: ns/vertex vs size per mode, exact tier per ISA, the floor dashed
+    modes = []
+    for k in d.keys("sweep"):
+        if k[0] not in modes:
+            modes.append(k[0])
+    for layout in ("soa", "aos"):
+        cols = 4
+        rows = (len(modes) + cols - 1) // cols
+        fig, axs = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False)
+        sizes = d.sizes("sweep")
+        for ax, m in zip(axs.flat, modes):
+            for isa in ISAS:
+                ys = [d.ns("sweep", (m, isa, "exact", layout, n)) for n in sizes]
+                if any(y is not None for y in ys):
+                    ax.plot(sizes, [y if y else float("nan") for y in ys], "o-", color=colors[isa], label=isa)
+            fl = [floor_for(d, (m, "avx512", "exact", layout, str(n))) or floor_for(d, (m, "scalar", "exact", layout, str(n)))
+                  for n in sizes]
+            ax.plot(sizes, [f if f else float("nan") for f in fl], "k--", label="floor")
+            ax.set_xscale("log", base=2)
+            ax.set_yscale("log")
+            ax.set_title(m, fontsize=9)
+            ax.grid(True, which="both", alpha=0.3)
+            tidy(ax)
+        for ax in list(axs.flat)[len(modes):]:
+            ax.axis("off")
+        axs.flat[0].legend(fontsize=7)
+        fig.suptitle("texgen sweep (%s output, exact tier): ns/vertex vs vertices" % layout)
+        fig.tight_layout()
+        p = os.path.join(outdir, "sweep_%s.png" % layout)
+        fig.savefig(p, dpi=90)
+        plt.close(fig)
+        made.append(p)
+
+    # accuracy vs time with the Pareto front
+    pts = accuracy_points(d)
+    if pts:
+        cols = 4
+        rows = (len(pts) + cols - 1) // cols
+        fig, axs = plt.subplots(rows, cols, figsize=(4 * cols, 3.4 * rows), squeeze=False)
+        markers = {"exact": "o", "fast": "s", "approx": "^", "gcc": "*"}
+        for ax, (m, lst) in zip(axs.flat, pts.items()):
+            xy = [(p[1], max(p[2], 1e-10)) for p in lst]
+            for (lab, t, e, _), (x, y) in zip(lst, xy):
+                isa, tier = lab.split(" ")
+                ax.scatter([x], [y], color=colors.get(isa, "k"), marker=markers.get(tier, "o"), s=30)
+            front = sorted(pareto(xy), key=lambda i: xy[i][0])
+            fx = [xy[i][0] for i in front]
+            fy = [xy[i][1] for i in front]
+            ax.step(fx, fy, where="post", color="k", lw=1, alpha=0.7)
+            ax.scatter(fx, fy, facecolors="none", edgecolors="k", s=90, lw=1)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_title(m, fontsize=9)
+            ax.set_xlabel("ns/vertex (L1)", fontsize=8)
+            ax.set_ylabel("max abs error", fontsize=8)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.tick_params(labelsize=7)
+            tidy(ax)
+        for ax in list(axs.flat)[len(pts):]:
+            ax.axis("off")
+        from matplotlib.lines import Line2D
+        handles = [Line2D([], [], color=c, marker="o", ls="") for c in ("tab:gray", "tab:blue", "tab:orange", "tab:green", "tab:red")]
+        handles += [Line2D([], [], color="k", marker=mk, ls="") for mk in ("o", "s", "^")]
+        fig.legend(handles, ["scalar", "sse2", "avx2", "avx512", "naive gcc", "exact", "fast", "approx"],
+                   loc="lower right", fontsize=8)
+        fig.suptitle("accuracy vs time (circled: Pareto front; errors of 0 drawn at 1e-10)")
+        fig.tight_layout()
+        p = os.path.join(outdir, "accuracy_pareto.png")
+        fig.savefig(p, dpi=90)
+        plt.close(fig)
+        made.append(p)
+
+    # branch study
+    kernels = []
+    for k in d.keys("branch"):
+        if k[0] not in kernels:
+            kernels.append(k[0])
+    for n in d.sizes("branch"):
+        fig, ax = plt.subplots(figsize=(14, 4.5))
+        w = 0.8 / max(1, len(kernels))
+        for j, kern in enumerate(kernels):
+            ys = [d.ns("branch", (kern, p, n)) or float("nan") for p in PATTERNS]
+            ax.bar([i + j * w for i in range(len(PATTERNS))], ys, w, label=kern)
+        ax.set_xticks([i + 0.4 - w / 2 for i in range(len(PATTERNS))])
+        ax.set_xticklabels(PATTERNS, fontsize=8)
+        ax.set_yscale("log")
+        ax.set_ylabel("ns/vertex (median pass)")
+        ax.set_title("z-check branch study, %s vertices, fresh pattern every pass" % sz(n))
+        ax.legend(fontsize=7, ncol=3)
+        ax.grid(True, axis="y", which="both", alpha=0.3)
+        fig.tight_layout()
+        p = os.path.join(outdir, "branch_%s.png" % sz(n))
+        fig.savefig(p, dpi=90)
+        plt.close(fig)
+        made.append(p)
+
+    # per-call cost
+    cm = sorted({k[0] for k in d.keys("call")})
+    if cm:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for mode in cm:
+            pts, a, b = call_fit(d, mode)
+            ax.plot([x for x, _ in pts], [y for _, y in pts], "o", label=mode)
+            if a is not None:
+                ax.plot([1, 64], [a + b, a + 64 * b], "-", alpha=0.5)
+        ax.axhline(10, color="k", ls=":", lw=1)
+        ax.set_xlabel("vertices per call")
+        ax.set_ylabel("ns per call")
+        ax.set_title("per-call cost (fit a + b n; dotted: 10 ns)")
+        ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        p = os.path.join(outdir, "percall.png")
+        fig.savefig(p, dpi=90)
+        plt.close(fig)
+        made.append(p)
+
+    # floor and store kinds
+    sizes = d.sizes("floor")
+    if sizes:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for isa in ("sse2", "avx2", "avx512"):
+            for st, ls in (("cached", "-"), ("stream", "--")):
+                ys = [d.ns("floor", ("copy3x2", isa, st, n)) for n in sizes]
+                ax.plot(sizes, [y or float("nan") for y in ys], ls, marker="o", color=colors[isa],
+                        label="copy3x2 %s %s" % (isa, st))
+        isa = best_isa(d)
+        for st, mk in (("default", "s"), ("cached", "x"), ("stream", "+")):
+            ys = [d.ns("stores", ("sdk", isa, st, "soa", n)) for n in sizes]
+            ax.plot(sizes, [y or float("nan") for y in ys], ":", marker=mk, color="k", label="texgen sdk %s" % st)
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xlabel("vertices")
+        ax.set_ylabel("ns/vertex")
+        ax.set_title("memory floor (3 reads, 2 writes) and the SDK mapping's store kinds")
+        ax.legend(fontsize=6, ncol=2)
+        ax.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        p = os.path.join(outdir, "floor.png")
+        fig.savefig(p, dpi=90)
+        plt.close(fig)
+        made.append(p)
+
+    # uncached read-back
+    rb = d.sizes("readback")
+    if rb:
+        names = ["cached", "uncached-line", "uncached-vertex", "fence-only", "fix-sysmem", "fix-sysmem-stream",
+                 "texgen-inplace", "texgen-fix-wc"]
+        fig, ax = plt.subplots(figsize=(9, 4))
+        w = 0.8 / len(rb)
+        for j, n in enumerate(rb):
+            base = d.ns("readback", ("cached", n))
+            ys = [ratio(d.ns("readback", (v, n)), base) or float("nan") for v in names]
+            ax.bar([i + j * w for i in range(len(names))], ys, w, label=sz(n))
+        ax.set_xticks([i + 0.4 - w / 2 for i in range(len(names))])
+        ax.set_xticklabels(names, fontsize=8, rotation=20)
+        ax.set_yscale("log")
+        ax.set_ylabel("time / cached loop")
+        ax.set_title("uncached read-back (simulated) and the system-memory fix")
+        ax.legend(fontsize=8)
+        ax.grid(True, axis="y", which="both", alpha=0.3)
+        fig.tight_layout()
+        p = os.path.join(outdir, "uncached.png")
+        fig.savefig(p, dpi=90)
+        plt.close(fig)
+        made.append(p)
+    return made
+
+
+# ------------------------------------------------------------------------------------------
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("json")
+    ap.add_argument("-o", "--out", default="out/bench")
+    ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--quiet", action="store_true", help="do not print the summary")
+    args = ap.parse_args()
+    d = Data(*load(args.json))
+    os.makedirs(args.out, exist_ok=True)
+    summ = summary(d)
+    rep = [summ, "\n## Tables\n\n"]
+    for f in (sec_pairs, sec_floor, sec_sweep, sec_stores, sec_wc, sec_readback, sec_branch, sec_accuracy,
+              sec_naive, sec_call):
+        f(d, rep)
+    made = [] if args.no_plots else plots(d, args.out)
+    if made:
+        rep.append("\n## Plots\n\n" + "".join("![](%s)\n" % os.path.basename(p) for p in made))
+    with open(os.path.join(args.out, "summary.md"), "w") as f:
+        f.write(summ + "\n")
+    with open(os.path.join(args.out, "report.md"), "w") as f:
+        f.write("\n".join(rep))
+    if not args.quiet:
+        print(summ)
+        print("report: %s (tables), %d plots in %s" % (os.path.join(args.out, "report.md"), len(made), args.out))
+
+
+if __name__ == "__main__":
+    main()
