@@ -376,7 +376,7 @@ enum {
     TG_OUT_STREAM = 1u << 1,
     TG_OUT_CACHED = 1u << 2,
 };
-#define TG_STREAM_MIN_BYTES ((size_t)4 << 20)
+#define TG_STREAM_MIN_BYTES ((size_t)1 << 20)
 
 /* SoA output: `count` (1..4) float arrays, one per texture-coordinate component. Component c of
  * the generated 4-vector goes to out[c]. TG_TCI_LEGACY_SDK_SPHEREMAP leaves out[0][i], out[1][i]

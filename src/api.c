@@ -209,7 +209,10 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
                 return TG_ERR_OVERLAP;
 
     const tg_kernels *kern = tg_kernels_for(p);
-    if (p->fused != TG_FUSED_NONE && kern->fused[p->fused]) {
+    /* GL sphere maps take R and Q from the texcoord: fused only while they are padding. */
+    int gl_tex = p->fused == TG_FUSED_SPHERE && p->sphere_fused_gl_tex && out->count > 2 &&
+                 in->tex_count > 2;
+    if (p->fused != TG_FUSED_NONE && kern->fused[p->fused] && !gl_tex) {
         size_t out_bytes = n > SIZE_MAX / 16 ? SIZE_MAX : n * out->count * sizeof(float);
         kern->fused[p->fused](p, in, out, n, use_stream(out->flags, out_bytes));
         return TG_OK;

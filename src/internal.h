@@ -66,6 +66,8 @@ typedef enum tg_fused {
     TG_FUSED_NONE,
     TG_FUSED_SDK,        /* TG_ST_SDK alone */
     TG_FUSED_SDK_LEGACY, /* TG_ST_SDK_LEGACY alone: masked store keeps skipped outputs */
+    TG_FUSED_SPHERE,     /* position, normal, [normalize|rescale], SPHERE_*_LOCAL, constant
+                            components 2 and 3 (SoA only) */
     TG_FUSED_COUNT_
 } tg_fused;
 
@@ -93,6 +95,10 @@ struct tg_plan {
     float sphere_zw[2];      /* components 2, 3 written by the sphere stages */
     uint32_t gl_mode[4];     /* GL: TG_GL_* per coordinate */
     float planes[4][4];      /* GL: the plane used by each linear coordinate */
+    float sphere_sign;       /* TG_FUSED_SPHERE: +1 (GL formula) or -1 (LH mirror) */
+    int sphere_norm;         /* TG_FUSED_SPHERE: 0 none, 1 normalize, 2 rescale */
+    float sphere_fused_zw[2]; /* TG_FUSED_SPHERE: components 2 and 3 */
+    int sphere_fused_gl_tex; /* TG_FUSED_SPHERE: components 2, 3 come from the GL texcoord */
     int legacy;              /* the legacy SDK loop: store honours skip[] */
     uint32_t min_count;      /* smallest output count the plan accepts (1, or 2 for SDK) */
     int gl_pad;              /* pad the input texcoord the GL way (0,0,0,1) instead of D3D's */

@@ -366,6 +366,49 @@ static void describe(tg_plan *p)
     }
 }
 
+/* A fused kernel replaces the whole stage list where one exists for it. */
+static void choose_fused(tg_plan *p)
+{
+    const tg_stage *s = p->stages;
+    uint32_t n = p->nstages;
+    if (n == 1 && s[0] == TG_ST_SDK) {
+        p->fused = TG_FUSED_SDK;
+        return;
+    }
+    if (n == 1 && s[0] == TG_ST_SDK_LEGACY) {
+        p->fused = TG_FUSED_SDK_LEGACY;
+        return;
+    }
+    /* position, normal, [normalize | rescale], sphere-local, [gl-coords: S, T sphere only] */
+    if (n < 3 || s[0] != TG_ST_POSITION || s[1] != TG_ST_NORMAL)
+        return;
+    uint32_t k = 2;
+    int norm = 0;
+    if (s[k] == TG_ST_NORMALIZE)
+        norm = 1, k++;
+    else if (s[k] == TG_ST_RESCALE)
+        norm = 2, k++;
+    if (k >= n || (s[k] != TG_ST_SPHERE_GL_LOCAL && s[k] != TG_ST_SPHERE_LH_LOCAL))
+        return;
+    float sign = s[k] == TG_ST_SPHERE_GL_LOCAL ? 1.0f : -1.0f;
+    k++;
+    int gl = 0;
+    if (k < n && s[k] == TG_ST_GL_COORDS) {
+        if (p->gl_mode[0] != TG_GL_SPHERE_MAP || p->gl_mode[1] != TG_GL_SPHERE_MAP ||
+            p->gl_mode[2] != TG_GL_NONE || p->gl_mode[3] != TG_GL_NONE)
+            return;
+        gl = 1, k++;
+    }
+    if (k != n)
+        return;
+    p->fused = TG_FUSED_SPHERE;
+    p->sphere_sign = sign;
+    p->sphere_norm = norm;
+    p->sphere_fused_gl_tex = gl;
+    p->sphere_fused_zw[0] = gl ? 0.0f : p->sphere_zw[0]; /* GL: R, Q padded (0, 1) */
+    p->sphere_fused_zw[1] = gl ? 1.0f : p->sphere_zw[1];
+}
+
 tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
 {
     if (!plan)
@@ -387,10 +430,7 @@ tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
         free(p);
         return s;
     }
-    if (p->nstages == 1 && p->stages[0] == TG_ST_SDK)
-        p->fused = TG_FUSED_SDK;
-    else if (p->nstages == 1 && p->stages[0] == TG_ST_SDK_LEGACY)
-        p->fused = TG_FUSED_SDK_LEGACY;
+    choose_fused(p);
     describe(p);
     *plan = p;
     return TG_OK;

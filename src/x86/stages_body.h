@@ -298,34 +298,40 @@ static void FN(st_sphere_lh)(const tg_plan *p, tg_block *b, size_t n)
 }
 
 /* ref.c's tg_sphere_local: eye vector, local reflection and sphere map in one. */
+static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
+                                        tg_v sg, tg_v *u, tg_v *v)
+{
+    /* ref.c's tg_prescale_unit: largest component into [0.5, 1) */
+    tg_v s = v_max(v_max(v_abs(px), v_abs(py)), v_abs(pz));
+    tg_v k0 = v_sel(v_lt(s, v_set1(0x1p-64f)), v_set1(0x1p64f), v_set1(1.0f));
+    k0 = v_sel(v_gt(s, v_set1(0x1p64f)), v_set1(0x1p-64f), k0);
+    tg_v k1 = v_exp_scale(v_mul(s, k0));
+    tg_v x = v_mul(v_mul(px, k0), k1), y = v_mul(v_mul(py, k0), k1);
+    tg_v z = v_mul(v_mul(pz, k0), k1);
+#if TG_TIER == 0
+    /* len = sqrt(((x*x) + (y*y)) + (z*z)) */
+    tg_v len = v_sqrt(FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y))));
+#else
+    /* len = l2 * (1/len), the estimate giving 0 for 0 */
+    tg_v l2 = FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y)));
+    tg_v len = v_mul(l2, FN(rlen)(x, y, z));
+#endif
+    /* d = ((nx*x) + (ny*y)) + (nz*z); R' = P - 2d N */
+    tg_v d = FN(mad)(nz, z, FN(mad)(nx, x, v_mul(ny, y)));
+    tg_v d2 = v_add(d, d);
+    tg_v rx = FN(nmad)(d2, nx, x), ry = FN(nmad)(d2, ny, y), rz = FN(nmad)(d2, nz, z);
+    tg_v c = v_add(rz, v_mul(sg, len)); /* rz + (sgn * len) */
+    FN(sphere)(rx, ry, c, FN(poison)(rx, ry, c), u, v);
+}
+
 static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t n, float sgn)
 {
     tg_v z2 = v_set1(p->sphere_zw[0]), w2 = v_set1(p->sphere_zw[1]), sg = v_set1(sgn);
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v px = v_load(b->px + i), py = v_load(b->py + i), pz = v_load(b->pz + i);
-        tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
-        /* ref.c's tg_prescale_unit: largest component into [0.5, 1) */
-        tg_v s = v_max(v_max(v_abs(px), v_abs(py)), v_abs(pz));
-        tg_v k0 = v_sel(v_lt(s, v_set1(0x1p-64f)), v_set1(0x1p64f), v_set1(1.0f));
-        k0 = v_sel(v_gt(s, v_set1(0x1p64f)), v_set1(0x1p-64f), k0);
-        tg_v k1 = v_exp_scale(v_mul(s, k0));
-        tg_v x = v_mul(v_mul(px, k0), k1), y = v_mul(v_mul(py, k0), k1);
-        tg_v z = v_mul(v_mul(pz, k0), k1);
-#if TG_TIER == 0
-        /* len = sqrt(((x*x) + (y*y)) + (z*z)) */
-        tg_v len = v_sqrt(FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y))));
-#else
-        /* len = l2 * (1/len), the estimate giving 0 for 0 */
-        tg_v l2 = FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y)));
-        tg_v len = v_mul(l2, FN(rlen)(x, y, z));
-#endif
-        /* d = ((nx*x) + (ny*y)) + (nz*z); R' = P - 2d N */
-        tg_v d = FN(mad)(nz, z, FN(mad)(nx, x, v_mul(ny, y)));
-        tg_v d2 = v_add(d, d);
-        tg_v rx = FN(nmad)(d2, nx, x), ry = FN(nmad)(d2, ny, y), rz = FN(nmad)(d2, nz, z);
-        tg_v c = v_add(rz, v_mul(sg, len)); /* rz + (sgn * len) */
         tg_v u, v;
-        FN(sphere)(rx, ry, c, FN(poison)(rx, ry, c), &u, &v);
+        FN(sphere_local_vec)(v_load(b->px + i), v_load(b->py + i), v_load(b->pz + i),
+                             v_load(b->cx + i), v_load(b->cy + i), v_load(b->cz + i), sg, &u,
+                             &v);
         v_store(b->o[0] + i, u);
         v_store(b->o[1] + i, v);
         v_store(b->o[2] + i, z2);
@@ -628,6 +634,82 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
         FN(sdk_vec)(m, &li, &lo, i, (unsigned)(n - i), 1);
 }
 
+/* Loads of n_here (1..TG_VW) floats: masked (AVX-512) or through a zeroed stack tile. */
+static inline tg_v FN(load_part)(const float *p, unsigned n_here)
+{
+    if (n_here == TG_VW)
+        return v_loadu(p);
+#ifdef TG_HAVE_MASKED
+    return v_loadu_n(p, n_here);
+#else
+    _Alignas(64) float t[TG_VW] = {0};
+    memcpy(t, p, n_here * sizeof(float));
+    return v_load(t);
+#endif
+}
+
+static inline void FN(store_part)(float *p, tg_v a, unsigned n_here)
+{
+    if (n_here == TG_VW) {
+        v_storeu(p, a);
+        return;
+    }
+#ifdef TG_HAVE_MASKED
+    v_storeu_n(p, a, n_here);
+#else
+    _Alignas(64) float t[TG_VW];
+    v_store(t, a);
+    memcpy(p, t, n_here * sizeof(float));
+#endif
+}
+
+/* The whole sphere-map plan (transform-position, transform-normal, [normalize | rescale],
+ * eye-reflect-spheremap) straight from caller SoA memory: the same per-vector arithmetic as
+ * the stages, so the result is bit-identical to the block path. Components 2 and 3 are the
+ * plan's constants (tg_plan.sphere_fused_zw). */
+static inline void FN(sphere_soa_vec)(const tg_plan *p, const tg_soa_in *in, float *const o[4],
+                                      uint32_t cnt, size_t i, unsigned nh, tg_v sg)
+{
+    const float *m = p->wv[0], *q = p->nm[0];
+    tg_v x = FN(load_part)(in->x + i, nh), y = FN(load_part)(in->y + i, nh);
+    tg_v z = FN(load_part)(in->z + i, nh);
+    tg_v nx = FN(load_part)(in->nx + i, nh), ny = FN(load_part)(in->ny + i, nh);
+    tg_v nz = FN(load_part)(in->nz + i, nh);
+    tg_v px = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
+    tg_v py = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
+    tg_v pz = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
+    tg_v cx = FN(row3)(nx, ny, nz, q[0], q[3], q[6]);
+    tg_v cy = FN(row3)(nx, ny, nz, q[1], q[4], q[7]);
+    tg_v cz = FN(row3)(nx, ny, nz, q[2], q[5], q[8]);
+    if (p->sphere_norm == 1) {
+        FN(normalize3)(&cx, &cy, &cz);
+    } else if (p->sphere_norm == 2) {
+        tg_v f = v_set1(p->rescale);
+        cx = v_mul(cx, f), cy = v_mul(cy, f), cz = v_mul(cz, f);
+    }
+    tg_v r[4];
+    FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, &r[0], &r[1]);
+    r[2] = v_set1(p->sphere_fused_zw[0]), r[3] = v_set1(p->sphere_fused_zw[1]);
+    for (uint32_t c = 0; c < cnt; c++)
+        FN(store_part)(o[c] + i, r[c], nh);
+}
+
+static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                             size_t n, int stream)
+{
+    (void)stream;
+    tg_plan lp = *p; /* a local copy: the output stores cannot alias the matrices */
+    tg_soa_in li = *in;
+    float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
+    const uint32_t cnt = out->count;
+    const tg_v sg = v_set1(p->sphere_sign);
+    size_t i = 0;
+    for (; i + TG_VW <= n; i += TG_VW)
+        FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);
+    if (i < n)
+        FN(sphere_soa_vec)(&lp, &li, o, cnt, i, (unsigned)(n - i), sg);
+}
+
 /* The SDK mapping over interleaved vertices: a vector of normals is gathered into a small
  * aligned tile, mapped, and (tu, tv, 0, 1)'s first `count` components scattered back. LEGACY
  * writes only the lanes whose z-check passes. */
@@ -638,7 +720,7 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
     const unsigned char *src = io->nrm;
     unsigned char *dst = io->dst;
     const size_t ns = io->nstride, ds = io->dstride;
-    const size_t bytes = io->count * sizeof(float);
+    const uint32_t cnt = io->count;
     for (size_t i = 0; i < n; i += TG_VW) {
         unsigned lanes = n - i < TG_VW ? (unsigned)(n - i) : TG_VW;
         _Alignas(64) float t[3][TG_VW];
@@ -657,11 +739,26 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
         unsigned write = (1u << lanes) - 1u;
         if (legacy)
             write &= v_mask_bits(v_ngt(FN(sdk_z)(m, nx, ny, nz), v_set1(0.0f)));
+        /* fixed-size copies per count, so each is a plain store rather than a memcpy call */
         for (unsigned j = 0; j < lanes; j++) {
             if (!(write & (1u << j)))
                 continue;
             float o[4] = {r[0][j], r[1][j], 0.0f, 1.0f};
-            memcpy(dst + (i + j) * ds, o, bytes);
+            unsigned char *d = dst + (i + j) * ds;
+            switch (cnt) {
+            case 2:
+                memcpy(d, o, 2 * sizeof(float));
+                break;
+            case 3:
+                memcpy(d, o, 3 * sizeof(float));
+                break;
+            case 4:
+                memcpy(d, o, 4 * sizeof(float));
+                break;
+            default:
+                memcpy(d, o, sizeof(float));
+                break;
+            }
         }
     }
 }
@@ -708,6 +805,7 @@ static void FN(fused_aos_sdk_legacy)(const tg_plan *p, const tg_aos_io *io, size
         .fused = {                                                                                 \
             [TG_FUSED_SDK] = FN(fused_sdk),                                                        \
             [TG_FUSED_SDK_LEGACY] = FN(fused_sdk_legacy),                                          \
+            [TG_FUSED_SPHERE] = FN(fused_sphere),                                                  \
         },                                                                                         \
         .fused_aos = {                                                                             \
             [TG_FUSED_SDK] = FN(fused_aos_sdk),                                                    \
