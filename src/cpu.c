@@ -207,7 +207,9 @@ tg_tier tg_plan_tier(const tg_plan *p)
 
 const tg_kernels *tg_kernels_for(const tg_plan *p)
 {
-    return tg_kernels_of(tg_plan_isa(p), p->tier);
+    if (p->forced_isa >= 0)
+        return tg_kernels_of((tg_isa)p->forced_isa, p->tier);
+    return tg_kernels_of(tg_isa_active(), p->tier);
 }
 
 tg_status tg_plan_set_isa(tg_plan *p, tg_isa isa)

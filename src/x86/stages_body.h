@@ -502,44 +502,49 @@ static void FN(st_project)(const tg_plan *p, tg_block *b, size_t n)
 /* ----------------------------------------------------------------------------------------- */
 /* Fused kernels over caller SoA memory. */
 
+/* Loads and stores of n_here (1..TG_VW) floats of caller memory: masked (AVX-512 k-masks,
+ * AVX2 vmaskmov, neither faults on the lanes left out) or through a stack tile (SSE2). */
+static inline tg_v FN(load_part)(const float *p, unsigned n_here)
+{
+    if (n_here == TG_VW)
+        return v_loadu(p);
+#ifdef TG_HAVE_PARTIAL
+    return v_loadu_n(p, n_here);
+#else
+    _Alignas(64) float t[TG_VW] = {0};
+    memcpy(t, p, n_here * sizeof(float));
+    return v_load(t);
+#endif
+}
+
+static inline void FN(store_part)(float *p, tg_v a, unsigned n_here)
+{
+    if (n_here == TG_VW) {
+        v_storeu(p, a);
+        return;
+    }
+#ifdef TG_HAVE_PARTIAL
+    v_storeu_n(p, a, n_here);
+#else
+    _Alignas(64) float t[TG_VW];
+    v_store(t, a);
+    memcpy(p, t, n_here * sizeof(float));
+#endif
+}
+
 /* One vector of the SDK mapping at i, with n_here (1..TG_VW) valid lanes. With a full vector
- * the loads and stores go straight to caller memory; a tail goes through a small stack copy
- * (SSE2, AVX2) or masked loads and stores (AVX-512). Only the tail is masked. */
+ * the loads and stores go straight to caller memory; only a tail uses load_part/store_part. */
 static inline void FN(sdk_vec)(const float *m, const tg_soa_in *in, const tg_soa_out *out,
                                size_t i, unsigned n_here, int legacy)
 {
-    tg_v nx, ny, nz;
-    if (n_here == TG_VW) {
-        nx = v_loadu(in->nx + i), ny = v_loadu(in->ny + i), nz = v_loadu(in->nz + i);
-    } else {
-#ifdef TG_HAVE_MASKED
-        nx = v_loadu_n(in->nx + i, n_here), ny = v_loadu_n(in->ny + i, n_here);
-        nz = v_loadu_n(in->nz + i, n_here);
-#else
-        _Alignas(64) float t[3][TG_VW] = {{0}};
-        memcpy(t[0], in->nx + i, n_here * sizeof(float));
-        memcpy(t[1], in->ny + i, n_here * sizeof(float));
-        memcpy(t[2], in->nz + i, n_here * sizeof(float));
-        nx = v_load(t[0]), ny = v_load(t[1]), nz = v_load(t[2]);
-#endif
-    }
+    tg_v nx = FN(load_part)(in->nx + i, n_here), ny = FN(load_part)(in->ny + i, n_here);
+    tg_v nz = FN(load_part)(in->nz + i, n_here);
     tg_v res[4];
     FN(sdk_uv)(m, nx, ny, nz, &res[0], &res[1]);
     res[2] = v_set1(0.0f), res[3] = v_set1(1.0f);
     if (!legacy) {
-        for (uint32_t c = 0; c < out->count; c++) {
-            if (n_here == TG_VW) {
-                v_storeu(out->c[c] + i, res[c]);
-            } else {
-#ifdef TG_HAVE_MASKED
-                v_storeu_n(out->c[c] + i, res[c], n_here);
-#else
-                _Alignas(64) float t[TG_VW];
-                v_store(t, res[c]);
-                memcpy(out->c[c] + i, t, n_here * sizeof(float));
-#endif
-            }
-        }
+        for (uint32_t c = 0; c < out->count; c++)
+            FN(store_part)(out->c[c] + i, res[c], n_here);
         return;
     }
     /* LEGACY: keep the old values where nz' > 0 (write where !(nz' > 0), NaN included, as the
@@ -632,35 +637,6 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
         FN(sdk_vec)(m, &li, &lo, i, TG_VW, 1);
     if (i < n)
         FN(sdk_vec)(m, &li, &lo, i, (unsigned)(n - i), 1);
-}
-
-/* Loads of n_here (1..TG_VW) floats: masked (AVX-512) or through a zeroed stack tile. */
-static inline tg_v FN(load_part)(const float *p, unsigned n_here)
-{
-    if (n_here == TG_VW)
-        return v_loadu(p);
-#ifdef TG_HAVE_MASKED
-    return v_loadu_n(p, n_here);
-#else
-    _Alignas(64) float t[TG_VW] = {0};
-    memcpy(t, p, n_here * sizeof(float));
-    return v_load(t);
-#endif
-}
-
-static inline void FN(store_part)(float *p, tg_v a, unsigned n_here)
-{
-    if (n_here == TG_VW) {
-        v_storeu(p, a);
-        return;
-    }
-#ifdef TG_HAVE_MASKED
-    v_storeu_n(p, a, n_here);
-#else
-    _Alignas(64) float t[TG_VW];
-    v_store(t, a);
-    memcpy(p, t, n_here * sizeof(float));
-#endif
 }
 
 /* The whole sphere-map plan (transform-position, transform-normal, [normalize | rescale],

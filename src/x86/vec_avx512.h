@@ -53,4 +53,6 @@ static inline tg_v v_exp_scale(tg_v s)
 
 static inline void v_stream(float *p, tg_v a) { _mm512_stream_ps(p, a); }
 
+#define TG_HAVE_PARTIAL 1
+
 #endif
