@@ -75,18 +75,19 @@ extern "C" {
  */
 typedef enum tg_status {
     TG_OK = 0,
-    TG_ERR_NULL = -1,           /* a required pointer is NULL */
-    TG_ERR_ENUM = -2,           /* an enum or flag value is not one texgen knows */
-    TG_ERR_STATE = -3,          /* a combination of valid values that is invalid (COUNT1|PROJECTED) */
-    TG_ERR_MATRIX = -4,         /* a matrix or plane holds NaN or Inf */
-    TG_ERR_STRIDE = -5,         /* an AoS stride is smaller than its element, or a SoA pointer is
-                                   not aligned to float */
-    TG_ERR_OVERFLOW = -6,       /* count * stride (or count * 4) overflows the address space */
-    TG_ERR_OVERLAP = -7,        /* an output overlaps an input or another output */
+    TG_ERR_NULL = -1,     /* a required pointer is NULL */
+    TG_ERR_ENUM = -2,     /* an enum or flag value is not one texgen knows */
+    TG_ERR_STATE = -3,    /* a combination of valid values that is invalid (COUNT1|PROJECTED) */
+    TG_ERR_MATRIX = -4,   /* a matrix or plane holds NaN or Inf */
+    TG_ERR_STRIDE = -5,   /* an AoS stride is smaller than its element, or a SoA pointer is
+                             not aligned to float */
+    TG_ERR_OVERFLOW = -6, /* count * stride (or count * 4) overflows the address space */
+    TG_ERR_OVERLAP = -7,  /* an output overlaps an input or another output */
     TG_ERR_MISSING_STREAM = -8, /* the state needs an input stream that was not given */
-    TG_ERR_COMPONENTS = -9,     /* a component count is outside 1..4 (or outside 2..4 where 2 are needed) */
-    TG_ERR_NOMEM = -10,         /* allocation failed */
-    TG_ERR_UNSUPPORTED = -11,   /* the request is valid but this CPU or build cannot do it */
+    TG_ERR_COMPONENTS =
+        -9,             /* a component count is outside 1..4 (or outside 2..4 where 2 are needed) */
+    TG_ERR_NOMEM = -10, /* allocation failed */
+    TG_ERR_UNSUPPORTED = -11, /* the request is valid but this CPU or build cannot do it */
 } tg_status;
 
 /* A static English message for a status, never NULL ("unknown status" for foreign values). */
@@ -143,7 +144,7 @@ enum {
 
 /* GL texgen modes (values from gl.h). */
 enum {
-    TG_GL_NONE = 0,               /* no texgen: the coordinate comes from the input texcoord */
+    TG_GL_NONE = 0, /* no texgen: the coordinate comes from the input texcoord */
     TG_GL_EYE_LINEAR = 0x2400,
     TG_GL_OBJECT_LINEAR = 0x2401,
     TG_GL_SPHERE_MAP = 0x2402,
@@ -284,13 +285,13 @@ typedef struct tg_state {
     tg_api api;
 
     /* --- Direct3D (api == TG_API_D3D) --- */
-    float world[4][16];       /* D3DTS_WORLDMATRIX(0..3); world[0] alone without blending */
-    float view[16];           /* D3DTS_VIEW */
-    uint32_t vertex_blend;    /* TG_VBLEND_* (number of weights in the blend-weight stream) */
-    uint32_t tci;             /* TG_TCI_* */
-    uint32_t ttff;            /* TG_TTFF_COUNTn, optionally | TG_TTFF_PROJECTED */
-    int normalize_normals;    /* D3DRS_NORMALIZENORMALS (default 0) */
-    int local_viewer;         /* D3DRS_LOCALVIEWER (default 1) */
+    float world[4][16];    /* D3DTS_WORLDMATRIX(0..3); world[0] alone without blending */
+    float view[16];        /* D3DTS_VIEW */
+    uint32_t vertex_blend; /* TG_VBLEND_* (number of weights in the blend-weight stream) */
+    uint32_t tci;          /* TG_TCI_* */
+    uint32_t ttff;         /* TG_TTFF_COUNTn, optionally | TG_TTFF_PROJECTED */
+    int normalize_normals; /* D3DRS_NORMALIZENORMALS (default 0) */
+    int local_viewer;      /* D3DRS_LOCALVIEWER (default 1) */
 
     /* --- OpenGL (api == TG_API_GL) --- */
     float modelview[16];      /* glLoadMatrixf order */
@@ -304,7 +305,7 @@ typedef struct tg_state {
     int gl_rescale_normal;    /* GL_RESCALE_NORMAL (ignored when gl_normalize is set) */
 
     /* --- both --- */
-    float texture[16];        /* D3DTS_TEXTUREn / GL_TEXTURE matrix */
+    float texture[16]; /* D3DTS_TEXTUREn / GL_TEXTURE matrix */
 
     /* policies (see above) */
     tg_spheremap_policy spheremap;

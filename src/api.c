@@ -294,7 +294,7 @@ static int aos_overlap(const aos_field *a, range ra, const aos_field *b, range r
     if (a->stride != b->stride || a->stride == 0)
         return 1;
     size_t s = a->stride;
-    size_t d = rb.lo >= ra.lo ? (rb.lo - ra.lo) % s           /* b's field start relative */
+    size_t d = rb.lo >= ra.lo ? (rb.lo - ra.lo) % s            /* b's field start relative */
                               : (s - (ra.lo - rb.lo) % s) % s; /* to a's, mod s */
     size_t e = (s - d) % s;                                    /* a's relative to b's */
     return d < a->size || e < b->size;
@@ -321,8 +321,8 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
     aos_field fo, fi[4];
     range ro, ri[4];
     unsigned nin = 0;
-    tg_status s = aos_span(out->base, out->offset, out->stride, out->count * sizeof(float), n,
-                           &fo, &ro);
+    tg_status s =
+        aos_span(out->base, out->offset, out->stride, out->count * sizeof(float), n, &fo, &ro);
     if (s != TG_OK)
         return s;
     struct {

@@ -85,8 +85,8 @@ int tg_isa_supported(tg_isa isa)
 {
     uint32_t f = tg_cpu_flags();
     const uint32_t avx2 = TG_CPU_AVX | TG_CPU_AVX2 | TG_CPU_FMA | TG_CPU_OS_YMM;
-    const uint32_t avx512 = avx2 | TG_CPU_AVX512F | TG_CPU_AVX512VL | TG_CPU_AVX512DQ |
-                            TG_CPU_OS_ZMM;
+    const uint32_t avx512 =
+        avx2 | TG_CPU_AVX512F | TG_CPU_AVX512VL | TG_CPU_AVX512DQ | TG_CPU_OS_ZMM;
     if (!TG_X86 && isa != TG_ISA_SCALAR)
         return 0;
     switch (isa) {

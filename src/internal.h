@@ -19,45 +19,45 @@
 
 /* Scratch for one block. Arrays are 64-byte aligned so SIMD stages can use aligned access. */
 typedef struct tg_block {
-    _Alignas(64) float x[TG_BLOCK], y[TG_BLOCK], z[TG_BLOCK];  /* object-space position */
+    _Alignas(64) float x[TG_BLOCK], y[TG_BLOCK], z[TG_BLOCK];    /* object-space position */
     _Alignas(64) float nx[TG_BLOCK], ny[TG_BLOCK], nz[TG_BLOCK]; /* object-space normal */
-    _Alignas(64) float w[3][TG_BLOCK];                          /* blend weights */
-    _Alignas(64) float t[4][TG_BLOCK];                          /* input texcoord, padded */
+    _Alignas(64) float w[3][TG_BLOCK];                           /* blend weights */
+    _Alignas(64) float t[4][TG_BLOCK];                           /* input texcoord, padded */
     _Alignas(64) float px[TG_BLOCK], py[TG_BLOCK], pz[TG_BLOCK], pw[TG_BLOCK]; /* camera P */
     _Alignas(64) float cx[TG_BLOCK], cy[TG_BLOCK], cz[TG_BLOCK]; /* camera-space normal N */
     _Alignas(64) float ix[TG_BLOCK], iy[TG_BLOCK], iz[TG_BLOCK]; /* eye vector I */
     _Alignas(64) float rx[TG_BLOCK], ry[TG_BLOCK], rz[TG_BLOCK]; /* reflection vector R */
-    _Alignas(64) float o[4][TG_BLOCK];                          /* output vector */
+    _Alignas(64) float o[4][TG_BLOCK];                           /* output vector */
     _Alignas(64) unsigned char skip[TG_BLOCK]; /* legacy SDK loop: 1 = vertex left untouched */
 } tg_block;
 
 /* Stage ids, in the order a plan may list them. */
 typedef enum tg_stage {
-    TG_ST_POSITION,      /* P = p * WV (4 components) */
-    TG_ST_NORMAL,        /* N = n * NM */
-    TG_ST_BLEND_POSITION, /* P = sum wi * (p * WV_i) */
-    TG_ST_BLEND_NORMAL,  /* N = sum wi * (n * NM_i) */
-    TG_ST_DIVIDE_W,      /* P.xyz /= P.w */
-    TG_ST_NORMALIZE,     /* N = normalize(N) */
-    TG_ST_RESCALE,       /* N *= rescale */
-    TG_ST_EYE,           /* I = normalize(P.xyz) */
-    TG_ST_REFLECT,       /* R = I - 2 (N.I) N */
+    TG_ST_POSITION,        /* P = p * WV (4 components) */
+    TG_ST_NORMAL,          /* N = n * NM */
+    TG_ST_BLEND_POSITION,  /* P = sum wi * (p * WV_i) */
+    TG_ST_BLEND_NORMAL,    /* N = sum wi * (n * NM_i) */
+    TG_ST_DIVIDE_W,        /* P.xyz /= P.w */
+    TG_ST_NORMALIZE,       /* N = normalize(N) */
+    TG_ST_RESCALE,         /* N *= rescale */
+    TG_ST_EYE,             /* I = normalize(P.xyz) */
+    TG_ST_REFLECT,         /* R = I - 2 (N.I) N */
     TG_ST_REFLECT_MINUS_Z, /* R = (0,0,1) - 2 Nz N */
-    TG_ST_REFLECT_DOC,   /* R = 2 Nz N - (0,0,1) */
-    TG_ST_SPHERE_GL,     /* o = (R.xy / (2|R + (0,0,1)|) + 0.5, sphere_zw) */
-    TG_ST_SPHERE_LH,     /* o = (0.5 normalize(R - (0,0,1)).xy + 0.5, sphere_zw) */
+    TG_ST_REFLECT_DOC,     /* R = 2 Nz N - (0,0,1) */
+    TG_ST_SPHERE_GL,       /* o = (R.xy / (2|R + (0,0,1)|) + 0.5, sphere_zw) */
+    TG_ST_SPHERE_LH,       /* o = (0.5 normalize(R - (0,0,1)).xy + 0.5, sphere_zw) */
     TG_ST_SPHERE_GL_LOCAL, /* EYE + REFLECT + SPHERE_GL in one: the eye vector's length
                               cancels, R' = P - 2(N.P)N, a = R' + |P| (0,0,1) */
     TG_ST_SPHERE_LH_LOCAL, /* the same for SPHERE_LH: a = R' - |P| (0,0,1) */
-    TG_ST_SRC_TEX,       /* o = t */
-    TG_ST_SRC_NORMAL,    /* o = (N, 1) */
-    TG_ST_SRC_POSITION,  /* o = (P.xyz, 1) */
-    TG_ST_SRC_REFLECT,   /* o = (R, 1) */
-    TG_ST_SDK,           /* o = (tu, tv, 0, 1) from the SDK sample's formula */
-    TG_ST_SDK_LEGACY,    /* the same behind the SDK's z-check; sets skip[] */
-    TG_ST_GL_COORDS,     /* per-coordinate GL texgen into o */
-    TG_ST_TEXMAT,        /* o = o * T, components >= count set to 0 */
-    TG_ST_PROJECT,       /* o[0..n-2] /= o[n-1], o[n-1] = 1 */
+    TG_ST_SRC_TEX,         /* o = t */
+    TG_ST_SRC_NORMAL,      /* o = (N, 1) */
+    TG_ST_SRC_POSITION,    /* o = (P.xyz, 1) */
+    TG_ST_SRC_REFLECT,     /* o = (R, 1) */
+    TG_ST_SDK,             /* o = (tu, tv, 0, 1) from the SDK sample's formula */
+    TG_ST_SDK_LEGACY,      /* the same behind the SDK's z-check; sets skip[] */
+    TG_ST_GL_COORDS,       /* per-coordinate GL texgen into o */
+    TG_ST_TEXMAT,          /* o = o * T, components >= count set to 0 */
+    TG_ST_PROJECT,         /* o[0..n-2] /= o[n-1], o[n-1] = 1 */
     TG_ST_COUNT_
 } tg_stage;
 
@@ -83,28 +83,28 @@ enum {
 
 struct tg_plan {
     tg_api api;
-    uint32_t needs;          /* TG_NEED_* */
-    uint32_t nweights;       /* blend weights read per vertex (0..3) */
-    uint32_t nmat;           /* matrices blended (1..4) */
-    float wv[4][16];         /* camera matrices: world_i*view (D3D) or the modelview (GL) */
-    float nm[4][9];          /* normal matrices, 3x3 row-vector: N_c = sum_r n_r nm[3r+c] */
-    float rescale;           /* GL_RESCALE_NORMAL factor */
-    float tex[16];           /* texture matrix */
-    uint32_t tex_outputs;    /* TEXMAT: components computed (the rest set to 0) */
-    uint32_t project_count;  /* PROJECT: n (divide 0..n-2 by n-1) */
-    float sphere_zw[2];      /* components 2, 3 written by the sphere stages */
-    uint32_t gl_mode[4];     /* GL: TG_GL_* per coordinate */
-    float planes[4][4];      /* GL: the plane used by each linear coordinate */
-    float sphere_sign;       /* TG_FUSED_SPHERE: +1 (GL formula) or -1 (LH mirror) */
-    int sphere_norm;         /* TG_FUSED_SPHERE: 0 none, 1 normalize, 2 rescale */
+    uint32_t needs;           /* TG_NEED_* */
+    uint32_t nweights;        /* blend weights read per vertex (0..3) */
+    uint32_t nmat;            /* matrices blended (1..4) */
+    float wv[4][16];          /* camera matrices: world_i*view (D3D) or the modelview (GL) */
+    float nm[4][9];           /* normal matrices, 3x3 row-vector: N_c = sum_r n_r nm[3r+c] */
+    float rescale;            /* GL_RESCALE_NORMAL factor */
+    float tex[16];            /* texture matrix */
+    uint32_t tex_outputs;     /* TEXMAT: components computed (the rest set to 0) */
+    uint32_t project_count;   /* PROJECT: n (divide 0..n-2 by n-1) */
+    float sphere_zw[2];       /* components 2, 3 written by the sphere stages */
+    uint32_t gl_mode[4];      /* GL: TG_GL_* per coordinate */
+    float planes[4][4];       /* GL: the plane used by each linear coordinate */
+    float sphere_sign;        /* TG_FUSED_SPHERE: +1 (GL formula) or -1 (LH mirror) */
+    int sphere_norm;          /* TG_FUSED_SPHERE: 0 none, 1 normalize, 2 rescale */
     float sphere_fused_zw[2]; /* TG_FUSED_SPHERE: components 2 and 3 */
-    int sphere_fused_gl_tex; /* TG_FUSED_SPHERE: components 2, 3 come from the GL texcoord */
-    int legacy;              /* the legacy SDK loop: store honours skip[] */
-    uint32_t min_count;      /* smallest output count the plan accepts (1, or 2 for SDK) */
-    int gl_pad;              /* pad the input texcoord the GL way (0,0,0,1) instead of D3D's */
+    int sphere_fused_gl_tex;  /* TG_FUSED_SPHERE: components 2, 3 come from the GL texcoord */
+    int legacy;               /* the legacy SDK loop: store honours skip[] */
+    uint32_t min_count;       /* smallest output count the plan accepts (1, or 2 for SDK) */
+    int gl_pad;               /* pad the input texcoord the GL way (0,0,0,1) instead of D3D's */
     tg_tier tier;
-    int forced_isa;          /* -1, or the tg_isa this plan must run on */
-    tg_fused fused;          /* a fused kernel that replaces the stages for SoA runs */
+    int forced_isa; /* -1, or the tg_isa this plan must run on */
+    tg_fused fused; /* a fused kernel that replaces the stages for SoA runs */
     uint32_t nstages;
     tg_stage stages[TG_MAX_STAGES];
     char desc[256];
@@ -114,8 +114,8 @@ typedef void (*tg_stage_fn)(const tg_plan *p, tg_block *b, size_t n);
 /* A fused kernel runs a whole plan straight from caller SoA memory to caller SoA memory,
  * tails included (arguments already validated). With `stream` set it may use streaming
  * (non-temporal) stores, followed by a store fence. */
-typedef void (*tg_fused_fn)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
-                            size_t n, int stream);
+typedef void (*tg_fused_fn)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n,
+                            int stream);
 
 /* A fused kernel over interleaved memory: normals (3 floats) at nrm + i*nstride, `count`
  * output floats at dst + i*dstride (ProcessVertices style; validated, disjoint bytes). */

@@ -99,14 +99,14 @@ void tg_article_texture_matrix(const float local_to_eye[16], float bias42, float
         return;
     float t[16];
     identity(t);
-    t[0] = 0.5f * local_to_eye[0];   /* _11 */
-    t[4] = 0.5f * local_to_eye[4];   /* _21 */
-    t[8] = 0.5f * local_to_eye[8];   /* _31 */
-    t[12] = 0.5f;                    /* _41 */
-    t[1] = -0.5f * local_to_eye[1];  /* _12 */
-    t[5] = -0.5f * local_to_eye[5];  /* _22 */
-    t[9] = -0.5f * local_to_eye[9];  /* _32 */
-    t[13] = bias42;                  /* _42 */
+    t[0] = 0.5f * local_to_eye[0];  /* _11 */
+    t[4] = 0.5f * local_to_eye[4];  /* _21 */
+    t[8] = 0.5f * local_to_eye[8];  /* _31 */
+    t[12] = 0.5f;                   /* _41 */
+    t[1] = -0.5f * local_to_eye[1]; /* _12 */
+    t[5] = -0.5f * local_to_eye[5]; /* _22 */
+    t[9] = -0.5f * local_to_eye[9]; /* _32 */
+    t[13] = bias42;                 /* _42 */
     memcpy(out, t, sizeof t);
 }
 
@@ -237,8 +237,8 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
         }
         break;
     }
-    int transform = count >= TG_TTFF_COUNT2 ||
-                    (count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
+    int transform =
+        count >= TG_TTFF_COUNT2 || (count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
     if (transform) {
         memcpy(p->tex, st->texture, sizeof p->tex);
         p->tex_outputs = count;

@@ -433,9 +433,9 @@ static void st_texmat(const tg_plan *p, tg_block *b, size_t n)
     for (size_t i = 0; i < n; i++) {
         float v0 = b->o[0][i], v1 = b->o[1][i], v2 = b->o[2][i], v3 = b->o[3][i];
         for (uint32_t c = 0; c < 4; c++)
-            b->o[c][i] = c < k ? ((v0 * m[c]) + (v1 * m[4 + c])) +
-                                     ((v2 * m[8 + c]) + (v3 * m[12 + c]))
-                               : 0.0f;
+            b->o[c][i] =
+                c < k ? ((v0 * m[c]) + (v1 * m[4 + c])) + ((v2 * m[8 + c]) + (v3 * m[12 + c]))
+                      : 0.0f;
     }
 }
 
@@ -465,8 +465,8 @@ static void fused_sdk(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *o
 }
 
 /* LEGACY: ApplySphereMapToObject() as published, over SoA: a real branch per vertex. */
-static void fused_sdk_legacy(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
-                             size_t n, int stream)
+static void fused_sdk_legacy(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n,
+                             int stream)
 {
     (void)stream;
     const float *m = p->wv[0];
@@ -482,37 +482,37 @@ static void fused_sdk_legacy(const tg_plan *p, const tg_soa_in *in, const tg_soa
     }
 }
 
-const tg_kernels tg_kernels_scalar = {
-    .fused = {
-        [TG_FUSED_SDK] = fused_sdk,
-        [TG_FUSED_SDK_LEGACY] = fused_sdk_legacy,
-    },
-    .stage = {
-    [TG_ST_POSITION] = st_position,
-    [TG_ST_NORMAL] = st_normal,
-    [TG_ST_BLEND_POSITION] = st_blend_position,
-    [TG_ST_BLEND_NORMAL] = st_blend_normal,
-    [TG_ST_DIVIDE_W] = st_divide_w,
-    [TG_ST_NORMALIZE] = st_normalize,
-    [TG_ST_RESCALE] = st_rescale,
-    [TG_ST_EYE] = st_eye,
-    [TG_ST_REFLECT] = st_reflect,
-    [TG_ST_REFLECT_MINUS_Z] = st_reflect_minus_z,
-    [TG_ST_REFLECT_DOC] = st_reflect_doc,
-    [TG_ST_SPHERE_GL] = st_sphere_gl,
-    [TG_ST_SPHERE_LH] = st_sphere_lh,
-    [TG_ST_SPHERE_GL_LOCAL] = st_sphere_gl_local,
-    [TG_ST_SPHERE_LH_LOCAL] = st_sphere_lh_local,
-    [TG_ST_SRC_TEX] = st_src_tex,
-    [TG_ST_SRC_NORMAL] = st_src_normal,
-    [TG_ST_SRC_POSITION] = st_src_position,
-    [TG_ST_SRC_REFLECT] = st_src_reflect,
-    [TG_ST_SDK] = st_sdk,
-    [TG_ST_SDK_LEGACY] = st_sdk_legacy,
-    [TG_ST_GL_COORDS] = st_gl_coords,
-    [TG_ST_TEXMAT] = st_texmat,
-    [TG_ST_PROJECT] = st_project,
-    }};
+const tg_kernels tg_kernels_scalar = {.fused =
+                                          {
+                                              [TG_FUSED_SDK] = fused_sdk,
+                                              [TG_FUSED_SDK_LEGACY] = fused_sdk_legacy,
+                                          },
+                                      .stage = {
+                                          [TG_ST_POSITION] = st_position,
+                                          [TG_ST_NORMAL] = st_normal,
+                                          [TG_ST_BLEND_POSITION] = st_blend_position,
+                                          [TG_ST_BLEND_NORMAL] = st_blend_normal,
+                                          [TG_ST_DIVIDE_W] = st_divide_w,
+                                          [TG_ST_NORMALIZE] = st_normalize,
+                                          [TG_ST_RESCALE] = st_rescale,
+                                          [TG_ST_EYE] = st_eye,
+                                          [TG_ST_REFLECT] = st_reflect,
+                                          [TG_ST_REFLECT_MINUS_Z] = st_reflect_minus_z,
+                                          [TG_ST_REFLECT_DOC] = st_reflect_doc,
+                                          [TG_ST_SPHERE_GL] = st_sphere_gl,
+                                          [TG_ST_SPHERE_LH] = st_sphere_lh,
+                                          [TG_ST_SPHERE_GL_LOCAL] = st_sphere_gl_local,
+                                          [TG_ST_SPHERE_LH_LOCAL] = st_sphere_lh_local,
+                                          [TG_ST_SRC_TEX] = st_src_tex,
+                                          [TG_ST_SRC_NORMAL] = st_src_normal,
+                                          [TG_ST_SRC_POSITION] = st_src_position,
+                                          [TG_ST_SRC_REFLECT] = st_src_reflect,
+                                          [TG_ST_SDK] = st_sdk,
+                                          [TG_ST_SDK_LEGACY] = st_sdk_legacy,
+                                          [TG_ST_GL_COORDS] = st_gl_coords,
+                                          [TG_ST_TEXMAT] = st_texmat,
+                                          [TG_ST_PROJECT] = st_project,
+                                      }};
 
 const char *const tg_stage_names[TG_ST_COUNT_] = {
     [TG_ST_POSITION] = "transform-position",
