@@ -51,22 +51,6 @@ static int ranges_overlap(range a, range b)
     return a.lo < a.hi && b.lo < b.hi && a.lo < b.hi && b.lo < a.hi;
 }
 
-/* The byte range of n floats at p; 0 if it wraps the address space. */
-static int soa_range(const float *p, size_t n, range *r)
-{
-    uintptr_t lo = (uintptr_t)p;
-    size_t bytes = n * sizeof(float); /* n <= SIZE_MAX / 4 checked by the caller */
-    if (lo + bytes < lo)
-        return 0;
-    r->lo = lo, r->hi = lo + bytes;
-    return 1;
-}
-
-static int aligned_float(const void *p)
-{
-    return ((uintptr_t)p % _Alignof(float)) == 0;
-}
-
 /* Inputs the plan reads, as float pointers (NULL where not read). */
 typedef struct soa_inputs {
     const float *p[16];
@@ -169,6 +153,45 @@ static int use_stream(uint32_t f, size_t out_bytes)
     return !(f & TG_OUT_CACHED) && out_bytes >= TG_STREAM_MIN_BYTES;
 }
 
+/* The general path: SoA blocks through the plan's stages (kept out of line, so that the
+ * validation and fused fast path of tg_run_soa do not set up the block's stack frame). */
+static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, const tg_plan *p,
+                                                     const tg_soa_in *in, const tg_soa_out *out,
+                                                     size_t n)
+{
+    tg_block b;
+    uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        size_t mbytes = m * sizeof(float);
+        if (p->needs & TG_NEED_POSITION) {
+            memcpy(b.x, in->x + base, mbytes);
+            memcpy(b.y, in->y + base, mbytes);
+            memcpy(b.z, in->z + base, mbytes);
+        }
+        if (p->needs & TG_NEED_NORMAL) {
+            memcpy(b.nx, in->nx + base, mbytes);
+            memcpy(b.ny, in->ny + base, mbytes);
+            memcpy(b.nz, in->nz + base, mbytes);
+        }
+        for (uint32_t j = 0; j < p->nweights; j++)
+            memcpy(b.w[j], in->weight[j] + base, mbytes);
+        for (uint32_t j = 0; j < k; j++)
+            memcpy(b.t[j], in->tex[j] + base, mbytes);
+        finish_load(p, &b, k, m);
+        run_stages(kern, p, &b, m);
+        if (p->legacy) {
+            for (uint32_t c = 0; c < out->count; c++)
+                for (size_t i = 0; i < m; i++)
+                    if (!b.skip[i])
+                        out->c[c][base + i] = b.o[c][i];
+        } else {
+            for (uint32_t c = 0; c < out->count; c++)
+                memcpy(out->c[c] + base, b.o[c], mbytes);
+        }
+    }
+}
+
 tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
 {
     if (!p || !in || !out)
@@ -187,26 +210,33 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
         return s;
     if (n > SIZE_MAX / sizeof(float))
         return TG_ERR_OVERFLOW;
-    range ro[4], ri;
-    for (uint32_t c = 0; c < out->count; c++) {
-        if (!aligned_float(out->c[c]))
-            return TG_ERR_STRIDE;
-        if (!soa_range(out->c[c], n, &ro[c]))
+    /* One pass: alignment of every pointer (OR of the addresses), wrap-around of every range,
+     * then overlaps (none possible when n == 0). */
+    const uintptr_t bytes = n * sizeof(float);
+    uintptr_t lo[4 + 16], any = 0;
+    const uint32_t cnt = out->count, nin = si.count;
+    for (uint32_t c = 0; c < cnt; c++)
+        any |= lo[c] = (uintptr_t)out->c[c];
+    for (uint32_t j = 0; j < nin; j++)
+        any |= lo[4 + j] = (uintptr_t)si.p[j];
+    if (any % _Alignof(float))
+        return TG_ERR_STRIDE;
+    for (uint32_t c = 0; c < cnt; c++)
+        if (lo[c] + bytes < lo[c])
             return TG_ERR_OVERFLOW;
-    }
-    for (unsigned j = 0; j < si.count; j++) {
-        if (!aligned_float(si.p[j]))
-            return TG_ERR_STRIDE;
-        if (!soa_range(si.p[j], n, &ri))
+    for (uint32_t j = 0; j < nin; j++)
+        if (lo[4 + j] + bytes < lo[4 + j])
             return TG_ERR_OVERFLOW;
-        for (uint32_t c = 0; c < out->count; c++)
-            if (ranges_overlap(ri, ro[c]))
-                return TG_ERR_OVERLAP;
+    if (n) {
+        for (uint32_t c = 0; c < cnt; c++) {
+            for (uint32_t j = 0; j < nin; j++)
+                if (lo[4 + j] < lo[c] + bytes && lo[c] < lo[4 + j] + bytes)
+                    return TG_ERR_OVERLAP;
+            for (uint32_t d = c + 1; d < cnt; d++)
+                if (lo[d] < lo[c] + bytes && lo[c] < lo[d] + bytes)
+                    return TG_ERR_OVERLAP;
+        }
     }
-    for (uint32_t c = 0; c < out->count; c++)
-        for (uint32_t d = c + 1; d < out->count; d++)
-            if (ranges_overlap(ro[c], ro[d]))
-                return TG_ERR_OVERLAP;
 
     const tg_kernels *kern = tg_kernels_for(p);
     /* GL sphere maps take R and Q from the texcoord: fused only while they are padding. */
@@ -217,37 +247,7 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
         kern->fused[p->fused](p, in, out, n, use_stream(out->flags, out_bytes));
         return TG_OK;
     }
-    tg_block b;
-    uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
-    for (size_t base = 0; base < n; base += TG_BLOCK) {
-        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
-        size_t bytes = m * sizeof(float);
-        if (p->needs & TG_NEED_POSITION) {
-            memcpy(b.x, in->x + base, bytes);
-            memcpy(b.y, in->y + base, bytes);
-            memcpy(b.z, in->z + base, bytes);
-        }
-        if (p->needs & TG_NEED_NORMAL) {
-            memcpy(b.nx, in->nx + base, bytes);
-            memcpy(b.ny, in->ny + base, bytes);
-            memcpy(b.nz, in->nz + base, bytes);
-        }
-        for (uint32_t j = 0; j < p->nweights; j++)
-            memcpy(b.w[j], in->weight[j] + base, bytes);
-        for (uint32_t j = 0; j < k; j++)
-            memcpy(b.t[j], in->tex[j] + base, bytes);
-        finish_load(p, &b, k, m);
-        run_stages(kern, p, &b, m);
-        if (p->legacy) {
-            for (uint32_t c = 0; c < out->count; c++)
-                for (size_t i = 0; i < m; i++)
-                    if (!b.skip[i])
-                        out->c[c][base + i] = b.o[c][i];
-        } else {
-            for (uint32_t c = 0; c < out->count; c++)
-                memcpy(out->c[c] + base, b.o[c], bytes);
-        }
-    }
+    run_soa_blocks(kern, p, in, out, n);
     return TG_OK;
 }
 

@@ -145,18 +145,35 @@ tg_isa tg_isa_cap(void)
     return (tg_isa)c;
 }
 
+/* min(best, cap), published whenever the cap changes; -1: not computed yet. Read once per
+ * run, so a run finishes on the ISA it started with. */
+static _Atomic int active_isa = -1;
+
+static int compute_active(void)
+{
+    tg_isa best = tg_isa_best(), cap = tg_isa_cap();
+    return (int)(cap < best ? cap : best);
+}
+
 tg_status tg_isa_set_cap(tg_isa cap)
 {
     if ((unsigned)cap > TG_ISA_AVX512)
         return TG_ERR_ENUM;
     atomic_store_explicit(&isa_cap, (int)cap, memory_order_release);
+    atomic_store_explicit(&active_isa, compute_active(), memory_order_release);
     return TG_OK;
 }
 
 tg_isa tg_isa_active(void)
 {
-    tg_isa best = tg_isa_best(), cap = tg_isa_cap();
-    return cap < best ? cap : best;
+    int a = atomic_load_explicit(&active_isa, memory_order_acquire);
+    if (a < 0) {
+        a = compute_active();
+        int expected = -1; /* a concurrent tg_isa_set_cap wins */
+        if (!atomic_compare_exchange_strong(&active_isa, &expected, a))
+            a = expected;
+    }
+    return (tg_isa)a;
 }
 
 const char *tg_isa_name(tg_isa isa)
