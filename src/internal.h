@@ -90,6 +90,7 @@ struct tg_plan {
     float nm[4][9];           /* normal matrices, 3x3 row-vector: N_c = sum_r n_r nm[3r+c] */
     float rescale;            /* GL_RESCALE_NORMAL factor */
     float tex[16];            /* texture matrix */
+    float sdk_half[12]; /* TG_TCI_SDK_SPHEREMAP: 0.5 * the first 3 rows of wv[0] (exact) */
     uint32_t tex_outputs;     /* TEXMAT: components computed (the rest set to 0) */
     uint32_t project_count;   /* PROJECT: n (divide 0..n-2 by n-1) */
     float sphere_zw[2];       /* components 2, 3 written by the sphere stages */

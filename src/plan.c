@@ -174,6 +174,10 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
         p->needs = TG_NEED_NORMAL;
         p->min_count = 2; /* (tu, tv) */
         p->legacy = tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+        /* 0.5*(1 +- d) == 0.5 +- 0.5*d, with 0.5*m exact: two multiplies fewer per vertex
+         * (identical results unless a product is subnormal or overflows only unhalved) */
+        for (int i = 0; i < 12; i++)
+            p->sdk_half[i] = 0.5f * p->wv[0][i];
         add(p, p->legacy ? TG_ST_SDK_LEGACY : TG_ST_SDK);
         return TG_OK;
     }

@@ -359,11 +359,20 @@ static inline void tg_sdk_uv(const float *m, float nx, float ny, float nz, float
     *tv = 0.5f * (1.0f - (((nx * m[1]) + (ny * m[5])) + (nz * m[9])));
 }
 
+/* The same mapping from the halved matrix h = 0.5*m (TG_TCI_SDK_SPHEREMAP):
+ *   tu = (((nx*h11) + (ny*h21)) + (nz*h31)) + 0.5;  tv = 0.5 - (((nx*h12) + (ny*h22)) + (nz*h32)) */
+static inline void tg_sdk_uv_half(const float *h, float nx, float ny, float nz, float *tu,
+                                  float *tv)
+{
+    *tu = (((nx * h[0]) + (ny * h[4])) + (nz * h[8])) + 0.5f;
+    *tv = 0.5f - (((nx * h[1]) + (ny * h[5])) + (nz * h[9]));
+}
+
 static void st_sdk(const tg_plan *p, tg_block *b, size_t n)
 {
-    const float *m = p->wv[0];
+    const float *m = p->sdk_half;
     for (size_t i = 0; i < n; i++) {
-        tg_sdk_uv(m, b->nx[i], b->ny[i], b->nz[i], &b->o[0][i], &b->o[1][i]);
+        tg_sdk_uv_half(m, b->nx[i], b->ny[i], b->nz[i], &b->o[0][i], &b->o[1][i]);
         b->o[2][i] = 0.0f;
         b->o[3][i] = 1.0f;
     }
@@ -455,10 +464,10 @@ static void fused_sdk(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *o
                       int stream)
 {
     (void)stream; /* portable C: normal stores only */
-    const float *m = p->wv[0];
+    const float *m = p->sdk_half;
     float pad[4] = {0.0f, 0.0f, 0.0f, 1.0f};
     for (size_t i = 0; i < n; i++) {
-        tg_sdk_uv(m, in->nx[i], in->ny[i], in->nz[i], &pad[0], &pad[1]);
+        tg_sdk_uv_half(m, in->nx[i], in->ny[i], in->nz[i], &pad[0], &pad[1]);
         for (uint32_t c = 0; c < out->count; c++)
             out->c[c][i] = pad[c];
     }

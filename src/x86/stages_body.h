@@ -395,6 +395,15 @@ static inline void FN(sdk_uv)(const float *m, tg_v nx, tg_v ny, tg_v nz, tg_v *t
     *tv = v_mul(half, v_sub(one, FN(row3)(nx, ny, nz, m[1], m[5], m[9])));
 }
 
+/* ref.c's tg_sdk_uv_half: from h = 0.5*m, tu = d_u + 0.5, tv = 0.5 - d_v. */
+static inline void FN(sdk_uv_half)(const float *h, tg_v nx, tg_v ny, tg_v nz, tg_v *tu,
+                                   tg_v *tv)
+{
+    tg_v half = v_set1(0.5f);
+    *tu = v_add(FN(row3)(nx, ny, nz, h[0], h[4], h[8]), half);
+    *tv = v_sub(half, FN(row3)(nx, ny, nz, h[1], h[5], h[9]));
+}
+
 static inline tg_v FN(sdk_z)(const float *m, tg_v nx, tg_v ny, tg_v nz)
 {
     return FN(row3)(nx, ny, nz, m[2], m[6], m[10]);
@@ -402,10 +411,10 @@ static inline tg_v FN(sdk_z)(const float *m, tg_v nx, tg_v ny, tg_v nz)
 
 static void FN(st_sdk)(const tg_plan *p, tg_block *b, size_t n)
 {
-    const float *m = p->wv[0];
+    const float *m = p->sdk_half;
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
         tg_v tu, tv;
-        FN(sdk_uv)(m, v_load(b->nx + i), v_load(b->ny + i), v_load(b->nz + i), &tu, &tv);
+        FN(sdk_uv_half)(m, v_load(b->nx + i), v_load(b->ny + i), v_load(b->nz + i), &tu, &tv);
         v_store(b->o[0] + i, tu);
         v_store(b->o[1] + i, tv);
         v_store(b->o[2] + i, v_set1(0.0f));
@@ -503,7 +512,7 @@ static void FN(st_project)(const tg_plan *p, tg_block *b, size_t n)
 /* Fused kernels over caller SoA memory. */
 
 /* Loads and stores of n_here (1..TG_VW) floats of caller memory: masked (AVX-512 k-masks,
- * AVX2 vmaskmov, neither faults on the lanes left out) or through a stack tile (SSE2). */
+ * which never touch the lanes left out) or through a stack tile (SSE2, AVX2). */
 static inline tg_v FN(load_part)(const float *p, unsigned n_here)
 {
     if (n_here == TG_VW)
@@ -540,7 +549,10 @@ static inline void FN(sdk_vec)(const float *m, const tg_soa_in *in, const tg_soa
     tg_v nx = FN(load_part)(in->nx + i, n_here), ny = FN(load_part)(in->ny + i, n_here);
     tg_v nz = FN(load_part)(in->nz + i, n_here);
     tg_v res[4];
-    FN(sdk_uv)(m, nx, ny, nz, &res[0], &res[1]);
+    if (legacy)
+        FN(sdk_uv)(m, nx, ny, nz, &res[0], &res[1]);
+    else
+        FN(sdk_uv_half)(m, nx, ny, nz, &res[0], &res[1]);
     res[2] = v_set1(0.0f), res[3] = v_set1(1.0f);
     if (!legacy) {
         for (uint32_t c = 0; c < out->count; c++)
@@ -582,7 +594,7 @@ static inline void FN(sdk_vec)(const float *m, const tg_soa_in *in, const tg_soa
     do {                                                                                           \
         for (; i + TG_VW <= end; i += TG_VW) {                                                     \
             tg_v tu, tv;                                                                           \
-            FN(sdk_uv)(m, v_loadu(nxp + i), v_loadu(nyp + i), v_loadu(nzp + i), &tu, &tv);        \
+            FN(sdk_uv_half)(m, v_loadu(nxp + i), v_loadu(nyp + i), v_loadu(nzp + i), &tu, &tv);   \
             STORE(o0 + i, tu);                                                                     \
             STORE(o1 + i, tv);                                                                     \
             if (cnt > 2)                                                                           \
@@ -596,7 +608,7 @@ static void FN(fused_sdk)(const tg_plan *p, const tg_soa_in *in, const tg_soa_ou
                           int stream)
 {
     float m[12];
-    memcpy(m, p->wv[0], sizeof m);
+    memcpy(m, p->sdk_half, sizeof m);
     const float *nxp = in->nx, *nyp = in->ny, *nzp = in->nz;
     float *o0 = out->c[0], *o1 = out->c[1], *o2 = out->c[2], *o3 = out->c[3];
     const uint32_t cnt = out->count;
@@ -692,7 +704,7 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
 static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, int legacy)
 {
     float m[12];
-    memcpy(m, p->wv[0], sizeof m);
+    memcpy(m, legacy ? p->wv[0] : p->sdk_half, sizeof m);
     const unsigned char *src = io->nrm;
     unsigned char *dst = io->dst;
     const size_t ns = io->nstride, ds = io->dstride;
@@ -709,7 +721,10 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
         }
         tg_v nx = v_load(t[0]), ny = v_load(t[1]), nz = v_load(t[2]);
         tg_v tu, tv;
-        FN(sdk_uv)(m, nx, ny, nz, &tu, &tv);
+        if (legacy)
+            FN(sdk_uv)(m, nx, ny, nz, &tu, &tv);
+        else
+            FN(sdk_uv_half)(m, nx, ny, nz, &tu, &tv);
         v_store(r[0], tu);
         v_store(r[1], tv);
         unsigned write = (1u << lanes) - 1u;

@@ -46,13 +46,8 @@ static inline tg_v v_exp_scale(tg_v s)
 
 static inline void v_stream(float *p, tg_v a) { _mm256_stream_ps(p, a); }
 
-#define TG_HAVE_PARTIAL 1
-/* Tail: the first n (< 8) lanes, with VMASKMOVPS (masked-out lanes never fault). */
-static inline __m256i v_first_i(unsigned n)
-{
-    return _mm256_cmpgt_epi32(_mm256_set1_epi32((int)n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-}
-static inline tg_v v_loadu_n(const float *p, unsigned n) { return _mm256_maskload_ps(p, v_first_i(n)); }
-static inline void v_storeu_n(float *p, tg_v a, unsigned n) { _mm256_maskstore_ps(p, v_first_i(n), a); }
+/* No TG_HAVE_PARTIAL: tails go through a stack tile. VMASKMOVPS would do (masked-out lanes
+ * never fault on hardware), but qemu-user, which the test command runs, emulates it with
+ * full-width accesses that fault at a guard page. */
 
 #endif
