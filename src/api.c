@@ -198,47 +198,57 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
         return TG_ERR_NULL;
     if (out->count < p->min_count || out->count > 4)
         return TG_ERR_COMPONENTS;
-    tg_status fs = check_out_flags(out->flags);
-    if (fs != TG_OK)
-        return fs;
-    for (uint32_t c = 0; c < out->count; c++)
+    if (out->flags) {
+        tg_status fs = check_out_flags(out->flags);
+        if (fs != TG_OK)
+            return fs;
+    }
+    const uint32_t cnt = out->count;
+    uintptr_t lo[4], any = 0;
+    for (uint32_t c = 0; c < cnt; c++) {
         if (!out->c[c])
             return TG_ERR_NULL;
+        any |= lo[c] = (uintptr_t)out->c[c];
+    }
     soa_inputs si;
     tg_status s = collect_soa_inputs(p, in, &si);
     if (s != TG_OK)
         return s;
     if (n > SIZE_MAX / sizeof(float))
         return TG_ERR_OVERFLOW;
-    /* One pass: alignment of every pointer (OR of the addresses), wrap-around of every range,
-     * then overlaps (none possible when n == 0). */
-    const uintptr_t bytes = n * sizeof(float);
-    uintptr_t lo[4 + 16], any = 0;
-    const uint32_t cnt = out->count, nin = si.count;
-    for (uint32_t c = 0; c < cnt; c++)
-        any |= lo[c] = (uintptr_t)out->c[c];
+    /* Alignment of every pointer at once (OR of the addresses); then wrap-around; then
+     * overlaps, tested against the hull of the outputs first (none possible when n == 0). */
+    const uint32_t nin = si.count;
     for (uint32_t j = 0; j < nin; j++)
-        any |= lo[4 + j] = (uintptr_t)si.p[j];
+        any |= (uintptr_t)si.p[j];
     if (any % _Alignof(float))
         return TG_ERR_STRIDE;
-    for (uint32_t c = 0; c < cnt; c++)
+    const uintptr_t bytes = n * sizeof(float);
+    uintptr_t olo = UINTPTR_MAX, ohi = 0;
+    for (uint32_t c = 0; c < cnt; c++) {
         if (lo[c] + bytes < lo[c])
             return TG_ERR_OVERFLOW;
+        olo = lo[c] < olo ? lo[c] : olo;
+        ohi = lo[c] + bytes > ohi ? lo[c] + bytes : ohi;
+    }
     for (uint32_t j = 0; j < nin; j++)
-        if (lo[4 + j] + bytes < lo[4 + j])
+        if ((uintptr_t)si.p[j] + bytes < (uintptr_t)si.p[j])
             return TG_ERR_OVERFLOW;
     if (n) {
-        for (uint32_t c = 0; c < cnt; c++) {
-            for (uint32_t j = 0; j < nin; j++)
-                if (lo[4 + j] < lo[c] + bytes && lo[c] < lo[4 + j] + bytes)
-                    return TG_ERR_OVERLAP;
+        for (uint32_t j = 0; j < nin; j++) {
+            uintptr_t a = (uintptr_t)si.p[j];
+            if (a < ohi && olo < a + bytes) /* within the hull: check each output */
+                for (uint32_t c = 0; c < cnt; c++)
+                    if (a < lo[c] + bytes && lo[c] < a + bytes)
+                        return TG_ERR_OVERLAP;
+        }
+        for (uint32_t c = 0; c < cnt; c++)
             for (uint32_t d = c + 1; d < cnt; d++)
                 if (lo[d] < lo[c] + bytes && lo[c] < lo[d] + bytes)
                     return TG_ERR_OVERLAP;
-        }
     }
 
-    const tg_kernels *kern = tg_kernels_for(p);
+    const tg_kernels *kern = tg_kernels_fast(p);
     /* GL sphere maps take R and Q from the texcoord: fused only while they are padding. */
     int gl_tex = p->fused == TG_FUSED_SPHERE && p->sphere_fused_gl_tex && out->count > 2 &&
                  in->tex_count > 2;

@@ -147,7 +147,7 @@ tg_isa tg_isa_cap(void)
 
 /* min(best, cap), published whenever the cap changes; -1: not computed yet. Read once per
  * run, so a run finishes on the ISA it started with. */
-static _Atomic int active_isa = -1;
+_Atomic int tg_active_isa_published = -1;
 
 static int compute_active(void)
 {
@@ -160,17 +160,17 @@ tg_status tg_isa_set_cap(tg_isa cap)
     if ((unsigned)cap > TG_ISA_AVX512)
         return TG_ERR_ENUM;
     atomic_store_explicit(&isa_cap, (int)cap, memory_order_release);
-    atomic_store_explicit(&active_isa, compute_active(), memory_order_release);
+    atomic_store_explicit(&tg_active_isa_published, compute_active(), memory_order_release);
     return TG_OK;
 }
 
 tg_isa tg_isa_active(void)
 {
-    int a = atomic_load_explicit(&active_isa, memory_order_acquire);
+    int a = atomic_load_explicit(&tg_active_isa_published, memory_order_acquire);
     if (a < 0) {
         a = compute_active();
         int expected = -1; /* a concurrent tg_isa_set_cap wins */
-        if (!atomic_compare_exchange_strong(&active_isa, &expected, a))
+        if (!atomic_compare_exchange_strong(&tg_active_isa_published, &expected, a))
             a = expected;
     }
     return (tg_isa)a;
@@ -209,6 +209,22 @@ const tg_kernels *tg_kernels_of(tg_isa isa, tg_tier tier)
 #endif
     return &tg_kernels_scalar;
 }
+
+#if TG_X86
+const tg_kernels *const tg_kernels_table[4][3] = {
+    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
+    {&tg_kernels_sse2[0], &tg_kernels_sse2[1], &tg_kernels_sse2[2]},
+    {&tg_kernels_avx2[0], &tg_kernels_avx2[1], &tg_kernels_avx2[2]},
+    {&tg_kernels_avx512[0], &tg_kernels_avx512[1], &tg_kernels_avx512[2]},
+};
+#else
+const tg_kernels *const tg_kernels_table[4][3] = {
+    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
+    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
+    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
+    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
+};
+#endif
 
 tg_isa tg_plan_isa(const tg_plan *p)
 {

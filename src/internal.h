@@ -10,6 +10,7 @@
 #ifndef TG_INTERNAL_H
 #define TG_INTERNAL_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -147,6 +148,20 @@ extern const char *const tg_stage_names[TG_ST_COUNT_];
 
 /* The kernels a plan runs with: its forced ISA if set, else the active one, at its tier. */
 const tg_kernels *tg_kernels_for(const tg_plan *p);
+/* The same without a call on the hot path: tg_kernels_table[isa][tier], and the active ISA
+ * as published by cpu.c (-1 until first computed). */
+extern const tg_kernels *const tg_kernels_table[4][3];
+extern _Atomic int tg_active_isa_published;
+static inline const tg_kernels *tg_kernels_fast(const tg_plan *p)
+{
+    int isa = p->forced_isa;
+    if (isa < 0) {
+        isa = atomic_load_explicit(&tg_active_isa_published, memory_order_acquire);
+        if (isa < 0)
+            return tg_kernels_for(p);
+    }
+    return tg_kernels_table[isa][p->tier];
+}
 /* The table of one ISA and tier (no CPU check). */
 const tg_kernels *tg_kernels_of(tg_isa isa, tg_tier tier);
 
