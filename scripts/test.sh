@@ -12,21 +12,37 @@ cd "$(dirname "$0")/.."
 scripts/build.sh
 dir=${TEXGEN_BUILD_DIR:-build}
 
+passed=0
+failed=0
+# Run meson test with the given arguments, echo its output, and add up its Ok/Fail counts.
+run() {
+    local log rc=0
+    log=$(mktemp)
+    meson test -C "$dir" --print-errorlogs "$@" 2>&1 | tee "$log" || rc=$?
+    passed=$((passed + $(awk '/^Ok:/ {s += $2} END {print s + 0}' "$log")))
+    failed=$((failed + $(awk '/^(Fail|Timeout|Unexpected Pass):/ {s += $NF} END {print s + 0}' "$log")))
+    rm -f "$log"
+    if [ "$rc" -ne 0 ]; then
+        echo "$passed passed, $failed failed"
+        exit "$rc"
+    fi
+}
+
 echo "== native ($(uname -m))"
-meson test -C "$dir" --print-errorlogs
+run
 
 for cap in scalar sse2 avx2 avx512; do
     echo "== TEXGEN_ISA=$cap"
-    TEXGEN_ISA=$cap meson test -C "$dir" --suite unit --print-errorlogs --no-rebuild
+    TEXGEN_ISA=$cap run --suite unit --no-rebuild
 done
 
 if [ "$(uname -m)" = x86_64 ]; then
     for cpu in Nehalem Haswell; do
         echo "== qemu-x86_64 -cpu $cpu"
-        meson test -C "$dir" --suite unit --print-errorlogs --no-rebuild \
-            --wrap="qemu-x86_64 -cpu $cpu" --timeout-multiplier=10
+        run --suite unit --no-rebuild --wrap="qemu-x86_64 -cpu $cpu" --timeout-multiplier=10
     done
 else
     echo "== qemu runs: skipped (not an x86_64 host)"
 fi
 echo "all test runs passed"
+echo "$passed passed, $failed failed"
