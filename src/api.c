@@ -126,8 +126,8 @@ static void finish_load(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
         for (uint32_t j = 0; j < k; j++)
             zero_tail(b->t[j], n);
     }
-    size_t lanes = (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
-    pad_tex(p, b, k, lanes);
+    if (p->needs & TG_NEED_TEX) /* only PASSTHRU and GL coordinates without texgen read t */
+        pad_tex(p, b, k, (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
 }
 
 static void run_stages(const tg_kernels *kern, const tg_plan *p, tg_block *b, size_t n)
@@ -180,15 +180,9 @@ static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, con
             memcpy(b.t[j], in->tex[j] + base, mbytes);
         finish_load(p, &b, k, m);
         run_stages(kern, p, &b, m);
-        if (p->legacy) {
-            for (uint32_t c = 0; c < out->count; c++)
-                for (size_t i = 0; i < m; i++)
-                    if (!b.skip[i])
-                        out->c[c][base + i] = b.o[c][i];
-        } else {
-            for (uint32_t c = 0; c < out->count; c++)
-                memcpy(out->c[c] + base, b.o[c], mbytes);
-        }
+        /* (the legacy loop never gets here: every table has its fused SoA kernel) */
+        for (uint32_t c = 0; c < out->count; c++)
+            memcpy(out->c[c] + base, b.o[c], mbytes);
     }
 }
 
@@ -248,7 +242,7 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
                     return TG_ERR_OVERLAP;
     }
 
-    const tg_kernels *kern = tg_kernels_fast(p);
+    const tg_kernels *kern = tg_kernels_for(p);
     /* GL sphere maps take R and Q from the texcoord: fused only while they are padding. */
     int gl_tex = p->fused == TG_FUSED_SPHERE && p->sphere_fused_gl_tex && out->count > 2 &&
                  in->tex_count > 2;

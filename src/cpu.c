@@ -191,25 +191,6 @@ const char *tg_isa_name(tg_isa isa)
     return "unknown";
 }
 
-const tg_kernels *tg_kernels_of(tg_isa isa, tg_tier tier)
-{
-#if TG_X86
-    switch (isa) {
-    case TG_ISA_SSE2:
-        return &tg_kernels_sse2[tier];
-    case TG_ISA_AVX2:
-        return &tg_kernels_avx2[tier];
-    case TG_ISA_AVX512:
-        return &tg_kernels_avx512[tier];
-    default:
-        break;
-    }
-#else
-    (void)isa, (void)tier;
-#endif
-    return &tg_kernels_scalar;
-}
-
 #if TG_X86
 const tg_kernels *const tg_kernels_table[4][3] = {
     {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
@@ -228,21 +209,12 @@ const tg_kernels *const tg_kernels_table[4][3] = {
 
 tg_isa tg_plan_isa(const tg_plan *p)
 {
-    if (!p)
-        return tg_isa_active();
-    return p->forced_isa >= 0 ? (tg_isa)p->forced_isa : tg_isa_active();
+    return p && p->forced_isa >= 0 ? (tg_isa)p->forced_isa : tg_isa_active();
 }
 
 tg_tier tg_plan_tier(const tg_plan *p)
 {
     return p ? p->tier : TG_TIER_EXACT;
-}
-
-const tg_kernels *tg_kernels_for(const tg_plan *p)
-{
-    if (p->forced_isa >= 0)
-        return tg_kernels_of((tg_isa)p->forced_isa, p->tier);
-    return tg_kernels_of(tg_isa_active(), p->tier);
 }
 
 tg_status tg_plan_set_isa(tg_plan *p, tg_isa isa)

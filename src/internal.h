@@ -139,31 +139,31 @@ typedef struct tg_kernels {
 
 /* The scalar reference (ref.c): the exact tier, used for every tier. */
 extern const tg_kernels tg_kernels_scalar;
-/* Per-ISA tables, one per tier (src/x86/stages_<isa>.c). */
+/* Per-ISA tables, one per tier (src/x86/stages_isa.c, compiled once per ISA). */
 extern const tg_kernels tg_kernels_sse2[3];
 extern const tg_kernels tg_kernels_avx2[3];
 extern const tg_kernels tg_kernels_avx512[3];
 /* Stage names for tg_plan_describe. */
 extern const char *const tg_stage_names[TG_ST_COUNT_];
 
-/* The kernels a plan runs with: its forced ISA if set, else the active one, at its tier. */
-const tg_kernels *tg_kernels_for(const tg_plan *p);
-/* The same without a call on the hot path: tg_kernels_table[isa][tier], and the active ISA
- * as published by cpu.c (-1 until first computed). */
+/* Kernel tables by [isa][tier] (cpu.c); the scalar row serves every tier, and on other
+ * architectures every row is scalar. */
 extern const tg_kernels *const tg_kernels_table[4][3];
+/* The active ISA as cpu.c publishes it: min(best, cap), -1 until first computed. */
 extern _Atomic int tg_active_isa_published;
-static inline const tg_kernels *tg_kernels_fast(const tg_plan *p)
+
+/* The kernels a plan runs with: its forced ISA if set, else the active one, at its tier.
+ * Inline, so the hot path pays one atomic load and one table lookup. */
+static inline const tg_kernels *tg_kernels_for(const tg_plan *p)
 {
     int isa = p->forced_isa;
     if (isa < 0) {
         isa = atomic_load_explicit(&tg_active_isa_published, memory_order_acquire);
         if (isa < 0)
-            return tg_kernels_for(p);
+            isa = (int)tg_isa_active();
     }
     return tg_kernels_table[isa][p->tier];
 }
-/* The table of one ISA and tier (no CPU check). */
-const tg_kernels *tg_kernels_of(tg_isa isa, tg_tier tier);
 
 /* Matrix helpers (mat.c). Row-vector convention: c = a * b applies a first. */
 int tg_mat_finite(const float *m, size_t n);

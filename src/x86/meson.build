@@ -1,4 +1,5 @@
-# One static library per ISA, each with its own flags; no ISA flag reaches shared code.
+# stages_isa.c compiled once per ISA, each in its own static library with its own flags and
+# vector layer; no ISA flag reaches shared code.
 # LTO stays off for these objects: GCC's LTO merges per-file target flags.
 isa_flags = {
   'sse2' : ['-msse2'],
@@ -7,8 +8,8 @@ isa_flags = {
 }
 isa_libs = []
 foreach isa, flags : isa_flags
-  isa_libs += static_library('texgen_' + isa, 'stages_' + isa + '.c',
+  isa_libs += static_library('texgen_' + isa, 'stages_isa.c',
     include_directories : [inc, include_directories('..')],
-    c_args : flags + ['-fno-lto'],
+    c_args : flags + ['-fno-lto', '-DTG_VEC_HEADER="vec_@0@.h"'.format(isa)],
     pic : true)
 endforeach

@@ -1,6 +1,6 @@
 /* stages_body.h - one body for every SIMD stage and fused kernel, for every ISA and tier.
  *
- * Included by stages_<isa>.c after vec_<isa>.h, once per tier with TG_TIER defined as 0
+ * Included by stages_isa.c after vec_<isa>.h, once per tier with TG_TIER defined as 0
  * (exact), 1 (fast) or 2 (approx). In the exact tier every expression below is the scalar
  * reference's (src/ref.c) expression, operation for operation: mad(a, b, c) is (a*b) + c,
  * nmad(a, b, c) is c - (a*b), rlen is 1/sqrt, and IEEE addition and multiplication are

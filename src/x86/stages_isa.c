@@ -1,0 +1,30 @@
+/* stages_isa.c - one ISA's stages and fused kernels, three tiers, from stages_body.h.
+ * Compiled once per ISA (meson.build), each time in its own static library with its own ISA
+ * flags and -DTG_VEC_HEADER naming that ISA's vector layer; no ISA flag reaches shared code.
+ * Defines tg_kernels_<isa>[3], indexed by tier. */
+#include <string.h>
+
+#include "internal.h"
+#include TG_VEC_HEADER
+
+#define TG_TIER 0
+#include "stages_body.h"
+#undef TG_TIER
+#define TG_TIER 1
+#include "stages_body.h"
+#undef TG_TIER
+#define TG_TIER 2
+#include "stages_body.h"
+#undef TG_TIER
+
+const tg_kernels TG_CAT(tg_kernels, TG_ISA_SUFFIX)[3] = {
+#define TG_TIER 0
+    TG_KERNELS_INIT,
+#undef TG_TIER
+#define TG_TIER 1
+    TG_KERNELS_INIT,
+#undef TG_TIER
+#define TG_TIER 2
+    TG_KERNELS_INIT,
+#undef TG_TIER
+};
