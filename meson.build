@@ -1,4 +1,4 @@
-project('texgen', 'c',
+project('texgen', 'c', 'cpp',
   version : '0.1.0',
   license : 'MIT',
   meson_version : '>= 1.0.0',
@@ -23,6 +23,8 @@ project_c_args = cc.get_supported_arguments([
   '-Wdouble-promotion',
 ])
 add_project_arguments(project_c_args, language : 'c')
+add_project_arguments(meson.get_compiler('cpp').get_supported_arguments(
+  ['-ffp-contract=off', '-fno-fast-math', '-fvisibility=hidden']), language : 'cpp')
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
 
 m_dep = cc.find_library('m', required : false)

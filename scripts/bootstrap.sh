@@ -3,7 +3,7 @@
 # Safe to run repeatedly; does nothing when everything is present.
 set -euo pipefail
 
-pkgs=(meson ninja-build pkg-config gcc g++ libcmocka-dev libbenchmark-dev libpng-dev
+pkgs=(meson ninja-build pkg-config gcc g++ libcmocka-dev libbenchmark-dev libpng-dev libconfig-dev libtinyobjloader-dev
       python3 python3-matplotlib qemu-user valgrind binutils)
 
 missing=()

@@ -22,9 +22,10 @@ libtexgen = both_libraries('texgen', libtexgen_sources,
   install : true)
 libtexgen_static = libtexgen.get_static_lib()
 
+subdir('scene')
+
 texgen_exe = executable('texgen',
   files('tool/texgen.c', 'tool/eval.c', 'tool/demo.c', 'tool/args.c'),
   include_directories : [inc, include_directories('.')],
-  link_with : libtexgen_static,
-  dependencies : m_dep,
+  dependencies : [tgscene_dep, m_dep],
   install : true)

@@ -37,3 +37,5 @@ if nm.found()
 endif
 
 test('cli', find_program('test_cli.sh'), args : [texgen_exe], timeout : 120)
+
+subdir('scene')
