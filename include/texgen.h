@@ -81,7 +81,8 @@ typedef enum tg_status {
     TG_ERR_MATRIX = -4,   /* a matrix or plane holds NaN or Inf */
     TG_ERR_STRIDE = -5,   /* an AoS stride is smaller than its element, or a SoA pointer is
                              not aligned to float */
-    TG_ERR_OVERFLOW = -6, /* count * stride (or count * 4) overflows the address space */
+    TG_ERR_OVERFLOW = -6, /* count * stride (or count * 4) overflows the address space, or a SoA
+                             count exceeds SIZE_MAX / 16 */
     TG_ERR_OVERLAP = -7,  /* an output overlaps an input or another output */
     TG_ERR_MISSING_STREAM = -8, /* the state needs an input stream that was not given */
     TG_ERR_COMPONENTS =

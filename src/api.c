@@ -51,42 +51,6 @@ static int ranges_overlap(range a, range b)
     return a.lo < a.hi && b.lo < b.hi && a.lo < b.hi && b.lo < a.hi;
 }
 
-/* Inputs the plan reads, as float pointers (NULL where not read). */
-typedef struct soa_inputs {
-    const float *p[16];
-    unsigned count;
-} soa_inputs;
-
-static tg_status collect_soa_inputs(const tg_plan *p, const tg_soa_in *in, soa_inputs *si)
-{
-    si->count = 0;
-    if (in->tex_count > 4)
-        return TG_ERR_COMPONENTS;
-    if (p->needs & TG_NEED_POSITION) {
-        if (!in->x || !in->y || !in->z)
-            return TG_ERR_MISSING_STREAM;
-        si->p[si->count++] = in->x, si->p[si->count++] = in->y, si->p[si->count++] = in->z;
-    }
-    if (p->needs & TG_NEED_NORMAL) {
-        if (!in->nx || !in->ny || !in->nz)
-            return TG_ERR_MISSING_STREAM;
-        si->p[si->count++] = in->nx, si->p[si->count++] = in->ny, si->p[si->count++] = in->nz;
-    }
-    if (p->needs & TG_NEED_WEIGHTS)
-        for (uint32_t j = 0; j < p->nweights; j++) {
-            if (!in->weight[j])
-                return TG_ERR_MISSING_STREAM;
-            si->p[si->count++] = in->weight[j];
-        }
-    if (p->needs & TG_NEED_TEX)
-        for (uint32_t j = 0; j < in->tex_count; j++) {
-            if (!in->tex[j])
-                return TG_ERR_MISSING_STREAM;
-            si->p[si->count++] = in->tex[j];
-        }
-    return TG_OK;
-}
-
 /* Pad the input texcoord of a block: D3D puts a 1 after the last given component (and reads
  * a missing set as (0,0)); GL fills (0,0,0,1). */
 static void pad_tex(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
@@ -186,69 +150,81 @@ static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, con
     }
 }
 
+/* Do [a, a+bytes) and [b, b+bytes) intersect (bytes > 0, neither wraps)? With d = a - b, they do
+ * exactly when -bytes < d < bytes, i.e. when d + bytes - 1 < 2 bytes - 1 in unsigned arithmetic
+ * (bytes <= TG_MAX_VERTICES * 4, so 2 bytes does not wrap). */
+static inline int spans_meet(uintptr_t a, uintptr_t b, uintptr_t bytes)
+{
+    return a - b + (bytes - 1) < 2 * bytes - 1;
+}
+
 tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
 {
     if (!p || !in || !out)
         return TG_ERR_NULL;
-    if (out->count < p->min_count || out->count > 4)
+    const uint32_t cnt = out->count;
+    if (cnt - p->min_count > 4u - p->min_count) /* cnt < min_count wraps around */
         return TG_ERR_COMPONENTS;
     if (out->flags) {
         tg_status fs = check_out_flags(out->flags);
         if (fs != TG_OK)
             return fs;
     }
-    const uint32_t cnt = out->count;
-    uintptr_t lo[4], any = 0;
+    /* a[]: the outputs, then the inputs the plan reads (the plan's precomputed list of
+     * tg_soa_in members, then the texcoord sets where the plan reads them). */
+    uintptr_t a[4 + TG_MAX_SLOTS + 4];
+    uintptr_t any = 0, olo = UINTPTR_MAX, ohi = 0;
     for (uint32_t c = 0; c < cnt; c++) {
-        if (!out->c[c])
+        uintptr_t q = (uintptr_t)out->c[c];
+        if (!q)
             return TG_ERR_NULL;
-        any |= lo[c] = (uintptr_t)out->c[c];
+        a[c] = q, any |= q;
+        olo = q < olo ? q : olo, ohi = q > ohi ? q : ohi;
     }
-    soa_inputs si;
-    tg_status s = collect_soa_inputs(p, in, &si);
-    if (s != TG_OK)
-        return s;
-    if (n > SIZE_MAX / sizeof(float))
+    if (in->tex_count > 4)
+        return TG_ERR_COMPONENTS;
+    uint32_t k = cnt;
+    uintptr_t ilo = UINTPTR_MAX, ihi = 0;
+    for (uint32_t j = 0; j < p->nslots; j++) {
+        uintptr_t q = (uintptr_t) * (const float *const *)((const char *)in + p->slot_off[j]);
+        a[k++] = q, any |= q;
+        ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
+    }
+    if (p->needs & TG_NEED_TEX)
+        for (uint32_t j = 0; j < in->tex_count; j++) {
+            uintptr_t q = (uintptr_t)in->tex[j];
+            a[k++] = q, any |= q;
+            ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
+        }
+    if (k > cnt && ilo == 0) /* the lowest input address is NULL */
+        return TG_ERR_MISSING_STREAM;
+    if (n > TG_MAX_VERTICES)
         return TG_ERR_OVERFLOW;
-    /* Alignment of every pointer at once (OR of the addresses); then wrap-around; then
-     * overlaps, tested against the hull of the outputs first (none possible when n == 0). */
-    const uint32_t nin = si.count;
-    for (uint32_t j = 0; j < nin; j++)
-        any |= (uintptr_t)si.p[j];
     if (any % _Alignof(float))
         return TG_ERR_STRIDE;
     const uintptr_t bytes = n * sizeof(float);
-    uintptr_t olo = UINTPTR_MAX, ohi = 0;
-    for (uint32_t c = 0; c < cnt; c++) {
-        if (lo[c] + bytes < lo[c])
-            return TG_ERR_OVERFLOW;
-        olo = lo[c] < olo ? lo[c] : olo;
-        ohi = lo[c] + bytes > ohi ? lo[c] + bytes : ohi;
-    }
-    for (uint32_t j = 0; j < nin; j++)
-        if ((uintptr_t)si.p[j] + bytes < (uintptr_t)si.p[j])
-            return TG_ERR_OVERFLOW;
+    uintptr_t hi = ihi > ohi ? ihi : ohi;
+    if (hi + bytes < hi) /* the highest array wraps around the address space */
+        return TG_ERR_OVERFLOW;
     if (n) {
-        for (uint32_t j = 0; j < nin; j++) {
-            uintptr_t a = (uintptr_t)si.p[j];
-            if (a < ohi && olo < a + bytes) /* within the hull: check each output */
-                for (uint32_t c = 0; c < cnt; c++)
-                    if (a < lo[c] + bytes && lo[c] < a + bytes)
-                        return TG_ERR_OVERLAP;
-        }
+        /* Inputs against outputs only where the two hulls meet (separate allocations, the
+         * common case, skip it); outputs against each other always. */
+        int meet = 0;
+        uint32_t last = ilo < ohi + bytes && olo < ihi + bytes ? k : cnt;
         for (uint32_t c = 0; c < cnt; c++)
-            for (uint32_t d = c + 1; d < cnt; d++)
-                if (lo[d] < lo[c] + bytes && lo[c] < lo[d] + bytes)
-                    return TG_ERR_OVERLAP;
+            for (uint32_t j = c + 1; j < last; j++)
+                meet |= spans_meet(a[j], a[c], bytes);
+        if (meet)
+            return TG_ERR_OVERLAP;
     }
 
     const tg_kernels *kern = tg_kernels_for(p);
     /* GL sphere maps take R and Q from the texcoord: fused only while they are padding. */
-    int gl_tex = p->fused == TG_FUSED_SPHERE && p->sphere_fused_gl_tex && out->count > 2 &&
-                 in->tex_count > 2;
-    if (p->fused != TG_FUSED_NONE && kern->fused[p->fused] && !gl_tex) {
-        size_t out_bytes = n > SIZE_MAX / 16 ? SIZE_MAX : n * out->count * sizeof(float);
-        kern->fused[p->fused](p, in, out, n, use_stream(out->flags, out_bytes));
+    if (p->fused != TG_FUSED_NONE && kern->fused[p->fused] &&
+        !(p->sphere_fused_gl_tex && cnt > 2 && in->tex_count > 2)) {
+        int stream = out->flags ? use_stream(out->flags, 0)
+                                : n * cnt >= TG_STREAM_MIN_BYTES / sizeof(float);
+        kern->fused[p->fused](p, in, out, n, stream);
         return TG_OK;
     }
     run_soa_blocks(kern, p, in, out, n);

@@ -74,6 +74,10 @@ typedef enum tg_fused {
 
 #define TG_MAX_STAGES 16
 
+/* tg_soa_in members a plan reads (positions, normals, weights) and the largest SoA count. */
+#define TG_MAX_SLOTS 9
+#define TG_MAX_VERTICES (SIZE_MAX / 16)
+
 /* Which input streams a plan reads. */
 enum {
     TG_NEED_POSITION = 1u << 0,
@@ -107,10 +111,19 @@ struct tg_plan {
     tg_tier tier;
     int forced_isa; /* -1, or the tg_isa this plan must run on */
     tg_fused fused; /* a fused kernel that replaces the stages for SoA runs */
+    uint32_t nslots;                     /* tg_soa_in pointers the plan reads ... */
+    uint16_t slot_off[TG_MAX_SLOTS];     /* ... as offsets into tg_soa_in (tg_run_soa) */
     uint32_t nstages;
     tg_stage stages[TG_MAX_STAGES];
     char desc[256];
 };
+
+/* What the fused sphere-map kernel reads of a plan, copied to its stack per call (a few dozen
+ * bytes rather than the whole plan). */
+typedef struct tg_sphere_consts {
+    float wv[16], nm[9], rescale, zw[2];
+    int norm;
+} tg_sphere_consts;
 
 typedef void (*tg_stage_fn)(const tg_plan *p, tg_block *b, size_t n);
 /* A fused kernel runs a whole plan straight from caller SoA memory to caller SoA memory,

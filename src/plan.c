@@ -1,6 +1,7 @@
 /* plan.c - state defaults, validation, and compilation of a tg_state into a tg_plan. */
 #include <math.h>
 #include <stdlib.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "internal.h"
@@ -413,6 +414,23 @@ static void choose_fused(tg_plan *p)
     p->sphere_fused_zw[1] = gl ? 1.0f : p->sphere_zw[1];
 }
 
+/* The tg_soa_in pointers the plan reads, for tg_run_soa's validation. */
+static void list_slots(tg_plan *p)
+{
+    static const uint16_t pos[3] = {offsetof(tg_soa_in, x), offsetof(tg_soa_in, y),
+                                    offsetof(tg_soa_in, z)};
+    static const uint16_t nrm[3] = {offsetof(tg_soa_in, nx), offsetof(tg_soa_in, ny),
+                                    offsetof(tg_soa_in, nz)};
+    p->nslots = 0;
+    for (int j = 0; j < 3 && (p->needs & TG_NEED_POSITION); j++)
+        p->slot_off[p->nslots++] = pos[j];
+    for (int j = 0; j < 3 && (p->needs & TG_NEED_NORMAL); j++)
+        p->slot_off[p->nslots++] = nrm[j];
+    for (uint32_t j = 0; j < p->nweights && (p->needs & TG_NEED_WEIGHTS); j++)
+        p->slot_off[p->nslots++] =
+            (uint16_t)(offsetof(tg_soa_in, weight) + j * sizeof(const float *));
+}
+
 tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
 {
     if (!plan)
@@ -436,6 +454,7 @@ tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
     }
     choose_fused(p);
     describe(p);
+    list_slots(p);
     *plan = p;
     return TG_OK;
 }

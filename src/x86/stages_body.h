@@ -513,17 +513,12 @@ static void FN(st_project)(const tg_plan *p, tg_block *b, size_t n)
 
 /* Loads and stores of n_here (1..TG_VW) floats of caller memory: masked (AVX-512 k-masks,
  * which never touch the lanes left out) or through a stack tile (SSE2, AVX2). */
+/* Tails: every vector layer has partial loads and stores that touch only [p, p + n). */
 static inline tg_v FN(load_part)(const float *p, unsigned n_here)
 {
     if (n_here == TG_VW)
         return v_loadu(p);
-#ifdef TG_HAVE_PARTIAL
     return v_loadu_n(p, n_here);
-#else
-    _Alignas(64) float t[TG_VW] = {0};
-    memcpy(t, p, n_here * sizeof(float));
-    return v_load(t);
-#endif
 }
 
 static inline void FN(store_part)(float *p, tg_v a, unsigned n_here)
@@ -532,13 +527,7 @@ static inline void FN(store_part)(float *p, tg_v a, unsigned n_here)
         v_storeu(p, a);
         return;
     }
-#ifdef TG_HAVE_PARTIAL
     v_storeu_n(p, a, n_here);
-#else
-    _Alignas(64) float t[TG_VW];
-    v_store(t, a);
-    memcpy(p, t, n_here * sizeof(float));
-#endif
 }
 
 /* One vector of the SDK mapping at i, with n_here (1..TG_VW) valid lanes. With a full vector
@@ -655,10 +644,10 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
  * eye-reflect-spheremap) straight from caller SoA memory: the same per-vector arithmetic as
  * the stages, so the result is bit-identical to the block path. Components 2 and 3 are the
  * plan's constants (tg_plan.sphere_fused_zw). */
-static inline void FN(sphere_soa_vec)(const tg_plan *p, const tg_soa_in *in, float *const o[4],
+static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in *in, float *const o[4],
                                       uint32_t cnt, size_t i, unsigned nh, tg_v sg)
 {
-    const float *m = p->wv[0], *q = p->nm[0];
+    const float *m = p->wv, *q = p->nm;
     tg_v x = FN(load_part)(in->x + i, nh), y = FN(load_part)(in->y + i, nh);
     tg_v z = FN(load_part)(in->z + i, nh);
     tg_v nx = FN(load_part)(in->nx + i, nh), ny = FN(load_part)(in->ny + i, nh);
@@ -669,15 +658,15 @@ static inline void FN(sphere_soa_vec)(const tg_plan *p, const tg_soa_in *in, flo
     tg_v cx = FN(row3)(nx, ny, nz, q[0], q[3], q[6]);
     tg_v cy = FN(row3)(nx, ny, nz, q[1], q[4], q[7]);
     tg_v cz = FN(row3)(nx, ny, nz, q[2], q[5], q[8]);
-    if (p->sphere_norm == 1) {
+    if (p->norm == 1) {
         FN(normalize3)(&cx, &cy, &cz);
-    } else if (p->sphere_norm == 2) {
+    } else if (p->norm == 2) {
         tg_v f = v_set1(p->rescale);
         cx = v_mul(cx, f), cy = v_mul(cy, f), cz = v_mul(cz, f);
     }
     tg_v r[4];
     FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, &r[0], &r[1]);
-    r[2] = v_set1(p->sphere_fused_zw[0]), r[3] = v_set1(p->sphere_fused_zw[1]);
+    r[2] = v_set1(p->zw[0]), r[3] = v_set1(p->zw[1]);
     for (uint32_t c = 0; c < cnt; c++)
         FN(store_part)(o[c] + i, r[c], nh);
 }
@@ -686,7 +675,13 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
                              size_t n, int stream)
 {
     (void)stream;
-    tg_plan lp = *p; /* a local copy: the output stores cannot alias the matrices */
+    /* local copies of what the kernel reads: the output stores cannot alias them */
+    tg_sphere_consts lp;
+    memcpy(lp.wv, p->wv[0], sizeof lp.wv);
+    memcpy(lp.nm, p->nm[0], sizeof lp.nm);
+    lp.rescale = p->rescale;
+    lp.zw[0] = p->sphere_fused_zw[0], lp.zw[1] = p->sphere_fused_zw[1];
+    lp.norm = p->sphere_norm;
     tg_soa_in li = *in;
     float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
     const uint32_t cnt = out->count;

@@ -46,8 +46,29 @@ static inline tg_v v_exp_scale(tg_v s)
 
 static inline void v_stream(float *p, tg_v a) { _mm256_stream_ps(p, a); }
 
-/* No TG_HAVE_PARTIAL: tails go through a stack tile. VMASKMOVPS would do (masked-out lanes
- * never fault on hardware), but qemu-user, which the test command runs, emulates it with
- * full-width accesses that fault at a guard page. */
+/* Partial vectors from plain 16-, 8- and 4-byte loads and stores, not VMASKMOVPS: masked-out
+ * lanes of VMASKMOVPS never fault on hardware, but qemu-user, which the test command runs,
+ * emulates it with full-width accesses that fault at a guard page. n in 1..7. */
+#define TG_HAVE_PARTIAL 1
+#include "vec_part.h"
+
+static inline tg_v v_loadu_n(const float *p, unsigned n)
+{
+    if (n < 4)
+        return _mm256_set_m128(_mm_setzero_ps(), tg_sse_load3(p, n));
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), tg_sse_load3(p + 4, n - 4),
+                                1);
+}
+
+static inline void v_storeu_n(float *p, tg_v a, unsigned n)
+{
+    __m128 lo = _mm256_castps256_ps128(a);
+    if (n < 4) {
+        tg_sse_store3(p, lo, n);
+        return;
+    }
+    _mm_storeu_ps(p, lo);
+    tg_sse_store3(p + 4, _mm256_extractf128_ps(a, 1), n - 4);
+}
 
 #endif

@@ -58,4 +58,12 @@ static inline tg_v v_exp_scale(tg_v s)
 
 static inline void v_stream(float *p, tg_v a) { _mm_stream_ps(p, a); } /* aligned */
 
+
+/* Partial vectors from plain 8- and 4-byte loads and stores (vec_part.h). */
+#include "vec_part.h"
+#define TG_HAVE_PARTIAL 1
+/* n in 1..3 (a full vector uses v_loadu / v_storeu) */
+static inline tg_v v_loadu_n(const float *p, unsigned n) { return tg_sse_load3(p, n); }
+static inline void v_storeu_n(float *p, tg_v a, unsigned n) { tg_sse_store3(p, a, n); }
+
 #endif

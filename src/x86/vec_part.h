@@ -1,0 +1,34 @@
+/* vec_part.h - partial SSE vectors (0..3 floats) from plain loads and stores, shared by the
+ * SSE2 and AVX2 vector layers: nothing outside [p, p + n) is touched. */
+#ifndef TG_VEC_PART_H
+#define TG_VEC_PART_H
+
+#include <emmintrin.h>
+
+static inline __m128 tg_sse_load3(const float *p, unsigned n)
+{
+    switch (n) {
+    case 1:
+        return _mm_load_ss(p);
+    case 2:
+        return _mm_castpd_ps(_mm_load_sd((const double *)(const void *)p));
+    case 3:
+        return _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd((const double *)(const void *)p)),
+                             _mm_load_ss(p + 2));
+    default:
+        return _mm_setzero_ps();
+    }
+}
+
+static inline void tg_sse_store3(float *p, __m128 a, unsigned n)
+{
+    if (n & 2) {
+        _mm_store_sd((double *)(void *)p, _mm_castps_pd(a));
+        if (n & 1)
+            _mm_store_ss(p + 2, _mm_movehl_ps(a, a));
+    } else if (n & 1) {
+        _mm_store_ss(p, a);
+    }
+}
+
+#endif
