@@ -644,6 +644,60 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
  * eye-reflect-spheremap) straight from caller SoA memory: the same per-vector arithmetic as
  * the stages, so the result is bit-identical to the block path. Components 2 and 3 are the
  * plan's constants (tg_plan.sphere_fused_zw). */
+#if TG_TIER != 0
+/* 0.5/sqrt(q) for q > 0: the estimate, refined once in the fast tier with the 0.5 folded in,
+ * e (0.75 - (0.25 q) e e). */
+static inline tg_v FN(half_rsqrt_pos)(tg_v q)
+{
+    tg_v e = v_rsqrt_est(q);
+#if TG_TIER == 1
+    tg_v h = v_mul(v_mul(v_set1(0.25f), q), e);
+    return v_mul(e, FN(nmad)(h, e, v_set1(0.75f)));
+#else
+    return v_mul(v_set1(0.5f), e);
+#endif
+}
+
+/* The fast and approx tiers' lean sphere map: sphere_local_vec's formulas without its two
+ * power-of-two prescales and its NaN poison, for a vector whose every lane is inside the range
+ * where these change nothing but the rounding: |P|^2 in [2^-40, 2^40] and
+ * |R' + sgn |P| (0,0,1)|^2 in [2^-100, 2^100] (not near the singular direction, nothing
+ * huge). N needs no check of its own: a huge, infinite or NaN N makes R' huge or NaN, which
+ * fails the second test. NaN fails every comparison. */
+/* l < x < h, lane by lane (false for NaN) */
+static inline tg_m FN(within)(tg_v x, float l, float h)
+{
+    return v_mand(v_gt(x, v_set1(l)), v_lt(x, v_set1(h)));
+}
+
+/* One vector: the lean formulas in every lane, the robust ones (sphere_local_vec) blended in
+ * for the lanes outside the lean range, when there are any. A lane's result depends on that
+ * lane alone, never on its neighbours. */
+static inline void FN(sphere_lean)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz, tg_v sg,
+                                   tg_v *u, tg_v *v)
+{
+    tg_v l2 = FN(mad)(pz, pz, FN(mad)(px, px, v_mul(py, py)));
+    tg_m ok = FN(within)(l2, 0x1p-40f, 0x1p40f);
+    tg_v len = v_sqrt(l2);
+    tg_v d = FN(mad)(nz, pz, FN(mad)(nx, px, v_mul(ny, py)));
+    tg_v d2 = v_add(d, d);
+    tg_v rx = FN(nmad)(d2, nx, px), ry = FN(nmad)(d2, ny, py), rz = FN(nmad)(d2, nz, pz);
+    tg_v c = FN(mad)(sg, len, rz);
+    tg_v q = FN(mad)(c, c, FN(mad)(rx, rx, v_mul(ry, ry)));
+    ok = v_mand(ok, FN(within)(q, 0x1p-100f, 0x1p100f));
+    tg_v r = FN(half_rsqrt_pos)(q);
+    tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
+    *u = v_min(one, v_max(zero, FN(mad)(rx, r, half)));
+    *v = v_min(one, v_max(zero, FN(mad)(ry, r, half)));
+    if (v_mask_bits(ok) != (1u << TG_VW) - 1u) {
+        tg_v ru, rv;
+        FN(sphere_local_vec)(px, py, pz, nx, ny, nz, sg, &ru, &rv);
+        *u = v_sel(ok, *u, ru);
+        *v = v_sel(ok, *v, rv);
+    }
+}
+#endif
+
 static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in *in, float *const o[4],
                                       uint32_t cnt, size_t i, unsigned nh, tg_v sg)
 {
@@ -665,11 +719,82 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
         cx = v_mul(cx, f), cy = v_mul(cy, f), cz = v_mul(cz, f);
     }
     tg_v r[4];
+#if TG_TIER != 0
+    FN(sphere_lean)(px, py, pz, cx, cy, cz, sg, &r[0], &r[1]);
+#else
     FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, &r[0], &r[1]);
+#endif
     r[2] = v_set1(p->zw[0]), r[3] = v_set1(p->zw[1]);
     for (uint32_t c = 0; c < cnt; c++)
         FN(store_part)(o[c] + i, r[c], nh);
 }
+
+#if TG_TIER != 0
+/* sphere_lean over two full vectors at once, every step written for both so that the two
+ * dependency chains interleave, stored straight to the outputs. */
+#define TG_K 2
+static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *in,
+                                    float *const o[4], uint32_t cnt, size_t i, tg_v sgn,
+                                    tg_v sg)
+{
+    const float *m = p->wv, *q = p->nm;
+    tg_v px[TG_K], py[TG_K], pz[TG_K], cx[TG_K], cy[TG_K], cz[TG_K];
+    for (int k = 0; k < TG_K; k++) {
+        size_t j = i + (size_t)k * TG_VW;
+        tg_v x = v_loadu(in->x + j), y = v_loadu(in->y + j), z = v_loadu(in->z + j);
+        tg_v nx = v_loadu(in->nx + j), ny = v_loadu(in->ny + j), nz = v_loadu(in->nz + j);
+        px[k] = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
+        py[k] = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
+        pz[k] = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
+        cx[k] = FN(row3)(nx, ny, nz, q[0], q[3], q[6]);
+        cy[k] = FN(row3)(nx, ny, nz, q[1], q[4], q[7]);
+        cz[k] = FN(row3)(nx, ny, nz, q[2], q[5], q[8]);
+    }
+    for (int k = 0; k < TG_K; k++) {
+        if (p->norm == 1) {
+            FN(normalize3)(&cx[k], &cy[k], &cz[k]);
+        } else if (p->norm == 2) {
+            tg_v f = v_set1(p->rescale);
+            cx[k] = v_mul(cx[k], f), cy[k] = v_mul(cy[k], f), cz[k] = v_mul(cz[k], f);
+        }
+    }
+    tg_v rx[TG_K], ry[TG_K], qq[TG_K];
+    tg_m ok[TG_K];
+    for (int k = 0; k < TG_K; k++) {
+        tg_v l2 = FN(mad)(pz[k], pz[k], FN(mad)(px[k], px[k], v_mul(py[k], py[k])));
+        ok[k] = FN(within)(l2, 0x1p-40f, 0x1p40f);
+        tg_v len = v_xor(v_sqrt(l2), sgn);
+        tg_v d = FN(mad)(cz[k], pz[k], FN(mad)(cx[k], px[k], v_mul(cy[k], py[k])));
+        tg_v d2 = v_add(d, d);
+        rx[k] = FN(nmad)(d2, cx[k], px[k]), ry[k] = FN(nmad)(d2, cy[k], py[k]);
+        tg_v c = v_add(FN(nmad)(d2, cz[k], pz[k]), len);
+        qq[k] = FN(mad)(c, c, FN(mad)(rx[k], rx[k], v_mul(ry[k], ry[k])));
+        ok[k] = v_mand(ok[k], FN(within)(qq[k], 0x1p-100f, 0x1p100f));
+    }
+    const tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
+    const tg_v z2 = v_set1(p->zw[0]), w2 = v_set1(p->zw[1]);
+    for (int k = 0; k < TG_K; k++) {
+        size_t j = i + (size_t)k * TG_VW;
+        tg_v r = FN(half_rsqrt_pos)(qq[k]);
+        tg_v u = v_min(one, v_max(zero, FN(mad)(rx[k], r, half)));
+        tg_v v = v_min(one, v_max(zero, FN(mad)(ry[k], r, half)));
+        if (v_mask_bits(ok[k]) != (1u << TG_VW) - 1u) {
+            tg_v ru, rv;
+            FN(sphere_local_vec)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, &ru, &rv);
+            u = v_sel(ok[k], u, ru);
+            v = v_sel(ok[k], v, rv);
+        }
+        v_storeu(o[0] + j, u);
+        if (cnt > 1)
+            v_storeu(o[1] + j, v);
+        if (cnt > 2)
+            v_storeu(o[2] + j, z2);
+        if (cnt > 3)
+            v_storeu(o[3] + j, w2);
+    }
+}
+#undef TG_K
+#endif
 
 static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                              size_t n, int stream)
@@ -686,7 +811,18 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
     float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
     const uint32_t cnt = out->count;
     const tg_v sg = v_set1(p->sphere_sign);
+#if TG_TIER != 0
+    const tg_v sgn_bit = v_set1(p->sphere_sign < 0.0f ? -0.0f : 0.0f); /* xor: +-len */
+#endif
     size_t i = 0;
+    for (; i + 2 * TG_VW <= n; i += 2 * TG_VW) {
+#if TG_TIER != 0
+        FN(sphere_lean2)(&lp, &li, o, cnt, i, sgn_bit, sg);
+#else
+        FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);
+        FN(sphere_soa_vec)(&lp, &li, o, cnt, i + TG_VW, TG_VW, sg);
+#endif
+    }
     for (; i + TG_VW <= n; i += TG_VW)
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);
     if (i < n)
