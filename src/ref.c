@@ -281,10 +281,9 @@ static void st_sphere_lh(const tg_plan *p, tg_block *b, size_t n)
  * cancels in the normalized sphere-map vector: one square root and one division fewer. P is
  * prescaled to unit size (the result is scale-invariant in P), so R' overflows only where R
  * itself would. */
-static inline void tg_sphere_local(const tg_block *b, size_t i, float sgn, float *u, float *v)
+static inline void tg_sphere_local_robust(float px, float py, float pz, float nx, float ny,
+                                          float nz, float sgn, float *u, float *v)
 {
-    float px = b->px[i], py = b->py[i], pz = b->pz[i];
-    float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
     float k0, k1;
     tg_prescale_unit(px, py, pz, &k0, &k1);
     float x = (px * k0) * k1, y = (py * k0) * k1, z = (pz * k0) * k1;
@@ -294,6 +293,38 @@ static inline void tg_sphere_local(const tg_block *b, size_t i, float sgn, float
     float rx = x - (d2 * nx), ry = y - (d2 * ny), rz = z - (d2 * nz);
     float c = rz + (sgn * len);
     tg_sphere(rx, ry, c, tg_poison(rx, ry, c), u, v);
+}
+
+/* The sphere map of (rx, ry, c) with q = |(rx, ry, c)|^2 > 0 and no scaling: r = 1/sqrt(q),
+ * u = 0.5 (rx r) + 0.5, clamped. */
+static inline void tg_sphere_lean_uv(float rx, float ry, float q, float *u, float *v)
+{
+    float r = 1.0f / sqrtf(q);
+    *u = tg_clamp01((0.5f * (rx * r)) + 0.5f);
+    *v = tg_clamp01((0.5f * (ry * r)) + 0.5f);
+}
+
+/* The exact tier's local-viewer sphere map, piecewise: where |P|^2 is in (2^-40, 2^40) and
+ * q = |R' + sgn |P| (0,0,1)|^2 in (2^-100, 2^100) nothing can overflow or underflow, and the
+ * robust formulas' prescales and NaN poison are not needed (the lean formulas, the same
+ * algebra without them); elsewhere (near the eye, near the singular direction, huge or
+ * non-finite values) tg_sphere_local_robust. The SIMD kernels make the same choice lane by
+ * lane with the same comparisons, so the result is bit-identical on every ISA. */
+static inline void tg_sphere_local(const tg_block *b, size_t i, float sgn, float *u, float *v)
+{
+    float px = b->px[i], py = b->py[i], pz = b->pz[i];
+    float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
+    float l2 = ((px * px) + (py * py)) + (pz * pz);
+    float len = sqrtf(l2);
+    float d = ((nx * px) + (ny * py)) + (nz * pz);
+    float d2 = d + d;
+    float rx = px - (d2 * nx), ry = py - (d2 * ny), rz = pz - (d2 * nz);
+    float c = rz + (sgn * len);
+    float q = ((rx * rx) + (ry * ry)) + (c * c);
+    if (l2 > 0x1p-40f && l2 < 0x1p40f && q > 0x1p-100f && q < 0x1p100f)
+        tg_sphere_lean_uv(rx, ry, q, u, v);
+    else
+        tg_sphere_local_robust(px, py, pz, nx, ny, nz, sgn, u, v);
 }
 
 static void st_sphere_gl_local(const tg_plan *p, tg_block *b, size_t n)

@@ -297,8 +297,8 @@ static void FN(st_sphere_lh)(const tg_plan *p, tg_block *b, size_t n)
     FN(sphere_stage)(p, b, n, -1.0f);
 }
 
-/* ref.c's tg_sphere_local: eye vector, local reflection and sphere map in one. */
-static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
+/* ref.c's tg_sphere_local_robust: eye vector, local reflection and sphere map in one. */
+static inline void FN(sphere_local_robust)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
                                         tg_v sg, tg_v *u, tg_v *v)
 {
     /* ref.c's tg_prescale_unit: largest component into [0.5, 1) */
@@ -322,6 +322,62 @@ static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v
     tg_v rx = FN(nmad)(d2, nx, x), ry = FN(nmad)(d2, ny, y), rz = FN(nmad)(d2, nz, z);
     tg_v c = v_add(rz, v_mul(sg, len)); /* rz + (sgn * len) */
     FN(sphere)(rx, ry, c, FN(poison)(rx, ry, c), u, v);
+}
+
+/* l < x < h, lane by lane (false for NaN) */
+static inline tg_m FN(within)(tg_v x, float l, float h)
+{
+    return v_mand(v_gt(x, v_set1(l)), v_lt(x, v_set1(h)));
+}
+
+/* ref.c's tg_sphere_lean_uv: the sphere map of (rx, ry, c) with q = |(rx, ry, c)|^2 > 0. The
+ * exact tier as ref.c: r = 1/sqrt(q), u = 0.5 (rx r) + 0.5. The fast tier: r = 0.5/sqrt(q)
+ * (IEEE sqrt and division run on the divider, beside the multiply pipes every other operation
+ * here competes for: as fast as an estimate refined by Newton-Raphson, and more accurate),
+ * u = rx r + 0.5 fused; approx: the raw estimate. Clamped. */
+static inline void FN(sphere_lean_uv)(tg_v rx, tg_v ry, tg_v q, tg_v *u, tg_v *v)
+{
+    tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
+#if TG_TIER == 0
+    tg_v r = v_div(one, v_sqrt(q));
+    *u = v_min(one, v_max(zero, v_add(v_mul(half, v_mul(rx, r)), half)));
+    *v = v_min(one, v_max(zero, v_add(v_mul(half, v_mul(ry, r)), half)));
+#else
+#if TG_TIER == 1
+    tg_v r = v_div(half, v_sqrt(q));
+#else
+    tg_v r = v_mul(half, v_rsqrt_est(q));
+#endif
+    *u = v_min(one, v_max(zero, FN(mad)(rx, r, half)));
+    *v = v_min(one, v_max(zero, FN(mad)(ry, r, half)));
+#endif
+}
+
+/* ref.c's tg_sphere_local: the lean formulas in every lane (sphere_local_robust's without its
+ * two power-of-two prescales and its NaN poison), and the robust ones blended in for the lanes
+ * outside the lean range, when there are any. The lean range: |P|^2 in (2^-40, 2^40) and
+ * q = |R' + sgn |P| (0,0,1)|^2 in (2^-100, 2^100), where nothing overflows or underflows (N
+ * needs no test of its own: a huge, infinite or NaN N makes q huge or NaN; NaN fails every
+ * comparison). A lane's result depends on that lane alone. */
+static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
+                                        tg_v sg, tg_v *u, tg_v *v)
+{
+    tg_v l2 = FN(mad)(pz, pz, FN(mad)(px, px, v_mul(py, py)));
+    tg_m ok = FN(within)(l2, 0x1p-40f, 0x1p40f);
+    tg_v len = v_sqrt(l2);
+    tg_v d = FN(mad)(nz, pz, FN(mad)(nx, px, v_mul(ny, py)));
+    tg_v d2 = v_add(d, d);
+    tg_v rx = FN(nmad)(d2, nx, px), ry = FN(nmad)(d2, ny, py), rz = FN(nmad)(d2, nz, pz);
+    tg_v c = FN(mad)(sg, len, rz);
+    tg_v q = FN(mad)(c, c, FN(mad)(rx, rx, v_mul(ry, ry)));
+    ok = v_mand(ok, FN(within)(q, 0x1p-100f, 0x1p100f));
+    FN(sphere_lean_uv)(rx, ry, q, u, v);
+    if (v_mask_bits(ok) != (1u << TG_VW) - 1u) {
+        tg_v ru, rv;
+        FN(sphere_local_robust)(px, py, pz, nx, ny, nz, sg, &ru, &rv);
+        *u = v_sel(ok, *u, ru);
+        *v = v_sel(ok, *v, rv);
+    }
 }
 
 static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t n, float sgn)
@@ -644,59 +700,6 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
  * eye-reflect-spheremap) straight from caller SoA memory: the same per-vector arithmetic as
  * the stages, so the result is bit-identical to the block path. Components 2 and 3 are the
  * plan's constants (tg_plan.sphere_fused_zw). */
-#if TG_TIER != 0
-/* 0.5/sqrt(q) for q > 0: the estimate, refined once in the fast tier with the 0.5 folded in,
- * e (0.75 - (0.25 q) e e). */
-static inline tg_v FN(half_rsqrt_pos)(tg_v q)
-{
-    tg_v e = v_rsqrt_est(q);
-#if TG_TIER == 1
-    tg_v h = v_mul(v_mul(v_set1(0.25f), q), e);
-    return v_mul(e, FN(nmad)(h, e, v_set1(0.75f)));
-#else
-    return v_mul(v_set1(0.5f), e);
-#endif
-}
-
-/* The fast and approx tiers' lean sphere map: sphere_local_vec's formulas without its two
- * power-of-two prescales and its NaN poison, for a vector whose every lane is inside the range
- * where these change nothing but the rounding: |P|^2 in [2^-40, 2^40] and
- * |R' + sgn |P| (0,0,1)|^2 in [2^-100, 2^100] (not near the singular direction, nothing
- * huge). N needs no check of its own: a huge, infinite or NaN N makes R' huge or NaN, which
- * fails the second test. NaN fails every comparison. */
-/* l < x < h, lane by lane (false for NaN) */
-static inline tg_m FN(within)(tg_v x, float l, float h)
-{
-    return v_mand(v_gt(x, v_set1(l)), v_lt(x, v_set1(h)));
-}
-
-/* One vector: the lean formulas in every lane, the robust ones (sphere_local_vec) blended in
- * for the lanes outside the lean range, when there are any. A lane's result depends on that
- * lane alone, never on its neighbours. */
-static inline void FN(sphere_lean)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz, tg_v sg,
-                                   tg_v *u, tg_v *v)
-{
-    tg_v l2 = FN(mad)(pz, pz, FN(mad)(px, px, v_mul(py, py)));
-    tg_m ok = FN(within)(l2, 0x1p-40f, 0x1p40f);
-    tg_v len = v_sqrt(l2);
-    tg_v d = FN(mad)(nz, pz, FN(mad)(nx, px, v_mul(ny, py)));
-    tg_v d2 = v_add(d, d);
-    tg_v rx = FN(nmad)(d2, nx, px), ry = FN(nmad)(d2, ny, py), rz = FN(nmad)(d2, nz, pz);
-    tg_v c = FN(mad)(sg, len, rz);
-    tg_v q = FN(mad)(c, c, FN(mad)(rx, rx, v_mul(ry, ry)));
-    ok = v_mand(ok, FN(within)(q, 0x1p-100f, 0x1p100f));
-    tg_v r = FN(half_rsqrt_pos)(q);
-    tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
-    *u = v_min(one, v_max(zero, FN(mad)(rx, r, half)));
-    *v = v_min(one, v_max(zero, FN(mad)(ry, r, half)));
-    if (v_mask_bits(ok) != (1u << TG_VW) - 1u) {
-        tg_v ru, rv;
-        FN(sphere_local_vec)(px, py, pz, nx, ny, nz, sg, &ru, &rv);
-        *u = v_sel(ok, *u, ru);
-        *v = v_sel(ok, *v, rv);
-    }
-}
-#endif
 
 static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in *in, float *const o[4],
                                       uint32_t cnt, size_t i, unsigned nh, tg_v sg)
@@ -719,18 +722,13 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
         cx = v_mul(cx, f), cy = v_mul(cy, f), cz = v_mul(cz, f);
     }
     tg_v r[4];
-#if TG_TIER != 0
-    FN(sphere_lean)(px, py, pz, cx, cy, cz, sg, &r[0], &r[1]);
-#else
     FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, &r[0], &r[1]);
-#endif
     r[2] = v_set1(p->zw[0]), r[3] = v_set1(p->zw[1]);
     for (uint32_t c = 0; c < cnt; c++)
         FN(store_part)(o[c] + i, r[c], nh);
 }
 
-#if TG_TIER != 0
-/* sphere_lean over two full vectors at once, every step written for both so that the two
+/* sphere_local_vec over two full vectors at once, every step written for both so that the two
  * dependency chains interleave, stored straight to the outputs. */
 #define TG_K 2
 static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *in,
@@ -771,16 +769,14 @@ static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *
         qq[k] = FN(mad)(c, c, FN(mad)(rx[k], rx[k], v_mul(ry[k], ry[k])));
         ok[k] = v_mand(ok[k], FN(within)(qq[k], 0x1p-100f, 0x1p100f));
     }
-    const tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
     const tg_v z2 = v_set1(p->zw[0]), w2 = v_set1(p->zw[1]);
     for (int k = 0; k < TG_K; k++) {
         size_t j = i + (size_t)k * TG_VW;
-        tg_v r = FN(half_rsqrt_pos)(qq[k]);
-        tg_v u = v_min(one, v_max(zero, FN(mad)(rx[k], r, half)));
-        tg_v v = v_min(one, v_max(zero, FN(mad)(ry[k], r, half)));
+        tg_v u, v;
+        FN(sphere_lean_uv)(rx[k], ry[k], qq[k], &u, &v);
         if (v_mask_bits(ok[k]) != (1u << TG_VW) - 1u) {
             tg_v ru, rv;
-            FN(sphere_local_vec)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, &ru, &rv);
+            FN(sphere_local_robust)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, &ru, &rv);
             u = v_sel(ok[k], u, ru);
             v = v_sel(ok[k], v, rv);
         }
@@ -794,7 +790,6 @@ static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *
     }
 }
 #undef TG_K
-#endif
 
 static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                              size_t n, int stream)
@@ -811,17 +806,10 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
     float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
     const uint32_t cnt = out->count;
     const tg_v sg = v_set1(p->sphere_sign);
-#if TG_TIER != 0
-    const tg_v sgn_bit = v_set1(p->sphere_sign < 0.0f ? -0.0f : 0.0f); /* xor: +-len */
-#endif
+    const tg_v sgn_bit = v_set1(p->sphere_sign < 0.0f ? -0.0f : 0.0f); /* xor: +-len, exact */
     size_t i = 0;
     for (; i + 2 * TG_VW <= n; i += 2 * TG_VW) {
-#if TG_TIER != 0
         FN(sphere_lean2)(&lp, &li, o, cnt, i, sgn_bit, sg);
-#else
-        FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);
-        FN(sphere_soa_vec)(&lp, &li, o, cnt, i + TG_VW, TG_VW, sg);
-#endif
     }
     for (; i + TG_VW <= n; i += TG_VW)
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);
