@@ -428,11 +428,21 @@ typedef struct tg_plan tg_plan;
  * blending or a texture transform), TG_ERR_MATRIX (a non-finite matrix or plane), TG_ERR_NOMEM.
  * On error *plan is set to NULL. */
 TG_API tg_status tg_plan_create(const tg_state *st, tg_plan **plan);
+/* The same state as one general pipeline: every stage of the fixed-function pipeline computed,
+ * nothing omitted and nothing fused (position and normal transforms, eye and reflection
+ * vectors whatever the mode reads, the texture matrix even where it is the identity). The
+ * reference that tg_plan_create's minimal plan is tested against (bit for bit in the exact
+ * tier); slower, and it needs the position and normal streams for every mode. */
+TG_API tg_status tg_plan_create_general(const tg_state *st, tg_plan **plan);
 TG_API void tg_plan_destroy(tg_plan *plan);
 
 /* A short human-readable list of the plan's stages, e.g. "transform-normal normalize reflect
  * spheremap-lh store". Static storage owned by the plan. */
 TG_API const char *tg_plan_describe(const tg_plan *plan);
+/* Why the plan looks as it does: one line per fixed-function stage the plan omits or replaces,
+ * "name: reason" (e.g. "eye-vector: non-local viewer: the eye vector is the constant (0,0,1)"),
+ * and the fused kernel if one runs. "" for a general plan. Static storage owned by the plan. */
+TG_API const char *tg_plan_explain(const tg_plan *plan);
 
 /* Run a plan over n vertices. Errors (nothing is written): TG_ERR_NULL, TG_ERR_MISSING_STREAM,
  * TG_ERR_COMPONENTS, TG_ERR_STRIDE, TG_ERR_OVERFLOW, TG_ERR_OVERLAP. n = 0 is valid and

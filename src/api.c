@@ -144,7 +144,13 @@ static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, con
             memcpy(b.t[j], in->tex[j] + base, mbytes);
         finish_load(p, &b, k, m);
         run_stages(kern, p, &b, m);
-        /* (the legacy loop never gets here: every table has its fused SoA kernel) */
+        if (p->legacy) { /* general plans of the legacy loop (the others take its fused kernel) */
+            for (uint32_t c = 0; c < out->count; c++)
+                for (size_t i = 0; i < m; i++)
+                    if (!b.skip[i])
+                        out->c[c][base + i] = b.o[c][i];
+            continue;
+        }
         for (uint32_t c = 0; c < out->count; c++)
             memcpy(out->c[c] + base, b.o[c], mbytes);
     }

@@ -116,6 +116,8 @@ struct tg_plan {
     uint32_t nstages;
     tg_stage stages[TG_MAX_STAGES];
     char desc[256];
+    int general;     /* tg_plan_create_general: nothing omitted, nothing fused */
+    char why[768];   /* tg_plan_explain */
 };
 
 /* What the fused sphere-map kernel reads of a plan, copied to its stack per call (a few dozen

@@ -127,6 +127,19 @@ static void add(tg_plan *p, tg_stage s)
     p->stages[p->nstages++] = s;
 }
 
+/* Record why a stage of the full pipeline is not in the plan (tg_plan_explain). */
+static void omit(tg_plan *p, const char *stage, const char *reason)
+{
+    size_t len = strlen(p->why), sl = strlen(stage), rl = strlen(reason);
+    if (len + sl + rl + 4 > sizeof p->why)
+        return;
+    memcpy(p->why + len, stage, sl);
+    memcpy(p->why + len + sl, ": ", 2);
+    memcpy(p->why + len + sl + 2, reason, rl);
+    p->why[len + sl + 2 + rl] = '\n';
+    p->why[len + sl + 3 + rl] = '\0';
+}
+
 /* The normal matrix of camera matrix i (policy `singular` when it is not invertible). */
 static void normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain)
 {
@@ -172,6 +185,9 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
             return TG_ERR_MATRIX;
 
     if (sdk) {
+        omit(p, "transform-position, transform-normal, eye-vector, reflect, texture-matrix",
+             "the SDK mapping reads only the object-space normal, through the world-view "
+             "matrix's first three rows");
         p->needs = TG_NEED_NORMAL;
         p->min_count = 2; /* (tu, tv) */
         p->legacy = tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
@@ -188,6 +204,25 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     int need_pos = tci == TG_TCI_CAMERASPACEPOSITION || (reflect && local);
     int need_nrm = tci == TG_TCI_CAMERASPACENORMAL || reflect;
     int blend = st->vertex_blend != TG_VBLEND_DISABLE;
+    const int general = p->general;
+    if (!blend)
+        omit(p, "vertex-blend", "VERTEXBLEND is DISABLE: one world matrix");
+    if (!need_pos && !general)
+        omit(p, "transform-position",
+             tci == TG_TCI_PASSTHRU ? "PASSTHRU reads only the input texcoord"
+             : reflect              ? "non-local viewer: the reflection does not read the position"
+                                    : "the mode does not read the position");
+    if (!need_nrm && !general)
+        omit(p, "transform-normal", tci == TG_TCI_PASSTHRU ? "PASSTHRU reads only the input texcoord"
+                                                          : "the mode does not read the normal");
+    if ((need_nrm || general) && !st->normalize_normals)
+        omit(p, "normalize", "NORMALIZENORMALS is FALSE");
+    if (reflect && !local)
+        omit(p, "eye-vector", "non-local viewer: the eye vector is the constant (0,0,1)");
+    if (!reflect && !general)
+        omit(p, "eye-vector, reflect", "the mode does not read the reflection vector");
+    if (general)
+        need_pos = need_nrm = 1;
 
     p->needs = (need_pos ? TG_NEED_POSITION : 0) | (need_nrm ? TG_NEED_NORMAL : 0) |
                (blend && (need_pos || need_nrm) ? TG_NEED_WEIGHTS : 0) |
@@ -210,7 +245,11 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     }
     /* SPHEREMAP with a local viewer needs neither I nor R on their own: one fused stage. */
     int fused_sphere = tci == TG_TCI_SPHEREMAP && local;
-    if (reflect && !fused_sphere) {
+    if (fused_sphere && !general)
+        omit(p, "eye-vector, reflect",
+             "not computed on their own: the local-viewer sphere map needs only R + (0,0,1) "
+             "up to a factor, in which the eye vector's length cancels");
+    if ((reflect && !fused_sphere) || general) {
         if (local) {
             add(p, TG_ST_EYE);
             add(p, TG_ST_REFLECT);
@@ -244,10 +283,16 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     }
     int transform =
         count >= TG_TTFF_COUNT2 || (count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
-    if (transform) {
+    if (transform && count == TG_TTFF_COUNT4 && !p->general && tg_mat_is_identity(st->texture)) {
+        omit(p, "texture-matrix", "the identity (COUNT4: no component to clear)");
+    } else if (transform) {
         memcpy(p->tex, st->texture, sizeof p->tex);
         p->tex_outputs = count;
         add(p, TG_ST_TEXMAT);
+    } else {
+        omit(p, "texture-matrix", count == TG_TTFF_DISABLE
+                                      ? "TEXTURETRANSFORMFLAGS is DISABLE"
+                                      : "COUNT1 with the count1 policy ignore");
     }
     if (projected && st->projected == TG_PROJECTED_DIVIDE) {
         p->project_count = count;
@@ -310,6 +355,16 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
             break;
         }
     }
+    if (!need_pos && !p->general)
+        omit(p, "transform-position", "no coordinate reads the eye-space position");
+    if (!need_nrm && !p->general)
+        omit(p, "transform-normal", "no coordinate reads the normal");
+    if ((need_nrm || p->general) && !st->gl_normalize && !st->gl_rescale_normal)
+        omit(p, "normalize", "GL_NORMALIZE and GL_RESCALE_NORMAL are off");
+    if (!need_refl && !p->general)
+        omit(p, "eye-vector, reflect", "no coordinate reads the reflection vector");
+    if (p->general)
+        need_pos = need_nrm = need_refl = 1;
     if (!tg_mat_finite(st->modelview, 16) || !tg_mat_finite(st->texture, 16) ||
         !tg_mat_finite(&st->eye_plane[0][0], 16) || !tg_mat_finite(&st->object_plane[0][0], 16))
         return TG_ERR_MATRIX;
@@ -338,7 +393,11 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
     }
     /* Sphere map without a REFLECTION_MAP coordinate: R is not needed on its own. */
     int fused_sphere = sphere && !need_r;
-    if (need_refl && !fused_sphere) {
+    if (fused_sphere && !p->general)
+        omit(p, "eye-vector, reflect",
+             "not computed on their own: the sphere map needs only R + (0,0,1) up to a factor, "
+             "in which the eye vector's length cancels");
+    if ((need_refl && !fused_sphere) || p->general) {
         add(p, TG_ST_EYE);
         add(p, TG_ST_REFLECT);
     }
@@ -347,10 +406,12 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
         add(p, fused_sphere ? TG_ST_SPHERE_GL_LOCAL : TG_ST_SPHERE_GL);
     }
     add(p, TG_ST_GL_COORDS);
-    if (!tg_mat_is_identity(st->texture)) {
+    if (p->general || !tg_mat_is_identity(st->texture)) {
         memcpy(p->tex, st->texture, sizeof p->tex);
         p->tex_outputs = 4;
         add(p, TG_ST_TEXMAT);
+    } else {
+        omit(p, "texture-matrix", "the identity");
     }
     return TG_OK;
 }
@@ -431,7 +492,12 @@ static void list_slots(tg_plan *p)
             (uint16_t)(offsetof(tg_soa_in, weight) + j * sizeof(const float *));
 }
 
-tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
+static const char *const fused_names[TG_FUSED_COUNT_] = {
+    "", "SoA and interleaved runs take the fused SDK-mapping kernel",
+    "SoA and interleaved runs take the fused legacy SDK-loop kernel",
+    "SoA runs take the fused sphere-map kernel"};
+
+static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
 {
     if (!plan)
         return TG_ERR_NULL;
@@ -447,16 +513,38 @@ tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
     p->tier = st->tier;
     p->forced_isa = -1;
     p->min_count = 1;
+    p->general = general;
     tg_status s = st->api == TG_API_D3D ? compile_d3d(st, p) : compile_gl(st, p);
     if (s != TG_OK) {
         free(p);
         return s;
     }
-    choose_fused(p);
+    if (general) {
+        p->why[0] = '\0';
+    } else {
+        choose_fused(p);
+        if (p->fused != TG_FUSED_NONE)
+            omit(p, "separate stages", fused_names[p->fused]);
+    }
     describe(p);
     list_slots(p);
     *plan = p;
     return TG_OK;
+}
+
+tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
+{
+    return plan_create(st, plan, 0);
+}
+
+tg_status tg_plan_create_general(const tg_state *st, tg_plan **plan)
+{
+    return plan_create(st, plan, 1);
+}
+
+const char *tg_plan_explain(const tg_plan *plan)
+{
+    return plan ? plan->why : "";
 }
 
 void tg_plan_destroy(tg_plan *plan)

@@ -16,9 +16,13 @@ static const char main_help[] =
     "  eval     texture coordinates for vertices read as text (texgen eval --help)\n"
     "  demo     a torus through every mode: timings, ranges, the SDK loop's artifact, and a\n"
     "           per-ISA timing table with a quick speed check (texgen demo --help)\n"
+    "  plan     a scene file's objects: the stages of each one's plan and why the others are\n"
+    "           omitted (texgen plan --help; format: docs/scene-format.md)\n"
+    "  run      a scene's frames through texgen: per-frame and per-object cost, a per-ISA\n"
+    "           table and the scene's pictures (default: the teapot scene; texgen run --help)\n"
     "  help     this text (texgen help COMMAND: that command's help)\n"
     "\n"
-    "  eval and demo take --isa scalar|sse2|avx2|avx512 to run exactly that ISA.\n"
+    "  eval, demo and run take --isa scalar|sse2|avx2|avx512 to run exactly that ISA.\n"
     "  texgen --version   print the version\n";
 
 static void print_names(const char *title, const tool_name *t, int hex)
@@ -197,6 +201,10 @@ int main(int argc, char **argv)
         return tool_eval(argc - 1, argv + 1);
     if (strcmp(cmd, "demo") == 0)
         return tool_demo(argc - 1, argv + 1);
+    if (strcmp(cmd, "plan") == 0)
+        return tool_plan(argc - 1, argv + 1);
+    if (strcmp(cmd, "run") == 0)
+        return tool_run(argc - 1, argv + 1);
     if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "version") == 0) {
         printf("texgen %s\n", tg_version());
         return TOOL_EXIT_OK;
@@ -211,6 +219,10 @@ int main(int argc, char **argv)
                 return tool_eval(2, sub);
             if (strcmp(argv[2], "demo") == 0)
                 return tool_demo(2, sub);
+            if (strcmp(argv[2], "plan") == 0)
+                return tool_plan(2, sub);
+            if (strcmp(argv[2], "run") == 0)
+                return tool_run(2, sub);
             fprintf(stderr, "texgen: unknown command '%s'\n", argv[2]);
             return TOOL_EXIT_USAGE;
         }

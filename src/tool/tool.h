@@ -104,6 +104,8 @@ int tool_getopt(const char *cmd, const tool_opt *opts, int argc, char **argv, in
 int tool_info(int argc, char **argv); /* texgen.c */
 int tool_eval(int argc, char **argv); /* eval.c */
 int tool_demo(int argc, char **argv); /* demo.c */
+int tool_plan(int argc, char **argv); /* scene_cmd.c */
+int tool_run(int argc, char **argv);  /* scene_cmd.c */
 
 /* ---- the catalogue of modes run by `demo` and listed by `info` (demo.c) ---- */
 

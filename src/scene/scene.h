@@ -1,0 +1,95 @@
+/* scene.h - planning, simulating and drawing a loaded scene (scenefile.h): what `texgen plan`
+ * and `texgen run` do.
+ *
+ * Planning (planner.c): for each object, the tg_state of the fixed-function pipeline at a
+ * frame (world, view or modelview, bones, texture matrix), the minimal texgen plan for it
+ * (tg_plan_create, with tg_plan_explain's reasons for every stage it omits), and the scene-level
+ * decisions: the memory effect simulated for the object's vertex-buffer placement, and whether
+ * frames whose state did not change are skipped (static geometry).
+ *
+ * Simulation (runner.c): the frames, each object through its plan on the chosen ISA, timed per
+ * object and per phase (plan creation, texgen, memory simulation), with only the memory
+ * effects the placements call for.
+ *
+ * Pictures (pictures.c): a picture's panels rasterized with the texture coordinates of its
+ * frame, sampling the procedural sphere map (envmap.c), PNG through libpng.
+ */
+#ifndef SC_SCENE_H
+#define SC_SCENE_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "image.h"
+#include "mesh.h"
+#include "scenefile.h"
+#include "texgen.h"
+
+/* The view matrix of a camera in an API's convention: D3D a left-handed look-at (row vectors,
+ * _11.._44, as D3DXMatrixLookAtLH), GL gluLookAt in glLoadMatrixf order. Computed in double. */
+void sc_view_matrix(tg_api api, const float eye[3], const float target[3], const float up[3],
+                    float view[16]);
+
+/* c = a * b in texgen's convention (row vectors, apply a first), in double, rounded once. */
+void sc_mat_mul(const float a[16], const float b[16], float c[16]);
+
+/* The complete tg_state of object o at a frame: sc_object_state's texgen fields, world (or the
+ * blended bone worlds) and view for D3D, the modelview for GL, and the texture matrix with the
+ * frame's World*View where an `article` operation asks for it. */
+void sc_frame_state(const sc_scene *s, const sc_object *o, uint32_t frame, tg_state *st);
+
+/* Output components an object's run writes (2 for sphere maps and the SDK mappings, the TTFF
+ * count for D3D texture transforms, 4 for GL). */
+uint32_t sc_out_count(const sc_object *o);
+
+/* One object's plan and the reasons for it. */
+typedef struct sc_objplan {
+    char stages[256];      /* tg_plan_describe */
+    char why[2048];        /* tg_plan_explain, then the scene-level decisions */
+    uint32_t out_count;    /* sc_out_count */
+    uint32_t out_flags;    /* TG_OUT_WRITE_COMBINED for write-combined and video placements */
+    int readback;          /* video placement read by the legacy loop: simulate the read-back */
+    int skip_unchanged;    /* static geometry: a frame with an unchanged state is not rerun */
+} sc_objplan;
+
+/* Plan every object of s at frame (plans: s->nobjects entries). 0, or -1 with a message. */
+int sc_plan_scene(const sc_scene *s, uint32_t frame, sc_objplan *plans, char *err, size_t errlen);
+/* Print the plans: each object's stages and, indented, why each omitted stage is omitted. */
+void sc_plan_print(FILE *f, const sc_scene *s, const sc_objplan *plans);
+
+/* --- simulation (runner.c) ------------------------------------------------------------------ */
+
+typedef struct sc_objstats {
+    double plan_ns, run_ns, mem_ns; /* totals over the frames */
+    uint64_t runs, skipped;         /* frames run, frames skipped (state unchanged) */
+    uint64_t vertices;              /* vertices run */
+} sc_objstats;
+
+typedef struct sc_simobj {
+    sc_objplan plan;
+    float *out[4];     /* texgen outputs, one array per component (mesh vertices each) */
+    tg_state last;     /* the state of the last frame run */
+    int have_last;
+    sc_objstats stats;
+} sc_simobj;
+
+typedef struct sc_sim {
+    const sc_scene *scene;
+    sc_mesh *meshes;   /* built, one per scene mesh */
+    sc_simobj *obj;    /* one per scene object */
+    int isa;           /* tg_isa to force, or -1 for the active ISA */
+    int tier;          /* tg_tier to force, or -1 for each object's own */
+    uint32_t frame;    /* the last frame run */
+} sc_sim;
+
+/* Build the meshes and the output buffers (zeroed: what a fresh vertex buffer holds). */
+int sc_sim_init(sc_sim *sim, const sc_scene *s, int isa, int tier, char *err, size_t errlen);
+/* Run every object for one frame. frame_ns (may be NULL) gets the frame's time. 0 or -1. */
+int sc_sim_frame(sc_sim *sim, uint32_t frame, double *frame_ns, char *err, size_t errlen);
+void sc_sim_free(sc_sim *sim);
+
+/* Draw a picture from the simulation's current outputs (the caller has run its frame). */
+int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *env,
+                      sc_image *out, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,1715 @@
+/* scenefile.c - scene files: libconfig parsing, checking with file:line errors, and the small
+ * amount of math a scene description implies (camera path, world and bone matrices, the
+ * composed texture matrix). The format is documented in docs/scene-format.md. */
+#include "scenefile.h"
+
+#include <errno.h>
+#include <libconfig.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define PI 3.14159265358979323846
+
+/* ---------------------------------------------------------------------------------------------
+ * Names of enum values.
+ */
+
+typedef struct name_value {
+    const char *name;
+    uint32_t value;
+} name_value;
+
+static const name_value tci_names[] = {
+    {"passthru", TG_TCI_PASSTHRU},
+    {"cameraspacenormal", TG_TCI_CAMERASPACENORMAL},
+    {"cameraspaceposition", TG_TCI_CAMERASPACEPOSITION},
+    {"cameraspacereflectionvector", TG_TCI_CAMERASPACEREFLECTIONVECTOR},
+    {"spheremap", TG_TCI_SPHEREMAP},
+    {"sdk_spheremap", TG_TCI_SDK_SPHEREMAP},
+    {"legacy_sdk_spheremap", TG_TCI_LEGACY_SDK_SPHEREMAP},
+    {NULL, 0},
+};
+
+static const name_value gl_mode_names[] = {
+    {"none", TG_GL_NONE},
+    {"eye_linear", TG_GL_EYE_LINEAR},
+    {"object_linear", TG_GL_OBJECT_LINEAR},
+    {"sphere_map", TG_GL_SPHERE_MAP},
+    {"normal_map", TG_GL_NORMAL_MAP},
+    {"reflection_map", TG_GL_REFLECTION_MAP},
+    {NULL, 0},
+};
+
+static const name_value api_names[] = {{"d3d", TG_API_D3D}, {"gl", TG_API_GL}, {NULL, 0}};
+
+static const name_value tier_names[] = {
+    {"exact", TG_TIER_EXACT}, {"fast", TG_TIER_FAST}, {"approx", TG_TIER_APPROX}, {NULL, 0}};
+
+static const name_value mesh_kind_names[] = {
+    {"teapot", SC_MESH_TEAPOT},     {"torus", SC_MESH_TORUS}, {"sphere", SC_MESH_SPHERE},
+    {"cylinder", SC_MESH_CYLINDER}, {"obj", SC_MESH_OBJ},     {NULL, 0},
+};
+
+static const name_value texop_names[] = {
+    {"identity", SC_TEXOP_IDENTITY},
+    {"article", SC_TEXOP_ARTICLE},
+    {"trim", SC_TEXOP_TRIM},
+    {"tile", SC_TEXOP_TILE},
+    {"ellipse", SC_TEXOP_ELLIPSE},
+    {"matrix", SC_TEXOP_MATRIX},
+    {NULL, 0},
+};
+
+static const name_value placement_names[] = {
+    {"system", SC_PLACEMENT_SYSTEM},
+    {"write_combined", SC_PLACEMENT_WRITE_COMBINED},
+    {"video", SC_PLACEMENT_VIDEO},
+    {NULL, 0},
+};
+
+static const name_value geometry_names[] = {
+    {"static", SC_GEOMETRY_STATIC}, {"dynamic", SC_GEOMETRY_DYNAMIC}, {NULL, 0}};
+
+static const name_value passthru_names[] = {
+    {"uv", SC_PASSTHRU_UV}, {"normal", SC_PASSTHRU_NORMAL}, {NULL, 0}};
+
+/* Policies: the suffixes of the enum names in texgen.h. */
+static const name_value spheremap_names[] = {
+    {"lh_mirror", TG_SPHEREMAP_LH_MIRROR}, {"gl_verbatim", TG_SPHEREMAP_GL_VERBATIM}, {NULL, 0}};
+static const name_value nonlocal_names[] = {{"minus_z", TG_NONLOCAL_VIEWER_MINUS_Z},
+                                            {"doc", TG_NONLOCAL_DOC_FORMULA},
+                                            {"as_local", TG_NONLOCAL_AS_LOCAL},
+                                            {NULL, 0}};
+static const name_value count1_names[] = {
+    {"no_transform", TG_COUNT1_NO_TRANSFORM}, {"transform", TG_COUNT1_TRANSFORM}, {NULL, 0}};
+static const name_value blend_normal_names[] = {
+    {"inverse_transpose", TG_BLEND_NORMAL_INVERSE_TRANSPOSE},
+    {"plain_3x3", TG_BLEND_NORMAL_PLAIN_3X3},
+    {NULL, 0}};
+static const name_value singular_names[] = {
+    {"plain_3x3", TG_SINGULAR_PLAIN_3X3}, {"identity", TG_SINGULAR_IDENTITY}, {NULL, 0}};
+static const name_value position_names[] = {
+    {"raw", TG_POSITION_RAW}, {"divide_w", TG_POSITION_DIVIDE_W}, {NULL, 0}};
+static const name_value projected_names[] = {
+    {"divide", TG_PROJECTED_DIVIDE}, {"keep", TG_PROJECTED_KEEP}, {NULL, 0}};
+
+static const char *name_of(const name_value *t, uint32_t v)
+{
+    for (; t->name; t++)
+        if (t->value == v)
+            return t->name;
+    return "?";
+}
+
+const char *sc_tci_name(uint32_t tci)
+{
+    return name_of(tci_names, tci);
+}
+
+const char *sc_gl_mode_name(uint32_t mode)
+{
+    return name_of(gl_mode_names, mode);
+}
+
+const char *sc_mesh_kind_name(sc_mesh_kind k)
+{
+    return name_of(mesh_kind_names, (uint32_t)k);
+}
+
+const char *sc_texop_name(sc_texop_kind k)
+{
+    return name_of(texop_names, (uint32_t)k);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Error reporting and typed access to settings.
+ */
+
+typedef struct ctx {
+    const char *path;
+    char *err;
+    size_t errlen;
+    sc_scene *s;
+} ctx;
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int
+fail(ctx *c, const config_setting_t *at, const char *fmt, ...)
+{
+    char msg[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    const char *file = at ? config_setting_source_file(at) : NULL;
+    unsigned line = at ? config_setting_source_line(at) : 1u;
+    if (line == 0)
+        line = 1; /* the root group: the file as a whole */
+    if (c->err && c->errlen)
+        snprintf(c->err, c->errlen, "%s:%u: %s", file ? file : c->path, line, msg);
+    return -1;
+}
+
+typedef struct range {
+    double lo, hi;
+    int lo_open, hi_open;
+} range;
+
+static const range ANY = {-1e6, 1e6, 0, 0};
+static const range POSITIVE = {0.0, 1e6, 1, 0};
+
+static int in_range(double v, range r)
+{
+    if (r.lo_open ? !(v > r.lo) : !(v >= r.lo))
+        return 0;
+    if (r.hi_open ? !(v < r.hi) : !(v <= r.hi))
+        return 0;
+    return 1;
+}
+
+static int range_fail(ctx *c, const config_setting_t *m, const char *what, double v, range r)
+{
+    return fail(c, m, "%s = %g is out of range %c%g, %g%c", what, v, r.lo_open ? '(' : '[', r.lo,
+                r.hi, r.hi_open ? ')' : ']');
+}
+
+static int is_number(const config_setting_t *m)
+{
+    int t = config_setting_type(m);
+    return t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64 || t == CONFIG_TYPE_FLOAT;
+}
+
+static int is_integer(const config_setting_t *m)
+{
+    int t = config_setting_type(m);
+    return t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64;
+}
+
+/* A number (integer or float) inside r. */
+static int num_of(ctx *c, const config_setting_t *m, const char *what, range r, double *out)
+{
+    if (!is_number(m))
+        return fail(c, m, "%s: expected a number", what);
+    double v = config_setting_type(m) == CONFIG_TYPE_FLOAT ? config_setting_get_float(m)
+                                                           : (double)config_setting_get_int64(m);
+    if (!isfinite(v))
+        return fail(c, m, "%s is not finite", what);
+    if (!in_range(v, r))
+        return range_fail(c, m, what, v, r);
+    *out = v;
+    return 0;
+}
+
+/* Optional float member; *out keeps its value when absent. */
+static int get_float(ctx *c, const config_setting_t *g, const char *key, range r, float *out)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m)
+        return 0;
+    double v = 0.0;
+    if (num_of(c, m, key, r, &v))
+        return -1;
+    *out = (float)v;
+    return 0;
+}
+
+static int need(ctx *c, const config_setting_t *g, const char *key, const char *what)
+{
+    if (config_setting_get_member(g, key))
+        return 0;
+    return fail(c, g, "%s: missing required setting '%s'", what, key);
+}
+
+static int int_of(ctx *c, const config_setting_t *m, const char *what, long long lo, long long hi,
+                  uint32_t *out)
+{
+    if (!is_integer(m)) {
+        if (config_setting_type(m) == CONFIG_TYPE_FLOAT)
+            return fail(c, m, "%s: expected an integer, not %g", what, config_setting_get_float(m));
+        return fail(c, m, "%s: expected an integer", what);
+    }
+    long long v = config_setting_get_int64(m);
+    if (v < lo || v > hi)
+        return fail(c, m, "%s = %lld is out of range [%lld, %lld]", what, v, lo, hi);
+    *out = (uint32_t)v;
+    return 0;
+}
+
+static int get_uint(ctx *c, const config_setting_t *g, const char *key, long long lo, long long hi,
+                    uint32_t *out)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m)
+        return 0;
+    return int_of(c, m, key, lo, hi, out);
+}
+
+static int get_bool(ctx *c, const config_setting_t *g, const char *key, int *out)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m)
+        return 0;
+    if (config_setting_type(m) != CONFIG_TYPE_BOOL)
+        return fail(c, m, "%s: expected true or false", key);
+    *out = config_setting_get_bool(m) ? 1 : 0;
+    return 0;
+}
+
+static int str_of(ctx *c, const config_setting_t *m, const char *what, char *buf, size_t cap)
+{
+    if (config_setting_type(m) != CONFIG_TYPE_STRING)
+        return fail(c, m, "%s: expected a string", what);
+    const char *v = config_setting_get_string(m);
+    if (strlen(v) >= cap)
+        return fail(c, m, "%s is too long (at most %zu characters)", what, cap - 1);
+    memcpy(buf, v, strlen(v) + 1);
+    return 0;
+}
+
+static int get_string(ctx *c, const config_setting_t *g, const char *key, char *buf, size_t cap)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m)
+        return 0;
+    return str_of(c, m, key, buf, cap);
+}
+
+/* A name of a mesh, object or picture: non-empty, printable, no surrounding blanks. */
+static int name_of_setting(ctx *c, const config_setting_t *g, const char *what, char *buf)
+{
+    if (need(c, g, "name", what))
+        return -1;
+    const config_setting_t *m = config_setting_get_member(g, "name");
+    if (str_of(c, m, "name", buf, SC_NAME_MAX))
+        return -1;
+    size_t n = strlen(buf);
+    if (n == 0)
+        return fail(c, m, "%s: empty name", what);
+    for (size_t i = 0; i < n; i++)
+        if ((unsigned char)buf[i] < 0x20 || buf[i] == 0x7f)
+            return fail(c, m, "%s: control character in name", what);
+    if (buf[0] == ' ' || buf[n - 1] == ' ')
+        return fail(c, m, "%s: name '%s' begins or ends with a space", what, buf);
+    return 0;
+}
+
+static int enum_of(ctx *c, const config_setting_t *m, const char *what, const name_value *t,
+                   uint32_t *out)
+{
+    if (config_setting_type(m) != CONFIG_TYPE_STRING)
+        return fail(c, m, "%s: expected a string", what);
+    const char *v = config_setting_get_string(m);
+    for (const name_value *p = t; p->name; p++)
+        if (strcmp(p->name, v) == 0) {
+            *out = p->value;
+            return 0;
+        }
+    char list[512];
+    size_t len = 0;
+    list[0] = 0;
+    for (const name_value *p = t; p->name && len + 1 < sizeof list; p++) {
+        int k = snprintf(list + len, sizeof list - len, "%s%s", p == t ? "" : ", ", p->name);
+        if (k < 0)
+            break;
+        len += (size_t)k;
+    }
+    return fail(c, m, "unknown %s '%s' (expected one of: %s)", what, v, list);
+}
+
+static int get_enum(ctx *c, const config_setting_t *g, const char *key, const char *what,
+                    const name_value *t, uint32_t *out)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m)
+        return 0;
+    return enum_of(c, m, what, t, out);
+}
+
+/* An array or list of exactly n numbers in r. */
+static int vec_of(ctx *c, const config_setting_t *m, const char *what, int n, range r, float *out)
+{
+    int t = config_setting_type(m);
+    if ((t != CONFIG_TYPE_ARRAY && t != CONFIG_TYPE_LIST) || config_setting_length(m) != n)
+        return fail(c, m, "%s: expected %d numbers [a, b, ...]", what, n);
+    double v[16];
+    for (int i = 0; i < n; i++) {
+        char ew[96];
+        snprintf(ew, sizeof ew, "%s[%d]", what, i);
+        if (num_of(c, config_setting_get_elem(m, (unsigned)i), ew, r, &v[i]))
+            return -1;
+    }
+    for (int i = 0; i < n; i++)
+        out[i] = (float)v[i];
+    return 0;
+}
+
+static int get_vec(ctx *c, const config_setting_t *g, const char *key, int n, range r, float *out)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    if (!m)
+        return 0;
+    return vec_of(c, m, key, n, r, out);
+}
+
+static int nonzero3(const float v[3])
+{
+    return v[0] != 0.0f || v[1] != 0.0f || v[2] != 0.0f;
+}
+
+/* Reject members of g not in keys (NULL-terminated): catches typos. */
+static int check_keys(ctx *c, const config_setting_t *g, const char *const *keys, const char *what)
+{
+    int n = config_setting_length(g);
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
+        const char *name = config_setting_name(m);
+        int ok = 0;
+        for (const char *const *k = keys; *k; k++)
+            if (name && strcmp(name, *k) == 0)
+                ok = 1;
+        if (!ok)
+            return fail(c, m, "unknown key '%s' in %s", name ? name : "?", what);
+    }
+    return 0;
+}
+
+static const config_setting_t *group_member(ctx *c, const config_setting_t *g, const char *key,
+                                            const char *what, int *bad)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    *bad = 0;
+    if (m && config_setting_type(m) != CONFIG_TYPE_GROUP) {
+        fail(c, m, "%s: '%s' must be a group { ... }", what, key);
+        *bad = 1;
+        return NULL;
+    }
+    return m;
+}
+
+/* A list ( ... ) of at most max elements (arrays [ ... ] are accepted for scalars). */
+static int list_member(ctx *c, const config_setting_t *g, const char *key, int max,
+                       const char *what, const config_setting_t **out)
+{
+    const config_setting_t *m = config_setting_get_member(g, key);
+    *out = m;
+    if (!m)
+        return 0;
+    int t = config_setting_type(m);
+    if (t != CONFIG_TYPE_LIST && t != CONFIG_TYPE_ARRAY)
+        return fail(c, m, "'%s' must be a list ( ... )", key);
+    if (config_setting_length(m) > max)
+        return fail(c, config_setting_get_elem(m, (unsigned)max), "too many %s (at most %d)", what,
+                    max);
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Meshes.
+ */
+
+static int resolve_path(ctx *c, const config_setting_t *m, const char *rel, char *out)
+{
+    int k;
+    if (rel[0] == '/' || strcmp(c->s->dir, ".") == 0)
+        k = snprintf(out, SC_PATH_MAX, "%s", rel);
+    else
+        k = snprintf(out, SC_PATH_MAX, "%s/%s", c->s->dir, rel);
+    if (k < 0 || k >= SC_PATH_MAX)
+        return fail(c, m, "path too long");
+    if (access(out, R_OK) != 0)
+        return fail(c, m, "cannot read OBJ file '%s': %s", out, strerror(errno));
+    return 0;
+}
+
+static int parse_mesh(ctx *c, const config_setting_t *g, sc_mesh_desc *me)
+{
+    static const char *const teapot_keys[] = {"name", "kind", "level", NULL};
+    static const char *const torus_keys[] = {"name",     "kind",  "major", "minor",
+                                             "segments", "rings", NULL};
+    static const char *const sphere_keys[] = {"name", "kind", "radius", "segments", "rings", NULL};
+    static const char *const cylinder_keys[] = {"name",  "kind",     "radius", "height",
+                                                "bones", "segments", "rings",  NULL};
+    static const char *const obj_keys[] = {"name", "kind", "path", NULL};
+
+    if (config_setting_type(g) != CONFIG_TYPE_GROUP)
+        return fail(c, g, "a mesh must be a group { name = ...; kind = ...; }");
+    me->line = config_setting_source_line(g);
+    if (name_of_setting(c, g, "mesh", me->name))
+        return -1;
+    char what[SC_NAME_MAX + 16];
+    snprintf(what, sizeof what, "mesh '%s'", me->name);
+    if (need(c, g, "kind", what))
+        return -1;
+    uint32_t kind;
+    if (get_enum(c, g, "kind", "mesh kind", mesh_kind_names, &kind))
+        return -1;
+    me->kind = (sc_mesh_kind)kind;
+    switch (me->kind) {
+    case SC_MESH_TEAPOT:
+        me->level = 8;
+        if (check_keys(c, g, teapot_keys, what) || get_uint(c, g, "level", 1, 64, &me->level))
+            return -1;
+        break;
+    case SC_MESH_TORUS:
+        me->major = 1.0f;
+        me->minor = 0.4f;
+        me->segments = 48;
+        me->rings = 24;
+        if (check_keys(c, g, torus_keys, what) || get_float(c, g, "major", POSITIVE, &me->major) ||
+            get_float(c, g, "minor", POSITIVE, &me->minor) ||
+            get_uint(c, g, "segments", 3, 4096, &me->segments) ||
+            get_uint(c, g, "rings", 3, 4096, &me->rings))
+            return -1;
+        if (!(me->minor < me->major)) {
+            const config_setting_t *m = config_setting_get_member(g, "minor");
+            return fail(c, m ? m : g, "%s: minor radius %g must be smaller than major %g", what,
+                        (double)me->minor, (double)me->major);
+        }
+        break;
+    case SC_MESH_SPHERE:
+        me->radius = 1.0f;
+        me->segments = 48;
+        me->rings = 24;
+        if (check_keys(c, g, sphere_keys, what) ||
+            get_float(c, g, "radius", POSITIVE, &me->radius) ||
+            get_uint(c, g, "segments", 3, 4096, &me->segments) ||
+            get_uint(c, g, "rings", 2, 4096, &me->rings))
+            return -1;
+        break;
+    case SC_MESH_CYLINDER:
+        me->radius = 0.3f;
+        me->height = 2.0f;
+        me->segments = 32;
+        me->rings = 16;
+        me->bones = 3;
+        if (check_keys(c, g, cylinder_keys, what) ||
+            get_float(c, g, "radius", POSITIVE, &me->radius) ||
+            get_float(c, g, "height", POSITIVE, &me->height) ||
+            get_uint(c, g, "segments", 3, 4096, &me->segments) ||
+            get_uint(c, g, "rings", 2, 4096, &me->rings) ||
+            get_uint(c, g, "bones", 2, 4, &me->bones))
+            return -1;
+        break;
+    case SC_MESH_OBJ: {
+        if (check_keys(c, g, obj_keys, what) || need(c, g, "path", what))
+            return -1;
+        char rel[SC_PATH_MAX];
+        const config_setting_t *m = config_setting_get_member(g, "path");
+        if (str_of(c, m, "path", rel, sizeof rel))
+            return -1;
+        if (rel[0] == 0)
+            return fail(c, m, "%s: empty path", what);
+        if (resolve_path(c, m, rel, me->path))
+            return -1;
+        break;
+    }
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Camera.
+ */
+
+static void orbit_eye(const sc_camera *cam, uint32_t f, double eye[3])
+{
+    double t = cam->frames > 1 ? (double)f / (double)(cam->frames - 1) : 0.0;
+    double az =
+        (double)cam->azimuth_start + ((double)cam->azimuth_end - (double)cam->azimuth_start) * t;
+    double el = (double)cam->elevation + ((double)cam->elevation_end - (double)cam->elevation) * t;
+    az *= PI / 180.0;
+    el *= PI / 180.0;
+    double r = (double)cam->radius;
+    eye[0] = (double)cam->target[0] + r * cos(el) * sin(az);
+    eye[1] = (double)cam->target[1] + r * sin(el);
+    eye[2] = (double)cam->target[2] - r * cos(el) * cos(az);
+}
+
+/* |unit(d) x unit(up)| small: the view matrix is undefined. */
+static int parallel(const double d[3], const float upf[3])
+{
+    double up[3] = {(double)upf[0], (double)upf[1], (double)upf[2]};
+    double x = d[1] * up[2] - d[2] * up[1];
+    double y = d[2] * up[0] - d[0] * up[2];
+    double z = d[0] * up[1] - d[1] * up[0];
+    double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    double ul = sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
+    return sqrt(x * x + y * y + z * z) <= 1e-4 * dl * ul;
+}
+
+static int parse_orbit(ctx *c, const config_setting_t *g, sc_camera *cam)
+{
+    static const char *const keys[] = {"target",        "radius",      "elevation", "elevation_end",
+                                       "azimuth_start", "azimuth_end", "up",        NULL};
+    const range elev = {-89.0, 89.0, 0, 0};
+    const range azim = {-36000.0, 36000.0, 0, 0};
+    cam->path = SC_CAMERA_ORBIT;
+    cam->up[1] = 1.0f;
+    if (check_keys(c, g, keys, "camera orbit") || need(c, g, "radius", "camera orbit") ||
+        get_vec(c, g, "target", 3, ANY, cam->target) ||
+        get_float(c, g, "radius", POSITIVE, &cam->radius) ||
+        get_float(c, g, "elevation", elev, &cam->elevation))
+        return -1;
+    cam->elevation_end = cam->elevation;
+    if (get_float(c, g, "elevation_end", elev, &cam->elevation_end) ||
+        get_float(c, g, "azimuth_start", azim, &cam->azimuth_start))
+        return -1;
+    cam->azimuth_end = cam->azimuth_start;
+    if (get_float(c, g, "azimuth_end", azim, &cam->azimuth_end) ||
+        get_vec(c, g, "up", 3, ANY, cam->up))
+        return -1;
+    if (!nonzero3(cam->up))
+        return fail(c, config_setting_get_member(g, "up"), "up must be non-zero");
+    for (uint32_t f = 0; f < cam->frames; f++) {
+        double eye[3], d[3];
+        orbit_eye(cam, f, eye);
+        for (int i = 0; i < 3; i++)
+            d[i] = (double)cam->target[i] - eye[i];
+        if (parallel(d, cam->up))
+            return fail(c, g, "camera orbit: the view direction is parallel to up at frame %u", f);
+    }
+    return 0;
+}
+
+static int parse_keys(ctx *c, const config_setting_t *l, sc_camera *cam)
+{
+    static const char *const keys[] = {"frame", "eye", "target", "up", NULL};
+    cam->path = SC_CAMERA_KEYS;
+    int n = config_setting_length(l);
+    if (n == 0)
+        return fail(c, l, "camera keys: at least one key is needed");
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *g = config_setting_get_elem(l, (unsigned)i);
+        sc_camera_key *k = &cam->keys[i];
+        if (config_setting_type(g) != CONFIG_TYPE_GROUP)
+            return fail(c, g, "a camera key must be a group { frame; eye; target; up; }");
+        k->line = config_setting_source_line(g);
+        k->up[1] = 1.0f;
+        if (check_keys(c, g, keys, "camera key") || need(c, g, "frame", "camera key") ||
+            need(c, g, "eye", "camera key") || need(c, g, "target", "camera key") ||
+            get_uint(c, g, "frame", 0, (long long)cam->frames - 1, &k->frame) ||
+            get_vec(c, g, "eye", 3, ANY, k->eye) || get_vec(c, g, "target", 3, ANY, k->target) ||
+            get_vec(c, g, "up", 3, ANY, k->up))
+            return -1;
+        if (i > 0 && k->frame <= cam->keys[i - 1].frame)
+            return fail(c, config_setting_get_member(g, "frame"),
+                        "camera key frame %u does not follow frame %u (frames must increase)",
+                        k->frame, cam->keys[i - 1].frame);
+        double d[3];
+        for (int j = 0; j < 3; j++)
+            d[j] = (double)k->target[j] - (double)k->eye[j];
+        if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0)
+            return fail(c, g, "camera key: eye equals target");
+        if (!nonzero3(k->up))
+            return fail(c, g, "camera key: up must be non-zero");
+        if (parallel(d, k->up))
+            return fail(c, g, "camera key: the view direction is parallel to up");
+    }
+    cam->nkeys = (uint32_t)n;
+    return 0;
+}
+
+static int parse_camera(ctx *c, const config_setting_t *g, sc_camera *cam)
+{
+    static const char *const keys[] = {"frames", "fov_y", "near", "far", "orbit", "keys", NULL};
+    if (check_keys(c, g, keys, "camera") || need(c, g, "frames", "camera") ||
+        get_uint(c, g, "frames", 1, 100000, &cam->frames))
+        return -1;
+    const range fov = {1.0, 179.0, 0, 0};
+    cam->fov_y = 60.0f;
+    cam->znear = 0.1f;
+    cam->zfar = 100.0f;
+    if (get_float(c, g, "fov_y", fov, &cam->fov_y) ||
+        get_float(c, g, "near", POSITIVE, &cam->znear) ||
+        get_float(c, g, "far", POSITIVE, &cam->zfar))
+        return -1;
+    if (!(cam->znear < cam->zfar)) {
+        const config_setting_t *m = config_setting_get_member(g, "far");
+        return fail(c, m ? m : config_setting_get_member(g, "near"),
+                    "camera: near (%g) must be smaller than far (%g)", (double)cam->znear,
+                    (double)cam->zfar);
+    }
+    int bad;
+    const config_setting_t *orbit = group_member(c, g, "orbit", "camera", &bad);
+    if (bad)
+        return -1;
+    const config_setting_t *keyl;
+    if (list_member(c, g, "keys", SC_MAX_KEYS, "camera keys", &keyl))
+        return -1;
+    if ((orbit != NULL) == (keyl != NULL))
+        return fail(c, orbit && keyl ? keyl : g, "camera needs exactly one of 'orbit' or 'keys'");
+    return orbit ? parse_orbit(c, orbit, cam) : parse_keys(c, keyl, cam);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Objects.
+ */
+
+static int parse_rotation(ctx *c, const config_setting_t *g, sc_rotation *r)
+{
+    static const char *const keys[] = {"axis", "angle", "euler", NULL};
+    const range deg = {-36000.0, 36000.0, 0, 0};
+    if (config_setting_type(g) != CONFIG_TYPE_GROUP)
+        return fail(c, g,
+                    "a rotation must be a group { axis = [x, y, z]; angle = degrees; } or "
+                    "{ euler = [x, y, z]; }");
+    if (check_keys(c, g, keys, "rotation"))
+        return -1;
+    const config_setting_t *e = config_setting_get_member(g, "euler");
+    if (e) {
+        if (config_setting_get_member(g, "axis") || config_setting_get_member(g, "angle"))
+            return fail(c, g, "a rotation is either { axis; angle; } or { euler; }, not both");
+        r->euler = 1;
+        return vec_of(c, e, "euler", 3, deg, r->v);
+    }
+    if (need(c, g, "axis", "rotation") || need(c, g, "angle", "rotation") ||
+        get_vec(c, g, "axis", 3, ANY, r->v) || get_float(c, g, "angle", deg, &r->v[3]))
+        return -1;
+    if (!nonzero3(r->v))
+        return fail(c, config_setting_get_member(g, "axis"), "rotation axis must be non-zero");
+    r->euler = 0;
+    return 0;
+}
+
+static int parse_transform(ctx *c, const config_setting_t *g, sc_object *o)
+{
+    o->scale[0] = o->scale[1] = o->scale[2] = 1.0f;
+    if (get_vec(c, g, "translate", 3, ANY, o->translate))
+        return -1;
+    const config_setting_t *m = config_setting_get_member(g, "scale");
+    if (m) {
+        if (is_number(m)) {
+            double v = 0.0;
+            if (num_of(c, m, "scale", ANY, &v))
+                return -1;
+            o->scale[0] = o->scale[1] = o->scale[2] = (float)v;
+        } else if (vec_of(c, m, "scale", 3, ANY, o->scale)) {
+            return -1;
+        }
+    }
+    m = config_setting_get_member(g, "rotate");
+    if (m) {
+        if (config_setting_type(m) == CONFIG_TYPE_GROUP) {
+            o->nrot = 1;
+            return parse_rotation(c, m, &o->rot[0]);
+        }
+        if (config_setting_type(m) != CONFIG_TYPE_LIST)
+            return fail(c, m, "rotate: expected a rotation group or a list of them");
+        int n = config_setting_length(m);
+        if (n > SC_MAX_ROTATIONS)
+            return fail(c, config_setting_get_elem(m, SC_MAX_ROTATIONS),
+                        "too many rotations (at most %d)", SC_MAX_ROTATIONS);
+        for (int i = 0; i < n; i++)
+            if (parse_rotation(c, config_setting_get_elem(m, (unsigned)i), &o->rot[i]))
+                return -1;
+        o->nrot = (uint32_t)n;
+    }
+    int bad;
+    const config_setting_t *spin = group_member(c, g, "spin", "object", &bad);
+    if (bad)
+        return -1;
+    if (spin) {
+        static const char *const keys[] = {"axis", "degrees", NULL};
+        const range deg = {-360.0, 360.0, 0, 0};
+        o->spin = 1;
+        o->spin_axis[1] = 1.0f;
+        if (check_keys(c, spin, keys, "spin") || need(c, spin, "degrees", "spin") ||
+            get_vec(c, spin, "axis", 3, ANY, o->spin_axis) ||
+            get_float(c, spin, "degrees", deg, &o->spin_degrees))
+            return -1;
+        if (!nonzero3(o->spin_axis))
+            return fail(c, config_setting_get_member(spin, "axis"), "spin axis must be non-zero");
+    }
+    return 0;
+}
+
+static int is_sdk(uint32_t tci)
+{
+    return tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+}
+
+static int parse_d3d(ctx *c, const config_setting_t *g, sc_object *o, const char *what)
+{
+    static const char *const keys[] = {"tci",  "local_viewer",    "normalize_normals",
+                                       "ttff", "projected",       "blend",
+                                       "bend", "passthru_source", NULL};
+    sc_texgen *t = &o->tg;
+    const sc_mesh_desc *mesh = &c->s->meshes[o->mesh];
+    char where[SC_NAME_MAX + 48];
+    snprintf(where, sizeof where, "the d3d settings of %s", what);
+    if (check_keys(c, g, keys, where) || get_enum(c, g, "tci", "tci", tci_names, &t->tci) ||
+        get_bool(c, g, "local_viewer", &t->local_viewer) ||
+        get_bool(c, g, "normalize_normals", &t->normalize_normals))
+        return -1;
+
+    const config_setting_t *ttff = config_setting_get_member(g, "ttff");
+    if (ttff) {
+        if (config_setting_type(ttff) == CONFIG_TYPE_STRING) {
+            if (strcmp(config_setting_get_string(ttff), "disable") != 0)
+                return fail(c, ttff, "unknown ttff '%s' (expected 1..4 or \"disable\")",
+                            config_setting_get_string(ttff));
+            t->ttff = TG_TTFF_DISABLE;
+        } else if (int_of(c, ttff, "ttff", 1, 4, &t->ttff)) {
+            return -1;
+        }
+    }
+    int projected = 0;
+    if (get_bool(c, g, "projected", &projected))
+        return -1;
+    if (projected) {
+        if (t->ttff < 2)
+            return fail(c, config_setting_get_member(g, "projected"),
+                        "projected needs ttff 2..4 (ttff is %s)",
+                        t->ttff == TG_TTFF_DISABLE ? "\"disable\"" : "1");
+        t->ttff |= TG_TTFF_PROJECTED;
+    }
+    if (is_sdk(t->tci) && t->ttff != TG_TTFF_DISABLE)
+        return fail(c, ttff ? ttff : g,
+                    "tci %s ignores the texture transform: ttff must be \"disable\"",
+                    sc_tci_name(t->tci));
+
+    const config_setting_t *blend = config_setting_get_member(g, "blend");
+    if (blend) {
+        if (int_of(c, blend, "blend", 0, 3, &t->vertex_blend))
+            return -1;
+        if (t->vertex_blend > 0) {
+            if (mesh->kind != SC_MESH_CYLINDER)
+                return fail(c, blend, "blend = %u needs a skinned cylinder mesh; mesh '%s' is a %s",
+                            t->vertex_blend, mesh->name, sc_mesh_kind_name(mesh->kind));
+            if (mesh->bones < t->vertex_blend + 1)
+                return fail(c, blend, "blend = %u needs %u bones; mesh '%s' has %u",
+                            t->vertex_blend, t->vertex_blend + 1, mesh->name, mesh->bones);
+            if (is_sdk(t->tci))
+                return fail(c, blend, "tci %s ignores vertex blending: blend must be 0",
+                            sc_tci_name(t->tci));
+        }
+    }
+    int bad;
+    const config_setting_t *bend = group_member(c, g, "bend", what, &bad);
+    if (bad)
+        return -1;
+    if (bend) {
+        static const char *const bkeys[] = {"amplitude", "period", NULL};
+        const range amp = {-180.0, 180.0, 0, 0};
+        if (t->vertex_blend == 0)
+            return fail(c, bend, "bend needs blend >= 1");
+        t->bend_period = 60;
+        if (check_keys(c, bend, bkeys, "bend") || need(c, bend, "amplitude", "bend") ||
+            get_float(c, bend, "amplitude", amp, &t->bend_amplitude) ||
+            get_uint(c, bend, "period", 1, 1000000, &t->bend_period))
+            return -1;
+    }
+    const config_setting_t *ps = config_setting_get_member(g, "passthru_source");
+    if (ps) {
+        uint32_t v;
+        if (enum_of(c, ps, "passthru_source", passthru_names, &v))
+            return -1;
+        if (t->tci != TG_TCI_PASSTHRU)
+            return fail(c, ps, "passthru_source needs tci passthru (tci is %s)",
+                        sc_tci_name(t->tci));
+        t->passthru = (sc_passthru_source)v;
+    }
+    return 0;
+}
+
+static int parse_gl(ctx *c, const config_setting_t *g, sc_object *o, const char *what)
+{
+    static const char *const keys[] = {"s", "t", "r", "q", "planes", "normalize", "rescale_normal",
+                                       NULL};
+    static const char *const coord[4] = {"s", "t", "r", "q"};
+    static const char *const pkeys[] = {"s", "t", "r", "q", NULL};
+    sc_texgen *t = &o->tg;
+    char where[SC_NAME_MAX + 48];
+    snprintf(where, sizeof where, "the gl settings of %s", what);
+    if (check_keys(c, g, keys, where) || get_bool(c, g, "normalize", &t->gl_normalize) ||
+        get_bool(c, g, "rescale_normal", &t->gl_rescale_normal))
+        return -1;
+    for (int i = 0; i < 4; i++) {
+        const config_setting_t *m = config_setting_get_member(g, coord[i]);
+        if (!m)
+            continue;
+        if (enum_of(c, m, "gl texgen mode", gl_mode_names, &t->gl_texgen[i]))
+            return -1;
+        if (t->gl_texgen[i] == TG_GL_SPHERE_MAP && i >= 2)
+            return fail(c, m, "sphere_map is only valid for s and t, not %s", coord[i]);
+        if ((t->gl_texgen[i] == TG_GL_NORMAL_MAP || t->gl_texgen[i] == TG_GL_REFLECTION_MAP) &&
+            i == 3)
+            return fail(c, m, "%s is only valid for s, t and r, not q",
+                        sc_gl_mode_name(t->gl_texgen[i]));
+    }
+    int bad;
+    const config_setting_t *planes = group_member(c, g, "planes", what, &bad);
+    if (bad)
+        return -1;
+    if (planes) {
+        if (check_keys(c, planes, pkeys, "planes"))
+            return -1;
+        for (int i = 0; i < 4; i++) {
+            const config_setting_t *m = config_setting_get_member(planes, coord[i]);
+            if (!m)
+                continue;
+            if (t->gl_texgen[i] != TG_GL_EYE_LINEAR && t->gl_texgen[i] != TG_GL_OBJECT_LINEAR)
+                return fail(c, m,
+                            "plane for %s has no effect: %s is %s, not eye_linear or "
+                            "object_linear",
+                            coord[i], coord[i], sc_gl_mode_name(t->gl_texgen[i]));
+            if (vec_of(c, m, coord[i], 4, ANY, t->plane[i]))
+                return -1;
+        }
+    }
+    return 0;
+}
+
+static int parse_policies(ctx *c, const config_setting_t *g, sc_object *o)
+{
+    static const char *const keys[] = {"spheremap", "nonlocal", "count1",    "blend_normal",
+                                       "singular",  "position", "projected", NULL};
+    sc_texgen *t = &o->tg;
+    if (check_keys(c, g, keys, "policies"))
+        return -1;
+    if (t->api == TG_API_GL) {
+        int n = config_setting_length(g);
+        for (int i = 0; i < n; i++) {
+            const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
+            if (strcmp(config_setting_name(m), "singular") != 0)
+                return fail(c, m, "policy '%s' does not apply to gl objects (only singular does)",
+                            config_setting_name(m));
+        }
+    }
+    uint32_t v[7] = {t->spheremap, t->nonlocal, t->count1,   t->blend_normal,
+                     t->singular,  t->position, t->projected};
+    if (get_enum(c, g, "spheremap", "spheremap policy", spheremap_names, &v[0]) ||
+        get_enum(c, g, "nonlocal", "nonlocal policy", nonlocal_names, &v[1]) ||
+        get_enum(c, g, "count1", "count1 policy", count1_names, &v[2]) ||
+        get_enum(c, g, "blend_normal", "blend_normal policy", blend_normal_names, &v[3]) ||
+        get_enum(c, g, "singular", "singular policy", singular_names, &v[4]) ||
+        get_enum(c, g, "position", "position policy", position_names, &v[5]) ||
+        get_enum(c, g, "projected", "projected policy", projected_names, &v[6]))
+        return -1;
+    t->spheremap = (tg_spheremap_policy)v[0];
+    t->nonlocal = (tg_nonlocal_policy)v[1];
+    t->count1 = (tg_count1_policy)v[2];
+    t->blend_normal = (tg_blend_normal_policy)v[3];
+    t->singular = (tg_singular_policy)v[4];
+    t->position = (tg_position_policy)v[5];
+    t->projected = (tg_projected_policy)v[6];
+    return 0;
+}
+
+static int parse_texop(ctx *c, const config_setting_t *e, sc_texop *op)
+{
+    static const char *const article_keys[] = {"op", "local_to_eye", "bias42", NULL};
+    static const char *const trim_keys[] = {"op", "factor", NULL};
+    static const char *const tile_keys[] = {"op", "cols", "rows", "index", NULL};
+    static const char *const ellipse_keys[] = {"op", "sx", "sy", NULL};
+    static const char *const matrix_keys[] = {"op", "m", NULL};
+    static const char *const bare_keys[] = {"op", NULL};
+    uint32_t kind;
+    op->line = config_setting_source_line(e);
+    if (config_setting_type(e) == CONFIG_TYPE_STRING) {
+        if (enum_of(c, e, "texture op", texop_names, &kind))
+            return -1;
+        op->kind = (sc_texop_kind)kind;
+        if (op->kind == SC_TEXOP_IDENTITY)
+            return 0;
+        if (op->kind == SC_TEXOP_ARTICLE) {
+            op->article.world_view = 1;
+            op->article.bias42 = 0.5f;
+            return 0;
+        }
+        return fail(c, e, "texture op '%s' needs parameters: write { op = \"%s\"; ... }",
+                    sc_texop_name(op->kind), sc_texop_name(op->kind));
+    }
+    if (config_setting_type(e) != CONFIG_TYPE_GROUP)
+        return fail(c, e, "a texture op must be a string or a group { op = ...; ... }");
+    if (need(c, e, "op", "texture op") || get_enum(c, e, "op", "texture op", texop_names, &kind))
+        return -1;
+    op->kind = (sc_texop_kind)kind;
+    switch (op->kind) {
+    case SC_TEXOP_IDENTITY:
+        return check_keys(c, e, bare_keys, "identity op");
+    case SC_TEXOP_ARTICLE: {
+        op->article.world_view = 1;
+        op->article.bias42 = 0.5f;
+        const range bias = {-1.0, 1.0, 0, 0};
+        if (check_keys(c, e, article_keys, "article op") ||
+            get_float(c, e, "bias42", bias, &op->article.bias42))
+            return -1;
+        const config_setting_t *m = config_setting_get_member(e, "local_to_eye");
+        if (m && config_setting_type(m) == CONFIG_TYPE_STRING) {
+            if (strcmp(config_setting_get_string(m), "world_view") != 0)
+                return fail(c, m, "local_to_eye: expected \"world_view\" or 16 numbers");
+        } else if (m) {
+            if (vec_of(c, m, "local_to_eye", 16, ANY, op->article.local_to_eye))
+                return -1;
+            op->article.world_view = 0;
+        }
+        return 0;
+    }
+    case SC_TEXOP_TRIM: {
+        const range f = {0.0, 1.0, 1, 0};
+        if (check_keys(c, e, trim_keys, "trim op") || need(c, e, "factor", "trim op"))
+            return -1;
+        return get_float(c, e, "factor", f, &op->trim.factor);
+    }
+    case SC_TEXOP_TILE: {
+        if (check_keys(c, e, tile_keys, "tile op") || need(c, e, "cols", "tile op") ||
+            need(c, e, "rows", "tile op") || need(c, e, "index", "tile op") ||
+            get_uint(c, e, "cols", 1, 64, &op->tile.cols) ||
+            get_uint(c, e, "rows", 1, 64, &op->tile.rows) ||
+            get_uint(c, e, "index", 0, (long long)op->tile.cols * op->tile.rows - 1,
+                     &op->tile.index))
+            return -1;
+        return 0;
+    }
+    case SC_TEXOP_ELLIPSE: {
+        const range f = {0.0, 64.0, 1, 0};
+        op->ellipse.sx = op->ellipse.sy = 1.0f;
+        if (check_keys(c, e, ellipse_keys, "ellipse op") ||
+            get_float(c, e, "sx", f, &op->ellipse.sx) || get_float(c, e, "sy", f, &op->ellipse.sy))
+            return -1;
+        return 0;
+    }
+    case SC_TEXOP_MATRIX:
+        if (check_keys(c, e, matrix_keys, "matrix op") || need(c, e, "m", "matrix op") ||
+            get_vec(c, e, "m", 16, ANY, op->matrix.m))
+            return -1;
+        return 0;
+    }
+    return 0;
+}
+
+static void texgen_defaults(sc_texgen *t, tg_api api, tg_tier tier)
+{
+    memset(t, 0, sizeof *t);
+    t->api = api;
+    t->tci = TG_TCI_PASSTHRU;
+    t->local_viewer = 1;
+    t->ttff = TG_TTFF_DISABLE;
+    t->plane[0][0] = 1.0f; /* GL initial planes: S = (1,0,0,0), T = (0,1,0,0), R = Q = 0 */
+    t->plane[1][1] = 1.0f;
+    t->singular = api == TG_API_GL ? TG_SINGULAR_IDENTITY : TG_SINGULAR_PLAIN_3X3;
+    t->tier = tier;
+}
+
+static uint32_t one_row_of(const sc_texgen *t)
+{
+    if (t->api != TG_API_D3D)
+        return 3;
+    if (t->tci == TG_TCI_PASSTHRU && t->passthru == SC_PASSTHRU_UV)
+        return 2;
+    if (t->tci == TG_TCI_SPHEREMAP && t->spheremap == TG_SPHEREMAP_LH_MIRROR)
+        return 2;
+    return 3;
+}
+
+static int parse_object(ctx *c, const config_setting_t *g, sc_object *o, uint32_t index)
+{
+    static const char *const keys[] = {
+        "name", "mesh",     "api",  "translate", "rotate",    "scale",    "spin",   "d3d",
+        "gl",   "policies", "tier", "texture",   "placement", "geometry", "hidden", NULL};
+    sc_scene *s = c->s;
+    if (config_setting_type(g) != CONFIG_TYPE_GROUP)
+        return fail(c, g, "an object must be a group { name = ...; mesh = ...; api = ...; }");
+    o->line = config_setting_source_line(g);
+    if (name_of_setting(c, g, "object", o->name))
+        return -1;
+    char what[SC_NAME_MAX + 16];
+    snprintf(what, sizeof what, "object '%s'", o->name);
+    if (check_keys(c, g, keys, what))
+        return -1;
+    for (uint32_t i = 0; i < index; i++)
+        if (strcmp(s->objects[i].name, o->name) == 0)
+            return fail(c, config_setting_get_member(g, "name"),
+                        "duplicate object name '%s' (first defined at line %u)", o->name,
+                        s->objects[i].line);
+
+    if (need(c, g, "mesh", what) || need(c, g, "api", what))
+        return -1;
+    char mesh[SC_NAME_MAX];
+    const config_setting_t *m = config_setting_get_member(g, "mesh");
+    if (str_of(c, m, "mesh", mesh, sizeof mesh))
+        return -1;
+    int mi = sc_scene_find_mesh(s, mesh);
+    if (mi < 0)
+        return fail(c, m, "%s: unknown mesh '%s'", what, mesh);
+    o->mesh = (uint32_t)mi;
+
+    uint32_t api, tier = s->tier;
+    if (get_enum(c, g, "api", "api", api_names, &api) ||
+        get_enum(c, g, "tier", "tier", tier_names, &tier))
+        return -1;
+    texgen_defaults(&o->tg, (tg_api)api, (tg_tier)tier);
+
+    if (parse_transform(c, g, o))
+        return -1;
+
+    int bad;
+    const config_setting_t *pol = group_member(c, g, "policies", what, &bad);
+    if (bad || (pol && parse_policies(c, pol, o)))
+        return -1;
+    const config_setting_t *d3d = group_member(c, g, "d3d", what, &bad);
+    if (bad)
+        return -1;
+    const config_setting_t *gl = group_member(c, g, "gl", what, &bad);
+    if (bad)
+        return -1;
+    if (api == TG_API_D3D) {
+        if (gl)
+            return fail(c, gl, "%s: 'gl' settings on a d3d object", what);
+        if (d3d && parse_d3d(c, d3d, o, what))
+            return -1;
+    } else {
+        if (d3d)
+            return fail(c, d3d, "%s: 'd3d' settings on a gl object", what);
+        if (gl && parse_gl(c, gl, o, what))
+            return -1;
+    }
+
+    const config_setting_t *tex;
+    if (list_member(c, g, "texture", SC_MAX_TEXOPS, "texture ops", &tex))
+        return -1;
+    if (tex) {
+        o->texture_line = config_setting_source_line(tex);
+        int n = config_setting_length(tex);
+        for (int i = 0; i < n; i++)
+            if (parse_texop(c, config_setting_get_elem(tex, (unsigned)i), &o->texops[i]))
+                return -1;
+        o->ntexops = (uint32_t)n;
+        if (n > 0 && api == TG_API_D3D && o->tg.ttff == TG_TTFF_DISABLE)
+            return fail(c, tex,
+                        "%s: the texture matrix is not applied with ttff \"disable\" "
+                        "(set d3d.ttff = 2)%s",
+                        what, is_sdk(o->tg.tci) ? "; sdk spheremaps never apply it" : "");
+    }
+    o->tg.texmat_one_row = one_row_of(&o->tg);
+
+    uint32_t v = 0;
+    if (get_enum(c, g, "placement", "placement", placement_names, &v))
+        return -1;
+    o->placement = (sc_placement)v;
+    v = 0;
+    if (get_enum(c, g, "geometry", "geometry", geometry_names, &v))
+        return -1;
+    o->geometry = (sc_geometry)v;
+    return get_bool(c, g, "hidden", &o->hidden);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Pictures.
+ */
+
+static int object_ref(ctx *c, const config_setting_t *e, uint32_t *out)
+{
+    char name[SC_NAME_MAX];
+    if (str_of(c, e, "object name", name, sizeof name))
+        return -1;
+    int i = sc_scene_find_object(c->s, name);
+    if (i < 0)
+        return fail(c, e, "unknown object '%s'", name);
+    *out = (uint32_t)i;
+    return 0;
+}
+
+static int parse_panel(ctx *c, const config_setting_t *g, sc_panel *p)
+{
+    static const char *const keys[] = {"title", "objects", "diff", NULL};
+    if (config_setting_type(g) != CONFIG_TYPE_GROUP)
+        return fail(c, g, "a panel must be a group { title = ...; objects = [...]; }");
+    p->line = config_setting_source_line(g);
+    if (check_keys(c, g, keys, "panel") || get_string(c, g, "title", p->title, sizeof p->title))
+        return -1;
+    const config_setting_t *objs;
+    if (list_member(c, g, "objects", SC_MAX_PANEL_OBJECTS, "objects in a panel", &objs))
+        return -1;
+    if (objs) {
+        int n = config_setting_length(objs);
+        for (int i = 0; i < n; i++)
+            if (object_ref(c, config_setting_get_elem(objs, (unsigned)i), &p->objects[i]))
+                return -1;
+        p->nobjects = (uint32_t)n;
+    }
+    const config_setting_t *diff = config_setting_get_member(g, "diff");
+    if (diff) {
+        int t = config_setting_type(diff);
+        if ((t != CONFIG_TYPE_ARRAY && t != CONFIG_TYPE_LIST) || config_setting_length(diff) != 2)
+            return fail(c, diff, "diff: expected two object names [\"a\", \"b\"]");
+        for (int i = 0; i < 2; i++)
+            if (object_ref(c, config_setting_get_elem(diff, (unsigned)i), &p->diff[i]))
+                return -1;
+        const sc_object *a = &c->s->objects[p->diff[0]], *b = &c->s->objects[p->diff[1]];
+        if (p->diff[0] == p->diff[1])
+            return fail(c, diff, "diff needs two different objects ('%s' twice)", a->name);
+        if (a->mesh != b->mesh)
+            return fail(c, diff,
+                        "diff between objects on different meshes ('%s' uses '%s', '%s' uses "
+                        "'%s')",
+                        a->name, c->s->meshes[a->mesh].name, b->name, c->s->meshes[b->mesh].name);
+        p->has_diff = 1;
+    }
+    if (p->nobjects == 0 && !p->has_diff)
+        return fail(c, g, "a panel needs 'objects' or 'diff'");
+    return 0;
+}
+
+static int picture_name_ok(const char *n)
+{
+    if (!*n)
+        return 0;
+    for (; *n; n++) {
+        char ch = *n;
+        if (!((ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') ||
+              ch == '_' || ch == '-'))
+            return 0;
+    }
+    return 1;
+}
+
+static int parse_picture(ctx *c, const config_setting_t *g, sc_picture *p, uint32_t index)
+{
+    static const char *const keys[] = {"name", "frame", "size", "panels", NULL};
+    if (config_setting_type(g) != CONFIG_TYPE_GROUP)
+        return fail(c, g, "a picture must be a group { name = ...; frame = ...; panels = (...); }");
+    p->line = config_setting_source_line(g);
+    if (need(c, g, "name", "picture"))
+        return -1;
+    const config_setting_t *nm = config_setting_get_member(g, "name");
+    if (str_of(c, nm, "name", p->name, sizeof p->name))
+        return -1;
+    if (!picture_name_ok(p->name))
+        return fail(c, nm, "bad picture name '%s' (only A-Z a-z 0-9 _ - allowed: it names a file)",
+                    p->name);
+    char what[SC_NAME_MAX + 16];
+    snprintf(what, sizeof what, "picture '%s'", p->name);
+    if (check_keys(c, g, keys, what))
+        return -1;
+    for (uint32_t i = 0; i < index; i++)
+        if (strcmp(c->s->pictures[i].name, p->name) == 0)
+            return fail(c, nm, "duplicate picture name '%s' (first defined at line %u)", p->name,
+                        c->s->pictures[i].line);
+    if (get_uint(c, g, "frame", 0, (long long)c->s->camera.frames - 1, &p->frame))
+        return -1;
+    const config_setting_t *panels;
+    if (need(c, g, "panels", what) || list_member(c, g, "panels", SC_MAX_PANELS, "panels", &panels))
+        return -1;
+    int n = config_setting_length(panels);
+    if (n == 0)
+        return fail(c, panels, "%s: at least one panel is needed", what);
+    for (int i = 0; i < n; i++)
+        if (parse_panel(c, config_setting_get_elem(panels, (unsigned)i), &p->panels[i]))
+            return -1;
+    p->npanels = (uint32_t)n;
+    p->width = 320u * p->npanels;
+    p->height = 320u;
+    const config_setting_t *size = config_setting_get_member(g, "size");
+    if (size) {
+        int t = config_setting_type(size);
+        if ((t != CONFIG_TYPE_ARRAY && t != CONFIG_TYPE_LIST) || config_setting_length(size) != 2)
+            return fail(c, size, "size: expected [width, height]");
+        if (int_of(c, config_setting_get_elem(size, 0), "width", 16, 8192, &p->width) ||
+            int_of(c, config_setting_get_elem(size, 1), "height", 16, 8192, &p->height))
+            return -1;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * The file.
+ */
+
+static void free_arrays(sc_scene *s)
+{
+    free(s->meshes);
+    free(s->objects);
+    free(s->pictures);
+}
+
+static int parse_root(ctx *c, const config_setting_t *root)
+{
+    static const char *const keys[] = {"name",   "description", "tier",     "envmap_size", "camera",
+                                       "meshes", "objects",     "pictures", NULL};
+    sc_scene *s = c->s;
+    if (check_keys(c, root, keys, "the scene"))
+        return -1;
+    if (config_setting_get_member(root, "name")) {
+        if (name_of_setting(c, root, "scene", s->name))
+            return -1;
+    }
+    uint32_t tier = TG_TIER_EXACT;
+    s->envmap_size = 256;
+    if (get_string(c, root, "description", s->description, sizeof s->description) ||
+        get_enum(c, root, "tier", "tier", tier_names, &tier) ||
+        get_uint(c, root, "envmap_size", 8, 8192, &s->envmap_size))
+        return -1;
+    s->tier = (tg_tier)tier;
+
+    if (need(c, root, "camera", "scene") || need(c, root, "meshes", "scene") ||
+        need(c, root, "objects", "scene"))
+        return -1;
+    int bad;
+    const config_setting_t *cam = group_member(c, root, "camera", "scene", &bad);
+    if (bad || parse_camera(c, cam, &s->camera))
+        return -1;
+
+    const config_setting_t *l;
+    if (list_member(c, root, "meshes", SC_MAX_MESHES, "meshes", &l))
+        return -1;
+    int n = config_setting_length(l);
+    if (n == 0)
+        return fail(c, l, "at least one mesh is needed");
+    s->meshes = calloc((size_t)n, sizeof *s->meshes);
+    if (!s->meshes)
+        return fail(c, l, "out of memory");
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *g = config_setting_get_elem(l, (unsigned)i);
+        if (parse_mesh(c, g, &s->meshes[i]))
+            return -1;
+        for (int j = 0; j < i; j++)
+            if (strcmp(s->meshes[j].name, s->meshes[i].name) == 0)
+                return fail(c, config_setting_get_member(g, "name"),
+                            "duplicate mesh name '%s' (first defined at line %u)",
+                            s->meshes[i].name, s->meshes[j].line);
+        s->nmeshes = (uint32_t)i + 1;
+    }
+
+    if (list_member(c, root, "objects", SC_MAX_OBJECTS, "objects", &l))
+        return -1;
+    n = config_setting_length(l);
+    if (n == 0)
+        return fail(c, l, "at least one object is needed");
+    s->objects = calloc((size_t)n, sizeof *s->objects);
+    if (!s->objects)
+        return fail(c, l, "out of memory");
+    for (int i = 0; i < n; i++) {
+        if (parse_object(c, config_setting_get_elem(l, (unsigned)i), &s->objects[i], (uint32_t)i))
+            return -1;
+        s->nobjects = (uint32_t)i + 1;
+    }
+
+    if (list_member(c, root, "pictures", SC_MAX_PICTURES, "pictures", &l))
+        return -1;
+    n = l ? config_setting_length(l) : 0;
+    if (n > 0) {
+        s->pictures = calloc((size_t)n, sizeof *s->pictures);
+        if (!s->pictures)
+            return fail(c, l, "out of memory");
+    }
+    for (int i = 0; i < n; i++) {
+        if (parse_picture(c, config_setting_get_elem(l, (unsigned)i), &s->pictures[i], (uint32_t)i))
+            return -1;
+        s->npictures = (uint32_t)i + 1;
+    }
+    return 0;
+}
+
+static void set_err(char *err, size_t errlen, const char *fmt, ...)
+{
+    if (!err || !errlen)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+int sc_scene_load(const char *path, sc_scene *out, char *err, size_t errlen)
+{
+    if (err && errlen)
+        err[0] = 0;
+    if (out)
+        memset(out, 0, sizeof *out);
+    if (!path || !out) {
+        set_err(err, errlen, "%s:0: no path or no output", path ? path : "(null)");
+        return -1;
+    }
+    if (strlen(path) >= SC_PATH_MAX) {
+        set_err(err, errlen, "%s:0: path too long", path);
+        return -1;
+    }
+    sc_scene *s = calloc(1, sizeof *s);
+    if (!s) {
+        set_err(err, errlen, "%s:0: out of memory", path);
+        return -1;
+    }
+    memcpy(s->path, path, strlen(path) + 1);
+    const char *slash = strrchr(path, '/');
+    if (slash == path)
+        memcpy(s->dir, "/", 2);
+    else if (slash) {
+        memcpy(s->dir, path, (size_t)(slash - path));
+        s->dir[slash - path] = 0;
+    } else
+        memcpy(s->dir, ".", 2);
+    /* default name: the file name without directory and extension */
+    const char *base = slash ? slash + 1 : path;
+    size_t bl = strcspn(base, ".");
+    if (bl >= SC_NAME_MAX)
+        bl = SC_NAME_MAX - 1;
+    memcpy(s->name, base, bl);
+    s->name[bl] = 0;
+
+    config_t cf;
+    config_init(&cf);
+    config_set_include_dir(&cf, s->dir);
+    errno = 0;
+    if (!config_read_file(&cf, path)) {
+        int e = errno;
+        if (config_error_type(&cf) == CONFIG_ERR_FILE_IO) {
+            set_err(err, errlen, "%s:0: cannot read scene file%s%s", path, e ? ": " : "",
+                    e ? strerror(e) : "");
+        } else {
+            const char *text = config_error_text(&cf);
+            const char *hint = "";
+            if (text && strstr(text, "mismatched element type"))
+                hint = " (numbers in one array must all be integers or all floats: write 1.0, "
+                       "not 1)";
+            set_err(err, errlen, "%s:%d: %s%s",
+                    config_error_file(&cf) ? config_error_file(&cf) : path, config_error_line(&cf),
+                    text ? text : "parse error", hint);
+        }
+        config_destroy(&cf);
+        free(s);
+        return -1;
+    }
+    ctx c = {path, err, errlen, s};
+    int rc = parse_root(&c, config_root_setting(&cf));
+    config_destroy(&cf);
+    if (rc) {
+        free_arrays(s);
+        free(s);
+        return -1;
+    }
+    *out = *s;
+    free(s);
+    return 0;
+}
+
+void sc_scene_free(sc_scene *s)
+{
+    if (!s)
+        return;
+    free_arrays(s);
+    memset(s, 0, sizeof *s);
+}
+
+int sc_scene_find_object(const sc_scene *s, const char *name)
+{
+    if (!s || !name)
+        return -1;
+    for (uint32_t i = 0; i < s->nobjects; i++)
+        if (strcmp(s->objects[i].name, name) == 0)
+            return (int)i;
+    return -1;
+}
+
+int sc_scene_find_mesh(const sc_scene *s, const char *name)
+{
+    if (!s || !name)
+        return -1;
+    for (uint32_t i = 0; i < s->nmeshes; i++)
+        if (strcmp(s->meshes[i].name, name) == 0)
+            return (int)i;
+    return -1;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Math: 4x4 matrices in double, row-vector convention, rounded to float at the end.
+ */
+
+static void d_identity(double m[16])
+{
+    for (int i = 0; i < 16; i++)
+        m[i] = (i % 5 == 0) ? 1.0 : 0.0;
+}
+
+/* c = a * b (apply a, then b) */
+static void d_mul(const double a[16], const double b[16], double c[16])
+{
+    double t[16];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double sum = 0.0;
+            for (int k = 0; k < 4; k++)
+                sum += a[4 * i + k] * b[4 * k + j];
+            t[4 * i + j] = sum;
+        }
+    memcpy(c, t, sizeof t);
+}
+
+static void d_to_float(const double a[16], float m[16])
+{
+    for (int i = 0; i < 16; i++)
+        m[i] = (float)a[i];
+}
+
+/* Rotation about a unit-length-after-normalization axis by deg degrees, as
+ * D3DXMatrixRotationAxis: m[4r+c] = R[c][r] with R the column-vector Rodrigues matrix. */
+static void d_rotation(const float axis[3], double deg, double m[16])
+{
+    double x = (double)axis[0], y = (double)axis[1], z = (double)axis[2];
+    double l = sqrt(x * x + y * y + z * z);
+    d_identity(m);
+    if (!(l > 0.0))
+        return;
+    x /= l;
+    y /= l;
+    z /= l;
+    double a = fmod(deg, 360.0) * (PI / 180.0);
+    double co = cos(a), si = sin(a), t = 1.0 - co;
+    m[0] = co + t * x * x;
+    m[1] = t * x * y + si * z;
+    m[2] = t * x * z - si * y;
+    m[4] = t * x * y - si * z;
+    m[5] = co + t * y * y;
+    m[6] = t * y * z + si * x;
+    m[8] = t * x * z + si * y;
+    m[9] = t * y * z - si * x;
+    m[10] = co + t * z * z;
+}
+
+void sc_scene_camera(const sc_scene *s, uint32_t frame, float eye[3], float target[3], float up[3])
+{
+    const sc_camera *cam = &s->camera;
+    uint32_t f = cam->frames ? (frame < cam->frames ? frame : cam->frames - 1) : 0;
+    if (cam->path == SC_CAMERA_ORBIT) {
+        double e[3];
+        orbit_eye(cam, f, e);
+        for (int i = 0; i < 3; i++) {
+            eye[i] = (float)e[i];
+            target[i] = cam->target[i];
+            up[i] = cam->up[i];
+        }
+        return;
+    }
+    if (cam->nkeys == 0) {
+        const float dflt_eye[3] = {0.0f, 0.0f, -1.0f}, dflt_up[3] = {0.0f, 1.0f, 0.0f};
+        for (int i = 0; i < 3; i++) {
+            eye[i] = dflt_eye[i];
+            target[i] = 0.0f;
+            up[i] = dflt_up[i];
+        }
+        return;
+    }
+    const sc_camera_key *a = &cam->keys[0], *b = a;
+    double t = 0.0;
+    if (f >= cam->keys[cam->nkeys - 1].frame) {
+        a = b = &cam->keys[cam->nkeys - 1];
+    } else if (f > cam->keys[0].frame) {
+        uint32_t k = 0;
+        while (k + 1 < cam->nkeys && cam->keys[k + 1].frame <= f)
+            k++;
+        a = &cam->keys[k];
+        b = &cam->keys[k + 1];
+        t = (double)(f - a->frame) / (double)(b->frame - a->frame);
+    }
+    for (int i = 0; i < 3; i++) {
+        eye[i] = (float)((double)a->eye[i] + ((double)b->eye[i] - (double)a->eye[i]) * t);
+        target[i] =
+            (float)((double)a->target[i] + ((double)b->target[i] - (double)a->target[i]) * t);
+        up[i] = (float)((double)a->up[i] + ((double)b->up[i] - (double)a->up[i]) * t);
+    }
+}
+
+static void world_d(const sc_object *o, uint32_t frame, double m[16])
+{
+    double r[16];
+    d_identity(m);
+    for (int i = 0; i < 3; i++)
+        m[5 * i] = (double)o->scale[i];
+    for (uint32_t k = 0; k < o->nrot; k++) {
+        const sc_rotation *ro = &o->rot[k];
+        if (ro->euler) {
+            static const float ax[3][3] = {
+                {1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 1.0f}};
+            for (int i = 0; i < 3; i++) {
+                d_rotation(ax[i], (double)ro->v[i], r);
+                d_mul(m, r, m);
+            }
+        } else {
+            d_rotation(ro->v, (double)ro->v[3], r);
+            d_mul(m, r, m);
+        }
+    }
+    if (o->spin) {
+        double deg = fmod((double)o->spin_degrees * (double)frame, 360.0);
+        d_rotation(o->spin_axis, deg, r);
+        d_mul(m, r, m);
+    }
+    d_identity(r);
+    r[12] = (double)o->translate[0];
+    r[13] = (double)o->translate[1];
+    r[14] = (double)o->translate[2];
+    d_mul(m, r, m);
+}
+
+void sc_scene_world(const sc_scene *s, const sc_object *o, uint32_t frame, float m[16])
+{
+    (void)s;
+    double d[16];
+    world_d(o, frame, d);
+    d_to_float(d, m);
+}
+
+static void bones_d(const sc_scene *s, const sc_object *o, uint32_t frame, double b[4][16])
+{
+    for (int k = 0; k < 4; k++)
+        d_identity(b[k]);
+    uint32_t blend = o->tg.api == TG_API_D3D ? o->tg.vertex_blend : 0;
+    if (blend == 0 || o->tg.bend_period == 0 || !s || o->mesh >= s->nmeshes)
+        return;
+    const sc_mesh_desc *me = &s->meshes[o->mesh];
+    if (me->kind != SC_MESH_CYLINDER || me->bones < 2)
+        return;
+    double phase = 2.0 * PI * (double)(frame % o->tg.bend_period) / (double)o->tg.bend_period;
+    double step = (double)o->tg.bend_amplitude * sin(phase) / (double)(me->bones - 1);
+    static const float zaxis[3] = {0.0f, 0.0f, 1.0f};
+    double r[16], t[16], joint[16];
+    d_rotation(zaxis, step, r);
+    for (uint32_t j = 1; j <= blend; j++) {
+        /* J_j = T(-p_j) * R * T(p_j), p_j = (0, height j / bones, 0) */
+        double y = (double)me->height * (double)j / (double)me->bones;
+        d_identity(t);
+        t[13] = -y;
+        d_mul(t, r, joint);
+        d_identity(t);
+        t[13] = y;
+        d_mul(joint, t, joint);
+        /* bone k (k >= j) = J_k * ... * J_j * ... * J_1: J_j goes before the joints below it */
+        for (uint32_t k = j; k <= blend; k++)
+            d_mul(joint, b[k], b[k]);
+    }
+}
+
+void sc_scene_bones(const sc_scene *s, const sc_object *o, uint32_t frame, float m[4][16])
+{
+    double b[4][16];
+    bones_d(s, o, frame, b);
+    for (int k = 0; k < 4; k++)
+        d_to_float(b[k], m[k]);
+}
+
+void sc_scene_blend_worlds(const sc_scene *s, const sc_object *o, uint32_t frame, float m[4][16])
+{
+    double b[4][16], w[16];
+    bones_d(s, o, frame, b);
+    world_d(o, frame, w);
+    for (int k = 0; k < 4; k++) {
+        d_mul(b[k], w, b[k]);
+        d_to_float(b[k], m[k]);
+    }
+}
+
+/* The 2D affine map (u, v) -> (a u + tu, b v + tv) with the translation in row one_row. */
+static void d_affine2(double a, double b, double tu, double tv, uint32_t one_row, double m[16])
+{
+    d_identity(m);
+    m[0] = a;
+    m[5] = b;
+    m[4 * one_row + 0] = tu;
+    m[4 * one_row + 1] = tv;
+}
+
+void sc_texmat_compose_ex(const sc_texop *ops, uint32_t n, uint32_t one_row, const float *wv,
+                          float m[16])
+{
+    double acc[16], x[16];
+    d_identity(acc);
+    if (one_row != 2)
+        one_row = 3;
+    for (uint32_t i = 0; i < n; i++) {
+        const sc_texop *op = &ops[i];
+        switch (op->kind) {
+        case SC_TEXOP_IDENTITY:
+            d_identity(x);
+            break;
+        case SC_TEXOP_ARTICLE: {
+            float id[16], t[16];
+            for (int k = 0; k < 16; k++)
+                id[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+            const float *l2e = op->article.world_view ? (wv ? wv : id) : op->article.local_to_eye;
+            tg_article_texture_matrix(l2e, op->article.bias42, t);
+            for (int k = 0; k < 16; k++)
+                x[k] = (double)t[k];
+            break;
+        }
+        case SC_TEXOP_TRIM: {
+            double f = (double)op->trim.factor;
+            d_affine2(f, f, 0.5 * (1.0 - f), 0.5 * (1.0 - f), one_row, x);
+            break;
+        }
+        case SC_TEXOP_TILE: {
+            double cols = (double)op->tile.cols, rows = (double)op->tile.rows;
+            double col = (double)(op->tile.index % op->tile.cols);
+            double row = (double)(op->tile.index / op->tile.cols);
+            d_affine2(1.0 / cols, 1.0 / rows, col / cols, row / rows, one_row, x);
+            break;
+        }
+        case SC_TEXOP_ELLIPSE: {
+            double sx = (double)op->ellipse.sx, sy = (double)op->ellipse.sy;
+            d_affine2(sx, sy, 0.5 * (1.0 - sx), 0.5 * (1.0 - sy), one_row, x);
+            break;
+        }
+        case SC_TEXOP_MATRIX:
+            for (int k = 0; k < 16; k++)
+                x[k] = (double)op->matrix.m[k];
+            break;
+        default:
+            d_identity(x);
+            break;
+        }
+        if (i == 0)
+            memcpy(acc, x, sizeof acc); /* a single op is passed on exactly (signed zeros too) */
+        else
+            d_mul(acc, x, acc);
+    }
+    d_to_float(acc, m);
+}
+
+void sc_texmat_compose(const sc_texop *ops, uint32_t n, float m[16])
+{
+    sc_texmat_compose_ex(ops, n, 3, NULL, m);
+}
+
+void sc_object_texmat(const sc_object *o, const float *wv, float m[16])
+{
+    sc_texmat_compose_ex(o->texops, o->ntexops, o->tg.texmat_one_row, wv, m);
+}
+
+void sc_object_state(const sc_object *o, const float *wv, tg_state *st)
+{
+    const sc_texgen *t = &o->tg;
+    if (t->api == TG_API_GL) {
+        tg_state_init_gl(st);
+        for (int c = 0; c < 4; c++) {
+            st->gl_texgen[c] = t->gl_texgen[c];
+            if (t->gl_texgen[c] == TG_GL_EYE_LINEAR)
+                memcpy(st->eye_plane[c], t->plane[c], sizeof st->eye_plane[c]);
+            else if (t->gl_texgen[c] == TG_GL_OBJECT_LINEAR)
+                memcpy(st->object_plane[c], t->plane[c], sizeof st->object_plane[c]);
+        }
+        st->gl_normalize = t->gl_normalize;
+        st->gl_rescale_normal = t->gl_rescale_normal;
+    } else {
+        tg_state_init_d3d(st);
+        st->tci = t->tci;
+        st->local_viewer = t->local_viewer;
+        st->normalize_normals = t->normalize_normals;
+        st->ttff = t->ttff;
+        st->vertex_blend = t->vertex_blend;
+    }
+    st->spheremap = t->spheremap;
+    st->nonlocal = t->nonlocal;
+    st->count1 = t->count1;
+    st->blend_normal = t->blend_normal;
+    st->singular = t->singular;
+    st->position = t->position;
+    st->projected = t->projected;
+    st->tier = t->tier;
+    sc_object_texmat(o, wv, st->texture);
+}

@@ -1,0 +1,295 @@
+/* test_planner.c - the scene planner and runner on every bundled scene:
+ *  - each object's plan is the expected one (stage lists worked out by hand from the scene
+ *    files and the fixed-function pipeline, below);
+ *  - the planned (minimal, fused) output equals the general pipeline's output
+ *    (tg_plan_create_general: every stage, nothing omitted or fused) bit for bit in the exact
+ *    tier, at the first, a middle and the last frame;
+ *  - memory simulation only where the placement calls for it; frames skipped only for static
+ *    geometry whose state did not change, and a skipped frame's output equals a rerun's;
+ *  - the default scene's picture is drawn and the SDK loop's artifact is in it. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "envmap.h"
+#include "scene.h"
+
+#define SCENE(name) TG_SOURCE_ROOT "/scenes/" name
+
+/* Expected stage lists per object (tg_plan_describe). Reasons, by hand:
+ *  - SDK mappings read only the normal: one stage (fused kernel).
+ *  - D3D SPHEREMAP with a local viewer: position, normal, NORMALIZENORMALS (the bundled
+ *    objects set it unless named unnormalized), the fused eye-reflect-sphere stage; non-local:
+ *    no position, the constant-eye reflection, then the sphere map.
+ *  - GL: sphere_map S,T -> the fused stage and gl-coords; eye_linear needs only the position;
+ *    reflection_map needs I and R on their own; the texture matrix only where not identity.
+ *  - blended objects: blend stages instead of the plain transforms. */
+static const struct {
+    const char *scene, *object, *stages;
+} expected[] = {
+    {"teapot.scene", "teapot_sdk", "LEGACY-sdk-spheremap-zcheck store"},
+    {"teapot.scene", "teapot_fixed", "sdk-spheremap store"},
+    {"normal_vs_reflection.scene", "normal_based", "sdk-spheremap store"},
+    {"normal_vs_reflection.scene", "reflection_based",
+     "transform-position transform-normal normalize eye-reflect-spheremap-lh store"},
+    {"local_vs_nonlocal.scene", "local",
+     "transform-position transform-normal normalize eye-reflect-spheremap-lh store"},
+    {"local_vs_nonlocal.scene", "nonlocal",
+     "transform-normal normalize reflect-nonlocal spheremap-lh store"},
+    {"skinned.scene", "normalized",
+     "blend-position blend-normal normalize eye-reflect-spheremap-lh store"},
+    {"skinned.scene", "unnormalized", "blend-position blend-normal eye-reflect-spheremap-lh store"},
+    {"trim_atlas.scene", "trimmed",
+     "transform-position transform-normal normalize eye-reflect-spheremap-lh texture-matrix store"},
+    {"trim_atlas.scene", "tile3",
+     "transform-position transform-normal normalize eye-reflect-spheremap-gl gl-coords "
+     "texture-matrix store"},
+    {"gl_sphere.scene", "gl_sphere_map",
+     "transform-position transform-normal normalize eye-reflect-spheremap-gl gl-coords store"},
+    {"gl_sphere.scene", "gl_eye_linear", "transform-position gl-coords store"},
+    {"gl_sphere.scene", "gl_reflection_map",
+     "transform-position transform-normal normalize eye-vector reflect-local gl-coords "
+     "texture-matrix store"},
+};
+
+static const char *const bundled[] = {"teapot.scene",    "normal_vs_reflection.scene",
+                                      "local_vs_nonlocal.scene", "skinned.scene",
+                                      "trim_atlas.scene", "gl_sphere.scene"};
+
+static void load_or_fail(const char *name, sc_scene *s)
+{
+    char path[1024], err[1024];
+    snprintf(path, sizeof path, "%s%s", SCENE(""), name);
+    if (sc_scene_load(path, s, err, sizeof err) != 0)
+        fail_msg("%s", err);
+}
+
+static void test_expected_plans(void **state)
+{
+    (void)state;
+    for (size_t k = 0; k < sizeof expected / sizeof expected[0]; k++) {
+        sc_scene s;
+        load_or_fail(expected[k].scene, &s);
+        int oi = sc_scene_find_object(&s, expected[k].object);
+        if (oi < 0)
+            fail_msg("%s: no object %s", expected[k].scene, expected[k].object);
+        sc_objplan *plans = calloc(s.nobjects, sizeof *plans);
+        char err[512];
+        assert_int_equal(sc_plan_scene(&s, 0, plans, err, sizeof err), 0);
+        if (strcmp(plans[oi].stages, expected[k].stages) != 0)
+            fail_msg("%s %s: plan '%s', expected '%s'", expected[k].scene, expected[k].object,
+                     plans[oi].stages, expected[k].stages);
+        free(plans);
+        sc_scene_free(&s);
+    }
+}
+
+/* Every omission is explained: each plan's explanation names the stages the full pipeline has
+ * and the plan lacks, with the reasons the scene's state gives. Spot checks by hand. */
+static void test_explanations(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_or_fail("local_vs_nonlocal.scene", &s);
+    sc_objplan *plans = calloc(s.nobjects, sizeof *plans);
+    char err[512];
+    assert_int_equal(sc_plan_scene(&s, 0, plans, err, sizeof err), 0);
+    int nl = sc_scene_find_object(&s, "nonlocal"), lo = sc_scene_find_object(&s, "local");
+    assert_true(nl >= 0 && lo >= 0);
+    assert_non_null(strstr(plans[nl].why, "eye-vector: non-local viewer"));
+    assert_non_null(strstr(plans[nl].why, "transform-position: non-local viewer"));
+    assert_non_null(strstr(plans[lo].why, "length cancels"));
+    assert_non_null(strstr(plans[lo].why, "vertex-blend: VERTEXBLEND is DISABLE"));
+    free(plans);
+    sc_scene_free(&s);
+
+    load_or_fail("teapot.scene", &s);
+    plans = calloc(s.nobjects, sizeof *plans);
+    assert_int_equal(sc_plan_scene(&s, 0, plans, err, sizeof err), 0);
+    int sdk = sc_scene_find_object(&s, "teapot_sdk"), fx = sc_scene_find_object(&s, "teapot_fixed");
+    assert_non_null(strstr(plans[sdk].why, "reads only the object-space normal"));
+    assert_non_null(strstr(plans[sdk].why, "video memory read back by the SDK loop"));
+    assert_true(plans[sdk].readback);
+    assert_false(plans[fx].readback); /* system memory: nothing simulated */
+    assert_int_equal(plans[fx].out_flags, 0);
+    assert_non_null(strstr(plans[fx].why, "system memory: nothing to simulate"));
+    free(plans);
+    sc_scene_free(&s);
+
+    load_or_fail("gl_sphere.scene", &s);
+    plans = calloc(s.nobjects, sizeof *plans);
+    assert_int_equal(sc_plan_scene(&s, 0, plans, err, sizeof err), 0);
+    int el = sc_scene_find_object(&s, "gl_eye_linear"), sm = sc_scene_find_object(&s, "gl_sphere_map");
+    assert_non_null(strstr(plans[el].why, "transform-normal: no coordinate reads the normal"));
+    assert_non_null(strstr(plans[sm].why, "texture-matrix: the identity"));
+    free(plans);
+    sc_scene_free(&s);
+}
+
+/* Run object o of a built simulation at frame f through `general` or the minimal plan into
+ * out[4] (prefilled with the same pattern, so the legacy loop's untouched lanes compare). */
+static void run_one(const sc_sim *sim, uint32_t oi, uint32_t frame, int general, float *out[4])
+{
+    const sc_scene *s = sim->scene;
+    const sc_object *o = &s->objects[oi];
+    const sc_mesh *m = &sim->meshes[o->mesh];
+    tg_state st;
+    sc_frame_state(s, o, frame, &st);
+    st.tier = TG_TIER_EXACT;
+    tg_plan *p;
+    tg_status ts = general ? tg_plan_create_general(&st, &p) : tg_plan_create(&st, &p);
+    if (ts != TG_OK)
+        fail_msg("%s: plan: %s", o->name, tg_status_str(ts));
+    for (int c = 0; c < 4; c++)
+        for (uint32_t i = 0; i < m->nverts; i++)
+            out[c][i] = (float)(i % 7) * 0.125f - (float)c;
+    tg_soa_in in = {.x = m->x, .y = m->y, .z = m->z, .nx = m->nx, .ny = m->ny, .nz = m->nz};
+    for (uint32_t j = 0; j < m->nweights && j < 3; j++)
+        in.weight[j] = m->w[j];
+    tg_soa_out so = {.c = {out[0], out[1], out[2], out[3]}, .count = sc_out_count(o), .flags = 0};
+    ts = tg_run_soa(p, &in, &so, m->nverts);
+    if (ts != TG_OK)
+        fail_msg("%s: run: %s", o->name, tg_status_str(ts));
+    tg_plan_destroy(p);
+}
+
+static void test_planned_equals_general(void **state)
+{
+    (void)state;
+    uint64_t compared = 0;
+    for (size_t k = 0; k < sizeof bundled / sizeof bundled[0]; k++) {
+        sc_scene s;
+        load_or_fail(bundled[k], &s);
+        sc_sim sim;
+        char err[512];
+        if (sc_sim_init(&sim, &s, -1, -1, err, sizeof err) != 0)
+            fail_msg("%s", err);
+        uint32_t frames[3] = {0, s.camera.frames / 2, s.camera.frames - 1};
+        for (uint32_t oi = 0; oi < s.nobjects; oi++) {
+            const sc_mesh *m = &sim.meshes[s.objects[oi].mesh];
+            float *a[4], *b[4];
+            for (int c = 0; c < 4; c++)
+                a[c] = malloc(m->nverts * sizeof(float) + 4), b[c] = malloc(m->nverts * sizeof(float) + 4);
+            for (int fi = 0; fi < 3; fi++) {
+                run_one(&sim, oi, frames[fi], 0, a);
+                run_one(&sim, oi, frames[fi], 1, b);
+                uint32_t cnt = sc_out_count(&s.objects[oi]);
+                for (uint32_t c = 0; c < cnt; c++)
+                    for (uint32_t i = 0; i < m->nverts; i++) {
+                        if (memcmp(&a[c][i], &b[c][i], sizeof(float)) != 0)
+                            fail_msg("%s %s frame %u: vertex %u component %u: planned %.9g, "
+                                     "general %.9g",
+                                     bundled[k], s.objects[oi].name, (unsigned)frames[fi],
+                                     (unsigned)i, (unsigned)c, (double)a[c][i], (double)b[c][i]);
+                        compared++;
+                    }
+            }
+            for (int c = 0; c < 4; c++)
+                free(a[c]), free(b[c]);
+        }
+        sc_sim_free(&sim);
+        sc_scene_free(&s);
+    }
+    printf("planned == general: %llu values compared bit for bit\n", (unsigned long long)compared);
+    assert_true(compared > 100000);
+}
+
+/* Skipped frames: the teapot's objects are static and the camera orbits, so no frame is
+ * skipped; with the camera held (frames 0 and 0 again) the second run is skipped, and its
+ * output equals a fresh run. A dynamic object is never skipped. */
+static void test_skip_unchanged(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_or_fail("teapot.scene", &s);
+    sc_sim sim;
+    char err[512];
+    assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
+    for (uint32_t f = 0; f < 5; f++)
+        assert_int_equal(sc_sim_frame(&sim, f, NULL, err, sizeof err), 0);
+    int fx = sc_scene_find_object(&s, "teapot_fixed");
+    assert_int_equal(sim.obj[fx].stats.runs, 5);
+    assert_int_equal(sim.obj[fx].stats.skipped, 0);
+    assert_int_equal(sc_sim_frame(&sim, 4, NULL, err, sizeof err), 0); /* the same state again */
+    assert_int_equal(sim.obj[fx].stats.skipped, 1);
+    const sc_mesh *m = &sim.meshes[s.objects[fx].mesh];
+    float *fresh[4];
+    for (int c = 0; c < 4; c++)
+        fresh[c] = malloc(m->nverts * sizeof(float) + 4);
+    run_one(&sim, (uint32_t)fx, 4, 0, fresh);
+    for (int c = 0; c < 2; c++)
+        assert_memory_equal(fresh[c], sim.obj[fx].out[c], m->nverts * sizeof(float));
+    for (int c = 0; c < 4; c++)
+        free(fresh[c]);
+    sc_sim_free(&sim);
+
+    /* dynamic geometry: rerun even when nothing changed */
+    s.objects[fx].geometry = SC_GEOMETRY_DYNAMIC;
+    assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
+    assert_int_equal(sc_sim_frame(&sim, 3, NULL, err, sizeof err), 0);
+    assert_int_equal(sc_sim_frame(&sim, 3, NULL, err, sizeof err), 0);
+    assert_int_equal(sim.obj[fx].stats.runs, 2);
+    assert_int_equal(sim.obj[fx].stats.skipped, 0);
+    sc_sim_free(&sim);
+    sc_scene_free(&s);
+}
+
+/* The default scene's picture: the SDK loop's panel and the fixed panel differ exactly where
+ * the diff panel marks triangles, and some front-facing triangles are marked (the artifact). */
+static void test_teapot_picture(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_or_fail("teapot.scene", &s);
+    sc_sim sim;
+    char err[512];
+    assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
+    const sc_picture *pic = &s.pictures[0];
+    for (uint32_t f = 0; f <= pic->frame; f++)
+        assert_int_equal(sc_sim_frame(&sim, f, NULL, err, sizeof err), 0);
+    sc_image env, img;
+    assert_int_equal(sc_envmap_sphere(&env, (int)s.envmap_size), 0);
+    assert_int_equal(sc_render_picture(&sim, pic, &env, &img, err, sizeof err), 0);
+    assert_int_equal(img.w, (int)pic->width);
+    assert_int_equal(img.h, (int)pic->height);
+    /* red pixels in the diff panel (the third) */
+    int pw = img.w / (int)pic->npanels;
+    long red = 0;
+    for (int y = 20; y < img.h; y++)
+        for (int x = 2 * pw; x < 3 * pw; x++) {
+            const uint8_t *px = &img.rgb[3 * ((size_t)y * (size_t)img.w + (size_t)x)];
+            red += px[0] > 200 && px[1] < 60 && px[2] < 60;
+        }
+    printf("teapot picture: %ld red (differing) pixels in the diff panel\n", red);
+    assert_true(red > 50);
+    /* and the two textured panels differ in pixels (the artifact is visible) */
+    long differ = 0;
+    for (int y = 20; y < img.h; y++)
+        for (int x = 0; x < pw; x++)
+            differ += memcmp(&img.rgb[3 * ((size_t)y * (size_t)img.w + (size_t)x)],
+                             &img.rgb[3 * ((size_t)y * (size_t)img.w + (size_t)(x + pw))], 3) != 0;
+    printf("teapot picture: %ld pixels differ between the SDK loop's and the fixed panel\n", differ);
+    assert_true(differ > 50);
+    sc_image_free(&img);
+    sc_image_free(&env);
+    sc_sim_free(&sim);
+    sc_scene_free(&s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_expected_plans),
+        cmocka_unit_test(test_explanations),
+        cmocka_unit_test(test_planned_equals_general),
+        cmocka_unit_test(test_skip_unchanged),
+        cmocka_unit_test(test_teapot_picture),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,691 @@
+/* test_scenefile.c - scene files: the bundled scenes load (and every object's state makes a
+ * texgen plan), a few teapot.scene fields against the file, the camera path, world and bone
+ * matrices and the texture-matrix operations against hand-worked values, and every malformed
+ * fixture in tests/scene/bad/ fails with exactly "<path>:<line>: ..." as its first line
+ * ("# expect: LINE: REASON") says. */
+#include <dirent.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "scenefile.h"
+
+#ifndef TG_SOURCE_ROOT
+#error "TG_SOURCE_ROOT must be defined by the build"
+#endif
+
+#define SCENES TG_SOURCE_ROOT "/scenes/"
+#define BAD TG_SOURCE_ROOT "/tests/scene/bad/"
+#define PI 3.14159265358979323846
+
+static const char *const bundled[] = {
+    "teapot.scene",
+    "normal_vs_reflection.scene",
+    "local_vs_nonlocal.scene",
+    "trim_atlas.scene",
+    "skinned.scene",
+    "gl_sphere.scene",
+};
+
+static void load_ok(const char *name, sc_scene *s)
+{
+    char path[1024], err[1024];
+    snprintf(path, sizeof path, "%s%s", SCENES, name);
+    int rc = sc_scene_load(path, s, err, sizeof err);
+    if (rc != 0)
+        print_error("%s\n", err);
+    assert_int_equal(rc, 0);
+    assert_string_equal(err, "");
+}
+
+static void near_(double got, double want, double tol, int line)
+{
+    if (!(fabs(got - want) <= tol))
+        fail_msg("line %d: got %.9g, want %.9g (tolerance %g)", line, got, want, tol);
+}
+/* floats are widened explicitly (-Wdouble-promotion) */
+#define assert_near(got, want, tol) near_((double)(got), (double)(want), (tol), __LINE__)
+
+/* p' = p * M for the point (x, y, z, 1) */
+static void xform(const float m[16], double x, double y, double z, double out[3])
+{
+    for (int c = 0; c < 3; c++)
+        out[c] = x * (double)m[c] + y * (double)m[4 + c] + z * (double)m[8 + c] + (double)m[12 + c];
+}
+
+static void assert_point(const float m[16], double x, double y, double z, double ex, double ey,
+                         double ez)
+{
+    double p[3];
+    xform(m, x, y, z, p);
+    assert_near(p[0], ex, 1e-5);
+    assert_near(p[1], ey, 1e-5);
+    assert_near(p[2], ez, 1e-5);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+static void test_bundled_load(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < sizeof bundled / sizeof bundled[0]; i++) {
+        sc_scene s;
+        load_ok(bundled[i], &s);
+        assert_true(s.nmeshes >= 1);
+        assert_true(s.nobjects >= 2);
+        assert_true(s.npictures >= 1);
+        /* every object's state is one texgen accepts */
+        for (uint32_t k = 0; k < s.nobjects; k++) {
+            tg_state st;
+            tg_plan *plan = NULL;
+            sc_object_state(&s.objects[k], NULL, &st);
+            tg_status rc = tg_plan_create(&st, &plan);
+            if (rc != TG_OK)
+                fail_msg("%s: object %s: %s", bundled[i], s.objects[k].name, tg_status_str(rc));
+            tg_plan_destroy(plan);
+        }
+        /* every picture frame inside the camera's frames, every diff on one mesh */
+        for (uint32_t p = 0; p < s.npictures; p++) {
+            assert_true(s.pictures[p].frame < s.camera.frames);
+            for (uint32_t q = 0; q < s.pictures[p].npanels; q++) {
+                const sc_panel *pn = &s.pictures[p].panels[q];
+                if (pn->has_diff)
+                    assert_int_equal(s.objects[pn->diff[0]].mesh, s.objects[pn->diff[1]].mesh);
+            }
+        }
+        sc_scene_free(&s);
+        assert_null(s.objects);
+        assert_int_equal(s.nobjects, 0);
+    }
+}
+
+/* Values read by hand from scenes/teapot.scene. */
+static void test_teapot_fields(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_ok("teapot.scene", &s);
+    assert_string_equal(s.name, "teapot");
+    assert_int_equal(s.tier, TG_TIER_EXACT);
+    assert_int_equal(s.envmap_size, 256);
+    assert_int_equal(s.camera.frames, 60);
+    assert_int_equal(s.camera.path, SC_CAMERA_ORBIT);
+    assert_true(s.camera.fov_y == 45.0f);
+    assert_true(s.camera.znear == 0.5f && s.camera.zfar == 50.0f);
+    assert_true(s.camera.radius == 10.0f);
+    assert_true(s.camera.elevation == 30.0f && s.camera.elevation_end == -50.0f);
+    assert_true(s.camera.azimuth_start == 0.0f && s.camera.azimuth_end == 300.0f);
+    assert_true(s.camera.target[0] == 0.2f && s.camera.target[1] == 1.5f);
+
+    assert_int_equal(s.nmeshes, 1);
+    assert_string_equal(s.meshes[0].name, "teapot");
+    assert_int_equal(s.meshes[0].kind, SC_MESH_TEAPOT);
+    assert_int_equal(s.meshes[0].level, 8);
+
+    assert_int_equal(s.nobjects, 2);
+    int a = sc_scene_find_object(&s, "teapot_sdk"), b = sc_scene_find_object(&s, "teapot_fixed");
+    assert_int_equal(a, 0);
+    assert_int_equal(b, 1);
+    assert_int_equal(sc_scene_find_object(&s, "teapot"), -1);
+    const sc_object *o = &s.objects[a], *f = &s.objects[b];
+    assert_int_equal(o->tg.api, TG_API_D3D);
+    assert_int_equal(o->tg.tci, TG_TCI_LEGACY_SDK_SPHEREMAP);
+    assert_int_equal(o->placement, SC_PLACEMENT_VIDEO);
+    assert_int_equal(o->geometry, SC_GEOMETRY_STATIC);
+    assert_int_equal(o->hidden, 0);
+    assert_int_equal(o->tg.ttff, TG_TTFF_DISABLE);
+    assert_int_equal(f->tg.tci, TG_TCI_SDK_SPHEREMAP);
+    assert_int_equal(f->placement, SC_PLACEMENT_SYSTEM);
+    assert_int_equal(f->hidden, 1);
+    assert_int_equal(o->mesh, f->mesh);
+    assert_int_equal(o->nrot, 1);
+    assert_true(o->rot[0].v[1] == 1.0f && o->rot[0].v[3] == 20.0f);
+    /* same transform: the same world matrix at every frame */
+    for (uint32_t fr = 0; fr < 60; fr += 13) {
+        float m1[16], m2[16];
+        sc_scene_world(&s, o, fr, m1);
+        sc_scene_world(&s, f, fr, m2);
+        assert_memory_equal(m1, m2, sizeof m1);
+    }
+
+    assert_int_equal(s.npictures, 1);
+    const sc_picture *p = &s.pictures[0];
+    assert_string_equal(p->name, "sdk_vs_fixed");
+    assert_int_equal(p->frame, 59);
+    assert_int_equal(p->width, 960);
+    assert_int_equal(p->height, 320);
+    assert_int_equal(p->npanels, 3);
+    assert_int_equal(p->panels[0].nobjects, 1);
+    assert_int_equal(p->panels[0].objects[0], a);
+    assert_int_equal(p->panels[1].objects[0], b);
+    assert_int_equal(p->panels[2].nobjects, 0);
+    assert_true(p->panels[2].has_diff);
+    assert_int_equal(p->panels[2].diff[0], a);
+    assert_int_equal(p->panels[2].diff[1], b);
+    assert_string_equal(p->panels[0].title, "DirectX 7 SDK loop (z-check)");
+
+    /* the picture frame looks from below: the eye is under the teapot (y < 0) */
+    float eye[3], target[3], up[3];
+    sc_scene_camera(&s, p->frame, eye, target, up);
+    assert_true(eye[1] < 0.0f);
+    sc_scene_free(&s);
+}
+
+/* Orbit of teapot.scene: target (0.2, 1.5, 0), radius 10, elevation 30 -> -50, azimuth
+ * 0 -> 300 over frames 0..59; eye = target + r (cos el sin az, sin el, -cos el cos az).
+ * Frame 0: (0.2, 1.5 + 10 * 0.5, -10 * cos 30) = (0.2, 6.5, -8.66025404).
+ * Frame 59: cos(-50) = 0.64278761, sin(-50) = -0.76604444, sin 300 = -0.86602540,
+ * cos 300 = 0.5: (0.2 - 5.56670399, 1.5 - 7.66044443, -3.21393805). */
+static void test_camera_orbit(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_ok("teapot.scene", &s);
+    float eye[3], target[3], up[3];
+    sc_scene_camera(&s, 0, eye, target, up);
+    assert_near(eye[0], 0.2, 1e-5);
+    assert_near(eye[1], 6.5, 1e-5);
+    assert_near(eye[2], -8.660254038, 1e-5);
+    assert_true(target[0] == 0.2f && target[1] == 1.5f && target[2] == 0.0f);
+    assert_true(up[0] == 0.0f && up[1] == 1.0f && up[2] == 0.0f);
+    sc_scene_camera(&s, 59, eye, target, up);
+    assert_near(eye[0], -5.366703992, 1e-5);
+    assert_near(eye[1], -6.160444431, 1e-5);
+    assert_near(eye[2], -3.213938048, 1e-5);
+    /* beyond the last frame: clamped */
+    float e2[3];
+    sc_scene_camera(&s, 1000, e2, target, up);
+    assert_memory_equal(eye, e2, sizeof eye);
+    /* the same from cos/sin in double, midway (frame 29.5 does not exist: use 30, t = 30/59) */
+    double t = 30.0 / 59.0, az = 300.0 * t * PI / 180.0, el = (30.0 - 80.0 * t) * PI / 180.0;
+    sc_scene_camera(&s, 30, eye, target, up);
+    assert_near(eye[0], 0.2 + 10.0 * cos(el) * sin(az), 1e-5);
+    assert_near(eye[1], 1.5 + 10.0 * sin(el), 1e-5);
+    assert_near(eye[2], -10.0 * cos(el) * cos(az), 1e-5);
+    sc_scene_free(&s);
+}
+
+/* Keys of local_vs_nonlocal.scene: frame 0 eye (0, 2, -4), frame 30 (3, 1, -3), frame 59
+ * (0, 3, -3.5), target the origin. Frame 15, midway: (1.5, 1.5, -3.5). Frame 45: t = 15/29,
+ * (3 - 3t, 1 + 2t, -3 - 0.5t) = (1.44827586, 2.03448276, -3.25862069). */
+static void test_camera_keys(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_ok("local_vs_nonlocal.scene", &s);
+    assert_int_equal(s.camera.path, SC_CAMERA_KEYS);
+    assert_int_equal(s.camera.nkeys, 3);
+    float eye[3], target[3], up[3];
+    sc_scene_camera(&s, 15, eye, target, up);
+    assert_near(eye[0], 1.5, 1e-6);
+    assert_near(eye[1], 1.5, 1e-6);
+    assert_near(eye[2], -3.5, 1e-6);
+    assert_true(target[0] == 0.0f && target[1] == 0.0f && target[2] == 0.0f);
+    assert_true(up[1] == 1.0f);
+    sc_scene_camera(&s, 45, eye, target, up);
+    assert_near(eye[0], 1.448275862, 1e-6);
+    assert_near(eye[1], 2.034482759, 1e-6);
+    assert_near(eye[2], -3.258620690, 1e-6);
+    /* at the keys themselves, exactly */
+    sc_scene_camera(&s, 30, eye, target, up);
+    assert_true(eye[0] == 3.0f && eye[1] == 1.0f && eye[2] == -3.0f);
+    sc_scene_camera(&s, 59, eye, target, up);
+    assert_true(eye[0] == 0.0f && eye[1] == 3.0f && eye[2] == -3.5f);
+    sc_scene_free(&s);
+}
+
+/* (u, v) through m as (u, v, 0, 1) (row 3 carries the 1) or (u, v, 1, 0) (row 2). */
+static void apply_uv(const float m[16], int one_row, double u, double v, double *ou, double *ov)
+{
+    double in[4] = {u, v, one_row == 2 ? 1.0 : 0.0, one_row == 3 ? 1.0 : 0.0};
+    double o[2] = {0.0, 0.0};
+    for (int c = 0; c < 2; c++)
+        for (int r = 0; r < 4; r++)
+            o[c] += in[r] * (double)m[4 * r + c];
+    *ou = o[0];
+    *ov = o[1];
+}
+
+static void assert_uv(const float m[16], int one_row, double u, double v, double eu, double ev)
+{
+    double ou, ov;
+    apply_uv(m, one_row, u, v, &ou, &ov);
+    if (!(fabs(ou - eu) <= 1e-6 && fabs(ov - ev) <= 1e-6))
+        fail_msg("(%g, %g) -> (%.9g, %.9g), want (%g, %g)", u, v, ou, ov, eu, ev);
+}
+
+static sc_texop trim(float f)
+{
+    sc_texop op;
+    memset(&op, 0, sizeof op);
+    op.kind = SC_TEXOP_TRIM;
+    op.trim.factor = f;
+    return op;
+}
+
+static sc_texop tile(uint32_t cols, uint32_t rows, uint32_t index)
+{
+    sc_texop op;
+    memset(&op, 0, sizeof op);
+    op.kind = SC_TEXOP_TILE;
+    op.tile.cols = cols;
+    op.tile.rows = rows;
+    op.tile.index = index;
+    return op;
+}
+
+/* trim 0.8: u' = 0.8 u + 0.1. tile 2x2 index 3 (column 1, row 1): u' = 0.5 u + 0.5. */
+static void test_texmat_ops(void **state)
+{
+    (void)state;
+    float m[16];
+    sc_texop ops[2];
+
+    ops[0] = trim(0.8f);
+    sc_texmat_compose(ops, 1, m);
+    assert_uv(m, 3, 0.0, 0.0, 0.1, 0.1);
+    assert_uv(m, 3, 1.0, 1.0, 0.9, 0.9);
+    assert_uv(m, 3, 0.5, 0.5, 0.5, 0.5);
+    assert_near(m[12], 0.1, 1e-7); /* translation in _41/_42, nothing in _31/_32 */
+    assert_near(m[13], 0.1, 1e-7);
+    assert_true(m[8] == 0.0f && m[9] == 0.0f && m[15] == 1.0f);
+
+    ops[0] = tile(2, 2, 3);
+    sc_texmat_compose(ops, 1, m);
+    assert_uv(m, 3, 0.0, 0.0, 0.5, 0.5);
+    assert_uv(m, 3, 1.0, 1.0, 1.0, 1.0);
+    assert_uv(m, 3, 0.5, 0.5, 0.75, 0.75);
+    ops[0] = tile(2, 2, 1); /* column 1, row 0 */
+    sc_texmat_compose(ops, 1, m);
+    assert_uv(m, 3, 0.0, 0.0, 0.5, 0.0);
+    assert_uv(m, 3, 1.0, 1.0, 1.0, 0.5);
+
+    /* order: trim, then tile: (0,0) -> (0.1,0.1) -> (0.55,0.55); (1,1) -> (0.9,0.9) ->
+     * (0.95,0.95); (0.5,0.5) -> (0.5,0.5) -> (0.75,0.75) */
+    ops[0] = trim(0.8f);
+    ops[1] = tile(2, 2, 3);
+    sc_texmat_compose(ops, 2, m);
+    assert_uv(m, 3, 0.0, 0.0, 0.55, 0.55);
+    assert_uv(m, 3, 1.0, 1.0, 0.95, 0.95);
+    assert_uv(m, 3, 0.5, 0.5, 0.75, 0.75);
+    /* tile, then trim: (0,0) -> (0.5,0.5) -> (0.5,0.5); (1,1) -> (1,1) -> (0.9,0.9);
+     * (0.5,0.5) -> (0.75,0.75) -> (0.7,0.7) */
+    ops[0] = tile(2, 2, 3);
+    ops[1] = trim(0.8f);
+    sc_texmat_compose(ops, 2, m);
+    assert_uv(m, 3, 0.0, 0.0, 0.5, 0.5);
+    assert_uv(m, 3, 1.0, 1.0, 0.9, 0.9);
+    assert_uv(m, 3, 0.5, 0.5, 0.7, 0.7);
+
+    /* the same with the 1 in row 2 (D3D 2D texcoords): translation in _31/_32 */
+    ops[0] = trim(0.8f);
+    ops[1] = tile(2, 2, 3);
+    sc_texmat_compose_ex(ops, 2, 2, NULL, m);
+    assert_uv(m, 2, 0.0, 0.0, 0.55, 0.55);
+    assert_uv(m, 2, 1.0, 1.0, 0.95, 0.95);
+    assert_true(m[12] == 0.0f && m[13] == 0.0f);
+    assert_near(m[8], 0.55, 1e-7);
+
+    /* no operations: identity */
+    sc_texmat_compose(ops, 0, m);
+    for (int i = 0; i < 16; i++)
+        assert_true(m[i] == ((i % 5 == 0) ? 1.0f : 0.0f));
+
+    /* ellipse (2, 0.5) about the centre: u' = 2u - 0.5, v' = 0.5v + 0.25 */
+    sc_texop e;
+    memset(&e, 0, sizeof e);
+    e.kind = SC_TEXOP_ELLIPSE;
+    e.ellipse.sx = 2.0f;
+    e.ellipse.sy = 0.5f;
+    sc_texmat_compose(&e, 1, m);
+    assert_uv(m, 3, 0.0, 0.0, -0.5, 0.25);
+    assert_uv(m, 3, 0.5, 0.5, 0.5, 0.5);
+
+    /* article: the same matrix as tg_article_texture_matrix */
+    sc_texop ar;
+    memset(&ar, 0, sizeof ar);
+    ar.kind = SC_TEXOP_ARTICLE;
+    ar.article.world_view = 1;
+    ar.article.bias42 = 0.5f;
+    float wv[16] = {0.0f, 1.0f, 0.0f, 0.0f, -1.0f, 0.0f, 0.0f, 0.0f,
+                    0.0f, 0.0f, 1.0f, 0.0f, 3.0f,  4.0f, 5.0f, 1.0f};
+    float want[16];
+    tg_article_texture_matrix(wv, 0.5f, want);
+    sc_texmat_compose_ex(&ar, 1, 3, wv, m);
+    assert_memory_equal(m, want, sizeof m);
+}
+
+/* The texture operations of trim_atlas.scene reach the matrices with the row of the 1 that
+ * the object's state implies. */
+static void test_texmat_scene(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_ok("trim_atlas.scene", &s);
+    float m[16];
+    const sc_object *o = &s.objects[sc_scene_find_object(&s, "trimmed")];
+    assert_int_equal(o->ntexops, 1);
+    assert_int_equal(o->texops[0].kind, SC_TEXOP_TRIM);
+    assert_true(o->texops[0].trim.factor == 0.8f);
+    assert_int_equal(o->tg.ttff, TG_TTFF_COUNT2);
+    assert_int_equal(o->tg.texmat_one_row, 2); /* D3D SPHEREMAP lh_mirror: (u, v, 1, 0) */
+    sc_object_texmat(o, NULL, m);
+    assert_uv(m, 2, 0.0, 0.0, 0.1, 0.1);
+    assert_uv(m, 2, 1.0, 1.0, 0.9, 0.9);
+
+    o = &s.objects[sc_scene_find_object(&s, "tile3")];
+    assert_int_equal(o->tg.api, TG_API_GL);
+    assert_int_equal(o->tg.texmat_one_row, 3); /* GL: (s, t, 0, 1) */
+    assert_int_equal(o->ntexops, 2);
+    sc_object_texmat(o, NULL, m);
+    /* trim 0.9 (u' = 0.9u + 0.05), then tile 3: (0,0) -> 0.525, (1,1) -> 0.975 */
+    assert_uv(m, 3, 0.0, 0.0, 0.525, 0.525);
+    assert_uv(m, 3, 1.0, 1.0, 0.975, 0.975);
+    o = &s.objects[sc_scene_find_object(&s, "tile2")]; /* column 0, row 1 */
+    sc_object_texmat(o, NULL, m);
+    assert_uv(m, 2, 0.0, 0.0, 0.025, 0.525);
+    sc_scene_free(&s);
+}
+
+/* World matrix: scale 1, rotate 90 degrees about z, translate (1, 2, 3). The rotation takes
+ * (1,0,0) to (0,1,0) and (0,1,0) to (-1,0,0), so (1,0,0) -> (1,3,3), (0,1,0) -> (0,2,3).
+ * With a spin of 10 degrees per frame about y, at frame 9 (90 degrees about y, which takes
+ * (1,0,0) to (0,0,-1) and (0,0,1) to (1,0,0)): (1,0,0) -> z -> (0,1,0) -> y -> (0,1,0) ->
+ * (1,3,3); (0,0,1) -> (0,0,1) -> (1,0,0) -> (2,2,3). */
+static void test_world(void **state)
+{
+    (void)state;
+    sc_object o;
+    memset(&o, 0, sizeof o);
+    o.scale[0] = o.scale[1] = o.scale[2] = 1.0f;
+    o.nrot = 1;
+    o.rot[0].v[2] = 1.0f;
+    o.rot[0].v[3] = 90.0f;
+    o.translate[0] = 1.0f;
+    o.translate[1] = 2.0f;
+    o.translate[2] = 3.0f;
+    float m[16];
+    sc_scene_world(NULL, &o, 0, m);
+    assert_point(m, 1.0, 0.0, 0.0, 1.0, 3.0, 3.0);
+    assert_point(m, 0.0, 1.0, 0.0, 0.0, 2.0, 3.0);
+    assert_point(m, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0);
+    assert_true(m[15] == 1.0f && m[3] == 0.0f && m[7] == 0.0f && m[11] == 0.0f);
+
+    o.spin = 1;
+    o.spin_axis[1] = 1.0f;
+    o.spin_degrees = 10.0f;
+    sc_scene_world(NULL, &o, 9, m);
+    assert_point(m, 1.0, 0.0, 0.0, 1.0, 3.0, 3.0);
+    assert_point(m, 0.0, 0.0, 1.0, 2.0, 2.0, 3.0);
+    sc_scene_world(NULL, &o, 0, m); /* frame 0: no spin yet */
+    assert_point(m, 0.0, 0.0, 1.0, 1.0, 2.0, 4.0);
+
+    /* scale 2 first, then euler x 90: (0,1,0) -> (0,2,0) -> (0,0,2), + translate */
+    memset(&o, 0, sizeof o);
+    o.scale[0] = o.scale[1] = o.scale[2] = 2.0f;
+    o.nrot = 1;
+    o.rot[0].euler = 1;
+    o.rot[0].v[0] = 90.0f;
+    o.translate[2] = 1.0f;
+    sc_scene_world(NULL, &o, 0, m);
+    assert_point(m, 0.0, 1.0, 0.0, 0.0, 0.0, 3.0);
+}
+
+/* Bones of skinned.scene (cylinder height 3, 4 bones, blend 3, amplitude 70, period 60): at
+ * frame 15 the bend is 70 degrees, 70/3 per joint; joints at y = 0.75, 1.5, 2.25. */
+static void test_bones(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_ok("skinned.scene", &s);
+    const sc_object *o = &s.objects[sc_scene_find_object(&s, "normalized")];
+    assert_int_equal(o->tg.vertex_blend, 3);
+    assert_true(o->tg.bend_amplitude == 70.0f);
+    assert_int_equal(o->tg.bend_period, 60);
+    assert_int_equal(s.meshes[o->mesh].bones, 4);
+    float b[4][16];
+    sc_scene_bones(&s, o, 0, b); /* sin 0 = 0: all identity */
+    for (int k = 0; k < 4; k++)
+        for (int i = 0; i < 16; i++)
+            assert_near(b[k][i], (i % 5 == 0) ? 1.0 : 0.0, 1e-7);
+    sc_scene_bones(&s, o, 15, b);
+    for (int i = 0; i < 16; i++)
+        assert_true(b[0][i] == ((i % 5 == 0) ? 1.0f : 0.0f));
+    double th = 70.0 / 3.0 * PI / 180.0;
+    /* bone 1 turns about joint 1 (0, 0.75, 0): that point stays, (0, 1.75, 0) goes to
+     * (-sin th, 0.75 + cos th, 0) */
+    assert_point(b[1], 0.0, 0.75, 0.0, 0.0, 0.75, 0.0);
+    assert_point(b[1], 0.0, 1.75, 0.0, -sin(th), 0.75 + cos(th), 0.0);
+    /* bone 3: the whole bend, 70 degrees, in its 3x3 part. The top of the axis (0, 3, 0) is
+     * the base-to-joint-1 segment (0, 0.75) unturned plus three 0.75 segments turned by th,
+     * 2 th, 3 th ((0, L) turned by a is (-L sin a, L cos a)). */
+    assert_near(b[3][0], cos(70.0 * PI / 180.0), 1e-6);
+    assert_near(b[3][1], sin(70.0 * PI / 180.0), 1e-6);
+    assert_point(b[3], 0.0, 3.0, 0.0, -0.75 * (sin(th) + sin(2 * th) + sin(3 * th)),
+                 0.75 + 0.75 * (cos(th) + cos(2 * th) + cos(3 * th)), 0.0);
+    /* bone 2 = J2 * J1: (0, 1.5, 0) (joint 2) moves only by J1: (-0.75 sin th, 0.75 + 0.75 cos th)
+     */
+    assert_point(b[2], 0.0, 1.5, 0.0, -0.75 * sin(th), 0.75 + 0.75 * cos(th), 0.0);
+    /* blend worlds = bone * world */
+    float w[16], bw[4][16];
+    sc_scene_world(&s, o, 15, w);
+    sc_scene_blend_worlds(&s, o, 15, bw);
+    assert_memory_equal(bw[0], w, sizeof w);
+    sc_scene_free(&s);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+/* "# expect: LINE: REASON" on the first line of a fixture. */
+static int read_expect(const char *path, unsigned *line, char *reason, size_t cap)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return -1;
+    char buf[512];
+    int ok = fgets(buf, sizeof buf, f) != NULL;
+    fclose(f);
+    if (!ok)
+        return -1;
+    int n = 0;
+    if (sscanf(buf, "# expect: %u: %n", line, &n) != 1 || n == 0)
+        return -1;
+    snprintf(reason, cap, "%s", buf + n);
+    reason[strcspn(reason, "\r\n")] = 0;
+    return 0;
+}
+
+static int all_zero(const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; i++)
+        if (b[i])
+            return 0;
+    return 1;
+}
+
+static void expect_failure(const char *path, unsigned line, const char *reason)
+{
+    sc_scene *s = malloc(sizeof *s);
+    assert_non_null(s);
+    memset(s, 0xAB, sizeof *s);
+    char err[1024];
+    int rc = sc_scene_load(path, s, err, sizeof err);
+    if (rc != -1)
+        fail_msg("%s: loaded, expected an error at line %u (%s)", path, line, reason);
+    char prefix[1100];
+    snprintf(prefix, sizeof prefix, "%s:%u: ", path, line);
+    if (strncmp(err, prefix, strlen(prefix)) != 0)
+        fail_msg("%s: got \"%s\", want \"%s...\"", path, err, prefix);
+    if (!strstr(err + strlen(prefix), reason))
+        fail_msg("%s: got \"%s\", want the reason to contain \"%s\"", path, err, reason);
+    if (!all_zero(s, sizeof *s))
+        fail_msg("%s: *out is not zeroed after a failed load", path);
+    sc_scene_free(s); /* safe on a zeroed scene */
+    free(s);
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+static void test_bad_fixtures(void **state)
+{
+    (void)state;
+    DIR *d = opendir(BAD);
+    assert_non_null(d);
+    char *names[256];
+    size_t n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        size_t l = strlen(e->d_name);
+        if (l > 6 && strcmp(e->d_name + l - 6, ".scene") == 0 && n < 256)
+            names[n++] = strdup(e->d_name);
+    }
+    closedir(d);
+    qsort(names, n, sizeof names[0], cmp_str);
+    assert_true(n >= 15);
+    for (size_t i = 0; i < n; i++) {
+        char path[1024], reason[512];
+        unsigned line;
+        snprintf(path, sizeof path, "%s%s", BAD, names[i]);
+        if (read_expect(path, &line, reason, sizeof reason))
+            fail_msg("%s: first line must be \"# expect: LINE: REASON\"", path);
+        expect_failure(path, line, reason);
+        free(names[i]);
+    }
+    print_message("%zu malformed fixtures rejected at the expected line\n", n);
+}
+
+static void test_missing_file(void **state)
+{
+    (void)state;
+    expect_failure(BAD "does_not_exist.scene", 0, "cannot read scene file");
+    /* err may be NULL; a NULL path fails cleanly */
+    sc_scene s;
+    assert_int_equal(sc_scene_load(BAD "does_not_exist.scene", &s, NULL, 0), -1);
+    assert_true(all_zero(&s, sizeof s));
+    char err[64];
+    assert_int_equal(sc_scene_load(NULL, &s, err, sizeof err), -1);
+    assert_true(all_zero(&s, sizeof s));
+    /* a short buffer truncates, still NUL-terminated */
+    char tiny[8];
+    assert_int_equal(sc_scene_load(BAD "syntax_error.scene", &s, tiny, sizeof tiny), -1);
+    assert_int_equal(strlen(tiny), sizeof tiny - 1);
+}
+
+static void test_free_zeroed(void **state)
+{
+    (void)state;
+    sc_scene s;
+    memset(&s, 0, sizeof s);
+    sc_scene_free(&s);
+    sc_scene_free(&s);
+    sc_scene_free(NULL);
+    assert_true(all_zero(&s, sizeof s));
+    /* a loaded scene freed twice */
+    load_ok("gl_sphere.scene", &s);
+    sc_scene_free(&s);
+    sc_scene_free(&s);
+    assert_true(all_zero(&s, sizeof s));
+}
+
+/* Defaults fill what a file leaves out, and names map both ways. */
+static void test_defaults_and_names(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_ok("gl_sphere.scene", &s);
+    const sc_object *o = &s.objects[sc_scene_find_object(&s, "gl_eye_linear")];
+    assert_int_equal(o->tg.api, TG_API_GL);
+    assert_int_equal(o->tg.gl_texgen[0], TG_GL_EYE_LINEAR);
+    assert_int_equal(o->tg.gl_texgen[2], TG_GL_NONE);
+    assert_true(o->tg.plane[0][0] == 0.15f && o->tg.plane[0][3] == 0.5f);
+    assert_int_equal(o->tg.singular, TG_SINGULAR_IDENTITY);
+    assert_int_equal(o->tg.tier, TG_TIER_EXACT);
+    assert_int_equal(o->placement, SC_PLACEMENT_SYSTEM);
+    assert_true(o->scale[0] == 1.0f && o->scale[1] == 1.0f && o->scale[2] == 1.0f);
+    tg_state st;
+    sc_object_state(o, NULL, &st);
+    assert_true(st.eye_plane[1][1] == 0.15f && st.eye_plane[1][3] == 0.5f);
+    o = &s.objects[sc_scene_find_object(&s, "gl_reflection_map")];
+    assert_int_equal(o->tg.gl_texgen[2], TG_GL_REFLECTION_MAP);
+    assert_int_equal(o->ntexops, 1);
+    assert_int_equal(o->texops[0].kind, SC_TEXOP_MATRIX);
+    assert_true(o->texops[0].matrix.m[12] == 0.5f);
+    assert_string_equal(s.meshes[0].name, "teapot");
+    assert_string_equal(sc_tci_name(TG_TCI_LEGACY_SDK_SPHEREMAP), "legacy_sdk_spheremap");
+    assert_string_equal(sc_gl_mode_name(TG_GL_SPHERE_MAP), "sphere_map");
+    assert_string_equal(sc_mesh_kind_name(SC_MESH_CYLINDER), "cylinder");
+    assert_string_equal(sc_texop_name(SC_TEXOP_TILE), "tile");
+    assert_string_equal(sc_tci_name(12345), "?");
+    sc_scene_free(&s);
+}
+
+/* The complete example of docs/scene-format.md (the first ``` block after "## A complete
+ * example") loads, so the documentation cannot drift from the parser. */
+static void test_doc_example(void **state)
+{
+    (void)state;
+    FILE *f = fopen(TG_SOURCE_ROOT "/docs/scene-format.md", "r");
+    assert_non_null(f);
+    static char doc[1 << 17];
+    size_t n = fread(doc, 1, sizeof doc - 1, f);
+    fclose(f);
+    doc[n] = 0;
+    char *sec = strstr(doc, "## A complete example");
+    assert_non_null(sec);
+    char *start = strstr(sec, "```\n");
+    assert_non_null(start);
+    start += 4;
+    char *end = strstr(start, "```\n");
+    assert_non_null(end);
+    char path[] = "/tmp/test_scenefile_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *out = fdopen(fd, "w");
+    assert_non_null(out);
+    fwrite(start, 1, (size_t)(end - start), out);
+    fclose(out);
+    sc_scene s;
+    char err[1024];
+    int rc = sc_scene_load(path, &s, err, sizeof err);
+    unlink(path);
+    if (rc != 0)
+        fail_msg("docs/scene-format.md example: %s", err);
+    assert_int_equal(s.nobjects, 3);
+    assert_int_equal(s.objects[0].tg.tci, TG_TCI_LEGACY_SDK_SPHEREMAP);
+    assert_int_equal(s.objects[1].tg.vertex_blend, 2);
+    assert_int_equal(s.objects[2].tg.gl_texgen[3], TG_GL_EYE_LINEAR);
+    assert_int_equal(s.objects[2].ntexops, 3);
+    for (uint32_t k = 0; k < s.nobjects; k++) {
+        tg_state st;
+        tg_plan *plan = NULL;
+        sc_object_state(&s.objects[k], NULL, &st);
+        assert_int_equal(tg_plan_create(&st, &plan), TG_OK);
+        tg_plan_destroy(plan);
+    }
+    sc_scene_free(&s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bundled_load), cmocka_unit_test(test_teapot_fields),
+        cmocka_unit_test(test_camera_orbit), cmocka_unit_test(test_camera_keys),
+        cmocka_unit_test(test_texmat_ops),   cmocka_unit_test(test_texmat_scene),
+        cmocka_unit_test(test_world),        cmocka_unit_test(test_bones),
+        cmocka_unit_test(test_bad_fixtures), cmocka_unit_test(test_missing_file),
+        cmocka_unit_test(test_free_zeroed),  cmocka_unit_test(test_defaults_and_names),
+        cmocka_unit_test(test_doc_example),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
