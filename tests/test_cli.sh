@@ -514,5 +514,58 @@ else
     fi
 fi
 
+
+# texgen plan / run: a bad scene file gives path:line: reason and exit status 2, writes nothing;
+# the default scene's plan names its stages; run writes the picture (a PNG) and prints the
+# per-ISA table, ISAs the CPU lacks shown as skipped.
+checks=$((checks + 1))
+cat >"$tmp/bad.scene" <<'SCENE'
+name = "bad";
+camera = { frames = 2; orbit = { target = [0.0, 0.0, 0.0]; radius = 3.0; }; };
+meshes = ( { name = "s"; kind = "sphere"; radius = 1.0; segments = 8; rings = 4; } );
+objects = ( { name = "o"; mesh = "s"; api = "d3d";
+              d3d = { tci = "no_such_mode"; }; } );
+SCENE
+st=0
+"$T" plan "$tmp/bad.scene" >"$tmp/p.out" 2>"$tmp/p.err" || st=$?
+[ "$st" -eq 2 ] || fail "plan of a bad scene: exit status $st, want 2"
+grep -Eq "bad\.scene:5: .*no_such_mode" "$tmp/p.err" ||
+    fail "plan of a bad scene: no file:line reason: $(cat "$tmp/p.err")"
+checks=$((checks + 1))
+st=0
+"$T" plan >"$tmp/p.out" 2>"$tmp/p.err" || st=$?
+[ "$st" -eq 0 ] || fail "plan of the default scene: exit status $st: $(cat "$tmp/p.err")"
+grep -q "stages: LEGACY-sdk-spheremap-zcheck store" "$tmp/p.out" ||
+    fail "plan of the default scene: the legacy loop's plan is missing"
+grep -q "eye-vector, reflect, texture-matrix: the SDK mapping reads only" "$tmp/p.out" ||
+    fail "plan of the default scene: no reason for the omitted stages"
+checks=$((checks + 1))
+st=0
+"$T" run --frames 3 --out "$tmp/pics" --quiet >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "run of the default scene: exit status $st: $(cat "$tmp/r.err")"
+else
+    grep -q "^  scalar  frame" "$tmp/r.out" || fail "run: no scalar row in the per-ISA table"
+    for i in sse2 avx2 avx512; do
+        grep -Eq "^  $i +(frame|skipped)" "$tmp/r.out" || fail "run: no $i row (run or skipped)"
+    done
+    # the picture's frame (59) is past --frames 3: no picture; then a full run writes it
+    [ ! -e "$tmp/pics/sdk_vs_fixed.png" ] || fail "run --frames 3 drew a picture of frame 59"
+fi
+checks=$((checks + 1))
+st=0
+"$T" run --out "$tmp/pics" --quiet --no-isa-table >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "run: exit status $st: $(cat "$tmp/r.err")"
+elif ! head -c 8 "$tmp/pics/sdk_vs_fixed.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a"; then
+    fail "run: out/pictures/sdk_vs_fixed.png is not a PNG"
+elif ls "$tmp/pics" | grep -q tmp; then
+    fail "run: a temporary file was left in the picture directory"
+fi
+checks=$((checks + 1))
+st=0
+"$T" run --isa no_such_isa >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
+[ "$st" -eq 2 ] || fail "run --isa no_such_isa: exit status $st, want 2"
+
 echo "test_cli: $checks checks, $fails failed"
 [ "$fails" -eq 0 ]
