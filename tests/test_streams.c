@@ -854,13 +854,88 @@ static void test_aos_in_place_32(void **state)
             }
 }
 
+/* The D3D vertex layout with the normal at the start of the buffer (records of normal, (tu, tv)
+ * and 12 bytes of something else, stride 32): the record's first 12 bytes lie before the
+ * buffer, against a guard page, and must never be touched. Every ISA the CPU has gives the
+ * scalar reference's bits, and the bytes after (tu, tv) stay as they were. */
+static void test_aos_normal_first_32(void **state)
+{
+    (void)state;
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x32F1u);
+    for (size_t n = 0; n <= 40; n++) {
+        size_t nn = n == 40 ? 777 : n;
+        tg_state st;
+        in_place_state(&st, 2, &r); /* the SDK mapping */
+        float *want = NULL;
+        for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
+            if (!tg_isa_supported((tg_isa)isa))
+                continue;
+            for (int at_end = 0; at_end < 2; at_end++) {
+                /* nn records of 8 floats, the last one cut after its (tu, tv) */
+                size_t len = nn ? 8 * nn - 3 : 0;
+                float *vb = galloc(len, at_end);
+                tu_rng rr;
+                tu_rng_init(&rr, 77 + nn);
+                for (size_t i = 0; i < len; i++)
+                    vb[i] = (float)tu_uniform(&rr, -1.0, 1.0);
+                float *copy = malloc((len + 1) * sizeof(float));
+                assert_non_null(copy);
+                memcpy(copy, vb, len * sizeof(float));
+                tg_plan *p;
+                assert_int_equal(tg_plan_create(&st, &p), TG_OK);
+                assert_int_equal(tg_plan_set_isa(p, (tg_isa)isa), TG_OK);
+                tg_aos_in ai = {.normal = {vb, 0, 32}};
+                tg_aos_out ao = {vb, 12, 32, 2, 0};
+                assert_int_equal(tg_run_aos(p, &ai, &ao, nn), TG_OK);
+                tg_plan_destroy(p);
+                for (size_t i = 0; i < nn; i++) {
+                    if (memcmp(vb + 8 * i, copy + 8 * i, 3 * sizeof(float)) != 0 ||
+                        (i + 1 < nn &&
+                         memcmp(vb + 8 * i + 5, copy + 8 * i + 5, 3 * sizeof(float)) != 0)) {
+                        print_error("isa %d n=%zu: bytes outside (tu, tv) of vertex %zu changed\n",
+                                    isa, nn, i);
+                        fail();
+                    }
+                }
+                if (!want) {
+                    want = malloc((2 * nn + 1) * sizeof(float));
+                    assert_non_null(want);
+                    for (size_t i = 0; i < nn; i++)
+                        want[2 * i] = vb[8 * i + 3], want[2 * i + 1] = vb[8 * i + 4];
+                    /* the scalar reference against the double-precision oracle */
+                    for (size_t i = 0; i < nn; i++) {
+                        oracle_vertex ov;
+                        memset(&ov, 0, sizeof ov);
+                        ov.nx = copy[8 * i], ov.ny = copy[8 * i + 1], ov.nz = copy[8 * i + 2];
+                        if (!check_vertex(&st, &ov, &want[2 * i], 2, "normal-first 32", i))
+                            fail();
+                    }
+                } else {
+                    for (size_t i = 0; i < nn; i++)
+                        if (memcmp(&want[2 * i], vb + 8 * i + 3, 2 * sizeof(float)) != 0) {
+                            print_error("isa %d n=%zu vertex %zu: (%.9g, %.9g), scalar (%.9g, "
+                                        "%.9g)\n",
+                                        isa, nn, i, (double)vb[8 * i + 3], (double)vb[8 * i + 4],
+                                        (double)want[2 * i], (double)want[2 * i + 1]);
+                            fail();
+                        }
+                }
+                tu_guard_free(vb);
+                free(copy);
+            }
+        }
+        free(want);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_soa_tails_guard_end), cmocka_unit_test(test_soa_tails_guard_start),
         cmocka_unit_test(test_soa_misaligned),      cmocka_unit_test(test_soa_output_counts),
         cmocka_unit_test(test_aos_odd_strides),     cmocka_unit_test(test_aos_misaligned),
-        cmocka_unit_test(test_aos_in_place_32),
+        cmocka_unit_test(test_aos_in_place_32),     cmocka_unit_test(test_aos_normal_first_32),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -33,8 +33,9 @@
  *  and their normals agree to within 1e-6 (1 - dot; the first patch's normal is kept); every
  *  seam of the data is tangent continuous, so the only unwelded coincident vertex is where the
  *  handle's lower end touches the body. Welding collapses each pole to one vertex and drops
- *  the triangles that become degenerate there, so the teapot has no zero-area triangles. Counts: 32 L^2 + 4 L + 2 vertices and 64 L^2 - 8 L triangles
- *  (body + rim + bottom 16 L^2 + 1, lid + knob 8 L^2 + 1, handle and spout 4 L^2 + 2 L each).
+ *  the triangles that become degenerate there, so the teapot has no zero-area triangles.
+ *  Counts: 32 L^2 + 4 L + 2 vertices and 64 L^2 - 8 L triangles (body + rim + bottom
+ *  16 L^2 + 1 vertices, lid + knob 8 L^2 + 1, handle and spout 4 L^2 + 2 L each).
  *  The teapot is not closed (as in the original data): the lid's edge and the rim's inner edge
  *  leave a gap, the handle and the spout end inside the body.
  *  Coarse levels: at level 1 the handle and the spout degenerate into flat sheets in z = 0 and
@@ -44,7 +45,8 @@
  *
  * Torus (sc_mesh_torus): around the y axis, centre circle of radius major in the plane y = 0,
  *  tube of radius minor, 0 < minor < major (a larger tube would self-intersect: rejected).
- *  segments around y, rings around the tube. segments * rings vertices, 2 * segments * rings triangles.
+ *  segments around y, rings around the tube. segments * rings vertices,
+ *  2 * segments * rings triangles.
  *
  * Sphere (sc_mesh_sphere): UV sphere centred on the origin, poles at (0, +-radius, 0), one vertex
  *  per pole; segments around y, rings latitude bands. segments * (rings - 1) + 2 vertices,

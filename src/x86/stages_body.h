@@ -873,8 +873,55 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
     }
 }
 
+#ifdef TG_HAVE_MASKED
+/* The SDK mapping over D3D-style 32-byte vertices (position, normal at +12, (tu, tv) at +24:
+ * stride 32, two components): two vertices per 64-byte vector, read with a masked load of the
+ * normals' lanes only and written with a masked store of (tu, tv) only, so no byte outside the
+ * declared streams is touched. Per vector: three lane permutes bring nx, ny, nz under the
+ * (tu, tv) lanes, d = ((nx h_c + ny h_c') + nz h_c'') as sdk_uv_half computes it, then
+ * tu = d + 0.5 and tv = (-d) + 0.5 == 0.5 - d: bit-identical to the other kernels. */
+static inline void FN(sdk_aos_rec32)(const float *h, const tg_aos_io *io, size_t n)
+{
+    const __m512i ix = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 3, 3, 0, 0, 0, 0, 0, 0, 11, 11);
+    const __m512i iy = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 4, 4, 0, 0, 0, 0, 0, 0, 12, 12);
+    const __m512i iz = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 5, 5, 0, 0, 0, 0, 0, 0, 13, 13);
+    /* coefficients under lanes 6 (tu: column 0) and 7 (tv: column 1) */
+    const tg_v cx = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[0], h[1], 0, 0, 0, 0, 0, 0, h[0], h[1]);
+    const tg_v cy = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[4], h[5], 0, 0, 0, 0, 0, 0, h[4], h[5]);
+    const tg_v cz = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[8], h[9], 0, 0, 0, 0, 0, 0, h[8], h[9]);
+    const tg_v sg = _mm512_setr_ps(1, 1, 1, 1, 1, 1, 1, -1, 1, 1, 1, 1, 1, 1, 1, -1);
+    const tg_v half = v_set1(0.5f);
+    const __mmask16 kin = 0x3838, kout = 0xC0C0;
+    float *rec = (float *)(void *)(io->dst - 24); /* the vertex record's start (not read) */
+    size_t i = 0;
+    for (; i + 2 <= n; i += 2, rec += 16) {
+        tg_v a = _mm512_maskz_loadu_ps(kin, rec);
+        tg_v d = v_add(v_add(v_mul(_mm512_permutexvar_ps(ix, a), cx),
+                             v_mul(_mm512_permutexvar_ps(iy, a), cy)),
+                       v_mul(_mm512_permutexvar_ps(iz, a), cz));
+        _mm512_mask_storeu_ps(rec, kout, v_add(v_mul(sg, d), half));
+    }
+    if (i < n) {
+        tg_v a = _mm512_maskz_loadu_ps(kin & 0xFF, rec);
+        tg_v d = v_add(v_add(v_mul(_mm512_permutexvar_ps(ix, a), cx),
+                             v_mul(_mm512_permutexvar_ps(iy, a), cy)),
+                       v_mul(_mm512_permutexvar_ps(iz, a), cz));
+        _mm512_mask_storeu_ps(rec, kout & 0xFF, v_add(v_mul(sg, d), half));
+    }
+}
+#endif
+
 static void FN(fused_aos_sdk)(const tg_plan *p, const tg_aos_io *io, size_t n)
 {
+#ifdef TG_HAVE_MASKED
+    if (io->nstride == 32 && io->dstride == 32 && io->count == 2 && io->dst == io->nrm + 12 &&
+        (uintptr_t)io->dst % sizeof(float) == 0) {
+        float h[12];
+        memcpy(h, p->sdk_half, sizeof h);
+        FN(sdk_aos_rec32)(h, io, n);
+        return;
+    }
+#endif
     FN(sdk_aos)(p, io, n, 0);
 }
 
