@@ -264,7 +264,8 @@ int sc_mesh_sphere(sc_mesh *m, float radius, int segments, int rings, char *err,
      * ((k,j), (k+1,j), (k,j+1)) and ((k,j+1), (k+1,j), (k+1,j+1)) are CCW from outside. */
     uint32_t *ix = m->idx;
     uint32_t SS = (uint32_t)S;
-#define SPH_V(k, j) ((k) == 0 ? north : (k) == (uint32_t)N ? south : 1u + ((k) - 1u) * SS + (j) % SS)
+#define SPH_V(k, j)                                                                              \
+    ((k) == 0 ? north : (k) == (uint32_t)N ? south : 1u + ((k) - 1u) * SS + (j) % SS)
     for (uint32_t k = 0; k < (uint32_t)N; k++) {
         for (uint32_t j = 0; j < SS; j++) {
             uint32_t a = SPH_V(k, j), b = SPH_V(k + 1u, j), c = SPH_V(k, j + 1u),

@@ -877,14 +877,12 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
 /* The SDK mapping over D3D-style 32-byte vertices (position, normal at +12, (tu, tv) at +24:
  * stride 32, two components): two vertices per 64-byte vector, read with a masked load of the
  * normals' lanes only and written with a masked store of (tu, tv) only, so no byte outside the
- * declared streams is touched. Per vector: three lane permutes bring nx, ny, nz under the
- * (tu, tv) lanes, d = ((nx h_c + ny h_c') + nz h_c'') as sdk_uv_half computes it, then
+ * declared streams is touched. Per vector: a cross-lane permute brings nx under the (tu, tv)
+ * lanes, two in-lane ones ny and nz (they share a 128-bit lane with (tu, tv)), d = ((nx h_c + ny h_c') + nz h_c'') as sdk_uv_half computes it, then
  * tu = d + 0.5 and tv = (-d) + 0.5 == 0.5 - d: bit-identical to the other kernels. */
 static inline void FN(sdk_aos_rec32)(const float *h, const tg_aos_io *io, size_t n)
 {
     const __m512i ix = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 3, 3, 0, 0, 0, 0, 0, 0, 11, 11);
-    const __m512i iy = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 4, 4, 0, 0, 0, 0, 0, 0, 12, 12);
-    const __m512i iz = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 5, 5, 0, 0, 0, 0, 0, 0, 13, 13);
     /* coefficients under lanes 6 (tu: column 0) and 7 (tv: column 1) */
     const tg_v cx = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[0], h[1], 0, 0, 0, 0, 0, 0, h[0], h[1]);
     const tg_v cy = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[4], h[5], 0, 0, 0, 0, 0, 0, h[4], h[5]);
@@ -897,15 +895,15 @@ static inline void FN(sdk_aos_rec32)(const float *h, const tg_aos_io *io, size_t
     for (; i + 2 <= n; i += 2, rec += 16) {
         tg_v a = _mm512_maskz_loadu_ps(kin, rec);
         tg_v d = v_add(v_add(v_mul(_mm512_permutexvar_ps(ix, a), cx),
-                             v_mul(_mm512_permutexvar_ps(iy, a), cy)),
-                       v_mul(_mm512_permutexvar_ps(iz, a), cz));
+                             v_mul(_mm512_permute_ps(a, 0x00), cy)),
+                       v_mul(_mm512_permute_ps(a, 0x55), cz));
         _mm512_mask_storeu_ps(rec, kout, v_add(v_mul(sg, d), half));
     }
     if (i < n) {
         tg_v a = _mm512_maskz_loadu_ps(kin & 0xFF, rec);
         tg_v d = v_add(v_add(v_mul(_mm512_permutexvar_ps(ix, a), cx),
-                             v_mul(_mm512_permutexvar_ps(iy, a), cy)),
-                       v_mul(_mm512_permutexvar_ps(iz, a), cz));
+                             v_mul(_mm512_permute_ps(a, 0x00), cy)),
+                       v_mul(_mm512_permute_ps(a, 0x55), cz));
         _mm512_mask_storeu_ps(rec, kout & 0xFF, v_add(v_mul(sg, d), half));
     }
 }

@@ -858,7 +858,7 @@ static void test_obj_rejected(void **state)
     assert_int_equal(sc_mesh_load_obj(NULL, DATA_DIR "quad.obj", NULL, 0), -1);
 }
 
-/* ---- invalid arguments ------------------------------------------------------------------------ */
+/* ---- invalid arguments ----------------------------------------------------------------------- */
 
 #define EXPECT_INVALID(call, what)                                                               \
     do {                                                                                         \
