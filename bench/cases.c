@@ -690,12 +690,12 @@ static bench_case row(const char *group, int mode, int isa, int tier, int layout
 enum {
     PG_COPY_SDK, PG_COPYSTREAM_SDK, PG_NAIVE_SDK, PG_SCALAR_SDK, PG_NAIVE_GL_FAST,
     PG_NAIVE_GL_EXACT, PG_AOSCOPY_SDK, PG_AOSCOPY_GL, PG_CACHED_DEFAULT, PG_STREAM_DEFAULT,
-    PG_NULL, PG_COUNT
+    PG_NULL, PG_COPY_SDK_FAST, PG_NAIVE_SDK_FAST, PG_COUNT
 };
 static const char *const pair_names[PG_COUNT] = {
     "copy-vs-sdk", "copystream-vs-sdk", "naive-vs-sdk", "scalar-vs-sdk", "naive-vs-gl-fast",
     "naive-vs-gl-exact", "aoscopy-vs-sdk-aos", "aoscopy-vs-gl-aos", "cached-vs-default",
-    "stream-vs-default", "null-sdk-vs-sdk",
+    "stream-vs-default", "null-sdk-vs-sdk", "copy-vs-sdk-fast", "naive-vs-sdk-fast",
 };
 
 static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
@@ -711,7 +711,17 @@ static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
     bench_case aoscopy = row("floor", -1, best >= TG_ISA_AVX512 ? TG_ISA_AVX512 : TG_ISA_SCALAR,
                              -1, BL_AOS, n, 0, setup_aos_inplace, run_aos_inplace,
                              teardown_none);
+    bench_case sdk_fast = row("sweep", sdk, best, TG_TIER_FAST, BL_SOA, n, 0, setup_sweep,
+                              run_texgen, teardown_texgen);
     switch (c->variant) {
+    case PG_COPY_SDK_FAST:
+        *a = row("floor", -1, fisa, -1, BL_SOA, n, 320, setup_floor, run_floor, teardown_none);
+        *b = sdk_fast;
+        break;
+    case PG_NAIVE_SDK_FAST:
+        *a = row("naive", sdk, -1, -1, BL_SOA, n, 0, setup_naive, run_naive, teardown_none);
+        *b = sdk_fast;
+        break;
     case PG_COPY_SDK:
     case PG_COPYSTREAM_SDK:
         *a = row("floor", -1, fisa, -1, BL_SOA, n, 320 + (c->variant == PG_COPYSTREAM_SDK),
@@ -874,7 +884,8 @@ size_t bench_cases(int full, const bench_case **out)
             size_t n = sizes[si];
             int l1_only = v == PG_SCALAR_SDK || v == PG_NAIVE_GL_FAST ||
                           v == PG_NAIVE_GL_EXACT || v == PG_AOSCOPY_GL;
-            if ((l1_only && n != 1024) || (v == PG_COPYSTREAM_SDK && n < 262144))
+            if ((l1_only && n != 1024) || (v == PG_COPYSTREAM_SDK && n < 262144) ||
+                ((v == PG_COPY_SDK_FAST || v == PG_NAIVE_SDK_FAST) && n > 16384))
                 continue;
             c = add("pair", -1, (int)best, TG_TIER_EXACT, BL_SOA, n, v, setup_pair, run_pair,
                     teardown_pair);

@@ -508,6 +508,19 @@ def goals(d):
     res.append(("Normal sphere map, every size: naive / texgen (worst size)", fmt(worst) +
                 (" at %s" % sz(where) if where else ""), ">= 1.0 (never slower)",
                 verdict(worst >= 1.0 if worst else None), ""))
+    # G1a/b with the fast tier (FMA chains with the 0.5 folded in)
+    p = pair(d, "copy-vs-sdk-fast", 1024)
+    if p:
+        v = ratio(p[1], p[0])
+        res.append(("Normal sphere map, %s fast tier, L1: time / copy3x2" % isa, fmt(v), "<= 1.15",
+                    verdict(v <= 1.15 if v else None), "the same goal with FMA"))
+    for n in (1024, 16384):
+        p = pair(d, "naive-vs-sdk-fast", n)
+        if p:
+            v = ratio(p[0], p[1])
+            res.append(("Normal sphere map, %s fast tier, %s: naive gcc loop / texgen" % (isa, sz(n)),
+                        fmt(v), ">= 1.2" if n == 1024 else ">= 1.0",
+                        verdict(v >= (1.2 if n == 1024 else 1.0) if v else None), "the same goal with FMA"))
     # G1c
     p = pair(d, "scalar-vs-sdk", 1024)
     v = ratio(p[0], p[1]) if p else None

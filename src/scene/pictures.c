@@ -33,14 +33,14 @@ static int clip_positions(const sc_sim *sim, const sc_object *o, float aspect, f
     }
     double V[16], W[16], B[4][16];
     for (int k = 0; k < 16; k++) {
-        V[k] = view[k], W[k] = world[k];
+        V[k] = (double)view[k], W[k] = (double)world[k];
         for (uint32_t b = 0; b < nb; b++)
-            B[b][k] = bw[b][k];
+            B[b][k] = (double)bw[b][k];
     }
     double f = 1.0 / tan((double)s->camera.fov_y * 3.14159265358979323846 / 360.0);
     double zn = (double)s->camera.znear, zf = (double)s->camera.zfar;
     for (uint32_t i = 0; i < m->nverts; i++) {
-        double p[3] = {m->x[i], m->y[i], m->z[i]}, w4[4] = {0, 0, 0, 0};
+        double p[3] = {(double)m->x[i], (double)m->y[i], (double)m->z[i]}, w4[4] = {0, 0, 0, 0};
         if (nb) {
             double left = 1.0;
             for (uint32_t k = 0; k < nb; k++) {

@@ -41,9 +41,9 @@ static double dot3(const double a[3], const double b[3])
 void sc_view_matrix(tg_api api, const float eye[3], const float target[3], const float up[3],
                     float view[16])
 {
-    double e[3] = {eye[0], eye[1], eye[2]};
+    double e[3] = {(double)eye[0], (double)eye[1], (double)eye[2]};
     double f[3] = {(double)target[0] - e[0], (double)target[1] - e[1], (double)target[2] - e[2]};
-    double u0[3] = {up[0], up[1], up[2]};
+    double u0[3] = {(double)up[0], (double)up[1], (double)up[2]};
     normalize3(f);
     double x[3], y[3], z[3];
     if (api == TG_API_D3D) {

@@ -456,8 +456,15 @@ static inline void FN(sdk_uv_half)(const float *h, tg_v nx, tg_v ny, tg_v nz, tg
                                    tg_v *tv)
 {
     tg_v half = v_set1(0.5f);
+#if TG_TIER == 0
     *tu = v_add(FN(row3)(nx, ny, nz, h[0], h[4], h[8]), half);
     *tv = v_sub(half, FN(row3)(nx, ny, nz, h[1], h[5], h[9]));
+#else
+    /* fast and approx: the 0.5 folded into a chain of three fused multiply-adds */
+    *tu = FN(mad)(nz, v_set1(h[8]), FN(mad)(ny, v_set1(h[4]), FN(mad)(nx, v_set1(h[0]), half)));
+    *tv = FN(nmad)(nz, v_set1(h[9]),
+                   FN(nmad)(ny, v_set1(h[5]), FN(nmad)(nx, v_set1(h[1]), half)));
+#endif
 }
 
 static inline tg_v FN(sdk_z)(const float *m, tg_v nx, tg_v ny, tg_v nz)

@@ -117,9 +117,9 @@ static void test_teapot_fields(void **state)
     assert_int_equal(s.envmap_size, 256);
     assert_int_equal(s.camera.frames, 60);
     assert_int_equal(s.camera.path, SC_CAMERA_ORBIT);
-    assert_true(s.camera.fov_y == 45.0f);
+    assert_true(s.camera.fov_y == 70.0f);
     assert_true(s.camera.znear == 0.5f && s.camera.zfar == 50.0f);
-    assert_true(s.camera.radius == 10.0f);
+    assert_true(s.camera.radius == 5.5f);
     assert_true(s.camera.elevation == 30.0f && s.camera.elevation_end == -50.0f);
     assert_true(s.camera.azimuth_start == 0.0f && s.camera.azimuth_end == 300.0f);
     assert_true(s.camera.target[0] == 0.2f && s.camera.target[1] == 1.5f);
@@ -159,8 +159,8 @@ static void test_teapot_fields(void **state)
     const sc_picture *p = &s.pictures[0];
     assert_string_equal(p->name, "sdk_vs_fixed");
     assert_int_equal(p->frame, 59);
-    assert_int_equal(p->width, 960);
-    assert_int_equal(p->height, 320);
+    assert_int_equal(p->width, 1200);
+    assert_int_equal(p->height, 420);
     assert_int_equal(p->npanels, 3);
     assert_int_equal(p->panels[0].nobjects, 1);
     assert_int_equal(p->panels[0].objects[0], a);
@@ -178,11 +178,11 @@ static void test_teapot_fields(void **state)
     sc_scene_free(&s);
 }
 
-/* Orbit of teapot.scene: target (0.2, 1.5, 0), radius 10, elevation 30 -> -50, azimuth
+/* Orbit of teapot.scene: target (0.2, 1.5, 0), radius 5.5, elevation 30 -> -50, azimuth
  * 0 -> 300 over frames 0..59; eye = target + r (cos el sin az, sin el, -cos el cos az).
- * Frame 0: (0.2, 1.5 + 10 * 0.5, -10 * cos 30) = (0.2, 6.5, -8.66025404).
+ * Frame 0: (0.2, 1.5 + 5.5 * 0.5, -5.5 * cos 30) = (0.2, 4.25, -4.76313972).
  * Frame 59: cos(-50) = 0.64278761, sin(-50) = -0.76604444, sin 300 = -0.86602540,
- * cos 300 = 0.5: (0.2 - 5.56670399, 1.5 - 7.66044443, -3.21393805). */
+ * cos 300 = 0.5: (0.2 - 3.06168719, 1.5 - 4.21324443, -1.76766593). */
 static void test_camera_orbit(void **state)
 {
     (void)state;
@@ -191,14 +191,14 @@ static void test_camera_orbit(void **state)
     float eye[3], target[3], up[3];
     sc_scene_camera(&s, 0, eye, target, up);
     assert_near(eye[0], 0.2, 1e-5);
-    assert_near(eye[1], 6.5, 1e-5);
-    assert_near(eye[2], -8.660254038, 1e-5);
+    assert_near(eye[1], 4.25, 1e-5);
+    assert_near(eye[2], -4.763139721, 1e-5);
     assert_true(target[0] == 0.2f && target[1] == 1.5f && target[2] == 0.0f);
     assert_true(up[0] == 0.0f && up[1] == 1.0f && up[2] == 0.0f);
     sc_scene_camera(&s, 59, eye, target, up);
-    assert_near(eye[0], -5.366703992, 1e-5);
-    assert_near(eye[1], -6.160444431, 1e-5);
-    assert_near(eye[2], -3.213938048, 1e-5);
+    assert_near(eye[0], -2.861687196, 1e-5);
+    assert_near(eye[1], -2.713244437, 1e-5);
+    assert_near(eye[2], -1.767665926, 1e-5);
     /* beyond the last frame: clamped */
     float e2[3];
     sc_scene_camera(&s, 1000, e2, target, up);
@@ -206,9 +206,9 @@ static void test_camera_orbit(void **state)
     /* the same from cos/sin in double, midway (frame 29.5 does not exist: use 30, t = 30/59) */
     double t = 30.0 / 59.0, az = 300.0 * t * PI / 180.0, el = (30.0 - 80.0 * t) * PI / 180.0;
     sc_scene_camera(&s, 30, eye, target, up);
-    assert_near(eye[0], 0.2 + 10.0 * cos(el) * sin(az), 1e-5);
-    assert_near(eye[1], 1.5 + 10.0 * sin(el), 1e-5);
-    assert_near(eye[2], -10.0 * cos(el) * cos(az), 1e-5);
+    assert_near(eye[0], 0.2 + 5.5 * cos(el) * sin(az), 1e-5);
+    assert_near(eye[1], 1.5 + 5.5 * sin(el), 1e-5);
+    assert_near(eye[2], -5.5 * cos(el) * cos(az), 1e-5);
     sc_scene_free(&s);
 }
 
