@@ -507,6 +507,17 @@ TG_API tg_status tg_isa_set_cap(tg_isa cap);
 TG_API tg_status tg_plan_set_isa(tg_plan *plan, tg_isa isa);
 /* The ISA a plan runs on now (its forced ISA, else tg_isa_active()). */
 TG_API tg_isa tg_plan_isa(const tg_plan *plan);
+/* Profiling. tg_run_soa_profile computes what tg_run_soa computes (same validation, same
+ * results), but always through the stage-by-stage block path (never a fused kernel) and adds
+ * the time spent in each step, in nanoseconds, to stage_ns[0 .. tg_plan_stage_count - 1]:
+ * step 0 loads the inputs into the block, the last stores the outputs, the others are the
+ * plan's stages in order (tg_plan_stage_name). For finding where time goes; the clock reads
+ * cost about 20 ns per step and block of 256 vertices. */
+TG_API size_t tg_plan_stage_count(const tg_plan *plan);
+TG_API const char *tg_plan_stage_name(const tg_plan *plan, size_t i);
+TG_API tg_status tg_run_soa_profile(const tg_plan *plan, const tg_soa_in *in,
+                                    const tg_soa_out *out, size_t n, double *stage_ns);
+
 /* The plan's tier (from tg_state.tier). */
 TG_API tg_tier tg_plan_tier(const tg_plan *plan);
 /* "scalar", "sse2", "avx2", "avx512"; "unknown" for other values. */

@@ -1,6 +1,7 @@
 /* api.c - the public run entry points: argument validation at the boundary, the block loop,
  * and the loads and stores between the caller's streams and the SoA scratch block. */
 #include <string.h>
+#include <time.h>
 
 #include "internal.h"
 
@@ -164,7 +165,9 @@ static inline int spans_meet(uintptr_t a, uintptr_t b, uintptr_t bytes)
     return a - b + (bytes - 1) < 2 * bytes - 1;
 }
 
-tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+/* Everything tg_run_soa checks before it writes anything. */
+static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                                     size_t n)
 {
     if (!p || !in || !out)
         return TG_ERR_NULL;
@@ -224,6 +227,15 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
             return TG_ERR_OVERLAP;
     }
 
+    return TG_OK;
+}
+
+tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+{
+    tg_status vs = validate_soa(p, in, out, n);
+    if (vs != TG_OK)
+        return vs;
+    const uint32_t cnt = out->count;
     const tg_kernels *kern = tg_kernels_for(p);
     /* GL sphere maps take R and Q from the texcoord: fused only while they are padding. */
     if (p->fused != TG_FUSED_NONE && kern->fused[p->fused] &&
@@ -234,6 +246,81 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
         return TG_OK;
     }
     run_soa_blocks(kern, p, in, out, n);
+    return TG_OK;
+}
+
+static double now_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
+}
+
+size_t tg_plan_stage_count(const tg_plan *p)
+{
+    return p ? p->nstages + 2u : 0u;
+}
+
+const char *tg_plan_stage_name(const tg_plan *p, size_t i)
+{
+    if (!p || i >= p->nstages + 2u)
+        return "";
+    if (i == 0)
+        return "load";
+    if (i == p->nstages + 1u)
+        return "store";
+    return tg_stage_names[p->stages[i - 1]];
+}
+
+tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                             size_t n, double *stage_ns)
+{
+    tg_status vs = validate_soa(p, in, out, n);
+    if (vs != TG_OK)
+        return vs;
+    if (!stage_ns)
+        return TG_ERR_NULL;
+    const tg_kernels *kern = tg_kernels_for(p);
+    tg_block b;
+    uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        size_t mbytes = m * sizeof(float);
+        double t0 = now_ns();
+        if (p->needs & TG_NEED_POSITION) {
+            memcpy(b.x, in->x + base, mbytes);
+            memcpy(b.y, in->y + base, mbytes);
+            memcpy(b.z, in->z + base, mbytes);
+        }
+        if (p->needs & TG_NEED_NORMAL) {
+            memcpy(b.nx, in->nx + base, mbytes);
+            memcpy(b.ny, in->ny + base, mbytes);
+            memcpy(b.nz, in->nz + base, mbytes);
+        }
+        for (uint32_t j = 0; j < p->nweights; j++)
+            memcpy(b.w[j], in->weight[j] + base, mbytes);
+        for (uint32_t j = 0; j < k; j++)
+            memcpy(b.t[j], in->tex[j] + base, mbytes);
+        finish_load(p, &b, k, m);
+        double t1 = now_ns();
+        stage_ns[0] += t1 - t0;
+        for (uint32_t s = 0; s < p->nstages; s++) {
+            kern->stage[p->stages[s]](p, &b, m);
+            double t2 = now_ns();
+            stage_ns[s + 1] += t2 - t1;
+            t1 = t2;
+        }
+        for (uint32_t c = 0; c < out->count; c++) {
+            if (!p->legacy) {
+                memcpy(out->c[c] + base, b.o[c], mbytes);
+                continue;
+            }
+            for (size_t i = 0; i < m; i++)
+                if (!b.skip[i])
+                    out->c[c][base + i] = b.o[c][i];
+        }
+        stage_ns[p->nstages + 1] += now_ns() - t1;
+    }
     return TG_OK;
 }
 
@@ -255,7 +342,9 @@ static tg_status aos_span(const void *base, size_t offset, size_t stride, size_t
     if (lo + offset < lo)
         return TG_ERR_OVERFLOW;
     lo += offset;
-    f->base = (const unsigned char *)base + offset;
+    /* base + offset as a pointer only once the span is known to be valid: pointer arithmetic
+     * past the caller's object is undefined (UBSan's pointer-overflow check) */
+    f->base = (const unsigned char *)base;
     f->stride = stride, f->size = size;
     if (n == 0) {
         r->lo = r->hi = lo;
@@ -266,6 +355,7 @@ static tg_status aos_span(const void *base, size_t offset, size_t stride, size_t
     size_t bytes = (n - 1) * stride + size;
     if (lo + bytes < lo)
         return TG_ERR_OVERFLOW;
+    f->base += offset;
     r->lo = lo, r->hi = lo + bytes;
     return TG_OK;
 }
@@ -344,6 +434,8 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
             ftex = f;
     }
 
+    if (n == 0) /* nothing to do; and base + offset need not point into any object */
+        return TG_OK;
     const tg_kernels *kern = tg_kernels_for(p);
     if (p->fused != TG_FUSED_NONE && kern->fused_aos[p->fused]) {
         tg_aos_io io = {fnrm->base, fnrm->stride, (unsigned char *)out->base + out->offset,

@@ -12,6 +12,8 @@
 #include "scene.h"
 #include "tool.h"
 
+#define TG_PROFILE_MAX 24
+
 #ifndef TG_DEFAULT_SCENE
 #define TG_DEFAULT_SCENE "scenes/teapot.scene"
 #endif
@@ -31,8 +33,9 @@ static const char run_help[] =
     "\n"
     "Runs the scene's frames through texgen (default scene: " TG_DEFAULT_SCENE "):\n"
     "prints the plan, the per-frame and per-object cost (plan creation, texgen, memory\n"
-    "simulation: ns per vertex), a per-ISA table (every ISA this CPU has; the others shown as\n"
-    "skipped), and writes the scene's pictures as PNG files.\n"
+    "simulation: ns per vertex), the time of each stage of each object's plan, a per-ISA\n"
+    "table (every ISA this CPU has; the others shown as skipped), and writes the scene's\n"
+    "pictures as PNG files.\n"
     "\n"
     "Options:\n"
     "  --isa scalar|sse2|avx2|avx512   run on exactly that ISA (default: the best available)\n"
@@ -292,6 +295,50 @@ int tool_run(int argc, char **argv)
         }
     }
     sc_sim_free(&sim);
+
+    /* per-stage profile: each object's plan at the last frame run, once, stage by stage */
+    if (rc == TOOL_EXIT_OK) {
+        printf("\nper stage (one run of each object's plan at frame %u through the stage-by-stage "
+               "path, ns per vertex):\n",
+               (unsigned)(nframes - 1));
+        sc_sim ps;
+        if (sc_sim_init(&ps, &s, isa, tier, err, sizeof err) == 0) {
+            for (uint32_t i = 0; i < s.nobjects; i++) {
+                const sc_object *o = &s.objects[i];
+                const sc_mesh *m = &ps.meshes[o->mesh];
+                tg_state st;
+                sc_frame_state(&s, o, nframes - 1, &st);
+                if (tier >= 0)
+                    st.tier = (tg_tier)tier;
+                tg_plan *p;
+                if (tg_plan_create(&st, &p) != TG_OK)
+                    continue;
+                if (isa >= 0)
+                    tg_plan_set_isa(p, (tg_isa)isa);
+                tg_soa_in in = {.x = m->x, .y = m->y, .z = m->z, .nx = m->nx, .ny = m->ny,
+                                .nz = m->nz};
+                for (uint32_t j = 0; j < m->nweights && j < 3; j++)
+                    in.weight[j] = m->w[j];
+                sc_simobj *so = &ps.obj[i];
+                tg_soa_out out = {.c = {so->out[0], so->out[1], so->out[2], so->out[3]},
+                                  .count = so->plan.out_count};
+                double ns[TG_PROFILE_MAX] = {0}, warm[TG_PROFILE_MAX] = {0};
+                size_t ns_count = tg_plan_stage_count(p);
+                /* one untimed pass first: caches warm, as in the frames */
+                if (ns_count <= TG_PROFILE_MAX &&
+                    tg_run_soa_profile(p, &in, &out, m->nverts, warm) == TG_OK &&
+                    tg_run_soa_profile(p, &in, &out, m->nverts, ns) == TG_OK) {
+                    printf("  %-18s", o->name);
+                    for (size_t k = 0; k < ns_count; k++)
+                        printf(" %s %.3f", tg_plan_stage_name(p, k),
+                               m->nverts ? ns[k] / (double)m->nverts : 0.0);
+                    printf("\n");
+                }
+                tg_plan_destroy(p);
+            }
+            sc_sim_free(&ps);
+        }
+    }
 
     /* per-ISA table: the same frames on every ISA (no pictures) */
     if (rc == TOOL_EXIT_OK && table && isa < 0) {

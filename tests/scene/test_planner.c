@@ -282,6 +282,65 @@ static void test_teapot_picture(void **state)
     sc_scene_free(&s);
 }
 
+/* tg_run_soa_profile: the same bits as tg_run_soa for every bundled object (it takes the
+ * stage-by-stage path where tg_run_soa takes a fused kernel), one time per step, the steps
+ * named load, the plan's stages in tg_plan_describe's order, store. */
+static void test_profile_same_results(void **state)
+{
+    (void)state;
+    for (size_t k = 0; k < sizeof bundled / sizeof bundled[0]; k++) {
+        sc_scene s;
+        load_or_fail(bundled[k], &s);
+        sc_sim sim;
+        char err[512];
+        assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
+        for (uint32_t oi = 0; oi < s.nobjects; oi++) {
+            const sc_object *o = &s.objects[oi];
+            const sc_mesh *m = &sim.meshes[o->mesh];
+            tg_state st;
+            sc_frame_state(&s, o, 1, &st);
+            tg_plan *p;
+            assert_int_equal(tg_plan_create(&st, &p), TG_OK);
+            float *a[4], *b[4];
+            for (int c = 0; c < 4; c++) {
+                a[c] = calloc(m->nverts + 1, sizeof(float));
+                b[c] = calloc(m->nverts + 1, sizeof(float));
+            }
+            tg_soa_in in = {.x = m->x, .y = m->y, .z = m->z, .nx = m->nx, .ny = m->ny, .nz = m->nz};
+            for (uint32_t j = 0; j < m->nweights && j < 3; j++)
+                in.weight[j] = m->w[j];
+            uint32_t cnt = sc_out_count(o);
+            tg_soa_out oa = {.c = {a[0], a[1], a[2], a[3]}, .count = cnt};
+            tg_soa_out ob = {.c = {b[0], b[1], b[2], b[3]}, .count = cnt};
+            double ns[32] = {0};
+            size_t steps = tg_plan_stage_count(p);
+            assert_true(steps >= 3 && steps <= 32);
+            assert_int_equal(tg_run_soa(p, &in, &oa, m->nverts), TG_OK);
+            assert_int_equal(tg_run_soa_profile(p, &in, &ob, m->nverts, ns), TG_OK);
+            for (uint32_t c = 0; c < cnt; c++)
+                assert_memory_equal(a[c], b[c], m->nverts * sizeof(float));
+            /* names: load, then describe's words, the last "store" */
+            char names[512] = "";
+            for (size_t i = 1; i < steps; i++) {
+                strcat(names, tg_plan_stage_name(p, i));
+                if (i + 1 < steps)
+                    strcat(names, " ");
+            }
+            assert_string_equal(tg_plan_stage_name(p, 0), "load");
+            assert_string_equal(names, tg_plan_describe(p));
+            assert_string_equal(tg_plan_stage_name(p, steps), "");
+            for (size_t i = 0; i < steps; i++)
+                assert_true(ns[i] >= 0.0);
+            assert_int_equal(tg_run_soa_profile(p, &in, &ob, m->nverts, NULL), TG_ERR_NULL);
+            for (int c = 0; c < 4; c++)
+                free(a[c]), free(b[c]);
+            tg_plan_destroy(p);
+        }
+        sc_sim_free(&sim);
+        sc_scene_free(&s);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -290,6 +349,7 @@ int main(void)
         cmocka_unit_test(test_planned_equals_general),
         cmocka_unit_test(test_skip_unchanged),
         cmocka_unit_test(test_teapot_picture),
+        cmocka_unit_test(test_profile_same_results),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
