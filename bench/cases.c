@@ -206,7 +206,10 @@ static int setup_wc_texgen(bench_ctx *ctx)
 
 static int setup_call(bench_ctx *ctx)
 {
-    return setup_texgen(ctx, 0, 0);
+    int rc = setup_texgen(ctx, 0, 0);
+    if (rc == 0 && ctx->c->variant == 1)
+        ctx->n = 0; /* validation and dispatch alone (the arrays are those of 64 vertices) */
+    return rc;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -897,12 +900,16 @@ size_t bench_cases(int full, const bench_case **out)
 
     /* per-call overhead */
     static const char *const call_modes[] = {"sdk", "gl-sphere", "d3d-normal"};
-    for (size_t k = 0; k < 3; k++)
+    for (size_t k = 0; k < 3; k++) {
+        c = add("call", bench_mode_find(call_modes[k]), best, TG_TIER_EXACT, BL_SOA, 64, 1,
+                setup_call, run_texgen, teardown_texgen);
+        snprintf(c->name, sizeof c->name, "call/%s/%s/0", call_modes[k], isa_str(best));
         for (size_t n = 1; n <= 64; n *= 2) {
             c = add("call", bench_mode_find(call_modes[k]), best, TG_TIER_EXACT, BL_SOA, n, 0,
                     setup_call, run_texgen, teardown_texgen);
             snprintf(c->name, sizeof c->name, "call/%s/%s/%zu", call_modes[k], isa_str(best), n);
         }
+    }
 
     *out = table;
     return ntable;

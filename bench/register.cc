@@ -61,8 +61,9 @@ void run_case(benchmark::State &state, const bench_case *c)
     state.SetItemsProcessed(iters * static_cast<int64_t>(ctx.n));
     state.SetBytesProcessed(static_cast<int64_t>(static_cast<double>(iters) * n *
                                                  ctx.bytes_per_vertex));
-    state.counters["ns_per_vertex"] = benchmark::Counter(
-        n * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    if (n > 0) // calls of 0 vertices (validation and dispatch alone) have no per-vertex time
+        state.counters["ns_per_vertex"] = benchmark::Counter(
+            n * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
     for (int i = 0; i < ctx.ncounters; i++) {
         const bench_counter &k = ctx.counters[i];
         state.counters[k.name] =
@@ -75,7 +76,8 @@ void run_case(benchmark::State &state, const bench_case *c)
         std::sort(pass_s.begin(), pass_s.end());
         double med = pass_s[pass_s.size() / 2];
         state.counters["pass_ns_median"] = benchmark::Counter(med * 1e9);
-        state.counters["ns_per_vertex_median"] = benchmark::Counter(med * 1e9 / n);
+        if (n > 0)
+            state.counters["ns_per_vertex_median"] = benchmark::Counter(med * 1e9 / n);
     }
     if (ctx.label)
         state.SetLabel(ctx.label);

@@ -433,7 +433,8 @@ def call_fit(d, mode):
         if k[0] != mode:
             continue
         r = d.get("call", k)
-        pts.append((int(k[2]), float(r["cpu_time"])))
+        if int(k[2]) >= 1:  # n = 0 (validation and dispatch alone) is reported apart
+            pts.append((int(k[2]), float(r["cpu_time"])))
     pts.sort()
     if len(pts) < 2:
         return pts, None, None
@@ -450,7 +451,7 @@ def sec_call(d, out):
     for mode in sorted({k[0] for k in d.keys("call")}):
         pts, a, b = call_fit(d, mode)
         rows.append([mode] + [fmt(t) for _, t in pts] + [fmt(a), fmt(b)])
-    ns = sorted({int(k[2]) for k in d.keys("call")})
+    ns = sorted({int(k[2]) for k in d.keys("call") if int(k[2]) >= 1})
     out.append("### Per-call cost: ns per tg_run_soa call of n vertices (L1), and the fit a + b n\n\n")
     out.append(table(["mode"] + ["n=%d" % n for n in ns] + ["a: ns/call", "b: ns/vertex"], rows) + "\n")
 
@@ -591,9 +592,14 @@ def goals(d):
         pts, a, b = call_fit(d, mode)
         if not pts:
             continue
+        z = None
+        for k in d.keys("call"):
+            if k[0] == mode and int(k[2]) == 0:
+                z = float(d.get("call", k)["cpu_time"])
         res.append(("Per-call overhead, %s: intercept of ns/call over n = 1..64" % mode, fmt(a), "< 10 ns",
                     verdict(a < 10 if a is not None else None),
-                    "1 vertex: %s ns/call; slope %s ns/vertex" % (fmt(pts[0][1]), fmt(b))))
+                    "1 vertex: %s ns/call; slope %s ns/vertex; 0 vertices (validation and dispatch "
+                    "alone): %s ns" % (fmt(pts[0][1]), fmt(b), fmt(z))))
     p = pair(d, "null-sdk-vs-sdk", 1024)
     if p:
         res.append(("(calibration) the same case paired with itself, L1: B/A", fmt(ratio(p[1], p[0])), "1.00",
