@@ -151,16 +151,28 @@ _Atomic int tg_active_isa_published = -1;
 
 static int compute_active(void)
 {
-    tg_isa best = tg_isa_best(), cap = tg_isa_cap();
-    return (int)(cap < best ? cap : best);
+    tg_isa best = tg_isa_best();
+    int cap = atomic_load(&isa_cap); /* seq_cst: see tg_isa_set_cap */
+    if (cap < 0)
+        cap = (int)tg_isa_cap();
+    return cap < (int)best ? cap : (int)best;
 }
 
+/* Concurrent calls with different caps: each setter publishes min(best, cap) and then checks
+ * that the cap it computed from is still the current one, else publishes again. All of these
+ * accesses are seq_cst, so the last value published is computed from the last cap stored:
+ * once the setters return, tg_isa_active() agrees with tg_isa_cap(). */
 tg_status tg_isa_set_cap(tg_isa cap)
 {
     if ((unsigned)cap > TG_ISA_AVX512)
         return TG_ERR_ENUM;
-    atomic_store_explicit(&isa_cap, (int)cap, memory_order_release);
-    atomic_store_explicit(&tg_active_isa_published, compute_active(), memory_order_release);
+    atomic_store(&isa_cap, (int)cap);
+    for (;;) {
+        int a = compute_active();
+        atomic_store(&tg_active_isa_published, a);
+        if (compute_active() == a)
+            break;
+    }
     return TG_OK;
 }
 

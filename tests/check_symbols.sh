@@ -27,7 +27,10 @@ check() {
     # nm lines are "ADDRESS TYPE NAME" (defined symbols always have an address); archive
     # member headers ("file.o:") and blank lines have fewer fields and are skipped. Symbol
     # versions ("tg_x@@V1") are cut off; a version definition node (type A) is not a symbol.
-    syms=$(printf '%s\n' "$out" | awk 'NF >= 3 && $2 != "A" { s = $3; sub(/@.*/, "", s); print s }' |
+    # AddressSanitizer's ODR indicators ("__odr_asan.tg_x", one per global of an instrumented
+    # build) are checked as the global they stand for.
+    syms=$(printf '%s\n' "$out" |
+        awk 'NF >= 3 && $2 != "A" { s = $3; sub(/@.*/, "", s); sub(/^__odr_asan[._]/, "", s); print s }' |
         sort -u)
     if [ -z "$syms" ]; then
         echo "FAIL: $label exports no defined symbols (wrong file, or nm output not understood)"

@@ -449,6 +449,9 @@ if ! command -v qemu-x86_64 >/dev/null 2>&1; then
     echo "SKIP qemu checks (qemu-x86_64 not found)"
 elif [ "$(uname -m)" != x86_64 ]; then
     echo "SKIP qemu checks (host is $(uname -m), not x86_64)"
+elif [ -n "${TEXGEN_CLI_SANITIZER:-}" ]; then
+    # scripts/sanitize.sh: a sanitizer build's shadow memory does not work under qemu-user
+    echo "SKIP qemu checks (TEXGEN_CLI_SANITIZER is set)"
 else
     want_refusal='texgen: --isa avx2: this CPU does not support avx2 (best: sse2)'
     # The input is valid, would fail (exit 2) if read, and the output file must not appear.
@@ -566,6 +569,155 @@ checks=$((checks + 1))
 st=0
 "$T" run --isa no_such_isa >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
 [ "$st" -eq 2 ] || fail "run --isa no_such_isa: exit status $st, want 2"
+
+# --------------------------------------------------------------------------------------------
+# Errors (README "Errors"): what the tool prints and exits with for each kind of bad input.
+
+# expect_exit NAME WANT_STATUS 'STDERR PATTERN' CMD...: the status, the message (grep -E), and
+# nothing on stdout.
+expect_exit() {
+    name=$1 want=$2 pattern=$3
+    shift 3
+    checks=$((checks + 1))
+    st=0
+    "$@" >"$tmp/x.out" 2>"$tmp/x.err" </dev/null || st=$?
+    if [ "$st" -ne "$want" ]; then
+        fail "$name: exit status $st, want $want ($(cat "$tmp/x.err"))"
+    elif ! grep -Eq -- "$pattern" "$tmp/x.err"; then
+        fail "$name: stderr '$(cat "$tmp/x.err")' does not match '$pattern'"
+    elif [ -s "$tmp/x.out" ]; then
+        fail "$name: wrote to stdout: $(head -c 200 "$tmp/x.out")"
+    fi
+}
+
+# Bad options and arguments: status 2, "texgen CMD: reason" and a pointer to --help.
+expect_exit "unknown command" 2 "^texgen: unknown command 'frobnicate'" "$T" frobnicate
+expect_exit "eval: unknown option" 2 "^texgen eval: unknown option '--bogus'" "$T" eval --bogus
+expect_exit "eval: bad mode" 2 "^texgen eval: --tci: unknown mode 'nosuch'" "$T" eval --tci nosuch
+expect_exit "eval: unknown --isa name" 2 "^texgen eval: --isa: unknown ISA 'mmx'" "$T" eval --isa mmx
+expect_exit "run: bad number" 2 "^texgen run: --frames needs a number, got 'abc'" \
+    "$T" run --frames abc
+expect_exit "plan: extra argument" 2 "^texgen plan: unexpected argument 'b'" "$T" plan a b
+expect_exit "demo: unknown option" 2 "^texgen demo: unknown option '--bogus'" "$T" demo --bogus
+expect_exit "info: extra argument" 2 "Try 'texgen info --help'" "$T" info extra
+# A state the library rejects (TG_ERR_STATE / _ENUM / _MATRIX / _COMPONENTS) is bad input too.
+expect_exit "eval: invalid state" 2 "^texgen: invalid state: invalid combination of state values" \
+    "$T" eval --ttff count1 --projected
+
+# Bad input lines of texgen eval: "NAME:LINE: reason" (NAME is the --input file or <stdin>),
+# status 2, nothing written.
+printf '0 0 0 0 0 1\n\n1 2 3\n' >"$tmp/bad_in.txt"
+expect_exit "eval: bad line in a file" 2 "^texgen: .*bad_in\.txt:3: expected 6 numbers \(x y z nx ny nz\), got 3$" \
+    "$T" eval --input "$tmp/bad_in.txt"
+eval_fails "non-finite number" '0 0 0 0 0 1\n1 2 3 4 5 inf\n' "^texgen: <stdin>:2: 'inf' is not finite" \
+    --tci normal
+awk 'BEGIN { printf "0 0 0 0 0 1\n"; for (i = 0; i < 5000; i++) printf " "; printf "0 0 0 0 0 1\n" }' \
+    >"$tmp/long_line.txt"
+checks=$((checks + 1))
+st=0
+"$T" eval --input "$tmp/long_line.txt" >"$tmp/got" 2>"$tmp/err" || st=$?
+{ [ "$st" -eq 2 ] && [ ! -s "$tmp/got" ] && grep -q "long_line.txt:2: line longer than 4096 characters" "$tmp/err"; } ||
+    fail "eval: line too long: status $st, stderr '$(cat "$tmp/err")'"
+eval_fails "NUL byte" '0 0 0 0 0 1\n0 0 \0000 0 0 1\n' '^texgen: <stdin>:2: NUL byte in line' --tci normal
+expect_exit "eval: missing input file" 2 "^texgen: $tmp/none: No such file or directory" \
+    "$T" eval --input "$tmp/none"
+
+# --output is staged beside the target and renamed at the end: an error in the input after
+# more than a chunk (4096 vertices) of output leaves no file (and no temporary file), and an
+# existing file keeps its content.
+awk 'BEGIN { for (i = 0; i < 6000; i++) print "0 0 -1 0 0 1"; print "0 0 -1 0 0 x" }' >"$tmp/late_bad.txt"
+mkdir "$tmp/outdir"
+expect_exit "eval --output, bad line 6001" 2 "late_bad\.txt:6001: 'x' is not a number" \
+    "$T" eval --input "$tmp/late_bad.txt" --output "$tmp/outdir/new.txt"
+checks=$((checks + 1))
+[ -z "$(ls -A "$tmp/outdir")" ] || fail "eval --output, bad line 6001: left $(ls -A "$tmp/outdir")"
+echo "old content" >"$tmp/outdir/old.txt"
+expect_exit "eval --output over a file, bad line 6001" 2 "late_bad\.txt:6001:" \
+    "$T" eval --input "$tmp/late_bad.txt" --output "$tmp/outdir/old.txt"
+checks=$((checks + 1))
+{ [ "$(cat "$tmp/outdir/old.txt")" = "old content" ] && [ "$(ls -A "$tmp/outdir")" = old.txt ]; } ||
+    fail "eval --output over a file, bad line: file changed or temporary left: $(ls -A "$tmp/outdir")"
+# Output that cannot be written: status 1 ("library or system failures"), nothing left behind.
+expect_exit "eval --output in a missing directory" 1 \
+    "^texgen: $tmp/no_dir/o\.txt: cannot create a temporary file beside it: No such file or directory" \
+    "$T" eval --input "$tmp/many.txt" --output "$tmp/no_dir/o.txt"
+# A write failure halfway (file size limit, SIGXFSZ ignored so that write fails with EFBIG).
+checks=$((checks + 1))
+st=0
+sh -c 'trap "" XFSZ; ulimit -f 64; exec "$@"' sh "$T" eval --input "$tmp/many.txt" \
+    --output "$tmp/outdir/big.txt" >"$tmp/got" 2>"$tmp/err" || st=$?
+if [ "$st" -ne 1 ] || ! grep -q "^texgen: " "$tmp/err"; then
+    fail "eval --output, write fails halfway: status $st, want 1 ($(cat "$tmp/err"))"
+elif [ "$(ls -A "$tmp/outdir")" != old.txt ]; then
+    fail "eval --output, write fails halfway: left $(ls -A "$tmp/outdir")"
+fi
+# The same to stdout (staged in a temporary file): status 1, nothing on stdout.
+checks=$((checks + 1))
+st=0
+sh -c 'trap "" XFSZ; ulimit -f 64; exec "$@"' sh "$T" eval --input "$tmp/many.txt" \
+    >"$tmp/got" 2>"$tmp/err" || st=$?
+if [ "$st" -ne 1 ] || [ -s "$tmp/got" ]; then
+    fail "eval to stdout, staging fails: status $st, $(wc -c <"$tmp/got") bytes on stdout ($(cat "$tmp/err"))"
+fi
+
+# Bounded memory: eval reads and evaluates in chunks of 4096 vertices and stages its output in a
+# file, so 1M vertices (30 MB of text, 24 MB as floats) run within a 20 MB address space.
+# (Not in sanitizer builds: their shadow memory reservation exceeds any ulimit -v.)
+if [ -z "${TEXGEN_CLI_SANITIZER:-}" ]; then
+    checks=$((checks + 1))
+    st=0
+    lines=$(awk 'BEGIN { for (i = 0; i < 1000000; i++) printf "%d 0.5 -1 0.6 0 0.8\n", i % 97 }' |
+        sh -c 'ulimit -v 20000; exec "$@"' sh "$T" eval --tci reflection 2>"$tmp/err" | wc -l) || st=$?
+    [ "$st" -eq 0 ] && [ "$lines" -eq 1000000 ] ||
+        fail "eval of 1M vertices under ulimit -v 20000: $lines lines, status $st ($(cat "$tmp/err"))"
+fi
+
+# Scenes: a bad scene file is "path:line: reason" with status 2 for run as for plan, and run
+# writes nothing; a scene file that cannot be read is "path:0: reason", status 2.
+checks=$((checks + 1))
+st=0
+"$T" run "$tmp/bad.scene" --out "$tmp/bad_pics" >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
+if [ "$st" -ne 2 ] || ! grep -Eq "^texgen run: .*bad\.scene:5: .*no_such_mode" "$tmp/r.err"; then
+    fail "run of a bad scene: status $st, stderr '$(cat "$tmp/r.err")'"
+elif [ -e "$tmp/bad_pics" ] || [ -s "$tmp/r.out" ]; then
+    fail "run of a bad scene: wrote output"
+fi
+expect_exit "plan of a missing scene file" 2 "^texgen plan: $tmp/none\.scene:0: cannot read scene file" \
+    "$T" plan "$tmp/none.scene"
+# An OBJ file over 256 MiB (sparse) is refused by its size before anything is parsed: the scene
+# file itself is valid (plan works), run stops at loading the mesh, status 1.
+truncate -s 300M "$tmp/huge.obj" 2>/dev/null || dd if=/dev/zero of="$tmp/huge.obj" bs=1 count=0 seek=300M 2>/dev/null
+cat >"$tmp/huge.scene" <<'SCENE'
+name = "huge";
+camera = { frames = 2; orbit = { target = [0.0, 0.0, 0.0]; radius = 5.0; }; };
+meshes = ( { name = "model"; kind = "obj"; path = "huge.obj"; } );
+objects = ( { name = "a"; mesh = "model"; api = "d3d"; d3d = { tci = "spheremap"; }; } );
+SCENE
+checks=$((checks + 1))
+st=0
+"$T" run "$tmp/huge.scene" --out "$tmp/huge_pics" --quiet >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
+if [ "$st" -ne 1 ] ||
+    ! grep -q "huge\.scene:3: mesh model: .*huge\.obj: file is 314572800 bytes, larger than the limit of 268435456 bytes" "$tmp/r.err"; then
+    fail "run with a 300 MB OBJ: status $st, stderr '$(cat "$tmp/r.err")'"
+fi
+rm -f "$tmp/huge.obj"
+# Pictures: --out that cannot be a directory is status 1; a PNG whose writing fails halfway
+# (file size limit) is status 1 and leaves neither the picture nor its temporary file.
+: >"$tmp/a_file"
+checks=$((checks + 1))
+st=0
+"$T" run --frames 3 --out "$tmp/a_file/pics" --quiet >/dev/null 2>"$tmp/r.err" || st=$?
+[ "$st" -eq 1 ] && grep -q "^texgen: --out $tmp/a_file/pics: Not a directory" "$tmp/r.err" ||
+    fail "run --out under a regular file: status $st, want 1 ($(cat "$tmp/r.err"))"
+checks=$((checks + 1))
+st=0
+sh -c 'trap "" XFSZ; ulimit -f 16; exec "$@"' sh "$T" run --out "$tmp/small_pics" --quiet \
+    --no-isa-table >/dev/null 2>"$tmp/r.err" || st=$?
+if [ "$st" -ne 1 ] || ! grep -q "^texgen run: .*\.png: " "$tmp/r.err"; then
+    fail "run, PNG write fails halfway: status $st, want 1 ($(cat "$tmp/r.err"))"
+elif [ -n "$(ls -A "$tmp/small_pics" 2>/dev/null)" ]; then
+    fail "run, PNG write fails halfway: left $(ls -A "$tmp/small_pics")"
+fi
 
 echo "test_cli: $checks checks, $fails failed"
 [ "$fails" -eq 0 ]

@@ -221,6 +221,19 @@ static void xu_setup(tg_isa isa)
 {
     g_xu_state = XU_NO_XGETBV1;
     g_xu_mask = 0;
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define TI_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define TI_SANITIZED 1
+#endif
+#endif
+#ifdef TI_SANITIZED
+    /* the sanitizer's instrumentation (stack poisoning epilogues, runtime calls) is placed
+     * outside the compiler's VZEROUPPER insertion: only the uninstrumented build can tell */
+    fprintf(stderr, "isa %s: vzeroupper check: skipped (sanitizer build)\n", tg_isa_name(isa));
+    return;
+#endif
 #if TI_X86
     if (!has_xgetbv1()) {
         fprintf(stderr, "isa %s: vzeroupper check: skipped (CPU lacks XGETBV1)\n",

@@ -907,7 +907,8 @@ static void test_aos_normal_first_32(void **state)
                     for (size_t i = 0; i < nn; i++) {
                         oracle_vertex ov;
                         memset(&ov, 0, sizeof ov);
-                        ov.nx = copy[8 * i], ov.ny = copy[8 * i + 1], ov.nz = copy[8 * i + 2];
+                        ov.nx = (double)copy[8 * i], ov.ny = (double)copy[8 * i + 1],
+                        ov.nz = (double)copy[8 * i + 2];
                         if (!check_vertex(&st, &ov, &want[2 * i], 2, "normal-first 32", i))
                             fail();
                     }

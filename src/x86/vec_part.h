@@ -4,6 +4,17 @@
 #define TG_VEC_PART_H
 
 #include <emmintrin.h>
+#include <string.h>
+
+/* Two floats as one 64-bit lane. Through memcpy, not a (double *) cast: p is only float-aligned,
+ * and a misaligned double access is undefined behaviour (UBSan reports _mm_load_sd's). Compiles
+ * to the same movsd / movq. */
+static inline __m128 tg_sse_load2(const float *p)
+{
+    double d;
+    memcpy(&d, p, sizeof d);
+    return _mm_castpd_ps(_mm_set_sd(d));
+}
 
 static inline __m128 tg_sse_load3(const float *p, unsigned n)
 {
@@ -11,10 +22,9 @@ static inline __m128 tg_sse_load3(const float *p, unsigned n)
     case 1:
         return _mm_load_ss(p);
     case 2:
-        return _mm_castpd_ps(_mm_load_sd((const double *)(const void *)p));
+        return tg_sse_load2(p);
     case 3:
-        return _mm_movelh_ps(_mm_castpd_ps(_mm_load_sd((const double *)(const void *)p)),
-                             _mm_load_ss(p + 2));
+        return _mm_movelh_ps(tg_sse_load2(p), _mm_load_ss(p + 2));
     default:
         return _mm_setzero_ps();
     }
@@ -23,7 +33,8 @@ static inline __m128 tg_sse_load3(const float *p, unsigned n)
 static inline void tg_sse_store3(float *p, __m128 a, unsigned n)
 {
     if (n & 2) {
-        _mm_store_sd((double *)(void *)p, _mm_castps_pd(a));
+        double d = _mm_cvtsd_f64(_mm_castps_pd(a));
+        memcpy(p, &d, sizeof d);
         if (n & 1)
             _mm_store_ss(p + 2, _mm_movehl_ps(a, a));
     } else if (n & 1) {
