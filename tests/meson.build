@@ -14,6 +14,8 @@ unit_tests = {
   'api' : 'test_api.c',
   'streams' : 'test_streams.c',
   'isa' : 'test_isa.c',
+  'threads' : 'test_threads.c',
+  'edges' : 'test_edges.c',
 }
 
 # Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x
@@ -22,11 +24,16 @@ unit_timeouts = {
   'isa' : 600,
 }
 
+# Extra dependencies of single tests: test_threads runs pthreads.
+unit_deps = {
+  'threads' : [dependency('threads')],
+}
+
 foreach name, src : unit_tests
   exe = executable('test_' + name, src, 'testutil.c',
     include_directories : [inc, include_directories('../src')],
     link_with : [libtexgen_static, oracle_lib],
-    dependencies : [cmocka_dep, m_dep])
+    dependencies : [cmocka_dep, m_dep] + unit_deps.get(name, []))
   test(name, exe, timeout : unit_timeouts.get(name, 120), suite : 'unit')
 endforeach
 
