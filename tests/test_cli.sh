@@ -685,7 +685,7 @@ fi
 expect_exit "plan of a missing scene file" 2 "^texgen plan: $tmp/none\.scene:0: cannot read scene file" \
     "$T" plan "$tmp/none.scene"
 # An OBJ file over 256 MiB (sparse) is refused by its size before anything is parsed: the scene
-# file itself is valid (plan works), run stops at loading the mesh, status 1.
+# file itself is valid (plan works), run stops at loading the mesh, status 2 (bad input).
 truncate -s 300M "$tmp/huge.obj" 2>/dev/null || dd if=/dev/zero of="$tmp/huge.obj" bs=1 count=0 seek=300M 2>/dev/null
 cat >"$tmp/huge.scene" <<'SCENE'
 name = "huge";
@@ -696,7 +696,7 @@ SCENE
 checks=$((checks + 1))
 st=0
 "$T" run "$tmp/huge.scene" --out "$tmp/huge_pics" --quiet >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
-if [ "$st" -ne 1 ] ||
+if [ "$st" -ne 2 ] ||
     ! grep -q "huge\.scene:3: mesh model: .*huge\.obj: file is 314572800 bytes, larger than the limit of 268435456 bytes" "$tmp/r.err"; then
     fail "run with a 300 MB OBJ: status $st, stderr '$(cat "$tmp/r.err")'"
 fi

@@ -69,7 +69,7 @@ int sc_sim_init(sc_sim *sim, const sc_scene *s, int isa, int tier, char *err, si
             snprintf(err, errlen, "%s:%u: mesh %s: %s", s->path, (unsigned)s->meshes[i].line,
                      s->meshes[i].name, merr);
             sc_sim_free(sim);
-            return -1;
+            return -2; /* the scene's input (an OBJ file, a mesh's parameters) */
         }
     }
     sc_objplan *plans = calloc(s->nobjects ? s->nobjects : 1, sizeof *plans);

@@ -82,7 +82,8 @@ typedef struct sc_sim {
     uint32_t frame;    /* the last frame run */
 } sc_sim;
 
-/* Build the meshes and the output buffers (zeroed: what a fresh vertex buffer holds). */
+/* Build the meshes and the output buffers (zeroed: what a fresh vertex buffer holds). 0; -2 when
+ * a mesh cannot be built (a bad OBJ file: the user's input); -1 for other failures. */
 int sc_sim_init(sc_sim *sim, const sc_scene *s, int isa, int tier, char *err, size_t errlen);
 /* Run every object for one frame. frame_ns (may be NULL) gets the frame's time. 0 or -1. */
 int sc_sim_frame(sc_sim *sim, uint32_t frame, double *frame_ns, char *err, size_t errlen);

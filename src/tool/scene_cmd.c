@@ -241,6 +241,12 @@ int tool_run(int argc, char **argv)
         return rc;
     uint32_t nframes = frames && frames < s.camera.frames ? frames : s.camera.frames;
 
+    if (pictures && mkdir_p(outdir) != 0) { /* before anything is printed */
+        tool_error("--out %s: %s", outdir, strerror(errno));
+        sc_scene_free(&s);
+        return TOOL_EXIT_FAIL;
+    }
+
     /* the plan */
     sc_objplan *plans = calloc(s.nobjects ? s.nobjects : 1, sizeof *plans);
     char err[1024];
@@ -257,11 +263,6 @@ int tool_run(int argc, char **argv)
 
     sc_image env = {0, 0, NULL};
     if (pictures) {
-        if (mkdir_p(outdir) != 0) {
-            tool_error("--out %s: %s", outdir, strerror(errno));
-            sc_scene_free(&s);
-            return TOOL_EXIT_FAIL;
-        }
         if (sc_envmap_sphere(&env, (int)s.envmap_size) != 0) {
             tool_error("cannot make the %u-texel sphere map", (unsigned)s.envmap_size);
             sc_scene_free(&s);
@@ -271,11 +272,12 @@ int tool_run(int argc, char **argv)
 
     /* the run on the chosen ISA */
     sc_sim sim;
-    if (sc_sim_init(&sim, &s, isa, tier, err, sizeof err) != 0) {
+    int si = sc_sim_init(&sim, &s, isa, tier, err, sizeof err);
+    if (si != 0) {
         fprintf(stderr, "texgen run: %s\n", err);
         sc_image_free(&env);
         sc_scene_free(&s);
-        return TOOL_EXIT_FAIL;
+        return si == -2 ? TOOL_EXIT_USAGE : TOOL_EXIT_FAIL;
     }
     tg_isa used = isa >= 0 ? (tg_isa)isa : tg_isa_active();
     printf("\nrun on %s%s:\n", tg_isa_name(used), tier >= 0 ? "" : ", each object's tier");
