@@ -118,6 +118,28 @@ static int use_stream(uint32_t f, size_t out_bytes)
     return !(f & TG_OUT_CACHED) && out_bytes >= TG_STREAM_MIN_BYTES;
 }
 
+/* Copy vertices [base, base + m) of the streams the plan reads into the block, padded. */
+static void load_block(const tg_plan *p, const tg_soa_in *in, tg_block *b, uint32_t k,
+                       size_t base, size_t m)
+{
+    size_t mbytes = m * sizeof(float);
+    if (p->needs & TG_NEED_POSITION) {
+        memcpy(b->x, in->x + base, mbytes);
+        memcpy(b->y, in->y + base, mbytes);
+        memcpy(b->z, in->z + base, mbytes);
+    }
+    if (p->needs & TG_NEED_NORMAL) {
+        memcpy(b->nx, in->nx + base, mbytes);
+        memcpy(b->ny, in->ny + base, mbytes);
+        memcpy(b->nz, in->nz + base, mbytes);
+    }
+    for (uint32_t j = 0; j < p->nweights; j++)
+        memcpy(b->w[j], in->weight[j] + base, mbytes);
+    for (uint32_t j = 0; j < k; j++)
+        memcpy(b->t[j], in->tex[j] + base, mbytes);
+    finish_load(p, b, k, m);
+}
+
 /* The general path: SoA blocks through the plan's stages (kept out of line, so that the
  * validation and fused fast path of tg_run_soa do not set up the block's stack frame). */
 static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, const tg_plan *p,
@@ -129,21 +151,7 @@ static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, con
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         size_t mbytes = m * sizeof(float);
-        if (p->needs & TG_NEED_POSITION) {
-            memcpy(b.x, in->x + base, mbytes);
-            memcpy(b.y, in->y + base, mbytes);
-            memcpy(b.z, in->z + base, mbytes);
-        }
-        if (p->needs & TG_NEED_NORMAL) {
-            memcpy(b.nx, in->nx + base, mbytes);
-            memcpy(b.ny, in->ny + base, mbytes);
-            memcpy(b.nz, in->nz + base, mbytes);
-        }
-        for (uint32_t j = 0; j < p->nweights; j++)
-            memcpy(b.w[j], in->weight[j] + base, mbytes);
-        for (uint32_t j = 0; j < k; j++)
-            memcpy(b.t[j], in->tex[j] + base, mbytes);
-        finish_load(p, &b, k, m);
+        load_block(p, in, &b, k, base, m);
         run_stages(kern, p, &b, m);
         if (p->legacy) { /* general plans of the legacy loop (the others take its fused kernel) */
             for (uint32_t c = 0; c < out->count; c++)
@@ -287,21 +295,7 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         size_t mbytes = m * sizeof(float);
         double t0 = now_ns();
-        if (p->needs & TG_NEED_POSITION) {
-            memcpy(b.x, in->x + base, mbytes);
-            memcpy(b.y, in->y + base, mbytes);
-            memcpy(b.z, in->z + base, mbytes);
-        }
-        if (p->needs & TG_NEED_NORMAL) {
-            memcpy(b.nx, in->nx + base, mbytes);
-            memcpy(b.ny, in->ny + base, mbytes);
-            memcpy(b.nz, in->nz + base, mbytes);
-        }
-        for (uint32_t j = 0; j < p->nweights; j++)
-            memcpy(b.w[j], in->weight[j] + base, mbytes);
-        for (uint32_t j = 0; j < k; j++)
-            memcpy(b.t[j], in->tex[j] + base, mbytes);
-        finish_load(p, &b, k, m);
+        load_block(p, in, &b, k, base, m);
         double t1 = now_ns();
         stage_ns[0] += t1 - t0;
         for (uint32_t s = 0; s < p->nstages; s++) {
