@@ -27,6 +27,14 @@ add_project_arguments(meson.get_compiler('cpp').get_supported_arguments(
   ['-ffp-contract=off', '-fno-fast-math', '-fvisibility=hidden']), language : 'cpp')
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
 
+# Fuzzing build (fuzz/, -Dfuzz=true, clang only): coverage feedback from every library too, and
+# sanitizer reports that abort so that libFuzzer counts them as crashes.
+fuzz_enabled = get_option('fuzz') and cc.get_id() == 'clang'
+if fuzz_enabled
+  add_project_arguments('-fsanitize=fuzzer-no-link', '-fno-sanitize-recover=all',
+    language : ['c', 'cpp'])
+endif
+
 m_dep = cc.find_library('m', required : false)
 
 inc = include_directories('include')
@@ -48,3 +56,7 @@ if get_option('tests')
 endif
 
 subdir('bench')
+
+# libFuzzer targets (only with -Dfuzz=true and clang) and the replay of their corpora and
+# regression inputs (part of the normal test suite)
+subdir('fuzz')

@@ -5,10 +5,21 @@
 #   2. the unit suites again under each TEXGEN_ISA cap (scalar, sse2, avx2, avx512);
 #   3. the unit suites under qemu-user CPU models without AVX (Nehalem) and without AVX-512
 #      (Haswell), so the fallback paths are proven to be chosen and no instruction the CPU
-#      lacks is ever executed.
+#      lacks is ever executed;
+#   4. scripts/sanitize.sh: the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer,
+#      the threads test under ThreadSanitizer, valgrind memcheck on the scalar path;
+#   5. scripts/fuzz.sh: every libFuzzer target for FUZZ_SECONDS (default 30) from its corpus.
+# --quick stops after step 3 (a few minutes instead of about a quarter of an hour).
 # Exit status 0 only if everything passed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+quick=0
+for a in "$@"; do
+    case "$a" in
+    --quick) quick=1 ;;
+    *) echo "test.sh: unknown argument '$a' (--quick)" >&2; exit 2 ;;
+    esac
+done
 scripts/build.sh
 dir=${TEXGEN_BUILD_DIR:-build}
 
@@ -43,6 +54,18 @@ if [ "$(uname -m)" = x86_64 ]; then
     done
 else
     echo "== qemu runs: skipped (not an x86_64 host)"
+fi
+if [ "$quick" = 0 ]; then
+    echo "== sanitizers (scripts/sanitize.sh)"
+    if ! scripts/sanitize.sh; then
+        echo "$passed passed, $failed failed; sanitizers FAILED"
+        exit 1
+    fi
+    echo "== fuzzing (scripts/fuzz.sh, ${FUZZ_SECONDS:-30} s per target)"
+    if ! FUZZ_SECONDS=${FUZZ_SECONDS:-30} scripts/fuzz.sh; then
+        echo "$passed passed, $failed failed; fuzzing FAILED"
+        exit 1
+    fi
 fi
 echo "all test runs passed"
 echo "$passed passed, $failed failed"

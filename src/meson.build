@@ -25,7 +25,7 @@ libtexgen_static = libtexgen.get_static_lib()
 subdir('scene')
 
 texgen_exe = executable('texgen',
-  files('tool/texgen.c', 'tool/eval.c', 'tool/demo.c', 'tool/args.c', 'tool/scene_cmd.c'),
+  files('tool/texgen.c', 'tool/eval.c', 'tool/evalparse.c', 'tool/demo.c', 'tool/args.c', 'tool/scene_cmd.c'),
   c_args : ['-DTG_DEFAULT_SCENE="' + meson.project_source_root() / 'scenes' / 'teapot.scene' + '"'],
   include_directories : [inc, include_directories('.'), include_directories('scene')],
   dependencies : [tgscene_dep, m_dep],

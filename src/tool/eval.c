@@ -4,7 +4,6 @@
  * once, tg_run_soa per chunk), and writes one line "s t r q" per vertex. Output goes to a staging
  * file first and reaches stdout (or --output, by rename) only after the whole input has been read
  * and evaluated, so bad input never leaves half an answer behind, while memory stays bounded. */
-#include <ctype.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,11 +11,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "evalparse.h"
 #include "tool.h"
 
 enum {
-    CHUNK = 4096,       /* vertices per tg_run_soa call */
-    LINE_MAX_LEN = 4096 /* longest accepted data line (comment lines may be longer) */
+    CHUNK = 4096 /* vertices per tg_run_soa call */
 };
 
 static const char eval_help[] =
@@ -440,107 +439,6 @@ static int parse_args(eval_cfg *cfg, int argc, char **argv)
 }
 
 /* ------------------------------------------------------------------------------------------ */
-/* Input. */
-
-typedef struct reader {
-    FILE *f;
-    const char *name;
-    unsigned long line;
-    char buf[LINE_MAX_LEN + 1];
-} reader;
-
-/* Reads the next line into r->buf (without its newline). Returns 1 for a line, 0 at the end of
- * the input, -1 after reporting an error. */
-static int next_line(reader *r)
-{
-    size_t n = 0;
-    int too_long = 0, nul = 0;
-    int c = getc_unlocked(r->f);
-    if (c == EOF) {
-        if (ferror(r->f)) {
-            tool_error("%s: read error: %s", r->name, strerror(errno));
-            return -1;
-        }
-        return 0;
-    }
-    r->line++;
-    while (c != EOF && c != '\n') {
-        if (c == '\0')
-            nul = 1;
-        if (n < LINE_MAX_LEN)
-            r->buf[n++] = (char)c;
-        else
-            too_long = 1;
-        c = getc_unlocked(r->f);
-    }
-    if (c == EOF && ferror(r->f)) {
-        tool_error("%s:%lu: read error: %s", r->name, r->line, strerror(errno));
-        return -1;
-    }
-    r->buf[n] = '\0';
-    if (nul) {
-        tool_error("%s:%lu: NUL byte in line", r->name, r->line);
-        return -1;
-    }
-    if (too_long) {
-        const char *p = r->buf;
-        while (isspace((unsigned char)*p))
-            p++;
-        if (*p != '#') {
-            tool_error("%s:%lu: line longer than %d characters", r->name, r->line, LINE_MAX_LEN);
-            return -1;
-        }
-    }
-    return 1;
-}
-
-/* Parses exactly `want` blank-separated numbers. Returns 0, or -1 with a reason in err. */
-static int parse_vertex(const char *s, float *vals, size_t want, const char *layout, char *err,
-                        size_t errlen)
-{
-    size_t got = 0;
-    const char *p = s;
-    for (;;) {
-        while (isspace((unsigned char)*p))
-            p++;
-        if (*p == '\0')
-            break;
-        if (got == want) {
-            size_t total = got;
-            while (*p) {
-                total++;
-                while (*p && !isspace((unsigned char)*p))
-                    p++;
-                while (isspace((unsigned char)*p))
-                    p++;
-            }
-            snprintf(err, errlen, "expected %zu numbers (%s), got %zu", want, layout, total);
-            return -1;
-        }
-        char *e;
-        float v;
-        if (tool_parse_float(p, &e, &v, err, errlen) != 0) {
-            size_t l = strlen(err);
-            snprintf(err + l, errlen - l, " (number %zu)", got + 1);
-            return -1;
-        }
-        if (*e != '\0' && !isspace((unsigned char)*e)) {
-            char q[TOOL_QUOTE_MAX];
-            tool_quote(p, strcspn(p, " \t\r\n\v\f"), q, sizeof q);
-            snprintf(err, errlen, "'%s' is not a number (number %zu)", q, got + 1);
-            return -1;
-        }
-        vals[got++] = v;
-        p = e;
-    }
-    if (got != want) {
-        snprintf(err, errlen, "expected %zu numbers (%s), got %zu", want, layout, got);
-        return -1;
-    }
-    return 0;
-}
-
-/* ------------------------------------------------------------------------------------------ */
 /* Evaluation and output. */
 
 typedef struct chunk {
@@ -729,7 +627,7 @@ int tool_eval(int argc, char **argv)
         return rc;
     }
 
-    reader *r = malloc(sizeof *r);
+    eval_reader *r = malloc(sizeof *r);
     chunk c;
     stage sg = {NULL, NULL};
     c.store = NULL;
@@ -769,26 +667,14 @@ int tool_eval(int argc, char **argv)
 
     rc = 0;
     for (;;) {
-        int got = next_line(r);
+        float vals[EVAL_MAX_VALUES];
+        int got = eval_read_vertex(r, vals, want, layout);
         if (got < 0) {
             rc = TOOL_EXIT_USAGE;
             break;
         }
         if (got == 0)
             break;
-        const char *p = r->buf;
-        while (isspace((unsigned char)*p))
-            p++;
-        if (*p == '\0' || *p == '#')
-            continue;
-
-        float vals[6 + 3 + 4];
-        char err[320];
-        if (parse_vertex(p, vals, want, layout, err, sizeof err) != 0) {
-            tool_error("%s:%lu: %s", r->name, r->line, err);
-            rc = TOOL_EXIT_USAGE;
-            break;
-        }
         size_t i = c.n++;
         for (int k = 0; k < 3; k++) {
             c.pos[k][i] = vals[k];
