@@ -697,18 +697,20 @@ static int parse_transform(ctx *c, const config_setting_t *g, sc_object *o)
     if (m) {
         if (config_setting_type(m) == CONFIG_TYPE_GROUP) {
             o->nrot = 1;
-            return parse_rotation(c, m, &o->rot[0]);
-        }
-        if (config_setting_type(m) != CONFIG_TYPE_LIST)
-            return fail(c, m, "rotate: expected a rotation group or a list of them");
-        int n = config_setting_length(m);
-        if (n > SC_MAX_ROTATIONS)
-            return fail(c, config_setting_get_elem(m, SC_MAX_ROTATIONS),
-                        "too many rotations (at most %d)", SC_MAX_ROTATIONS);
-        for (int i = 0; i < n; i++)
-            if (parse_rotation(c, config_setting_get_elem(m, (unsigned)i), &o->rot[i]))
+            if (parse_rotation(c, m, &o->rot[0]))
                 return -1;
-        o->nrot = (uint32_t)n;
+        } else if (config_setting_type(m) != CONFIG_TYPE_LIST) {
+            return fail(c, m, "rotate: expected a rotation group or a list of them");
+        } else {
+            int n = config_setting_length(m);
+            if (n > SC_MAX_ROTATIONS)
+                return fail(c, config_setting_get_elem(m, SC_MAX_ROTATIONS),
+                            "too many rotations (at most %d)", SC_MAX_ROTATIONS);
+            for (int i = 0; i < n; i++)
+                if (parse_rotation(c, config_setting_get_elem(m, (unsigned)i), &o->rot[i]))
+                    return -1;
+            o->nrot = (uint32_t)n;
+        }
     }
     int bad;
     const config_setting_t *spin = group_member(c, g, "spin", "object", &bad);

@@ -119,10 +119,10 @@ static void test_teapot_fields(void **state)
     assert_int_equal(s.camera.path, SC_CAMERA_ORBIT);
     assert_true(s.camera.fov_y == 70.0f);
     assert_true(s.camera.znear == 0.5f && s.camera.zfar == 50.0f);
-    assert_true(s.camera.radius == 5.5f);
-    assert_true(s.camera.elevation == 30.0f && s.camera.elevation_end == -50.0f);
-    assert_true(s.camera.azimuth_start == 0.0f && s.camera.azimuth_end == 300.0f);
-    assert_true(s.camera.target[0] == 0.2f && s.camera.target[1] == 1.5f);
+    assert_true(s.camera.radius == 8.0f);
+    assert_true(s.camera.elevation == -10.0f && s.camera.elevation_end == -10.0f);
+    assert_true(s.camera.azimuth_start == 0.0f && s.camera.azimuth_end == 30.0f);
+    assert_true(s.camera.target[0] == 0.0f && s.camera.target[1] == 1.5f);
 
     assert_int_equal(s.nmeshes, 1);
     assert_string_equal(s.meshes[0].name, "teapot");
@@ -158,7 +158,7 @@ static void test_teapot_fields(void **state)
     assert_int_equal(s.npictures, 1);
     const sc_picture *p = &s.pictures[0];
     assert_string_equal(p->name, "sdk_vs_fixed");
-    assert_int_equal(p->frame, 59);
+    assert_int_equal(p->frame, 58);
     assert_int_equal(p->width, 1200);
     assert_int_equal(p->height, 420);
     assert_int_equal(p->npanels, 3);
@@ -171,18 +171,17 @@ static void test_teapot_fields(void **state)
     assert_int_equal(p->panels[2].diff[1], b);
     assert_string_equal(p->panels[0].title, "DirectX 7 SDK loop (z-check)");
 
-    /* the picture frame looks from below: the eye is under the teapot (y < 0) */
-    float eye[3], target[3], up[3];
-    sc_scene_camera(&s, p->frame, eye, target, up);
-    assert_true(eye[1] < 0.0f);
+    /* the teapot tumbles: 3 degrees a frame about x (174 at the picture's frame) */
+    assert_true(s.objects[a].spin && s.objects[a].spin_degrees == 3.0f);
+    assert_true(s.objects[a].spin_axis[0] == 1.0f && s.objects[a].spin_axis[1] == 0.0f);
     sc_scene_free(&s);
 }
 
-/* Orbit of teapot.scene: target (0.2, 1.5, 0), radius 5.5, elevation 30 -> -50, azimuth
- * 0 -> 300 over frames 0..59; eye = target + r (cos el sin az, sin el, -cos el cos az).
- * Frame 0: (0.2, 1.5 + 5.5 * 0.5, -5.5 * cos 30) = (0.2, 4.25, -4.76313972).
- * Frame 59: cos(-50) = 0.64278761, sin(-50) = -0.76604444, sin 300 = -0.86602540,
- * cos 300 = 0.5: (0.2 - 3.06168719, 1.5 - 4.21324443, -1.76766593). */
+/* Orbit of teapot.scene: target (0, 1.5, 0), radius 8, elevation -10, azimuth 0 -> 30 over
+ * frames 0..59; eye = target + r (cos el sin az, sin el, -cos el cos az), cos(-10) =
+ * 0.98480775, sin(-10) = -0.17364818.
+ * Frame 0: (0, 1.5 - 1.38918542, -7.87846202) = (0, 0.11081458, -7.87846202).
+ * Frame 59: sin 30 = 0.5, cos 30 = 0.86602540: (3.93923101, 0.11081458, -6.82294826). */
 static void test_camera_orbit(void **state)
 {
     (void)state;
@@ -190,25 +189,25 @@ static void test_camera_orbit(void **state)
     load_ok("teapot.scene", &s);
     float eye[3], target[3], up[3];
     sc_scene_camera(&s, 0, eye, target, up);
-    assert_near(eye[0], 0.2, 1e-5);
-    assert_near(eye[1], 4.25, 1e-5);
-    assert_near(eye[2], -4.763139721, 1e-5);
-    assert_true(target[0] == 0.2f && target[1] == 1.5f && target[2] == 0.0f);
+    assert_near(eye[0], 0.0, 1e-5);
+    assert_near(eye[1], 0.110814579, 1e-5);
+    assert_near(eye[2], -7.878462024, 1e-5);
+    assert_true(target[0] == 0.0f && target[1] == 1.5f && target[2] == 0.0f);
     assert_true(up[0] == 0.0f && up[1] == 1.0f && up[2] == 0.0f);
     sc_scene_camera(&s, 59, eye, target, up);
-    assert_near(eye[0], -2.861687196, 1e-5);
-    assert_near(eye[1], -2.713244437, 1e-5);
-    assert_near(eye[2], -1.767665926, 1e-5);
+    assert_near(eye[0], 3.939231012, 1e-5);
+    assert_near(eye[1], 0.110814579, 1e-5);
+    assert_near(eye[2], -6.822948256, 1e-5);
     /* beyond the last frame: clamped */
     float e2[3];
     sc_scene_camera(&s, 1000, e2, target, up);
     assert_memory_equal(eye, e2, sizeof eye);
     /* the same from cos/sin in double, midway (frame 29.5 does not exist: use 30, t = 30/59) */
-    double t = 30.0 / 59.0, az = 300.0 * t * PI / 180.0, el = (30.0 - 80.0 * t) * PI / 180.0;
+    double t = 30.0 / 59.0, az = 30.0 * t * PI / 180.0, el = -10.0 * PI / 180.0;
     sc_scene_camera(&s, 30, eye, target, up);
-    assert_near(eye[0], 0.2 + 5.5 * cos(el) * sin(az), 1e-5);
-    assert_near(eye[1], 1.5 + 5.5 * sin(el), 1e-5);
-    assert_near(eye[2], -5.5 * cos(el) * cos(az), 1e-5);
+    assert_near(eye[0], 8.0 * cos(el) * sin(az), 1e-5);
+    assert_near(eye[1], 1.5 + 8.0 * sin(el), 1e-5);
+    assert_near(eye[2], -8.0 * cos(el) * cos(az), 1e-5);
     sc_scene_free(&s);
 }
 
@@ -399,6 +398,43 @@ static void test_texmat_scene(void **state)
  * With a spin of 10 degrees per frame about y, at frame 9 (90 degrees about y, which takes
  * (1,0,0) to (0,0,-1) and (0,0,1) to (1,0,0)): (1,0,0) -> z -> (0,1,0) -> y -> (0,1,0) ->
  * (1,3,3); (0,0,1) -> (0,0,1) -> (1,0,0) -> (2,2,3). */
+/* Regression: a single rotate group followed by spin (the spin was dropped when rotate was one
+ * group rather than a list). World at frame f: Ry(20) then Rx(3 f); the image of (0, 1, 0) at
+ * frame 30 (Rx(90)) is (0, 0, 1) by hand. */
+static void test_rotate_group_then_spin(void **state)
+{
+    (void)state;
+    static const char text[] =
+        "name = \"spin\";\n"
+        "camera = { frames = 40; orbit = { target = [0.0, 0.0, 0.0]; radius = 5.0; }; };\n"
+        "meshes = ( { name = \"s\"; kind = \"sphere\"; radius = 1.0; segments = 8; rings = 4; } );\n"
+        "objects = ( { name = \"o\"; mesh = \"s\"; api = \"d3d\";\n"
+        "  rotate = { axis = [0.0, 1.0, 0.0]; angle = 20.0; };\n"
+        "  spin = { axis = [1.0, 0.0, 0.0]; degrees = 3.0; };\n"
+        "  d3d = { tci = \"spheremap\"; }; } );\n";
+    char path[] = "/tmp/test_spin_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *out = fdopen(fd, "w");
+    assert_non_null(out);
+    fputs(text, out);
+    fclose(out);
+    sc_scene s;
+    char err[512];
+    int rc = sc_scene_load(path, &s, err, sizeof err);
+    unlink(path);
+    if (rc != 0)
+        fail_msg("%s", err);
+    assert_int_equal(s.objects[0].nrot, 1);
+    assert_true(s.objects[0].spin);
+    float m[16];
+    sc_scene_world(&s, &s.objects[0], 30, m);
+    /* row 1 of the row-vector matrix is the image of (0, 1, 0): Ry leaves it, Rx(90) -> z */
+    assert_true(fabs((double)m[4]) < 1e-6 && fabs((double)m[5]) < 1e-6);
+    assert_true(fabs((double)m[6] - 1.0) < 1e-6);
+    sc_scene_free(&s);
+}
+
 static void test_world(void **state)
 {
     (void)state;
@@ -682,7 +718,8 @@ int main(void)
         cmocka_unit_test(test_bundled_load), cmocka_unit_test(test_teapot_fields),
         cmocka_unit_test(test_camera_orbit), cmocka_unit_test(test_camera_keys),
         cmocka_unit_test(test_texmat_ops),   cmocka_unit_test(test_texmat_scene),
-        cmocka_unit_test(test_world),        cmocka_unit_test(test_bones),
+        cmocka_unit_test(test_world),
+        cmocka_unit_test(test_rotate_group_then_spin),        cmocka_unit_test(test_bones),
         cmocka_unit_test(test_bad_fixtures), cmocka_unit_test(test_missing_file),
         cmocka_unit_test(test_free_zeroed),  cmocka_unit_test(test_defaults_and_names),
         cmocka_unit_test(test_doc_example),
