@@ -402,8 +402,10 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
         add(p, TG_ST_REFLECT);
     }
     if (sphere) {
+        /* s, t from P and N in every case, so that they do not depend on what R and Q are
+         * (with a REFLECTION_MAP coordinate, R is computed on its own as well) */
         p->sphere_zw[0] = 0.0f, p->sphere_zw[1] = 1.0f; /* overwritten by gl-coords for R, Q */
-        add(p, fused_sphere ? TG_ST_SPHERE_GL_LOCAL : TG_ST_SPHERE_GL);
+        add(p, TG_ST_SPHERE_GL_LOCAL);
     }
     add(p, TG_ST_GL_COORDS);
     if (p->general || !tg_mat_is_identity(st->texture)) {

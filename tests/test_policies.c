@@ -966,10 +966,65 @@ static void test_rejected_states(void **state)
     expect_accept("GL R normal Q object", &st);
 }
 
+/* GL sphere-map s and t do not depend on the other coordinates' modes: S, T = SPHERE_MAP with
+ * R = REFLECTION_MAP (R computed on its own) gives the same bits as S, T alone, on every ISA,
+ * and both are within the oracle's bound. */
+static void test_gl_sphere_st_independent_of_r(void **state)
+{
+    (void)state;
+    enum { N = 97 };
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x5717u);
+    float x[N], y[N], z[N], nx[N], ny[N], nz[N];
+    for (int i = 0; i < N; i++) {
+        double n[3];
+        tu_unit_vector(&r, n);
+        x[i] = (float)tu_uniform(&r, -1, 1), y[i] = (float)tu_uniform(&r, -1, 1);
+        z[i] = (float)tu_uniform(&r, -1, 1);
+        nx[i] = (float)n[0], ny[i] = (float)n[1], nz[i] = (float)n[2];
+    }
+    tg_state a, b;
+    tg_state_init_gl(&a);
+    tu_random_affine(&r, a.modelview, 0.5, 2.0, 1.0, 0);
+    a.modelview[14] -= 6.0f; /* the object in front of the eye */
+    a.gl_texgen[0] = a.gl_texgen[1] = TG_GL_SPHERE_MAP;
+    b = a;
+    b.gl_texgen[2] = TG_GL_REFLECTION_MAP;
+    for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
+        if (!tg_isa_supported((tg_isa)isa))
+            continue;
+        float oa[4][N], ob[4][N];
+        tg_soa_in in = {.x = x, .y = y, .z = z, .nx = nx, .ny = ny, .nz = nz};
+        tg_plan *pa, *pb;
+        assert_int_equal(tg_plan_create(&a, &pa), TG_OK);
+        assert_int_equal(tg_plan_create(&b, &pb), TG_OK);
+        assert_int_equal(tg_plan_set_isa(pa, (tg_isa)isa), TG_OK);
+        assert_int_equal(tg_plan_set_isa(pb, (tg_isa)isa), TG_OK);
+        tg_soa_out outa = {.c = {oa[0], oa[1], oa[2], oa[3]}, .count = 4};
+        tg_soa_out outb = {.c = {ob[0], ob[1], ob[2], ob[3]}, .count = 4};
+        assert_int_equal(tg_run_soa(pa, &in, &outa, N), TG_OK);
+        assert_int_equal(tg_run_soa(pb, &in, &outb, N), TG_OK);
+        assert_memory_equal(oa[0], ob[0], sizeof oa[0]);
+        assert_memory_equal(oa[1], ob[1], sizeof oa[1]);
+        for (int i = 0; i < N; i++) {
+            oracle_vertex ov;
+            memset(&ov, 0, sizeof ov);
+            ov.x = x[i], ov.y = y[i], ov.z = z[i], ov.nx = nx[i], ov.ny = ny[i], ov.nz = nz[i];
+            double want[4];
+            assert_int_equal(oracle_eval(&b, &ov, want), 0);
+            for (int c = 0; c < 3; c++)
+                assert_true(fabs((double)ob[c][i] - want[c]) < 1e-5);
+        }
+        tg_plan_destroy(pa);
+        tg_plan_destroy(pb);
+    }
+}
+
 int main(void)
 {
     (void)tu_seed();
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_gl_sphere_st_independent_of_r),
         cmocka_unit_test(test_spheremap_policy),    cmocka_unit_test(test_nonlocal_policy),
         cmocka_unit_test(test_count1_policy),       cmocka_unit_test(test_blend_normal_policy),
         cmocka_unit_test(test_singular_policy),     cmocka_unit_test(test_position_policy),
