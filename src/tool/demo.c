@@ -7,6 +7,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "scene.h"
 #include "tool.h"
 
 /* ------------------------------------------------------------------------------------------ */
@@ -16,14 +17,6 @@ static void mat_identity(float m[16])
 {
     memset(m, 0, 16 * sizeof(float));
     m[0] = m[5] = m[10] = m[15] = 1.0f;
-}
-
-static void normalize3(double v[3])
-{
-    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    v[0] /= l;
-    v[1] /= l;
-    v[2] /= l;
 }
 
 static void cross3(const double a[3], const double b[3], double c[3])
@@ -38,45 +31,6 @@ static double dot3(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/* D3DXMatrixLookAtLH, looking at the origin: rows of the rotation are the camera axes' columns. */
-static void look_at_lh(const double eye[3], const double up[3], float m[16])
-{
-    double z[3] = {-eye[0], -eye[1], -eye[2]}, x[3], y[3];
-    normalize3(z);
-    cross3(up, z, x);
-    normalize3(x);
-    cross3(z, x, y);
-    for (int i = 0; i < 3; i++) {
-        m[4 * i + 0] = (float)x[i];
-        m[4 * i + 1] = (float)y[i];
-        m[4 * i + 2] = (float)z[i];
-        m[4 * i + 3] = 0.0f;
-    }
-    m[12] = (float)-dot3(x, eye);
-    m[13] = (float)-dot3(y, eye);
-    m[14] = (float)-dot3(z, eye);
-    m[15] = 1.0f;
-}
-
-/* gluLookAt towards the origin, glLoadMatrixf order (m[4*col + row]). */
-static void look_at_gl(const double eye[3], const double up[3], float m[16])
-{
-    double f[3] = {-eye[0], -eye[1], -eye[2]}, s[3], u[3];
-    normalize3(f);
-    cross3(f, up, s);
-    normalize3(s);
-    cross3(s, f, u);
-    for (int i = 0; i < 3; i++) {
-        m[4 * i + 0] = (float)s[i];
-        m[4 * i + 1] = (float)u[i];
-        m[4 * i + 2] = (float)-f[i];
-        m[4 * i + 3] = 0.0f;
-    }
-    m[12] = (float)-dot3(s, eye);
-    m[13] = (float)-dot3(u, eye);
-    m[14] = (float)dot3(f, eye);
-    m[15] = 1.0f;
-}
 
 void tool_camera_identity(tool_camera *cam)
 {
@@ -360,8 +314,12 @@ static void camera_for(const angle *a, tool_camera *cam)
         up[1] = 0.0;
         up[2] = 1.0;
     }
-    look_at_lh(eye, up, cam->d3d_view);
-    look_at_gl(eye, up, cam->gl_modelview);
+    /* looking at the origin, the view matrices of the scene layer (D3DXMatrixLookAtLH and
+     * gluLookAt conventions) */
+    const float e[3] = {(float)eye[0], (float)eye[1], (float)eye[2]}, o[3] = {0.0f, 0.0f, 0.0f};
+    const float u[3] = {(float)up[0], (float)up[1], (float)up[2]};
+    sc_view_matrix(TG_API_D3D, e, o, u, cam->d3d_view);
+    sc_view_matrix(TG_API_GL, e, o, u, cam->gl_modelview);
 }
 
 /* ------------------------------------------------------------------------------------------ */
