@@ -431,8 +431,12 @@ TG_API tg_status tg_plan_create(const tg_state *st, tg_plan **plan);
 /* The same state as one general pipeline: every stage of the fixed-function pipeline computed,
  * nothing omitted and nothing fused (position and normal transforms, eye and reflection
  * vectors whatever the mode reads, the texture matrix even where it is the identity). The
- * reference that tg_plan_create's minimal plan is tested against (bit for bit in the exact
- * tier); slower, and it needs the position and normal streams for every mode. */
+ * reference that tg_plan_create's minimal plan is tested against: the same bits in the exact
+ * tier, except where tg_plan_create skips an identity texture matrix (GL, and D3D with COUNT4)
+ * and the multiply by it would change a value: a -0 component becomes +0 (-0*1 + 0), and an
+ * infinite one makes the others NaN (inf*0). The minimal plan keeps such values as they are,
+ * which is what an identity matrix means (and what Mesa, which skips it too, gives). Slower,
+ * and it needs the position and normal streams for every mode. */
 TG_API tg_status tg_plan_create_general(const tg_state *st, tg_plan **plan);
 TG_API void tg_plan_destroy(tg_plan *plan);
 

@@ -130,6 +130,8 @@ static void add(tg_plan *p, tg_stage s)
 /* Record why a stage of the full pipeline is not in the plan (tg_plan_explain). */
 static void omit(tg_plan *p, const char *stage, const char *reason)
 {
+    if (p->general) /* a general plan omits nothing */
+        return;
     size_t len = strlen(p->why), sl = strlen(stage), rl = strlen(reason);
     if (len + sl + rl + 4 > sizeof p->why)
         return;
@@ -207,6 +209,8 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     const int general = p->general;
     if (!blend)
         omit(p, "vertex-blend", "VERTEXBLEND is DISABLE: one world matrix");
+    else if (!need_pos && !need_nrm && !general)
+        omit(p, "vertex-blend", "the mode reads neither the position nor the normal");
     if (!need_pos && !general)
         omit(p, "transform-position",
              tci == TG_TCI_PASSTHRU ? "PASSTHRU reads only the input texcoord"
@@ -284,7 +288,8 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     int transform =
         count >= TG_TTFF_COUNT2 || (count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
     if (transform && count == TG_TTFF_COUNT4 && !p->general && tg_mat_is_identity(st->texture)) {
-        omit(p, "texture-matrix", "the identity (COUNT4: no component to clear)");
+        omit(p, "texture-matrix", "the identity (COUNT4: no component to clear; -0 and infinite "
+                                  "components keep their value)");
     } else if (transform) {
         memcpy(p->tex, st->texture, sizeof p->tex);
         p->tex_outputs = count;
@@ -292,7 +297,7 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     } else {
         omit(p, "texture-matrix", count == TG_TTFF_DISABLE
                                       ? "TEXTURETRANSFORMFLAGS is DISABLE"
-                                      : "COUNT1 with the count1 policy ignore");
+                                      : "COUNT1 under TG_COUNT1_NO_TRANSFORM");
     }
     if (projected && st->projected == TG_PROJECTED_DIVIDE) {
         p->project_count = count;
@@ -413,7 +418,8 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
         p->tex_outputs = 4;
         add(p, TG_ST_TEXMAT);
     } else {
-        omit(p, "texture-matrix", "the identity");
+        omit(p, "texture-matrix",
+             "the identity (-0 and infinite components keep their value)");
     }
     return TG_OK;
 }
@@ -497,7 +503,7 @@ static void list_slots(tg_plan *p)
 static const char *const fused_names[TG_FUSED_COUNT_] = {
     "", "SoA and interleaved runs take the fused SDK-mapping kernel",
     "SoA and interleaved runs take the fused legacy SDK-loop kernel",
-    "SoA runs take the fused sphere-map kernel"};
+    "SoA runs take the fused sphere-map kernel (GL: unless R or Q come from a texcoord)"};
 
 static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
 {
@@ -521,9 +527,7 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
         free(p);
         return s;
     }
-    if (general) {
-        p->why[0] = '\0';
-    } else {
+    if (!general) {
         choose_fused(p);
         if (p->fused != TG_FUSED_NONE)
             omit(p, "separate stages", fused_names[p->fused]);

@@ -930,6 +930,66 @@ static void test_aos_normal_first_32(void **state)
     }
 }
 
+/* Every tier: the SDK mapping over D3D 32-byte vertices gives the same bits as over SoA arrays
+ * on the same ISA (the AVX-512 record kernel follows each tier's arithmetic). */
+static void test_aos_32_matches_soa_every_tier(void **state)
+{
+    (void)state;
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x3232u);
+    static const size_t ns[] = {1, 2, 3, 31, 100};
+    for (int tier = TG_TIER_EXACT; tier <= TG_TIER_APPROX; tier++)
+        for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
+            if (!tg_isa_supported((tg_isa)isa))
+                continue;
+            for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+                size_t n = ns[k];
+                tg_state st;
+                in_place_state(&st, 2, &r);
+                st.tier = (tg_tier)tier;
+                float *vb = malloc(n * 8 * sizeof(float)), *nrm[3], *o[2];
+                assert_non_null(vb);
+                for (int c = 0; c < 3; c++) {
+                    nrm[c] = malloc(n * sizeof(float));
+                    assert_non_null(nrm[c]);
+                }
+                for (int c = 0; c < 2; c++) {
+                    o[c] = malloc(n * sizeof(float));
+                    assert_non_null(o[c]);
+                }
+                for (size_t i = 0; i < n; i++)
+                    for (int c = 0; c < 8; c++) {
+                        vb[8 * i + (size_t)c] = (float)tu_uniform(&r, -1.5, 1.5);
+                        if (c >= 3 && c < 6)
+                            nrm[c - 3][i] = vb[8 * i + (size_t)c];
+                    }
+                tg_plan *p;
+                assert_int_equal(tg_plan_create(&st, &p), TG_OK);
+                assert_int_equal(tg_plan_set_isa(p, (tg_isa)isa), TG_OK);
+                tg_aos_in ai = {.position = {vb, 0, 32}, .normal = {vb, 12, 32}};
+                tg_aos_out ao = {vb, 24, 32, 2, 0};
+                tg_soa_in si = {.nx = nrm[0], .ny = nrm[1], .nz = nrm[2]};
+                tg_soa_out so = {.c = {o[0], o[1]}, .count = 2};
+                assert_int_equal(tg_run_aos(p, &ai, &ao, n), TG_OK);
+                assert_int_equal(tg_run_soa(p, &si, &so, n), TG_OK);
+                for (size_t i = 0; i < n; i++)
+                    if (memcmp(&vb[8 * i + 6], &o[0][i], 4) || memcmp(&vb[8 * i + 7], &o[1][i], 4)) {
+                        print_error("tier %d isa %d n=%zu vertex %zu: AoS (%.9g, %.9g), SoA (%.9g, "
+                                    "%.9g)\n",
+                                    tier, isa, n, i, (double)vb[8 * i + 6], (double)vb[8 * i + 7],
+                                    (double)o[0][i], (double)o[1][i]);
+                        fail();
+                    }
+                tg_plan_destroy(p);
+                free(vb);
+                for (int c = 0; c < 3; c++)
+                    free(nrm[c]);
+                for (int c = 0; c < 2; c++)
+                    free(o[c]);
+            }
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -937,6 +997,7 @@ int main(void)
         cmocka_unit_test(test_soa_misaligned),      cmocka_unit_test(test_soa_output_counts),
         cmocka_unit_test(test_aos_odd_strides),     cmocka_unit_test(test_aos_misaligned),
         cmocka_unit_test(test_aos_in_place_32),     cmocka_unit_test(test_aos_normal_first_32),
+        cmocka_unit_test(test_aos_32_matches_soa_every_tier),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -360,8 +360,10 @@ static inline void FN(sphere_lean_uv)(tg_v rx, tg_v ry, tg_v q, tg_v *u, tg_v *v
  * needs no test of its own: a huge, infinite or NaN N makes q huge or NaN; NaN fails every
  * comparison). A lane's result depends on that lane alone. */
 static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
-                                        tg_v sg, tg_v *u, tg_v *v)
+                                        tg_v sg, unsigned nvalid, tg_v *u, tg_v *v)
 {
+    /* lanes past nvalid (a tail's zero padding) never call for the robust path */
+    const unsigned all = (1u << TG_VW) - 1u, pad = all & ~((1u << nvalid) - 1u);
     tg_v l2 = FN(mad)(pz, pz, FN(mad)(px, px, v_mul(py, py)));
     tg_m ok = FN(within)(l2, 0x1p-40f, 0x1p40f);
     tg_v len = v_sqrt(l2);
@@ -372,7 +374,7 @@ static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v
     tg_v q = FN(mad)(c, c, FN(mad)(rx, rx, v_mul(ry, ry)));
     ok = v_mand(ok, FN(within)(q, 0x1p-100f, 0x1p100f));
     FN(sphere_lean_uv)(rx, ry, q, u, v);
-    if (v_mask_bits(ok) != (1u << TG_VW) - 1u) {
+    if ((v_mask_bits(ok) | pad) != all) {
         tg_v ru, rv;
         FN(sphere_local_robust)(px, py, pz, nx, ny, nz, sg, &ru, &rv);
         *u = v_sel(ok, *u, ru);
@@ -385,9 +387,10 @@ static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t 
     tg_v z2 = v_set1(p->sphere_zw[0]), w2 = v_set1(p->sphere_zw[1]), sg = v_set1(sgn);
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
         tg_v u, v;
+        unsigned nv = n - i < TG_VW ? (unsigned)(n - i) : TG_VW;
         FN(sphere_local_vec)(v_load(b->px + i), v_load(b->py + i), v_load(b->pz + i),
-                             v_load(b->cx + i), v_load(b->cy + i), v_load(b->cz + i), sg, &u,
-                             &v);
+                             v_load(b->cx + i), v_load(b->cy + i), v_load(b->cz + i), sg, nv,
+                             &u, &v);
         v_store(b->o[0] + i, u);
         v_store(b->o[1] + i, v);
         v_store(b->o[2] + i, z2);
@@ -729,7 +732,7 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
         cx = v_mul(cx, f), cy = v_mul(cy, f), cz = v_mul(cz, f);
     }
     tg_v r[4];
-    FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, &r[0], &r[1]);
+    FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, nh, &r[0], &r[1]);
     r[2] = v_set1(p->zw[0]), r[3] = v_set1(p->zw[1]);
     for (uint32_t c = 0; c < cnt; c++)
         FN(store_part)(o[c] + i, r[c], nh);
@@ -887,32 +890,50 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
  * declared streams is touched. Per vector: a cross-lane permute brings nx under the (tu, tv)
  * lanes, two in-lane ones ny and nz (they share a 128-bit lane with (tu, tv)), d = ((nx h_c + ny h_c') + nz h_c'') as sdk_uv_half computes it, then
  * tu = d + 0.5 and tv = (-d) + 0.5 == 0.5 - d: bit-identical to the other kernels. */
+/* Two records at address rec (an integer: with the normal at a buffer's start the record
+ * begins before the buffer, a pointer C does not allow; only the masked lanes are touched). */
+static inline void FN(sdk_rec32_pair)(uintptr_t rec, __mmask16 kin, __mmask16 kout, __m512i ix,
+                                      tg_v cx, tg_v cy, tg_v cz, tg_v sg, tg_v half)
+{
+    tg_v a = _mm512_maskz_loadu_ps(kin, (const void *)rec);
+    tg_v x = _mm512_permutexvar_ps(ix, a), y = _mm512_permute_ps(a, 0x00);
+    tg_v z = _mm512_permute_ps(a, 0x55);
+#if TG_TIER == 0
+    /* d = ((nx h) + (ny h')) + (nz h''); tu = d + 0.5, tv = (-d) + 0.5 == 0.5 - d */
+    tg_v d = v_add(v_add(v_mul(x, cx), v_mul(y, cy)), v_mul(z, cz));
+    tg_v r = v_add(v_mul(sg, d), half);
+#else
+    /* sdk_uv_half's chains of fused multiply-adds, with tv's coefficients negated (sg folded
+     * into them by the caller): fma(a, -b, c) == c - a*b rounded once */
+    (void)sg;
+    tg_v r = FN(mad)(z, cz, FN(mad)(y, cy, FN(mad)(x, cx, half)));
+#endif
+    _mm512_mask_storeu_ps((void *)rec, kout, r);
+}
+
 static inline void FN(sdk_aos_rec32)(const float *h, const tg_aos_io *io, size_t n)
 {
     const __m512i ix = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 3, 3, 0, 0, 0, 0, 0, 0, 11, 11);
+#if TG_TIER == 0
+    const float s1 = 1.0f;
+#else
+    const float s1 = -1.0f; /* tv's coefficients negated for the fused chains */
+#endif
     /* coefficients under lanes 6 (tu: column 0) and 7 (tv: column 1) */
-    const tg_v cx = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[0], h[1], 0, 0, 0, 0, 0, 0, h[0], h[1]);
-    const tg_v cy = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[4], h[5], 0, 0, 0, 0, 0, 0, h[4], h[5]);
-    const tg_v cz = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[8], h[9], 0, 0, 0, 0, 0, 0, h[8], h[9]);
+    const tg_v cx = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[0], s1 * h[1], 0, 0, 0, 0, 0, 0, h[0],
+                                   s1 * h[1]);
+    const tg_v cy = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[4], s1 * h[5], 0, 0, 0, 0, 0, 0, h[4],
+                                   s1 * h[5]);
+    const tg_v cz = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[8], s1 * h[9], 0, 0, 0, 0, 0, 0, h[8],
+                                   s1 * h[9]);
     const tg_v sg = _mm512_setr_ps(1, 1, 1, 1, 1, 1, 1, -1, 1, 1, 1, 1, 1, 1, 1, -1);
     const tg_v half = v_set1(0.5f);
-    const __mmask16 kin = 0x3838, kout = 0xC0C0;
-    float *rec = (float *)(void *)(io->dst - 24); /* the vertex record's start (not read) */
+    uintptr_t rec = (uintptr_t)io->dst - 24; /* the vertex record's start (never accessed) */
     size_t i = 0;
-    for (; i + 2 <= n; i += 2, rec += 16) {
-        tg_v a = _mm512_maskz_loadu_ps(kin, rec);
-        tg_v d = v_add(v_add(v_mul(_mm512_permutexvar_ps(ix, a), cx),
-                             v_mul(_mm512_permute_ps(a, 0x00), cy)),
-                       v_mul(_mm512_permute_ps(a, 0x55), cz));
-        _mm512_mask_storeu_ps(rec, kout, v_add(v_mul(sg, d), half));
-    }
-    if (i < n) {
-        tg_v a = _mm512_maskz_loadu_ps(kin & 0xFF, rec);
-        tg_v d = v_add(v_add(v_mul(_mm512_permutexvar_ps(ix, a), cx),
-                             v_mul(_mm512_permute_ps(a, 0x00), cy)),
-                       v_mul(_mm512_permute_ps(a, 0x55), cz));
-        _mm512_mask_storeu_ps(rec, kout & 0xFF, v_add(v_mul(sg, d), half));
-    }
+    for (; i + 2 <= n; i += 2, rec += 64)
+        FN(sdk_rec32_pair)(rec, 0x3838, 0xC0C0, ix, cx, cy, cz, sg, half);
+    if (i < n)
+        FN(sdk_rec32_pair)(rec, 0x38, 0xC0, ix, cx, cy, cz, sg, half);
 }
 #endif
 

@@ -1,9 +1,9 @@
 /* test_planner.c - the scene planner and runner on every bundled scene:
  *  - each object's plan is the expected one (stage lists worked out by hand from the scene
  *    files and the fixed-function pipeline, below);
- *  - the planned (minimal, fused) output equals the general pipeline's output
- *    (tg_plan_create_general: every stage, nothing omitted or fused) bit for bit in the exact
- *    tier, at the first, a middle and the last frame;
+ *  - the planned (minimal, fused) output on the best ISA equals the general pipeline's output
+ *    (tg_plan_create_general: every stage, nothing omitted or fused) on the scalar reference
+ *    bit for bit in the exact tier, at the first, a middle and the last frame;
  *  - memory simulation only where the placement calls for it; frames skipped only for static
  *    geometry whose state did not change, and a skipped frame's output equals a rerun's;
  *  - the default scene's picture is drawn and the SDK loop's artifact is in it. */
@@ -134,7 +134,8 @@ static void test_explanations(void **state)
 
 /* Run object o of a built simulation at frame f through `general` or the minimal plan into
  * out[4] (prefilled with the same pattern, so the legacy loop's untouched lanes compare). */
-static void run_one(const sc_sim *sim, uint32_t oi, uint32_t frame, int general, float *out[4])
+static void run_one(const sc_sim *sim, uint32_t oi, uint32_t frame, int general, int isa,
+                    float *out[4])
 {
     const sc_scene *s = sim->scene;
     const sc_object *o = &s->objects[oi];
@@ -146,6 +147,8 @@ static void run_one(const sc_sim *sim, uint32_t oi, uint32_t frame, int general,
     tg_status ts = general ? tg_plan_create_general(&st, &p) : tg_plan_create(&st, &p);
     if (ts != TG_OK)
         fail_msg("%s: plan: %s", o->name, tg_status_str(ts));
+    if (isa >= 0 && tg_plan_set_isa(p, (tg_isa)isa) != TG_OK)
+        fail_msg("%s: isa %d", o->name, isa);
     for (int c = 0; c < 4; c++)
         for (uint32_t i = 0; i < m->nverts; i++)
             out[c][i] = (float)(i % 7) * 0.125f - (float)c;
@@ -177,8 +180,10 @@ static void test_planned_equals_general(void **state)
             for (int c = 0; c < 4; c++)
                 a[c] = malloc(m->nverts * sizeof(float) + 4), b[c] = malloc(m->nverts * sizeof(float) + 4);
             for (int fi = 0; fi < 3; fi++) {
-                run_one(&sim, oi, frames[fi], 0, a);
-                run_one(&sim, oi, frames[fi], 1, b);
+                /* the minimal plan on the best ISA (fused kernels) against the general one
+                 * on the scalar reference (every stage, another implementation) */
+                run_one(&sim, oi, frames[fi], 0, -1, a);
+                run_one(&sim, oi, frames[fi], 1, TG_ISA_SCALAR, b);
                 uint32_t cnt = sc_out_count(&s.objects[oi]);
                 for (uint32_t c = 0; c < cnt; c++)
                     for (uint32_t i = 0; i < m->nverts; i++) {
@@ -222,7 +227,7 @@ static void test_skip_unchanged(void **state)
     float *fresh[4];
     for (int c = 0; c < 4; c++)
         fresh[c] = malloc(m->nverts * sizeof(float) + 4);
-    run_one(&sim, (uint32_t)fx, 4, 0, fresh);
+    run_one(&sim, (uint32_t)fx, 4, 0, -1, fresh);
     for (int c = 0; c < 2; c++)
         assert_memory_equal(fresh[c], sim.obj[fx].out[c], m->nverts * sizeof(float));
     for (int c = 0; c < 4; c++)
@@ -329,8 +334,10 @@ static void test_profile_same_results(void **state)
             assert_string_equal(tg_plan_stage_name(p, 0), "load");
             assert_string_equal(names, tg_plan_describe(p));
             assert_string_equal(tg_plan_stage_name(p, steps), "");
+            double total = 0.0;
             for (size_t i = 0; i < steps; i++)
-                assert_true(ns[i] >= 0.0);
+                total += ns[i];
+            assert_true(total > 0.0); /* the clock ran: some step got time */
             assert_int_equal(tg_run_soa_profile(p, &in, &ob, m->nverts, NULL), TG_ERR_NULL);
             for (int c = 0; c < 4; c++)
                 free(a[c]), free(b[c]);
