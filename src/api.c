@@ -140,6 +140,22 @@ static void load_block(const tg_plan *p, const tg_soa_in *in, tg_block *b, uint3
     finish_load(p, b, k, m);
 }
 
+/* Store the block's outputs to vertices [base, base + m); the legacy loop's general plans
+ * (the others take its fused kernel) keep the skipped vertices' old values. */
+static void store_block(const tg_plan *p, const tg_block *b, const tg_soa_out *out, size_t base,
+                        size_t m)
+{
+    for (uint32_t c = 0; c < out->count; c++) {
+        if (!p->legacy) {
+            memcpy(out->c[c] + base, b->o[c], m * sizeof(float));
+            continue;
+        }
+        for (size_t i = 0; i < m; i++)
+            if (!b->skip[i])
+                out->c[c][base + i] = b->o[c][i];
+    }
+}
+
 /* The general path: SoA blocks through the plan's stages (kept out of line, so that the
  * validation and fused fast path of tg_run_soa do not set up the block's stack frame). */
 static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, const tg_plan *p,
@@ -150,18 +166,9 @@ static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, con
     uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
-        size_t mbytes = m * sizeof(float);
         load_block(p, in, &b, k, base, m);
         run_stages(kern, p, &b, m);
-        if (p->legacy) { /* general plans of the legacy loop (the others take its fused kernel) */
-            for (uint32_t c = 0; c < out->count; c++)
-                for (size_t i = 0; i < m; i++)
-                    if (!b.skip[i])
-                        out->c[c][base + i] = b.o[c][i];
-            continue;
-        }
-        for (uint32_t c = 0; c < out->count; c++)
-            memcpy(out->c[c] + base, b.o[c], mbytes);
+        store_block(p, &b, out, base, m);
     }
 }
 
@@ -293,7 +300,6 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
     uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
-        size_t mbytes = m * sizeof(float);
         double t0 = now_ns();
         load_block(p, in, &b, k, base, m);
         double t1 = now_ns();
@@ -304,15 +310,7 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
             stage_ns[s + 1] += t2 - t1;
             t1 = t2;
         }
-        for (uint32_t c = 0; c < out->count; c++) {
-            if (!p->legacy) {
-                memcpy(out->c[c] + base, b.o[c], mbytes);
-                continue;
-            }
-            for (size_t i = 0; i < m; i++)
-                if (!b.skip[i])
-                    out->c[c][base + i] = b.o[c][i];
-        }
+        store_block(p, &b, out, base, m);
         stage_ns[p->nstages + 1] += now_ns() - t1;
     }
     return TG_OK;

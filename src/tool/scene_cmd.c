@@ -120,7 +120,10 @@ static int cmp_double(const void *a, const void *b)
 static int mkdir_p(const char *dir)
 {
     char buf[1024];
-    snprintf(buf, sizeof buf, "%s", dir);
+    if ((size_t)snprintf(buf, sizeof buf, "%s", dir) >= sizeof buf) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
     for (char *p = buf + 1; *p; p++)
         if (*p == '/') {
             *p = '\0';
@@ -161,8 +164,11 @@ static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc
                 return TOOL_EXIT_FAIL;
             }
             char path[1200];
-            snprintf(path, sizeof path, "%s/%s.png", outdir, pic->name);
-            int wr = sc_image_write_png(&img, path, err, sizeof err);
+            int wr = -1;
+            if ((size_t)snprintf(path, sizeof path, "%s/%s.png", outdir, pic->name) >= sizeof path)
+                snprintf(err, sizeof err, "%s/%s.png: path too long", outdir, pic->name);
+            else
+                wr = sc_image_write_png(&img, path, err, sizeof err);
             sc_image_free(&img);
             if (wr != 0) {
                 fprintf(stderr, "texgen run: %s\n", err);
