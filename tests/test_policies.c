@@ -1009,7 +1009,8 @@ static void test_gl_sphere_st_independent_of_r(void **state)
         for (int i = 0; i < N; i++) {
             oracle_vertex ov;
             memset(&ov, 0, sizeof ov);
-            ov.x = x[i], ov.y = y[i], ov.z = z[i], ov.nx = nx[i], ov.ny = ny[i], ov.nz = nz[i];
+            ov.x = (double)x[i], ov.y = (double)y[i], ov.z = (double)z[i];
+            ov.nx = (double)nx[i], ov.ny = (double)ny[i], ov.nz = (double)nz[i];
             double want[4];
             assert_int_equal(oracle_eval(&b, &ov, want), 0);
             for (int c = 0; c < 3; c++)
