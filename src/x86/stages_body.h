@@ -359,27 +359,44 @@ static inline void FN(sphere_lean_uv)(tg_v rx, tg_v ry, tg_v q, tg_v *u, tg_v *v
  * q = |R' + sgn |P| (0,0,1)|^2 in (2^-100, 2^100), where nothing overflows or underflows (N
  * needs no test of its own: a huge, infinite or NaN N makes q huge or NaN; NaN fails every
  * comparison). A lane's result depends on that lane alone. */
-static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
-                                        tg_v sg, unsigned nvalid, tg_v *u, tg_v *v)
+/* The lean part of sphere_local_vec: R' = P - 2(N.P)N, c = rz' + sgn |P| and q = |(rx, ry, c)|^2;
+ * returns the lanes inside the lean range. */
+static inline tg_m FN(sphere_lean_core)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
+                                        tg_v sg, tg_v *rx, tg_v *ry, tg_v *q)
 {
-    /* lanes past nvalid (a tail's zero padding) never call for the robust path */
-    const unsigned all = (1u << TG_VW) - 1u, pad = all & ~((1u << nvalid) - 1u);
     tg_v l2 = FN(mad)(pz, pz, FN(mad)(px, px, v_mul(py, py)));
     tg_m ok = FN(within)(l2, 0x1p-40f, 0x1p40f);
     tg_v len = v_sqrt(l2);
     tg_v d = FN(mad)(nz, pz, FN(mad)(nx, px, v_mul(ny, py)));
     tg_v d2 = v_add(d, d);
-    tg_v rx = FN(nmad)(d2, nx, px), ry = FN(nmad)(d2, ny, py), rz = FN(nmad)(d2, nz, pz);
-    tg_v c = FN(mad)(sg, len, rz);
-    tg_v q = FN(mad)(c, c, FN(mad)(rx, rx, v_mul(ry, ry)));
-    ok = v_mand(ok, FN(within)(q, 0x1p-100f, 0x1p100f));
+    *rx = FN(nmad)(d2, nx, px), *ry = FN(nmad)(d2, ny, py);
+    tg_v c = FN(mad)(sg, len, FN(nmad)(d2, nz, pz));
+    *q = FN(mad)(c, c, FN(mad)(*rx, *rx, v_mul(*ry, *ry)));
+    return v_mand(ok, FN(within)(*q, 0x1p-100f, 0x1p100f));
+}
+
+/* The sphere map from the lean core's results, the robust formulas blended in for the lanes
+ * outside the lean range (pad: lanes that are a tail's padding, never a reason to). */
+static inline void FN(sphere_local_finish)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
+                                           tg_v sg, tg_m ok, unsigned pad, tg_v rx, tg_v ry,
+                                           tg_v q, tg_v *u, tg_v *v)
+{
     FN(sphere_lean_uv)(rx, ry, q, u, v);
-    if ((v_mask_bits(ok) | pad) != all) {
+    if ((v_mask_bits(ok) | pad) != (1u << TG_VW) - 1u) {
         tg_v ru, rv;
         FN(sphere_local_robust)(px, py, pz, nx, ny, nz, sg, &ru, &rv);
         *u = v_sel(ok, *u, ru);
         *v = v_sel(ok, *v, rv);
     }
+}
+
+static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
+                                        tg_v sg, unsigned nvalid, tg_v *u, tg_v *v)
+{
+    const unsigned pad = ((1u << TG_VW) - 1u) & ~((1u << nvalid) - 1u);
+    tg_v rx, ry, q;
+    tg_m ok = FN(sphere_lean_core)(px, py, pz, nx, ny, nz, sg, &rx, &ry, &q);
+    FN(sphere_local_finish)(px, py, pz, nx, ny, nz, sg, ok, pad, rx, ry, q, u, v);
 }
 
 static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t n, float sgn)
@@ -738,12 +755,11 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
         FN(store_part)(o[c] + i, r[c], nh);
 }
 
-/* sphere_local_vec over two full vectors at once, every step written for both so that the two
- * dependency chains interleave, stored straight to the outputs. */
+/* sphere_local_vec over two full vectors at once (the core for both, then the finish for
+ * both, so that the two dependency chains interleave), stored straight to the outputs. */
 #define TG_K 2
 static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *in,
-                                    float *const o[4], uint32_t cnt, size_t i, tg_v sgn,
-                                    tg_v sg)
+                                    float *const o[4], uint32_t cnt, size_t i, tg_v sg)
 {
     const float *m = p->wv, *q = p->nm;
     tg_v px[TG_K], py[TG_K], pz[TG_K], cx[TG_K], cy[TG_K], cz[TG_K];
@@ -768,28 +784,15 @@ static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *
     }
     tg_v rx[TG_K], ry[TG_K], qq[TG_K];
     tg_m ok[TG_K];
-    for (int k = 0; k < TG_K; k++) {
-        tg_v l2 = FN(mad)(pz[k], pz[k], FN(mad)(px[k], px[k], v_mul(py[k], py[k])));
-        ok[k] = FN(within)(l2, 0x1p-40f, 0x1p40f);
-        tg_v len = v_xor(v_sqrt(l2), sgn);
-        tg_v d = FN(mad)(cz[k], pz[k], FN(mad)(cx[k], px[k], v_mul(cy[k], py[k])));
-        tg_v d2 = v_add(d, d);
-        rx[k] = FN(nmad)(d2, cx[k], px[k]), ry[k] = FN(nmad)(d2, cy[k], py[k]);
-        tg_v c = v_add(FN(nmad)(d2, cz[k], pz[k]), len);
-        qq[k] = FN(mad)(c, c, FN(mad)(rx[k], rx[k], v_mul(ry[k], ry[k])));
-        ok[k] = v_mand(ok[k], FN(within)(qq[k], 0x1p-100f, 0x1p100f));
-    }
+    for (int k = 0; k < TG_K; k++)
+        ok[k] = FN(sphere_lean_core)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, &rx[k], &ry[k],
+                                     &qq[k]);
     const tg_v z2 = v_set1(p->zw[0]), w2 = v_set1(p->zw[1]);
     for (int k = 0; k < TG_K; k++) {
         size_t j = i + (size_t)k * TG_VW;
         tg_v u, v;
-        FN(sphere_lean_uv)(rx[k], ry[k], qq[k], &u, &v);
-        if (v_mask_bits(ok[k]) != (1u << TG_VW) - 1u) {
-            tg_v ru, rv;
-            FN(sphere_local_robust)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, &ru, &rv);
-            u = v_sel(ok[k], u, ru);
-            v = v_sel(ok[k], v, rv);
-        }
+        FN(sphere_local_finish)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, ok[k], 0u, rx[k],
+                                ry[k], qq[k], &u, &v);
         v_storeu(o[0] + j, u);
         if (cnt > 1)
             v_storeu(o[1] + j, v);
@@ -816,10 +819,9 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
     float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
     const uint32_t cnt = out->count;
     const tg_v sg = v_set1(p->sphere_sign);
-    const tg_v sgn_bit = v_set1(p->sphere_sign < 0.0f ? -0.0f : 0.0f); /* xor: +-len, exact */
     size_t i = 0;
     for (; i + 2 * TG_VW <= n; i += 2 * TG_VW) {
-        FN(sphere_lean2)(&lp, &li, o, cnt, i, sgn_bit, sg);
+        FN(sphere_lean2)(&lp, &li, o, cnt, i, sg);
     }
     for (; i + TG_VW <= n; i += TG_VW)
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);

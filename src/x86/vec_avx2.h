@@ -25,7 +25,6 @@ static inline tg_v v_sqrt(tg_v a) { return _mm256_sqrt_ps(a); }
 static inline tg_v v_max(tg_v a, tg_v b) { return _mm256_max_ps(a, b); }
 static inline tg_v v_min(tg_v a, tg_v b) { return _mm256_min_ps(a, b); }
 static inline tg_v v_abs(tg_v a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
-static inline tg_v v_xor(tg_v a, tg_v b) { return _mm256_xor_ps(a, b); }
 static inline tg_m v_gt(tg_v a, tg_v b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
 static inline tg_m v_lt(tg_v a, tg_v b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
 static inline tg_m v_mand(tg_m a, tg_m b) { return _mm256_and_ps(a, b); }

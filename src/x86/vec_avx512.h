@@ -28,7 +28,6 @@ static inline tg_v v_sqrt(tg_v a) { return _mm512_sqrt_ps(a); }
 static inline tg_v v_max(tg_v a, tg_v b) { return _mm512_max_ps(a, b); }
 static inline tg_v v_min(tg_v a, tg_v b) { return _mm512_min_ps(a, b); }
 static inline tg_v v_abs(tg_v a) { return _mm512_abs_ps(a); }
-static inline tg_v v_xor(tg_v a, tg_v b) { return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a), _mm512_castps_si512(b))); }
 static inline tg_m v_gt(tg_v a, tg_v b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
 static inline tg_m v_lt(tg_v a, tg_v b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
 static inline tg_m v_mand(tg_m a, tg_m b) { return (tg_m)(a & b); }

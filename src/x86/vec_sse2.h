@@ -28,7 +28,6 @@ static inline tg_v v_sqrt(tg_v a) { return _mm_sqrt_ps(a); }
 static inline tg_v v_max(tg_v a, tg_v b) { return _mm_max_ps(a, b); }
 static inline tg_v v_min(tg_v a, tg_v b) { return _mm_min_ps(a, b); }
 static inline tg_v v_abs(tg_v a) { return _mm_andnot_ps(_mm_set1_ps(-0.0f), a); }
-static inline tg_v v_xor(tg_v a, tg_v b) { return _mm_xor_ps(a, b); }
 static inline tg_m v_gt(tg_v a, tg_v b) { return _mm_cmpgt_ps(a, b); }
 static inline tg_m v_lt(tg_v a, tg_v b) { return _mm_cmplt_ps(a, b); }
 static inline tg_m v_mand(tg_m a, tg_m b) { return _mm_and_ps(a, b); }
