@@ -937,7 +937,7 @@ static void test_aos_32_matches_soa_every_tier(void **state)
     (void)state;
     tu_rng r;
     tu_rng_init(&r, tu_seed() ^ 0x3232u);
-    static const size_t ns[] = {1, 2, 3, 31, 100};
+    static const size_t ns[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 31, 100};
     for (int tier = TG_TIER_EXACT; tier <= TG_TIER_APPROX; tier++)
         for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
             if (!tg_isa_supported((tg_isa)isa))

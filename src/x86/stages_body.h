@@ -889,53 +889,78 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
 /* The SDK mapping over D3D-style 32-byte vertices (position, normal at +12, (tu, tv) at +24:
  * stride 32, two components): two vertices per 64-byte vector, read with a masked load of the
  * normals' lanes only and written with a masked store of (tu, tv) only, so no byte outside the
- * declared streams is touched. Per vector: a cross-lane permute brings nx under the (tu, tv)
- * lanes, two in-lane ones ny and nz (they share a 128-bit lane with (tu, tv)), d = ((nx h_c + ny h_c') + nz h_c'') as sdk_uv_half computes it, then
- * tu = d + 0.5 and tv = (-d) + 0.5 == 0.5 - d: bit-identical to the other kernels. */
-/* Two records at address rec (an integer: with the normal at a buffer's start the record
- * begins before the buffer, a pointer C does not allow; only the masked lanes are touched). */
-static inline void FN(sdk_rec32_pair)(uintptr_t rec, __mmask16 kin, __mmask16 kout, __m512i ix,
-                                      tg_v cx, tg_v cy, tg_v cz, tg_v sg, tg_v half)
+ * declared streams is touched. Records are addressed by integer (with the normal at a buffer's
+ * start the record begins before the buffer, a pointer C does not allow; only the masked lanes
+ * are touched).
+ *
+ * Each 128-bit lane of a record vector holds [x y z nx] or [ny nz tu tv]. Four vertices (two
+ * vectors a, b) at a time: one two-source permute brings the four nx under the second kind of
+ * lane, two in-lane shuffles the four ny and nz, so that lanes 4-7 hold (a0, a0, b0, b0) and
+ * lanes 12-15 (a1, a1, b1, b1) of each component; three multiplies against the coefficients
+ * (column 0 under tu, column 1 negated under tv) give [tu_a tv_a tu_b tv_b] there: b's record
+ * takes them as they are, a's after one in-lane shuffle. Per four vertices: one cross-lane
+ * and three in-lane shuffles, where a copy of the same bytes needs two cross-lane ones.
+ *
+ * The arithmetic is sdk_uv_half's: exact d = ((nx h_c) + (ny h_c')) + (nz h_c''), tu = d + 0.5
+ * and tv = (-d) + 0.5 == 0.5 - d (negating a coefficient negates the rounded products and
+ * sums exactly); fast the chains of fused multiply-adds, fma(a, -b, c) == c - a*b rounded
+ * once. Bit-identical to the SoA kernels in every tier. */
+static inline tg_v FN(sdk_rec32_uv)(tg_v x, tg_v y, tg_v z, tg_v cx, tg_v cy, tg_v cz,
+                                    tg_v half)
 {
+#if TG_TIER == 0
+    return v_add(v_add(v_add(v_mul(x, cx), v_mul(y, cy)), v_mul(z, cz)), half);
+#else
+    return FN(mad)(z, cz, FN(mad)(y, cy, FN(mad)(x, cx, half)));
+#endif
+}
+
+/* Two records at rec (kin: the normals' lanes, kout: (tu, tv)'s; halved for a last single
+ * record). */
+static inline void FN(sdk_rec32_pair)(uintptr_t rec, __mmask16 kin, __mmask16 kout, tg_v cx,
+                                      tg_v cy, tg_v cz, tg_v half)
+{
+    const __m512i ix = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 3, 3, 0, 0, 0, 0, 0, 0, 11, 11);
     tg_v a = _mm512_maskz_loadu_ps(kin, (const void *)rec);
     tg_v x = _mm512_permutexvar_ps(ix, a), y = _mm512_permute_ps(a, 0x00);
     tg_v z = _mm512_permute_ps(a, 0x55);
-#if TG_TIER == 0
-    /* d = ((nx h) + (ny h')) + (nz h''); tu = d + 0.5, tv = (-d) + 0.5 == 0.5 - d */
-    tg_v d = v_add(v_add(v_mul(x, cx), v_mul(y, cy)), v_mul(z, cz));
-    tg_v r = v_add(v_mul(sg, d), half);
-#else
-    /* sdk_uv_half's chains of fused multiply-adds, with tv's coefficients negated (sg folded
-     * into them by the caller): fma(a, -b, c) == c - a*b rounded once */
-    (void)sg;
-    tg_v r = FN(mad)(z, cz, FN(mad)(y, cy, FN(mad)(x, cx, half)));
-#endif
+    /* lanes 6, 7 (and 14, 15): [tu tv] */
+    tg_v r = FN(sdk_rec32_uv)(x, y, z, cx, cy, cz, half);
     _mm512_mask_storeu_ps((void *)rec, kout, r);
+}
+
+/* Four records at rec. */
+static inline void FN(sdk_rec32_quad)(uintptr_t rec, __m512i ix, tg_v cx, tg_v cy, tg_v cz,
+                                      tg_v half)
+{
+    tg_v a = _mm512_maskz_loadu_ps(0x3838, (const void *)rec);
+    tg_v b = _mm512_maskz_loadu_ps(0x3838, (const void *)(rec + 64));
+    tg_v x = _mm512_permutex2var_ps(a, ix, b);
+    tg_v y = _mm512_shuffle_ps(a, b, 0x00), z = _mm512_shuffle_ps(a, b, 0x55);
+    tg_v r = FN(sdk_rec32_uv)(x, y, z, cx, cy, cz, half); /* [tu_a tv_a tu_b tv_b] */
+    _mm512_mask_storeu_ps((void *)(rec + 64), 0xC0C0, r);
+    _mm512_mask_storeu_ps((void *)rec, 0xC0C0, _mm512_shuffle_ps(r, r, 0x44));
 }
 
 static inline void FN(sdk_aos_rec32)(const float *h, const tg_aos_io *io, size_t n)
 {
-    const __m512i ix = _mm512_setr_epi32(0, 0, 0, 0, 0, 0, 3, 3, 0, 0, 0, 0, 0, 0, 11, 11);
-#if TG_TIER == 0
-    const float s1 = 1.0f;
-#else
-    const float s1 = -1.0f; /* tv's coefficients negated for the fused chains */
-#endif
-    /* coefficients under lanes 6 (tu: column 0) and 7 (tv: column 1) */
-    const tg_v cx = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[0], s1 * h[1], 0, 0, 0, 0, 0, 0, h[0],
-                                   s1 * h[1]);
-    const tg_v cy = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[4], s1 * h[5], 0, 0, 0, 0, 0, 0, h[4],
-                                   s1 * h[5]);
-    const tg_v cz = _mm512_setr_ps(0, 0, 0, 0, 0, 0, h[8], s1 * h[9], 0, 0, 0, 0, 0, 0, h[8],
-                                   s1 * h[9]);
-    const tg_v sg = _mm512_setr_ps(1, 1, 1, 1, 1, 1, 1, -1, 1, 1, 1, 1, 1, 1, 1, -1);
+    /* lanes 4, 5 from a's nx (lane 3), 6, 7 from b's (3 + 16); 12-15 likewise from lane 11 */
+    const __m512i ix = _mm512_setr_epi32(3, 3, 3, 3, 3, 3, 19, 19, 11, 11, 11, 11, 11, 11, 27, 27);
+    /* [column 0, -column 1] twice per 128-bit lane */
+#define TG_C2(a, b) _mm512_setr_ps(a, b, a, b, a, b, a, b, a, b, a, b, a, b, a, b)
+    const tg_v cx = TG_C2(h[0], -h[1]), cy = TG_C2(h[4], -h[5]), cz = TG_C2(h[8], -h[9]);
+#undef TG_C2
     const tg_v half = v_set1(0.5f);
     uintptr_t rec = (uintptr_t)io->dst - 24; /* the vertex record's start (never accessed) */
     size_t i = 0;
-    for (; i + 2 <= n; i += 2, rec += 64)
-        FN(sdk_rec32_pair)(rec, 0x3838, 0xC0C0, ix, cx, cy, cz, sg, half);
+    for (; i + 4 <= n; i += 4, rec += 128)
+        FN(sdk_rec32_quad)(rec, ix, cx, cy, cz, half);
+    if (i + 2 <= n) {
+        FN(sdk_rec32_pair)(rec, 0x3838, 0xC0C0, cx, cy, cz, half);
+        i += 2, rec += 64;
+    }
     if (i < n)
-        FN(sdk_rec32_pair)(rec, 0x38, 0xC0, ix, cx, cy, cz, sg, half);
+        FN(sdk_rec32_pair)(rec, 0x38, 0xC0, cx, cy, cz, half);
 }
 #endif
 
