@@ -67,33 +67,6 @@ static void pad_tex(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
     }
 }
 
-/* SIMD stages run over whole vectors: clear the lanes of a partial block's inputs past n so
- * they compute on defined values (never stored). TG_BLOCK is a multiple of every width. */
-#define TG_LANES 16
-static void zero_tail(float *a, size_t n)
-{
-    size_t end = (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
-    for (size_t i = n; i < end; i++)
-        a[i] = 0.0f;
-}
-
-static void finish_load(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
-{
-    if (n % TG_LANES) {
-        if (p->needs & TG_NEED_POSITION) {
-            zero_tail(b->x, n), zero_tail(b->y, n), zero_tail(b->z, n);
-        }
-        if (p->needs & TG_NEED_NORMAL) {
-            zero_tail(b->nx, n), zero_tail(b->ny, n), zero_tail(b->nz, n);
-        }
-        for (uint32_t j = 0; j < p->nweights; j++)
-            zero_tail(b->w[j], n);
-        for (uint32_t j = 0; j < k; j++)
-            zero_tail(b->t[j], n);
-    }
-    if (p->needs & TG_NEED_TEX) /* only PASSTHRU and GL coordinates without texgen read t */
-        pad_tex(p, b, k, (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
-}
 
 static void run_stages(const tg_kernels *kern, const tg_plan *p, tg_block *b, size_t n)
 {
@@ -118,36 +91,66 @@ static int use_stream(uint32_t f, size_t out_bytes)
     return !(f & TG_OUT_CACHED) && out_bytes >= TG_STREAM_MIN_BYTES;
 }
 
-/* Copy vertices [base, base + m) of the streams the plan reads into the block, padded. */
-static void load_block(const tg_plan *p, const tg_soa_in *in, tg_block *b, uint32_t k,
-                       size_t base, size_t m)
+/* After a gather of m vertices (the interleaved path): clear the lanes past m up to TG_LANES,
+ * as copy_in does, and pad the texcoords. */
+static void zero_tail(float *a, size_t n)
 {
-    size_t mbytes = m * sizeof(float);
+    size_t end = (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
+    for (size_t i = n; i < end; i++)
+        a[i] = 0.0f;
+}
+
+static void finish_gather(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
+{
+    if (n % TG_LANES) {
+        if (p->needs & TG_NEED_POSITION) {
+            zero_tail(b->x, n), zero_tail(b->y, n), zero_tail(b->z, n);
+        }
+        if (p->needs & TG_NEED_NORMAL) {
+            zero_tail(b->nx, n), zero_tail(b->ny, n), zero_tail(b->nz, n);
+        }
+        for (uint32_t j = 0; j < p->nweights; j++)
+            zero_tail(b->w[j], n);
+        for (uint32_t j = 0; j < k; j++)
+            zero_tail(b->t[j], n);
+    }
+    if (p->needs & TG_NEED_TEX) /* only PASSTHRU and GL coordinates without texgen read t */
+        pad_tex(p, b, k, (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
+}
+
+/* Copy vertices [base, base + m) of the streams the plan reads into the block; SIMD stages run
+ * over whole vectors, so the lanes past m are cleared (computed on, never stored). TG_BLOCK is
+ * a multiple of every width. */
+static void load_block(const tg_kernels *kern, const tg_plan *p, const tg_soa_in *in,
+                       tg_block *b, uint32_t k, size_t base, size_t m)
+{
+    const tg_copy_fn cp = kern->copy_in;
     if (p->needs & TG_NEED_POSITION) {
-        memcpy(b->x, in->x + base, mbytes);
-        memcpy(b->y, in->y + base, mbytes);
-        memcpy(b->z, in->z + base, mbytes);
+        cp(b->x, in->x + base, m);
+        cp(b->y, in->y + base, m);
+        cp(b->z, in->z + base, m);
     }
     if (p->needs & TG_NEED_NORMAL) {
-        memcpy(b->nx, in->nx + base, mbytes);
-        memcpy(b->ny, in->ny + base, mbytes);
-        memcpy(b->nz, in->nz + base, mbytes);
+        cp(b->nx, in->nx + base, m);
+        cp(b->ny, in->ny + base, m);
+        cp(b->nz, in->nz + base, m);
     }
     for (uint32_t j = 0; j < p->nweights; j++)
-        memcpy(b->w[j], in->weight[j] + base, mbytes);
+        cp(b->w[j], in->weight[j] + base, m);
     for (uint32_t j = 0; j < k; j++)
-        memcpy(b->t[j], in->tex[j] + base, mbytes);
-    finish_load(p, b, k, m);
+        cp(b->t[j], in->tex[j] + base, m);
+    if (p->needs & TG_NEED_TEX) /* only PASSTHRU and GL coordinates without texgen read t */
+        pad_tex(p, b, k, (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
 }
 
 /* Store the block's outputs to vertices [base, base + m); the legacy loop's general plans
  * (the others take its fused kernel) keep the skipped vertices' old values. */
-static void store_block(const tg_plan *p, const tg_block *b, const tg_soa_out *out, size_t base,
-                        size_t m)
+static void store_block(const tg_kernels *kern, const tg_plan *p, const tg_block *b,
+                        const tg_soa_out *out, size_t base, size_t m)
 {
     for (uint32_t c = 0; c < out->count; c++) {
         if (!p->legacy) {
-            memcpy(out->c[c] + base, b->o[c], m * sizeof(float));
+            kern->copy_out(out->c[c] + base, b->o[c], m);
             continue;
         }
         for (size_t i = 0; i < m; i++)
@@ -166,9 +169,9 @@ static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, con
     uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
-        load_block(p, in, &b, k, base, m);
+        load_block(kern, p, in, &b, k, base, m);
         run_stages(kern, p, &b, m);
-        store_block(p, &b, out, base, m);
+        store_block(kern, p, &b, out, base, m);
     }
 }
 
@@ -180,7 +183,33 @@ static inline int spans_meet(uintptr_t a, uintptr_t b, uintptr_t bytes)
     return a - b + (bytes - 1) < 2 * bytes - 1;
 }
 
-/* Everything tg_run_soa checks before it writes anything. */
+/* The input pointer a plan reads at slot j (tg_plan.slot_off), or texcoord set j - nslots. */
+static inline uintptr_t soa_input(const tg_plan *p, const tg_soa_in *in, uint32_t j)
+{
+    if (j < p->nslots)
+        return (uintptr_t) * (const float *const *)((const char *)in + p->slot_off[j]);
+    return (uintptr_t)in->tex[j - p->nslots];
+}
+
+/* Inputs against outputs, pair by pair: only called when the hulls of the two meet. */
+static __attribute__((noinline)) int inputs_meet(const tg_plan *p, const tg_soa_in *in,
+                                                 const uintptr_t o[4], uint32_t cnt,
+                                                 uint32_t nin, uintptr_t bytes)
+{
+    for (uint32_t j = 0; j < nin; j++) {
+        uintptr_t q = soa_input(p, in, j);
+        for (uint32_t c = 0; c < cnt; c++)
+            if (spans_meet(q, o[c], bytes))
+                return 1;
+    }
+    return 0;
+}
+
+/* Everything tg_run_soa checks before it writes anything, in this order: NULL pointers, the
+ * output count, the output flags, NULL outputs, the texcoord count, missing inputs, the vertex
+ * count, alignment, address-space wrap-around, overlaps. Written for few instructions per call
+ * (the common case is a handful of valid pointers): the four output slots are read without a
+ * loop (those past count stand for the first), the inputs in one pass over the plan's list. */
 static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                                      size_t n)
 {
@@ -194,33 +223,27 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
         if (fs != TG_OK)
             return fs;
     }
-    /* a[]: the outputs, then the inputs the plan reads (the plan's precomputed list of
-     * tg_soa_in members, then the texcoord sets where the plan reads them). */
-    uintptr_t a[4 + TG_MAX_SLOTS + 4];
-    uintptr_t any = 0, olo = UINTPTR_MAX, ohi = 0;
-    for (uint32_t c = 0; c < cnt; c++) {
-        uintptr_t q = (uintptr_t)out->c[c];
-        if (!q)
-            return TG_ERR_NULL;
-        a[c] = q, any |= q;
-        olo = q < olo ? q : olo, ohi = q > ohi ? q : ohi;
-    }
+    uintptr_t o[4];
+    o[0] = (uintptr_t)out->c[0];
+    o[1] = cnt > 1 ? (uintptr_t)out->c[1] : o[0];
+    o[2] = cnt > 2 ? (uintptr_t)out->c[2] : o[0];
+    o[3] = cnt > 3 ? (uintptr_t)out->c[3] : o[0];
+    uintptr_t olo = o[0] < o[1] ? o[0] : o[1], ohi = o[0] < o[1] ? o[1] : o[0];
+    uintptr_t lo23 = o[2] < o[3] ? o[2] : o[3], hi23 = o[2] < o[3] ? o[3] : o[2];
+    olo = olo < lo23 ? olo : lo23, ohi = ohi < hi23 ? hi23 : ohi;
+    if (!olo)
+        return TG_ERR_NULL;
+    uintptr_t any = o[0] | o[1] | o[2] | o[3];
     if (in->tex_count > 4)
         return TG_ERR_COMPONENTS;
-    uint32_t k = cnt;
+    const uint32_t nin = p->nslots + ((p->needs & TG_NEED_TEX) ? in->tex_count : 0u);
     uintptr_t ilo = UINTPTR_MAX, ihi = 0;
-    for (uint32_t j = 0; j < p->nslots; j++) {
-        uintptr_t q = (uintptr_t) * (const float *const *)((const char *)in + p->slot_off[j]);
-        a[k++] = q, any |= q;
+    for (uint32_t j = 0; j < nin; j++) {
+        uintptr_t q = soa_input(p, in, j);
+        any |= q;
         ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
     }
-    if (p->needs & TG_NEED_TEX)
-        for (uint32_t j = 0; j < in->tex_count; j++) {
-            uintptr_t q = (uintptr_t)in->tex[j];
-            a[k++] = q, any |= q;
-            ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
-        }
-    if (k > cnt && ilo == 0) /* the lowest input address is NULL */
+    if (!ilo) /* the lowest input address is NULL (UINTPTR_MAX when there is none) */
         return TG_ERR_MISSING_STREAM;
     if (n > TG_MAX_VERTICES)
         return TG_ERR_OVERFLOW;
@@ -231,17 +254,21 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
     if (hi + bytes < hi) /* the highest array wraps around the address space */
         return TG_ERR_OVERFLOW;
     if (n) {
-        /* Inputs against outputs only where the two hulls meet (separate allocations, the
-         * common case, skip it); outputs against each other always. */
+        /* outputs against each other always; inputs against outputs only where the two hulls
+         * meet (separate allocations, the common case, skip it) */
         int meet = 0;
-        uint32_t last = ilo < ohi + bytes && olo < ihi + bytes ? k : cnt;
-        for (uint32_t c = 0; c < cnt; c++)
-            for (uint32_t j = c + 1; j < last; j++)
-                meet |= spans_meet(a[j], a[c], bytes);
+        if (cnt > 1)
+            meet |= spans_meet(o[1], o[0], bytes);
+        if (cnt > 2)
+            meet |= spans_meet(o[2], o[0], bytes) | spans_meet(o[2], o[1], bytes);
+        if (cnt > 3)
+            meet |= spans_meet(o[3], o[0], bytes) | spans_meet(o[3], o[1], bytes) |
+                    spans_meet(o[3], o[2], bytes);
         if (meet)
             return TG_ERR_OVERLAP;
+        if (nin && ilo < ohi + bytes && olo < ihi + bytes && inputs_meet(p, in, o, cnt, nin, bytes))
+            return TG_ERR_OVERLAP;
     }
-
     return TG_OK;
 }
 
@@ -301,7 +328,7 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         double t0 = now_ns();
-        load_block(p, in, &b, k, base, m);
+        load_block(kern, p, in, &b, k, base, m);
         double t1 = now_ns();
         stage_ns[0] += t1 - t0;
         for (uint32_t s = 0; s < p->nstages; s++) {
@@ -310,7 +337,7 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
             stage_ns[s + 1] += t2 - t1;
             t1 = t2;
         }
-        store_block(p, &b, out, base, m);
+        store_block(kern, p, &b, out, base, m);
         stage_ns[p->nstages + 1] += now_ns() - t1;
     }
     return TG_OK;
@@ -455,7 +482,7 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
                 gather(b.w[j], fw, j, base, m);
         for (uint32_t j = 0; j < k; j++)
             gather(b.t[j], ftex, j, base, m);
-        finish_load(p, &b, k, m);
+        finish_gather(p, &b, k, m);
         run_stages(kern, p, &b, m);
         unsigned char *dst = obase + base * out->stride;
         for (size_t i = 0; i < m; i++, dst += out->stride) {

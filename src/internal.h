@@ -69,6 +69,8 @@ typedef enum tg_fused {
     TG_FUSED_SDK_LEGACY, /* TG_ST_SDK_LEGACY alone: masked store keeps skipped outputs */
     TG_FUSED_SPHERE,     /* position, normal, [normalize|rescale], SPHERE_*_LOCAL, constant
                             components 2 and 3 (SoA only) */
+    TG_FUSED_PIPE,       /* per-vertex stages on positions and normals, a vector at a time in
+                            registers (SoA only; SIMD tables: the scalar one runs the blocks) */
     TG_FUSED_COUNT_
 } tg_fused;
 
@@ -76,6 +78,8 @@ typedef enum tg_fused {
 
 /* tg_soa_in members a plan reads (positions, normals, weights) and the largest SoA count. */
 #define TG_MAX_SLOTS 9
+/* Block lanes past n are cleared up to a multiple of this (the widest vector). */
+#define TG_LANES 16
 #define TG_MAX_VERTICES (SIZE_MAX / 16)
 
 /* Which input streams a plan reads. */
@@ -111,6 +115,7 @@ struct tg_plan {
     tg_tier tier;
     int forced_isa; /* -1, or the tg_isa this plan must run on */
     tg_fused fused; /* a fused kernel that replaces the stages for SoA runs */
+    uint32_t pipe;  /* TG_FUSED_PIPE: 1 << stage for each stage of the plan */
     uint32_t nslots;                     /* tg_soa_in pointers the plan reads ... */
     uint16_t slot_off[TG_MAX_SLOTS];     /* ... as offsets into tg_soa_in (tg_run_soa) */
     uint32_t nstages;
@@ -146,7 +151,14 @@ typedef struct tg_aos_io {
 typedef void (*tg_fused_aos_fn)(const tg_plan *p, const tg_aos_io *io, size_t n);
 
 /* One ISA's kernels for one tier. Every stage entry is non-NULL. */
+/* Block copies: copy_in copies m floats of caller memory into a block array and clears its
+ * lanes up to the next multiple of 16 (TG_LANES); copy_out copies m floats of a block array to
+ * caller memory, touching nothing past them. SIMD tables use whole-vector stores into the
+ * block, so that the stages' vector loads take their data straight from the store buffer. */
+typedef void (*tg_copy_fn)(float *dst, const float *src, size_t m);
+
 typedef struct tg_kernels {
+    tg_copy_fn copy_in, copy_out;
     tg_stage_fn stage[TG_ST_COUNT_];
     tg_fused_fn fused[TG_FUSED_COUNT_];
     tg_fused_aos_fn fused_aos[TG_FUSED_COUNT_];

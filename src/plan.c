@@ -440,11 +440,63 @@ static void describe(tg_plan *p)
     }
 }
 
+/* The register pipeline's (TG_FUSED_PIPE) stages, by the order it runs them in (0: not one of
+ * them): per-vertex arithmetic on one matrix's positions and normals. EYE is only ever followed
+ * by REFLECT, which the pipeline runs together with it. */
+static int pipe_rank(tg_stage s)
+{
+    switch (s) {
+    case TG_ST_POSITION: return 1;
+    case TG_ST_DIVIDE_W: return 2;
+    case TG_ST_NORMAL: return 3;
+    case TG_ST_NORMALIZE:
+    case TG_ST_RESCALE: return 4;
+    case TG_ST_EYE: return 5;
+    case TG_ST_REFLECT:
+    case TG_ST_REFLECT_MINUS_Z:
+    case TG_ST_REFLECT_DOC: return 6;
+    case TG_ST_SRC_NORMAL:
+    case TG_ST_SRC_POSITION:
+    case TG_ST_SRC_REFLECT:
+    case TG_ST_SPHERE_GL:
+    case TG_ST_SPHERE_LH: return 7;
+    case TG_ST_TEXMAT: return 8;
+    case TG_ST_PROJECT: return 9;
+    default: return 0;
+    }
+}
+
+/* The register pipeline takes a plan whose stages all have a rank, in increasing rank (each
+ * data dependency among them goes from a lower rank to a higher one, so running them in rank
+ * order computes what the list computes), one of rank 7 (what is written), and EYE exactly
+ * when REFLECT. Nothing read from texcoords or weights, nothing skipped. */
+static int choose_pipe(tg_plan *p)
+{
+    if (p->needs & (TG_NEED_TEX | TG_NEED_WEIGHTS) || p->legacy)
+        return 0;
+    uint32_t bits = 0;
+    int last = 0, out = 0;
+    for (uint32_t k = 0; k < p->nstages; k++) {
+        int r = pipe_rank(p->stages[k]);
+        if (r == 0 || r <= last)
+            return 0;
+        last = r, out += r == 7;
+        bits |= 1u << p->stages[k];
+    }
+    if (out != 1 || !(bits & (1u << TG_ST_EYE)) != !(bits & (1u << TG_ST_REFLECT)))
+        return 0;
+    p->fused = TG_FUSED_PIPE;
+    p->pipe = bits;
+    return 1;
+}
+
 /* A fused kernel replaces the whole stage list where one exists for it. */
 static void choose_fused(tg_plan *p)
 {
     const tg_stage *s = p->stages;
     uint32_t n = p->nstages;
+    if (choose_pipe(p))
+        return;
     if (n == 1 && s[0] == TG_ST_SDK) {
         p->fused = TG_FUSED_SDK;
         return;
@@ -503,7 +555,8 @@ static void list_slots(tg_plan *p)
 static const char *const fused_names[TG_FUSED_COUNT_] = {
     "", "SoA and interleaved runs take the fused SDK-mapping kernel",
     "SoA and interleaved runs take the fused legacy SDK-loop kernel",
-    "SoA runs take the fused sphere-map kernel (GL: unless R or Q come from a texcoord)"};
+    "SoA runs take the fused sphere-map kernel (GL: unless R or Q come from a texcoord)",
+    "SIMD SoA runs keep each vector in registers through the stages (register pipeline)"};
 
 static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
 {

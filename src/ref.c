@@ -522,7 +522,21 @@ static void fused_sdk_legacy(const tg_plan *p, const tg_soa_in *in, const tg_soa
     }
 }
 
-const tg_kernels tg_kernels_scalar = {.fused =
+static void copy_in(float *dst, const float *src, size_t m)
+{
+    memcpy(dst, src, m * sizeof(float));
+    for (size_t i = m; i % TG_LANES; i++)
+        dst[i] = 0.0f;
+}
+
+static void copy_out(float *dst, const float *src, size_t m)
+{
+    memcpy(dst, src, m * sizeof(float));
+}
+
+const tg_kernels tg_kernels_scalar = {.copy_in = copy_in,
+                                      .copy_out = copy_out,
+                                      .fused =
                                           {
                                               [TG_FUSED_SDK] = fused_sdk,
                                               [TG_FUSED_SDK_LEGACY] = fused_sdk_legacy,

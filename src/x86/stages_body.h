@@ -94,15 +94,107 @@ static inline tg_v FN(row3)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2
     return FN(mad)(z, v_set1(m2), FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))));
 }
 
+/* Per-vector stage bodies: the block stages below loop over them, the register pipeline
+ * (fused_pipe) calls them on values it keeps in registers, so both compute the same bits. */
+static inline __attribute__((always_inline)) void FN(vs_position)(const float *m, tg_v x, tg_v y, tg_v z, tg_v *px, tg_v *py,
+                                   tg_v *pz, tg_v *pw)
+{
+    *px = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
+    *py = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
+    *pz = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
+    *pw = FN(row4)(x, y, z, m[3], m[7], m[11], m[15]);
+}
+
+static inline __attribute__((always_inline)) void FN(vs_normal)(const float *m, tg_v x, tg_v y, tg_v z, tg_v *cx, tg_v *cy,
+                                 tg_v *cz)
+{
+    *cx = FN(row3)(x, y, z, m[0], m[3], m[6]);
+    *cy = FN(row3)(x, y, z, m[1], m[4], m[7]);
+    *cz = FN(row3)(x, y, z, m[2], m[5], m[8]);
+}
+
+static inline __attribute__((always_inline)) void FN(vs_divide_w)(tg_v *px, tg_v *py, tg_v *pz, tg_v w)
+{
+    *px = v_div(*px, w), *py = v_div(*py, w), *pz = v_div(*pz, w);
+}
+
+static inline __attribute__((always_inline)) void FN(vs_rescale)(float f, tg_v *cx, tg_v *cy, tg_v *cz)
+{
+    tg_v k = v_set1(f);
+    *cx = v_mul(*cx, k), *cy = v_mul(*cy, k), *cz = v_mul(*cz, k);
+}
+
+/* d = ((nx*ix) + (ny*iy)) + (nz*iz); R = I - 2d N */
+static inline __attribute__((always_inline)) void FN(vs_reflect)(tg_v nx, tg_v ny, tg_v nz, tg_v ix, tg_v iy, tg_v iz,
+                                  tg_v *rx, tg_v *ry, tg_v *rz)
+{
+    tg_v d = FN(mad)(nz, iz, FN(mad)(nx, ix, v_mul(ny, iy)));
+    tg_v d2 = v_add(d, d);
+    *rx = FN(nmad)(d2, nx, ix), *ry = FN(nmad)(d2, ny, iy), *rz = FN(nmad)(d2, nz, iz);
+}
+
+static inline __attribute__((always_inline)) void FN(vs_reflect_minus_z)(tg_v nx, tg_v ny, tg_v nz, tg_v *rx, tg_v *ry,
+                                          tg_v *rz)
+{
+    tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
+    tg_v d2 = v_add(nz, nz);
+    *rx = FN(nmad)(d2, nx, zero), *ry = FN(nmad)(d2, ny, zero), *rz = FN(nmad)(d2, nz, one);
+}
+
+static inline __attribute__((always_inline)) void FN(vs_reflect_doc)(tg_v nx, tg_v ny, tg_v nz, tg_v *rx, tg_v *ry, tg_v *rz)
+{
+    tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
+    tg_v d2 = v_add(nz, nz);
+    *rx = v_sub(v_mul(d2, nx), zero), *ry = v_sub(v_mul(d2, ny), zero);
+    *rz = v_sub(v_mul(d2, nz), one);
+}
+
+/* o = o * T: ((v0*m0c) + (v1*m1c)) + ((v2*m2c) + (v3*m3c)); components >= k set to 0 */
+static inline __attribute__((always_inline)) void FN(vs_texmat)(const float *m, uint32_t k, tg_v o[4])
+{
+    tg_v v0 = o[0], v1 = o[1], v2 = o[2], v3 = o[3];
+    for (uint32_t c = 0; c < 4; c++) {
+        tg_v r = v_set1(0.0f);
+        if (c < k)
+            r = v_add(FN(mad)(v0, v_set1(m[c]), v_mul(v1, v_set1(m[4 + c]))),
+                      FN(mad)(v2, v_set1(m[8 + c]), v_mul(v3, v_set1(m[12 + c]))));
+        o[c] = r;
+    }
+}
+
+/* o[0..k-2] /= o[k-1], o[k-1] = 1 (constant indices: o stays in registers) */
+static inline __attribute__((always_inline)) void FN(vs_project)(uint32_t k, tg_v o[4])
+{
+    switch (k) {
+    case 4:
+        o[0] = v_div(o[0], o[3]), o[1] = v_div(o[1], o[3]), o[2] = v_div(o[2], o[3]);
+        o[3] = v_set1(1.0f);
+        break;
+    case 3:
+        o[0] = v_div(o[0], o[2]), o[1] = v_div(o[1], o[2]);
+        o[2] = v_set1(1.0f);
+        break;
+    case 2:
+        o[0] = v_div(o[0], o[1]);
+        o[1] = v_set1(1.0f);
+        break;
+    default:
+        o[0] = v_set1(1.0f);
+        break;
+    }
+}
+
 static void FN(st_position)(const tg_plan *p, tg_block *b, size_t n)
 {
     const float *m = p->wv[0];
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v x = v_load(b->x + i), y = v_load(b->y + i), z = v_load(b->z + i);
-        v_store(b->px + i, FN(row4)(x, y, z, m[0], m[4], m[8], m[12]));
-        v_store(b->py + i, FN(row4)(x, y, z, m[1], m[5], m[9], m[13]));
-        v_store(b->pz + i, FN(row4)(x, y, z, m[2], m[6], m[10], m[14]));
-        v_store(b->pw + i, FN(row4)(x, y, z, m[3], m[7], m[11], m[15]));
+        tg_v px, py, pz, pw;
+        FN(vs_position)(m, v_load(b->x + i), v_load(b->y + i), v_load(b->z + i), &px, &py, &pz,
+                        &pw);
+        v_store(b->px + i, px);
+        v_store(b->py + i, py);
+        v_store(b->pz + i, pz);
+        v_store(b->pw + i, pw);
     }
 }
 
@@ -110,10 +202,11 @@ static void FN(st_normal)(const tg_plan *p, tg_block *b, size_t n)
 {
     const float *m = p->nm[0];
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v x = v_load(b->nx + i), y = v_load(b->ny + i), z = v_load(b->nz + i);
-        v_store(b->cx + i, FN(row3)(x, y, z, m[0], m[3], m[6]));
-        v_store(b->cy + i, FN(row3)(x, y, z, m[1], m[4], m[7]));
-        v_store(b->cz + i, FN(row3)(x, y, z, m[2], m[5], m[8]));
+        tg_v cx, cy, cz;
+        FN(vs_normal)(m, v_load(b->nx + i), v_load(b->ny + i), v_load(b->nz + i), &cx, &cy, &cz);
+        v_store(b->cx + i, cx);
+        v_store(b->cy + i, cy);
+        v_store(b->cz + i, cz);
     }
 }
 
@@ -173,10 +266,11 @@ static void FN(st_divide_w)(const tg_plan *p, tg_block *b, size_t n)
 {
     (void)p;
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v w = v_load(b->pw + i);
-        v_store(b->px + i, v_div(v_load(b->px + i), w));
-        v_store(b->py + i, v_div(v_load(b->py + i), w));
-        v_store(b->pz + i, v_div(v_load(b->pz + i), w));
+        tg_v px = v_load(b->px + i), py = v_load(b->py + i), pz = v_load(b->pz + i);
+        FN(vs_divide_w)(&px, &py, &pz, v_load(b->pw + i));
+        v_store(b->px + i, px);
+        v_store(b->py + i, py);
+        v_store(b->pz + i, pz);
     }
 }
 
@@ -194,11 +288,12 @@ static void FN(st_normalize)(const tg_plan *p, tg_block *b, size_t n)
 
 static void FN(st_rescale)(const tg_plan *p, tg_block *b, size_t n)
 {
-    tg_v f = v_set1(p->rescale);
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        v_store(b->cx + i, v_mul(v_load(b->cx + i), f));
-        v_store(b->cy + i, v_mul(v_load(b->cy + i), f));
-        v_store(b->cz + i, v_mul(v_load(b->cz + i), f));
+        tg_v cx = v_load(b->cx + i), cy = v_load(b->cy + i), cz = v_load(b->cz + i);
+        FN(vs_rescale)(p->rescale, &cx, &cy, &cz);
+        v_store(b->cx + i, cx);
+        v_store(b->cy + i, cy);
+        v_store(b->cz + i, cz);
     }
 }
 
@@ -220,38 +315,36 @@ static void FN(st_reflect)(const tg_plan *p, tg_block *b, size_t n)
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
         tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
         tg_v ix = v_load(b->ix + i), iy = v_load(b->iy + i), iz = v_load(b->iz + i);
-        /* d = ((nx*ix) + (ny*iy)) + (nz*iz); R = I - 2d N */
-        tg_v d = FN(mad)(nz, iz, FN(mad)(nx, ix, v_mul(ny, iy)));
-        tg_v d2 = v_add(d, d);
-        v_store(b->rx + i, FN(nmad)(d2, nx, ix));
-        v_store(b->ry + i, FN(nmad)(d2, ny, iy));
-        v_store(b->rz + i, FN(nmad)(d2, nz, iz));
+        tg_v rx, ry, rz;
+        FN(vs_reflect)(nx, ny, nz, ix, iy, iz, &rx, &ry, &rz);
+        v_store(b->rx + i, rx);
+        v_store(b->ry + i, ry);
+        v_store(b->rz + i, rz);
     }
 }
 
 static void FN(st_reflect_minus_z)(const tg_plan *p, tg_block *b, size_t n)
 {
     (void)p;
-    tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
-        tg_v d2 = v_add(nz, nz);
-        v_store(b->rx + i, FN(nmad)(d2, nx, zero));
-        v_store(b->ry + i, FN(nmad)(d2, ny, zero));
-        v_store(b->rz + i, FN(nmad)(d2, nz, one));
+        tg_v rx, ry, rz;
+        FN(vs_reflect_minus_z)(v_load(b->cx + i), v_load(b->cy + i), v_load(b->cz + i), &rx, &ry,
+                               &rz);
+        v_store(b->rx + i, rx);
+        v_store(b->ry + i, ry);
+        v_store(b->rz + i, rz);
     }
 }
 
 static void FN(st_reflect_doc)(const tg_plan *p, tg_block *b, size_t n)
 {
     (void)p;
-    tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
-        tg_v d2 = v_add(nz, nz);
-        v_store(b->rx + i, v_sub(v_mul(d2, nx), zero));
-        v_store(b->ry + i, v_sub(v_mul(d2, ny), zero));
-        v_store(b->rz + i, v_sub(v_mul(d2, nz), one));
+        tg_v rx, ry, rz;
+        FN(vs_reflect_doc)(v_load(b->cx + i), v_load(b->cy + i), v_load(b->cz + i), &rx, &ry, &rz);
+        v_store(b->rx + i, rx);
+        v_store(b->ry + i, ry);
+        v_store(b->rz + i, rz);
     }
 }
 
@@ -564,19 +657,12 @@ static void FN(st_gl_coords)(const tg_plan *p, tg_block *b, size_t n)
 
 static void FN(st_texmat)(const tg_plan *p, tg_block *b, size_t n)
 {
-    const float *m = p->tex;
-    uint32_t k = p->tex_outputs;
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v v0 = v_load(b->o[0] + i), v1 = v_load(b->o[1] + i);
-        tg_v v2 = v_load(b->o[2] + i), v3 = v_load(b->o[3] + i);
-        for (uint32_t c = 0; c < 4; c++) {
-            /* ((v0*m0c) + (v1*m1c)) + ((v2*m2c) + (v3*m3c)) */
-            tg_v r = v_set1(0.0f);
-            if (c < k)
-                r = v_add(FN(mad)(v0, v_set1(m[c]), v_mul(v1, v_set1(m[4 + c]))),
-                          FN(mad)(v2, v_set1(m[8 + c]), v_mul(v3, v_set1(m[12 + c]))));
-            v_store(b->o[c] + i, r);
-        }
+        tg_v o[4] = {v_load(b->o[0] + i), v_load(b->o[1] + i), v_load(b->o[2] + i),
+                     v_load(b->o[3] + i)};
+        FN(vs_texmat)(p->tex, p->tex_outputs, o);
+        for (int c = 0; c < 4; c++)
+            v_store(b->o[c] + i, o[c]);
     }
 }
 
@@ -584,10 +670,12 @@ static void FN(st_project)(const tg_plan *p, tg_block *b, size_t n)
 {
     uint32_t k = p->project_count;
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v q = v_load(b->o[k - 1] + i);
-        for (uint32_t c = 0; c + 1 < k; c++)
-            v_store(b->o[c] + i, v_div(v_load(b->o[c] + i), q));
-        v_store(b->o[k - 1] + i, v_set1(1.0f));
+        tg_v o[4];
+        for (uint32_t c = 0; c < k; c++)
+            o[c] = v_load(b->o[c] + i);
+        FN(vs_project)(k, o);
+        for (uint32_t c = 0; c < k; c++)
+            v_store(b->o[c] + i, o[c]);
     }
 }
 
@@ -611,6 +699,30 @@ static inline void FN(store_part)(float *p, tg_v a, unsigned n_here)
         return;
     }
     v_storeu_n(p, a, n_here);
+}
+
+/* Block copies (tg_copy_fn): whole vectors, the tail through load_part (cleared lanes) and one
+ * whole-vector store; past it, zero vectors up to TG_LANES. */
+static void FN(copy_in)(float *dst, const float *src, size_t m)
+{
+    size_t i = 0;
+    for (; i + TG_VW <= m; i += TG_VW)
+        v_store(dst + i, v_loadu(src + i));
+    if (i < m) {
+        v_store(dst + i, FN(load_part)(src + i, (unsigned)(m - i)));
+        i += TG_VW;
+    }
+    for (; i % TG_LANES; i += TG_VW)
+        v_store(dst + i, v_set1(0.0f));
+}
+
+static void FN(copy_out)(float *dst, const float *src, size_t m)
+{
+    size_t i = 0;
+    for (; i + TG_VW <= m; i += TG_VW)
+        v_storeu(dst + i, v_load(src + i));
+    if (i < m)
+        FN(store_part)(dst + i, v_load(src + i), (unsigned)(m - i));
 }
 
 /* One vector of the SDK mapping at i, with n_here (1..TG_VW) valid lanes. With a full vector
@@ -829,6 +941,150 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, (unsigned)(n - i), sg);
 }
 
+/* The register pipeline: plans whose stages are all per-vertex arithmetic on positions and
+ * normals (the D3D camera-space modes and non-local sphere maps, normalization, the texture
+ * matrix and projection) run a vector at a time straight from caller memory to caller memory,
+ * each vector's values kept in registers from stage to stage, where the block path writes
+ * every stage's result to the block and reads it back, and copies the inputs in and the
+ * outputs out. The stages are the same per-vector bodies as the block stages (vs_*), so the
+ * results are the same bits; plan.c's choose_fused checks that the plan lists each at most
+ * once in this order (tg_plan.pipe: one bit per stage). The tail goes through load_part
+ * (cleared lanes, as copy_in leaves them) and store_part. */
+#define TG_PIPE(s) (f & (1u << (s)))
+#define TG_PIPE_BIT(s) (1u << TG_ST_##s)
+/* What pipe_vec reads of the plan, copied to the kernel's stack: the output stores cannot
+ * alias it, so the compiler keeps the broadcasts out of the loop. */
+typedef struct FN(pipe_consts) {
+    float wv[16], nm[9], tex[16], rescale, sphere_zw[2];
+    uint32_t tex_outputs, project_count;
+} FN(pipe_consts);
+
+static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_consts) *p,
+                                                               uint32_t f, const tg_soa_in *in,
+                                                               float *const dst[4],
+                                                               uint32_t cnt, size_t i,
+                                                               unsigned nh)
+{
+    const tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
+    tg_v px = zero, py = zero, pz = zero, pw = zero, cx = zero, cy = zero, cz = zero;
+    tg_v rx = zero, ry = zero, rz = zero, o[4];
+    if (TG_PIPE(TG_ST_POSITION)) {
+        tg_v x = FN(load_part)(in->x + i, nh), y = FN(load_part)(in->y + i, nh);
+        tg_v z = FN(load_part)(in->z + i, nh);
+        if (TG_PIPE(TG_ST_DIVIDE_W)) {
+            FN(vs_position)(p->wv, x, y, z, &px, &py, &pz, &pw);
+        } else { /* vs_position's first three rows: w is not read */
+            const float *m = p->wv;
+            px = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
+            py = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
+            pz = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
+        }
+    }
+    if (TG_PIPE(TG_ST_DIVIDE_W))
+        FN(vs_divide_w)(&px, &py, &pz, pw);
+    if (TG_PIPE(TG_ST_NORMAL))
+        FN(vs_normal)(p->nm, FN(load_part)(in->nx + i, nh), FN(load_part)(in->ny + i, nh),
+                      FN(load_part)(in->nz + i, nh), &cx, &cy, &cz);
+    if (TG_PIPE(TG_ST_NORMALIZE))
+        FN(normalize3)(&cx, &cy, &cz);
+    if (TG_PIPE(TG_ST_RESCALE))
+        FN(vs_rescale)(p->rescale, &cx, &cy, &cz);
+    if (TG_PIPE(TG_ST_REFLECT)) { /* with the eye vector I = normalize(P) */
+        tg_v ix = px, iy = py, iz = pz;
+        FN(normalize3)(&ix, &iy, &iz);
+        FN(vs_reflect)(cx, cy, cz, ix, iy, iz, &rx, &ry, &rz);
+    }
+    if (TG_PIPE(TG_ST_REFLECT_MINUS_Z))
+        FN(vs_reflect_minus_z)(cx, cy, cz, &rx, &ry, &rz);
+    if (TG_PIPE(TG_ST_REFLECT_DOC))
+        FN(vs_reflect_doc)(cx, cy, cz, &rx, &ry, &rz);
+    if (TG_PIPE(TG_ST_SRC_NORMAL))
+        o[0] = cx, o[1] = cy, o[2] = cz, o[3] = one;
+    else if (TG_PIPE(TG_ST_SRC_POSITION))
+        o[0] = px, o[1] = py, o[2] = pz, o[3] = one;
+    else if (TG_PIPE(TG_ST_SRC_REFLECT))
+        o[0] = rx, o[1] = ry, o[2] = rz, o[3] = one;
+    else { /* TG_ST_SPHERE_GL, TG_ST_SPHERE_LH: sphere_stage's vector */
+        FN(sphere)(rx, ry, v_add(rz, v_set1(TG_PIPE(TG_ST_SPHERE_GL) ? 1.0f : -1.0f)),
+                   FN(poison)(rx, ry, rz), &o[0], &o[1]);
+        o[2] = v_set1(p->sphere_zw[0]), o[3] = v_set1(p->sphere_zw[1]);
+    }
+    if (TG_PIPE(TG_ST_TEXMAT))
+        FN(vs_texmat)(p->tex, p->tex_outputs, o);
+    if (TG_PIPE(TG_ST_PROJECT))
+        FN(vs_project)(p->project_count, o);
+    if (nh == TG_VW) {
+        for (uint32_t c = 0; c < cnt; c++)
+            v_storeu(dst[c] + i, o[c]);
+    } else {
+        for (uint32_t c = 0; c < cnt; c++)
+            FN(store_part)(dst[c] + i, o[c], nh);
+    }
+}
+
+static inline __attribute__((always_inline)) void FN(pipe_loop)(const FN(pipe_consts) *k,
+                                                                uint32_t f,
+                                                                const tg_soa_in *in,
+                                                                float *const dst[4],
+                                                                uint32_t cnt, size_t n)
+{
+    size_t i = 0;
+    for (; i + TG_VW <= n; i += TG_VW)
+        FN(pipe_vec)(k, f, in, dst, cnt, i, TG_VW);
+    if (i < n)
+        FN(pipe_vec)(k, f, in, dst, cnt, i, (unsigned)(n - i));
+}
+
+static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                           size_t n, int stream)
+{
+    (void)stream;
+    const uint32_t f = p->pipe, cnt = out->count;
+    FN(pipe_consts) k;
+    memcpy(k.wv, p->wv[0], sizeof k.wv);
+    memcpy(k.nm, p->nm[0], sizeof k.nm);
+    memcpy(k.tex, p->tex, sizeof k.tex);
+    k.rescale = p->rescale;
+    k.sphere_zw[0] = p->sphere_zw[0], k.sphere_zw[1] = p->sphere_zw[1];
+    k.tex_outputs = p->tex_outputs, k.project_count = p->project_count;
+    const tg_soa_in li = *in;
+    float *const dst[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
+    /* The common shapes get a loop of their own, compiled with their stage bits known (the
+     * texture matrix and projection bits stay a run-time test); the rest share one loop. */
+    const uint32_t tail = f & (TG_PIPE_BIT(TEXMAT) | TG_PIPE_BIT(PROJECT));
+    switch (f & ~tail) {
+    case TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(SRC_NORMAL):
+        FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(SRC_NORMAL) | tail, &li, dst, cnt, n);
+        break;
+    case TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(SRC_NORMAL):
+        FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(SRC_NORMAL) |
+                              tail, &li, dst, cnt, n);
+        break;
+    case TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION):
+        FN(pipe_loop)(&k, TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION) | tail, &li, dst, cnt,
+                      n);
+        break;
+    case TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(REFLECT_MINUS_Z) |
+        TG_PIPE_BIT(SRC_REFLECT):
+        FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
+                              TG_PIPE_BIT(REFLECT_MINUS_Z) | TG_PIPE_BIT(SRC_REFLECT) | tail,
+                      &li, dst, cnt, n);
+        break;
+    case TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
+        TG_PIPE_BIT(EYE) | TG_PIPE_BIT(REFLECT) | TG_PIPE_BIT(SRC_REFLECT):
+        FN(pipe_loop)(&k, TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
+                              TG_PIPE_BIT(EYE) | TG_PIPE_BIT(REFLECT) |
+                              TG_PIPE_BIT(SRC_REFLECT) | tail,
+                      &li, dst, cnt, n);
+        break;
+    default:
+        FN(pipe_loop)(&k, f, &li, dst, cnt, n);
+        break;
+    }
+}
+#undef TG_PIPE
+#undef TG_PIPE_BIT
+
 /* The SDK mapping over interleaved vertices: a vector of normals is gathered into a small
  * aligned tile, mapped, and (tu, tv, 0, 1)'s first `count` components scattered back. LEGACY
  * writes only the lanes whose z-check passes. */
@@ -985,6 +1241,7 @@ static void FN(fused_aos_sdk_legacy)(const tg_plan *p, const tg_aos_io *io, size
 
 #define TG_KERNELS_INIT                                                                            \
     {                                                                                              \
+        .copy_in = FN(copy_in), .copy_out = FN(copy_out),                                          \
         .stage =                                                                                   \
             {                                                                                      \
                 [TG_ST_POSITION] = FN(st_position),                                                \
@@ -1016,6 +1273,7 @@ static void FN(fused_aos_sdk_legacy)(const tg_plan *p, const tg_aos_io *io, size
             [TG_FUSED_SDK] = FN(fused_sdk),                                                        \
             [TG_FUSED_SDK_LEGACY] = FN(fused_sdk_legacy),                                          \
             [TG_FUSED_SPHERE] = FN(fused_sphere),                                                  \
+            [TG_FUSED_PIPE] = FN(fused_pipe),                                                      \
         },                                                                                         \
         .fused_aos = {                                                                             \
             [TG_FUSED_SDK] = FN(fused_aos_sdk),                                                    \
