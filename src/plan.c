@@ -455,24 +455,31 @@ static int pipe_rank(tg_stage s)
     case TG_ST_REFLECT:
     case TG_ST_REFLECT_MINUS_Z:
     case TG_ST_REFLECT_DOC: return 6;
+    case TG_ST_SRC_TEX:
     case TG_ST_SRC_NORMAL:
     case TG_ST_SRC_POSITION:
     case TG_ST_SRC_REFLECT:
     case TG_ST_SPHERE_GL:
-    case TG_ST_SPHERE_LH: return 7;
-    case TG_ST_TEXMAT: return 8;
-    case TG_ST_PROJECT: return 9;
+    case TG_ST_SPHERE_LH:
+    case TG_ST_SPHERE_GL_LOCAL:
+    case TG_ST_SPHERE_LH_LOCAL: return 7;
+    case TG_ST_GL_COORDS: return 8;
+    case TG_ST_TEXMAT: return 9;
+    case TG_ST_PROJECT: return 10;
     default: return 0;
     }
 }
 
 /* The register pipeline takes a plan whose stages all have a rank, in increasing rank (each
  * data dependency among them goes from a lower rank to a higher one, so running them in rank
- * order computes what the list computes), one of rank 7 (what is written), and EYE exactly
- * when REFLECT. Nothing read from texcoords or weights, nothing skipped. */
+ * order computes what the list computes), something that writes the output (rank 7 or the GL
+ * coordinates), and EYE exactly when REFLECT. Nothing read from weights, nothing skipped;
+ * TG_PIPE_TEX marks plans that read the texcoord (PASSTHRU, GL_NONE coordinates). */
+_Static_assert(TG_ST_COUNT_ <= 30, "tg_plan.pipe: a bit per stage below TG_PIPE_XYZ");
+
 static int choose_pipe(tg_plan *p)
 {
-    if (p->needs & (TG_NEED_TEX | TG_NEED_WEIGHTS) || p->legacy)
+    if (p->needs & TG_NEED_WEIGHTS || p->legacy)
         return 0;
     uint32_t bits = 0;
     int last = 0, out = 0;
@@ -480,23 +487,24 @@ static int choose_pipe(tg_plan *p)
         int r = pipe_rank(p->stages[k]);
         if (r == 0 || r <= last)
             return 0;
-        last = r, out += r == 7;
+        last = r, out += r == 7 || r == 8;
         bits |= 1u << p->stages[k];
     }
-    if (out != 1 || !(bits & (1u << TG_ST_EYE)) != !(bits & (1u << TG_ST_REFLECT)))
+    if (out < 1 || !(bits & (1u << TG_ST_EYE)) != !(bits & (1u << TG_ST_REFLECT)))
         return 0;
     p->fused = TG_FUSED_PIPE;
-    p->pipe = bits;
+    p->pipe = bits | (p->needs & TG_NEED_TEX ? TG_PIPE_TEX : 0u) |
+              (p->needs & TG_NEED_POSITION ? TG_PIPE_XYZ : 0u);
     return 1;
 }
+
+static int choose_sphere(tg_plan *p);
 
 /* A fused kernel replaces the whole stage list where one exists for it. */
 static void choose_fused(tg_plan *p)
 {
     const tg_stage *s = p->stages;
     uint32_t n = p->nstages;
-    if (choose_pipe(p))
-        return;
     if (n == 1 && s[0] == TG_ST_SDK) {
         p->fused = TG_FUSED_SDK;
         return;
@@ -505,9 +513,17 @@ static void choose_fused(tg_plan *p)
         p->fused = TG_FUSED_SDK_LEGACY;
         return;
     }
-    /* position, normal, [normalize | rescale], sphere-local, [gl-coords: S, T sphere only] */
+    if (!choose_sphere(p))
+        choose_pipe(p);
+}
+
+/* position, normal, [normalize | rescale], sphere-local, [gl-coords: S, T sphere only] */
+static int choose_sphere(tg_plan *p)
+{
+    const tg_stage *s = p->stages;
+    uint32_t n = p->nstages;
     if (n < 3 || s[0] != TG_ST_POSITION || s[1] != TG_ST_NORMAL)
-        return;
+        return 0;
     uint32_t k = 2;
     int norm = 0;
     if (s[k] == TG_ST_NORMALIZE)
@@ -515,24 +531,25 @@ static void choose_fused(tg_plan *p)
     else if (s[k] == TG_ST_RESCALE)
         norm = 2, k++;
     if (k >= n || (s[k] != TG_ST_SPHERE_GL_LOCAL && s[k] != TG_ST_SPHERE_LH_LOCAL))
-        return;
+        return 0;
     float sign = s[k] == TG_ST_SPHERE_GL_LOCAL ? 1.0f : -1.0f;
     k++;
     int gl = 0;
     if (k < n && s[k] == TG_ST_GL_COORDS) {
         if (p->gl_mode[0] != TG_GL_SPHERE_MAP || p->gl_mode[1] != TG_GL_SPHERE_MAP ||
             p->gl_mode[2] != TG_GL_NONE || p->gl_mode[3] != TG_GL_NONE)
-            return;
+            return 0;
         gl = 1, k++;
     }
     if (k != n)
-        return;
+        return 0;
     p->fused = TG_FUSED_SPHERE;
     p->sphere_sign = sign;
     p->sphere_norm = norm;
     p->sphere_fused_gl_tex = gl;
     p->sphere_fused_zw[0] = gl ? 0.0f : p->sphere_zw[0]; /* GL: R, Q padded (0, 1) */
     p->sphere_fused_zw[1] = gl ? 1.0f : p->sphere_zw[1];
+    return 1;
 }
 
 /* The tg_soa_in pointers the plan reads, for tg_run_soa's validation. */

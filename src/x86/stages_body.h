@@ -616,6 +616,14 @@ static void FN(st_sdk_legacy)(const tg_plan *p, tg_block *b, size_t n)
     }
 }
 
+/* GL_EYE_LINEAR: ((px*p0) + (py*p1)) + ((pz*p2) + (pw*p3)) */
+static inline tg_v FN(vs_eye_linear)(const float *pl, tg_v px, tg_v py, tg_v pz, tg_v pw)
+{
+    tg_v lo = FN(mad)(px, v_set1(pl[0]), v_mul(py, v_set1(pl[1])));
+    tg_v hi = FN(mad)(pz, v_set1(pl[2]), v_mul(pw, v_set1(pl[3])));
+    return v_add(lo, hi);
+}
+
 static void FN(st_gl_coords)(const tg_plan *p, tg_block *b, size_t n)
 {
     for (int c = 0; c < 4; c++) {
@@ -633,13 +641,9 @@ static void FN(st_gl_coords)(const tg_plan *p, tg_block *b, size_t n)
             break;
         case TG_GL_EYE_LINEAR:
             /* ((px*p0) + (py*p1)) + ((pz*p2) + (pw*p3)) */
-            for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-                tg_v lo = FN(mad)(v_load(b->px + i), v_set1(pl[0]),
-                                  v_mul(v_load(b->py + i), v_set1(pl[1])));
-                tg_v hi = FN(mad)(v_load(b->pz + i), v_set1(pl[2]),
-                                  v_mul(v_load(b->pw + i), v_set1(pl[3])));
-                v_store(o + i, v_add(lo, hi));
-            }
+            for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
+                v_store(o + i, FN(vs_eye_linear)(pl, v_load(b->px + i), v_load(b->py + i),
+                                                 v_load(b->pz + i), v_load(b->pw + i)));
             break;
         case TG_GL_NORMAL_MAP:
             src = c == 0 ? b->cx : c == 1 ? b->cy : b->cz;
@@ -955,8 +959,10 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
 /* What pipe_vec reads of the plan, copied to the kernel's stack: the output stores cannot
  * alias it, so the compiler keeps the broadcasts out of the loop. */
 typedef struct FN(pipe_consts) {
-    float wv[16], nm[9], tex[16], rescale, sphere_zw[2];
-    uint32_t tex_outputs, project_count;
+    float wv[16], nm[9], tex[16], rescale, sphere_zw[2], planes[4][4];
+    float tpad[4];     /* texcoord components past in->tex_count: pad_tex's values */
+    uint32_t tcount;   /* texcoord components read (TG_PIPE_TEX) */
+    uint32_t tex_outputs, project_count, gl_mode[4];
 } FN(pipe_consts);
 
 static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_consts) *p,
@@ -967,11 +973,14 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
 {
     const tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
     tg_v px = zero, py = zero, pz = zero, pw = zero, cx = zero, cy = zero, cz = zero;
+    (void)one;
     tg_v rx = zero, ry = zero, rz = zero, o[4];
+    tg_v x = zero, y = zero, z = zero;
+    if (f & TG_PIPE_XYZ) /* the position stage, GL_OBJECT_LINEAR */
+        x = FN(load_part)(in->x + i, nh), y = FN(load_part)(in->y + i, nh),
+        z = FN(load_part)(in->z + i, nh);
     if (TG_PIPE(TG_ST_POSITION)) {
-        tg_v x = FN(load_part)(in->x + i, nh), y = FN(load_part)(in->y + i, nh);
-        tg_v z = FN(load_part)(in->z + i, nh);
-        if (TG_PIPE(TG_ST_DIVIDE_W)) {
+        if (TG_PIPE(TG_ST_DIVIDE_W) || TG_PIPE(TG_ST_GL_COORDS)) {
             FN(vs_position)(p->wv, x, y, z, &px, &py, &pz, &pw);
         } else { /* vs_position's first three rows: w is not read */
             const float *m = p->wv;
@@ -998,17 +1007,53 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
         FN(vs_reflect_minus_z)(cx, cy, cz, &rx, &ry, &rz);
     if (TG_PIPE(TG_ST_REFLECT_DOC))
         FN(vs_reflect_doc)(cx, cy, cz, &rx, &ry, &rz);
-    if (TG_PIPE(TG_ST_SRC_NORMAL))
+    o[0] = o[1] = o[2] = o[3] = zero;
+    tg_v t[4] = {zero, zero, zero, zero};
+    if (f & TG_PIPE_TEX)
+        for (uint32_t c = 0; c < 4; c++)
+            t[c] = c < p->tcount ? FN(load_part)(in->tex[c] + i, nh) : v_set1(p->tpad[c]);
+    if (TG_PIPE(TG_ST_SRC_TEX))
+        o[0] = t[0], o[1] = t[1], o[2] = t[2], o[3] = t[3];
+    else if (TG_PIPE(TG_ST_SRC_NORMAL))
         o[0] = cx, o[1] = cy, o[2] = cz, o[3] = one;
     else if (TG_PIPE(TG_ST_SRC_POSITION))
         o[0] = px, o[1] = py, o[2] = pz, o[3] = one;
     else if (TG_PIPE(TG_ST_SRC_REFLECT))
         o[0] = rx, o[1] = ry, o[2] = rz, o[3] = one;
-    else { /* TG_ST_SPHERE_GL, TG_ST_SPHERE_LH: sphere_stage's vector */
+    else if (TG_PIPE(TG_ST_SPHERE_GL) || TG_PIPE(TG_ST_SPHERE_LH)) { /* sphere_stage's vector */
         FN(sphere)(rx, ry, v_add(rz, v_set1(TG_PIPE(TG_ST_SPHERE_GL) ? 1.0f : -1.0f)),
                    FN(poison)(rx, ry, rz), &o[0], &o[1]);
         o[2] = v_set1(p->sphere_zw[0]), o[3] = v_set1(p->sphere_zw[1]);
+    } else if (TG_PIPE(TG_ST_SPHERE_GL_LOCAL) || TG_PIPE(TG_ST_SPHERE_LH_LOCAL)) {
+        /* sphere_local_stage's vector */
+        FN(sphere_local_vec)(px, py, pz, cx, cy, cz,
+                             v_set1(TG_PIPE(TG_ST_SPHERE_GL_LOCAL) ? 1.0f : -1.0f), nh, &o[0],
+                             &o[1]);
+        o[2] = v_set1(p->sphere_zw[0]), o[3] = v_set1(p->sphere_zw[1]);
     }
+    if (TG_PIPE(TG_ST_GL_COORDS)) /* st_gl_coords' vector */
+        for (int c = 0; c < 4; c++) {
+            const float *pl = p->planes[c];
+            switch (p->gl_mode[c]) {
+            case TG_GL_OBJECT_LINEAR:
+                o[c] = FN(row4)(x, y, z, pl[0], pl[1], pl[2], pl[3]);
+                break;
+            case TG_GL_EYE_LINEAR:
+                o[c] = FN(vs_eye_linear)(pl, px, py, pz, pw);
+                break;
+            case TG_GL_NORMAL_MAP:
+                o[c] = c == 0 ? cx : c == 1 ? cy : cz;
+                break;
+            case TG_GL_REFLECTION_MAP:
+                o[c] = c == 0 ? rx : c == 1 ? ry : rz;
+                break;
+            case TG_GL_NONE:
+                o[c] = t[c];
+                break;
+            default: /* SPHERE_MAP: the sphere stage's */
+                break;
+            }
+        }
     if (TG_PIPE(TG_ST_TEXMAT))
         FN(vs_texmat)(p->tex, p->tex_outputs, o);
     if (TG_PIPE(TG_ST_PROJECT))
@@ -1047,6 +1092,17 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
     k.rescale = p->rescale;
     k.sphere_zw[0] = p->sphere_zw[0], k.sphere_zw[1] = p->sphere_zw[1];
     k.tex_outputs = p->tex_outputs, k.project_count = p->project_count;
+    if (f & (1u << TG_ST_GL_COORDS)) {
+        memcpy(k.planes, p->planes, sizeof k.planes);
+        memcpy(k.gl_mode, p->gl_mode, sizeof k.gl_mode);
+    }
+    k.tcount = 0;
+    if (f & TG_PIPE_TEX) { /* api.c's pad_tex */
+        k.tcount = in->tex_count;
+        for (uint32_t c = 0; c < 4; c++)
+            k.tpad[c] = p->gl_pad ? (c == 3 ? 1.0f : 0.0f)
+                                  : (c == (k.tcount == 0 ? 2u : k.tcount) ? 1.0f : 0.0f);
+    }
     const tg_soa_in li = *in;
     float *const dst[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
     /* The common shapes get a loop of their own, compiled with their stage bits known (the
@@ -1060,9 +1116,9 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
         FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(SRC_NORMAL) |
                               tail, &li, dst, cnt, n);
         break;
-    case TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION):
-        FN(pipe_loop)(&k, TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION) | tail, &li, dst, cnt,
-                      n);
+    case TG_PIPE_XYZ | TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION):
+        FN(pipe_loop)(&k, TG_PIPE_XYZ | TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION) | tail,
+                      &li, dst, cnt, n);
         break;
     case TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(REFLECT_MINUS_Z) |
         TG_PIPE_BIT(SRC_REFLECT):
@@ -1070,9 +1126,10 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
                               TG_PIPE_BIT(REFLECT_MINUS_Z) | TG_PIPE_BIT(SRC_REFLECT) | tail,
                       &li, dst, cnt, n);
         break;
-    case TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
+    case TG_PIPE_XYZ | TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
         TG_PIPE_BIT(EYE) | TG_PIPE_BIT(REFLECT) | TG_PIPE_BIT(SRC_REFLECT):
-        FN(pipe_loop)(&k, TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
+        FN(pipe_loop)(&k, TG_PIPE_XYZ | TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(NORMAL) |
+                              TG_PIPE_BIT(NORMALIZE) |
                               TG_PIPE_BIT(EYE) | TG_PIPE_BIT(REFLECT) |
                               TG_PIPE_BIT(SRC_REFLECT) | tail,
                       &li, dst, cnt, n);
