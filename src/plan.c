@@ -441,14 +441,16 @@ static void describe(tg_plan *p)
 }
 
 /* The register pipeline's (TG_FUSED_PIPE) stages, by the order it runs them in (0: not one of
- * them): per-vertex arithmetic on one matrix's positions and normals. EYE is only ever followed
+ * them): per-vertex arithmetic on positions, normals, weights and texcoords. EYE is only ever followed
  * by REFLECT, which the pipeline runs together with it. */
 static int pipe_rank(tg_stage s)
 {
     switch (s) {
-    case TG_ST_POSITION: return 1;
+    case TG_ST_POSITION:
+    case TG_ST_BLEND_POSITION: return 1;
     case TG_ST_DIVIDE_W: return 2;
-    case TG_ST_NORMAL: return 3;
+    case TG_ST_NORMAL:
+    case TG_ST_BLEND_NORMAL: return 3;
     case TG_ST_NORMALIZE:
     case TG_ST_RESCALE: return 4;
     case TG_ST_EYE: return 5;
@@ -473,13 +475,13 @@ static int pipe_rank(tg_stage s)
 /* The register pipeline takes a plan whose stages all have a rank, in increasing rank (each
  * data dependency among them goes from a lower rank to a higher one, so running them in rank
  * order computes what the list computes), something that writes the output (rank 7 or the GL
- * coordinates), and EYE exactly when REFLECT. Nothing read from weights, nothing skipped;
+ * coordinates), and EYE exactly when REFLECT. Nothing skipped;
  * TG_PIPE_TEX marks plans that read the texcoord (PASSTHRU, GL_NONE coordinates). */
 _Static_assert(TG_ST_COUNT_ <= 30, "tg_plan.pipe: a bit per stage below TG_PIPE_XYZ");
 
 static int choose_pipe(tg_plan *p)
 {
-    if (p->needs & TG_NEED_WEIGHTS || p->legacy)
+    if (p->legacy)
         return 0;
     uint32_t bits = 0;
     int last = 0, out = 0;
@@ -600,7 +602,8 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     if (!general) {
         choose_fused(p);
         if (p->fused != TG_FUSED_NONE)
-            omit(p, "separate stages", fused_names[p->fused]);
+            omit(p, p->fused == TG_FUSED_PIPE ? "block path" : "separate stages",
+                 fused_names[p->fused]);
     }
     describe(p);
     list_slots(p);

@@ -210,30 +210,58 @@ static void FN(st_normal)(const tg_plan *p, tg_block *b, size_t n)
     }
 }
 
-/* wl = 1 - w0 - w1 - ..., in order */
-static inline tg_v FN(last_weight)(const tg_block *b, uint32_t k, size_t i)
+/* Vertex blending over k weights and k + 1 matrices: the last weight wl = 1 - w0 - w1 - ...
+ * in order, then a = sum_j w_j (v * M_j), accumulated in j order. */
+static inline __attribute__((always_inline)) tg_v FN(vs_last_weight)(uint32_t k, const tg_v w[3])
 {
     tg_v wl = v_set1(1.0f);
     for (uint32_t j = 0; j < k; j++)
-        wl = v_sub(wl, v_load(b->w[j] + i));
+        wl = v_sub(wl, w[j]);
     return wl;
+}
+
+static inline __attribute__((always_inline)) void FN(vs_blend_position)(const float (*wv)[16],
+                                                                        uint32_t k, tg_v x,
+                                                                        tg_v y, tg_v z,
+                                                                        const tg_v w[3],
+                                                                        tg_v a[4])
+{
+    tg_v wl = FN(vs_last_weight)(k, w);
+    for (uint32_t j = 0; j <= k; j++) {
+        const float *m = wv[j];
+        tg_v wj = j < k ? w[j] : wl;
+        for (int c = 0; c < 4; c++) {
+            tg_v q = FN(row4)(x, y, z, m[c], m[4 + c], m[8 + c], m[12 + c]);
+            a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
+        }
+    }
+}
+
+static inline __attribute__((always_inline)) void FN(vs_blend_normal)(const float (*nm)[9],
+                                                                      uint32_t k, tg_v x, tg_v y,
+                                                                      tg_v z, const tg_v w[3],
+                                                                      tg_v a[3])
+{
+    tg_v wl = FN(vs_last_weight)(k, w);
+    for (uint32_t j = 0; j <= k; j++) {
+        const float *m = nm[j];
+        tg_v wj = j < k ? w[j] : wl;
+        for (int c = 0; c < 3; c++) {
+            tg_v q = FN(row3)(x, y, z, m[c], m[3 + c], m[6 + c]);
+            a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
+        }
+    }
 }
 
 static void FN(st_blend_position)(const tg_plan *p, tg_block *b, size_t n)
 {
     uint32_t k = p->nweights;
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v x = v_load(b->x + i), y = v_load(b->y + i), z = v_load(b->z + i);
-        tg_v wl = FN(last_weight)(b, k, i);
-        tg_v a[4];
-        for (uint32_t j = 0; j <= k; j++) {
-            const float *m = p->wv[j];
-            tg_v wj = j < k ? v_load(b->w[j] + i) : wl;
-            for (int c = 0; c < 4; c++) {
-                tg_v q = FN(row4)(x, y, z, m[c], m[4 + c], m[8 + c], m[12 + c]);
-                a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
-            }
-        }
+        tg_v w[3], a[4];
+        for (uint32_t j = 0; j < k; j++)
+            w[j] = v_load(b->w[j] + i);
+        FN(vs_blend_position)(p->wv, k, v_load(b->x + i), v_load(b->y + i), v_load(b->z + i), w,
+                              a);
         v_store(b->px + i, a[0]);
         v_store(b->py + i, a[1]);
         v_store(b->pz + i, a[2]);
@@ -245,17 +273,11 @@ static void FN(st_blend_normal)(const tg_plan *p, tg_block *b, size_t n)
 {
     uint32_t k = p->nweights;
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
-        tg_v x = v_load(b->nx + i), y = v_load(b->ny + i), z = v_load(b->nz + i);
-        tg_v wl = FN(last_weight)(b, k, i);
-        tg_v a[3];
-        for (uint32_t j = 0; j <= k; j++) {
-            const float *m = p->nm[j];
-            tg_v wj = j < k ? v_load(b->w[j] + i) : wl;
-            for (int c = 0; c < 3; c++) {
-                tg_v q = FN(row3)(x, y, z, m[c], m[3 + c], m[6 + c]);
-                a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
-            }
-        }
+        tg_v w[3], a[3];
+        for (uint32_t j = 0; j < k; j++)
+            w[j] = v_load(b->w[j] + i);
+        FN(vs_blend_normal)(p->nm, k, v_load(b->nx + i), v_load(b->ny + i), v_load(b->nz + i), w,
+                            a);
         v_store(b->cx + i, a[0]);
         v_store(b->cy + i, a[1]);
         v_store(b->cz + i, a[2]);
@@ -959,9 +981,10 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
 /* What pipe_vec reads of the plan, copied to the kernel's stack: the output stores cannot
  * alias it, so the compiler keeps the broadcasts out of the loop. */
 typedef struct FN(pipe_consts) {
-    float wv[16], nm[9], tex[16], rescale, sphere_zw[2], planes[4][4];
+    float wv[4][16], nm[4][9], tex[16], rescale, sphere_zw[2], planes[4][4];
     float tpad[4];     /* texcoord components past in->tex_count: pad_tex's values */
     uint32_t tcount;   /* texcoord components read (TG_PIPE_TEX) */
+    uint32_t nweights; /* blend weights read (BLEND_*) */
     uint32_t tex_outputs, project_count, gl_mode[4];
 } FN(pipe_consts);
 
@@ -981,19 +1004,34 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
         z = FN(load_part)(in->z + i, nh);
     if (TG_PIPE(TG_ST_POSITION)) {
         if (TG_PIPE(TG_ST_DIVIDE_W) || TG_PIPE(TG_ST_GL_COORDS)) {
-            FN(vs_position)(p->wv, x, y, z, &px, &py, &pz, &pw);
+            FN(vs_position)(p->wv[0], x, y, z, &px, &py, &pz, &pw);
         } else { /* vs_position's first three rows: w is not read */
-            const float *m = p->wv;
+            const float *m = p->wv[0];
             px = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
             py = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
             pz = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
         }
     }
+    tg_v w[3] = {zero, zero, zero};
+    if (TG_PIPE(TG_ST_BLEND_POSITION) || TG_PIPE(TG_ST_BLEND_NORMAL))
+        for (uint32_t j = 0; j < p->nweights; j++)
+            w[j] = FN(load_part)(in->weight[j] + i, nh);
+    if (TG_PIPE(TG_ST_BLEND_POSITION)) {
+        tg_v a[4];
+        FN(vs_blend_position)(p->wv, p->nweights, x, y, z, w, a);
+        px = a[0], py = a[1], pz = a[2], pw = a[3];
+    }
     if (TG_PIPE(TG_ST_DIVIDE_W))
         FN(vs_divide_w)(&px, &py, &pz, pw);
     if (TG_PIPE(TG_ST_NORMAL))
-        FN(vs_normal)(p->nm, FN(load_part)(in->nx + i, nh), FN(load_part)(in->ny + i, nh),
+        FN(vs_normal)(p->nm[0], FN(load_part)(in->nx + i, nh), FN(load_part)(in->ny + i, nh),
                       FN(load_part)(in->nz + i, nh), &cx, &cy, &cz);
+    if (TG_PIPE(TG_ST_BLEND_NORMAL)) {
+        tg_v a[3];
+        FN(vs_blend_normal)(p->nm, p->nweights, FN(load_part)(in->nx + i, nh),
+                            FN(load_part)(in->ny + i, nh), FN(load_part)(in->nz + i, nh), w, a);
+        cx = a[0], cy = a[1], cz = a[2];
+    }
     if (TG_PIPE(TG_ST_NORMALIZE))
         FN(normalize3)(&cx, &cy, &cz);
     if (TG_PIPE(TG_ST_RESCALE))
@@ -1086,8 +1124,12 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
     (void)stream;
     const uint32_t f = p->pipe, cnt = out->count;
     FN(pipe_consts) k;
-    memcpy(k.wv, p->wv[0], sizeof k.wv);
-    memcpy(k.nm, p->nm[0], sizeof k.nm);
+    const uint32_t nmat = f & ((1u << TG_ST_BLEND_POSITION) | (1u << TG_ST_BLEND_NORMAL))
+                              ? p->nweights + 1u
+                              : 1u;
+    memcpy(k.wv, p->wv, nmat * sizeof k.wv[0]);
+    memcpy(k.nm, p->nm, nmat * sizeof k.nm[0]);
+    k.nweights = p->nweights;
     memcpy(k.tex, p->tex, sizeof k.tex);
     k.rescale = p->rescale;
     k.sphere_zw[0] = p->sphere_zw[0], k.sphere_zw[1] = p->sphere_zw[1];
