@@ -1253,8 +1253,9 @@ static inline void FN(sdk_aos)(const tg_plan *p, const tg_aos_io *io, size_t n, 
  * lane, two in-lane shuffles the four ny and nz, so that lanes 4-7 hold (a0, a0, b0, b0) and
  * lanes 12-15 (a1, a1, b1, b1) of each component; three multiplies against the coefficients
  * (column 0 under tu, column 1 negated under tv) give [tu_a tv_a tu_b tv_b] there: b's record
- * takes them as they are, a's after one in-lane shuffle. Per four vertices: one cross-lane
- * and three in-lane shuffles, where a copy of the same bytes needs two cross-lane ones.
+ * takes them as they are, a's with a masked store 8 bytes further on. Per four vertices: one
+ * cross-lane and two in-lane shuffles, where a copy of the same bytes needs two cross-lane
+ * ones.
  *
  * The arithmetic is sdk_uv_half's: exact d = ((nx h_c) + (ny h_c')) + (nz h_c''), tu = d + 0.5
  * and tv = (-d) + 0.5 == 0.5 - d (negating a coefficient negates the rounded products and
@@ -1294,7 +1295,9 @@ static inline void FN(sdk_rec32_quad)(uintptr_t rec, __m512i ix, tg_v cx, tg_v c
     tg_v y = _mm512_shuffle_ps(a, b, 0x00), z = _mm512_shuffle_ps(a, b, 0x55);
     tg_v r = FN(sdk_rec32_uv)(x, y, z, cx, cy, cz, half); /* [tu_a tv_a tu_b tv_b] */
     _mm512_mask_storeu_ps((void *)(rec + 64), 0xC0C0, r);
-    _mm512_mask_storeu_ps((void *)rec, 0xC0C0, _mm512_shuffle_ps(r, r, 0x44));
+    /* a's pairs sit two lanes early (lanes 4, 5 and 12, 13): stored 8 bytes later instead of
+     * shuffled (the masked-off lanes 14, 15 would fall on b's first record) */
+    _mm512_mask_storeu_ps((void *)(rec + 8), 0x3030, r);
 }
 
 static inline void FN(sdk_aos_rec32)(const float *h, const tg_aos_io *io, size_t n)
