@@ -817,6 +817,11 @@ static inline void FN(sdk_vec)(const float *m, const tg_soa_in *in, const tg_soa
 static void FN(fused_sdk)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n,
                           int stream)
 {
+    if (n < TG_VW) { /* small calls: one partial vector, none of the loop's set-up */
+        if (n)
+            FN(sdk_vec)(p->sdk_half, in, out, 0, (unsigned)n, 0);
+        return;
+    }
     float m[12];
     memcpy(m, p->sdk_half, sizeof m);
     const float *nxp = in->nx, *nyp = in->ny, *nzp = in->nz;
@@ -942,17 +947,45 @@ static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *
 }
 #undef TG_K
 
+/* local copies of what the sphere kernel reads: the output stores cannot alias them */
+static inline void FN(sphere_consts_of)(const tg_plan *p, tg_sphere_consts *lp)
+{
+    memcpy(lp->wv, p->wv[0], sizeof lp->wv);
+    memcpy(lp->nm, p->nm[0], sizeof lp->nm);
+    lp->rescale = p->rescale;
+    lp->zw[0] = p->sphere_fused_zw[0], lp->zw[1] = p->sphere_fused_zw[1];
+    lp->norm = p->sphere_norm;
+}
+
+/* Calls of fewer than two vectors: the one-vector loop alone, in a function of its own (a small
+ * stack frame: the two-vector loop's spills are not set up). */
+static __attribute__((noinline)) void FN(sphere_small)(const tg_plan *p, const tg_soa_in *in,
+                                                       const tg_soa_out *out, size_t n)
+{
+    tg_sphere_consts lp;
+    FN(sphere_consts_of)(p, &lp);
+    float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
+    const tg_v sg = v_set1(p->sphere_sign);
+    size_t i = 0;
+    for (; i + TG_VW <= n; i += TG_VW)
+        FN(sphere_soa_vec)(&lp, in, o, out->count, i, TG_VW, sg);
+    if (i < n)
+        FN(sphere_soa_vec)(&lp, in, o, out->count, i, (unsigned)(n - i), sg);
+}
+
 static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                              size_t n, int stream)
 {
     (void)stream;
-    /* local copies of what the kernel reads: the output stores cannot alias them */
+    if (n < 2 * TG_VW) {
+        if (n) {
+            FN(sphere_small)(p, in, out, n);
+            v_zeroupper(); /* sphere_small is a direct call: see v_zeroupper */
+        }
+        return;
+    }
     tg_sphere_consts lp;
-    memcpy(lp.wv, p->wv[0], sizeof lp.wv);
-    memcpy(lp.nm, p->nm[0], sizeof lp.nm);
-    lp.rescale = p->rescale;
-    lp.zw[0] = p->sphere_fused_zw[0], lp.zw[1] = p->sphere_fused_zw[1];
-    lp.norm = p->sphere_norm;
+    FN(sphere_consts_of)(p, &lp);
     tg_soa_in li = *in;
     float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
     const uint32_t cnt = out->count;
@@ -965,6 +998,7 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);
     if (i < n)
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, (unsigned)(n - i), sg);
+    v_zeroupper(); /* GCC may split this part into a local function it tail-calls */
 }
 
 /* The register pipeline: plans whose stages are all per-vertex arithmetic on positions and
@@ -1122,6 +1156,8 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
                            size_t n, int stream)
 {
     (void)stream;
+    if (!n)
+        return;
     const uint32_t f = p->pipe, cnt = out->count;
     FN(pipe_consts) k;
     const uint32_t nmat = f & ((1u << TG_ST_BLEND_POSITION) | (1u << TG_ST_BLEND_NORMAL))
@@ -1180,6 +1216,7 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
         FN(pipe_loop)(&k, f, &li, dst, cnt, n);
         break;
     }
+    v_zeroupper(); /* GCC may split this part into a local function it tail-calls */
 }
 #undef TG_PIPE
 #undef TG_PIPE_BIT
@@ -1319,6 +1356,7 @@ static inline void FN(sdk_aos_rec32)(const float *h, const tg_aos_io *io, size_t
     }
     if (i < n)
         FN(sdk_rec32_pair)(rec, 0x38, 0xC0, cx, cy, cz, half);
+    v_zeroupper(); /* GCC may split its caller into a local function it tail-calls */
 }
 #endif
 

@@ -46,6 +46,9 @@ static inline tg_v v_exp_scale(tg_v s)
 }
 
 static inline void v_stream(float *p, tg_v a) { _mm256_stream_ps(p, a); }
+/* Clear the upper vector state before returning to non-AVX code: GCC leaves it out of local
+ * functions called directly (it inserts it only where the ABI boundary is visible to it). */
+static inline void v_zeroupper(void) { _mm256_zeroupper(); }
 
 /* Partial vectors from plain 16-, 8- and 4-byte loads and stores, not VMASKMOVPS: masked-out
  * lanes of VMASKMOVPS never fault on hardware, but qemu-user, which the test command runs,

@@ -53,6 +53,9 @@ static inline tg_v v_exp_scale(tg_v s)
 }
 
 static inline void v_stream(float *p, tg_v a) { _mm512_stream_ps(p, a); }
+/* Clear the upper vector state before returning to non-AVX code: GCC leaves it out of local
+ * functions called directly (it inserts it only where the ABI boundary is visible to it). */
+static inline void v_zeroupper(void) { _mm256_zeroupper(); }
 
 #define TG_HAVE_PARTIAL 1
 

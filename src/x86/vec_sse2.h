@@ -58,6 +58,8 @@ static inline tg_v v_exp_scale(tg_v s)
 }
 
 static inline void v_stream(float *p, tg_v a) { _mm_stream_ps(p, a); } /* aligned */
+/* Nothing to clear without AVX (see vec_avx2.h). */
+static inline void v_zeroupper(void) {}
 
 
 /* Partial vectors from plain 8- and 4-byte loads and stores (vec_part.h). */
