@@ -236,10 +236,16 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
     uintptr_t any = o[0] | o[1] | o[2] | o[3];
     if (in->tex_count > 4)
         return TG_ERR_COMPONENTS;
-    const uint32_t nin = p->nslots + ((p->needs & TG_NEED_TEX) ? in->tex_count : 0u);
+    const uint32_t ntex = (p->needs & TG_NEED_TEX) ? in->tex_count : 0u;
+    const uint32_t nin = p->nslots + ntex;
     uintptr_t ilo = UINTPTR_MAX, ihi = 0;
-    for (uint32_t j = 0; j < nin; j++) {
-        uintptr_t q = soa_input(p, in, j);
+    for (uint32_t j = 0; j < p->nslots; j++) {
+        uintptr_t q = (uintptr_t) * (const float *const *)((const char *)in + p->slot_off[j]);
+        any |= q;
+        ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
+    }
+    for (uint32_t j = 0; j < ntex; j++) {
+        uintptr_t q = (uintptr_t)in->tex[j];
         any |= q;
         ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
     }
