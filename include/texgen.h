@@ -370,8 +370,11 @@ typedef struct tg_soa_in {
  *  TG_OUT_WRITE_COMBINED: the destination is write-combined (AGP or video memory): always
  *      streaming stores, and never read back.
  *  TG_OUT_STREAM / TG_OUT_CACHED: force streaming / normal stores (at most one of the two).
- * Streaming stores are used by the fused kernels (SoA sphere maps, interleaved outputs); other
- * plans store normally. Either way the values written are the same. Unknown bits give
+ * Streaming stores are used on SIMD ISAs by the SDK mapping and the per-vertex modes (D3D
+ * camera-space normal/position/reflection, non-local sphere maps, PASSTHRU, blending, GL
+ * linear, normal and reflection maps) over SoA outputs that share one alignment, for calls of
+ * two vectors or more; the local-viewer sphere maps, interleaved outputs and general plans
+ * store normally. Either way the values written are the same. Unknown bits give
  * TG_ERR_ENUM, STREAM together with CACHED TG_ERR_STATE. */
 enum {
     TG_OUT_WRITE_COMBINED = 1u << 0,

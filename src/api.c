@@ -209,7 +209,8 @@ static __attribute__((noinline)) int inputs_meet(const tg_plan *p, const tg_soa_
  * output count, the output flags, NULL outputs, the texcoord count, missing inputs, the vertex
  * count, alignment, address-space wrap-around, overlaps. Written for few instructions per call
  * (the common case is a handful of valid pointers): the four output slots are read without a
- * loop (those past count stand for the first), the inputs in one pass over the plan's list. */
+ * loop (those past count stand for the first), the inputs in a loop over the plan's list and
+ * one over the texcoord sets. */
 static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                                      size_t n)
 {

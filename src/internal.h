@@ -119,7 +119,7 @@ struct tg_plan {
     tg_tier tier;
     int forced_isa; /* -1, or the tg_isa this plan must run on */
     tg_fused fused; /* a fused kernel that replaces the stages for SoA runs */
-    uint32_t pipe;  /* TG_FUSED_PIPE: 1 << stage for each stage of the plan, | TG_PIPE_TEX */
+    uint32_t pipe;  /* TG_FUSED_PIPE: 1 << stage for each stage, | TG_PIPE_TEX | TG_PIPE_XYZ */
     uint32_t nslots;                     /* tg_soa_in pointers the plan reads ... */
     uint16_t slot_off[TG_MAX_SLOTS];     /* ... as offsets into tg_soa_in (tg_run_soa) */
     uint32_t nstages;

@@ -1007,7 +1007,7 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
  * each vector's values kept in registers from stage to stage, where the block path writes
  * every stage's result to the block and reads it back, and copies the inputs in and the
  * outputs out. The stages are the same per-vector bodies as the block stages (vs_*), so the
- * results are the same bits; plan.c's choose_fused checks that the plan lists each at most
+ * results are the same bits; plan.c's choose_pipe checks that the plan lists each at most
  * once in this order (tg_plan.pipe: one bit per stage). The tail goes through load_part
  * (cleared lanes, as copy_in leaves them) and store_part. */
 #define TG_PIPE(s) (f & (1u << (s)))
@@ -1026,7 +1026,7 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
                                                                uint32_t f, const tg_soa_in *in,
                                                                float *const dst[4],
                                                                uint32_t cnt, size_t i,
-                                                               unsigned nh)
+                                                               unsigned nh, int stream)
 {
     const tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
     tg_v px = zero, py = zero, pz = zero, pw = zero, cx = zero, cy = zero, cz = zero;
@@ -1130,7 +1130,10 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
         FN(vs_texmat)(p->tex, p->tex_outputs, o);
     if (TG_PIPE(TG_ST_PROJECT))
         FN(vs_project)(p->project_count, o);
-    if (nh == TG_VW) {
+    if (nh == TG_VW && stream) { /* aligned: pipe_loop peeled the head */
+        for (uint32_t c = 0; c < cnt; c++)
+            v_stream(dst[c] + i, o[c]);
+    } else if (nh == TG_VW) {
         for (uint32_t c = 0; c < cnt; c++)
             v_storeu(dst[c] + i, o[c]);
     } else {
@@ -1139,26 +1142,48 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
     }
 }
 
+/* STREAM: streaming stores, every output with the same misalignment (fused_pipe checks it):
+ * the head up to the first aligned vertex as a partial vector, then aligned vectors. */
 static inline __attribute__((always_inline)) void FN(pipe_loop)(const FN(pipe_consts) *k,
                                                                 uint32_t f,
                                                                 const tg_soa_in *in,
                                                                 float *const dst[4],
-                                                                uint32_t cnt, size_t n)
+                                                                uint32_t cnt, size_t n,
+                                                                int stream)
 {
     size_t i = 0;
+    if (stream) {
+        uintptr_t mis = (uintptr_t)dst[0] % (TG_VW * sizeof(float));
+        size_t head = mis ? (TG_VW * sizeof(float) - mis) / sizeof(float) : 0;
+        if (head)
+            FN(pipe_vec)(k, f, in, dst, cnt, 0, (unsigned)head, 0);
+        for (i = head; i + TG_VW <= n; i += TG_VW)
+            FN(pipe_vec)(k, f, in, dst, cnt, i, TG_VW, 1);
+        if (i < n)
+            FN(pipe_vec)(k, f, in, dst, cnt, i, (unsigned)(n - i), 0);
+        _mm_sfence();
+        return;
+    }
     for (; i + TG_VW <= n; i += TG_VW)
-        FN(pipe_vec)(k, f, in, dst, cnt, i, TG_VW);
+        FN(pipe_vec)(k, f, in, dst, cnt, i, TG_VW, 0);
     if (i < n)
-        FN(pipe_vec)(k, f, in, dst, cnt, i, (unsigned)(n - i));
+        FN(pipe_vec)(k, f, in, dst, cnt, i, (unsigned)(n - i), 0);
 }
 
 static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                            size_t n, int stream)
 {
-    (void)stream;
     if (!n)
         return;
     const uint32_t f = p->pipe, cnt = out->count;
+    /* streaming stores need aligned addresses: only when every output has the same
+     * misalignment, and a call of two vectors or more */
+    uintptr_t mis = (uintptr_t)out->c[0] % (TG_VW * sizeof(float));
+    for (uint32_t c = 1; c < cnt; c++)
+        if ((uintptr_t)out->c[c] % (TG_VW * sizeof(float)) != mis)
+            stream = 0;
+    if (n < 2 * TG_VW)
+        stream = 0;
     FN(pipe_consts) k;
     const uint32_t nmat = f & ((1u << TG_ST_BLEND_POSITION) | (1u << TG_ST_BLEND_NORMAL))
                               ? p->nweights + 1u
@@ -1188,21 +1213,21 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
     const uint32_t tail = f & (TG_PIPE_BIT(TEXMAT) | TG_PIPE_BIT(PROJECT));
     switch (f & ~tail) {
     case TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(SRC_NORMAL):
-        FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(SRC_NORMAL) | tail, &li, dst, cnt, n);
+        FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(SRC_NORMAL) | tail, &li, dst, cnt, n, stream);
         break;
     case TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(SRC_NORMAL):
         FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(SRC_NORMAL) |
-                              tail, &li, dst, cnt, n);
+                              tail, &li, dst, cnt, n, stream);
         break;
     case TG_PIPE_XYZ | TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION):
         FN(pipe_loop)(&k, TG_PIPE_XYZ | TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(SRC_POSITION) | tail,
-                      &li, dst, cnt, n);
+                      &li, dst, cnt, n, stream);
         break;
     case TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) | TG_PIPE_BIT(REFLECT_MINUS_Z) |
         TG_PIPE_BIT(SRC_REFLECT):
         FN(pipe_loop)(&k, TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
                               TG_PIPE_BIT(REFLECT_MINUS_Z) | TG_PIPE_BIT(SRC_REFLECT) | tail,
-                      &li, dst, cnt, n);
+                      &li, dst, cnt, n, stream);
         break;
     case TG_PIPE_XYZ | TG_PIPE_BIT(POSITION) | TG_PIPE_BIT(NORMAL) | TG_PIPE_BIT(NORMALIZE) |
         TG_PIPE_BIT(EYE) | TG_PIPE_BIT(REFLECT) | TG_PIPE_BIT(SRC_REFLECT):
@@ -1210,10 +1235,10 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
                               TG_PIPE_BIT(NORMALIZE) |
                               TG_PIPE_BIT(EYE) | TG_PIPE_BIT(REFLECT) |
                               TG_PIPE_BIT(SRC_REFLECT) | tail,
-                      &li, dst, cnt, n);
+                      &li, dst, cnt, n, stream);
         break;
     default:
-        FN(pipe_loop)(&k, f, &li, dst, cnt, n);
+        FN(pipe_loop)(&k, f, &li, dst, cnt, n, stream);
         break;
     }
     v_zeroupper(); /* GCC may split this part into a local function it tail-calls */
