@@ -286,12 +286,15 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
         return vs;
     const uint32_t cnt = out->count;
     const tg_kernels *kern = tg_kernels_for(p);
-    /* GL sphere maps take R and Q from the texcoord: fused only while they are padding. */
-    if (p->fused != TG_FUSED_NONE && kern->fused[p->fused] &&
-        !(p->sphere_fused_gl_tex && cnt > 2 && in->tex_count > 2)) {
+    tg_fused fu = p->fused;
+    /* GL sphere maps take R and Q from the texcoord: the sphere kernel only while they are
+     * padding, the register pipeline otherwise (tg_plan.pipe is set for such plans) */
+    if (p->sphere_fused_gl_tex && cnt > 2 && in->tex_count > 2)
+        fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;
+    if (fu != TG_FUSED_NONE && kern->fused[fu]) {
         int stream = out->flags ? use_stream(out->flags, 0)
                                 : n * cnt >= TG_STREAM_MIN_BYTES / sizeof(float);
-        kern->fused[p->fused](p, in, out, n, stream);
+        kern->fused[fu](p, in, out, n, stream);
         return TG_OK;
     }
     run_soa_blocks(kern, p, in, out, n);

@@ -479,8 +479,10 @@ static int pipe_rank(tg_stage s)
  * TG_PIPE_TEX marks plans that read the texcoord (PASSTHRU, GL_NONE coordinates). */
 _Static_assert(TG_ST_COUNT_ <= 30, "tg_plan.pipe: a bit per stage below TG_PIPE_XYZ");
 
-static int choose_pipe(tg_plan *p)
+/* tg_plan.pipe for a plan the pipeline takes (0 for the others). */
+static uint32_t pipe_bits(tg_plan *p)
 {
+    p->pipe = 0;
     if (p->legacy)
         return 0;
     uint32_t bits = 0;
@@ -494,9 +496,16 @@ static int choose_pipe(tg_plan *p)
     }
     if (out < 1 || !(bits & (1u << TG_ST_EYE)) != !(bits & (1u << TG_ST_REFLECT)))
         return 0;
-    p->fused = TG_FUSED_PIPE;
     p->pipe = bits | (p->needs & TG_NEED_TEX ? TG_PIPE_TEX : 0u) |
               (p->needs & TG_NEED_POSITION ? TG_PIPE_XYZ : 0u);
+    return p->pipe;
+}
+
+static int choose_pipe(tg_plan *p)
+{
+    if (!pipe_bits(p))
+        return 0;
+    p->fused = TG_FUSED_PIPE;
     return 1;
 }
 
@@ -517,6 +526,8 @@ static void choose_fused(tg_plan *p)
     }
     if (!choose_sphere(p))
         choose_pipe(p);
+    else if (p->sphere_fused_gl_tex) /* its fallback for texcoord R, Q: the pipeline's bits */
+        pipe_bits(p);
 }
 
 /* position, normal, [normalize | rescale], sphere-local, [gl-coords: S, T sphere only] */
