@@ -67,7 +67,6 @@ static void pad_tex(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
     }
 }
 
-
 static void run_stages(const tg_kernels *kern, const tg_plan *p, tg_block *b, size_t n)
 {
     for (uint32_t s = 0; s < p->nstages; s++)
