@@ -96,12 +96,22 @@ static inline tg_v FN(row3)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2
 
 /* Per-vector stage bodies: the block stages below loop over them, the register pipeline
  * (fused_pipe) calls them on values it keeps in registers, so both compute the same bits. */
-static inline __attribute__((always_inline)) void FN(vs_position)(const float *m, tg_v x, tg_v y, tg_v z, tg_v *px, tg_v *py,
-                                   tg_v *pz, tg_v *pw)
+/* The first three rows of the position transform: what every mode but DIVIDE_W and GL
+ * eye-linear reads. */
+static inline __attribute__((always_inline)) void FN(vs_position3)(const float *m, tg_v x,
+                                                                   tg_v y, tg_v z, tg_v *px,
+                                                                   tg_v *py, tg_v *pz)
 {
     *px = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
     *py = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
     *pz = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
+}
+
+static inline __attribute__((always_inline)) void FN(vs_position)(const float *m, tg_v x, tg_v y,
+                                                                  tg_v z, tg_v *px, tg_v *py,
+                                                                  tg_v *pz, tg_v *pw)
+{
+    FN(vs_position3)(m, x, y, z, px, py, pz);
     *pw = FN(row4)(x, y, z, m[3], m[7], m[11], m[15]);
 }
 
@@ -879,18 +889,13 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
     tg_v z = FN(load_part)(in->z + i, nh);
     tg_v nx = FN(load_part)(in->nx + i, nh), ny = FN(load_part)(in->ny + i, nh);
     tg_v nz = FN(load_part)(in->nz + i, nh);
-    tg_v px = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
-    tg_v py = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
-    tg_v pz = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
-    tg_v cx = FN(row3)(nx, ny, nz, q[0], q[3], q[6]);
-    tg_v cy = FN(row3)(nx, ny, nz, q[1], q[4], q[7]);
-    tg_v cz = FN(row3)(nx, ny, nz, q[2], q[5], q[8]);
-    if (p->norm == 1) {
+    tg_v px, py, pz, cx, cy, cz;
+    FN(vs_position3)(m, x, y, z, &px, &py, &pz);
+    FN(vs_normal)(q, nx, ny, nz, &cx, &cy, &cz);
+    if (p->norm == 1)
         FN(normalize3)(&cx, &cy, &cz);
-    } else if (p->norm == 2) {
-        tg_v f = v_set1(p->rescale);
-        cx = v_mul(cx, f), cy = v_mul(cy, f), cz = v_mul(cz, f);
-    }
+    else if (p->norm == 2)
+        FN(vs_rescale)(p->rescale, &cx, &cy, &cz);
     tg_v r[4];
     FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, nh, &r[0], &r[1]);
     r[2] = v_set1(p->zw[0]), r[3] = v_set1(p->zw[1]);
@@ -910,20 +915,14 @@ static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *
         size_t j = i + (size_t)k * TG_VW;
         tg_v x = v_loadu(in->x + j), y = v_loadu(in->y + j), z = v_loadu(in->z + j);
         tg_v nx = v_loadu(in->nx + j), ny = v_loadu(in->ny + j), nz = v_loadu(in->nz + j);
-        px[k] = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
-        py[k] = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
-        pz[k] = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
-        cx[k] = FN(row3)(nx, ny, nz, q[0], q[3], q[6]);
-        cy[k] = FN(row3)(nx, ny, nz, q[1], q[4], q[7]);
-        cz[k] = FN(row3)(nx, ny, nz, q[2], q[5], q[8]);
+        FN(vs_position3)(m, x, y, z, &px[k], &py[k], &pz[k]);
+        FN(vs_normal)(q, nx, ny, nz, &cx[k], &cy[k], &cz[k]);
     }
     for (int k = 0; k < TG_K; k++) {
-        if (p->norm == 1) {
+        if (p->norm == 1)
             FN(normalize3)(&cx[k], &cy[k], &cz[k]);
-        } else if (p->norm == 2) {
-            tg_v f = v_set1(p->rescale);
-            cx[k] = v_mul(cx[k], f), cy[k] = v_mul(cy[k], f), cz[k] = v_mul(cz[k], f);
-        }
+        else if (p->norm == 2)
+            FN(vs_rescale)(p->rescale, &cx[k], &cy[k], &cz[k]);
     }
     tg_v rx[TG_K], ry[TG_K], qq[TG_K];
     tg_m ok[TG_K];
@@ -1039,11 +1038,8 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
     if (TG_PIPE(TG_ST_POSITION)) {
         if (TG_PIPE(TG_ST_DIVIDE_W) || TG_PIPE(TG_ST_GL_COORDS)) {
             FN(vs_position)(p->wv[0], x, y, z, &px, &py, &pz, &pw);
-        } else { /* vs_position's first three rows: w is not read */
-            const float *m = p->wv[0];
-            px = FN(row4)(x, y, z, m[0], m[4], m[8], m[12]);
-            py = FN(row4)(x, y, z, m[1], m[5], m[9], m[13]);
-            pz = FN(row4)(x, y, z, m[2], m[6], m[10], m[14]);
+        } else { /* w is not read */
+            FN(vs_position3)(p->wv[0], x, y, z, &px, &py, &pz);
         }
     }
     tg_v w[3] = {zero, zero, zero};
