@@ -903,48 +903,51 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
         FN(store_part)(o[c] + i, r[c], nh);
 }
 
-/* sphere_local_vec over two full vectors at once (the core for both, then the finish for
- * both, so that the two dependency chains interleave), stored straight to the outputs. */
-#define TG_K 2
-static inline void FN(sphere_lean2)(const tg_sphere_consts *p, const tg_soa_in *in,
-                                    float *const o[4], uint32_t cnt, size_t i, tg_v sg)
+/* The first half of one full vector's sphere map, straight from caller memory: the transforms,
+ * the normalization and the lean core (R', q and the lanes in the lean range). */
+static inline tg_m FN(sphere_core_at)(const tg_sphere_consts *p, const tg_soa_in *in, size_t j,
+                                      tg_v sg, tg_v *rx, tg_v *ry, tg_v *q)
 {
-    const float *m = p->wv, *q = p->nm;
-    tg_v px[TG_K], py[TG_K], pz[TG_K], cx[TG_K], cy[TG_K], cz[TG_K];
-    for (int k = 0; k < TG_K; k++) {
-        size_t j = i + (size_t)k * TG_VW;
-        tg_v x = v_loadu(in->x + j), y = v_loadu(in->y + j), z = v_loadu(in->z + j);
-        tg_v nx = v_loadu(in->nx + j), ny = v_loadu(in->ny + j), nz = v_loadu(in->nz + j);
-        FN(vs_position3)(m, x, y, z, &px[k], &py[k], &pz[k]);
-        FN(vs_normal)(q, nx, ny, nz, &cx[k], &cy[k], &cz[k]);
-    }
-    for (int k = 0; k < TG_K; k++) {
-        if (p->norm == 1)
-            FN(normalize3)(&cx[k], &cy[k], &cz[k]);
-        else if (p->norm == 2)
-            FN(vs_rescale)(p->rescale, &cx[k], &cy[k], &cz[k]);
-    }
-    tg_v rx[TG_K], ry[TG_K], qq[TG_K];
-    tg_m ok[TG_K];
-    for (int k = 0; k < TG_K; k++)
-        ok[k] = FN(sphere_lean_core)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, &rx[k], &ry[k],
-                                     &qq[k]);
-    const tg_v z2 = v_set1(p->zw[0]), w2 = v_set1(p->zw[1]);
-    for (int k = 0; k < TG_K; k++) {
-        size_t j = i + (size_t)k * TG_VW;
-        tg_v u, v;
-        FN(sphere_local_finish)(px[k], py[k], pz[k], cx[k], cy[k], cz[k], sg, ok[k], 0u, rx[k],
-                                ry[k], qq[k], &u, &v);
-        v_storeu(o[0] + j, u);
-        if (cnt > 1)
-            v_storeu(o[1] + j, v);
-        if (cnt > 2)
-            v_storeu(o[2] + j, z2);
-        if (cnt > 3)
-            v_storeu(o[3] + j, w2);
-    }
+    tg_v x = v_loadu(in->x + j), y = v_loadu(in->y + j), z = v_loadu(in->z + j);
+    tg_v nx = v_loadu(in->nx + j), ny = v_loadu(in->ny + j), nz = v_loadu(in->nz + j);
+    tg_v px, py, pz, cx, cy, cz;
+    FN(vs_position3)(p->wv, x, y, z, &px, &py, &pz);
+    FN(vs_normal)(p->nm, nx, ny, nz, &cx, &cy, &cz);
+    if (p->norm == 1)
+        FN(normalize3)(&cx, &cy, &cz);
+    else if (p->norm == 2)
+        FN(vs_rescale)(p->rescale, &cx, &cy, &cz);
+    return FN(sphere_lean_core)(px, py, pz, cx, cy, cz, sg, rx, ry, q);
 }
-#undef TG_K
+
+/* A vector with lanes outside the lean range: sphere_soa_vec from the start (the same
+ * operations, so the same bits as finishing the core's results with the robust blend). */
+static __attribute__((noinline)) void FN(sphere_redo)(const tg_sphere_consts *p,
+                                                      const tg_soa_in *in, float *const o[4],
+                                                      uint32_t cnt, size_t j, tg_v sg)
+{
+    FN(sphere_soa_vec)(p, in, o, cnt, j, TG_VW, sg);
+}
+
+/* The second half: the sphere map of the core's results, stored straight to the outputs. */
+static inline void FN(sphere_finish_at)(const tg_sphere_consts *p, const tg_soa_in *in,
+                                        float *const o[4], uint32_t cnt, size_t j, tg_v sg,
+                                        tg_m ok, tg_v rx, tg_v ry, tg_v q)
+{
+    if (v_mask_bits(ok) != (1u << TG_VW) - 1u) {
+        FN(sphere_redo)(p, in, o, cnt, j, sg);
+        return;
+    }
+    tg_v u, v;
+    FN(sphere_lean_uv)(rx, ry, q, &u, &v);
+    v_storeu(o[0] + j, u);
+    if (cnt > 1)
+        v_storeu(o[1] + j, v);
+    if (cnt > 2)
+        v_storeu(o[2] + j, v_set1(p->zw[0]));
+    if (cnt > 3)
+        v_storeu(o[3] + j, v_set1(p->zw[1]));
+}
 
 /* local copies of what the sphere kernel reads: the output stores cannot alias them */
 static inline void FN(sphere_consts_of)(const tg_plan *p, tg_sphere_consts *lp)
@@ -989,12 +992,20 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
     float *const o[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};
     const uint32_t cnt = out->count;
     const tg_v sg = v_set1(p->sphere_sign);
+    /* Software-pipelined: each step starts the next vector's core before it finishes this
+     * one, so the out-of-order window holds two vectors' independent work instead of one
+     * vector's 80-cycle chain (transforms, square root, square root, division). */
+    tg_v rx, ry, q;
+    tg_m ok = FN(sphere_core_at)(&lp, &li, 0, sg, &rx, &ry, &q);
     size_t i = 0;
-    for (; i + 2 * TG_VW <= n; i += 2 * TG_VW) {
-        FN(sphere_lean2)(&lp, &li, o, cnt, i, sg);
+    for (; i + 2 * TG_VW <= n; i += TG_VW) {
+        tg_v rx1, ry1, q1;
+        tg_m ok1 = FN(sphere_core_at)(&lp, &li, i + TG_VW, sg, &rx1, &ry1, &q1);
+        FN(sphere_finish_at)(&lp, &li, o, cnt, i, sg, ok, rx, ry, q);
+        rx = rx1, ry = ry1, q = q1, ok = ok1;
     }
-    for (; i + TG_VW <= n; i += TG_VW)
-        FN(sphere_soa_vec)(&lp, &li, o, cnt, i, TG_VW, sg);
+    FN(sphere_finish_at)(&lp, &li, o, cnt, i, sg, ok, rx, ry, q);
+    i += TG_VW;
     if (i < n)
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, (unsigned)(n - i), sg);
     v_zeroupper(); /* GCC may split this part into a local function it tail-calls */
