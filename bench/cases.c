@@ -12,6 +12,8 @@
  *   branch/<kernel>/<pattern>/<n>                   z-check mispredictions (fresh patterns)
  *   naive/<sdk|legacy-sdk|gl-sphere>/native/<n>     gcc -O3 -march=native loops
  *   call/<mode>/<isa>/<n>                           per-call overhead, 1..64 vertices
+ *   pair/direct-vs-call-<mode>/<n>                  the plan's kernel called directly against
+ *                                                   tg_run_soa: validation and dispatch alone
  *   clock/dep-add/na/na/<n>                         the core clock (dependent adds)
  *   pair/<goal>/<n>                                 two cases alternated, for the goal ratios
  */
@@ -20,6 +22,7 @@
 #include <string.h>
 
 #include "bench.h"
+#include "internal.h" /* the plan's kernel, called directly by the direct-vs-call pairs */
 
 /* ---------------------------------------------------------------------------------------------
  * counters
@@ -95,6 +98,7 @@ typedef struct run_priv {
     tg_aos_in ain;
     tg_aos_out aout;
     int aos;
+    tg_fused_fn direct; /* setup_call_direct: the kernel tg_run_soa dispatches to */
 } run_priv;
 
 static uint32_t flags_of(int v)
@@ -210,6 +214,29 @@ static int setup_call(bench_ctx *ctx)
     if (rc == 0 && ctx->c->variant == 1)
         ctx->n = 0; /* validation and dispatch alone (the arrays are those of 64 vertices) */
     return rc;
+}
+
+/* The same call without tg_run_soa: the fused kernel it would dispatch to (api.c's choice for
+ * these plans and calls: no texcoord input, no output flags, too small to stream), called
+ * directly, so that a pair against setup_call measures validation and dispatch alone. */
+static int setup_call_direct(bench_ctx *ctx)
+{
+    if (setup_texgen(ctx, 0, 0) != 0)
+        return -1;
+    run_priv *r = ctx->priv;
+    const tg_kernels *k = tg_kernels_for(r->plan);
+    if (r->plan->fused == TG_FUSED_NONE || !k->fused[r->plan->fused] || r->in.tex_count) {
+        ctx->error = "the plan runs on the block path: no single kernel to call directly";
+        return -1;
+    }
+    r->direct = k->fused[r->plan->fused];
+    return 0;
+}
+
+static void run_call_direct(bench_ctx *ctx)
+{
+    run_priv *r = ctx->priv;
+    r->direct(r->plan, &r->in, &r->out, ctx->n, 0);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -634,6 +661,12 @@ static void finish_pair(bench_ctx *ctx)
     bench_counter_set(ctx, "a_ns_per_vertex", median(q->a, q->ns), BC_VALUE);
     bench_counter_set(ctx, "b_ns_per_vertex", median(q->b, q->ns), BC_VALUE);
     bench_counter_set(ctx, "passes_per_sample", q->k, BC_VALUE);
+    if (q->ca.run == run_call_direct) {
+        /* adjacent samples' difference, per call: what tg_run_soa adds to the kernel */
+        for (int i = 0; i < q->ns; i++)
+            r[i] = (q->b[i] - q->a[i]) * (double)q->xb.n;
+        bench_counter_set(ctx, "added_ns_per_call", median(r, q->ns), BC_VALUE);
+    }
 }
 
 static void teardown_pair(bench_ctx *ctx)
@@ -693,12 +726,14 @@ static bench_case row(const char *group, int mode, int isa, int tier, int layout
 enum {
     PG_COPY_SDK, PG_COPYSTREAM_SDK, PG_NAIVE_SDK, PG_SCALAR_SDK, PG_NAIVE_GL_FAST,
     PG_NAIVE_GL_EXACT, PG_AOSCOPY_SDK, PG_AOSCOPY_GL, PG_CACHED_DEFAULT, PG_STREAM_DEFAULT,
-    PG_NULL, PG_COPY_SDK_FAST, PG_NAIVE_SDK_FAST, PG_COUNT
+    PG_NULL, PG_COPY_SDK_FAST, PG_NAIVE_SDK_FAST, PG_DIRECT_SDK, PG_DIRECT_GL, PG_DIRECT_NORMAL,
+    PG_COUNT
 };
 static const char *const pair_names[PG_COUNT] = {
     "copy-vs-sdk", "copystream-vs-sdk", "naive-vs-sdk", "scalar-vs-sdk", "naive-vs-gl-fast",
     "naive-vs-gl-exact", "aoscopy-vs-sdk-aos", "aoscopy-vs-gl-aos", "cached-vs-default",
     "stream-vs-default", "null-sdk-vs-sdk", "copy-vs-sdk-fast", "naive-vs-sdk-fast",
+    "direct-vs-call-sdk", "direct-vs-call-gl-sphere", "direct-vs-call-d3d-normal",
 };
 
 static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
@@ -717,6 +752,18 @@ static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
     bench_case sdk_fast = row("sweep", sdk, best, TG_TIER_FAST, BL_SOA, n, 0, setup_sweep,
                               run_texgen, teardown_texgen);
     switch (c->variant) {
+    case PG_DIRECT_SDK:
+    case PG_DIRECT_GL:
+    case PG_DIRECT_NORMAL: {
+        int m = bench_mode_find(c->variant == PG_DIRECT_SDK  ? "sdk"
+                                : c->variant == PG_DIRECT_GL ? "gl-sphere"
+                                                             : "d3d-normal");
+        *a = row("call", m, best, TG_TIER_EXACT, BL_SOA, n, 2, setup_call_direct,
+                 run_call_direct, teardown_texgen);
+        *b = row("call", m, best, TG_TIER_EXACT, BL_SOA, n, 0, setup_call, run_texgen,
+                 teardown_texgen);
+        break;
+    }
     case PG_COPY_SDK_FAST:
         *a = row("floor", -1, fisa, -1, BL_SOA, n, 320, setup_floor, run_floor, teardown_none);
         *b = sdk_fast;
@@ -882,7 +929,19 @@ size_t bench_cases(int full, const bench_case **out)
     }
 
     /* pairs for the speed goals */
-    for (int v = 0; v < PG_COUNT; v++)
+    for (int v = 0; v < PG_COUNT; v++) {
+        if (v == PG_DIRECT_SDK || v == PG_DIRECT_GL || v == PG_DIRECT_NORMAL) {
+            /* the per-call sizes: one process, kernel and tg_run_soa alternated */
+            for (size_t n = 1; n <= 64; n *= 2) {
+                c = add("pair", -1, (int)best, TG_TIER_EXACT, BL_SOA, n, v, setup_pair,
+                        run_pair, teardown_pair);
+                c->prepare = prepare_pair;
+                c->finish = finish_pair;
+                c->iterations = 200;
+                snprintf(c->name, sizeof c->name, "pair/%s/%zu", pair_names[v], n);
+            }
+            continue;
+        }
         for (size_t si = 0; si < nsizes; si++) {
             size_t n = sizes[si];
             int l1_only = v == PG_SCALAR_SDK || v == PG_NAIVE_GL_FAST ||
@@ -897,6 +956,7 @@ size_t bench_cases(int full, const bench_case **out)
             c->iterations = n <= 16384 ? 200 : n <= 262144 ? 40 : 8;
             snprintf(c->name, sizeof c->name, "pair/%s/%zu", pair_names[v], n);
         }
+    }
 
     /* per-call overhead */
     static const char *const call_modes[] = {"sdk", "gl-sphere", "d3d-normal"};

@@ -55,7 +55,7 @@ if get_option('bench')
       c_args : ['-O3', '-march=native', '-fno-math-errno', '-ffp-contract=fast', '-fno-lto'])
     bench_cases = static_library('bench_cases', 'cases.c', 'modes.c', 'accuracy.c',
       '../tests/oracle.c',
-      include_directories : [inc, include_directories('../tests')],
+      include_directories : [inc, include_directories('../tests', '../src')],
       dependencies : m_dep)
     texgen_bench = executable('texgen_bench', 'register.cc',
       include_directories : inc,

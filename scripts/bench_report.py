@@ -587,8 +587,23 @@ def goals(d):
                                   d.ns("branch", ("sdk-%s" % isa, "rand10", n)))),
                         fmt(ratio(d.ns("branch", ("legacy-scalar", "rand1", n)),
                                   d.ns("branch", ("sdk-%s" % isa, "rand1", n)))))))
-    # G5
+    # G5: validation and dispatch = tg_run_soa minus the kernel called directly, paired per n;
+    # the fit's intercept (validation, dispatch and one vector's latency) is shown beside it
     for mode in ("sdk", "gl-sphere", "d3d-normal"):
+        added = []
+        for k in d.keys("pair"):
+            if k[0] == "direct-vs-call-" + mode and 1 <= int(k[1]) <= 64:
+                v = d.get("pair", k).get("added_ns_per_call")
+                if v is not None:
+                    added.append((int(k[1]), float(v)))
+        added.sort()
+        if added:
+            worst = max(v for _, v in added)
+            res.append(("Per-call overhead (validation and dispatch), %s: tg_run_soa minus the "
+                        "kernel called directly, worst n of 1..64" % mode, fmt(worst), "< 10 ns",
+                        verdict(worst < 10),
+                        "per n (median of paired samples): " +
+                        ", ".join("%d: %s" % (n, fmt(v)) for n, v in added)))
         pts, a, b = call_fit(d, mode)
         if not pts:
             continue
@@ -596,10 +611,9 @@ def goals(d):
         for k in d.keys("call"):
             if k[0] == mode and int(k[2]) == 0:
                 z = float(d.get("call", k)["cpu_time"])
-        res.append(("Per-call overhead, %s: intercept of ns/call over n = 1..64" % mode, fmt(a), "< 10 ns",
-                    verdict(a < 10 if a is not None else None),
-                    "1 vertex: %s ns/call; slope %s ns/vertex; 0 vertices (validation and dispatch "
-                    "alone): %s ns" % (fmt(pts[0][1]), fmt(b), fmt(z))))
+        res.append(("(per-call cost) %s: intercept of ns/call over n = 1..64" % mode, fmt(a), "-", "-",
+                    "validation, dispatch and one vector's latency; 1 vertex: %s ns/call; slope %s "
+                    "ns/vertex; 0 vertices: %s ns" % (fmt(pts[0][1]), fmt(b), fmt(z))))
     p = pair(d, "null-sdk-vs-sdk", 1024)
     if p:
         res.append(("(calibration) the same case paired with itself, L1: B/A", fmt(ratio(p[1], p[0])), "1.00",
