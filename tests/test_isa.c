@@ -21,6 +21,8 @@
  *    or is caught; interleaved outputs have a canary slot in every vertex;
  *  - after every run on avx2 / avx512: XGETBV(1) must show no dirty upper YMM/ZMM state (a
  *    missing VZEROUPPER), when the CPU reports XGETBV1 and tracks XINUSE;
+ *  - the fused sphere-map kernel's vector boundaries (test_sphere_boundaries): lean vertices
+ *    with outliers at the lanes where its pipelined loop, last vector and tail meet;
  *  - the ISA cap (TEXGEN_ISA, tg_isa_set_cap) and tg_plan_set_isa's refusals.
  *
  * Bounds (scaled error against the double oracle, ordinary vertices), per tier and ISA.
@@ -918,6 +920,288 @@ static void test_aos(void **state)
 }
 
 /* ---------------------------------------------------------------------------------------------
+ * the fused sphere-map kernel at its vector boundaries
+ *
+ * fused_sphere (src/x86/stages_body.h) runs calls of 2 or more vectors software-pipelined: the
+ * lean core (transforms, normalization, R', q, the lanes in the lean range) of vector i + 1 is
+ * computed before vector i is finished (sphere_finish_at), the last full vector is finished
+ * after the loop and the partial tail goes through sphere_soa_vec; a vector with any lane
+ * outside the lean range (|P|^2 outside (2^-40, 2^40), q outside (2^-100, 2^100), NaN) is
+ * recomputed from its inputs by sphere_redo. The runs above make one vertex in five hard, so
+ * that most vectors there are redone; here every vertex is ordinary (lean) except outliers
+ * placed exactly where the loop's bookkeeping changes: the first and last lane of the first
+ * vector, the first lane of the second (the first core computed inside the loop), the last
+ * lane of the last vector finished inside the loop, the first and last lane of the vector
+ * finished after it, and the first and last lane of the tail; none, each alone, and all at
+ * once. Counts around two and three vectors of the ISA's width (2W-1 takes the small-call
+ * path), 32, 33, 47, 48, 100 and 1000, over every mode that takes the fused sphere kernel
+ * (GL sphere map and both D3D formulas, local viewer; none / normalize / rescale; identity
+ * matrices, where a zero-length P and the exact singular direction q = 0 are reachable).
+ * Outliers: |P| ~ 2^24 (> 2^20), |P| ~ 7e19 (|P|^2 overflows), NaN normal, infinite position,
+ * and with identity matrices |P| ~ 4e-7 (< 2^-20) and R exactly at the singular direction.
+ * Exact tier: bitwise against the scalar reference (NaN against NaN); every tier: the oracle
+ * bound and the contracts of check_vertex. Outputs end at a guard page with canaries before.
+ */
+#define SB_NMAX 1000
+#define SB_MAXB 8
+
+enum { SB_HUGE, SB_OVERFLOW, SB_NAN_NORMAL, SB_INF_POSITION, SB_TINY, SB_SINGULAR };
+
+/* Makes vertex i an outlier of the given kind (kinds 4 and 5 need identity matrices). */
+static void sb_outlier(const ic_mode *m, ic_data *d, size_t i, int kind)
+{
+    float sg = (i & 1) ? -1.0f : 1.0f;
+    switch (kind) {
+    case SB_HUGE:
+        d->f[IC_X][i] = sg * 0.6f * 0x1p24f, d->f[IC_Y][i] = -0.5f * 0x1p24f;
+        d->f[IC_Z][i] = sg * 0.7f * 0x1p24f;
+        break;
+    case SB_OVERFLOW:
+        d->f[IC_X][i] = 4e19f, d->f[IC_Y][i] = sg * -4e19f, d->f[IC_Z][i] = 4e19f;
+        break;
+    case SB_NAN_NORMAL:
+        d->f[IC_NX + (int)(i % 3)][i] = NAN;
+        break;
+    case SB_INF_POSITION:
+        d->f[IC_X + (int)(i % 3)][i] = sg * INFINITY;
+        break;
+    case SB_TINY:
+        d->f[IC_X][i] = 1e-7f, d->f[IC_Y][i] = sg * -2e-7f, d->f[IC_Z][i] = 3e-7f;
+        break;
+    default: /* P = the singular direction, N perpendicular: R' = P, c = 0, q = 0 */
+        d->f[IC_X][i] = 0.0f, d->f[IC_Y][i] = 0.0f, d->f[IC_Z][i] = (float)ic_singular_z(m);
+        d->f[IC_NX][i] = 1.0f, d->f[IC_NY][i] = 0.0f, d->f[IC_NZ][i] = 0.0f;
+        break;
+    }
+    /* the finite kinds are outside the lean range by a margin (double camera-space |P|^2) */
+    if (kind == SB_HUGE || kind == SB_OVERFLOW || kind == SB_TINY) {
+        /* (SB_OVERFLOW: |P|^2 > 2^130 in double: the float sum of squares overflows) */
+        double p[3] = {d->f[IC_X][i], d->f[IC_Y][i], d->f[IC_Z][i]}, P[4];
+        ic_camera_pos(&m->st, p, P);
+        double l2 = P[0] * P[0] + P[1] * P[1] + P[2] * P[2];
+        if (kind == SB_TINY ? !(l2 < 0x1p-42) : !(l2 > (kind == SB_OVERFLOW ? 0x1p130 : 0x1p42)))
+            fail_msg("mode %s: outlier kind %d at %zu has |P|^2 = %g, inside the lean range",
+                     m->name, kind, i, l2);
+    }
+}
+
+/* The lanes of n where fused_sphere's bookkeeping changes, for vectors of w lanes (sorted,
+ * without repeats). */
+static size_t sb_boundaries(size_t n, size_t w, size_t b[SB_MAXB])
+{
+    size_t f = n / w, k = 0;
+    size_t c[SB_MAXB] = {0, w - 1, w, (f - 1) * w - 1, (f - 1) * w, f * w - 1, f * w, n - 1};
+    size_t nc = n % w ? 8 : 6;
+    if (f < 2) { /* the small-call path: first and last lane of each vector */
+        size_t s[4] = {0, w - 1, w, n - 1};
+        memcpy(c, s, sizeof s);
+        nc = 4;
+    }
+    for (size_t j = 0; j < nc; j++) {
+        if (c[j] >= n || (k && c[j] <= b[k - 1]))
+            continue;
+        b[k++] = c[j];
+    }
+    return k;
+}
+
+static void test_sphere_boundaries(void **state)
+{
+    tg_isa isa = *(const tg_isa *)*state;
+    if (isa_skip(isa))
+        skip();
+    const size_t w = (size_t)4 << (isa - TG_ISA_SSE2); /* lanes: sse2 4, avx2 8, avx512 16 */
+    if (isa == TG_ISA_AVX2 || isa == TG_ISA_AVX512)
+        xu_setup(isa);
+    else
+        g_xu_state = XU_UNKNOWN;
+    faults_install();
+
+    /* the modes that take the fused sphere kernel */
+    const ic_mode *modes[IC_MAX_MODES];
+    size_t nm = 0;
+    for (size_t mi = 0; mi < g_modes.count; mi++) {
+        const ic_mode *m = &g_modes.m[mi];
+        /* (GL with R, Q from a texcoord runs the register pipeline instead) */
+        if (m->sphere <= 0 || (m->st.api == TG_API_GL && m->tex_count > 2 && m->ncomp > 2))
+            continue;
+        tg_plan *p = make_plan(m, TG_TIER_EXACT, isa);
+        if (strstr(tg_plan_explain(p), "fused sphere-map kernel"))
+            modes[nm++] = m;
+        tg_plan_destroy(p);
+    }
+    fprintf(stderr,
+            "isa %s: sphere boundaries: %zu modes take the fused sphere kernel:", tg_isa_name(isa),
+            nm);
+    for (size_t k = 0; k < nm; k++)
+        fprintf(stderr, "%s \"%s\"", k ? "," : "", modes[k]->name);
+    fprintf(stderr, "\n");
+    assert_true(nm >= 8);
+
+    size_t counts[16], nc = 0;
+    const size_t cand[] = {2 * w - 1, 2 * w, 2 * w + 1, 3 * w - 1, 3 * w, 3 * w + 1, 4 * w - 1,
+                           32,        33,    47,        48,        100,   1000};
+    for (size_t j = 0; j < sizeof cand / sizeof cand[0]; j++) {
+        int dup = 0;
+        for (size_t k = 0; k < nc; k++)
+            dup |= counts[k] == cand[j];
+        if (!dup)
+            counts[nc++] = cand[j];
+    }
+
+    float *refbuf[4];
+    for (int c = 0; c < 4; c++) {
+        refbuf[c] = malloc(SB_NMAX * sizeof(float));
+        assert_non_null(refbuf[c]);
+    }
+    ic_data work;
+    ic_data_alloc(&work, SB_NMAX);
+    double(*want)[4] = calloc(SB_NMAX, sizeof *want);
+    assert_non_null(want);
+    unsigned long failures = 0, runs = 0, outliers = 0;
+    for (size_t k = 0; k < nm; k++) {
+        const ic_mode *m = modes[k];
+        ic_data base;
+        ic_generate(m, tu_seed() ^ 0x5B0DA7 ^ (uint64_t)k, SB_NMAX, 0, 0, &base);
+        double(*bwant)[4] = calloc(SB_NMAX, sizeof *bwant);
+        assert_non_null(bwant);
+        for (size_t i = 0; i < SB_NMAX; i++) {
+            oracle_vertex v;
+            ic_oracle_vertex(m, &base, i, (double)canary(), &v);
+            if (oracle_eval(&m->st, &v, bwant[i]) != 0)
+                fail_msg("oracle rejects mode %s", m->name);
+        }
+        const int nkinds = (m->flags & IC_F_IDENTITY) ? 6 : 4;
+        tg_plan *ref = make_plan(m, TG_TIER_EXACT, TG_ISA_SCALAR);
+        for (int t = 0; t < 3; t++) {
+            tg_tier tier = (tg_tier)t;
+            tg_plan *plan = make_plan(m, tier, isa);
+            mode_data md = {work, want};
+            run_ctx rc;
+            memset(&rc, 0, sizeof rc);
+            rc.m = m, rc.md = &md, rc.tier = tier, rc.isa = isa, rc.path = "soa sphere-boundaries";
+            for (size_t ci = 0; ci < nc; ci++) {
+                const size_t n = counts[ci];
+                size_t b[SB_MAXB];
+                const size_t nb = sb_boundaries(n, w, b);
+                float *in[13], *obuf[4];
+                for (int f = 0; f < 13; f++) {
+                    in[f] = tu_guard_alloc_end(n);
+                    assert_non_null(in[f]);
+                }
+                for (int c = 0; c < 4; c++) {
+                    obuf[c] = tu_guard_alloc_end(n + PAD);
+                    assert_non_null(obuf[c]);
+                }
+                /* pattern 0: none; 1: all boundary lanes; 2 + j: boundary lane j alone */
+                for (size_t pat = 0; pat < 2 + nb; pat++) {
+                    for (int f = 0; f < 13; f++)
+                        memcpy(work.f[f], base.f[f], n * sizeof(float));
+                    memcpy(work.cls, base.cls, n);
+                    memcpy(want, bwant, n * sizeof *want);
+                    for (size_t j = 0; j < nb; j++) {
+                        if (pat == 0 || (pat >= 2 && pat - 2 != j))
+                            continue;
+                        size_t i = b[j];
+                        sb_outlier(m, &work, i, (int)((j + pat + (size_t)t) % (size_t)nkinds));
+                        oracle_vertex v;
+                        ic_oracle_vertex(m, &work, i, (double)canary(), &v);
+                        assert_int_equal(oracle_eval(&m->st, &v, want[i]), 0);
+                        work.cls[i] = reads_nonfinite(m, &work, i)                 ? IC_HARD
+                                      : ic_sphere_dist(m, &work, i) < IC_NEAR_DIST ? IC_NEAR
+                                                                                   : IC_ORDINARY;
+                        outliers++;
+                    }
+                    rc.n = n;
+                    rc.flags = g_out_flags[pat % 4];
+                    for (int f = 0; f < 13; f++)
+                        memcpy(in[f], work.f[f], n * sizeof(float));
+                    tg_soa_in si;
+                    memset(&si, 0, sizeof si);
+                    si.x = in[IC_X], si.y = in[IC_Y], si.z = in[IC_Z];
+                    si.nx = in[IC_NX], si.ny = in[IC_NY], si.nz = in[IC_NZ];
+                    for (int f = 0; f < 3; f++)
+                        si.weight[f] = in[IC_W0 + f];
+                    for (int f = 0; f < 4; f++)
+                        si.tex[f] = in[IC_T0 + f];
+                    si.tex_count = m->tex_count;
+                    tg_soa_out out;
+                    memset(&out, 0, sizeof out);
+                    out.count = m->ncomp;
+                    out.flags = rc.flags;
+                    for (uint32_t c = 0; c < 4; c++) {
+                        fill_canary(obuf[c], n + PAD);
+                        if (c < m->ncomp)
+                            out.c[c] = obuf[c] + PAD;
+                    }
+                    char what[64];
+                    snprintf(what, sizeof what, "(pattern %zu of %zu)", pat, 2 + nb);
+                    set_case(&rc, what);
+                    xu_before();
+                    tg_status s = tg_run_soa(plan, &si, &out, n);
+                    uint64_t dirty = xu_after();
+                    check_status(&rc, s, dirty);
+                    runs++;
+                    for (uint32_t c = 0; c < 4; c++)
+                        for (size_t j = 0; j < PAD; j++)
+                            if (!is_canary(&obuf[c][j])) {
+                                report(&rc, (size_t)-1,
+                                       "output %u: canary before the outputs overwritten at %zu", c,
+                                       j);
+                                break;
+                            }
+                    if (tier == TG_TIER_EXACT) {
+                        tg_soa_out ro = out;
+                        for (uint32_t c = 0; c < m->ncomp; c++) {
+                            fill_canary(refbuf[c], n);
+                            ro.c[c] = refbuf[c];
+                        }
+                        ro.flags = 0;
+                        assert_int_equal(tg_run_soa(ref, &si, &ro, n), TG_OK);
+                        for (uint32_t c = 0; c < m->ncomp; c++) {
+                            char cw[32];
+                            snprintf(cw, sizeof cw, "component %u", (unsigned)c);
+                            int reported = 0;
+                            for (size_t i = 0; i < n; i++) {
+                                float g = out.c[c][i], r = refbuf[c][i];
+                                if (isnan(g) && isnan(r))
+                                    continue; /* NaN against NaN */
+                                compare_bits(&rc, i, cw, g, r, &reported);
+                            }
+                        }
+                    }
+                    for (size_t i = 0; i < n; i++) {
+                        float got[4];
+                        for (uint32_t c = 0; c < m->ncomp; c++)
+                            memcpy(&got[c], &out.c[c][i], sizeof(float));
+                        check_vertex(&rc, i, got);
+                    }
+                }
+                for (int f = 0; f < 13; f++)
+                    tu_guard_free(in[f]);
+                for (int c = 0; c < 4; c++)
+                    tu_guard_free(obuf[c]);
+            }
+            failures += rc.failures;
+            tg_plan_destroy(plan);
+        }
+        tg_plan_destroy(ref);
+        free(bwant);
+        ic_data_free(&base);
+    }
+    ic_data_free(&work);
+    free(want);
+    for (int c = 0; c < 4; c++)
+        free(refbuf[c]);
+    faults_restore();
+    fprintf(stderr,
+            "isa %s: sphere boundaries: %zu modes x 3 tiers x %zu counts: %lu runs (%lu "
+            "outliers), %lu failures\n",
+            tg_isa_name(isa), nm, nc, runs, outliers, failures);
+    assert_int_equal(failures, 0);
+}
+
+/* ---------------------------------------------------------------------------------------------
  * the ISA cap and tg_plan_set_isa
  */
 
@@ -1123,6 +1407,9 @@ int main(void)
         {"aos/sse2", test_aos, NULL, NULL, (void *)&g_isas[1]},
         {"aos/avx2", test_aos, NULL, NULL, (void *)&g_isas[2]},
         {"aos/avx512", test_aos, NULL, NULL, (void *)&g_isas[3]},
+        {"sphere_boundaries/sse2", test_sphere_boundaries, NULL, NULL, (void *)&g_isas[1]},
+        {"sphere_boundaries/avx2", test_sphere_boundaries, NULL, NULL, (void *)&g_isas[2]},
+        {"sphere_boundaries/avx512", test_sphere_boundaries, NULL, NULL, (void *)&g_isas[3]},
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
