@@ -655,18 +655,19 @@ static void finish_pair(bench_ctx *ctx)
 {
     pair_priv *q = ctx->priv;
     static double r[PAIR_MAX_SAMPLES];
+    /* the per-sample statistics first: median() sorts its array in place */
     for (int i = 0; i < q->ns; i++)
         r[i] = q->a[i] > 0.0 ? q->b[i] / q->a[i] : 0.0;
     bench_counter_set(ctx, "ratio_median", median(r, q->ns), BC_VALUE);
-    bench_counter_set(ctx, "a_ns_per_vertex", median(q->a, q->ns), BC_VALUE);
-    bench_counter_set(ctx, "b_ns_per_vertex", median(q->b, q->ns), BC_VALUE);
-    bench_counter_set(ctx, "passes_per_sample", q->k, BC_VALUE);
     if (q->ca.run == run_call_direct) {
-        /* adjacent samples' difference, per call: what tg_run_soa adds to the kernel */
+        /* each sample's B minus its own A, per call: what tg_run_soa adds to the kernel */
         for (int i = 0; i < q->ns; i++)
             r[i] = (q->b[i] - q->a[i]) * (double)q->xb.n;
         bench_counter_set(ctx, "added_ns_per_call", median(r, q->ns), BC_VALUE);
     }
+    bench_counter_set(ctx, "a_ns_per_vertex", median(q->a, q->ns), BC_VALUE);
+    bench_counter_set(ctx, "b_ns_per_vertex", median(q->b, q->ns), BC_VALUE);
+    bench_counter_set(ctx, "passes_per_sample", q->k, BC_VALUE);
 }
 
 static void teardown_pair(bench_ctx *ctx)

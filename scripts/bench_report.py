@@ -597,7 +597,11 @@ def goals(d):
                 if v is not None:
                     added.append((int(k[1]), float(v)))
         added.sort()
-        if added:
+        if not added:
+            res.append(("Per-call overhead (validation and dispatch), %s" % mode, "-", "< 10 ns", "n/a",
+                        "no pair/direct-vs-call-%s results (the plan runs on the block path at this ISA, "
+                        "or the pairs were filtered out)" % mode))
+        else:
             worst = max(v for _, v in added)
             res.append(("Per-call overhead (validation and dispatch), %s: tg_run_soa minus the "
                         "kernel called directly, worst n of 1..64" % mode, fmt(worst), "< 10 ns",

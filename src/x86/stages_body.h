@@ -960,7 +960,7 @@ static inline void FN(sphere_consts_of)(const tg_plan *p, tg_sphere_consts *lp)
 }
 
 /* Calls of fewer than two vectors: the one-vector loop alone, in a function of its own (a small
- * stack frame: the two-vector loop's spills are not set up). */
+ * stack frame: the pipelined loop's spills are not set up). */
 static __attribute__((noinline)) void FN(sphere_small)(const tg_plan *p, const tg_soa_in *in,
                                                        const tg_soa_out *out, size_t n)
 {
