@@ -976,7 +976,7 @@ static void sb_outlier(const ic_mode *m, ic_data *d, size_t i, int kind)
     /* the finite kinds are outside the lean range by a margin (double camera-space |P|^2) */
     if (kind == SB_HUGE || kind == SB_OVERFLOW || kind == SB_TINY) {
         /* (SB_OVERFLOW: |P|^2 > 2^130 in double: the float sum of squares overflows) */
-        double p[3] = {d->f[IC_X][i], d->f[IC_Y][i], d->f[IC_Z][i]}, P[4];
+        double p[3] = {(double)d->f[IC_X][i], (double)d->f[IC_Y][i], (double)d->f[IC_Z][i]}, P[4];
         ic_camera_pos(&m->st, p, P);
         double l2 = P[0] * P[0] + P[1] * P[1] + P[2] * P[2];
         if (kind == SB_TINY ? !(l2 < 0x1p-42) : !(l2 > (kind == SB_OVERFLOW ? 0x1p130 : 0x1p42)))
