@@ -881,21 +881,29 @@ static void FN(fused_sdk_legacy)(const tg_plan *p, const tg_soa_in *in, const tg
  * the stages, so the result is bit-identical to the block path. Components 2 and 3 are the
  * plan's constants (tg_plan.sphere_fused_zw). */
 
+/* The camera-space position and normal (normalized or rescaled as the plan says) of one
+ * vector's object-space inputs. */
+static inline __attribute__((always_inline)) void
+FN(sphere_camera)(const tg_sphere_consts *p, tg_v x, tg_v y, tg_v z, tg_v nx, tg_v ny, tg_v nz,
+                  tg_v *px, tg_v *py, tg_v *pz, tg_v *cx, tg_v *cy, tg_v *cz)
+{
+    FN(vs_position3)(p->wv, x, y, z, px, py, pz);
+    FN(vs_normal)(p->nm, nx, ny, nz, cx, cy, cz);
+    if (p->norm == 1)
+        FN(normalize3)(cx, cy, cz);
+    else if (p->norm == 2)
+        FN(vs_rescale)(p->rescale, cx, cy, cz);
+}
+
 static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in *in, float *const o[4],
                                       uint32_t cnt, size_t i, unsigned nh, tg_v sg)
 {
-    const float *m = p->wv, *q = p->nm;
     tg_v x = FN(load_part)(in->x + i, nh), y = FN(load_part)(in->y + i, nh);
     tg_v z = FN(load_part)(in->z + i, nh);
     tg_v nx = FN(load_part)(in->nx + i, nh), ny = FN(load_part)(in->ny + i, nh);
     tg_v nz = FN(load_part)(in->nz + i, nh);
     tg_v px, py, pz, cx, cy, cz;
-    FN(vs_position3)(m, x, y, z, &px, &py, &pz);
-    FN(vs_normal)(q, nx, ny, nz, &cx, &cy, &cz);
-    if (p->norm == 1)
-        FN(normalize3)(&cx, &cy, &cz);
-    else if (p->norm == 2)
-        FN(vs_rescale)(p->rescale, &cx, &cy, &cz);
+    FN(sphere_camera)(p, x, y, z, nx, ny, nz, &px, &py, &pz, &cx, &cy, &cz);
     tg_v r[4];
     FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, nh, &r[0], &r[1]);
     r[2] = v_set1(p->zw[0]), r[3] = v_set1(p->zw[1]);
@@ -911,12 +919,7 @@ static inline tg_m FN(sphere_core_at)(const tg_sphere_consts *p, const tg_soa_in
     tg_v x = v_loadu(in->x + j), y = v_loadu(in->y + j), z = v_loadu(in->z + j);
     tg_v nx = v_loadu(in->nx + j), ny = v_loadu(in->ny + j), nz = v_loadu(in->nz + j);
     tg_v px, py, pz, cx, cy, cz;
-    FN(vs_position3)(p->wv, x, y, z, &px, &py, &pz);
-    FN(vs_normal)(p->nm, nx, ny, nz, &cx, &cy, &cz);
-    if (p->norm == 1)
-        FN(normalize3)(&cx, &cy, &cz);
-    else if (p->norm == 2)
-        FN(vs_rescale)(p->rescale, &cx, &cy, &cz);
+    FN(sphere_camera)(p, x, y, z, nx, ny, nz, &px, &py, &pz, &cx, &cy, &cz);
     return FN(sphere_lean_core)(px, py, pz, cx, cy, cz, sg, rx, ry, q);
 }
 
