@@ -230,34 +230,20 @@ static inline __attribute__((always_inline)) tg_v FN(vs_last_weight)(uint32_t k,
     return wl;
 }
 
-static inline __attribute__((always_inline)) void FN(vs_blend_position)(const float (*wv)[16],
-                                                                        uint32_t k, tg_v x,
-                                                                        tg_v y, tg_v z,
-                                                                        const tg_v w[3],
-                                                                        tg_v a[4])
+/* rows 4: positions (x, y, z, 1) times the 4x4 matrices at mats (tg_plan.wv); rows 3: normals
+ * times the 3x3 ones (tg_plan.nm). mats is the array's start, matrix j rows * rows floats on. */
+static inline __attribute__((always_inline)) void FN(vs_blend)(const void *mats, int rows,
+                                                               uint32_t k, tg_v x, tg_v y,
+                                                               tg_v z, const tg_v w[3], tg_v *a)
 {
     tg_v wl = FN(vs_last_weight)(k, w);
     for (uint32_t j = 0; j <= k; j++) {
-        const float *m = wv[j];
+        const float *m =
+            (const float *)((const char *)mats + (size_t)j * (size_t)(rows * rows) * sizeof(float));
         tg_v wj = j < k ? w[j] : wl;
-        for (int c = 0; c < 4; c++) {
-            tg_v q = FN(row4)(x, y, z, m[c], m[4 + c], m[8 + c], m[12 + c]);
-            a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
-        }
-    }
-}
-
-static inline __attribute__((always_inline)) void FN(vs_blend_normal)(const float (*nm)[9],
-                                                                      uint32_t k, tg_v x, tg_v y,
-                                                                      tg_v z, const tg_v w[3],
-                                                                      tg_v a[3])
-{
-    tg_v wl = FN(vs_last_weight)(k, w);
-    for (uint32_t j = 0; j <= k; j++) {
-        const float *m = nm[j];
-        tg_v wj = j < k ? w[j] : wl;
-        for (int c = 0; c < 3; c++) {
-            tg_v q = FN(row3)(x, y, z, m[c], m[3 + c], m[6 + c]);
+        for (int c = 0; c < rows; c++) {
+            tg_v q = rows == 4 ? FN(row4)(x, y, z, m[c], m[4 + c], m[8 + c], m[12 + c])
+                               : FN(row3)(x, y, z, m[c], m[3 + c], m[6 + c]);
             a[c] = j == 0 ? v_mul(wj, q) : FN(mad)(wj, q, a[c]);
         }
     }
@@ -270,8 +256,7 @@ static void FN(st_blend_position)(const tg_plan *p, tg_block *b, size_t n)
         tg_v w[3], a[4];
         for (uint32_t j = 0; j < k; j++)
             w[j] = v_load(b->w[j] + i);
-        FN(vs_blend_position)(p->wv, k, v_load(b->x + i), v_load(b->y + i), v_load(b->z + i), w,
-                              a);
+        FN(vs_blend)(p->wv, 4, k, v_load(b->x + i), v_load(b->y + i), v_load(b->z + i), w, a);
         v_store(b->px + i, a[0]);
         v_store(b->py + i, a[1]);
         v_store(b->pz + i, a[2]);
@@ -286,8 +271,7 @@ static void FN(st_blend_normal)(const tg_plan *p, tg_block *b, size_t n)
         tg_v w[3], a[3];
         for (uint32_t j = 0; j < k; j++)
             w[j] = v_load(b->w[j] + i);
-        FN(vs_blend_normal)(p->nm, k, v_load(b->nx + i), v_load(b->ny + i), v_load(b->nz + i), w,
-                            a);
+        FN(vs_blend)(p->nm, 3, k, v_load(b->nx + i), v_load(b->ny + i), v_load(b->nz + i), w, a);
         v_store(b->cx + i, a[0]);
         v_store(b->cy + i, a[1]);
         v_store(b->cz + i, a[2]);
@@ -1062,7 +1046,7 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
             w[j] = FN(load_part)(in->weight[j] + i, nh);
     if (TG_PIPE(TG_ST_BLEND_POSITION)) {
         tg_v a[4];
-        FN(vs_blend_position)(p->wv, p->nweights, x, y, z, w, a);
+        FN(vs_blend)(p->wv, 4, p->nweights, x, y, z, w, a);
         px = a[0], py = a[1], pz = a[2], pw = a[3];
     }
     if (TG_PIPE(TG_ST_DIVIDE_W))
@@ -1072,8 +1056,8 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
                       FN(load_part)(in->nz + i, nh), &cx, &cy, &cz);
     if (TG_PIPE(TG_ST_BLEND_NORMAL)) {
         tg_v a[3];
-        FN(vs_blend_normal)(p->nm, p->nweights, FN(load_part)(in->nx + i, nh),
-                            FN(load_part)(in->ny + i, nh), FN(load_part)(in->nz + i, nh), w, a);
+        FN(vs_blend)(p->nm, 3, p->nweights, FN(load_part)(in->nx + i, nh),
+                     FN(load_part)(in->ny + i, nh), FN(load_part)(in->nz + i, nh), w, a);
         cx = a[0], cy = a[1], cz = a[2];
     }
     if (TG_PIPE(TG_ST_NORMALIZE))
