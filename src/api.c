@@ -182,12 +182,16 @@ static inline int spans_meet(uintptr_t a, uintptr_t b, uintptr_t bytes)
     return a - b + (bytes - 1) < 2 * bytes - 1;
 }
 
-/* The input pointer a plan reads at slot j (tg_plan.slot_off), or texcoord set j - nslots. */
+/* The input pointer a plan reads at slot j < nslots (tg_plan.slot_off). */
+static inline uintptr_t slot_input(const tg_plan *p, const tg_soa_in *in, uint32_t j)
+{
+    return (uintptr_t) * (const float *const *)((const char *)in + p->slot_off[j]);
+}
+
+/* ... or, for j >= nslots, texcoord set j - nslots. */
 static inline uintptr_t soa_input(const tg_plan *p, const tg_soa_in *in, uint32_t j)
 {
-    if (j < p->nslots)
-        return (uintptr_t) * (const float *const *)((const char *)in + p->slot_off[j]);
-    return (uintptr_t)in->tex[j - p->nslots];
+    return j < p->nslots ? slot_input(p, in, j) : (uintptr_t)in->tex[j - p->nslots];
 }
 
 /* Inputs against outputs, pair by pair: only called when the hulls of the two meet. */
@@ -240,7 +244,7 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
     const uint32_t nin = p->nslots + ntex;
     uintptr_t ilo = UINTPTR_MAX, ihi = 0;
     for (uint32_t j = 0; j < p->nslots; j++) {
-        uintptr_t q = (uintptr_t) * (const float *const *)((const char *)in + p->slot_off[j]);
+        uintptr_t q = slot_input(p, in, j);
         any |= q;
         ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
     }

@@ -441,8 +441,8 @@ static void describe(tg_plan *p)
 }
 
 /* The register pipeline's (TG_FUSED_PIPE) stages, by the order it runs them in (0: not one of
- * them): per-vertex arithmetic on positions, normals, weights and texcoords. EYE is only ever followed
- * by REFLECT, which the pipeline runs together with it. */
+ * them): per-vertex arithmetic on positions, normals, weights and texcoords. EYE is only ever
+ * followed by REFLECT, which the pipeline runs together with it. */
 static int pipe_rank(tg_stage s)
 {
     switch (s) {
