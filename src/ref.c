@@ -6,6 +6,7 @@
  *   tg_max(a, b) = a > b ? a : b   (MAXPS a, b: returns b when either is NaN)
  *   tg_min(a, b) = a < b ? a : b   (MINPS a, b)
  */
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -21,40 +22,38 @@ static inline float tg_min(float a, float b)
     return a < b ? a : b;
 }
 
-/* Power-of-two prescale for a length computation: with s = max(|x|,|y|,|z|), the scaled
- * components lie in [2^-50, 2^50] (or are 0), so their squares neither overflow nor underflow.
- * The scale is exact, and it cancels in every quotient that uses it. */
+/* The one scale of every length texgen takes. With s = max(FLT_MIN, |x|, |y|, |z|) and E the
+ * biased exponent of s, k = 2^(128-E), built from the exponent bits (0x7F800000 minus them: a
+ * normal float for every E in 1..254, as the SIMD kernels build it). The scaled largest
+ * component s * k lies in [2, 4) (in [2^-22, 2) when s is subnormal), so the sum of squares
+ * lies in [2^-44, 48] and neither overflows nor underflows, and a component whose normalized
+ * value is a normal float stays a normal float: the scale follows the vector's own magnitude,
+ * whatever its exponent. Multiplying by k is exact (except for components more than 2^126
+ * below the largest, which vanish in the normalized result too), and k cancels in every
+ * quotient that uses it. Non-finite input: an infinite largest component, or a NaN where the
+ * max chain keeps it (MAXPS order: a NaN z), has E = 255 and k = 0, which leaves the vector
+ * NaN or 0, as the callers expect. */
 static inline float tg_prescale(float x, float y, float z)
 {
-    float s = tg_max(tg_max(fabsf(x), fabsf(y)), fabsf(z));
-    float k = s > 0x1p50f ? 0x1p-100f : 1.0f;
-    k = s < 0x1p-50f ? 0x1p100f : k;
-    return k;
-}
-
-/* The power of two 2^(126-E) for a normal float s with biased exponent E: s * it is in
- * [0.5, 1). Built from the exponent bits, as the SIMD kernels do. */
-static inline float tg_exp_scale(float s)
-{
-    uint32_t b;
-    memcpy(&b, &s, sizeof b);
-    b = 0x7E800000u - (b & 0x7F800000u);
+    float s = tg_max(FLT_MIN, tg_max(tg_max(fabsf(x), fabsf(y)), fabsf(z)));
+    uint32_t bits;
+    memcpy(&bits, &s, sizeof bits);
+    bits = 0x7F800000u - (bits & 0x7F800000u);
     float k;
-    memcpy(&k, &b, sizeof k);
+    memcpy(&k, &bits, sizeof k);
     return k;
 }
 
-/* Prescale to unit size: v * k0 * k1 has its largest component in [0.5, 1) (any finite,
- * nonzero v; both factors are exact powers of two, applied one after the other). Where a
- * product of the vector with a large normal must not overflow sooner than it would for a unit
- * vector, this is the prescale to use. */
-static inline void tg_prescale_unit(float x, float y, float z, float *k0, float *k1)
+/* Prescale to unit size: (v * k) * 0.25 with tg_prescale's k has its largest component in
+ * [0.5, 1) (any finite v with a normal largest component; [2^-24, 0.5) for a subnormal one;
+ * both steps exact). Where a product of the vector with a large normal must not overflow
+ * sooner than it would for a unit vector, this is the prescale to use. */
+static inline void tg_prescale_unit(float *x, float *y, float *z)
 {
-    float s = tg_max(tg_max(fabsf(x), fabsf(y)), fabsf(z));
-    float a = s < 0x1p-64f ? 0x1p64f : 1.0f;
-    a = s > 0x1p64f ? 0x1p-64f : a;
-    *k0 = a;
-    *k1 = tg_exp_scale(s * a);
+    float k = tg_prescale(*x, *y, *z);
+    *x = (*x * k) * 0.25f;
+    *y = (*y * k) * 0.25f;
+    *z = (*z * k) * 0.25f;
 }
 
 /* 1/|v| for an already prescaled v; 0 for the zero vector (and for +inf). */
@@ -284,9 +283,8 @@ static void st_sphere_lh(const tg_plan *p, tg_block *b, size_t n)
 static inline void tg_sphere_local_robust(float px, float py, float pz, float nx, float ny,
                                           float nz, float sgn, float *u, float *v)
 {
-    float k0, k1;
-    tg_prescale_unit(px, py, pz, &k0, &k1);
-    float x = (px * k0) * k1, y = (py * k0) * k1, z = (pz * k0) * k1;
+    float x = px, y = py, z = pz;
+    tg_prescale_unit(&x, &y, &z);
     float len = sqrtf(((x * x) + (y * y)) + (z * z));
     float d = ((nx * x) + (ny * y)) + (nz * z);
     float d2 = d + d;

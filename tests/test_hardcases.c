@@ -243,6 +243,35 @@ static void oracle_rn(const tg_state *st, const hv *v, double R[3], double N[3])
     }
 }
 
+/* The camera-space position P (xyz) and the normal N before any normalization or rescaling,
+ * from the oracle. */
+static void oracle_pn(const tg_state *st, const hv *v, double P[4], double Nraw[4])
+{
+    tg_state s2 = *st;
+    if (st->api == TG_API_D3D) {
+        s2.tci = TG_TCI_CAMERASPACEPOSITION;
+        s2.ttff = TG_TTFF_DISABLE;
+        oracle4(&s2, v, 0, P);
+        s2.tci = TG_TCI_CAMERASPACENORMAL;
+        s2.normalize_normals = 0;
+        oracle4(&s2, v, 0, Nraw);
+    } else {
+        tu_identity(s2.texture);
+        for (int k = 0; k < 3; k++)
+            s2.gl_texgen[k] = TG_GL_EYE_LINEAR;
+        s2.gl_texgen[3] = TG_GL_NONE;
+        for (int k = 0; k < 3; k++)
+            for (int e = 0; e < 4; e++)
+                s2.eye_plane[k][e] = k == e ? 1.0f : 0.0f;
+        oracle4(&s2, v, 0, P);
+        for (int k = 0; k < 3; k++)
+            s2.gl_texgen[k] = TG_GL_NORMAL_MAP;
+        s2.gl_normalize = 0;
+        s2.gl_rescale_normal = 0;
+        oracle4(&s2, v, 0, Nraw);
+    }
+}
+
 static double sing_dist_of(conv c, const double R[3])
 {
     double zs = c == CONV_LH ? 1.0 : -1.0;
@@ -1914,27 +1943,8 @@ static void test_sphere_wide_exponents(void **state)
         int checked = 0, bounded = 0, cancel_nan = 0;
         double worst = 0.0;
         for (int i = 0; i < NW; i++) {
-            /* camera-space P and raw N from the oracle */
-            tg_state s2 = st;
             double P[4], Nraw[4], R[3], N[3];
-            if (st.api == TG_API_D3D) {
-                s2.tci = TG_TCI_CAMERASPACEPOSITION;
-                oracle4(&s2, &v[i], 0, P);
-                s2.tci = TG_TCI_CAMERASPACENORMAL;
-                s2.normalize_normals = 0;
-                oracle4(&s2, &v[i], 0, Nraw);
-            } else {
-                for (int k = 0; k < 3; k++)
-                    s2.gl_texgen[k] = TG_GL_EYE_LINEAR;
-                for (int k = 0; k < 3; k++)
-                    for (int e = 0; e < 4; e++)
-                        s2.eye_plane[k][e] = k == e ? 1.0f : 0.0f;
-                oracle4(&s2, &v[i], 0, P);
-                for (int k = 0; k < 3; k++)
-                    s2.gl_texgen[k] = TG_GL_NORMAL_MAP;
-                s2.gl_normalize = 0;
-                oracle4(&s2, &v[i], 0, Nraw);
-            }
+            oracle_pn(&st, &v[i], P, Nraw);
             oracle_rn(&st, &v[i], R, N);
             /* |R| <= 1 + 2|N|^2 bounds every correctly rounded evaluation of R; an exact R
              * that is small only through cancellation in N.I (N nearly perpendicular to I) is
@@ -1975,6 +1985,235 @@ static void test_sphere_wide_exponents(void **state)
                       bounded, worst, cancel_nan);
         assert_true(checked >= NW / 4);
         assert_true(bounded >= NW / 20);
+    }
+    free(v);
+    free(out);
+}
+
+/* ---- mixed scales ----------------------------------------------------------------------------
+ * Vectors whose components lie up to 2^120 apart, from world matrices that scale each axis by
+ * its own power of ten or two (2^-60 .. 2^60) and vertices whose components are 2^-60 .. 2^60
+ * apart. Every normalization must keep each component to its own relative accuracy (a
+ * component whose normalized value is a normal float must not be lost because another one is
+ * large), so the checks are per component, not relative to the largest one.
+ *
+ * Bounds, with the exact (double) camera-space vectors: for v = normalize(V),
+ *     |dv_k| <= C UT |v_k| + C 2^-149 (1 + 1/|V|)
+ * (relative rounding of each component, plus the absolute error of a component that is a
+ * subnormal float); for R = I - 2 (N.I) N with I = normalize(P) and N as the state makes it,
+ *     |dR_k| <= C UT (|I_k| + 2 |N_k| sum_j |N_j I_j|)
+ *               + C (eI + 2 |N_k| sum_j (|N_j| eI + |I_j| eN) + 2 |N.I| eN)
+ * with eI = 2^-149 (1 + 1/|P|) and eN = 2^-149 (1 + 1/|N_raw|) when N is normalized, 2^-149
+ * when not: the condition of R_k (the magnitude of the terms that cancel in it), and the
+ * subnormal floors carried through (a camera-space component that is a subnormal float holds
+ * an absolute error up to 2^-150, which normalization divides by the vector's length).
+ * C = 16. */
+
+#define MIX_C 16.0
+#define SUB 0x1p-149
+
+static double mix_norm_tol(const double *V, int k)
+{
+    double l = vlen(V);
+    return MIX_C * UT() * fabs(V[k]) / l + MIX_C * SUB * (1.0 + 1.0 / l);
+}
+
+static double mix_refl_tol(const double P[3], const double N[3], double eN, int k)
+{
+    double lp = vlen(P), I[3], sn = 0.0, sni = 0.0, si = 0.0, d = 0.0;
+    for (int j = 0; j < 3; j++) {
+        I[j] = P[j] / lp;
+        sn += fabs(N[j]);
+        si += fabs(I[j]);
+        sni += fabs(N[j] * I[j]);
+        d += N[j] * I[j];
+    }
+    double eI = SUB * (1.0 + 1.0 / lp);
+    double cond = fabs(I[k]) + 2.0 * fabs(N[k]) * sni;
+    double flo = eI + 2.0 * fabs(N[k]) * (sn * eI + si * eN) + 2.0 * fabs(d) * eN;
+    return MIX_C * UT() * cond + MIX_C * flo;
+}
+
+/* Component k of got against want within tol; returns the error/tolerance ratio. */
+static double mix_expect(float got, double want, double tol, const char *what, int k)
+{
+    double err = tu_abs_err((double)got, want);
+    if (!(err <= tol)) {
+        print_error("%s: component %d = %.9g, want %.9g (error %.3g, tolerance %.3g)\n", what, k,
+                    (double)got, want, err, tol);
+        fail();
+    }
+    return err / tol;
+}
+
+/* The reproductions: each value worked out by hand. */
+static void test_mixed_scale_reproductions(void **state)
+{
+    (void)state;
+    tg_state st;
+    float out[4];
+    double tol = 8 * UT();
+    /* P = (1e-21, 0, 1e16), N = (1e20, 0, 0) unnormalized: I = (1e-37, 0, 1), N.I = 1e-17,
+     * R = (1e-37 - 2e3, 0, 1) */
+    hv v = mkv(1e-21, 0, 1e16, 1e20, 0, 0);
+    init_d3d(&st);
+    st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    eval1(&st, &v, 0, out);
+    const double r1[4] = {-2000.0, 0.0, 1.0, 1.0};
+    for (int k = 0; k < 4; k++)
+        mix_expect(out[k], r1[k], tol * fmax(1.0, fabs(r1[k])), "D3D reflection, P.x 1e-37 of P.z", k);
+    /* GL: the same with z = -1e16, R = (-2e3, 0, -1) */
+    v = mkv(1e-21, 0, -1e16, 1e20, 0, 0);
+    init_gl(&st);
+    for (int c = 0; c < 3; c++)
+        st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+    eval1(&st, &v, 0, out);
+    const double r2[3] = {-2000.0, 0.0, -1.0};
+    for (int k = 0; k < 3; k++)
+        mix_expect(out[k], r2[k], tol * fmax(1.0, fabs(r2[k])), "GL reflection map, u.x 1e-37", k);
+    /* NORMALIZENORMALS of (1e16, 1e-18, 0) and (1e16, 1e-14, 0): (1, 1e-34, 0), (1, 1e-30, 0) */
+    const double small[2] = {1e-18, 1e-14};
+    for (int i = 0; i < 2; i++) {
+        v = mkv(0, 0, 5, 1e16, small[i], 0);
+        init_d3d(&st);
+        st.tci = TG_TCI_CAMERASPACENORMAL;
+        st.normalize_normals = 1;
+        eval1(&st, &v, 0, out);
+        double want[3] = {1.0, (double)(float)small[i] / (double)1e16f, 0.0};
+        for (int k = 0; k < 3; k++)
+            mix_expect(out[k], want[k], tol * fabs(want[k]) + SUB, "NORMALIZENORMALS, N.y 1e-34", k);
+    }
+}
+
+/* A float 2^e * m, m uniform in [1, 2), random sign. */
+static float mix_float(tu_rng *r, int e)
+{
+    double m = tu_uniform(r, 1.0, 2.0);
+    return (float)((tu_next(r) & 1 ? -1.0 : 1.0) * ldexp(m, e));
+}
+
+/* A world (D3D) or modelview (GL) matrix that sends object axis i to camera axis perm(i) with
+ * scale +-2^e_i (or 10^d_i), e_i in -60..60: no cancellation in the transforms, condition of
+ * the normal matrix up to 2^120. */
+static void mix_matrix(tu_rng *r, float m[16])
+{
+    static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    const int *pm = perms[tu_next(r) % 6];
+    memset(m, 0, 16 * sizeof(float));
+    for (int i = 0; i < 3; i++) {
+        float sc = tu_next(r) % 3 == 0 ? (float)pow(10.0, (double)((int)(tu_next(r) % 37) - 18))
+                                       : mix_float(r, (int)(tu_next(r) % 121) - 60);
+        m[4 * i + pm[i]] = sc;
+    }
+    m[15] = 1.0f;
+}
+
+typedef enum mix_mode {
+    MIX_D3D_NORMAL,       /* CAMERASPACENORMAL, NORMALIZENORMALS */
+    MIX_D3D_REFL,         /* CAMERASPACEREFLECTIONVECTOR, local viewer, raw N */
+    MIX_D3D_REFL_NORM,    /* the same with NORMALIZENORMALS */
+    MIX_GL_NORMAL,        /* NORMAL_MAP, GL_NORMALIZE */
+    MIX_GL_REFL,          /* REFLECTION_MAP, raw N */
+    MIX_GL_REFL_NORM,     /* REFLECTION_MAP, GL_NORMALIZE */
+    MIX_MODES
+} mix_mode;
+
+static const char *const mix_name[MIX_MODES] = {
+    "D3D normal, normalized", "D3D reflection", "D3D reflection, normalized",
+    "GL normal map, normalized", "GL reflection map", "GL reflection map, normalized"};
+
+static void mix_state(tg_state *st, mix_mode m, const float mat[16])
+{
+    int gl = m >= MIX_GL_NORMAL;
+    int norm = m == MIX_D3D_NORMAL || m == MIX_D3D_REFL_NORM || m == MIX_GL_NORMAL ||
+               m == MIX_GL_REFL_NORM;
+    int normal = m == MIX_D3D_NORMAL || m == MIX_GL_NORMAL;
+    if (gl) {
+        init_gl(st);
+        memcpy(st->modelview, mat, 16 * sizeof(float));
+        for (int c = 0; c < 3; c++)
+            st->gl_texgen[c] = normal ? TG_GL_NORMAL_MAP : TG_GL_REFLECTION_MAP;
+        st->gl_normalize = norm;
+    } else {
+        init_d3d(st);
+        memcpy(st->world[0], mat, 16 * sizeof(float));
+        st->tci = normal ? TG_TCI_CAMERASPACENORMAL : TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st->normalize_normals = norm;
+    }
+}
+
+static void test_mixed_scales(void **state)
+{
+    (void)state;
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x3A11u);
+    enum { NV = 256, NMAT = 24 };
+    hv *v = malloc(NV * sizeof *v);
+    float(*out)[4] = malloc(NV * sizeof *out);
+    assert_non_null(v);
+    assert_non_null(out);
+    for (int m = 0; m < MIX_MODES; m++) {
+        int normal = m == MIX_D3D_NORMAL || m == MIX_GL_NORMAL;
+        int norm = m != MIX_D3D_REFL && m != MIX_GL_REFL;
+        int checked = 0;
+        double worst = 0.0;
+        for (int t = 0; t < NMAT; t++) {
+            float mat[16];
+            if (t == 0) { /* the identity: the vertices' own scales */
+                tu_identity(mat);
+            } else {
+                mix_matrix(&r, mat);
+            }
+            tg_state st;
+            mix_state(&st, (mix_mode)m, mat);
+            for (int i = 0; i < NV; i++) {
+                /* a base exponent, and each component 2^-60..2^60 from it; a few zeros */
+                int base = (int)(tu_next(&r) % 61) - 30;
+                v[i] = mkv(0, 0, 0, 0, 0, 0);
+                for (int k = 0; k < 3; k++) {
+                    v[i].p[k] = tu_next(&r) % 16 == 0
+                                    ? 0.0f
+                                    : mix_float(&r, base + (int)(tu_next(&r) % 121) - 60);
+                    v[i].n[k] = tu_next(&r) % 16 == 0
+                                    ? 0.0f
+                                    : mix_float(&r, (int)(tu_next(&r) % 121) - 60);
+                }
+            }
+            eval_lib(&st, v, NV, 0, out);
+            for (int i = 0; i < NV; i++) {
+                double P[4], Nraw[4], R[3], N[3];
+                oracle_pn(&st, &v[i], P, Nraw);
+                oracle_rn(&st, &v[i], R, N);
+                double lp = vlen(P), ln = vlen(Nraw);
+                /* camera-space vectors of normal size, whose float evaluation cannot
+                 * overflow (R's terms: 1 + 2|N|^2) */
+                double lim = (double)FLT_MAX / 16.0, lnn = vlen(N);
+                if (!(lp >= 0x1p-100 && ln >= 0x1p-100 && vec_fits(P, lim) &&
+                      vec_fits(Nraw, lim) && 1.0 + 2.0 * lnn * lnn <= lim))
+                    continue;
+                checked++;
+                char what[400];
+                int len = snprintf(what, sizeof what, "%s, matrix rows", mix_name[m]);
+                for (int e = 0; e < 12; e++)
+                    if (mat[e] != 0.0f && len > 0 && (size_t)len < sizeof what)
+                        len += snprintf(what + len, sizeof what - (size_t)len, " m[%d]=%a", e,
+                                        (double)mat[e]);
+                if (len > 0 && (size_t)len < sizeof what)
+                    snprintf(what + len, sizeof what - (size_t)len,
+                             ", p=(%a,%a,%a) n=(%a,%a,%a)", (double)v[i].p[0],
+                             (double)v[i].p[1], (double)v[i].p[2], (double)v[i].n[0],
+                             (double)v[i].n[1], (double)v[i].n[2]);
+                double eN = norm ? SUB * (1.0 + 1.0 / ln) : SUB;
+                for (int k = 0; k < 3; k++) {
+                    double tol = normal ? mix_norm_tol(Nraw, k) : mix_refl_tol(P, N, eN, k);
+                    double want = normal ? N[k] : R[k];
+                    worst = fmax(worst, mix_expect(out[i][k], want, tol, what, k));
+                }
+            }
+        }
+        print_message("%s: %d vertices over %d mixed-scale matrices, worst error/bound %.3g\n",
+                      mix_name[m], checked, NMAT, worst);
+        assert_true(checked >= NV * NMAT / 4);
     }
     free(v);
     free(out);
@@ -2021,6 +2260,8 @@ int main(void)
         cmocka_unit_test(test_nonfinite_inputs),
         cmocka_unit_test(test_nonfinite_sphere_policy_not_limit),
         cmocka_unit_test(test_sphere_wide_exponents),
+        cmocka_unit_test(test_mixed_scale_reproductions),
+        cmocka_unit_test(test_mixed_scales),
     };
     /* the naive-form demonstrations compare against the exact tier's bound */
     const struct CMUnitTest exact_only[] = {

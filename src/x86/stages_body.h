@@ -39,12 +39,11 @@ static inline tg_v FN(nmad)(tg_v a, tg_v b, tg_v c)
 #endif
 }
 
-/* The power-of-two prescale of ref.c's tg_prescale. */
+/* ref.c's tg_prescale: 2^(128-E) for the exponent E of max(FLT_MIN, |x|, |y|, |z|). */
 static inline tg_v FN(prescale)(tg_v x, tg_v y, tg_v z)
 {
-    tg_v s = v_max(v_max(v_abs(x), v_abs(y)), v_abs(z));
-    tg_v k = v_sel(v_gt(s, v_set1(0x1p50f)), v_set1(0x1p-100f), v_set1(1.0f));
-    return v_sel(v_lt(s, v_set1(0x1p-50f)), v_set1(0x1p100f), k);
+    tg_v s = v_max(v_set1(FLT_MIN), v_max(v_max(v_abs(x), v_abs(y)), v_abs(z)));
+    return v_exp_scale(s);
 }
 
 /* 1/|v| of a prescaled v; 0 for the zero vector. */
@@ -410,13 +409,9 @@ static void FN(st_sphere_lh)(const tg_plan *p, tg_block *b, size_t n)
 static inline void FN(sphere_local_robust)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
                                         tg_v sg, tg_v *u, tg_v *v)
 {
-    /* ref.c's tg_prescale_unit: largest component into [0.5, 1) */
-    tg_v s = v_max(v_max(v_abs(px), v_abs(py)), v_abs(pz));
-    tg_v k0 = v_sel(v_lt(s, v_set1(0x1p-64f)), v_set1(0x1p64f), v_set1(1.0f));
-    k0 = v_sel(v_gt(s, v_set1(0x1p64f)), v_set1(0x1p-64f), k0);
-    tg_v k1 = v_exp_scale(v_mul(s, k0));
-    tg_v x = v_mul(v_mul(px, k0), k1), y = v_mul(v_mul(py, k0), k1);
-    tg_v z = v_mul(v_mul(pz, k0), k1);
+    /* ref.c's tg_prescale_unit: (P * k) * 0.25, largest component into [0.5, 1) */
+    tg_v k = FN(prescale)(px, py, pz), q = v_set1(0.25f);
+    tg_v x = v_mul(v_mul(px, k), q), y = v_mul(v_mul(py, k), q), z = v_mul(v_mul(pz, k), q);
 #if TG_TIER == 0
     /* len = sqrt(((x*x) + (y*y)) + (z*z)) */
     tg_v len = v_sqrt(FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y))));

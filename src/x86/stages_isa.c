@@ -2,6 +2,7 @@
  * Compiled once per ISA (meson.build), each time in its own static library with its own ISA
  * flags and -DTG_VEC_HEADER naming that ISA's vector layer; no ISA flag reaches shared code.
  * Defines tg_kernels_<isa>[3], indexed by tier. */
+#include <float.h>
 #include <string.h>
 
 #include "internal.h"

@@ -39,10 +39,11 @@ static inline void v_storeu_mask(float *p, tg_m m, tg_v a) { _mm256_maskstore_ps
 
 static inline tg_m v_ngt(tg_v a, tg_v b) { return _mm256_cmp_ps(a, b, _CMP_NGT_UQ); }
 
+/* 2^(128-E) for s with biased exponent E (vec_sse2.h) */
 static inline tg_v v_exp_scale(tg_v s)
 {
     __m256i e = _mm256_and_si256(_mm256_castps_si256(s), _mm256_set1_epi32(0x7F800000));
-    return _mm256_castsi256_ps(_mm256_sub_epi32(_mm256_set1_epi32(0x7E800000), e));
+    return _mm256_castsi256_ps(_mm256_sub_epi32(_mm256_set1_epi32(0x7F800000), e));
 }
 
 static inline void v_stream(float *p, tg_v a) { _mm256_stream_ps(p, a); }

@@ -46,10 +46,11 @@ static inline tg_v v_nmadd(tg_v a, tg_v b, tg_v c) { return _mm512_fnmadd_ps(a, 
 
 static inline tg_m v_ngt(tg_v a, tg_v b) { return _mm512_cmp_ps_mask(a, b, _CMP_NGT_UQ); }
 
+/* 2^(128-E) for s with biased exponent E (vec_sse2.h) */
 static inline tg_v v_exp_scale(tg_v s)
 {
     __m512i e = _mm512_and_si512(_mm512_castps_si512(s), _mm512_set1_epi32(0x7F800000));
-    return _mm512_castsi512_ps(_mm512_sub_epi32(_mm512_set1_epi32(0x7E800000), e));
+    return _mm512_castsi512_ps(_mm512_sub_epi32(_mm512_set1_epi32(0x7F800000), e));
 }
 
 static inline void v_stream(float *p, tg_v a) { _mm512_stream_ps(p, a); }

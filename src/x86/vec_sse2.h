@@ -50,11 +50,12 @@ static inline void v_storeu_mask(float *p, tg_m m, tg_v a) { _mm_storeu_ps(p, v_
 
 static inline tg_m v_ngt(tg_v a, tg_v b) { return _mm_cmpngt_ps(a, b); } /* !(a > b) */
 
-/* bits 0x7E800000 - (bits(s) & 0x7F800000): 2^(126-E) for s with biased exponent E */
+/* bits 0x7F800000 - (bits(s) & 0x7F800000): 2^(128-E) for s with biased exponent E (s * it
+ * in [2, 4); a normal float for E in 1..254, 0 for E = 255) */
 static inline tg_v v_exp_scale(tg_v s)
 {
     __m128i e = _mm_and_si128(_mm_castps_si128(s), _mm_set1_epi32(0x7F800000));
-    return _mm_castsi128_ps(_mm_sub_epi32(_mm_set1_epi32(0x7E800000), e));
+    return _mm_castsi128_ps(_mm_sub_epi32(_mm_set1_epi32(0x7F800000), e));
 }
 
 static inline void v_stream(float *p, tg_v a) { _mm_stream_ps(p, a); } /* aligned */
