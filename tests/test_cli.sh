@@ -684,6 +684,15 @@ elif [ -e "$tmp/bad_pics" ] || [ -s "$tmp/r.out" ]; then
 fi
 expect_exit "plan of a missing scene file" 2 "^texgen plan: $tmp/none\.scene:0: cannot read scene file" \
     "$T" plan "$tmp/none.scene"
+# plan --frame: the last frame of the default scene (60 frames) is planned; one past it is
+# refused with the scene's real frame count.
+checks=$((checks + 1))
+st=0
+"$T" plan --frame 59 >"$tmp/p.out" 2>"$tmp/p.err" || st=$?
+{ [ "$st" -eq 0 ] && grep -q ": 2 objects, 60 frames; plans at frame 59$" "$tmp/p.out"; } ||
+    fail "plan --frame 59: status $st, '$(head -n 1 "$tmp/p.out")' $(cat "$tmp/p.err")"
+expect_exit "plan --frame past the last frame" 2 \
+    "^texgen plan: --frame 60: the scene has 60 frames \(0 to 59\)$" "$T" plan --frame 60
 # An OBJ file over 256 MiB (sparse) is refused by its size before anything is parsed: the scene
 # file itself is valid (plan works), run stops at loading the mesh, status 2 (bad input).
 truncate -s 300M "$tmp/huge.obj" 2>/dev/null || dd if=/dev/zero of="$tmp/huge.obj" bs=1 count=0 seek=300M 2>/dev/null

@@ -91,9 +91,12 @@ int tool_plan(int argc, char **argv)
     if (rc)
         return rc;
     if (frame >= s.camera.frames) {
+        /* the message reads the count: free the scene after it */
+        unsigned nframes = (unsigned)s.camera.frames;
+        tool_usage_error("plan", "--frame %u: the scene has %u frames (0 to %u)", (unsigned)frame,
+                         nframes, nframes - 1);
         sc_scene_free(&s);
-        return tool_usage_error("plan", "--frame %u: the scene has %u frames", (unsigned)frame,
-                                (unsigned)s.camera.frames);
+        return TOOL_EXIT_USAGE;
     }
     sc_objplan *plans = calloc(s.nobjects ? s.nobjects : 1, sizeof *plans);
     char err[1024];
