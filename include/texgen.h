@@ -266,7 +266,10 @@ typedef enum tg_projected_policy {
  * OpenGL (column vectors; the same arithmetic on the same memory layout):
  *  1. P = MV * p (4 components, w not divided out), N = (MV^-1)^T n (3x3), then
  *     N = normalize(N) if gl_normalize, else N *= f if gl_rescale_normal, where f = 1/length of
- *     the third row of MV^-1's 3x3 (the spec's rescale factor).
+ *     the third row of MV^-1's 3x3 (the spec's rescale factor), computed in double and rounded
+ *     once. f is defined through the inverse: when MV's 3x3 is not invertible (policy
+ *     `singular`), or when f is not a finite float, f = 1 (N stays as the normal matrix makes
+ *     it, so N is finite wherever n is and the normal matrix does not overflow it).
  *  2. u = normalize(P.xyz), r = u - 2 (N.u) N (only if a coordinate needs it).
  *  3. Per coordinate c in S,T,R,Q by gl_texgen[c]:
  *     NONE: the input texcoord component (missing components padded (0,0,0,1)).

@@ -1,4 +1,5 @@
 /* plan.c - state defaults, validation, and compilation of a tg_state into a tg_plan. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <stddef.h>
@@ -142,17 +143,33 @@ static void omit(tg_plan *p, const char *stage, const char *reason)
     p->why[len + sl + 3 + rl] = '\0';
 }
 
-/* The normal matrix of camera matrix i (policy `singular` when it is not invertible). */
-static void normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain)
+/* The normal matrix of camera matrix i (policy `singular` when it is not invertible). Returns 1
+ * when it is the inverse-transpose, 0 when it is the plain 3x3 or the policy's substitute. */
+static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain)
 {
-    if (plain || !tg_normal_matrix(p->wv[i], p->nm[i])) {
-        if (!plain && st->singular == TG_SINGULAR_IDENTITY) {
-            memset(p->nm[i], 0, sizeof p->nm[i]);
-            p->nm[i][0] = p->nm[i][4] = p->nm[i][8] = 1.0f;
-        } else {
-            tg_mat3(p->wv[i], p->nm[i]);
-        }
+    if (!plain && tg_normal_matrix(p->wv[i], p->nm[i]))
+        return 1;
+    if (!plain && st->singular == TG_SINGULAR_IDENTITY) {
+        memset(p->nm[i], 0, sizeof p->nm[i]);
+        p->nm[i][0] = p->nm[i][4] = p->nm[i][8] = 1.0f;
+    } else {
+        tg_mat3(p->wv[i], p->nm[i]);
     }
+    return 0;
+}
+
+/* GL_RESCALE_NORMAL's factor f = 1 / |third row of the inverse modelview's 3x3|; in texgen's
+ * row-vector view the inverse modelview is the normal matrix nm, so this is nm's third row.
+ * Computed in double and rounded once. The factor is defined through the inverse: when the
+ * modelview is not invertible (nm is the `singular` policy's substitute), or when f is not a
+ * finite float (the inverse's third row shorter than 1/FLT_MAX), f = 1 and N is left as the
+ * normal matrix makes it. */
+static float rescale_factor(const float nm[9], int inverse)
+{
+    double r0 = (double)nm[6], r1 = (double)nm[7], r2 = (double)nm[8];
+    double l2 = r0 * r0 + r1 * r1 + r2 * r2;
+    double f = inverse && l2 > 0.0 ? 1.0 / sqrt(l2) : 1.0;
+    return f <= (double)FLT_MAX ? (float)f : 1.0f;
 }
 
 static tg_status compile_d3d(const tg_state *st, tg_plan *p)
@@ -382,17 +399,12 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
     if (need_pos)
         add(p, TG_ST_POSITION);
     if (need_nrm) {
-        normal_matrix(st, p, 0, 0);
+        int inverse = normal_matrix(st, p, 0, 0);
         add(p, TG_ST_NORMAL);
         if (st->gl_normalize) {
             add(p, TG_ST_NORMALIZE);
         } else if (st->gl_rescale_normal) {
-            /* f = 1 / |third row of the inverse modelview's 3x3|; in texgen's row-vector view
-             * the inverse modelview is the normal matrix nm, so this is nm's third row. */
-            const float *r = &p->nm[0][6];
-            double r0 = (double)r[0], r1 = (double)r[1], r2 = (double)r[2];
-            double l2 = r0 * r0 + r1 * r1 + r2 * r2;
-            p->rescale = l2 > 0.0 ? (float)(1.0 / sqrt(l2)) : 1.0f;
+            p->rescale = rescale_factor(p->nm[0], inverse);
             add(p, TG_ST_RESCALE);
         }
     }

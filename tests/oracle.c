@@ -481,7 +481,11 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
          * the row-major inverse = row 2 of its transpose, nm. */
         double l =
             sqrt(nm.m[2][0] * nm.m[2][0] + nm.m[2][1] * nm.m[2][1] + nm.m[2][2] * nm.m[2][2]);
-        double f = 1.0 / l;
+        /* texgen.h: the factor is 1 when the modelview is not invertible (nm is the singular
+         * policy's substitute) or when 1/l is not a finite float */
+        double f = inv_ok && l > 0.0 ? 1.0 / l : 1.0;
+        if (!(f <= (double)FLT_MAX))
+            f = 1.0;
         N[0] *= f;
         N[1] *= f;
         N[2] *= f;

@@ -1191,12 +1191,15 @@ static void test_singular_worldview(void **state)
         {"scale 0 on all axes", {0, 0, 0, 0, 0, 0, 0, 0, 0}},
         {"dependent rows", {1, 2, 0, 2, 4, 0, 0, 0, 1}},
         {"inverse not finite in float", {1, 0, 0, 0, 1e-39f, 0, 0, 0, 1}},
+        {"inverse not finite in float, z", {1, 0, 0, 0, 1, 0, 0, 0, 2.9e-39f}},
     };
     const float ns[][3] = {{0.6f, 0.8f, 0}, {1, 0, 0}, {0, 1, 0}, {0.48f, 0.6f, -0.64f}};
     for (size_t mi = 0; mi < sizeof mats / sizeof mats[0]; mi++)
         for (int pol = 0; pol < 2; pol++)
             for (int api = 0; api < 2; api++)
-                for (int norm = 0; norm < 2; norm++)
+                /* norm: 0 none, 1 NORMALIZENORMALS / GL_NORMALIZE, 2 GL_RESCALE_NORMAL (GL only:
+                 * texgen.h says its factor is 1 without an inverse, so N is as with none) */
+                for (int norm = 0; norm < (api ? 3 : 2); norm++)
                     for (size_t ni = 0; ni < sizeof ns / sizeof ns[0]; ni++) {
                         tg_state st;
                         float *m;
@@ -1209,7 +1212,8 @@ static void test_singular_worldview(void **state)
                             init_gl(&st);
                             for (int c = 0; c < 3; c++)
                                 st.gl_texgen[c] = TG_GL_NORMAL_MAP;
-                            st.gl_normalize = norm;
+                            st.gl_normalize = norm == 1;
+                            st.gl_rescale_normal = norm == 2;
                             m = st.modelview;
                         }
                         st.singular = (tg_singular_policy)pol;
@@ -1227,7 +1231,7 @@ static void test_singular_worldview(void **state)
                             else
                                 want[c] = (double)ns[ni][c];
                         }
-                        if (norm) {
+                        if (norm == 1) {
                             double mx = fmax(fabs(want[0]), fmax(fabs(want[1]), fabs(want[2])));
                             if (mx > 0) {
                                 double l = 0;
