@@ -378,7 +378,8 @@ typedef struct tg_soa_in {
  * linear, normal and reflection maps) over SoA outputs that share one alignment, for calls of
  * two vectors or more; the local-viewer sphere maps, interleaved outputs and general plans
  * store normally. Either way the values written are the same. Unknown bits give
- * TG_ERR_ENUM, STREAM together with CACHED TG_ERR_STATE. */
+ * TG_ERR_ENUM; CACHED together with STREAM or with WRITE_COMBINED (a write-combined destination
+ * must not take normal stores) TG_ERR_STATE. */
 enum {
     TG_OUT_WRITE_COMBINED = 1u << 0,
     TG_OUT_STREAM = 1u << 1,

@@ -73,11 +73,13 @@ static void run_stages(const tg_kernels *kern, const tg_plan *p, tg_block *b, si
         kern->stage[p->stages[s]](p, b, n);
 }
 
+/* Unknown bits: TG_ERR_ENUM. CACHED (normal stores) contradicts STREAM and WRITE_COMBINED (a
+ * write-combined destination takes streaming stores only): TG_ERR_STATE. */
 static tg_status check_out_flags(uint32_t f)
 {
     if (f & ~(uint32_t)(TG_OUT_WRITE_COMBINED | TG_OUT_STREAM | TG_OUT_CACHED))
         return TG_ERR_ENUM;
-    if ((f & TG_OUT_STREAM) && (f & TG_OUT_CACHED))
+    if ((f & TG_OUT_CACHED) && (f & (TG_OUT_STREAM | TG_OUT_WRITE_COMBINED)))
         return TG_ERR_STATE;
     return TG_OK;
 }

@@ -935,6 +935,88 @@ static void test_soa_components(void **state)
 }
 
 /* n * 4 overflows size_t, or the end of an array wraps the address space. */
+/* Output flags, SoA and AoS, for a fused kernel (SDK), the register pipeline and the block
+ * path (a general plan), n = NV and n = 0: unknown bits are TG_ERR_ENUM; CACHED with STREAM or
+ * with WRITE_COMBINED (a write-combined destination takes streaming stores only) TG_ERR_STATE,
+ * nothing written; every other combination is accepted. */
+static void test_out_flags(void **state)
+{
+    (void)state;
+    static const struct {
+        uint32_t flags;
+        tg_status want;
+    } cases[] = {
+        {0, TG_OK},
+        {TG_OUT_WRITE_COMBINED, TG_OK},
+        {TG_OUT_STREAM, TG_OK},
+        {TG_OUT_WRITE_COMBINED | TG_OUT_STREAM, TG_OK},
+        {TG_OUT_CACHED, TG_OK},
+        {TG_OUT_WRITE_COMBINED | TG_OUT_CACHED, TG_ERR_STATE},
+        {TG_OUT_STREAM | TG_OUT_CACHED, TG_ERR_STATE},
+        {TG_OUT_WRITE_COMBINED | TG_OUT_STREAM | TG_OUT_CACHED, TG_ERR_STATE},
+        {1u << 3, TG_ERR_ENUM},
+        {TG_OUT_WRITE_COMBINED | (1u << 3), TG_ERR_ENUM},
+        {TG_OUT_WRITE_COMBINED | TG_OUT_CACHED | (1u << 4), TG_ERR_ENUM},
+        {0x80000000u, TG_ERR_ENUM},
+        {0xFFFFFFFFu, TG_ERR_ENUM},
+    };
+    for (int which = 0; which < 3; which++) {
+        tg_state st;
+        if (which == 0)
+            m_sdk(&st);
+        else
+            d3d_full(&st);
+        for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+            for (size_t n = 0; n <= NV; n += NV) {
+                char what[96];
+                snprintf(what, sizeof what, "%s, flags 0x%x, n = %zu",
+                         which == 0   ? "SDK"
+                         : which == 1 ? "reflection COUNT4, blending"
+                                      : "general plan",
+                         (unsigned)cases[i].flags, n);
+                bufs b;
+                bufs_init(&b);
+                float *arrays[4] = {b.out[0], b.out[1], b.out[2], b.out[3]};
+                b.o.flags = cases[i].flags;
+                if (which < 2) {
+                    expect_soa(&st, &b.in, &b.o, n, cases[i].want, arrays, 4, NV, what);
+                } else {
+                    tg_plan *p = NULL;
+                    assert_int_equal(tg_plan_create_general(&st, &p), TG_OK);
+                    tg_status s = tg_run_soa(p, &b.in, &b.o, n);
+                    if (s != cases[i].want ||
+                        (s != TG_OK && !canary_intact(b.out, sizeof b.out))) {
+                        tg_plan_destroy(p);
+                        fail_msg("%s: tg_run_soa returned %d, want %d", what, (int)s,
+                                 (int)cases[i].want);
+                    }
+                    tg_plan_destroy(p);
+                }
+                /* AoS: 64-byte vertices, every stream, a separate output */
+                float vb[NV * 16];
+                for (int k = 0; k < NV * 16; k++)
+                    vb[k] = (float)(0.03125 * (k % 29) - 0.3);
+                float ob[NV * 4];
+                tg_aos_in ai = {{vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {vb, 36, 64}, 4};
+                tg_aos_out ao = {ob, 0, 16, which == 0 ? 2u : 4u, cases[i].flags};
+                if (which < 2) {
+                    expect_aos(&st, &ai, &ao, n, cases[i].want, ob, sizeof ob, NULL, what);
+                } else {
+                    tg_plan *p = NULL;
+                    assert_int_equal(tg_plan_create_general(&st, &p), TG_OK);
+                    fill_canary(ob, sizeof ob);
+                    tg_status s = tg_run_aos(p, &ai, &ao, n);
+                    if (s != cases[i].want || (s != TG_OK && !canary_intact(ob, sizeof ob))) {
+                        tg_plan_destroy(p);
+                        fail_msg("%s: tg_run_aos returned %d, want %d", what, (int)s,
+                                 (int)cases[i].want);
+                    }
+                    tg_plan_destroy(p);
+                }
+            }
+    }
+}
+
 static void test_soa_overflow(void **state)
 {
     (void)state;
@@ -1652,6 +1734,7 @@ int main(void)
         cmocka_unit_test(test_soa_null),
         cmocka_unit_test(test_soa_missing_streams),
         cmocka_unit_test(test_soa_components),
+        cmocka_unit_test(test_out_flags),
         cmocka_unit_test(test_soa_overflow),
         cmocka_unit_test(test_soa_overlap),
         cmocka_unit_test(test_aos_null),

@@ -747,8 +747,8 @@ static void test_zero_count_unreadable(void **state)
             assert_int_equal(tg_plan_create(&st, &p), TG_OK);
             assert_int_equal(tg_plan_set_isa(p, (tg_isa)isa), TG_OK);
             for (uint32_t flags = 0; flags < 8; flags++) {
-                if ((flags & TG_OUT_STREAM) && (flags & TG_OUT_CACHED))
-                    continue;
+                if ((flags & TG_OUT_CACHED) && (flags & (TG_OUT_STREAM | TG_OUT_WRITE_COMBINED)))
+                    continue; /* TG_ERR_STATE (test_api.c) */
                 so.flags = ao.flags = flags;
                 assert_int_equal(tg_run_soa(p, &si, &so, 0), TG_OK);
                 assert_int_equal(tg_run_aos(p, &ai, &ao, 0), TG_OK);
