@@ -414,7 +414,12 @@ typedef struct tg_aos_in {
 
 /* Interleaved output: `count` floats per vertex at base + offset + i*stride. The destination may
  * be the same vertex buffer as the input (ProcessVertices into place) as long as the bytes
- * written do not overlap bytes read. */
+ * written do not overlap bytes read: the bytes of the n elements of each stream the plan reads
+ * (not the gaps between them, not unread streams), with equal or different strides, e.g.
+ * normals at +12 with stride 32 and (tu, tv) at +24 with stride 64. The test is exact
+ * (TG_ERR_OVERLAP exactly when a byte written is also read); it costs two comparisons per stream
+ * for separate buffers and a few divisions for equal strides; different strides whose spans
+ * meet add a gcd and at most min(n, min(strides) / gcd + 2) steps of a short loop. */
 typedef struct tg_aos_out {
     void *base;
     size_t offset;

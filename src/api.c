@@ -394,20 +394,78 @@ static tg_status aos_span(const void *base, size_t offset, size_t stride, size_t
     return TG_OK;
 }
 
-/* Do the bytes of two strided streams whose spans intersect overlap? With equal strides the
- * fields repeat with the same period, so they are disjoint exactly when their intervals are
- * disjoint modulo the stride (ProcessVertices into the same buffer). Otherwise: overlap. */
+/* (x - y) mod m, m > 0. */
+static size_t mod_diff(uintptr_t x, uintptr_t y, size_t m)
+{
+    return x >= y ? (x - y) % m : (m - (y - x) % m) % m;
+}
+
+static size_t gcd_size(size_t a, size_t b)
+{
+    while (b) {
+        size_t t = a % b;
+        a = b, b = t;
+    }
+    return a;
+}
+
+/* Do the bytes of two strided streams overlap? Stream a holds [ra.lo + i sa, ... + wa) for its
+ * records i (wa <= sa), b likewise. Exact for every layout:
+ *  - spans that do not meet: disjoint (separate buffers, the common case);
+ *  - over all integers i, j the offsets j sb - i sa between the records of the two streams are
+ *    exactly the multiples of g = gcd(sa, sb), so fields that are disjoint modulo g are
+ *    disjoint;
+ *  - with equal strides (g = s: ProcessVertices into the same buffer), fields that meet modulo
+ *    s in spans that meet share a byte: of the stream whose span starts first, the record at or
+ *    just before the other's first record, or the one after it, lies within its span and meets
+ *    that first record;
+ *  - otherwise, inside the intersection of the spans each stream's bytes are exactly its
+ *    periodic pattern, so the records of the stream with the larger stride that lie there are
+ *    walked, each checked against the other's pattern (its offset in that period updated by
+ *    one addition a record). The shared bytes of the two patterns repeat every lcm(sa, sb), so
+ *    where the walk finds none the intersection is shorter than that: it takes at most
+ *    min(n, min(sa, sb) / g + 2) steps, fewer than the vertices the call processes. */
 static int aos_overlap(const aos_field *a, range ra, const aos_field *b, range rb)
 {
     if (!ranges_overlap(ra, rb))
         return 0;
-    if (a->stride != b->stride || a->stride == 0)
+    if (a->stride == 0 || b->stride == 0) /* not reached: a stride is at least its element */
         return 1;
-    size_t s = a->stride;
-    size_t d = rb.lo >= ra.lo ? (rb.lo - ra.lo) % s            /* b's field start relative */
-                              : (s - (ra.lo - rb.lo) % s) % s; /* to a's, mod s */
-    size_t e = (s - d) % s;                                    /* a's relative to b's */
-    return d < a->size || e < b->size;
+    size_t g = a->stride == b->stride ? a->stride : gcd_size(a->stride, b->stride);
+    size_t d = mod_diff(rb.lo, ra.lo, g); /* b's field start relative to a's, mod g */
+    if (!(d < a->size || g - d < b->size)) /* (d = 0 takes the first) */
+        return 0;
+    if (a->stride == b->stride)
+        return 1;
+    /* the walk: S the stream with the larger stride, T the other */
+    const aos_field *S = a, *T = b;
+    range rs = ra, rt = rb;
+    if (a->stride < b->stride)
+        S = b, T = a, rs = rb, rt = ra;
+    const size_t ss = S->stride, ws = S->size, st = T->stride, wt = T->size;
+    const uintptr_t lo = ra.lo > rb.lo ? ra.lo : rb.lo, hi = ra.hi < rb.hi ? ra.hi : rb.hi;
+    /* S's first record that ends past lo (a record of S: lo lies inside S's span) */
+    uintptr_t A = rs.lo;
+    if (lo - rs.lo >= ws)
+        A += ((lo - rs.lo - ws) / ss + 1) * ss;
+    if (A >= hi)
+        return 0;
+    if (A < lo) /* then lo is T's first byte, inside this record of S */
+        return 1;
+    size_t r = (A - rt.lo) % st; /* A's offset in T's period */
+    const size_t step = ss % st;
+    for (;;) {
+        /* the record meets T where A is in a record of T or T's next record starts before its
+         * end (a record that runs past hi holds the last byte of the span that ends there) */
+        if (r < wt || ws > st - r)
+            return 1;
+        if (hi - A <= ss)
+            return 0;
+        A += ss;
+        r += step;
+        if (r >= st)
+            r -= st;
+    }
 }
 
 static void gather(float *dst, const aos_field *f, size_t comp, size_t first, size_t m)

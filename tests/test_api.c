@@ -1656,6 +1656,274 @@ static void test_aos_overlap(void **state)
     }
 }
 
+/* In place with different strides, the issue's layout: normals (and positions) in 32-byte
+ * records, (tu, tv) every 64 bytes at +24, so each output lands on the free bytes of every
+ * other record. The bytes are disjoint: accepted on every ISA, by the SDK mapping's interleaved
+ * kernel and by the block path (reflection), with the values of a run into a separate buffer
+ * (bit for bit) and of the double oracle. Then true overlaps with different strides: a layout
+ * whose only shared byte is one byte of record 7 is rejected with 8 vertices and accepted with
+ * 7. */
+static void test_aos_overlap_strides(void **state)
+{
+    (void)state;
+    enum { NVX = 40 };
+    static unsigned char vb[NVX * 64 + 64], init[sizeof vb], sep[NVX * 64 + 64];
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x0E71Au);
+    for (size_t i = 0; i < sizeof init / 4; i++) {
+        float f = (float)tu_uniform(&r, -1.0, 1.0);
+        memcpy(init + 4 * i, &f, 4);
+    }
+    for (int which = 0; which < 2; which++) {
+        tg_state st;
+        if (which == 0) {
+            m_sdk(&st);
+            tu_random_affine(&r, st.world[0], 1.0, 1.0, 0.5, 0);
+        } else {
+            m_refl(&st);
+            tu_random_affine(&r, st.world[0], 0.5, 2.0, 0.5, 1);
+            st.view[14] = 5.0f;
+        }
+        for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
+            if (!tg_isa_supported((tg_isa)isa))
+                continue;
+            tg_plan *p = make_plan(&st);
+            assert_int_equal(tg_plan_set_isa(p, (tg_isa)isa), TG_OK);
+            memcpy(vb, init, sizeof vb);
+            tg_aos_in in = {.position = {which ? vb : NULL, 0, 32}, .normal = {vb, 12, 32}};
+            tg_aos_out out = {vb, 24, 64, 2, 0};
+            tg_status s = tg_run_aos(p, &in, &out, NVX);
+            if (s != TG_OK)
+                fail_msg("%s, isa %s: in place with strides 32 / 64: %d (%s), want TG_OK",
+                         which ? "reflection" : "SDK", tg_isa_name((tg_isa)isa), (int)s,
+                         tg_status_str(s));
+            /* the same inputs, the output in a buffer of its own */
+            memcpy(sep, init, sizeof sep);
+            tg_aos_out out2 = {sep, 24, 64, 2, 0};
+            assert_int_equal(tg_run_aos(p, &in, &out2, NVX), TG_OK);
+            for (size_t b = 0; b < sizeof vb; b++) {
+                int written = b >= 24 && (b - 24) % 64 < 8 && (b - 24) / 64 < NVX;
+                if (vb[b] != (written ? sep[b] : init[b]))
+                    fail_msg("%s, isa %s: byte %zu is %d, want %d (%s)",
+                             which ? "reflection" : "SDK", tg_isa_name((tg_isa)isa), b, vb[b],
+                             written ? sep[b] : init[b],
+                             written ? "the separate buffer's" : "unchanged");
+            }
+            for (size_t i = 0; i < NVX; i++) {
+                float f[6], uv[2];
+                memcpy(f, init + 32 * i, sizeof f);
+                memcpy(uv, vb + 24 + 64 * i, sizeof uv);
+                oracle_vertex ov;
+                memset(&ov, 0, sizeof ov);
+                ov.x = (double)f[0], ov.y = (double)f[1], ov.z = (double)f[2];
+                ov.nx = (double)f[3], ov.ny = (double)f[4], ov.nz = (double)f[5];
+                double want[4];
+                assert_int_equal(oracle_eval(&st, &ov, want), 0);
+                for (int k = 0; k < 2; k++)
+                    if (!(tu_abs_err((double)uv[k], want[k]) <= 1e-5 * fmax(1.0, fabs(want[k]))))
+                        fail_msg("%s, isa %s, vertex %zu, component %d: %.9g, oracle %.9g",
+                                 which ? "reflection" : "SDK", tg_isa_name((tg_isa)isa), i, k,
+                                 (double)uv[k], want[k]);
+            }
+            tg_plan_destroy(p);
+        }
+    }
+
+    /* normals at 40 + 60 i, (tu, tv) at 5 + 64 j: record k's output starts 35 - 4k bytes before
+     * its normal, so only record 7's output reaches its normal, by one byte (460); the other
+     * pairs are at least 29 bytes apart */
+    tg_state sdk;
+    m_sdk(&sdk);
+    for (size_t n = 1; n <= 9; n++) {
+        tg_aos_in in = {.normal = {vb, 40, 60}};
+        tg_aos_out out = {vb, 5, 64, 2, 0};
+        char what[96];
+        snprintf(what, sizeof what, "strides 60 / 64, %zu vertices (one byte of record 7 shared)",
+                 n);
+        memcpy(vb, init, sizeof vb);
+        expect_aos(&sdk, &in, &out, n, n >= 8 ? TG_ERR_OVERLAP : TG_OK, vb, sizeof vb, init,
+                   what);
+        /* the strides exchanged: normals at 5 + 64 j, (tu, tv) at 44 + 60 i, 39 - 4k bytes after
+         * record k's normal: only record 7's output starts on its normal's last byte (464) */
+        tg_aos_in in2 = {.normal = {vb, 5, 64}};
+        tg_aos_out out2 = {vb, 44, 60, 2, 0};
+        expect_aos(&sdk, &in2, &out2, n, n >= 8 ? TG_ERR_OVERLAP : TG_OK, vb, sizeof vb, init,
+                   what);
+    }
+}
+
+/* The bytes each stream of a random small layout touches, against tg_run_aos: overlap exactly
+ * when a byte is both read and written (brute force over a byte map), on many layouts with equal
+ * and different strides, byte-odd offsets and strides, 0-24 vertices, for plans that read one
+ * to three streams; an accepted call writes exactly the output's bytes, with the values of a run
+ * into a separate buffer. */
+static void test_aos_overlap_random(void **state)
+{
+    (void)state;
+    enum { POOLB = 1600 };
+    static unsigned char vb[POOLB], init[POOLB], sep[POOLB], map[POOLB];
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x0B17Eu);
+    for (size_t i = 0; i < POOLB / 4; i++) {
+        float f = (float)tu_uniform(&r, -1.0, 1.0);
+        memcpy(init + 4 * i, &f, 4);
+    }
+    /* plans: SDK (normal), reflection (position, normal), passthru (texcoord, 1-4 floats),
+     * blending (position, 2 weights) */
+    tg_state st[4];
+    m_sdk(&st[0]);
+    m_refl(&st[1]);
+    m_pass(&st[2]);
+    m_blend1_pos(&st[3]);
+    st[3].vertex_blend = TG_VBLEND_2WEIGHTS;
+    tg_plan *plans[4][4];
+    for (int k = 0; k < 4; k++)
+        for (int isa = 0; isa < 4; isa++) {
+            plans[k][isa] = make_plan(&st[k]);
+            if (tg_plan_set_isa(plans[k][isa], (tg_isa)isa) != TG_OK)
+                assert_int_equal(tg_plan_set_isa(plans[k][isa], TG_ISA_SCALAR), TG_OK);
+        }
+    int seen[2][2] = {{0, 0}, {0, 0}}; /* [equal strides][overlap] */
+    for (int it = 0; it < 40000; it++) {
+        int k = (int)(tu_next(&r) % 4);
+        size_t n = (size_t)(tu_next(&r) % 25);
+        /* the streams the plan reads: position, normal, weights, texcoord */
+        size_t size[4] = {0, 0, 0, 0};
+        uint32_t tex_count = 0;
+        if (k == 0)
+            size[1] = 12;
+        else if (k == 1)
+            size[0] = size[1] = 12;
+        else if (k == 2)
+            tex_count = 1 + (uint32_t)(tu_next(&r) % 4), size[3] = 4 * tex_count;
+        else
+            size[0] = 12, size[2] = 8;
+        uint32_t count = (k == 0 ? 2 : 1) + (uint32_t)(tu_next(&r) % (k == 0 ? 3 : 4));
+        size_t osize = 4 * count;
+        /* one stride for everything (a vertex buffer) or one per stream */
+        int equal = tu_next(&r) % 3 == 0;
+        size_t vstride = 16 + tu_next(&r) % 48;
+        size_t off[5], stride[5], sz[5] = {size[0], size[1], size[2], size[3], osize};
+        int fits = 1;
+        for (int s = 0; s < 5; s++) {
+            if (s < 4 && !sz[s])
+                continue;
+            stride[s] = equal ? vstride : sz[s] + tu_next(&r) % 40;
+            if (stride[s] < sz[s])
+                stride[s] = sz[s];
+            off[s] = tu_next(&r) % 96;
+            if (n && off[s] + (n - 1) * stride[s] + sz[s] > POOLB)
+                fits = 0;
+        }
+        if (!fits)
+            continue;
+        /* one time in two, an output record placed against an input record: ending on its
+         * first byte, just before it, starting on its last byte or just after it */
+        if (n && tu_next(&r) % 2) {
+            int s = (int)(tu_next(&r) % 4);
+            while (!sz[s])
+                s = (s + 1) % 4;
+            size_t rec = off[s] + (size_t)(tu_next(&r) % n) * stride[s];
+            size_t j = (size_t)(tu_next(&r) % n);
+            long long at; /* where output record j starts */
+            switch (tu_next(&r) % 4) {
+            case 0:
+                at = (long long)(rec + sz[s]) - 1;
+                break;
+            case 1:
+                at = (long long)(rec + sz[s]);
+                break;
+            case 2:
+                at = (long long)rec + 1 - (long long)osize;
+                break;
+            default:
+                at = (long long)rec - (long long)osize;
+                break;
+            }
+            at -= (long long)(j * stride[4]);
+            if (at < 0 || (size_t)at + (n - 1) * stride[4] + osize > POOLB)
+                continue;
+            off[4] = (size_t)at;
+        }
+        /* the brute-force oracle: 1 = read, 2 = written */
+        memset(map, 0, sizeof map);
+        for (int s = 0; s < 4; s++)
+            for (size_t i = 0; sz[s] && i < n; i++)
+                memset(map + off[s] + i * stride[s], 1, sz[s]);
+        int overlap = 0;
+        for (size_t i = 0; i < n; i++)
+            for (size_t b = 0; b < osize; b++) {
+                unsigned char *m = &map[off[4] + i * stride[4] + b];
+                overlap |= *m == 1;
+                *m = 2;
+            }
+        int eq = 1;
+        for (int s = 0; s < 4; s++)
+            eq &= !sz[s] || stride[s] == stride[4];
+        seen[eq][overlap]++;
+        tg_aos_in in;
+        memset(&in, 0, sizeof in);
+        tg_aos_stream *sp[4] = {&in.position, &in.normal, &in.weights, &in.tex};
+        for (int s = 0; s < 4; s++)
+            if (sz[s])
+                *sp[s] = (tg_aos_stream){vb, off[s], stride[s]};
+        in.tex_count = tex_count;
+        tg_aos_out out = {vb, off[4], stride[4], count, 0};
+        int isa = (int)(tu_next(&r) % 4);
+        tg_plan *p = plans[k][isa];
+        memcpy(vb, init, sizeof vb);
+        tg_status s = tg_run_aos(p, &in, &out, n);
+        tg_status want = overlap ? TG_ERR_OVERLAP : TG_OK;
+        if (s != want) {
+            char desc[256];
+            int len = snprintf(desc, sizeof desc, "plan %d, n %zu:", k, n);
+            for (int t = 0; t < 5; t++)
+                if (t == 4 || sz[t])
+                    len += snprintf(desc + len, sizeof desc - (size_t)len, " %s %zu+%zu*i (%zu)",
+                                    t == 4 ? "out" : "in", off[t], stride[t], sz[t]);
+            fail_msg("random layout %d: %s: got %d (%s), want %d", it, desc, (int)s,
+                     tg_status_str(s), (int)want);
+        }
+        if (s != TG_OK) {
+            assert_memory_equal(vb, init, sizeof vb);
+            continue;
+        }
+        /* the same run into a separate buffer; floats compared bitwise (the inputs read at
+         * byte-odd offsets can be any bits, NaN included: equal NaN-ness is enough there) */
+        memcpy(sep, init, sizeof sep);
+        tg_aos_out o2 = {sep, off[4], stride[4], count, 0};
+        for (int t = 0; t < 4; t++)
+            if (sz[t])
+                sp[t]->base = init;
+        assert_int_equal(tg_run_aos(p, &in, &o2, n), TG_OK);
+        for (size_t b = 0; b < POOLB; b++)
+            if (map[b] != 2 && vb[b] != init[b])
+                fail_msg("random layout %d: byte %zu written outside the output", it, b);
+        for (size_t i = 0; i < n; i++)
+            for (uint32_t c = 0; c < count; c++) {
+                float x, y;
+                size_t at = off[4] + i * stride[4] + 4 * c;
+                memcpy(&x, vb + at, 4);
+                memcpy(&y, sep + at, 4);
+                if (!(tu_same_bits(x, y) || (isnan(x) && isnan(y))))
+                    fail_msg("random layout %d: vertex %zu component %u: %.9g in place, %.9g "
+                             "separate",
+                             it, i, (unsigned)c, (double)x, (double)y);
+            }
+    }
+    for (int k = 0; k < 4; k++)
+        for (int isa = 0; isa < 4; isa++)
+            tg_plan_destroy(plans[k][isa]);
+    fprintf(stderr,
+            "random layouts: equal strides %d disjoint / %d overlapping, different strides %d "
+            "/ %d\n",
+            seen[1][0], seen[1][1], seen[0][0], seen[0][1]);
+    /* the draw must reach all four kinds in numbers */
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++)
+            assert_true(seen[a][b] > 1000);
+}
+
 /* ---- tg_gl_eye_plane ------------------------------------------------------------------------ */
 
 static void test_gl_eye_plane(void **state)
@@ -1743,6 +2011,8 @@ int main(void)
         cmocka_unit_test(test_aos_stride),
         cmocka_unit_test(test_aos_overflow),
         cmocka_unit_test(test_aos_overlap),
+        cmocka_unit_test(test_aos_overlap_strides),
+        cmocka_unit_test(test_aos_overlap_random),
         cmocka_unit_test(test_gl_eye_plane),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
