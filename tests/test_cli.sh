@@ -600,9 +600,20 @@ expect_exit "run: bad number" 2 "^texgen run: --frames needs a number, got 'abc'
 expect_exit "plan: extra argument" 2 "^texgen plan: unexpected argument 'b'" "$T" plan a b
 expect_exit "demo: unknown option" 2 "^texgen demo: unknown option '--bogus'" "$T" demo --bogus
 expect_exit "info: extra argument" 2 "Try 'texgen info --help'" "$T" info extra
-# A state the library rejects (TG_ERR_STATE / _ENUM / _MATRIX / _COMPONENTS) is bad input too.
-expect_exit "eval: invalid state" 2 "^texgen: invalid state: invalid combination of state values" \
+# A state the library rejects (TG_ERR_STATE / _ENUM / _MATRIX / _COMPONENTS) is bad input too;
+# the message names the field and its value (tg_state_check).
+expect_exit "eval: invalid state" 2 \
+    "^texgen: invalid state: ttff: PROJECTED needs COUNT2\.\.COUNT4, got COUNT1\|PROJECTED$" \
     "$T" eval --ttff count1 --projected
+expect_exit "eval: invalid GL state" 2 \
+    "^texgen: invalid state: gl_texgen\[2\] \(R\): SPHERE_MAP is only valid for S and T$" \
+    "$T" eval --api gl --texgen-r sphere
+expect_exit "eval: invalid SDK state" 2 \
+    "^texgen: invalid state: ttff: tci SDK_SPHEREMAP takes no texture transform \(DISABLE\), got COUNT2$" \
+    "$T" eval --tci sdk-spheremap --ttff count2
+expect_exit "eval: world*view overflows" 2 \
+    "^texgen: invalid state: world\[0\] \* view: the product overflows float$" \
+    "$T" eval --world 1e30,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1 --view 1e30,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1
 
 # Bad input lines of texgen eval: "NAME:LINE: reason" (NAME is the --input file or <stdin>),
 # status 2, nothing written.
@@ -693,6 +704,23 @@ st=0
     fail "plan --frame 59: status $st, '$(head -n 1 "$tmp/p.out")' $(cat "$tmp/p.err")"
 expect_exit "plan --frame past the last frame" 2 \
     "^texgen plan: --frame 60: the scene has 60 frames \(0 to 59\)$" "$T" plan --frame 60
+# A scene path that cannot be read says why (errno's text), a directory included; a scene piped
+# in (/dev/stdin) is read, and an integer beyond 32 bits is reported as written (libconfig 1.5
+# reads 4294967298 as 2, which would pass the range check).
+expect_exit "plan of a directory" 2 "^texgen plan: $tmp:0: cannot read scene file: Is a directory$" \
+    "$T" plan "$tmp"
+cat >"$tmp/wrap.scene" <<'SCENE'
+name = "wrap";
+camera = { frames = 4294967298; orbit = { target = [0.0, 0.0, 0.0]; radius = 3.0; }; };
+meshes = ( { name = "s"; kind = "sphere"; radius = 1.0; segments = 8; rings = 4; } );
+objects = ( { name = "o"; mesh = "s"; api = "d3d"; d3d = { tci = "spheremap"; }; } );
+SCENE
+checks=$((checks + 1))
+st=0
+cat "$tmp/wrap.scene" | "$T" plan /dev/stdin >"$tmp/p.out" 2>"$tmp/p.err" || st=$?
+{ [ "$st" -eq 2 ] && [ ! -s "$tmp/p.out" ] &&
+    grep -q "^texgen plan: /dev/stdin:2: frames = 4294967298 is out of range \[1, 100000\]$" "$tmp/p.err"; } ||
+    fail "plan of a piped scene with frames beyond 32 bits: status $st, stderr '$(cat "$tmp/p.err")'"
 # An OBJ file over 256 MiB (sparse) is refused by its size before anything is parsed: the scene
 # file itself is valid (plan works), run stops at loading the mesh, status 2 (bad input).
 truncate -s 300M "$tmp/huge.obj" 2>/dev/null || dd if=/dev/zero of="$tmp/huge.obj" bs=1 count=0 seek=300M 2>/dev/null
@@ -727,6 +755,317 @@ if [ "$st" -ne 1 ] || ! grep -q "^texgen run: .*\.png: " "$tmp/r.err"; then
 elif [ -n "$(ls -A "$tmp/small_pics" 2>/dev/null)" ]; then
     fail "run, PNG write fails halfway: left $(ls -A "$tmp/small_pics")"
 fi
+
+# --------------------------------------------------------------------------------------------
+# Output files (one writer for eval --output, pictures and reports: src/scene/outfile.c): a
+# regular file is staged beside its final target and renamed onto it, keeping its mode; a
+# symbolic link is followed (the link stays, its target gets the data); a FIFO, a device or a
+# /dev/fd name is written directly, never replaced.
+
+V1='0 0 0 0.6 0.8 0' # --tci normal: "0.600000024 0.800000012 0 1"
+V1_OUT='0.600000024 0.800000012 0 1'
+mkdir "$tmp/o"
+# out_is NAME FILE: FILE holds exactly V1's output line.
+out_is() {
+    checks=$((checks + 1))
+    [ "$(cat "$2" 2>/dev/null)" = "$V1_OUT" ] || fail "$1: '$(cat "$2" 2>&1)', want '$V1_OUT'"
+}
+# no_temp NAME DIR: no temporary file (*.tmp.*) left in DIR.
+no_temp() {
+    checks=$((checks + 1))
+    ! ls -A "$2" | grep -q '\.tmp\.' || fail "$1: temporary file left: $(ls -A "$2" | tr '\n' ' ')"
+}
+
+echo old >"$tmp/o/private"
+chmod 600 "$tmp/o/private"
+printf '%s\n' "$V1" | (umask 022 && "$T" eval --tci normal --output "$tmp/o/private") ||
+    fail "eval --output over a 0600 file failed"
+out_is "eval --output over a 0600 file" "$tmp/o/private"
+checks=$((checks + 1))
+[ "$(stat -c %a "$tmp/o/private")" = 600 ] ||
+    fail "eval --output over a 0600 file: mode is now $(stat -c %a "$tmp/o/private")"
+# A new file gets 0666 & ~umask.
+printf '%s\n' "$V1" | (umask 027 && "$T" eval --tci normal --output "$tmp/o/new027") ||
+    fail "eval --output to a new file failed"
+checks=$((checks + 1))
+[ "$(stat -c %a "$tmp/o/new027")" = 640 ] ||
+    fail "eval --output, umask 027: new file has mode $(stat -c %a "$tmp/o/new027"), want 640"
+
+echo old >"$tmp/o/target"
+ln -s target "$tmp/o/link"
+printf '%s\n' "$V1" | "$T" eval --tci normal --output "$tmp/o/link" || fail "eval --output to a symlink failed"
+checks=$((checks + 1))
+[ -L "$tmp/o/link" ] || fail "eval --output to a symlink: the link was replaced"
+out_is "eval --output to a symlink: its target" "$tmp/o/target"
+# A link whose target does not exist yet (relative, into another directory) creates the target.
+mkdir "$tmp/o/sub"
+ln -s sub/created "$tmp/o/dangling"
+printf '%s\n' "$V1" | "$T" eval --tci normal --output "$tmp/o/dangling" ||
+    fail "eval --output to a dangling symlink failed"
+checks=$((checks + 1))
+[ -L "$tmp/o/dangling" ] || fail "eval --output to a dangling symlink: the link was replaced"
+out_is "eval --output to a dangling symlink: the new target" "$tmp/o/sub/created"
+no_temp "eval --output to symlinks" "$tmp/o"
+no_temp "eval --output to a dangling symlink" "$tmp/o/sub"
+
+mkfifo "$tmp/o/fifo"
+timeout 20 cat "$tmp/o/fifo" >"$tmp/o/fifo.read" &
+reader=$!
+printf '%s\n' "$V1" | timeout 20 "$T" eval --tci normal --output "$tmp/o/fifo" ||
+    fail "eval --output to a FIFO failed"
+wait "$reader" || fail "eval --output to a FIFO: the reader got no end of file"
+checks=$((checks + 1))
+[ -p "$tmp/o/fifo" ] || fail "eval --output to a FIFO: the FIFO was replaced"
+out_is "eval --output to a FIFO: what the reader read" "$tmp/o/fifo.read"
+no_temp "eval --output to a FIFO" "$tmp/o"
+
+# /dev/fd/1 is the process's stdout: appended to at its offset, nothing replaced. (/dev/stdout
+# too, but only checked when not root: a regression that renamed onto it would replace the
+# system's /dev/stdout.)
+echo first >"$tmp/o/stdout.txt"
+printf '%s\n' "$V1" | "$T" eval --tci normal --output /dev/fd/1 >>"$tmp/o/stdout.txt" ||
+    fail "eval --output /dev/fd/1 failed"
+checks=$((checks + 1))
+[ "$(cat "$tmp/o/stdout.txt")" = "first
+$V1_OUT" ] || fail "eval --output /dev/fd/1 >> file: '$(cat "$tmp/o/stdout.txt")'"
+if [ "$(id -u)" -ne 0 ]; then
+    printf '%s\n' "$V1" | "$T" eval --tci normal --output /dev/stdout >"$tmp/o/devstdout.txt" ||
+        fail "eval --output /dev/stdout failed"
+    out_is "eval --output /dev/stdout" "$tmp/o/devstdout.txt"
+fi
+# A character device (a private /dev/null where this user may make one) stays a device.
+if mknod "$tmp/o/null" c 1 3 2>/dev/null; then
+    printf '%s\n' "$V1" | "$T" eval --tci normal --output "$tmp/o/null" ||
+        fail "eval --output to a character device failed"
+    checks=$((checks + 1))
+    [ -c "$tmp/o/null" ] || fail "eval --output to a character device: the device node was replaced"
+    rm -f "$tmp/o/null"
+else
+    echo "SKIP eval --output to a character device (mknod not permitted)"
+fi
+expect_exit "eval --output to a directory" 1 "^texgen: $tmp/o/sub: Is a directory$" \
+    "$T" eval --tci normal --input "$tmp/in.txt" --output "$tmp/o/sub"
+
+# Pictures go through the same writer: a picture path that is a symbolic link keeps the link.
+mkdir "$tmp/o/pics"
+echo old >"$tmp/o/pic_target"
+ln -s ../pic_target "$tmp/o/pics/sdk_vs_fixed.png"
+checks=$((checks + 1))
+st=0
+"$T" run --out "$tmp/o/pics" --quiet --no-isa-table >/dev/null 2>"$tmp/r.err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "run with a symlinked picture: status $st ($(cat "$tmp/r.err"))"
+elif [ ! -L "$tmp/o/pics/sdk_vs_fixed.png" ]; then
+    fail "run with a symlinked picture: the link was replaced"
+elif ! head -c 8 "$tmp/o/pic_target" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a"; then
+    fail "run with a symlinked picture: the link's target is not the PNG"
+fi
+no_temp "run with a symlinked picture" "$tmp/o/pics"
+
+# --------------------------------------------------------------------------------------------
+# Signals: SIGINT, SIGTERM, SIGHUP and SIGXFSZ (a plain ulimit -f) while eval --output waits
+# for input or run writes leave no temporary file (the handler removes it and re-raises: the
+# exit status is 128 + the signal's number), and a run that fails or is killed removes the
+# --out folder it created (never one that existed before).
+
+mkdir "$tmp/s"
+mkfifo "$tmp/s/in"
+# Background jobs of a non-interactive shell start with SIGINT ignored; env resets it where
+# it can (coreutils >= 8.31), else the SIGINT case is skipped.
+if env --default-signal=INT true 2>/dev/null; then
+    sigs="TERM INT HUP"
+else
+    sigs="TERM HUP"
+    echo "SKIP eval interrupted by SIGINT (env --default-signal not available)"
+fi
+for sig in $sigs; do
+    checks=$((checks + 1))
+    if [ "$sig" = INT ]; then
+        env --default-signal=INT "$T" eval --input "$tmp/s/in" --output "$tmp/s/out.txt" 2>/dev/null &
+    else
+        "$T" eval --input "$tmp/s/in" --output "$tmp/s/out.txt" 2>/dev/null &
+    fi
+    pid=$!
+    exec 3>"$tmp/s/in"
+    printf '0 0 0 0 0 1\n' >&3
+    # wait until the staged file exists (eval creates it before it reads the first line)
+    n=0
+    while ! ls -A "$tmp/s" | grep -q '^out\.txt\.tmp\.' && [ "$n" -lt 100 ]; do
+        sleep 0.1
+        n=$((n + 1))
+    done
+    kill -s "$sig" "$pid"
+    st=0
+    wait "$pid" || st=$?
+    exec 3>&-
+    want=$((128 + $(kill -l "$sig")))
+    if [ "$n" -ge 100 ]; then
+        fail "eval --output, SIG$sig: the staged file never appeared"
+    elif [ "$st" -ne "$want" ]; then
+        fail "eval --output, SIG$sig: exit status $st, want $want"
+    elif [ "$(ls -A "$tmp/s")" != in ]; then
+        fail "eval --output, SIG$sig: left $(ls -A "$tmp/s" | tr '\n' ' ')"
+    fi
+done
+# SIGXFSZ not ignored: the staged file grows past ulimit -f; the process ends by SIGXFSZ
+# (153 = 128 + 25), and neither the output nor the temporary file remains.
+checks=$((checks + 1))
+st=0
+sh -c 'ulimit -f 64; exec "$@"' sh "$T" eval --input "$tmp/many.txt" --output "$tmp/s/big.txt" \
+    2>/dev/null || st=$?
+if [ "$st" -ne $((128 + $(kill -l XFSZ))) ]; then
+    fail "eval --output under ulimit -f, SIGXFSZ: exit status $st"
+elif [ "$(ls -A "$tmp/s")" != in ]; then
+    fail "eval --output under ulimit -f, SIGXFSZ: left $(ls -A "$tmp/s" | tr '\n' ' ')"
+fi
+# run: the PNG grows past ulimit -f; its temporary file and the folders run created go.
+checks=$((checks + 1))
+st=0
+sh -c 'ulimit -f 16; exec "$@"' sh "$T" run --out "$tmp/s/made/pics" --quiet --no-isa-table \
+    >/dev/null 2>&1 || st=$?
+if [ "$st" -ne $((128 + $(kill -l XFSZ))) ]; then
+    fail "run under ulimit -f, SIGXFSZ: exit status $st"
+elif [ -e "$tmp/s/made" ]; then
+    fail "run under ulimit -f, SIGXFSZ: left $(find "$tmp/s/made" | tr '\n' ' ')"
+fi
+# ... and with a folder that existed before: the folder stays, empty.
+mkdir "$tmp/s/mine"
+checks=$((checks + 1))
+st=0
+sh -c 'ulimit -f 16; exec "$@"' sh "$T" run --out "$tmp/s/mine" --quiet --no-isa-table \
+    >/dev/null 2>&1 || st=$?
+if [ "$st" -ne $((128 + $(kill -l XFSZ))) ]; then
+    fail "run under ulimit -f into an existing folder: exit status $st"
+elif [ ! -d "$tmp/s/mine" ] || [ -n "$(ls -A "$tmp/s/mine")" ]; then
+    fail "run under ulimit -f into an existing folder: folder gone or not empty"
+fi
+# A failed run (the PNG write fails with EFBIG: SIGXFSZ ignored) removes the folder it created.
+checks=$((checks + 1))
+st=0
+sh -c 'trap "" XFSZ; ulimit -f 16; exec "$@"' sh "$T" run --out "$tmp/s/made2/pics" --quiet \
+    --no-isa-table >/dev/null 2>&1 || st=$?
+{ [ "$st" -eq 1 ] && [ ! -e "$tmp/s/made2" ]; } ||
+    fail "failed run: status $st, left $(find "$tmp/s/made2" 2>/dev/null | tr '\n' ' ')"
+# SIGTERM while run is blocked writing its plan to a full pipe (256 objects print more than a
+# pipe holds): the folder it made before printing goes.
+{
+    echo 'name = "many"; camera = { frames = 2; orbit = { target = [0.0, 0.0, 0.0]; radius = 3.0; }; };'
+    echo 'meshes = ( { name = "s"; kind = "sphere"; radius = 1.0; segments = 8; rings = 4; } );'
+    echo 'objects = ('
+    i=0
+    while [ "$i" -lt 256 ]; do
+        [ "$i" -eq 0 ] || echo ','
+        echo "{ name = \"o$i\"; mesh = \"s\"; api = \"d3d\"; d3d = { tci = \"cameraspacereflectionvector\"; }; }"
+        i=$((i + 1))
+    done
+    echo ');'
+} >"$tmp/s/many.scene"
+mkfifo "$tmp/s/pipe"
+exec 4<>"$tmp/s/pipe" # a reader that never reads: the pipe fills and run blocks
+checks=$((checks + 1))
+"$T" run "$tmp/s/many.scene" --out "$tmp/s/made3/pics" --quiet --no-isa-table >"$tmp/s/pipe" \
+    2>/dev/null &
+pid=$!
+n=0
+while [ ! -d "$tmp/s/made3/pics" ] && [ "$n" -lt 100 ]; do
+    sleep 0.1
+    n=$((n + 1))
+done
+sleep 0.5 # now blocked in write
+kill -s TERM "$pid"
+st=0
+wait "$pid" || st=$?
+exec 4<&-
+if [ "$st" -ne $((128 + $(kill -l TERM))) ]; then
+    fail "run blocked on stdout, SIGTERM: exit status $st"
+elif [ -e "$tmp/s/made3" ]; then
+    fail "run blocked on stdout, SIGTERM: left $(find "$tmp/s/made3" | tr '\n' ' ')"
+fi
+
+# --------------------------------------------------------------------------------------------
+# Write errors on standard output: every command checks stdout when it ends (exit status 1, one
+# line on stderr).
+for args in "info" "--help" "help run" "--version" "plan" "eval --help" "demo --help" \
+    "run --frames 3 --no-pictures --no-isa-table --quiet" "eval --tci normal --input $tmp/in.txt"; do
+    checks=$((checks + 1))
+    st=0
+    # shellcheck disable=SC2086 # $args is a list of arguments
+    "$T" $args >/dev/full 2>"$tmp/err" || st=$?
+    if [ "$st" -ne 1 ]; then
+        fail "texgen $args > /dev/full: exit status $st, want 1"
+    elif [ "$(wc -l <"$tmp/err")" -ne 1 ] || ! grep -q '^texgen: write error on standard output' "$tmp/err"; then
+        fail "texgen $args > /dev/full: stderr '$(cat "$tmp/err")'"
+    fi
+done
+# A closed stdout is an error where the command writes to it, not where it does not.
+checks=$((checks + 1))
+st=0
+"$T" info >&- 2>"$tmp/err" || st=$?
+[ "$st" -eq 1 ] && grep -q '^texgen: write error on standard output: Bad file descriptor$' "$tmp/err" ||
+    fail "texgen info >&-: status $st, stderr '$(cat "$tmp/err")'"
+checks=$((checks + 1))
+st=0
+printf '%s\n' "$V1" | "$T" eval --tci normal --output "$tmp/o/closed_stdout" >&- 2>"$tmp/err" || st=$?
+[ "$st" -eq 0 ] && [ ! -s "$tmp/err" ] ||
+    fail "eval --output with stdout closed: status $st, stderr '$(cat "$tmp/err")'"
+out_is "eval --output with stdout closed" "$tmp/o/closed_stdout"
+
+# --------------------------------------------------------------------------------------------
+# The SDK mappings write (tu, tv, 0, 1), as eval --help says: input texcoords (0.3, 0.4, 0.7, 0.9)
+# do not show through. n = (0.6, 0.8, 0), identity WV: tu = 0.5(1 + 0.6) = 0.8, tv = 0.5(1 - 0.8)
+# = 0.1. (The legacy loop's skipped vertices print their input texcoords: checked above.)
+for tci in sdk-spheremap legacy-sdk-spheremap; do
+    eval_is "d3d $tci writes (tu, tv, 0, 1)" "0.8 0.1 0 1" "0 0 0 0.6 0.8 0 0.3 0.4 0.7 0.9" \
+        --tci "$tci" --tex-count 4
+done
+checks=$((checks + 1))
+"$T" eval --help >"$tmp/help"
+grep -q 'write (tu, tv, 0, 1)' "$tmp/help" || fail "eval --help does not say the SDK mappings write (tu, tv, 0, 1)"
+! grep -q 's, t only' "$tmp/help" || fail "eval --help still says the SDK mappings write s, t only"
+
+# --------------------------------------------------------------------------------------------
+# Numbers: underflow is an error like overflow; subnormal values that round to a nonzero float
+# are that float; exact zeros are zeros. 1e-40 rounds to 71362 * 2^-149 = 9.9999461e-41 (%.9g),
+# 0x1.8p-150 to 2^-149 = 1.40129846e-45; 0x1p-150 is a tie between 0 and 2^-149 and rounds to
+# even, 0. (Compared as text: the numeric tolerance of eval_is would take 0 for them.)
+eval_fails "underflow to 0" '0 0 1e-46 0 0 1\n' \
+    "^texgen: <stdin>:1: '1e-46' is too small for a float \(underflows to 0\) \(number 3\)$" --tci position
+eval_fails "negative underflow to 0" '0 -1e-50 0 0 0 1\n' "'-1e-50' is too small for a float" --tci position
+eval_fails "hex underflow to 0 (tie to even)" '0 0 0x1p-150 0 0 1\n' "'0x1p-150' is too small" --tci position
+eval_fails "underflow in an option" '' "^texgen eval: --world: '1e-50' is too small for a float \(underflows to 0\)$" \
+    --world 1e-50,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1
+eval_fails "overflow" '0 0 0 0 0 1e39\n' "'1e39' is out of float range \(overflows to infinity\)" --tci normal
+checks=$((checks + 1))
+printf '0 0 1e-40 0 0 1\n0x1.8p-150 -0 0e5 0 0 1\n0.000e-99999 0x0p-9999 -0.0 0 0 1\n' |
+    "$T" eval --tci position >"$tmp/got" 2>"$tmp/err" || fail "subnormals and zeros: $(cat "$tmp/err")"
+[ "$(cat "$tmp/got")" = "0 0 9.9999461e-41 1
+1.40129846e-45 -0 0 1
+0 0 -0 1" ] || fail "subnormals and zeros: got '$(tr '\n' '|' <"$tmp/got")'"
+
+# --------------------------------------------------------------------------------------------
+# TEXGEN_ISA: any case is the ISA (the library's cap); an unknown value is ignored with one
+# warning on stderr.
+checks=$((checks + 1))
+st=0
+TEXGEN_ISA=SSE2 "$T" info >"$tmp/info.up" 2>"$tmp/err" || st=$?
+{ [ "$st" -eq 0 ] && [ ! -s "$tmp/err" ] && grep -Eq '^ISA cap: +sse2 \(tg_isa_cap = 1\)' "$tmp/info.up" &&
+    grep -q '^  TEXGEN_ISA=SSE2$' "$tmp/info.up"; } ||
+    fail "TEXGEN_ISA=SSE2: status $st, stderr '$(cat "$tmp/err")', $(grep -A1 '^ISA cap' "$tmp/info.up" | tr '\n' ' ')"
+checks=$((checks + 1))
+TEXGEN_ISA=Scalar "$T" info 2>"$tmp/err" | grep -Eq '^ISA in use: scalar ' || fail "TEXGEN_ISA=Scalar is not in use"
+[ ! -s "$tmp/err" ] || fail "TEXGEN_ISA=Scalar: stderr '$(cat "$tmp/err")'"
+for cmd in info --version "eval --tci normal --input $tmp/in.txt"; do
+    checks=$((checks + 1))
+    st=0
+    # shellcheck disable=SC2086
+    TEXGEN_ISA=foo "$T" $cmd >"$tmp/got" 2>"$tmp/err" || st=$?
+    [ "$st" -eq 0 ] && [ "$(cat "$tmp/err")" = \
+        "texgen: warning: TEXGEN_ISA='foo' is not an ISA name (scalar, sse2, avx2, avx512); ignored" ] ||
+        fail "TEXGEN_ISA=foo texgen $cmd: status $st, stderr '$(cat "$tmp/err")'"
+done
+checks=$((checks + 1))
+TEXGEN_ISA=foo "$T" info 2>/dev/null | grep -Eq '^ISA cap: +avx512 .*no cap' ||
+    fail "TEXGEN_ISA=foo: a cap was applied"
 
 echo "test_cli: $checks checks, $fails failed"
 [ "$fails" -eq 0 ]

@@ -4,12 +4,15 @@
 #include "scenefile.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <libconfig.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #define PI 3.14159265358979323846
@@ -129,11 +132,14 @@ const char *sc_texop_name(sc_texop_kind k)
  * Error reporting and typed access to settings.
  */
 
+struct lits;
+
 typedef struct ctx {
     const char *path;
     char *err;
     size_t errlen;
     sc_scene *s;
+    struct lits *lits; /* the integer literals libconfig does not keep (below) */
 } ctx;
 
 #if defined(__GNUC__)
@@ -191,17 +197,389 @@ static int is_integer(const config_setting_t *m)
     return t == CONFIG_TYPE_INT || t == CONFIG_TYPE_INT64;
 }
 
+/* ---------------------------------------------------------------------------------------------
+ * Integer literals as written.
+ *
+ * libconfig 1.5 narrows integer literals in its scanner, before any setting exists: one
+ * without an L suffix is kept in an int, so 4000000000 reads as -294967296 and 4294967616 as
+ * 320 (in range: it would pass any check); a hex literal without L likewise (0xFFFFFFFF reads
+ * as -1); with L, a decimal beyond 64 bits saturates and a hex one above 0x7FFF...F wraps.
+ * So the loader scans the text itself (scan_literals: the scene file and its @include files,
+ * tokenized as libconfig's scanner does) for every integer literal whose value libconfig does
+ * not keep, and records it under the file and line libconfig gives the setting that holds it
+ * (a scalar setting: the line of its name; an element of an array or list: its own line),
+ * with the value libconfig reads. int_value, the one reader of integer settings, looks every
+ * integer setting up there: range checks see the value as written, and messages show it as
+ * written. A recorded literal that no setting read is reported after the parse.
+ */
+
+#define LIT_TEXT_MAX 40
+#define INCLUDE_DEPTH_MAX 10 /* libconfig 1.5's nesting limit */
+
+typedef struct lit {
+    const char *file;        /* NULL: the scene file; else the @include name as written */
+    unsigned line;           /* the line libconfig gives the setting */
+    unsigned own_line;       /* the literal's own line */
+    long long read_as;       /* the value libconfig reads */
+    long long v;             /* the value as written, saturated to the long long range */
+    double d;                /* the value as written, rounded to double */
+    int beyond;              /* the value as written is outside the long long range */
+    int used;                /* a setting was read from it */
+    char text[LIT_TEXT_MAX]; /* as written (shortened with "..." if longer) */
+} lit;
+
+/* Recorded literals at most: a valid scene has none (each one fails its range check). */
+#define LITS_MAX 256
+
+typedef struct lits {
+    lit *v;
+    size_t n, cap;
+    lit overflow; /* the first literal past LITS_MAX */
+    int has_overflow;
+    char **names; /* @include names (the lit.file strings) */
+    size_t nnames, capnames;
+    int nomem;
+} lits;
+
+static void lits_free(lits *L)
+{
+    free(L->v);
+    for (size_t i = 0; i < L->nnames; i++)
+        free(L->names[i]);
+    free(L->names);
+    memset(L, 0, sizeof *L);
+}
+
+static int is_digit(int ch)
+{
+    return ch >= '0' && ch <= '9';
+}
+
+static int is_xdigit(int ch)
+{
+    return is_digit(ch) || ((ch | 0x20) >= 'a' && (ch | 0x20) <= 'f');
+}
+
+static int is_name_start(int ch)
+{
+    return ((ch | 0x20) >= 'a' && (ch | 0x20) <= 'z') || ch == '*';
+}
+
+static int is_name_char(int ch)
+{
+    return is_name_start(ch) || is_digit(ch) || ch == '-' || ch == '_';
+}
+
+/* An integer literal text[0..len) of libconfig's kinds [-+]?[0-9]+, [-+]?[0-9]+L(L)?,
+ * 0[Xx][0-9A-Fa-f]+, 0[Xx][0-9A-Fa-f]+L(L)?: record it if libconfig does not keep its value. */
+static void record_literal(lits *L, const char *file, unsigned line, unsigned own_line,
+                           const char *text, size_t len, int hex, int suffix_l)
+{
+    char buf[512];
+    size_t dl = len - (size_t)suffix_l; /* without the L or LL */
+    int too_long = dl >= sizeof buf;    /* over 500 digits: beyond every range anyway */
+    memcpy(buf, text, too_long ? sizeof buf - 1 : dl);
+    buf[too_long ? sizeof buf - 1 : dl] = 0;
+    /* the value as written (v saturated), and what libconfig reads: atoi / strtoul kept in an
+     * int without L, atoll / strtoull (saturating, the 64 bits as signed) with L */
+    long long v, read_as;
+    double d = 0.0;
+    int over, fits32;
+    errno = 0;
+    if (hex) {
+        unsigned long long u = strtoull(buf, NULL, 16);
+        over = too_long || errno == ERANGE || u > (unsigned long long)LLONG_MAX;
+        for (const char *q = buf + 2; *q; q++)
+            d = d * 16.0 + (double)(is_digit(*q) ? *q - '0' : (*q | 0x20) - 'a' + 10);
+        v = over ? LLONG_MAX : (long long)u;
+        fits32 = !over && u <= 0x7FFFFFFFull;
+        if (suffix_l)
+            read_as = u > (unsigned long long)LLONG_MAX ? -(long long)~u - 1 : (long long)u;
+        else
+            read_as = (long long)(int32_t)(uint32_t)(u & 0xFFFFFFFFull);
+    } else {
+        v = strtoll(buf, NULL, 10);
+        over = too_long || errno == ERANGE;
+        d = strtod(buf, NULL);
+        fits32 = !over && v >= INT32_MIN && v <= INT32_MAX;
+        if (suffix_l)
+            read_as = v;
+        else
+            read_as = (long long)(int32_t)(uint32_t)((unsigned long long)v & 0xFFFFFFFFull);
+    }
+    if (suffix_l ? !over : fits32)
+        return; /* libconfig keeps it */
+    lit *e = &L->overflow;
+    if (L->n == LITS_MAX) {
+        if (L->has_overflow)
+            return;
+        L->has_overflow = 1; /* the load fails: the first of the rest is reported */
+    } else {
+        if (L->n == L->cap) {
+            size_t cap = L->cap ? 2 * L->cap : 8;
+            lit *nv = realloc(L->v, cap * sizeof *nv);
+            if (!nv) {
+                L->nomem = 1;
+                return;
+            }
+            L->v = nv, L->cap = cap;
+        }
+        e = &L->v[L->n++];
+    }
+    memset(e, 0, sizeof *e);
+    e->file = file, e->line = line, e->own_line = own_line;
+    e->read_as = read_as, e->v = v, e->d = d, e->beyond = over;
+    if (len < sizeof e->text) {
+        memcpy(e->text, text, len);
+    } else {
+        memcpy(e->text, text, sizeof e->text - 4);
+        memcpy(e->text + sizeof e->text - 4, "...", 4);
+    }
+}
+
+static int read_whole(const char *path, char **buf, size_t *len);
+
+/* The length of the number token at t[0..n) (t[0] is a digit, a sign or '.'), 0 if there is
+ * none (a lone sign), as libconfig's scanner takes the longest match; *kind: 0 float, 1 decimal
+ * integer, 2 hex integer; *suffix_l: the length of an L or LL suffix. */
+static size_t number_token(const char *t, size_t n, int *kind, int *suffix_l)
+{
+    size_t q = 0;
+    *suffix_l = 0;
+    if (t[0] == '+' || t[0] == '-')
+        q = 1;
+    if (q == 0 && n > 2 && t[0] == '0' && (t[1] | 0x20) == 'x' && is_xdigit((unsigned char)t[2])) {
+        size_t r = 2;
+        while (r < n && is_xdigit((unsigned char)t[r]))
+            r++;
+        if (r < n && t[r] == 'L')
+            r++, (*suffix_l)++;
+        if (*suffix_l && r < n && t[r] == 'L')
+            r++, (*suffix_l)++;
+        *kind = 2;
+        return r;
+    }
+    size_t r = q;
+    while (r < n && is_digit((unsigned char)t[r]))
+        r++;
+    size_t digits = r - q, flen = 0;
+    size_t f = r;
+    int dot = f < n && t[f] == '.';
+    if (dot) {
+        f++;
+        while (f < n && is_digit((unsigned char)t[f]))
+            f++;
+    }
+    if ((dot || digits) && f < n && (t[f] | 0x20) == 'e') {
+        size_t g = f + 1;
+        if (g < n && (t[g] == '+' || t[g] == '-'))
+            g++;
+        if (g < n && is_digit((unsigned char)t[g])) {
+            while (g < n && is_digit((unsigned char)t[g]))
+                g++;
+            f = g;
+            dot = 1; /* an exponent makes a float too */
+        }
+    }
+    if (dot)
+        flen = f;
+    size_t ilen = 0;
+    if (digits) {
+        ilen = r;
+        if (ilen < n && t[ilen] == 'L')
+            ilen++, (*suffix_l)++;
+        if (*suffix_l && ilen < n && t[ilen] == 'L')
+            ilen++, (*suffix_l)++;
+    }
+    if (flen > ilen) {
+        *kind = 0;
+        *suffix_l = 0;
+        return flen;
+    }
+    *kind = 1;
+    return ilen;
+}
+
+/* Tokenize t[0..n) (file: NULL for the scene file, else its @include name) as libconfig 1.5's
+ * scanner does, recording the literals it does not keep; @include files are read from dir. */
+static void scan_literals(lits *L, const char *file, const char *t, size_t n, const char *dir,
+                          int depth)
+{
+    unsigned line = 1, name_line = 0;
+    enum { NONE, NAME, EQUALS } state = NONE;
+    int line_start = 1; /* only blanks since the start of the line */
+    size_t p = 0;
+    while (p < n) {
+        unsigned char ch = (unsigned char)t[p];
+        if (ch == '\n') {
+            line++, p++, line_start = 1;
+            continue;
+        }
+        if (ch == ' ' || ch == '\t' || ch == '\r' || ch == '\f') {
+            p++;
+            continue;
+        }
+        int at_line_start = line_start;
+        line_start = 0;
+        if (ch == '#' || (ch == '/' && p + 1 < n && t[p + 1] == '/')) {
+            while (p < n && t[p] != '\n')
+                p++;
+        } else if (ch == '/' && p + 1 < n && t[p + 1] == '*') {
+            p += 2;
+            while (p < n && !(t[p] == '*' && p + 1 < n && t[p + 1] == '/'))
+                line += t[p++] == '\n';
+            p = p < n ? p + 2 : n;
+        } else if (ch == '"') {
+            for (p++; p < n && t[p] != '"'; p++) {
+                if (t[p] == '\\' && p + 1 < n)
+                    p++;
+                line += t[p] == '\n';
+            }
+            p = p < n ? p + 1 : n;
+            state = NONE;
+        } else if (ch == '@' && at_line_start && n - p > 9 && memcmp(t + p, "@include", 8) == 0 &&
+                   (t[p + 8] == ' ' || t[p + 8] == '\t')) {
+            size_t q = p + 8;
+            while (q < n && (t[q] == ' ' || t[q] == '\t'))
+                q++;
+            if (q >= n || t[q] != '"') {
+                p++; /* not an include: '@' is garbage to libconfig */
+                state = NONE;
+                continue;
+            }
+            char name[SC_PATH_MAX];
+            size_t k = 0;
+            for (q++; q < n && t[q] != '"'; q++) {
+                if (t[q] == '\\' && q + 1 < n && (t[q + 1] == '\\' || t[q + 1] == '"'))
+                    q++;
+                line += t[q] == '\n';
+                if (k + 1 < sizeof name)
+                    name[k++] = t[q];
+            }
+            name[k] = 0;
+            p = q < n ? q + 1 : n;
+            state = NONE;
+            /* libconfig 1.5 opens "<include dir>/<name>" and names the file <name> */
+            char full[2 * SC_PATH_MAX + 2];
+            char *text = NULL, *key = NULL;
+            size_t tl = 0;
+            snprintf(full, sizeof full, "%s/%s", dir, name);
+            if (depth + 1 >= INCLUDE_DEPTH_MAX || read_whole(full, &text, &tl) != 0)
+                continue; /* libconfig reports it */
+            if (L->nnames == L->capnames) {
+                size_t cap = L->capnames ? 2 * L->capnames : 4;
+                char **nn = realloc(L->names, cap * sizeof *nn);
+                if (nn)
+                    L->names = nn, L->capnames = cap;
+            }
+            if (L->nnames < L->capnames && (key = malloc(k + 1)) != NULL) {
+                memcpy(key, name, k + 1);
+                L->names[L->nnames++] = key;
+                scan_literals(L, key, text, tl, dir, depth + 1);
+            } else {
+                L->nomem = 1;
+            }
+            free(text);
+        } else if (is_name_start(ch)) {
+            while (p < n && is_name_char((unsigned char)t[p]))
+                p++;
+            name_line = line;
+            state = NAME;
+        } else if (ch == '=' || ch == ':') {
+            state = state == NAME ? EQUALS : NONE;
+            p++;
+        } else if (is_digit(ch) || ch == '+' || ch == '-' || ch == '.') {
+            int kind, suffix_l;
+            size_t len = number_token(t + p, n - p, &kind, &suffix_l);
+            if (len == 0) {
+                p++; /* a lone sign */
+            } else {
+                if (kind)
+                    record_literal(L, file, state == EQUALS ? name_line : line, line, t + p, len,
+                                   kind == 2, suffix_l);
+                p += len;
+            }
+            state = NONE;
+        } else {
+            p++;
+            state = NONE;
+        }
+    }
+}
+
+/* An integer setting's value as written. */
+typedef struct intval {
+    long long v;             /* saturated to the long long range */
+    double d;                /* rounded to double */
+    int beyond;              /* outside the long long range */
+    char text[LIT_TEXT_MAX]; /* as written (a recorded literal's text, else v in decimal) */
+} intval;
+
+static int same_file(const char *a, const char *b)
+{
+    return a == b || (a && b && strcmp(a, b) == 0);
+}
+
+/* The one reader of integer settings (m is CONFIG_TYPE_INT or CONFIG_TYPE_INT64). */
+static void int_value(ctx *c, const config_setting_t *m, intval *out)
+{
+    long long raw = config_setting_get_int64(m);
+    const char *file = config_setting_source_file(m);
+    unsigned line = config_setting_source_line(m);
+    lit *hit = NULL;
+    for (size_t i = 0; c->lits && i < c->lits->n; i++) {
+        lit *e = &c->lits->v[i];
+        if (e->line == line && e->read_as == raw && same_file(e->file, file) &&
+            (!hit || (hit->used && !e->used)))
+            hit = e;
+    }
+    if (hit) {
+        hit->used = 1;
+        out->v = hit->v, out->d = hit->d, out->beyond = hit->beyond;
+        memcpy(out->text, hit->text, sizeof out->text);
+        return;
+    }
+    out->v = raw, out->d = (double)raw, out->beyond = 0;
+    snprintf(out->text, sizeof out->text, "%lld", raw);
+}
+
+/* After a successful parse: a recorded literal that no setting read (or one past LITS_MAX). */
+static int unread_literal(ctx *c)
+{
+    for (size_t i = 0; c->lits && i <= c->lits->n; i++) {
+        const lit *e = i < c->lits->n ? &c->lits->v[i] : &c->lits->overflow;
+        if (e->used || (i == c->lits->n && !c->lits->has_overflow))
+            continue;
+        if (c->err && c->errlen)
+            snprintf(c->err, c->errlen,
+                     "%s:%u: integer %s is out of range (libconfig keeps it as %lld; integers "
+                     "without an L suffix must fit in 32 bits)",
+                     e->file ? e->file : c->path, e->own_line, e->text, e->read_as);
+        return -1;
+    }
+    return 0;
+}
+
 /* A number (integer or float) inside r. */
 static int num_of(ctx *c, const config_setting_t *m, const char *what, range r, double *out)
 {
     if (!is_number(m))
         return fail(c, m, "%s: expected a number", what);
-    double v = config_setting_type(m) == CONFIG_TYPE_FLOAT ? config_setting_get_float(m)
-                                                           : (double)config_setting_get_int64(m);
-    if (!isfinite(v))
-        return fail(c, m, "%s is not finite", what);
-    if (!in_range(v, r))
-        return range_fail(c, m, what, v, r);
+    double v;
+    if (is_integer(m)) {
+        intval iv;
+        int_value(c, m, &iv);
+        v = iv.d;
+        if (iv.beyond || !in_range(v, r))
+            return fail(c, m, "%s = %s is out of range %c%g, %g%c", what, iv.text,
+                        r.lo_open ? '(' : '[', r.lo, r.hi, r.hi_open ? ')' : ']');
+    } else {
+        v = config_setting_get_float(m);
+        if (!isfinite(v))
+            return fail(c, m, "%s is not finite", what);
+        if (!in_range(v, r))
+            return range_fail(c, m, what, v, r);
+    }
     *out = v;
     return 0;
 }
@@ -234,10 +612,11 @@ static int int_of(ctx *c, const config_setting_t *m, const char *what, long long
             return fail(c, m, "%s: expected an integer, not %g", what, config_setting_get_float(m));
         return fail(c, m, "%s: expected an integer", what);
     }
-    long long v = config_setting_get_int64(m);
-    if (v < lo || v > hi)
-        return fail(c, m, "%s = %lld is out of range [%lld, %lld]", what, v, lo, hi);
-    *out = (uint32_t)v;
+    intval iv;
+    int_value(c, m, &iv);
+    if (iv.beyond || iv.v < lo || iv.v > hi)
+        return fail(c, m, "%s = %s is out of range [%lld, %lld]", what, iv.text, lo, hi);
+    *out = (uint32_t)iv.v; /* lo..hi is inside uint32_t's range */
     return 0;
 }
 
@@ -422,8 +801,13 @@ static int resolve_path(ctx *c, const config_setting_t *m, const char *rel, char
         k = snprintf(out, SC_PATH_MAX, "%s/%s", c->s->dir, rel);
     if (k < 0 || k >= SC_PATH_MAX)
         return fail(c, m, "path too long");
-    if (access(out, R_OK) != 0)
+    /* what the mesh loader will refuse, said here: `plan` never loads the mesh */
+    struct stat st;
+    if (access(out, R_OK) != 0 || stat(out, &st) != 0)
         return fail(c, m, "cannot read OBJ file '%s': %s", out, strerror(errno));
+    if (!S_ISREG(st.st_mode))
+        return fail(c, m, "cannot read OBJ file '%s': %s", out,
+                    S_ISDIR(st.st_mode) ? strerror(EISDIR) : "not a regular file");
     return 0;
 }
 
@@ -1310,6 +1694,62 @@ static int parse_root(ctx *c, const config_setting_t *root)
     return 0;
 }
 
+/* The whole file at path (a regular file, a FIFO, a device...) in a malloc'd buffer with a NUL
+ * after its *len bytes. 0, or an errno value: open's (ENOENT, EACCES, ENOTDIR, ELOOP...),
+ * EISDIR for a directory, read's, EFBIG above SC_SCENE_FILE_MAX bytes, ENOMEM. */
+static int read_whole(const char *path, char **buf, size_t *len)
+{
+    *buf = NULL, *len = 0;
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return errno;
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
+        close(fd);
+        return e;
+    }
+    if (S_ISDIR(st.st_mode)) {
+        close(fd);
+        return EISDIR;
+    }
+    if (S_ISREG(st.st_mode) && st.st_size > (off_t)SC_SCENE_FILE_MAX) {
+        close(fd);
+        return EFBIG;
+    }
+    size_t cap = S_ISREG(st.st_mode) ? (size_t)st.st_size + 1 : 4096, n = 0;
+    char *b = malloc(cap);
+    int e = b ? 0 : ENOMEM;
+    while (!e) {
+        if (n + 1 >= cap) {
+            size_t nc = cap * 2;
+            char *nb = realloc(b, nc);
+            if (!nb) {
+                e = ENOMEM;
+                break;
+            }
+            b = nb, cap = nc;
+        }
+        ssize_t k = read(fd, b + n, cap - 1 - n);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k < 0)
+            e = errno;
+        else if (k == 0)
+            break;
+        else if ((n += (size_t)k) > SC_SCENE_FILE_MAX)
+            e = EFBIG;
+    }
+    close(fd);
+    if (e) {
+        free(b);
+        return e;
+    }
+    b[n] = 0;
+    *buf = b, *len = n;
+    return 0;
+}
+
 static void set_err(char *err, size_t errlen, const char *fmt, ...)
 {
     if (!err || !errlen)
@@ -1356,32 +1796,68 @@ int sc_scene_load(const char *path, sc_scene *out, char *err, size_t errlen)
     memcpy(s->name, base, bl);
     s->name[bl] = 0;
 
+    /* the text is read here (libconfig 1.5 says neither why a file cannot be read nor, for a
+     * directory, that it cannot), scanned for the integer literals libconfig does not keep,
+     * and parsed from memory */
+    char *text = NULL;
+    size_t len = 0;
+    int e = read_whole(path, &text, &len);
+    if (e) {
+        if (e == EFBIG)
+            set_err(err, errlen, "%s:0: cannot read scene file: larger than the limit of %u bytes",
+                    path, (unsigned)SC_SCENE_FILE_MAX);
+        else
+            set_err(err, errlen, "%s:0: cannot read scene file: %s", path, strerror(e));
+        free(s);
+        return -1;
+    }
+    lits L;
+    memset(&L, 0, sizeof L);
+    scan_literals(&L, NULL, text, len, s->dir, 0);
+    FILE *mem = len ? fmemopen(text, len, "r") : NULL;
+    if (L.nomem || (len && !mem)) {
+        set_err(err, errlen, "%s:0: out of memory", path);
+        if (mem)
+            fclose(mem);
+        lits_free(&L);
+        free(text);
+        free(s);
+        return -1;
+    }
     config_t cf;
     config_init(&cf);
     config_set_include_dir(&cf, s->dir);
     errno = 0;
-    if (!config_read_file(&cf, path)) {
-        int e = errno;
+    int read_ok = mem ? config_read(&cf, mem) : config_read_string(&cf, "");
+    e = errno;
+    if (mem)
+        fclose(mem);
+    free(text);
+    if (!read_ok) {
         if (config_error_type(&cf) == CONFIG_ERR_FILE_IO) {
             set_err(err, errlen, "%s:0: cannot read scene file%s%s", path, e ? ": " : "",
                     e ? strerror(e) : "");
         } else {
-            const char *text = config_error_text(&cf);
+            const char *etext = config_error_text(&cf);
             const char *hint = "";
-            if (text && strstr(text, "mismatched element type"))
+            if (etext && strstr(etext, "mismatched element type"))
                 hint = " (numbers in one array must all be integers or all floats: write 1.0, "
                        "not 1)";
             set_err(err, errlen, "%s:%d: %s%s",
                     config_error_file(&cf) ? config_error_file(&cf) : path, config_error_line(&cf),
-                    text ? text : "parse error", hint);
+                    etext ? etext : "parse error", hint);
         }
         config_destroy(&cf);
+        lits_free(&L);
         free(s);
         return -1;
     }
-    ctx c = {path, err, errlen, s};
+    ctx c = {path, err, errlen, s, &L};
     int rc = parse_root(&c, config_root_setting(&cf));
+    if (rc == 0)
+        rc = unread_literal(&c);
     config_destroy(&cf);
+    lits_free(&L);
     if (rc) {
         free_arrays(s);
         free(s);

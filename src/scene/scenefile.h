@@ -41,6 +41,9 @@ extern "C" {
 #define SC_TEXT_MAX 512         /* scene description */
 #define SC_PATH_MAX 1024        /* file paths */
 
+/* Bytes of a scene file (its @include files, which libconfig reads itself, apart). */
+#define SC_SCENE_FILE_MAX (16u << 20)
+
 /* --- meshes ------------------------------------------------------------------------------- */
 
 typedef enum sc_mesh_kind {

@@ -4,6 +4,7 @@
  * fixture in tests/scene/bad/ fails with exactly "<path>:<line>: ..." as its first line
  * ("# expect: LINE: REASON") says. */
 #include <dirent.h>
+#include <errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -11,6 +12,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -618,6 +621,163 @@ static void test_missing_file(void **state)
     assert_int_equal(strlen(tiny), sizeof tiny - 1);
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* Integer settings are read as written: libconfig 1.5 narrows literals without an L suffix to
+ * 32 bits in its scanner (the fixtures in bad/ have the wrapped values in one file each); here
+ * the cases that load, and one in an @include file. */
+
+static char tmpdir[256];
+
+static void make_tmpdir(void)
+{
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/test_scenefile.XXXXXX");
+    assert_non_null(mkdtemp(tmpdir));
+    assert_int_equal(chmod(tmpdir, 0755), 0); /* searchable by the unprivileged child below */
+}
+
+static void write_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(fputs(text, f) >= 0, 1);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* A small valid scene with camera settings cam spliced in. */
+static void scene_with_camera(const char *path, const char *cam)
+{
+    char text[2048];
+    snprintf(text, sizeof text,
+             "name = \"n\";\n"
+             "camera = {\n%s\n  orbit = { target = [0.0, 0.0, 0.0]; radius = 5.0; };\n};\n"
+             "meshes = ( { name = \"m\"; kind = \"sphere\"; segments = 8; rings = 4; } );\n"
+             "objects = ( { name = \"a\"; mesh = \"m\"; api = \"d3d\"; d3d = { tci = "
+             "\"spheremap\"; }; } );\n",
+             cam);
+    write_file(path, text);
+}
+
+static void test_integers_as_written(void **state)
+{
+    (void)state;
+    make_tmpdir();
+    char path[512], inc[512], err[1024];
+    snprintf(path, sizeof path, "%s/s.scene", tmpdir);
+    /* in range as written, in any spelling libconfig keeps; big numbers in comments and strings
+     * are no literals */
+    static const char *const ok60[] = {
+        "  frames = 60L;",
+        "  frames = 60LL;",
+        "  frames = 0x3C;",
+        "  frames = 60; # 4000000000 in a comment",
+        "  /* 4294967356 */ frames = // 4294967356\n 60;",
+        "  frames = 60; fov_y = 45; near = 1; far = 1000000;",
+    };
+    for (size_t i = 0; i < sizeof ok60 / sizeof ok60[0]; i++) {
+        scene_with_camera(path, ok60[i]);
+        sc_scene s;
+        int rc = sc_scene_load(path, &s, err, sizeof err);
+        if (rc != 0)
+            fail_msg("'%s': %s", ok60[i], err);
+        assert_int_equal(s.camera.frames, 60);
+        sc_scene_free(&s);
+    }
+    /* a string holding a big number is no literal either */
+    write_file(path, "name = \"n\"; description = \"4000000000\";\n"
+                     "camera = { frames = 60; orbit = { radius = 5.0; }; };\n"
+                     "meshes = ( { name = \"m\"; kind = \"sphere\"; } );\n"
+                     "objects = ( { name = \"a\"; mesh = \"m\"; api = \"gl\"; } );\n");
+    sc_scene s;
+    assert_int_equal(sc_scene_load(path, &s, err, sizeof err), 0);
+    assert_string_equal(s.description, "4000000000");
+    sc_scene_free(&s);
+
+    /* each wrapped literal as written, the negative one and one beyond 64 bits included */
+    static const struct {
+        const char *cam;
+        unsigned line;
+        const char *reason;
+    } bad[] = {
+        {"  frames = -4294967236;", 3, "frames = -4294967236 is out of range [1, 100000]"},
+        {"  frames = +4294967356;", 3, "frames = +4294967356 is out of range [1, 100000]"},
+        {"  frames = 0xFFFFFFFF;", 3, "frames = 0xFFFFFFFF is out of range [1, 100000]"},
+        {"  frames = 0x800000000000003CL;", 3,
+         "frames = 0x800000000000003CL is out of range [1, 100000]"},
+        {"  frames = 123456789012345678901234567890;", 3,
+         "frames = 123456789012345678901234567890 is out of range [1, 100000]"},
+        {"  frames = 60; near = 4294967297;", 3, "near = 4294967297 is out of range (0, 1e+06]"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        scene_with_camera(path, bad[i].cam);
+        expect_failure(path, bad[i].line, bad[i].reason);
+    }
+
+    /* in an @include file (named as written in the directive, its own line numbers) */
+    snprintf(inc, sizeof inc, "%s/cam.cfg", tmpdir);
+    write_file(inc, "# camera\ncamera = { frames = 60; orbit = { radius =\n  4294967301; }; };\n");
+    write_file(path, "name = \"n\";\n@include \"cam.cfg\"\n"
+                     "meshes = ( { name = \"m\"; kind = \"sphere\"; } );\n"
+                     "objects = ( { name = \"a\"; mesh = \"m\"; api = \"gl\"; } );\n");
+    assert_int_equal(sc_scene_load(path, &s, err, sizeof err), -1);
+    assert_string_equal(err, "cam.cfg:2: radius = 4294967301 is out of range (0, 1e+06]");
+    assert_int_equal(unlink(inc), 0);
+    assert_int_equal(unlink(path), 0);
+    assert_int_equal(rmdir(tmpdir), 0);
+}
+
+/* A scene path that cannot be read: "PATH:0: cannot read scene file: " and errno's text. */
+static void expect_unreadable(const char *path, int e)
+{
+    char want[1200];
+    snprintf(want, sizeof want, "%s:0: cannot read scene file: %s", path, strerror(e));
+    sc_scene s;
+    char err[1200];
+    assert_int_equal(sc_scene_load(path, &s, err, sizeof err), -1);
+    if (strcmp(err, want) != 0)
+        fail_msg("got \"%s\", want \"%s\"", err, want);
+    assert_true(all_zero(&s, sizeof s));
+}
+
+static void test_unreadable_paths(void **state)
+{
+    (void)state;
+    make_tmpdir();
+    char path[512];
+    snprintf(path, sizeof path, "%s/none.scene", tmpdir);
+    expect_unreadable(path, ENOENT);
+    expect_unreadable(tmpdir, EISDIR);
+    snprintf(path, sizeof path, "%s/", tmpdir);
+    expect_unreadable(path, EISDIR);
+    char file[512];
+    snprintf(file, sizeof file, "%s/f.scene", tmpdir);
+    write_file(file, "name = \"x\";\n");
+    snprintf(path, sizeof path, "%s/f.scene/x.scene", tmpdir);
+    expect_unreadable(path, ENOTDIR);
+    /* no read permission: as root (which reads anything) in a child that drops to nobody */
+    assert_int_equal(chmod(file, 0), 0);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0))
+            _exit(3);
+        char want[1200], err[1200];
+        snprintf(want, sizeof want, "%s:0: cannot read scene file: %s", file, strerror(EACCES));
+        sc_scene s;
+        int rc = sc_scene_load(file, &s, err, sizeof err);
+        if (rc != -1 || strcmp(err, want) != 0) {
+            fprintf(stderr, "got %d \"%s\", want \"%s\"\n", rc, err, want);
+            _exit(1);
+        }
+        _exit(0);
+    }
+    int st = 0;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    assert_true(WIFEXITED(st));
+    assert_int_equal(WEXITSTATUS(st), 0);
+    assert_int_equal(unlink(file), 0);
+    assert_int_equal(rmdir(tmpdir), 0);
+}
+
 static void test_free_zeroed(void **state)
 {
     (void)state;
@@ -722,7 +882,8 @@ int main(void)
         cmocka_unit_test(test_rotate_group_then_spin),        cmocka_unit_test(test_bones),
         cmocka_unit_test(test_bad_fixtures), cmocka_unit_test(test_missing_file),
         cmocka_unit_test(test_free_zeroed),  cmocka_unit_test(test_defaults_and_names),
-        cmocka_unit_test(test_doc_example),
+        cmocka_unit_test(test_doc_example),  cmocka_unit_test(test_integers_as_written),
+        cmocka_unit_test(test_unreadable_paths),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
