@@ -438,8 +438,16 @@ typedef struct tg_plan tg_plan;
  * api, tci, ttff, blend, GL mode, policy or tier), TG_ERR_STATE (COUNT1|PROJECTED, PROJECTED
  * without a count, GL SPHERE_MAP on R or Q, NORMAL/REFLECTION_MAP on Q, an SDK mapping with
  * blending or a texture transform), TG_ERR_MATRIX (a non-finite matrix or plane), TG_ERR_NOMEM.
- * On error *plan is set to NULL. */
+ * On error *plan is set to NULL. tg_state_check says which field is at fault. */
 TG_API tg_status tg_plan_create(const tg_state *st, tg_plan **plan);
+/* Runs tg_plan_create's checks of `st` (the same code) without making a plan: returns the status
+ * tg_plan_create would return for it (TG_OK, TG_ERR_NULL for a NULL st, TG_ERR_ENUM,
+ * TG_ERR_STATE or TG_ERR_MATRIX; never TG_ERR_NOMEM) and writes into why one line naming the
+ * field at fault and its value, e.g. "ttff: PROJECTED needs COUNT2..COUNT4, got
+ * COUNT1|PROJECTED", "gl_texgen[2] (R): SPHERE_MAP is only valid for S and T", "world[1]:
+ * element 5 (_22) is NaN"; "" for TG_OK. why may be NULL; otherwise at most len bytes are
+ * written, NUL-terminated (truncated if need be). Thread-safe; reads st only. */
+TG_API tg_status tg_state_check(const tg_state *st, char *why, size_t len);
 /* The same state as one general pipeline: every stage of the fixed-function pipeline computed,
  * nothing omitted and nothing fused (position and normal transforms, eye and reflection
  * vectors whatever the mode reads, the texture matrix even where it is the identity). The

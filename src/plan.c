@@ -1,8 +1,10 @@
 /* plan.c - state defaults, validation, and compilation of a tg_state into a tg_plan. */
 #include <float.h>
 #include <math.h>
-#include <stdlib.h>
+#include <stdarg.h>
 #include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "internal.h"
@@ -112,15 +114,227 @@ void tg_article_texture_matrix(const float local_to_eye[16], float bias42, float
     memcpy(out, t, sizeof t);
 }
 
-static int policies_valid(const tg_state *st)
+/* ---- validation: the one place a tg_state is checked (tg_plan_create, tg_state_check) ---- */
+
+/* Writes the reason into why (when there is room) and returns s. */
+#if defined(__GNUC__)
+static tg_status reject(tg_status s, char *why, size_t len, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+#endif
+static tg_status reject(tg_status s, char *why, size_t len, const char *fmt, ...)
 {
-    return (unsigned)st->spheremap <= TG_SPHEREMAP_GL_VERBATIM &&
-           (unsigned)st->nonlocal <= TG_NONLOCAL_AS_LOCAL &&
-           (unsigned)st->count1 <= TG_COUNT1_TRANSFORM &&
-           (unsigned)st->blend_normal <= TG_BLEND_NORMAL_PLAIN_3X3 &&
-           (unsigned)st->singular <= TG_SINGULAR_IDENTITY &&
-           (unsigned)st->position <= TG_POSITION_DIVIDE_W &&
-           (unsigned)st->projected <= TG_PROJECTED_KEEP && (unsigned)st->tier <= TG_TIER_APPROX;
+    if (why && len) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(why, len, fmt, ap);
+        va_end(ap);
+    }
+    return s;
+}
+
+/* The index of the first element of m[0..n) that is NaN or infinite, or -1. */
+static int first_nonfinite(const float *m, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(m[i]))
+            return i;
+    return -1;
+}
+
+static const char *nonfinite_name(float v)
+{
+    return isnan(v) ? "NaN" : v > 0.0f ? "+Inf" : "-Inf";
+}
+
+/* A D3D matrix (row vectors, _11.._44): TG_OK, or TG_ERR_MATRIX naming the element. */
+static tg_status check_d3d_matrix(const char *name, const float m[16], char *why, size_t len)
+{
+    int e = first_nonfinite(m, 16);
+    if (e < 0)
+        return TG_OK;
+    return reject(TG_ERR_MATRIX, why, len, "%s: element %d (_%d%d) is %s", name, e, e / 4 + 1,
+                  e % 4 + 1, nonfinite_name(m[e]));
+}
+
+/* A GL matrix or plane (n elements, glLoadMatrixf order): TG_OK, or TG_ERR_MATRIX. */
+static tg_status check_gl_floats(const char *name, const float *m, int n, char *why, size_t len)
+{
+    int e = first_nonfinite(m, n);
+    if (e < 0)
+        return TG_OK;
+    return reject(TG_ERR_MATRIX, why, len, "%s: element %d is %s", name, e, nonfinite_name(m[e]));
+}
+
+/* The D3DTTFF flags as text: "COUNT2|PROJECTED", "PROJECTED", "DISABLE", or hex. */
+static const char *ttff_text(uint32_t ttff, char *buf, size_t n)
+{
+    static const char *const counts[] = {"DISABLE", "COUNT1", "COUNT2", "COUNT3", "COUNT4"};
+    uint32_t count = ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+    if (count > TG_TTFF_COUNT4)
+        snprintf(buf, n, "0x%x", (unsigned)ttff);
+    else if (!(ttff & TG_TTFF_PROJECTED))
+        snprintf(buf, n, "%s", counts[count]);
+    else if (count == TG_TTFF_DISABLE)
+        snprintf(buf, n, "PROJECTED");
+    else
+        snprintf(buf, n, "%s|PROJECTED", counts[count]);
+    return buf;
+}
+
+static const char *tci_text(uint32_t tci)
+{
+    return tci == TG_TCI_SDK_SPHEREMAP ? "SDK_SPHEREMAP" : "LEGACY_SDK_SPHEREMAP";
+}
+
+static const char *gl_mode_text(uint32_t m)
+{
+    switch (m) {
+    case TG_GL_SPHERE_MAP:
+        return "SPHERE_MAP";
+    case TG_GL_NORMAL_MAP:
+        return "NORMAL_MAP";
+    default:
+        return "REFLECTION_MAP";
+    }
+}
+
+/* The camera matrices of a D3D state: World_0 * View, and World_1..3 * View with blending; the
+ * SDK mappings read World_0 * View only. */
+static uint32_t d3d_matrix_count(const tg_state *st)
+{
+    int sdk = st->tci == TG_TCI_SDK_SPHEREMAP || st->tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+    return sdk ? 1 : st->vertex_blend + 1;
+}
+
+static int gl_mode_valid(uint32_t m)
+{
+    switch (m) {
+    case TG_GL_NONE:
+    case TG_GL_EYE_LINEAR:
+    case TG_GL_OBJECT_LINEAR:
+    case TG_GL_SPHERE_MAP:
+    case TG_GL_NORMAL_MAP:
+    case TG_GL_REFLECTION_MAP:
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+/* Every check of a state, in the order tg_plan_create runs them: the status it returns for st,
+ * with a one-line reason naming the field in why (len bytes; may be NULL). The D3D world-view
+ * products are computed here (an overflowing product is TG_ERR_MATRIX) into wv[0 ..
+ * d3d_matrix_count). */
+static tg_status check_state(const tg_state *st, float wv[4][16], char *why, size_t len)
+{
+    if (why && len)
+        why[0] = '\0';
+    if (!st)
+        return reject(TG_ERR_NULL, why, len, "the state is NULL");
+    if ((unsigned)st->api > TG_API_GL)
+        return reject(TG_ERR_ENUM, why, len, "api: %u is neither TG_API_D3D (0) nor TG_API_GL (1)",
+                      (unsigned)st->api);
+    const struct {
+        const char *name;
+        unsigned value, last;
+    } enums[] = {
+        {"spheremap", (unsigned)st->spheremap, TG_SPHEREMAP_GL_VERBATIM},
+        {"nonlocal", (unsigned)st->nonlocal, TG_NONLOCAL_AS_LOCAL},
+        {"count1", (unsigned)st->count1, TG_COUNT1_TRANSFORM},
+        {"blend_normal", (unsigned)st->blend_normal, TG_BLEND_NORMAL_PLAIN_3X3},
+        {"singular", (unsigned)st->singular, TG_SINGULAR_IDENTITY},
+        {"position", (unsigned)st->position, TG_POSITION_DIVIDE_W},
+        {"projected", (unsigned)st->projected, TG_PROJECTED_KEEP},
+        {"tier", (unsigned)st->tier, TG_TIER_APPROX},
+    };
+    for (size_t k = 0; k < sizeof enums / sizeof enums[0]; k++)
+        if (enums[k].value > enums[k].last)
+            return reject(TG_ERR_ENUM, why, len, "%s: %u is not a valid value (0..%u)",
+                          enums[k].name, enums[k].value, enums[k].last);
+    tg_status s;
+    if (st->api == TG_API_D3D) {
+        uint32_t tci = st->tci;
+        char tt[32];
+        if (tci != TG_TCI_PASSTHRU && tci != TG_TCI_CAMERASPACENORMAL &&
+            tci != TG_TCI_CAMERASPACEPOSITION && tci != TG_TCI_CAMERASPACEREFLECTIONVECTOR &&
+            tci != TG_TCI_SPHEREMAP && tci != TG_TCI_SDK_SPHEREMAP &&
+            tci != TG_TCI_LEGACY_SDK_SPHEREMAP)
+            return reject(TG_ERR_ENUM, why, len,
+                          "tci: 0x%x is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. 0x40000) or an "
+                          "SDK mapping (0x7f010000, 0x7f020000)",
+                          (unsigned)tci);
+        uint32_t count = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+        if (count > TG_TTFF_COUNT4)
+            return reject(TG_ERR_ENUM, why, len,
+                          "ttff: 0x%x is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED",
+                          (unsigned)st->ttff);
+        if (st->vertex_blend > TG_VBLEND_3WEIGHTS)
+            return reject(TG_ERR_ENUM, why, len,
+                          "vertex_blend: %u is not DISABLE or 1..3 WEIGHTS (0..3)",
+                          (unsigned)st->vertex_blend);
+        if ((st->ttff & TG_TTFF_PROJECTED) && count <= TG_TTFF_COUNT1)
+            return reject(TG_ERR_STATE, why, len, "ttff: PROJECTED needs COUNT2..COUNT4, got %s",
+                          ttff_text(st->ttff, tt, sizeof tt));
+        int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+        if (sdk && st->vertex_blend != TG_VBLEND_DISABLE)
+            return reject(TG_ERR_STATE, why, len,
+                          "vertex_blend: tci %s takes no vertex blending, got %u weight%s",
+                          tci_text(tci), (unsigned)st->vertex_blend,
+                          st->vertex_blend > 1 ? "s" : "");
+        if (sdk && st->ttff != TG_TTFF_DISABLE)
+            return reject(TG_ERR_STATE, why, len,
+                          "ttff: tci %s takes no texture transform (DISABLE), got %s",
+                          tci_text(tci), ttff_text(st->ttff, tt, sizeof tt));
+        static const char *const worlds[4] = {"world[0]", "world[1]", "world[2]", "world[3]"};
+        for (int i = 0; i < 4; i++)
+            if ((s = check_d3d_matrix(worlds[i], st->world[i], why, len)) != TG_OK)
+                return s;
+        if ((s = check_d3d_matrix("view", st->view, why, len)) != TG_OK ||
+            (s = check_d3d_matrix("texture", st->texture, why, len)) != TG_OK)
+            return s;
+        for (uint32_t i = 0; i < d3d_matrix_count(st); i++)
+            if (!tg_mat_mul(st->world[i], st->view, wv[i]))
+                return reject(TG_ERR_MATRIX, why, len,
+                              "world[%u] * view: the product overflows float", (unsigned)i);
+        return TG_OK;
+    }
+
+    static const char *const coord_names[4] = {"gl_texgen[0] (S)", "gl_texgen[1] (T)",
+                                               "gl_texgen[2] (R)", "gl_texgen[3] (Q)"};
+    for (int c = 0; c < 4; c++)
+        if (!gl_mode_valid(st->gl_texgen[c]))
+            return reject(TG_ERR_ENUM, why, len,
+                          "%s: 0x%x is not a GL texgen mode (0 none, 0x2400..0x2402, 0x8511, "
+                          "0x8512)",
+                          coord_names[c], (unsigned)st->gl_texgen[c]);
+    for (int c = 0; c < 4; c++) {
+        uint32_t m = st->gl_texgen[c];
+        if (m == TG_GL_SPHERE_MAP && c >= 2)
+            return reject(TG_ERR_STATE, why, len, "%s: SPHERE_MAP is only valid for S and T",
+                          coord_names[c]);
+        if ((m == TG_GL_NORMAL_MAP || m == TG_GL_REFLECTION_MAP) && c == 3)
+            return reject(TG_ERR_STATE, why, len, "%s: %s is only valid for S, T and R",
+                          coord_names[c], gl_mode_text(m));
+    }
+    static const char *const planes[2][4] = {
+        {"eye_plane[0] (S)", "eye_plane[1] (T)", "eye_plane[2] (R)", "eye_plane[3] (Q)"},
+        {"object_plane[0] (S)", "object_plane[1] (T)", "object_plane[2] (R)",
+         "object_plane[3] (Q)"}};
+    if ((s = check_gl_floats("modelview", st->modelview, 16, why, len)) != TG_OK ||
+        (s = check_gl_floats("texture", st->texture, 16, why, len)) != TG_OK)
+        return s;
+    for (int k = 0; k < 2; k++)
+        for (int c = 0; c < 4; c++)
+            if ((s = check_gl_floats(planes[k][c], k ? st->object_plane[c] : st->eye_plane[c], 4,
+                                     why, len)) != TG_OK)
+                return s;
+    return TG_OK;
+}
+
+tg_status tg_state_check(const tg_state *st, char *why, size_t len)
+{
+    float wv[4][16];
+    return check_state(st, wv, why, len);
 }
 
 static void add(tg_plan *p, tg_stage s)
@@ -174,34 +388,14 @@ static float rescale_factor(const float nm[9], int inverse)
 
 static tg_status compile_d3d(const tg_state *st, tg_plan *p)
 {
+    /* check_state has validated st and put the world-view products into p->wv */
     uint32_t tci = st->tci;
-    if (tci != TG_TCI_PASSTHRU && tci != TG_TCI_CAMERASPACENORMAL &&
-        tci != TG_TCI_CAMERASPACEPOSITION && tci != TG_TCI_CAMERASPACEREFLECTIONVECTOR &&
-        tci != TG_TCI_SPHEREMAP && tci != TG_TCI_SDK_SPHEREMAP &&
-        tci != TG_TCI_LEGACY_SDK_SPHEREMAP)
-        return TG_ERR_ENUM;
     uint32_t count = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
     int projected = (st->ttff & TG_TTFF_PROJECTED) != 0;
-    if (count > TG_TTFF_COUNT4)
-        return TG_ERR_ENUM;
-    if (st->vertex_blend > TG_VBLEND_3WEIGHTS)
-        return TG_ERR_ENUM;
-    if (projected && count <= TG_TTFF_COUNT1)
-        return TG_ERR_STATE;
     int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
-    if (sdk && (st->vertex_blend != TG_VBLEND_DISABLE || st->ttff != TG_TTFF_DISABLE))
-        return TG_ERR_STATE;
-    for (int i = 0; i < 4; i++)
-        if (!tg_mat_finite(st->world[i], 16))
-            return TG_ERR_MATRIX;
-    if (!tg_mat_finite(st->view, 16) || !tg_mat_finite(st->texture, 16))
-        return TG_ERR_MATRIX;
 
     p->nweights = st->vertex_blend;
-    p->nmat = sdk ? 1 : st->vertex_blend + 1;
-    for (uint32_t i = 0; i < p->nmat; i++)
-        if (!tg_mat_mul(st->world[i], st->view, p->wv[i]))
-            return TG_ERR_MATRIX;
+    p->nmat = d3d_matrix_count(st);
 
     if (sdk) {
         omit(p, "transform-position, transform-normal, eye-vector, reflect, texture-matrix",
@@ -323,35 +517,13 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     return TG_OK;
 }
 
-static int gl_mode_valid(uint32_t m, int coord)
-{
-    switch (m) {
-    case TG_GL_NONE:
-    case TG_GL_EYE_LINEAR:
-    case TG_GL_OBJECT_LINEAR:
-    case TG_GL_SPHERE_MAP:
-    case TG_GL_NORMAL_MAP:
-    case TG_GL_REFLECTION_MAP:
-        (void)coord;
-        return 1;
-    default:
-        return 0;
-    }
-}
-
 static tg_status compile_gl(const tg_state *st, tg_plan *p)
 {
     int need_pos = 0, need_nrm = 0, need_refl = 0, need_obj = 0, sphere = 0, need_tex = 0;
     int need_r = 0; /* a coordinate reads R itself (REFLECTION_MAP) */
-    for (int c = 0; c < 4; c++)
-        if (!gl_mode_valid(st->gl_texgen[c], c))
-            return TG_ERR_ENUM;
+    /* check_state has validated st */
     for (int c = 0; c < 4; c++) {
         uint32_t m = st->gl_texgen[c];
-        if (m == TG_GL_SPHERE_MAP && c >= 2)
-            return TG_ERR_STATE;
-        if ((m == TG_GL_NORMAL_MAP || m == TG_GL_REFLECTION_MAP) && c == 3)
-            return TG_ERR_STATE;
         p->gl_mode[c] = m;
         switch (m) {
         case TG_GL_NONE:
@@ -387,9 +559,6 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
         omit(p, "eye-vector, reflect", "no coordinate reads the reflection vector");
     if (p->general)
         need_pos = need_nrm = need_refl = 1;
-    if (!tg_mat_finite(st->modelview, 16) || !tg_mat_finite(st->texture, 16) ||
-        !tg_mat_finite(&st->eye_plane[0][0], 16) || !tg_mat_finite(&st->object_plane[0][0], 16))
-        return TG_ERR_MATRIX;
 
     p->nmat = 1;
     memcpy(p->wv[0], st->modelview, sizeof p->wv[0]);
@@ -605,19 +774,20 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     if (!plan)
         return TG_ERR_NULL;
     *plan = NULL;
-    if (!st)
-        return TG_ERR_NULL;
-    if ((unsigned)st->api > TG_API_GL || !policies_valid(st))
-        return TG_ERR_ENUM;
+    float wv[4][16] = {{0.0f}};
+    tg_status s = check_state(st, wv, NULL, 0);
+    if (s != TG_OK)
+        return s;
     tg_plan *p = calloc(1, sizeof *p);
     if (!p)
         return TG_ERR_NOMEM;
+    memcpy(p->wv, wv, sizeof wv);
     p->api = st->api;
     p->tier = st->tier;
     p->forced_isa = -1;
     p->min_count = 1;
     p->general = general;
-    tg_status s = st->api == TG_API_D3D ? compile_d3d(st, p) : compile_gl(st, p);
+    s = st->api == TG_API_D3D ? compile_d3d(st, p) : compile_gl(st, p);
     if (s != TG_OK) {
         free(p);
         return s;

@@ -154,6 +154,16 @@ static void expect_plan_error_at(const tg_state *st, tg_status want, const char 
         fail();
     }
 
+    /* tg_state_check runs the same checks: the same status, and one line of reason */
+    char why[256];
+    memset(why, 'x', sizeof why);
+    s = tg_state_check(st, why, sizeof why);
+    if (s != want || !memchr(why, '\0', sizeof why) || strlen(why) < 8 || strchr(why, '\n')) {
+        print_error("line %d (%s): tg_state_check returned %d, want %d; reason '%.*s'\n", line,
+                    what, (int)s, (int)want, (int)sizeof why, why);
+        fail();
+    }
+
     bufs b;
     bufs_init(&b);
     s = tg_eval_soa(st, &b.in, &b.o, NV);
@@ -1926,6 +1936,141 @@ static void test_aos_overlap_random(void **state)
 
 /* ---- tg_gl_eye_plane ------------------------------------------------------------------------ */
 
+/* tg_state_check: for each cause of TG_ERR_ENUM, _STATE and _MATRIX, the reason written out by
+ * hand (it names the field and its value), the status tg_plan_create returns, and TG_OK with ""
+ * for valid states. */
+static void test_state_check_reasons(void **state)
+{
+    (void)state;
+    enum { D3D, GL };
+    struct {
+        int api;
+        int field; /* which change below */
+        uint32_t value;
+        tg_status want;
+        const char *why;
+    } cases[] = {
+        {D3D, 0, 2, TG_ERR_ENUM, "api: 2 is neither TG_API_D3D (0) nor TG_API_GL (1)"},
+        {D3D, 1, 2, TG_ERR_ENUM, "spheremap: 2 is not a valid value (0..1)"},
+        {D3D, 2, 3, TG_ERR_ENUM, "nonlocal: 3 is not a valid value (0..2)"},
+        {D3D, 3, 2, TG_ERR_ENUM, "count1: 2 is not a valid value (0..1)"},
+        {D3D, 4, 2, TG_ERR_ENUM, "blend_normal: 2 is not a valid value (0..1)"},
+        {GL, 5, 7, TG_ERR_ENUM, "singular: 7 is not a valid value (0..1)"},
+        {D3D, 6, 2, TG_ERR_ENUM, "position: 2 is not a valid value (0..1)"},
+        {D3D, 7, 2, TG_ERR_ENUM, "projected: 2 is not a valid value (0..1)"},
+        {GL, 8, 3, TG_ERR_ENUM, "tier: 3 is not a valid value (0..2)"},
+        {D3D, 9, 0x50000, TG_ERR_ENUM,
+         "tci: 0x50000 is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. 0x40000) or an SDK mapping "
+         "(0x7f010000, 0x7f020000)"},
+        {D3D, 10, 0x205, TG_ERR_ENUM,
+         "ttff: 0x205 is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED"},
+        {D3D, 11, 4, TG_ERR_ENUM, "vertex_blend: 4 is not DISABLE or 1..3 WEIGHTS (0..3)"},
+        {D3D, 10, TG_TTFF_COUNT1 | TG_TTFF_PROJECTED, TG_ERR_STATE,
+         "ttff: PROJECTED needs COUNT2..COUNT4, got COUNT1|PROJECTED"},
+        {D3D, 10, TG_TTFF_PROJECTED, TG_ERR_STATE,
+         "ttff: PROJECTED needs COUNT2..COUNT4, got PROJECTED"},
+        {D3D, 12, 2, TG_ERR_STATE,
+         "vertex_blend: tci SDK_SPHEREMAP takes no vertex blending, got 2 weights"},
+        {D3D, 13, TG_TTFF_COUNT3 | TG_TTFF_PROJECTED, TG_ERR_STATE,
+         "ttff: tci LEGACY_SDK_SPHEREMAP takes no texture transform (DISABLE), got "
+         "COUNT3|PROJECTED"},
+        {GL, 14, 1, TG_ERR_ENUM,
+         "gl_texgen[1] (T): 0x2403 is not a GL texgen mode (0 none, 0x2400..0x2402, 0x8511, "
+         "0x8512)"},
+        {GL, 15, 2, TG_ERR_STATE, "gl_texgen[2] (R): SPHERE_MAP is only valid for S and T"},
+        {GL, 15, 3, TG_ERR_STATE, "gl_texgen[3] (Q): SPHERE_MAP is only valid for S and T"},
+        {GL, 16, TG_GL_NORMAL_MAP, TG_ERR_STATE,
+         "gl_texgen[3] (Q): NORMAL_MAP is only valid for S, T and R"},
+        {GL, 16, TG_GL_REFLECTION_MAP, TG_ERR_STATE,
+         "gl_texgen[3] (Q): REFLECTION_MAP is only valid for S, T and R"},
+        {D3D, 17, 0, TG_ERR_MATRIX, "world[2]: element 5 (_22) is NaN"},
+        {D3D, 18, 0, TG_ERR_MATRIX, "view: element 12 (_41) is +Inf"},
+        {D3D, 19, 0, TG_ERR_MATRIX, "texture: element 15 (_44) is -Inf"},
+        {D3D, 20, 0, TG_ERR_MATRIX, "world[1] * view: the product overflows float"},
+        {GL, 21, 0, TG_ERR_MATRIX, "modelview: element 3 is NaN"},
+        {GL, 22, 0, TG_ERR_MATRIX, "eye_plane[2] (R): element 1 is +Inf"},
+        {GL, 23, 0, TG_ERR_MATRIX, "object_plane[3] (Q): element 0 is NaN"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        tg_state st;
+        if (cases[k].api == GL)
+            tg_state_init_gl(&st);
+        else
+            tg_state_init_d3d(&st);
+        uint32_t v = cases[k].value;
+        switch (cases[k].field) {
+        case 0: st.api = (tg_api)v; break;
+        case 1: st.spheremap = (tg_spheremap_policy)v; break;
+        case 2: st.nonlocal = (tg_nonlocal_policy)v; break;
+        case 3: st.count1 = (tg_count1_policy)v; break;
+        case 4: st.blend_normal = (tg_blend_normal_policy)v; break;
+        case 5: st.singular = (tg_singular_policy)v; break;
+        case 6: st.position = (tg_position_policy)v; break;
+        case 7: st.projected = (tg_projected_policy)v; break;
+        case 8: st.tier = (tg_tier)v; break;
+        case 9: st.tci = v; break;
+        case 10: st.ttff = v; break;
+        case 11: st.vertex_blend = v; break;
+        case 12: st.tci = TG_TCI_SDK_SPHEREMAP, st.vertex_blend = v; break;
+        case 13: st.tci = TG_TCI_LEGACY_SDK_SPHEREMAP, st.ttff = v; break;
+        case 14: st.gl_texgen[v] = 0x2403u; break;
+        case 15: st.gl_texgen[v] = TG_GL_SPHERE_MAP; break;
+        case 16: st.gl_texgen[3] = v; break;
+        case 17: st.vertex_blend = 2, st.world[2][5] = NAN; break;
+        case 18: st.view[12] = INFINITY; break;
+        case 19: st.texture[15] = -INFINITY; break;
+        case 20: /* finite matrices whose product does not fit a float: 1e20 * 1e20 */
+            st.vertex_blend = 1;
+            st.world[1][0] = 1e20f, st.view[0] = 1e20f;
+            break;
+        case 21: st.modelview[3] = NAN; break;
+        case 22: st.eye_plane[2][1] = INFINITY; break;
+        default: st.object_plane[3][0] = NAN; break;
+        }
+        char why[256];
+        tg_status s = tg_state_check(&st, why, sizeof why);
+        tg_plan *p = NULL;
+        tg_status sp = tg_plan_create(&st, &p);
+        if (s != cases[k].want || sp != s || strcmp(why, cases[k].why) != 0) {
+            print_error("case %zu: tg_state_check %d (tg_plan_create %d), want %d;\n  reason "
+                        "'%s'\n  want   '%s'\n",
+                        k, (int)s, (int)sp, (int)cases[k].want, why, cases[k].why);
+            tg_plan_destroy(p);
+            fail();
+        }
+    }
+
+    /* valid states: TG_OK and an empty reason; NULL: TG_ERR_NULL */
+    tg_state st;
+    char why[64];
+    tg_state_init_d3d(&st);
+    st.vertex_blend = 3;
+    st.world[3][0] = 2.0f;
+    st.ttff = TG_TTFF_COUNT2 | TG_TTFF_PROJECTED;
+    memset(why, 'x', sizeof why);
+    assert_int_equal(tg_state_check(&st, why, sizeof why), TG_OK);
+    assert_string_equal(why, "");
+    tg_state_init_gl(&st);
+    st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
+    assert_int_equal(tg_state_check(&st, why, sizeof why), TG_OK);
+    assert_string_equal(why, "");
+    assert_int_equal(tg_state_check(&st, NULL, 0), TG_OK);
+    assert_int_equal(tg_state_check(NULL, why, sizeof why), TG_ERR_NULL);
+    assert_string_equal(why, "the state is NULL");
+
+    /* a short buffer holds the start of the reason, terminated; NULL or 0 bytes: status only */
+    tg_state_init_d3d(&st);
+    st.ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
+    memset(why, 'x', sizeof why);
+    assert_int_equal(tg_state_check(&st, why, 9), TG_ERR_STATE);
+    assert_string_equal(why, "ttff: PR");
+    assert_int_equal(why[9], 'x');
+    assert_int_equal(tg_state_check(&st, why, 0), TG_ERR_STATE);
+    assert_int_equal(why[0], 't');
+    assert_int_equal(tg_state_check(&st, NULL, 100), TG_ERR_STATE);
+}
+
 static void test_gl_eye_plane(void **state)
 {
     (void)state;
@@ -1999,6 +2144,7 @@ int main(void)
         cmocka_unit_test(test_plan_sdk_state),
         cmocka_unit_test(test_plan_nonfinite_matrices),
         cmocka_unit_test(test_plan_other_api_ignored),
+        cmocka_unit_test(test_state_check_reasons),
         cmocka_unit_test(test_soa_null),
         cmocka_unit_test(test_soa_missing_streams),
         cmocka_unit_test(test_soa_components),

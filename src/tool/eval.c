@@ -619,7 +619,12 @@ int tool_eval(int argc, char **argv)
     tg_plan *plan = NULL;
     tg_status s = tg_plan_create(&cfg.st, &plan);
     if (s != TG_OK) {
-        tool_error("invalid state: %s", tg_status_str(s));
+        /* the library's checks name the field at fault */
+        char why[256];
+        if (is_state_error(s) && tg_state_check(&cfg.st, why, sizeof why) == s && why[0])
+            tool_error("invalid state: %s", why);
+        else
+            tool_error("invalid state: %s", tg_status_str(s));
         return is_state_error(s) ? TOOL_EXIT_USAGE : TOOL_EXIT_FAIL;
     }
     if (cfg.isa_given && (rc = tool_plan_force_isa(plan, cfg.isa)) != 0) {
