@@ -1027,7 +1027,8 @@ grep -q 'write (tu, tv, 0, 1)' "$tmp/help" || fail "eval --help does not say the
 # Numbers: underflow is an error like overflow; subnormal values that round to a nonzero float
 # are that float; exact zeros are zeros. 1e-40 rounds to 71362 * 2^-149 = 9.9999461e-41 (%.9g),
 # 0x1.8p-150 to 2^-149 = 1.40129846e-45; 0x1p-150 is a tie between 0 and 2^-149 and rounds to
-# even, 0. (Compared as text: the numeric tolerance of eval_is would take 0 for them.)
+# even, 0. (Compared as text: the numeric tolerance of eval_is would take 0 for them. The
+# position transform's sums turn -0 into +0.)
 eval_fails "underflow to 0" '0 0 1e-46 0 0 1\n' \
     "^texgen: <stdin>:1: '1e-46' is too small for a float \(underflows to 0\) \(number 3\)$" --tci position
 eval_fails "negative underflow to 0" '0 -1e-50 0 0 0 1\n' "'-1e-50' is too small for a float" --tci position
@@ -1039,8 +1040,8 @@ checks=$((checks + 1))
 printf '0 0 1e-40 0 0 1\n0x1.8p-150 -0 0e5 0 0 1\n0.000e-99999 0x0p-9999 -0.0 0 0 1\n' |
     "$T" eval --tci position >"$tmp/got" 2>"$tmp/err" || fail "subnormals and zeros: $(cat "$tmp/err")"
 [ "$(cat "$tmp/got")" = "0 0 9.9999461e-41 1
-1.40129846e-45 -0 0 1
-0 0 -0 1" ] || fail "subnormals and zeros: got '$(tr '\n' '|' <"$tmp/got")'"
+1.40129846e-45 0 0 1
+0 0 0 1" ] || fail "subnormals and zeros: got '$(tr '\n' '|' <"$tmp/got")'"
 
 # --------------------------------------------------------------------------------------------
 # TEXGEN_ISA: any case is the ISA (the library's cap); an unknown value is ignored with one

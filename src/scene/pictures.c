@@ -6,9 +6,10 @@
  * perspective projection from the scene's fov_y, near and far. Texture coordinates are sampled
  * on the procedural sphere map (envmap.c) with OpenGL's t up; D3D's v runs down, so D3D objects
  * sample (u, 1 - v). Objects whose texture matrix places the map in a tile of an atlas sample an
- * atlas of tinted copies of the map, so each tile can be told apart. A diff panel draws the
- * first object's triangles grey where every vertex's (u, v) equals the second object's bit for
- * bit, and red where any differs. */
+ * atlas of tinted copies of the map, so each tile can be told apart (make_atlas). A diff panel
+ * draws the first object's triangles coloured by how far apart the two objects' texture
+ * coordinates are, in texels of the texture they sample (sc_heat_color), with a legend in a
+ * strip below the panels. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -97,9 +98,16 @@ static int object_tiles(const sc_object *o, uint32_t *cols, uint32_t *rows)
     return 0;
 }
 
-/* An atlas of cols x rows tinted copies of env (tile 0 at the bottom left, as the tile
- * operation's (u, v) places it with v up). */
-static int make_atlas(const sc_image *env, uint32_t cols, uint32_t rows, sc_image *atlas)
+/* An atlas of cols x rows copies of env, tile i (the tile operation's index: column i % cols,
+ * row i / cols) tinted by tint[i % 6]: white, red (1, 0.6, 0.6), green (0.6, 1, 0.6), blue
+ * (0.6, 0.6, 1), yellow (1, 1, 0.5), cyan (0.5, 1, 1). The tile operation puts row 0 at
+ * coordinate 0 in both APIs, and the samplers read the image with the coordinate of each API:
+ * GL's t runs up (t = 0 is the image's bottom row), D3D's v down (object_uv samples 1 - v, so
+ * v = 0 is the top row). So row 0 of the tiles is the bottom row of the image for GL and the
+ * top row for D3D (v_down); laid out for the other API, a D3D object would show the tile of
+ * another index. */
+static int make_atlas(const sc_image *env, uint32_t cols, uint32_t rows, int v_down,
+                      sc_image *atlas)
 {
     static const float tint[6][3] = {{1.0f, 1.0f, 1.0f}, {1.0f, 0.6f, 0.6f}, {0.6f, 1.0f, 0.6f},
                                      {0.6f, 0.6f, 1.0f}, {1.0f, 1.0f, 0.5f}, {0.5f, 1.0f, 1.0f}};
@@ -108,13 +116,16 @@ static int make_atlas(const sc_image *env, uint32_t cols, uint32_t rows, sc_imag
     for (uint32_t r = 0; r < rows; r++)
         for (uint32_t c = 0; c < cols; c++) {
             const float *t = tint[(r * cols + c) % 6];
-            int ox = (int)c * env->w, oy = (int)(rows - 1 - r) * env->h;
+            int ox = (int)c * env->w, oy = (int)(v_down ? r : rows - 1 - r) * env->h;
             for (int y = 0; y < env->h; y++)
                 for (int x = 0; x < env->w; x++)
                     for (int k = 0; k < 3; k++) {
-                        float v = (float)env->rgb[3 * ((size_t)y * (size_t)env->w + (size_t)x) + (size_t)k] * t[k];
-                        atlas->rgb[3 * ((size_t)(oy + y) * (size_t)atlas->w + (size_t)(ox + x)) + (size_t)k] =
-                            (uint8_t)(v > 255.0f ? 255.0f : v);
+                        float v =
+                            (float)
+                                env->rgb[3 * ((size_t)y * (size_t)env->w + (size_t)x) + (size_t)k] *
+                            t[k];
+                        atlas->rgb[3 * ((size_t)(oy + y) * (size_t)atlas->w + (size_t)(ox + x)) +
+                                   (size_t)k] = (uint8_t)(v > 255.0f ? 255.0f : v);
                     }
         }
     return 0;
@@ -136,7 +147,7 @@ static int draw_object(sc_target *t, const sc_sim *sim, uint32_t oi, const sc_im
     uint32_t cols, rows;
     const sc_image *tex = env;
     if (!tri_mask && object_tiles(o, &cols, &rows)) {
-        if (make_atlas(env, cols, rows, &atlas) != 0)
+        if (make_atlas(env, cols, rows, o->tg.api == TG_API_D3D, &atlas) != 0)
             goto done;
         tex = &atlas;
     }
@@ -159,33 +170,156 @@ done:
     return rc;
 }
 
-/* Triangles of a whose (u, v) differ from b's at any vertex: grey / red colours. */
-static uint32_t diff_colors(const sc_sim *sim, uint32_t a, uint32_t b, uint8_t *color,
-                            uint8_t *mask)
+void sc_heat_color(double texels, uint8_t rgb[3])
 {
-    const sc_mesh *m = &sim->meshes[sim->scene->objects[a].mesh];
-    uint32_t ndiff = 0;
-    for (uint32_t t = 0; t < m->ntris; t++) {
-        int differs = 0;
-        for (int k = 0; k < 3; k++) {
-            uint32_t v = m->idx[3 * t + (uint32_t)k];
-            for (int c = 0; c < 2; c++)
-                differs |= memcmp(&sim->obj[a].out[c][v], &sim->obj[b].out[c][v], sizeof(float));
-        }
-        ndiff += differs != 0;
-        color[3 * t + 0] = differs ? 230 : 90;
-        color[3 * t + 1] = differs ? 30 : 90;
-        color[3 * t + 2] = differs ? 30 : 90;
-        mask[t] = 1;
+    static const double stop[4][3] = {
+        {0.0, 0.0, 0.0}, {120.0, 40.0, 200.0}, {240.0, 80.0, 40.0}, {255.0, 240.0, 100.0}};
+    int k = 2;
+    double f = 1.0; /* NaN and 16 texels or more: the top colour */
+    if (!isnan(texels) && texels < 16.0) {
+        if (texels <= 0.0)
+            k = 0, f = 0.0;
+        else if (texels <= 1.0)
+            k = 0, f = texels;
+        else if (texels <= 4.0)
+            k = 1, f = log2(texels) / 2.0;
+        else
+            k = 2, f = log2(texels / 4.0) / 2.0;
     }
-    return ndiff;
+    for (int c = 0; c < 3; c++)
+        rgb[c] = (uint8_t)floor(stop[k][c] + (stop[k + 1][c] - stop[k][c]) * f + 0.5);
 }
 
-int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *env,
-                      sc_image *out, char *err, size_t errlen)
+/* The size in texels of the texture object o samples: the sphere map, or its atlas. */
+static void texture_size(const sc_object *o, const sc_image *env, double *w, double *h)
+{
+    uint32_t cols = 1, rows = 1;
+    object_tiles(o, &cols, &rows);
+    *w = (double)env->w * (double)cols, *h = (double)env->h * (double)rows;
+}
+
+/* Triangles of a coloured by the largest distance, over their vertices, between a's and b's
+ * sampled (u, v) in texels of the texture a samples (+inf where either is not finite), grey
+ * where every vertex has the same bits in both (texgen's first two outputs and the sampled
+ * (u, v)). *ndiff: the triangles where any vertex differs; *max_texels: the largest distance
+ * over the mesh's vertices. 0, or -1 (memory). */
+static int diff_colors(const sc_sim *sim, uint32_t a, uint32_t b, const sc_image *env,
+                       uint8_t *color, uint8_t *mask, uint32_t *ndiff, double *max_texels)
+{
+    const sc_object *oa = &sim->scene->objects[a];
+    const sc_mesh *m = &sim->meshes[oa->mesh];
+    float *uva = malloc((size_t)m->nverts * 2 * sizeof(float) + 16);
+    float *uvb = malloc((size_t)m->nverts * 2 * sizeof(float) + 16);
+    double *dist = malloc((size_t)m->nverts * sizeof(double) + 16);
+    uint8_t *differs = malloc((size_t)m->nverts + 16);
+    if (!uva || !uvb || !dist || !differs) {
+        free(uva), free(uvb), free(dist), free(differs);
+        return -1;
+    }
+    object_uv(sim, a, uva);
+    object_uv(sim, b, uvb);
+    double w, h;
+    texture_size(oa, env, &w, &h);
+    *max_texels = 0.0;
+    for (uint32_t i = 0; i < m->nverts; i++) {
+        const float *p = &uva[2 * i], *q = &uvb[2 * i];
+        int raw = 0;
+        for (int c = 0; c < 2; c++)
+            raw |= memcmp(&sim->obj[a].out[c][i], &sim->obj[b].out[c][i], sizeof(float));
+        differs[i] = raw || memcmp(p, q, 2 * sizeof(float)) != 0;
+        double d = 0.0;
+        if (differs[i]) {
+            d = hypot(((double)p[0] - (double)q[0]) * w, ((double)p[1] - (double)q[1]) * h);
+            if (!isfinite(d)) /* NaN or infinite coordinates */
+                d = INFINITY;
+        }
+        dist[i] = d;
+        if (d > *max_texels)
+            *max_texels = d;
+    }
+    *ndiff = 0;
+    for (uint32_t t = 0; t < m->ntris; t++) {
+        double d = 0.0;
+        int any = 0;
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = m->idx[3 * t + (uint32_t)k];
+            any |= differs[v];
+            d = dist[v] > d ? dist[v] : d;
+        }
+        *ndiff += (uint32_t)(any != 0);
+        if (any)
+            sc_heat_color(d, &color[3 * t]);
+        else
+            memset(&color[3 * t], SC_DIFF_SAME_GREY, 3);
+        mask[t] = 1;
+    }
+    free(uva), free(uvb), free(dist), free(differs);
+    return 0;
+}
+
+static void fill_rect(sc_image *im, int x, int y, int w, int h, const uint8_t c[3])
+{
+    for (int py = y < 0 ? 0 : y; py < y + h && py < im->h; py++)
+        for (int px = x < 0 ? 0 : x; px < x + w && px < im->w; px++)
+            memcpy(&im->rgb[3 * ((size_t)py * (size_t)im->w + (size_t)px)], c, 3);
+}
+
+/* The heat map's legend in the strip (x, y, w, h) below a diff panel: what the colours measure
+ * and the largest distance; a grey swatch "same" (the same bits); a colour bar with its scale
+ * (0, 1, 4, 16+ texels). */
+static void draw_legend(sc_image *out, int x, int y, int w, int h, double tw, double th,
+                        double max_texels)
+{
+    static const uint8_t text_rgb[3] = {200, 200, 200};
+    char line[128];
+    char mx[32];
+    if (max_texels == 0.0)
+        snprintf(mx, sizeof mx, "0");
+    else if (isinf(max_texels))
+        snprintf(mx, sizeof mx, "not finite");
+    else
+        snprintf(mx, sizeof mx, "%.3g", max_texels);
+    snprintf(line, sizeof line, "distance in texels of the %gx%g map, max %s", tw, th, mx);
+    sc_image_text(out, x + 8, y + 4, 1, line, text_rgb[0], text_rgb[1], text_rgb[2]);
+    int sx = x + 8, bx = sx + 34, by = y + 14, bw = w - 16 - 34 - 42;
+    bw = bw > 200 ? 200 : bw;
+    if (bw < 24 || h < 36)
+        return;
+    static const uint8_t grey[3] = {SC_DIFF_SAME_GREY, SC_DIFF_SAME_GREY, SC_DIFF_SAME_GREY};
+    fill_rect(out, sx + 4, by, 12, 8, grey);
+    sc_image_text(out, sx, by + 11, 1, "same", text_rgb[0], text_rgb[1], text_rgb[2]);
+    for (int i = 0; i < bw; i++) {
+        /* the bar's position p in (0, 1): linear to 1 texel over the first third, then a
+         * factor 4 per third */
+        double p = ((double)i + 0.5) / (double)bw;
+        double d = p <= 1.0 / 3.0 ? 3.0 * p : pow(4.0, 3.0 * p - 1.0);
+        uint8_t c[3];
+        sc_heat_color(d, c);
+        fill_rect(out, bx + i, by, 1, 8, c);
+    }
+    static const char *const label[4] = {"0", "1", "4", "16+"};
+    for (int k = 0; k < 4; k++) {
+        int lw, lh, at = bx + bw * k / 3;
+        sc_image_text_size(label[k], 1, &lw, &lh);
+        if (k == 1 || k == 2)
+            fill_rect(out, at, by + 8, 1, 2, text_rgb); /* a tick under the bar */
+        int tx = k == 0 ? at : k == 3 ? at - lw : at - lw / 2;
+        sc_image_text(out, tx, by + 11, 1, label[k], text_rgb[0], text_rgb[1], text_rgb[2]);
+    }
+    sc_image_text(out, bx + bw + 6, by, 1, "texels", text_rgb[0], text_rgb[1], text_rgb[2]);
+}
+
+int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *env, sc_image *out,
+                      char *err, size_t errlen)
 {
     const int title_h = 20;
-    int pw = (int)pic->width / (int)(pic->npanels ? pic->npanels : 1), ph = (int)pic->height - title_h;
+    /* a strip for the legends below the panels when a panel shows a diff and there is room */
+    int legend_h = 0;
+    for (uint32_t k = 0; k < pic->npanels; k++)
+        if (pic->panels[k].has_diff && (int)pic->height - title_h - 36 >= 64)
+            legend_h = 36;
+    int pw = (int)pic->width / (int)(pic->npanels ? pic->npanels : 1),
+        ph = (int)pic->height - title_h - legend_h;
     if (pw < 8 || ph < 8 || sc_image_alloc(out, (int)pic->width, (int)pic->height) != 0) {
         snprintf(err, errlen, "picture %s: size %ux%u too small for %u panels", pic->name,
                  (unsigned)pic->width, (unsigned)pic->height, (unsigned)pic->npanels);
@@ -207,13 +341,17 @@ int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *
         snprintf(title, sizeof title, "%s", pn->title);
         for (uint32_t j = 0; j < pn->nobjects && rc == 0; j++)
             rc = draw_object(&t, sim, pn->objects[j], env, NULL, NULL, aspect);
+        double max_texels = 0.0;
         if (pn->has_diff && rc == 0) {
             const sc_mesh *m = &sim->meshes[sim->scene->objects[pn->diff[0]].mesh];
             uint8_t *color = malloc((size_t)m->ntris * 3 + 3), *mask = malloc((size_t)m->ntris + 1);
-            if (!color || !mask) {
+            uint32_t nd = 0;
+            int dc = color && mask ? diff_colors(sim, pn->diff[0], pn->diff[1], env, color, mask,
+                                                 &nd, &max_texels)
+                                   : -1;
+            if (dc != 0) {
                 rc = -1;
             } else {
-                uint32_t nd = diff_colors(sim, pn->diff[0], pn->diff[1], color, mask);
                 rc = draw_object(&t, sim, pn->diff[0], env, color, mask, aspect);
                 snprintf(title, sizeof title, "%s: %u of %u triangles", pn->title, (unsigned)nd,
                          (unsigned)m->ntris);
@@ -223,6 +361,11 @@ int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *
         }
         sc_image_blit(out, &t.color, (int)k * pw, title_h);
         sc_image_text(out, (int)k * pw + 6, 6, 1, title, 230, 230, 230);
+        if (pn->has_diff && rc == 0 && legend_h) {
+            double tw, th;
+            texture_size(&sim->scene->objects[pn->diff[0]], env, &tw, &th);
+            draw_legend(out, (int)k * pw, title_h + ph, pw, legend_h, tw, th, max_texels);
+        }
     }
     sc_target_free(&t);
     if (rc != 0) {

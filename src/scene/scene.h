@@ -89,8 +89,23 @@ int sc_sim_init(sc_sim *sim, const sc_scene *s, int isa, int tier, char *err, si
 int sc_sim_frame(sc_sim *sim, uint32_t frame, double *frame_ns, char *err, size_t errlen);
 void sc_sim_free(sc_sim *sim);
 
-/* Draw a picture from the simulation's current outputs (the caller has run its frame). */
+/* Draw a picture from the simulation's current outputs (the caller has run its frame). The
+ * panels are side by side below a 20-pixel title row; a picture with a diff panel has a
+ * 36-pixel strip below them for the diff legends when its height leaves the panels 64 pixels.
+ * A diff panel draws the first object's triangles grey (SC_DIFF_SAME_GREY) where the two
+ * objects' texture coordinates as sampled (t up, after any projective divide) have the same
+ * bits at all three vertices, and elsewhere in sc_heat_color of the largest distance at the
+ * vertices between the two, times the size in texels of the texture the first object samples
+ * (the sphere map, or its atlas). */
 int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *env,
                       sc_image *out, char *err, size_t errlen);
+
+/* The diff panels' colour scale: black for 0 (the same bits; negative distances too), then
+ * linear in the distance to violet (120, 40, 200) at 1 texel, linear in log2 to orange-red
+ * (240, 80, 40) at 4 texels and to yellow (255, 240, 100) at 16 texels and beyond (and for
+ * NaN); each channel rounded to the nearest integer. */
+void sc_heat_color(double texels, uint8_t rgb[3]);
+/* The grey (all three channels) of a diff panel's triangles whose coordinates are the same. */
+#define SC_DIFF_SAME_GREY 90
 
 #endif

@@ -278,6 +278,26 @@ static const char *token(const char *s, char *buf, size_t n)
     return tool_quote(s, k, buf, n);
 }
 
+/* 1 if the number strtof read from [s, e) has a nonzero digit in its significand (decimal
+ * digits before the exponent 'e', or hex digits after "0x" before 'p'), 0 for an exact zero. */
+static int significand_nonzero(const char *s, const char *e)
+{
+    const char *p = s;
+    if (p < e && (*p == '+' || *p == '-'))
+        p++;
+    int hex = e - p > 2 && p[0] == '0' && (p[1] == 'x' || p[1] == 'X');
+    if (hex)
+        p += 2;
+    for (; p < e; p++) {
+        char c = *p;
+        if (hex ? (c == 'p' || c == 'P') : (c == 'e' || c == 'E'))
+            break;
+        if (c != '0' && c != '.')
+            return 1;
+    }
+    return 0;
+}
+
 int tool_parse_float(const char *s, char **end, float *out, char *err, size_t errlen)
 {
     char q[TOOL_QUOTE_MAX];
@@ -296,13 +316,20 @@ int tool_parse_float(const char *s, char **end, float *out, char *err, size_t er
     if (!isfinite(v)) {
         tool_quote(s, (size_t)(e - s), q, sizeof q);
         if (errno == ERANGE)
-            snprintf(err, errlen, "'%s' is out of float range", q);
+            snprintf(err, errlen, "'%s' is out of float range (overflows to infinity)", q);
         else
             snprintf(err, errlen, "'%s' is not finite", q);
         return -1;
     }
-    /* ERANGE with a finite result is underflow: the value rounds to a subnormal or zero, which is
-     * the correctly rounded float and a legitimate input (texgen handles denormal vectors). */
+    /* Underflow is treated like overflow: a number too small for a float is an error, not a
+     * silent 0. A value in the subnormal range that rounds to a nonzero float is that float (the
+     * correctly rounded value; texgen handles denormal vectors). Zero is decided from the digits
+     * of the significand, not from errno: "0", "-0", "0e5" and "0x0p-9999" are exact zeros. */
+    if (v == 0.0f && significand_nonzero(s, e)) {
+        tool_quote(s, (size_t)(e - s), q, sizeof q);
+        snprintf(err, errlen, "'%s' is too small for a float (underflows to 0)", q);
+        return -1;
+    }
     *end = e;
     *out = v;
     return 0;

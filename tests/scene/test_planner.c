@@ -245,8 +245,9 @@ static void test_skip_unchanged(void **state)
     sc_scene_free(&s);
 }
 
-/* The default scene's picture: the SDK loop's panel and the fixed panel differ exactly where
- * the diff panel marks triangles, and some front-facing triangles are marked (the artifact). */
+/* The default scene's picture: the SDK loop's panel and the fixed panel differ, and the diff
+ * panel marks some front-facing triangles (the artifact) in heat colours: neither the panel's
+ * background nor the grey of triangles whose coordinates are the same. */
 static void test_teapot_picture(void **state)
 {
     (void)state;
@@ -263,16 +264,19 @@ static void test_teapot_picture(void **state)
     assert_int_equal(sc_render_picture(&sim, pic, &env, &img, err, sizeof err), 0);
     assert_int_equal(img.w, (int)pic->width);
     assert_int_equal(img.h, (int)pic->height);
-    /* red pixels in the diff panel (the third) */
+    /* heat-coloured pixels in the diff panel (the third; above the 36-pixel legend strip) */
     int pw = img.w / (int)pic->npanels;
-    long red = 0;
-    for (int y = 20; y < img.h; y++)
+    long heat = 0;
+    for (int y = 20; y < img.h - 36; y++)
         for (int x = 2 * pw; x < 3 * pw; x++) {
             const uint8_t *px = &img.rgb[3 * ((size_t)y * (size_t)img.w + (size_t)x)];
-            red += px[0] > 200 && px[1] < 60 && px[2] < 60;
+            int background = px[0] == 40 && px[1] == 40 && px[2] == 48;
+            int same = px[0] == SC_DIFF_SAME_GREY && px[1] == SC_DIFF_SAME_GREY &&
+                       px[2] == SC_DIFF_SAME_GREY;
+            heat += !background && !same;
         }
-    printf("teapot picture: %ld red (differing) pixels in the diff panel\n", red);
-    assert_true(red > 50);
+    printf("teapot picture: %ld heat-coloured (differing) pixels in the diff panel\n", heat);
+    assert_true(heat > 50);
     /* and the two textured panels differ in pixels (the artifact is visible) */
     long differ = 0;
     for (int y = 20; y < img.h; y++)
