@@ -119,11 +119,24 @@ tg_isa tg_isa_best(void)
     return (tg_isa)b;
 }
 
+/* 1 if s equals the lower-case ASCII name in any case ("SSE2", "Avx512"); no locale involved. */
+static int same_name_any_case(const char *s, const char *name)
+{
+    for (; *name; s++, name++) {
+        char c = *s;
+        if (c >= 'A' && c <= 'Z')
+            c = (char)(c - 'A' + 'a');
+        if (c != *name)
+            return 0;
+    }
+    return *s == '\0';
+}
+
+/* TEXGEN_ISA: an ISA name (tg_isa_name's spelling) in any case. */
 static int parse_isa(const char *s, tg_isa *out)
 {
-    static const char *const names[] = {"scalar", "sse2", "avx2", "avx512"};
-    for (int i = 0; i < 4; i++)
-        if (s && strcmp(s, names[i]) == 0) {
+    for (int i = TG_ISA_SCALAR; s && i <= TG_ISA_AVX512; i++)
+        if (same_name_any_case(s, tg_isa_name((tg_isa)i))) {
             *out = (tg_isa)i;
             return 1;
         }

@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "tool.h"
 
@@ -72,6 +73,8 @@ static int print_kernels(void)
     return failures;
 }
 
+static int env_isa_known(const char *v);
+
 /* The ISA in use, the best the CPU has, the cap, and per ISA whether it is supported, allowed
  * by the cap and in use (for plans without --isa). */
 static void print_isas(void)
@@ -86,9 +89,8 @@ static void print_isas(void)
      * there, so say so here. */
     const char *env = getenv("TEXGEN_ISA");
     if (env) {
-        uint32_t v;
-        int known_isa = tool_lookup(tool_isa_names, env, &v) == 0;
-        printf("  TEXGEN_ISA=%s%s\n", env, known_isa ? "" : " (not an ISA name: no cap applied)");
+        printf("  TEXGEN_ISA=%s%s\n", env,
+               env_isa_known(env) ? "" : " (not an ISA name: no cap applied)");
     } else {
         printf("  TEXGEN_ISA is not set\n");
     }
@@ -188,7 +190,7 @@ int tool_info(int argc, char **argv)
     return print_kernels() ? TOOL_EXIT_FAIL : TOOL_EXIT_OK;
 }
 
-int main(int argc, char **argv)
+static int run_command(int argc, char **argv)
 {
     if (argc < 2) {
         fputs(main_help, stderr);
@@ -232,4 +234,28 @@ int main(int argc, char **argv)
     fprintf(stderr, "texgen: unknown command '%s'\n\n", cmd);
     fputs(main_help, stderr);
     return TOOL_EXIT_USAGE;
+}
+
+/* TEXGEN_ISA as the library reads it (src/cpu.c): an ISA name in any case; empty is unset. */
+static int env_isa_known(const char *v)
+{
+    if (!*v)
+        return 1;
+    for (const tool_name *n = tool_isa_names; n->name; n++)
+        if (strcasecmp(v, n->name) == 0)
+            return 1;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *isa_env = getenv("TEXGEN_ISA");
+    if (isa_env && !env_isa_known(isa_env)) {
+        char q[TOOL_QUOTE_MAX];
+        fprintf(stderr,
+                "texgen: warning: TEXGEN_ISA='%s' is not an ISA name (scalar, sse2, avx2, "
+                "avx512); ignored\n",
+                tool_quote(isa_env, strlen(isa_env), q, sizeof q));
+    }
+    return run_command(argc, argv);
 }
