@@ -870,6 +870,15 @@ no_temp "run with a symlinked picture" "$tmp/o/pics"
 
 mkdir "$tmp/s"
 mkfifo "$tmp/s/in"
+# signum NAME: the signal's number on Linux (dash's kill -l does not map names to numbers)
+signum() {
+    case $1 in
+    HUP) echo 1 ;;
+    INT) echo 2 ;;
+    TERM) echo 15 ;;
+    XFSZ) echo 25 ;;
+    esac
+}
 # Background jobs of a non-interactive shell start with SIGINT ignored; env resets it where
 # it can (coreutils >= 8.31), else the SIGINT case is skipped.
 if env --default-signal=INT true 2>/dev/null; then
@@ -898,7 +907,7 @@ for sig in $sigs; do
     st=0
     wait "$pid" || st=$?
     exec 3>&-
-    want=$((128 + $(kill -l "$sig")))
+    want=$((128 + $(signum "$sig")))
     if [ "$n" -ge 100 ]; then
         fail "eval --output, SIG$sig: the staged file never appeared"
     elif [ "$st" -ne "$want" ]; then
@@ -913,7 +922,7 @@ checks=$((checks + 1))
 st=0
 sh -c 'ulimit -f 64; exec "$@"' sh "$T" eval --input "$tmp/many.txt" --output "$tmp/s/big.txt" \
     2>/dev/null || st=$?
-if [ "$st" -ne $((128 + $(kill -l XFSZ))) ]; then
+if [ "$st" -ne $((128 + $(signum XFSZ))) ]; then
     fail "eval --output under ulimit -f, SIGXFSZ: exit status $st"
 elif [ "$(ls -A "$tmp/s")" != in ]; then
     fail "eval --output under ulimit -f, SIGXFSZ: left $(ls -A "$tmp/s" | tr '\n' ' ')"
@@ -923,7 +932,7 @@ checks=$((checks + 1))
 st=0
 sh -c 'ulimit -f 16; exec "$@"' sh "$T" run --out "$tmp/s/made/pics" --quiet --no-isa-table \
     >/dev/null 2>&1 || st=$?
-if [ "$st" -ne $((128 + $(kill -l XFSZ))) ]; then
+if [ "$st" -ne $((128 + $(signum XFSZ))) ]; then
     fail "run under ulimit -f, SIGXFSZ: exit status $st"
 elif [ -e "$tmp/s/made" ]; then
     fail "run under ulimit -f, SIGXFSZ: left $(find "$tmp/s/made" | tr '\n' ' ')"
@@ -934,7 +943,7 @@ checks=$((checks + 1))
 st=0
 sh -c 'ulimit -f 16; exec "$@"' sh "$T" run --out "$tmp/s/mine" --quiet --no-isa-table \
     >/dev/null 2>&1 || st=$?
-if [ "$st" -ne $((128 + $(kill -l XFSZ))) ]; then
+if [ "$st" -ne $((128 + $(signum XFSZ))) ]; then
     fail "run under ulimit -f into an existing folder: exit status $st"
 elif [ ! -d "$tmp/s/mine" ] || [ -n "$(ls -A "$tmp/s/mine")" ]; then
     fail "run under ulimit -f into an existing folder: folder gone or not empty"
@@ -976,7 +985,7 @@ kill -s TERM "$pid"
 st=0
 wait "$pid" || st=$?
 exec 4<&-
-if [ "$st" -ne $((128 + $(kill -l TERM))) ]; then
+if [ "$st" -ne $((128 + $(signum TERM))) ]; then
     fail "run blocked on stdout, SIGTERM: exit status $st"
 elif [ -e "$tmp/s/made3" ]; then
     fail "run blocked on stdout, SIGTERM: left $(find "$tmp/s/made3" | tr '\n' ' ')"

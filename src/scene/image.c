@@ -1,5 +1,6 @@
 /* image.c - RGB8 images, PNG through libpng, and the built-in 5x7 font. */
 #include "image.h"
+#include "outfile.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -120,33 +121,6 @@ static void png_warning_cb(png_structp png, png_const_charp msg)
     (void)msg;
 }
 
-/* fsync the directory holding path, so that the rename is durable. Best effort. */
-static void sync_parent_dir(const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    char *dir;
-    if (!slash) {
-        dir = strdup(".");
-    } else if (slash == path) {
-        dir = strdup("/");
-    } else {
-        size_t n = (size_t)(slash - path);
-        dir = malloc(n + 1);
-        if (dir) {
-            memcpy(dir, path, n);
-            dir[n] = '\0';
-        }
-    }
-    if (!dir)
-        return;
-    int fd = open(dir, O_RDONLY);
-    if (fd >= 0) {
-        (void)fsync(fd);
-        close(fd);
-    }
-    free(dir);
-}
-
 /* Encode im to fp. Returns 0, or -1 with the libpng message in box. Kept in its own function
  * so that nothing the error path needs is modified between setjmp and longjmp. */
 static int png_encode(FILE *fp, const sc_image *im, png_errbox *box)
@@ -190,75 +164,16 @@ int sc_image_write_png(const sc_image *im, const char *path, char *err, size_t e
         set_err(err, errlen, path, "invalid image");
         return -1;
     }
-    size_t plen = strlen(path);
-    static const char suffix[] = ".tmp.XXXXXX";
-    char *tmp = malloc(plen + sizeof suffix);
-    if (!tmp) {
-        set_err(err, errlen, path, "out of memory");
+    sc_out out;
+    if (sc_out_open(&out, path, err, errlen) != 0)
         return -1;
-    }
-    memcpy(tmp, path, plen);
-    memcpy(tmp + plen, suffix, sizeof suffix);
-
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        set_err(err, errlen, path, "cannot create temporary file: %s", strerror(errno));
-        free(tmp);
-        return -1;
-    }
-    if (fchmod(fd, 0644) != 0) {
-        set_err(err, errlen, path, "chmod %s: %s", tmp, strerror(errno));
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        return -1;
-    }
-    FILE *fp = fdopen(fd, "wb");
-    if (!fp) {
-        set_err(err, errlen, path, "fdopen: %s", strerror(errno));
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        return -1;
-    }
-
     png_errbox box = {{0}};
-    if (png_encode(fp, im, &box) != 0) {
+    if (png_encode(out.f, im, &box) != 0) {
         set_err(err, errlen, path, "libpng: %s", box.msg);
-        fclose(fp);
-        unlink(tmp);
-        free(tmp);
+        sc_out_abort(&out);
         return -1;
     }
-    if (fflush(fp) != 0 || ferror(fp)) {
-        set_err(err, errlen, path, "write: %s", strerror(errno));
-        fclose(fp);
-        unlink(tmp);
-        free(tmp);
-        return -1;
-    }
-    if (fsync(fileno(fp)) != 0) {
-        set_err(err, errlen, path, "fsync: %s", strerror(errno));
-        fclose(fp);
-        unlink(tmp);
-        free(tmp);
-        return -1;
-    }
-    if (fclose(fp) != 0) {
-        set_err(err, errlen, path, "close: %s", strerror(errno));
-        unlink(tmp);
-        free(tmp);
-        return -1;
-    }
-    if (rename(tmp, path) != 0) {
-        set_err(err, errlen, path, "rename from %s: %s", tmp, strerror(errno));
-        unlink(tmp);
-        free(tmp);
-        return -1;
-    }
-    free(tmp);
-    sync_parent_dir(path);
-    return 0;
+    return sc_out_commit(&out, err, errlen);
 }
 
 /* Decode fp (signature already consumed) into a freshly allocated RGB8 buffer. Returns 0 with

@@ -27,11 +27,12 @@ void sc_image_fill(sc_image *im, uint8_t r, uint8_t g, uint8_t b);
  * negative or beyond dst). dst and src must not share pixels. */
 void sc_image_blit(sc_image *dst, const sc_image *src, int x, int y);
 
-/* Write im as an 8-bit RGB PNG through libpng. The data goes to "<path>.tmp.XXXXXX" (mkstemp,
- * so in the same directory), is fsync'ed, and is renamed over path; the directory is then
- * fsync'ed (best effort). On any failure the temporary file is removed and path is untouched.
- * The file gets mode 0644. Returns 0, or -1 with "path: reason" in err (if err != NULL and
- * errlen > 0; always NUL-terminated). */
+/* Write im as an 8-bit RGB PNG through libpng, by the rules of outfile.h (sc_out_open): a
+ * regular file (or a new one, or the target of a symbolic link) is staged in
+ * "TARGET.tmp.XXXXXX" beside it, fsync'ed and renamed onto it, keeping an existing file's
+ * permission bits (a new file gets 0666 & ~umask); a FIFO or a device is written directly. On
+ * any failure the temporary file is removed and a regular target is untouched. Returns 0, or -1
+ * with "path: reason" in err (if err != NULL and errlen > 0; always NUL-terminated). */
 int sc_image_write_png(const sc_image *im, const char *path, char *err, size_t errlen);
 /* Read a PNG into *im (allocated here; free with sc_image_free). Accepted: every PNG colour type
  * and bit depth libpng decodes (gray, gray+alpha, palette, RGB, RGBA; 1..16 bits), converted to

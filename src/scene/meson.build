@@ -7,7 +7,7 @@ tinyobj_dep = dependency('tinyobjloader')
 png_dep = dependency('libpng')
 
 scene_sources = []
-foreach f : ['mesh.c', 'teapot.c', 'obj.cc', 'raster.c', 'image.c', 'envmap.c',
+foreach f : ['mesh.c', 'teapot.c', 'obj.cc', 'raster.c', 'image.c', 'outfile.c', 'envmap.c',
              'scenefile.c', 'planner.c', 'runner.c', 'pictures.c']
   if fs.exists(f)
     scene_sources += files(f)

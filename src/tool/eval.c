@@ -2,8 +2,9 @@
  *
  * Reads one vertex per line, evaluates the vertices in chunks through one plan (tg_plan_create
  * once, tg_run_soa per chunk), and writes one line "s t r q" per vertex. Output goes to a staging
- * file first and reaches stdout (or --output, by rename) only after the whole input has been read
- * and evaluated, so bad input never leaves half an answer behind, while memory stays bounded. */
+ * file first and reaches stdout (or --output: renamed onto a regular file, copied into a FIFO or
+ * device) only after the whole input has been read and evaluated, so bad input never leaves half
+ * an answer behind, while memory stays bounded. */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +13,7 @@
 #include <unistd.h>
 
 #include "evalparse.h"
+#include "outfile.h"
 #include "tool.h"
 
 enum {
@@ -42,7 +44,11 @@ static const char eval_help[] =
     "Common options:\n"
     "  --api d3d|gl             conventions (default d3d)\n"
     "  --input FILE             read FILE instead of stdin\n"
-    "  --output FILE            write FILE (atomically, by rename) instead of stdout\n"
+    "  --output FILE            write FILE instead of stdout, only once all the input has\n"
+    "                           been read and evaluated: a regular file (or the file a\n"
+    "                           symbolic link leads to) is replaced atomically, by rename, and\n"
+    "                           keeps its permissions; a FIFO, a device or /dev/stdout is\n"
+    "                           written directly\n"
     "  --tex-count K            input texcoords per vertex, 0..4 (default 0)\n"
     "  --texture-matrix M       texture matrix (D3DTS_TEXTUREn / GL_TEXTURE)\n"
     "  --tier exact|fast|approx precision tier (default exact)\n"
@@ -510,100 +516,84 @@ static int run_chunk(const tg_plan *plan, chunk *c, const eval_cfg *cfg, FILE *s
     return 0;
 }
 
-/* Where the output is staged until everything has been evaluated. */
+/* Where the output is staged until everything has been evaluated: a --output that is a regular
+ * file (or a new one) is written to its own temporary file beside it (sc_out), renamed onto it
+ * at the end; the output for stdout, or for a --output that is written directly (a FIFO, a
+ * device, /dev/stdout), goes to an anonymous temporary file first and is copied there at the
+ * end. */
 typedef struct stage {
-    FILE *f;
-    char *tmp_path; /* --output: the temporary file renamed over it at the end */
+    FILE *f;     /* the lines go here */
+    FILE *spool; /* the anonymous temporary file, or NULL */
+    sc_out out;  /* --output (has_out) */
+    int has_out;
 } stage;
 
 static int stage_open(stage *sg, const char *output)
 {
-    sg->f = NULL;
-    sg->tmp_path = NULL;
-    if (!output) {
-        sg->f = tmpfile();
-        if (!sg->f) {
-            tool_error("cannot create a temporary file for the output: %s", strerror(errno));
+    if (output) {
+        char err[1200];
+        if (sc_out_open(&sg->out, output, err, sizeof err) != 0) {
+            tool_error("%s", err);
             return -1;
         }
-        return 0;
+        sg->has_out = 1;
+        if (!sc_out_direct(&sg->out)) {
+            sg->f = sg->out.f;
+            return 0;
+        }
     }
-    size_t len = strlen(output);
-    sg->tmp_path = malloc(len + 8);
-    if (!sg->tmp_path) {
-        tool_error("out of memory");
+    sg->spool = tmpfile();
+    if (!sg->spool) {
+        tool_error("cannot create a temporary file for the output: %s", strerror(errno));
         return -1;
     }
-    memcpy(sg->tmp_path, output, len);
-    memcpy(sg->tmp_path + len, ".XXXXXX", 8);
-    int fd = mkstemp(sg->tmp_path);
-    if (fd < 0) {
-        tool_error("%s: cannot create a temporary file beside it: %s", output, strerror(errno));
-        free(sg->tmp_path);
-        sg->tmp_path = NULL;
-        return -1;
-    }
-    mode_t mask = umask(0);
-    umask(mask);
-    (void)fchmod(fd, 0666 & ~mask);
-    sg->f = fdopen(fd, "w");
-    if (!sg->f) {
-        tool_error("%s: %s", sg->tmp_path, strerror(errno));
-        close(fd);
-        unlink(sg->tmp_path);
-        free(sg->tmp_path);
-        sg->tmp_path = NULL;
-        return -1;
-    }
+    sg->f = sg->spool;
     return 0;
 }
 
-/* Discards the staged output. */
+/* Discards the staged output (a --output written directly keeps what reached it). */
 static void stage_abort(stage *sg)
 {
-    if (sg->f)
-        fclose(sg->f);
-    if (sg->tmp_path) {
-        unlink(sg->tmp_path);
-        free(sg->tmp_path);
-    }
-    sg->f = NULL;
-    sg->tmp_path = NULL;
+    if (sg->spool)
+        fclose(sg->spool);
+    if (sg->has_out)
+        sc_out_abort(&sg->out);
+    sg->f = sg->spool = NULL;
+    sg->has_out = 0;
 }
 
-/* Publishes the staged output. Returns 0 or an exit status. */
-static int stage_commit(stage *sg, const char *output)
+/* Publishes the staged output. Returns 0 or an exit status. A write error on stdout is left
+ * to main, which checks stdout when every command ends. */
+static int stage_commit(stage *sg)
 {
-    if (sg->tmp_path) {
-        int bad = fflush(sg->f) != 0 || ferror(sg->f);
-        bad |= fclose(sg->f) != 0;
-        sg->f = NULL;
-        if (bad || rename(sg->tmp_path, output) != 0) {
-            tool_error("%s: %s", output, strerror(errno));
+    if (sg->spool) {
+        FILE *dst = sg->has_out ? sg->out.f : stdout;
+        char buf[1 << 16];
+        size_t n;
+        if (fflush(sg->spool) != 0 || fseek(sg->spool, 0, SEEK_SET) != 0) {
+            tool_error("cannot read back the staged output: %s", strerror(errno));
             stage_abort(sg);
             return TOOL_EXIT_FAIL;
         }
-        free(sg->tmp_path);
-        sg->tmp_path = NULL;
-        return 0;
+        while ((n = fread(buf, 1, sizeof buf, sg->spool)) > 0)
+            if (fwrite(buf, 1, n, dst) != n)
+                break;
+        if (ferror(sg->spool)) {
+            tool_error("cannot read back the staged output: %s", strerror(errno));
+            stage_abort(sg);
+            return TOOL_EXIT_FAIL;
+        }
     }
-    char buf[1 << 16];
-    size_t n;
-    if (fflush(sg->f) != 0 || fseek(sg->f, 0, SEEK_SET) != 0) {
-        tool_error("cannot read back the staged output: %s", strerror(errno));
-        stage_abort(sg);
-        return TOOL_EXIT_FAIL;
+    if (sg->has_out) {
+        char err[1200];
+        sg->has_out = 0;
+        if (sc_out_commit(&sg->out, err, sizeof err) != 0) {
+            tool_error("%s", err);
+            stage_abort(sg);
+            return TOOL_EXIT_FAIL;
+        }
     }
-    while ((n = fread(buf, 1, sizeof buf, sg->f)) > 0) {
-        if (fwrite(buf, 1, n, stdout) != n)
-            break;
-    }
-    int bad = ferror(sg->f) || ferror(stdout) || fflush(stdout) != 0;
     stage_abort(sg);
-    if (bad) {
-        tool_error("write error: %s", strerror(errno));
-        return TOOL_EXIT_FAIL;
-    }
     return 0;
 }
 
@@ -637,7 +627,7 @@ int tool_eval(int argc, char **argv)
 
     eval_reader *r = malloc(sizeof *r);
     chunk c;
-    stage sg = {NULL, NULL};
+    stage sg = {NULL, NULL, {NULL, -1, NULL, NULL}, 0};
     c.store = NULL;
     if (!r || chunk_alloc(&c) != 0) {
         tool_error("out of memory");
@@ -698,7 +688,7 @@ int tool_eval(int argc, char **argv)
     if (rc == 0 && c.n > 0)
         rc = run_chunk(plan, &c, &cfg, sg.f);
     if (rc == 0)
-        rc = stage_commit(&sg, cfg.output);
+        rc = stage_commit(&sg);
 
 done:
     stage_abort(&sg);

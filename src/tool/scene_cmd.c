@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "envmap.h"
+#include "outfile.h"
 #include "scene.h"
 #include "tool.h"
 
@@ -118,23 +119,6 @@ static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
-}
-
-static int mkdir_p(const char *dir)
-{
-    char buf[1024];
-    if ((size_t)snprintf(buf, sizeof buf, "%s", dir) >= sizeof buf) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    for (char *p = buf + 1; *p; p++)
-        if (*p == '/') {
-            *p = '\0';
-            if (mkdir(buf, 0755) != 0 && errno != EEXIST)
-                return -1;
-            *p = '/';
-        }
-    return mkdir(buf, 0755) != 0 && errno != EEXIST ? -1 : 0;
 }
 
 /* Run frames [0, nframes) of s; pictures at their frames when env != NULL. Median frame time
@@ -250,7 +234,8 @@ int tool_run(int argc, char **argv)
         return rc;
     uint32_t nframes = frames && frames < s.camera.frames ? frames : s.camera.frames;
 
-    if (pictures && mkdir_p(outdir) != 0) { /* before anything is printed */
+    /* before anything is printed; main removes the folders it creates if the run fails */
+    if (pictures && sc_out_mkdirs(outdir) != 0) {
         tool_error("--out %s: %s", outdir, strerror(errno));
         sc_scene_free(&s);
         return TOOL_EXIT_FAIL;

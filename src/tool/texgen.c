@@ -4,6 +4,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "outfile.h"
 #include "tool.h"
 
 static const char main_help[] =
@@ -257,5 +258,11 @@ int main(int argc, char **argv)
                 "avx512); ignored\n",
                 tool_quote(isa_env, strlen(isa_env), q, sizeof q));
     }
-    return run_command(argc, argv);
+    int rc = run_command(argc, argv);
+    /* a failed run removes the (empty) --out folders it created; a successful one keeps them */
+    if (rc == TOOL_EXIT_OK)
+        sc_out_keep_dirs();
+    else
+        sc_out_remove_dirs();
+    return rc;
 }

@@ -1,6 +1,6 @@
 # Tests of the scene layer (meshes, rasterizer and images, scene files, planner and runner).
 fs = import('fs')
-foreach name : ['mesh', 'raster', 'scenefile', 'planner']
+foreach name : ['mesh', 'raster', 'scenefile', 'planner', 'outfile']
   src = 'test_' + name + '.c'
   if fs.exists(src)
     exe = executable('test_' + name, src, '../testutil.c',

@@ -278,7 +278,9 @@ static void test_png_roundtrip(void **state)
         assert_string_equal(listing, "out.png"); /* no temporary file left */
         struct stat st;
         assert_int_equal(stat(path, &st), 0);
-        assert_int_equal(st.st_mode & 0777, 0644);
+        mode_t mask = umask(022);
+        umask(mask);
+        assert_int_equal(st.st_mode & 0777, 0666 & ~mask); /* a new file: as open(2) makes it */
         assert_int_equal(sc_image_read_png(&back, path, err, sizeof err), 0);
         assert_int_equal(back.w, im.w);
         assert_int_equal(back.h, im.h);
