@@ -1,4 +1,5 @@
 /* texgen.c - the texgen command-line tool: subcommand dispatch and `texgen info`. */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -248,6 +249,26 @@ static int env_isa_known(const char *v)
     return 0;
 }
 
+/* Every command's standard output is checked here, once, when it ends: a write error (a full
+ * disk, a closed descriptor) is an error of the command. */
+static int close_stdout(void)
+{
+    errno = 0;
+    int bad = fflush(stdout) != 0;
+    int e = errno;
+    bad |= ferror(stdout) != 0;
+    /* nothing pending and fclose fails with EBADF: stdout was closed and never written */
+    if (fclose(stdout) != 0 && !bad && errno != EBADF)
+        bad = 1, e = errno;
+    if (!bad)
+        return 0;
+    if (e)
+        tool_error("write error on standard output: %s", strerror(e));
+    else
+        tool_error("write error on standard output");
+    return -1;
+}
+
 int main(int argc, char **argv)
 {
     const char *isa_env = getenv("TEXGEN_ISA");
@@ -259,6 +280,8 @@ int main(int argc, char **argv)
                 tool_quote(isa_env, strlen(isa_env), q, sizeof q));
     }
     int rc = run_command(argc, argv);
+    if (close_stdout() != 0 && rc == TOOL_EXIT_OK)
+        rc = TOOL_EXIT_FAIL;
     /* a failed run removes the (empty) --out folders it created; a successful one keeps them */
     if (rc == TOOL_EXIT_OK)
         sc_out_keep_dirs();
