@@ -231,7 +231,7 @@ static int diff_colors(const sc_sim *sim, uint32_t a, uint32_t b, const sc_image
         if (differs[i]) {
             d = hypot(((double)p[0] - (double)q[0]) * w, ((double)p[1] - (double)q[1]) * h);
             if (!isfinite(d)) /* NaN or infinite coordinates */
-                d = INFINITY;
+                d = HUGE_VAL;
         }
         dist[i] = d;
         if (d > *max_texels)

@@ -129,8 +129,8 @@ static void test_heat_scale(void **state)
     expect_heat(8.0, 248, 160, 70); /* half way from 4 to 16: 247.5 rounds up */
     expect_heat(16.0, 255, 240, 100);
     expect_heat(1000.0, 255, 240, 100);
-    expect_heat(INFINITY, 255, 240, 100);
-    expect_heat(NAN, 255, 240, 100);
+    expect_heat((double)INFINITY, 255, 240, 100);
+    expect_heat((double)NAN, 255, 240, 100);
 }
 
 /* local_vs_nonlocal.scene's diff panel with the second object's u moved by 2 texels of the
