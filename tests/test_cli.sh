@@ -897,9 +897,10 @@ for sig in $sigs; do
     pid=$!
     exec 3>"$tmp/s/in"
     printf '0 0 0 0 0 1\n' >&3
-    # wait until the staged file exists (eval creates it before it reads the first line)
+    # wait until the staged file exists (eval creates it, out.txt.tmp.XXXXXX, before it reads
+    # the first line; any name beside out.txt counts, so that a differently named one fails below)
     n=0
-    while ! ls -A "$tmp/s" | grep -q '^out\.txt\.tmp\.' && [ "$n" -lt 100 ]; do
+    while ! ls -A "$tmp/s" | grep -q '^out\.txt\.' && [ "$n" -lt 100 ]; do
         sleep 0.1
         n=$((n + 1))
     done
