@@ -46,6 +46,13 @@
  *
  * Threads: a tg_plan is immutable after tg_plan_create; any number of threads may run the same
  * plan concurrently on disjoint outputs. tg_state is plain data owned by the caller.
+ *
+ * Stack: a call uses at most 18 KiB of its thread's stack (runs on the block path: a 15.5 KiB
+ * scratch block of 128 vertices; the fused kernels and the register pipeline at most 9 KiB;
+ * tg_plan_create about 1 KiB; x86-64 release builds with gcc or clang, tests/test_stack.c),
+ * and a run allocates nothing. The first call of a process into a lazily bound libc function
+ * (memcpy, sqrtf, ...) adds the dynamic linker's frame, about 3 KiB with AVX-512 register
+ * state, unless the program is linked with -z now. README.md, "Concurrency".
  */
 #ifndef TEXGEN_H
 #define TEXGEN_H
@@ -536,7 +543,7 @@ TG_API tg_isa tg_plan_isa(const tg_plan *plan);
  * the time spent in each step, in nanoseconds, to stage_ns[0 .. tg_plan_stage_count - 1]:
  * step 0 loads the inputs into the block, the last stores the outputs, the others are the
  * plan's stages in order (tg_plan_stage_name). For finding where time goes; the clock reads
- * cost about 20 ns per step and block of 256 vertices. */
+ * cost about 20 ns per step and block of 128 vertices. */
 TG_API size_t tg_plan_stage_count(const tg_plan *plan);
 TG_API const char *tg_plan_stage_name(const tg_plan *plan, size_t i);
 TG_API tg_status tg_run_soa_profile(const tg_plan *plan, const tg_soa_in *in,

@@ -432,7 +432,7 @@ static int aos_overlap(const aos_field *a, range ra, const aos_field *b, range r
     if (a->stride == 0 || b->stride == 0) /* not reached: a stride is at least its element */
         return 1;
     size_t g = a->stride == b->stride ? a->stride : gcd_size(a->stride, b->stride);
-    size_t d = mod_diff(rb.lo, ra.lo, g); /* b's field start relative to a's, mod g */
+    size_t d = mod_diff(rb.lo, ra.lo, g);  /* b's field start relative to a's, mod g */
     if (!(d < a->size || g - d < b->size)) /* (d = 0 takes the first) */
         return 0;
     if (a->stride == b->stride)
@@ -468,11 +468,58 @@ static int aos_overlap(const aos_field *a, range ra, const aos_field *b, range r
     }
 }
 
+/* (The stride is read once: for the compiler the stores into the block could alias *f.) */
 static void gather(float *dst, const aos_field *f, size_t comp, size_t first, size_t m)
 {
-    const unsigned char *p = f->base + first * f->stride + comp * sizeof(float);
-    for (size_t i = 0; i < m; i++, p += f->stride)
+    const size_t stride = f->stride;
+    const unsigned char *p = f->base + first * stride + comp * sizeof(float);
+    for (size_t i = 0; i < m; i++, p += stride)
         memcpy(&dst[i], p, sizeof(float));
+}
+
+/* The general interleaved path: blocks gathered from the streams, the plan's stages, the
+ * outputs scattered (out of line like run_soa_blocks, so that validation and the fused
+ * interleaved kernels do not set up the block's stack frame). Streams absent are NULL; k
+ * texcoord components from ftex. */
+static __attribute__((noinline)) void run_aos_blocks(const tg_kernels *kern, const tg_plan *p,
+                                                     const aos_field *fpos, const aos_field *fnrm,
+                                                     const aos_field *fw, uint32_t k,
+                                                     const aos_field *ftex, const tg_aos_out *out,
+                                                     size_t n)
+{
+    tg_block b;
+    unsigned char *obase = (unsigned char *)out->base + out->offset;
+    /* read once: for the compiler the stores below could alias *p and *out */
+    const size_t ostride = out->stride;
+    const uint32_t cnt = out->count;
+    const int legacy = p->legacy;
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        if (fpos) {
+            gather(b.x, fpos, 0, base, m);
+            gather(b.y, fpos, 1, base, m);
+            gather(b.z, fpos, 2, base, m);
+        }
+        if (fnrm) {
+            gather(b.nx, fnrm, 0, base, m);
+            gather(b.ny, fnrm, 1, base, m);
+            gather(b.nz, fnrm, 2, base, m);
+        }
+        if (fw)
+            for (uint32_t j = 0; j < p->nweights; j++)
+                gather(b.w[j], fw, j, base, m);
+        for (uint32_t j = 0; j < k; j++)
+            gather(b.t[j], ftex, j, base, m);
+        finish_gather(p, &b, k, m);
+        run_stages(kern, p, &b, m);
+        unsigned char *dst = obase + base * ostride;
+        for (size_t i = 0; i < m; i++, dst += ostride) {
+            if (legacy && b.skip[i])
+                continue;
+            for (uint32_t c = 0; c < cnt; c++)
+                memcpy(dst + c * sizeof(float), &b.o[c][i], sizeof(float));
+        }
+    }
 }
 
 tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *out, size_t n)
@@ -535,36 +582,7 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
         kern->fused_aos[p->fused](p, &io, n);
         return TG_OK;
     }
-    tg_block b;
-    uint32_t k = ftex ? in->tex_count : 0;
-    unsigned char *obase = (unsigned char *)out->base + out->offset;
-    for (size_t base = 0; base < n; base += TG_BLOCK) {
-        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
-        if (fpos) {
-            gather(b.x, fpos, 0, base, m);
-            gather(b.y, fpos, 1, base, m);
-            gather(b.z, fpos, 2, base, m);
-        }
-        if (fnrm) {
-            gather(b.nx, fnrm, 0, base, m);
-            gather(b.ny, fnrm, 1, base, m);
-            gather(b.nz, fnrm, 2, base, m);
-        }
-        if (fw)
-            for (uint32_t j = 0; j < p->nweights; j++)
-                gather(b.w[j], fw, j, base, m);
-        for (uint32_t j = 0; j < k; j++)
-            gather(b.t[j], ftex, j, base, m);
-        finish_gather(p, &b, k, m);
-        run_stages(kern, p, &b, m);
-        unsigned char *dst = obase + base * out->stride;
-        for (size_t i = 0; i < m; i++, dst += out->stride) {
-            if (p->legacy && b.skip[i])
-                continue;
-            for (uint32_t c = 0; c < out->count; c++)
-                memcpy(dst + c * sizeof(float), &b.o[c][i], sizeof(float));
-        }
-    }
+    run_aos_blocks(kern, p, fpos, fnrm, fw, ftex ? in->tex_count : 0, ftex, out, n);
     return TG_OK;
 }
 

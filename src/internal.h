@@ -16,7 +16,10 @@
 
 #include "texgen.h"
 
-#define TG_BLOCK 256
+/* Vertices per block: the block below (about 15.5 KiB) is the block path's stack frame
+ * (README, "Concurrency"; tests/test_stack.c). 128 runs as fast as 256 did (bench sweeps of the
+ * interleaved and scalar modes) with half the stack. A multiple of TG_LANES. */
+#define TG_BLOCK 128
 
 /* Scratch for one block. Arrays are 64-byte aligned so SIMD stages can use aligned access. */
 typedef struct tg_block {

@@ -16,17 +16,20 @@ unit_tests = {
   'isa' : 'test_isa.c',
   'threads' : 'test_threads.c',
   'edges' : 'test_edges.c',
+  'stack' : 'test_stack.c',
 }
 
 # Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x
 # count and must also pass under qemu (with meson's --timeout-multiplier).
 unit_timeouts = {
   'isa' : 600,
+  'stack' : 300,
 }
 
-# Extra dependencies of single tests: test_threads runs pthreads.
+# Extra dependencies of single tests: test_threads and test_stack run pthreads.
 unit_deps = {
   'threads' : [dependency('threads')],
+  'stack' : [dependency('threads')],
 }
 
 foreach name, src : unit_tests

@@ -994,8 +994,7 @@ static void test_out_flags(void **state)
                     tg_plan *p = NULL;
                     assert_int_equal(tg_plan_create_general(&st, &p), TG_OK);
                     tg_status s = tg_run_soa(p, &b.in, &b.o, n);
-                    if (s != cases[i].want ||
-                        (s != TG_OK && !canary_intact(b.out, sizeof b.out))) {
+                    if (s != cases[i].want || (s != TG_OK && !canary_intact(b.out, sizeof b.out))) {
                         tg_plan_destroy(p);
                         fail_msg("%s: tg_run_soa returned %d, want %d", what, (int)s,
                                  (int)cases[i].want);
@@ -1751,8 +1750,7 @@ static void test_aos_overlap_strides(void **state)
         snprintf(what, sizeof what, "strides 60 / 64, %zu vertices (one byte of record 7 shared)",
                  n);
         memcpy(vb, init, sizeof vb);
-        expect_aos(&sdk, &in, &out, n, n >= 8 ? TG_ERR_OVERLAP : TG_OK, vb, sizeof vb, init,
-                   what);
+        expect_aos(&sdk, &in, &out, n, n >= 8 ? TG_ERR_OVERLAP : TG_OK, vb, sizeof vb, init, what);
         /* the strides exchanged: normals at 5 + 64 j, (tu, tv) at 44 + 60 i, 39 - 4k bytes after
          * record k's normal: only record 7's output starts on its normal's last byte (464) */
         tg_aos_in in2 = {.normal = {vb, 5, 64}};

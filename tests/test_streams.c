@@ -355,7 +355,7 @@ static void run_soa_guarded(const mode *md, tg_tier tier, size_t n, int at_end, 
     tg_plan_destroy(plan);
 }
 
-static const size_t big_counts[] = {255, 256, 257, 1000};
+static const size_t big_counts[] = {127, 128, 129, 255, 256, 257, 1000};
 
 static void soa_guarded(int at_end)
 {
