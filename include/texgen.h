@@ -47,7 +47,7 @@
  * Threads: a tg_plan is immutable after tg_plan_create; any number of threads may run the same
  * plan concurrently on disjoint outputs. tg_state is plain data owned by the caller.
  *
- * Stack: a call uses at most 18 KiB of its thread's stack (runs on the block path: a 15.5 KiB
+ * Stack: a call uses at most 18 KiB of its thread's stack (runs on the block path: a 15.1 KiB
  * scratch block of 128 vertices; the fused kernels and the register pipeline at most 9 KiB;
  * tg_plan_create about 1 KiB; x86-64 release builds with gcc or clang, tests/test_stack.c),
  * and a run allocates nothing. The first call of a process into a lazily bound libc function
