@@ -46,6 +46,10 @@
  *    where it is not, rounding is amplified by the algorithm, the vertex lies outside the
  *    domain any tier's bound is about. The legacy SDK loop's skip
  *    decision is exempt where the two ISAs decided differently;
+ *  - the scalar reference against the double-precision oracle on any input, with a bound that
+ *    follows the input's componentwise condition (mixed scales and nearly singular matrices
+ *    included): see check_oracle(). The differential checks cannot see a defect of the
+ *    reference's own algorithm, which every ISA shares;
  *  - sphere maps (D3D SPHEREMAP, GL SPHERE_MAP on S/T) where no texture transform follows: s and
  *    t in [0,1] or NaN, every tier and ISA. Not the SDK mappings: 0.5 * (1 + n.m) with the
  *    normal neither normalized nor inverse-transposed leaves [0,1] by design for a non-unit
@@ -683,14 +687,512 @@ static void describe(const fcase *c, size_t i)
             fprintf(stderr, " %a", (double)c->v[s][i]);
         fputc('\n', stderr);
     }
-    const float *m[3] = {st->api == TG_API_D3D ? st->world[0] : st->modelview,
-                         st->api == TG_API_D3D ? st->view : &st->eye_plane[0][0], st->texture};
-    static const char *const names[3] = {"world0|modelview", "view|eye_plane", "texture"};
-    for (int j = 0; j < 3; j++) {
+    const int d3d = st->api == TG_API_D3D;
+    const float *m[6] = {d3d ? st->world[0] : st->modelview, d3d ? st->view : &st->eye_plane[0][0],
+                         st->texture, d3d ? st->world[1] : &st->object_plane[0][0],
+                         st->world[2], st->world[3]};
+    static const char *const names[6] = {"world0|modelview", "view|eye_plane", "texture",
+                                         "world1|object_plane", "world2", "world3"};
+    int nm = d3d ? 3 + (int)st->vertex_blend : 4;
+    for (int j = 0; j < nm; j++) {
         fprintf(stderr, "%s:", names[j]);
         for (int k = 0; k < 16; k++)
-            fprintf(stderr, " %g", (double)m[j][k]);
+            fprintf(stderr, " %.9g", (double)m[j][k]);
         fputc('\n', stderr);
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * the scalar reference against the oracle, with a bound that follows the condition
+ *
+ * The differential checks above compare ISAs with the scalar reference, so a defect of the
+ * reference's own algorithm (shared by every ISA) passes them. Here the scalar result of up to
+ * ORACLE_VERTICES vertices of every case is held against the double-precision oracle, on any
+ * input (raw bits included: mixed scales, nearly singular matrices), with a bound from the
+ * input's componentwise condition:
+ *     |scalar_k - oracle_k| <= ORACLE_C u (cond_k + |oracle_k|) + ORACLE_C 2^-126
+ * with u = 2^-24 and cond_k = sum_j |d oracle_k / d x_j| |x_j| over every input float x_j
+ * (vertex values and matrix entries): what relative rounding of the inputs alone can move
+ * component k, estimated by finite differences (x_j (1 + ORACLE_DELTA)) in the oracle. A quick
+ * estimate (the whole input perturbed at once with random signs, twice) decides most vertices;
+ * only where it would fail is cond_k taken input by input. Checked only where the estimate
+ * means something: the oracle's result finite; the change under perturbation small against
+ * the result (the linear regime: not at a discontinuity such as the sphere map's singular
+ * point or the legacy loop's skip decision, which is exempt); no camera-space value (P with
+ * its w, before any division, and each blended term of it, N
+ * before and after normalization, the eye vector I = P / |P|, R, the products N_j I_j, the source vector before the
+ * texture matrix and the transformed one before a PROJECTED division, the outputs, and the
+ * entries of world*view and of the normal matrices the plan rounds to float) nonzero below
+ * 2^-125 (and no world*view singular up to rounding, |det| <= 2^-40 times its rows' lengths,
+ * where the inverse and the policy's substitute are decided by rounding noise),
+ * where a correct float evaluation holds absolute subnormal errors that no relative
+ * perturbation of the inputs models; none above 2^120 (float need not represent them: the
+ * README promises finite results only where the camera-space vectors are finite in float).
+ * The bound's second term is the size of the terms that make the output (term_size: for
+ * sphere maps the constant 0.5 that cancels near the rim, through the texture matrix). The
+ * condition includes the rounding of the matrices the library computes per plan (world*view,
+ * the normal matrices: oracle_set_jitter), which breaks structural relations such as
+ * N.P = n.p that relative perturbations of the state alone keep. A non-finite scalar component
+ * is a failure where every component of the oracle's result is well determined
+ * (ORACLE_C u cond below max(1, |oracle|)), no texture matrix mixes them, and every
+ * camera-space value is at most 2^100 (no float evaluation of it needs to overflow). */
+
+#define ORACLE_VERTICES 5
+#define ORACLE_C 64.0
+#define ORACLE_DELTA 0x1p-20
+#define ORACLE_TINY 0x1p-125
+#define ORACLE_HUGE 0x1p100
+#define ORACLE_RANGE 0x1p120 /* camera-space values beyond: float need not represent them */
+
+/* Every input float of a case: the state's matrices and planes and one vertex's values. */
+typedef struct oinputs {
+    tg_state st;
+    float v[S_COUNT];
+    float *x[6 * 16 + 4 * 16 + S_COUNT];
+    int n;
+} oinputs;
+
+/* in->x: every nonzero input float of in itself (after a copy or a change of its state). */
+static void oinputs_index(oinputs *in)
+{
+    in->n = 0;
+    float *m[9] = {in->st.world[0], in->st.world[1], in->st.world[2], in->st.world[3],
+                   in->st.view, in->st.modelview, &in->st.eye_plane[0][0],
+                   &in->st.object_plane[0][0], in->st.texture};
+    for (int j = 0; j < 9; j++)
+        for (int k = 0; k < 16; k++)
+            if (m[j][k] != 0.0f)
+                in->x[in->n++] = &m[j][k];
+    for (int s = 0; s < S_COUNT; s++)
+        if (in->v[s] != 0.0f)
+            in->x[in->n++] = &in->v[s];
+}
+
+static void oinputs_init(oinputs *in, const fcase *c, size_t i)
+{
+    in->st = c->st;
+    for (int s = 0; s < S_COUNT; s++)
+        in->v[s] = c->v[s][i];
+    oinputs_index(in);
+}
+
+/* The state that outputs the camera-space reflection vector R of st (no texture matrix). */
+static void to_reflection(tg_state *st)
+{
+    for (int k = 0; k < 16; k++)
+        st->texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+    if (st->api == TG_API_D3D) {
+        st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st->ttff = TG_TTFF_DISABLE;
+    } else {
+        for (int k = 0; k < 3; k++)
+            st->gl_texgen[k] = TG_GL_REFLECTION_MAP;
+        st->gl_texgen[3] = TG_GL_NONE;
+    }
+}
+
+static int oinputs_eval(const fcase *c, const oinputs *in, double o[4])
+{
+    oracle_vertex v;
+    memset(&v, 0, sizeof v);
+    v.x = (double)in->v[S_X], v.y = (double)in->v[S_Y], v.z = (double)in->v[S_Z];
+    v.nx = (double)in->v[S_NX], v.ny = (double)in->v[S_NY], v.nz = (double)in->v[S_NZ];
+    for (int k = 0; k < 3; k++)
+        v.w[k] = (double)in->v[S_W0 + k];
+    for (int k = 0; k < 4; k++)
+        v.tex[k] = (double)in->v[S_T0 + k];
+    v.tex_count = c->tex_count;
+    v.old_uv[0] = v.old_uv[1] = (double)PREFILL;
+    return oracle_eval(&in->st, &v, o);
+}
+
+/* Perturbations beyond the inputs: the 16 entries of each world*view and the 9 of each normal
+ * matrix, which the library rounds to float once per plan, and the last blend weight
+ * (oracle_set_jitter). */
+#define ORACLE_JITTER (64 + 36 + 1)
+
+/* The oracle with every input j (and jitter entry j - in->n) scaled by (1 + sign_j delta), or
+ * only the one j1 >= 0. The perturbed inputs are doubles rounded to float: delta = 2^-20
+ * survives the rounding. */
+static int perturbed(const fcase *c, oinputs *in, int j1, uint32_t *seed, double o[4])
+{
+    float keep[sizeof in->x / sizeof in->x[0]];
+    double jit[ORACLE_JITTER] = {0};
+    for (int j = 0; j < in->n + ORACLE_JITTER; j++) {
+        double sg = 1.0;
+        if (j1 < 0) {
+            *seed = *seed * 1664525u + 1013904223u;
+            sg = (*seed >> 31) ? 1.0 : -1.0;
+        } else if (j != j1) {
+            continue;
+        }
+        if (j >= in->n) {
+            jit[j - in->n] = sg * ORACLE_DELTA;
+            continue;
+        }
+        keep[j] = *in->x[j];
+        *in->x[j] = (float)((double)keep[j] * (1.0 + sg * ORACLE_DELTA));
+    }
+    oracle_set_jitter(jit, jit + 64, jit + 100);
+    int rc = oinputs_eval(c, in, o);
+    oracle_set_jitter(NULL, NULL, NULL);
+    for (int j = 0; j < in->n; j++)
+        if (j1 < 0 || j == j1)
+            *in->x[j] = keep[j];
+    return rc;
+}
+
+/* Are the matrices the library makes once per plan from world*view (or the modelview) wv,
+ * rounded to float, free of subnormal entries (a subnormal entry keeps only a few bits, an
+ * absolute rounding no relative perturbation models)? wv itself and its normal matrix (the
+ * inverse-transpose of its 3x3: cofactors / determinant). */
+static int plan_matrices_normal(const double wv[16])
+{
+    for (int k = 0; k < 16; k++)
+        if (wv[k] != 0.0 && fabs(wv[k]) < ORACLE_TINY)
+            return 0;
+    double m[3][3], cof[3][3];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            m[r][c] = wv[4 * r + c];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            int r1 = (r + 1) % 3, r2 = (r + 2) % 3, c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+            cof[r][c] = m[r1][c1] * m[r2][c2] - m[r1][c2] * m[r2][c1];
+        }
+    double det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
+    if (det == 0.0 || !isfinite(det))
+        return 1; /* not invertible: the policy's substitute, wv's own entries */
+    /* singular up to rounding: whether the library (inverting the float world*view) and the
+     * oracle (the double one) see it as invertible is decided by rounding noise, and the
+     * normal matrix jumps between the inverse and the policy's substitute */
+    double rows = 1.0;
+    for (int r = 0; r < 3; r++)
+        rows *= sqrt(m[r][0] * m[r][0] + m[r][1] * m[r][1] + m[r][2] * m[r][2]);
+    if (!(fabs(det) > 0x1p-40 * rows))
+        return 0;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            double v = cof[r][c] / det;
+            if (v != 0.0 && fabs(v) < ORACLE_TINY)
+                return 0;
+        }
+    return 1;
+}
+
+/* The camera-space values of vertex i (see above): 0 if one is nonzero below ORACLE_TINY (or
+ * the oracle fails), else 1; *big = their largest magnitude. */
+static int camera_values(const fcase *c, const oinputs *in, double *big, double *lnn)
+{
+    oinputs q = *in;
+    double P[4], Nr[4], N[4], R[4], V[4];
+    tg_state *st = &q.st;
+    *big = 0.0;
+    if (st->api == TG_API_D3D && (st->ttff & TG_TTFF_PROJECTED)) {
+        /* the transformed vector before the PROJECTED division */
+        st->projected = TG_PROJECTED_KEEP;
+        if (oinputs_eval(c, &q, V) != 0)
+            return 0;
+        for (int k = 0; k < 4; k++)
+            if (!isfinite(V[k]) || fabs(V[k]) > ORACLE_RANGE ||
+                (V[k] != 0.0 && fabs(V[k]) < ORACLE_TINY))
+                return 0;
+    }
+    /* the source vector before the texture matrix */
+    for (int k = 0; k < 16; k++)
+        st->texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+    st->ttff = TG_TTFF_DISABLE;
+    if (oinputs_eval(c, &q, V) != 0)
+        return 0;
+    for (int k = 0; k < 4; k++)
+        if (!isfinite(V[k]) || fabs(V[k]) > ORACLE_RANGE ||
+            (V[k] != 0.0 && fabs(V[k]) < ORACLE_TINY))
+            return 0;
+        else if (fabs(V[k]) > *big)
+            *big = fabs(V[k]);
+    if (st->api == TG_API_D3D) {
+        /* P = sum_i w_i (p * world_i * view), all four components, before any division by w,
+         * and each blended term */
+        uint32_t nb = st->tci == TG_TCI_SDK_SPHEREMAP ? 0 : st->vertex_blend;
+        double wl = 1.0, P4[4] = {0, 0, 0, 0};
+        const double p[4] = {(double)in->v[S_X], (double)in->v[S_Y], (double)in->v[S_Z], 1.0};
+        for (uint32_t b = 0; b <= nb; b++) {
+            double wb = wl;
+            if (b < nb) {
+                wb = (double)in->v[S_W0 + b];
+                wl -= wb;
+            }
+            double wv[16];
+            for (int j = 0; j < 4; j++)
+                for (int k = 0; k < 4; k++) {
+                    double a = 0.0;
+                    for (int e = 0; e < 4; e++)
+                        a += (double)in->st.world[b][4 * j + e] * (double)in->st.view[4 * e + k];
+                    wv[4 * j + k] = a;
+                }
+            if (!plan_matrices_normal(wv))
+                return 0;
+            for (int k = 0; k < 4; k++) {
+                double t = 0.0;
+                for (int j = 0; j < 4; j++)
+                    t += p[j] * wv[4 * j + k];
+                /* the float evaluation forms t before it weights it (0 * inf is NaN) */
+                double a = fabs(t * wb);
+                if (fabs(t) > ORACLE_RANGE || a > ORACLE_RANGE || (a != 0.0 && a < ORACLE_TINY))
+                    return 0;
+                P4[k] += t * wb;
+            }
+            if (nb > 0 && in->st.blend_normal == TG_BLEND_NORMAL_PLAIN_3X3) {
+                /* each matrix's normal n * WV_b (plain 3x3), unweighted and weighted */
+                for (int k = 0; k < 3; k++) {
+                    double t = 0.0;
+                    for (int j = 0; j < 3; j++)
+                        t += (double)in->v[S_NX + j] * wv[4 * j + k];
+                    if (!(fabs(t) <= ORACLE_RANGE && fabs(t * wb) <= ORACLE_RANGE))
+                        return 0;
+                }
+            } else if (nb > 0) { /* each matrix's normal n * NM_b, unweighted and weighted */
+                oinputs one = *in;
+                double nbv[4];
+                one.st.vertex_blend = TG_VBLEND_DISABLE;
+                memcpy(one.st.world[0], in->st.world[b], sizeof one.st.world[0]);
+                one.st.tci = TG_TCI_CAMERASPACENORMAL;
+                one.st.ttff = TG_TTFF_DISABLE;
+                one.st.normalize_normals = 0;
+                for (int k = 0; k < 16; k++)
+                    one.st.texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+                if (oinputs_eval(c, &one, nbv) != 0)
+                    return 0;
+                for (int k = 0; k < 3; k++)
+                    if (!(fabs(nbv[k]) <= ORACLE_RANGE && fabs(nbv[k] * wb) <= ORACLE_RANGE))
+                        return 0;
+            }
+        }
+        for (int k = 0; k < 4; k++)
+            if (fabs(P4[k]) > ORACLE_RANGE || (P4[k] != 0.0 && fabs(P4[k]) < ORACLE_TINY))
+                return 0;
+        if (st->tci == TG_TCI_SDK_SPHEREMAP) {
+            *lnn = 0.0;
+            return 1; /* no camera-space vectors: n times the world-view, then the outputs */
+        }
+        st->tci = TG_TCI_CAMERASPACEPOSITION;
+        if (oinputs_eval(c, &q, P) != 0)
+            return 0;
+        {
+            oinputs r = q;
+            to_reflection(&r.st);
+            if (oinputs_eval(c, &r, R) != 0)
+                return 0;
+        }
+        st->tci = TG_TCI_CAMERASPACENORMAL;
+        if (oinputs_eval(c, &q, N) != 0)
+            return 0;
+        st->normalize_normals = 0;
+        if (oinputs_eval(c, &q, Nr) != 0)
+            return 0;
+    } else {
+        double mv[16];
+        for (int k = 0; k < 16; k++)
+            mv[k] = (double)in->st.modelview[k];
+        if (!plan_matrices_normal(mv))
+            return 0;
+        for (int k = 0; k < 4; k++) {
+            st->gl_texgen[k] = TG_GL_EYE_LINEAR;
+            for (int e = 0; e < 4; e++)
+                st->eye_plane[k][e] = k == e ? 1.0f : 0.0f;
+        }
+        if (oinputs_eval(c, &q, P) != 0) /* P, w included */
+            return 0;
+        if (fabs(P[3]) > ORACLE_RANGE || (P[3] != 0.0 && fabs(P[3]) < ORACLE_TINY))
+            return 0;
+        st->gl_texgen[3] = TG_GL_NONE;
+        {
+            oinputs r = q;
+            to_reflection(&r.st);
+            if (oinputs_eval(c, &r, R) != 0)
+                return 0;
+        }
+        for (int k = 0; k < 3; k++)
+            st->gl_texgen[k] = TG_GL_NORMAL_MAP;
+        if (oinputs_eval(c, &q, N) != 0)
+            return 0;
+        st->gl_normalize = st->gl_rescale_normal = 0;
+        if (oinputs_eval(c, &q, Nr) != 0)
+            return 0;
+    }
+    double lp = sqrt(P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
+    *lnn = sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
+    double vals[18];
+    for (int k = 0; k < 3; k++) {
+        vals[k] = P[k];
+        vals[3 + k] = Nr[k];
+        vals[6 + k] = N[k];
+        vals[9 + k] = R[k];
+        vals[12 + k] = lp > 0.0 ? N[k] * (P[k] / lp) : 0.0;
+        vals[15 + k] = lp > 0.0 ? P[k] / lp : 0.0; /* the eye vector I */
+    }
+    for (int k = 0; k < 18; k++) {
+        double a = fabs(vals[k]);
+        if (!isfinite(a) || (a != 0.0 && a < ORACLE_TINY) || a > ORACLE_RANGE)
+            return 0;
+        *big = fmax(*big, a);
+    }
+    return 1;
+}
+
+/* Does the oracle's result for the state of `in` stay in its linear regime under two random
+ * perturbations of every input (see perturbed())? which = 0: the vector (0..2) as a whole
+ * moves by at most 2^-8 of its length; which = k + 1: component k moves by at most 2^-8 of
+ * itself. in->x is rebuilt for in's own state. */
+static int linear_regime(const fcase *c, oinputs *in, int which, uint32_t *seed)
+{
+    oinputs_index(in);
+    double r0[4], r1[4];
+    if (oinputs_eval(c, in, r0) != 0)
+        return 0;
+    for (int rep = 0; rep < 2; rep++) {
+        if (perturbed(c, in, -1, seed, r1) != 0)
+            return 0;
+        double d, l;
+        if (which == 0) {
+            d = sqrt((r1[0] - r0[0]) * (r1[0] - r0[0]) + (r1[1] - r0[1]) * (r1[1] - r0[1]) +
+                     (r1[2] - r0[2]) * (r1[2] - r0[2]));
+            l = sqrt(r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]);
+        } else {
+            d = fabs(r1[which - 1] - r0[which - 1]);
+            l = fabs(r0[which - 1]);
+        }
+        if (!(d <= 0x1p-8 * l))
+            return 0;
+    }
+    return 1;
+}
+
+/* The size of the terms that make output component k besides what the condition counts: the
+ * value itself, and for sphere maps (s = 0.5 + 0.5 R'x / |R'|, the SDK's 0.5 (1 + N.m)) the
+ * constants 0.5 that cancel near the rim, carried through a texture matrix's column k. 0 where
+ * no bound applies: a PROJECTED division of sphere-map values (the absolute error of s, t
+ * amplified by 1 / q). */
+static int sphere_state(const tg_state *st)
+{
+    if (st->api == TG_API_D3D)
+        return st->tci == TG_TCI_SPHEREMAP || st->tci == TG_TCI_SDK_SPHEREMAP;
+    return st->gl_texgen[0] == TG_GL_SPHERE_MAP || st->gl_texgen[1] == TG_GL_SPHERE_MAP;
+}
+
+static double term_size(const fcase *c, const double o[4], uint32_t k, double amp)
+{
+    const tg_state *st = &c->st;
+    if (!sphere_state(st))
+        return fabs(o[k]);
+    if (st->api == TG_API_D3D && (st->ttff & TG_TTFF_PROJECTED))
+        return 0.0;
+    double col = 1.0;
+    if (applies_texture(st)) {
+        col = 0.0;
+        for (int r = 0; r < 4; r++)
+            col += fabs((double)st->texture[4 * r + k]);
+    }
+    return fmax(fabs(o[k]), col) * amp;
+}
+
+static void check_oracle(const fcase *c, const result *want)
+{
+    if (is_legacy(&c->st) || want->status != TG_OK)
+        return;
+    for (size_t i = 0; i < c->n; i++) {
+        if (i >= ORACLE_VERTICES - 1 && i != c->n - 1)
+            continue;
+        oinputs in;
+        oinputs_init(&in, c, i);
+        double o[4];
+        if (oinputs_eval(c, &in, o) != 0)
+            continue;
+        int ok = 1;
+        for (uint32_t k = 0; k < c->count; k++)
+            ok &= fabs(o[k]) <= ORACLE_RANGE && !(fabs(o[k]) != 0.0 && fabs(o[k]) < ORACLE_TINY);
+        double big, lnn;
+        if (!ok || !camera_values(c, &in, &big, &lnn))
+            continue;
+        /* sphere maps: the error of a float evaluation grows like eps / dist near the singular
+         * direction (README; tests/test_hardcases.c's bound 16 u (1 + 2 |N|^2) / dist), where
+         * R's own rounding, not the inputs', decides the direction of R - R_s */
+        double amp = 1.0;
+        if (sphere_state(&c->st) && c->st.tci != TG_TCI_SDK_SPHEREMAP) {
+            oracle_vertex ov;
+            oracle_in(c, i, &ov);
+            amp = 1.0 + (1.0 + 2.0 * lnn * lnn) / sphere_dist(c, &ov);
+            if (!(amp < (double)INFINITY))
+                continue; /* at the singular point: (0.5, 0.5) by policy, tested elsewhere */
+        }
+        /* quick estimate: two random-sign perturbations of every input */
+        double cond[4] = {0, 0, 0, 0}, po[4];
+        uint32_t seed = 0x9E3779B9u ^ (uint32_t)i;
+        for (int rep = 0; rep < 2 && ok; rep++) {
+            ok = perturbed(c, &in, -1, &seed, po) == 0;
+            for (uint32_t k = 0; k < c->count && ok; k++)
+                cond[k] = fmax(cond[k], fabs(po[k] - o[k]) / ORACLE_DELTA);
+        }
+        /* a sphere map is a nonlinear function of R, a PROJECTED division of the undivided
+         * vector: those in their linear regime too (an R or a divisor whose float evaluation is
+         * noise, e.g. N.I or N.z cancelling to far below its terms, may land where the map is
+         * steep or the divisor 0 although the oracle's is not there) */
+        if (ok && sphere_state(&c->st) && c->st.tci != TG_TCI_SDK_SPHEREMAP) {
+            oinputs rin = in;
+            to_reflection(&rin.st);
+            ok = linear_regime(c, &rin, 0, &seed);
+        }
+        if (ok && c->st.api == TG_API_D3D && (c->st.ttff & TG_TTFF_PROJECTED) &&
+            c->st.projected == TG_PROJECTED_DIVIDE) {
+            oinputs kin = in;
+            kin.st.projected = TG_PROJECTED_KEEP;
+            ok = linear_regime(c, &kin, 1 + (int)((c->st.ttff & 7u) - 1), &seed);
+        }
+        if (!ok)
+            continue;
+        int pass = 1;
+        for (uint32_t k = 0; k < c->count; k++) {
+            double g = (double)want->out[k][i];
+            double b = ORACLE_C * 0x1p-24 * (cond[k] + term_size(c, o, k, amp)) + ORACLE_C * 0x1p-126;
+            pass &= isfinite(g) && fabs(g - o[k]) <= b;
+        }
+        if (pass)
+            continue;
+        /* precise: input by input */
+        double sum[4] = {0, 0, 0, 0};
+        for (int j = 0; j < in.n + ORACLE_JITTER && ok; j++) {
+            ok = perturbed(c, &in, j, &seed, po) == 0;
+            for (uint32_t k = 0; k < c->count && ok; k++)
+                sum[k] += fabs(po[k] - o[k]) / ORACLE_DELTA;
+        }
+        if (!ok)
+            continue;
+        /* a non-finite component is judged only where no other one can carry a float
+         * overflow into it: every component well determined, and no texture matrix mixing
+         * them (a source component that overflows times a 0 entry is NaN, as IEEE says) */
+        int determined = !applies_texture(&c->st) || is_identity(c->st.texture);
+        for (uint32_t k = 0; k < c->count; k++)
+            determined &= ORACLE_C * 0x1p-24 * fmax(cond[k], sum[k]) < fmax(1.0, fabs(o[k]));
+        for (uint32_t k = 0; k < c->count; k++) {
+            double cd = fmax(cond[k], sum[k]);
+            /* the linear regime: the perturbation moves the result by a small fraction of it */
+            if (!(cd * ORACLE_DELTA <= 0x1p-8 * fmax(1.0, fabs(o[k]))))
+                continue;
+            double ts = term_size(c, o, k, amp);
+            if (ts == 0.0 && o[k] != 0.0)
+                continue;
+            double g = (double)want->out[k][i];
+            double b = ORACLE_C * 0x1p-24 * (cd + ts) + ORACLE_C * 0x1p-126;
+            if (!isfinite(g) && !(big <= ORACLE_HUGE && determined))
+                continue;
+            if (fabs(g - o[k]) <= b)
+                continue;
+            describe(c, i);
+            FUZZ_CHECK(fabs(g - o[k]) <= b,
+                       "scalar reference vs oracle, vertex %zu component %u: %.9g, oracle %.9g "
+                       "(error %.3g > bound %.3g; condition %.3g)",
+                       i, k, g, o[k], fabs(g - o[k]), b, cd);
+        }
     }
 }
 
@@ -781,6 +1283,7 @@ int fuzz_kernels_one(const uint8_t *data, size_t size)
         FUZZ_CHECK(want.status == TG_OK, "scalar: status %s (%d) for a valid plan and buffers",
                    tg_status_str(want.status), (int)want.status);
         check_sphere(&c, &want, "scalar");
+        check_oracle(&c, &want);
     }
 
     static const tg_isa isas[] = {TG_ISA_SSE2, TG_ISA_AVX2, TG_ISA_AVX512};

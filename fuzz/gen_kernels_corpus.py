@@ -20,7 +20,9 @@ def case(name, gl=0, aos=0, tier=0, tame_mat=1, tame_vert=1, n=17, count=4, tex=
     b0 = gl | aos << 1 | tier << 2 | tame_mat << 4 | tame_vert << 5
     b2 = (count - 1) | tex << 2 | flags << 5
     d = bytes([b0, n, b2, b3, b4, b5, b6, 0])
-    nmat = (4 if gl else 2) + 1
+    # decode() reads: GL modelview, eye and object planes; D3D world 0..blend (b5 & 3) and view;
+    # then the texture matrix
+    nmat = (3 if gl else 2 + (b5 & 3)) + 1
     for k in range(nmat):
         sel, vals = mats[k] if k < len(mats) else (0, [])
         d += bytes([sel])
@@ -30,7 +32,9 @@ def case(name, gl=0, aos=0, tier=0, tame_mat=1, tame_vert=1, n=17, count=4, tex=
     d += bytes([pad])
     for s in range(13):
         for i in range(n):
-            if verts == "tame":
+            if isinstance(verts, list):  # explicit vertices: verts[i] = [x, y, z, nx, ny, nz, ...]
+                d += raw(verts[i][s] if s < len(verts[i]) else 0.0)
+            elif verts == "tame":
                 d += bytes([(i * 37 + s * 11 + 5) & 0xff])
             else:
                 d += raw(SPECIAL[(i + 3 * s) % len(SPECIAL)])
@@ -53,3 +57,10 @@ case("gl_reflection_fast", gl=1, tier=1, b3=0xad, b4=0x02, b5=0x02, mats=[(1, ro
 case("gl_linear_specials", gl=1, tame_vert=0, b3=0x49, b4=0x02, verts="raw", n=9, mats=[(1, rot), (3, tex), (1, tex)])
 case("n0", n=0)
 case("n1_count1", n=1, count=1, b3=4)
+# Mixed scales (issue 12, item 1): components 2^60 and more apart; the scalar reference against
+# the oracle with a condition-following bound catches a normalization that loses the small ones.
+mixed = [[1e-21, 0, 1e16, 1e20, 0, 0], [0, 0, 5, 1e16, 1e-18, 0], [0, 0, 5, 1e16, 1e-14, 0],
+         [1e-21, 0, -1e16, 1e20, 0, 0]]
+case("d3d_reflection_mixed_scale", tame_vert=0, b3=3, b5=0x08, verts=mixed, n=4, tex=0)
+case("d3d_normal_normalized_mixed_scale", tame_vert=0, b3=1, b5=0x04, verts=mixed, n=4, tex=0)
+case("gl_reflection_mixed_scale", gl=1, tame_vert=0, b3=0x6d, b4=0x01, verts=mixed, n=4, tex=0)

@@ -10,6 +10,9 @@
 #                                   out/fuzz/report.md
 #   FUZZ_TARGETS="scene obj"        only these targets
 #   FUZZ_JOBS=N                     parallel libFuzzer workers per target (default 1)
+#   FUZZ_RUNS=N                     stop each target after N executions (libFuzzer -runs), or
+#                                   at SECONDS, whichever comes first
+#   FUZZ_REPORT=PATH                the --long report (default out/fuzz/report.md)
 #
 # Exit status: 0 when no target crashed; 1 after any crash, sanitizer report, leak or timeout,
 # with the saved input's path printed ("crash: <target>: <path>"). Reproduce with
@@ -28,6 +31,8 @@ fi
 case "$seconds" in '' | *[!0-9]*) echo "fuzz.sh: bad seconds '$seconds'" >&2; exit 2 ;; esac
 targets=${FUZZ_TARGETS:-scene obj eval kernels}
 jobs=${FUZZ_JOBS:-1}
+runs=${FUZZ_RUNS:-}
+case "$runs" in *[!0-9]*) echo "fuzz.sh: bad FUZZ_RUNS '$runs'" >&2; exit 2 ;; esac
 
 "$root/scripts/bootstrap.sh"
 
@@ -63,6 +68,7 @@ for t in $targets; do
     if [ "$jobs" -gt 1 ]; then
         extra+=(-jobs="$jobs" -workers="$jobs")
     fi
+    [ -n "$runs" ] && extra+=(-runs="$runs")
     (cd "$work" && "$root/$exe" -max_total_time="$seconds" -print_final_stats=1 -timeout=25 \
         -rss_limit_mb=2048 -artifact_prefix="$arts/" "${extra[@]}" "$corpus") >"$log" 2>&1 || rc=$?
     [ "$jobs" -gt 1 ] && cat "$work"/fuzz-*.log >>"$log" 2>/dev/null && rm -f "$work"/fuzz-*.log
@@ -100,11 +106,11 @@ if [ "$long" -eq 1 ]; then
     # only the fuzz targets: the other programs of a -Dfuzz=true build without a sanitizer
     # runtime lack the coverage callbacks' symbols that libFuzzer provides
     ninja -C "$cov" $(for t in $targets; do echo "fuzz/fuzz_$t"; done) >/dev/null
-    report=out/fuzz/report.md
+    report=${FUZZ_REPORT:-out/fuzz/report.md}
     {
         echo "# Fuzzing campaign"
         echo
-        echo "$(date -u '+%Y-%m-%d %H:%M UTC'), ${seconds} s per target, $jobs worker(s), $(nproc) CPUs;"
+        echo "$(date -u '+%Y-%m-%d %H:%M UTC'), ${seconds} s per target${runs:+ or $runs executions}, $jobs worker(s), $(nproc) CPUs;"
         echo "ASan + UBSan build (build-fuzz/), coverage from a separate"
         echo "\`-fprofile-instr-generate -fcoverage-mapping\` build (build-fuzz-cov/) replaying each"
         echo "target's final corpus; coverage is of src/ only (not libconfig, tinyobjloader, libpng)."

@@ -213,15 +213,47 @@ static int valid_policies(const tg_state *st)
            (unsigned)st->projected <= 1u && (unsigned)st->tier <= 2u;
 }
 
+/* Condition estimates (fuzz/fuzz_kernels.c): relative perturbations of what the library
+ * computes and rounds to float beyond the inputs (world*view and the normal matrices once per
+ * plan, the last blend weight 1 - w0 - ... per vertex), which no perturbation of the state's
+ * or the vertex's own values models. NULL (the default): none. */
+static const double *g_jit_wv, *g_jit_nm, *g_jit_wl;
+
+void oracle_set_jitter(const double wv[64], const double nm[36], const double *wlast)
+{
+    g_jit_wv = wv;
+    g_jit_nm = nm;
+    g_jit_wl = wlast;
+}
+
+/* matrix i: world i (D3D), the modelview (GL, i = 0) */
+static void jitter4(dmat4 *m, uint32_t i)
+{
+    if (g_jit_wv)
+        for (int r = 0; r < 4; r++)
+            for (int c = 0; c < 4; c++)
+                m->m[r][c] *= 1.0 + g_jit_wv[16 * i + 4 * r + c];
+}
+
+static void jitter3(dmat3 *m, uint32_t i)
+{
+    if (g_jit_nm)
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                m->m[r][c] *= 1.0 + g_jit_nm[9 * i + 3 * r + c];
+}
+
 /* normal matrix for one world-view */
-static dmat3 normal_matrix(const tg_state *st, const dmat4 *wv, int plain)
+static dmat3 normal_matrix(const tg_state *st, const dmat4 *wv, int plain, uint32_t i)
 {
     dmat3 a = upper3(wv);
     if (plain)
         return a;
     dmat3 it;
-    if (inv_transpose3(&a, &it))
+    if (inv_transpose3(&a, &it)) {
+        jitter3(&it, i);
         return it;
+    }
     return st->singular == TG_SINGULAR_IDENTITY ? ident3() : a;
 }
 
@@ -292,6 +324,7 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
 
     if (sdk) {
         dmat4 wv = mul4(load4(st->world[0]), view);
+        jitter4(&wv, 0);
         double nzc = n[0] * wv.m[0][2] + n[1] * wv.m[1][2] + n[2] * wv.m[2][2];
         if (tci == TG_TCI_LEGACY_SDK_SPHEREMAP && nzc > 0.0) {
             v[0] = vx->old_uv[0];
@@ -318,12 +351,13 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
             w[i] = vx->w[i];
             last -= vx->w[i];
         }
-        w[k] = last;
+        w[k] = g_jit_wl ? last * (1.0 + *g_jit_wl) : last;
     }
     for (uint32_t i = 0; i <= k; i++) {
         dmat4 wv = mul4(load4(st->world[i]), view);
+        jitter4(&wv, i);
         int plain = k > 0 && st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
-        dmat3 nm = normal_matrix(st, &wv, plain);
+        dmat3 nm = normal_matrix(st, &wv, plain, i);
         double pi[4], ni[3];
         vmul4(p, &wv, pi);
         vmul3(n, &nm, ni);
@@ -468,6 +502,8 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
     dmat3 a = upper3(&mv);
     dmat3 nm;
     int inv_ok = inv_transpose3(&a, &nm);
+    if (inv_ok)
+        jitter3(&nm, 0);
     if (!inv_ok)
         nm = st->singular == TG_SINGULAR_IDENTITY ? ident3() : a;
     const double n[3] = {vx->nx, vx->ny, vx->nz};

@@ -22,4 +22,12 @@ typedef struct oracle_vertex {
  * reject (so a test can cross-check the error). */
 int oracle_eval(const tg_state *st, const oracle_vertex *v, double out[4]);
 
+/* For condition estimates only: until called again with NULLs, world i's world*view product
+ * (D3D) has its entry k multiplied by (1 + wv[16 i + k]), the normal matrix of world i (GL:
+ * i = 0) computed as an inverse-transpose its entry (r, c) by (1 + nm[9 i + 3r + c]), and the
+ * last blend weight (1 - w0 - ...) by (1 + *wlast): the rounding of what the library computes
+ * beyond its inputs, which no perturbation of the state's or the vertex's values models. Any
+ * may be NULL. Not thread-safe. */
+void oracle_set_jitter(const double wv[64], const double nm[36], const double *wlast);
+
 #endif
