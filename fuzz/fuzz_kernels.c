@@ -723,8 +723,8 @@ static void describe(const fcase *c, size_t i)
  * before and after normalization, the eye vector I = P / |P|, R, the products N_j I_j, the source vector before the
  * texture matrix and the transformed one before a PROJECTED division, the outputs, and the
  * entries of world*view and of the normal matrices the plan rounds to float) nonzero below
- * 2^-125 (and no world*view singular up to rounding, |det| <= 2^-40 times its rows' lengths,
- * where the inverse and the policy's substitute are decided by rounding noise),
+ * 2^-125 (and no world*view near singular, where rounding it to float decides between the
+ * inverse and the policy's substitute: plan_matrices_normal),
  * where a correct float evaluation holds absolute subnormal errors that no relative
  * perturbation of the inputs models; none above 2^120 (float need not represent them: the
  * README promises finite results only where the camera-space vectors are finite in float).
@@ -842,34 +842,45 @@ static int perturbed(const fcase *c, oinputs *in, int j1, uint32_t *seed, double
     return rc;
 }
 
-/* Are the matrices the library makes once per plan from world*view (or the modelview) wv,
- * rounded to float, free of subnormal entries (a subnormal entry keeps only a few bits, an
- * absolute rounding no relative perturbation models)? wv itself and its normal matrix (the
- * inverse-transpose of its 3x3: cofactors / determinant). */
-static int plan_matrices_normal(const double wv[16])
+/* The determinant of wv's 3x3 (cofactor expansion, as src/mat.c and the oracle compute it),
+ * with wv's entries first rounded to float if `rounded`; *rows = the product of its rows'
+ * lengths. */
+static double det3(const double wv[16], int rounded, double cof[3][3], double *rows)
 {
-    for (int k = 0; k < 16; k++)
-        if (wv[k] != 0.0 && fabs(wv[k]) < ORACLE_TINY)
-            return 0;
-    double m[3][3], cof[3][3];
+    double m[3][3];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++)
-            m[r][c] = wv[4 * r + c];
+            m[r][c] = rounded ? (double)(float)wv[4 * r + c] : wv[4 * r + c];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
             int r1 = (r + 1) % 3, r2 = (r + 2) % 3, c1 = (c + 1) % 3, c2 = (c + 2) % 3;
             cof[r][c] = m[r1][c1] * m[r2][c2] - m[r1][c2] * m[r2][c1];
         }
-    double det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
-    if (det == 0.0 || !isfinite(det))
-        return 1; /* not invertible: the policy's substitute, wv's own entries */
-    /* singular up to rounding: whether the library (inverting the float world*view) and the
-     * oracle (the double one) see it as invertible is decided by rounding noise, and the
-     * normal matrix jumps between the inverse and the policy's substitute */
-    double rows = 1.0;
+    *rows = 1.0;
     for (int r = 0; r < 3; r++)
-        rows *= sqrt(m[r][0] * m[r][0] + m[r][1] * m[r][1] + m[r][2] * m[r][2]);
-    if (!(fabs(det) > 0x1p-40 * rows))
+        *rows *= sqrt(m[r][0] * m[r][0] + m[r][1] * m[r][1] + m[r][2] * m[r][2]);
+    return m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
+}
+
+/* Are the matrices the library makes once per plan from world*view (or the modelview) wv,
+ * rounded to float, ones the oracle's double evaluation agrees with? wv itself and its normal
+ * matrix (the inverse-transpose of its 3x3: cofactors / determinant) free of subnormal entries
+ * (a subnormal entry keeps only a few bits, an absolute rounding no relative perturbation
+ * models), and the 3x3 either singular in both the float-rounded and the double wv (the
+ * policy's substitute on both sides) or, rounded to float, clear of singular: |det| above 2^-20
+ * times its rows' lengths (nearer, rounding wv to float moves the inverse by more than a
+ * sixteenth, or makes it singular where the double one is not, and the normal matrix jumps
+ * between the inverse and the substitute). */
+static int plan_matrices_normal(const double wv[16])
+{
+    for (int k = 0; k < 16; k++)
+        if (wv[k] != 0.0 && fabs(wv[k]) < ORACLE_TINY)
+            return 0;
+    double cof[3][3], cd[3][3], rows, rd;
+    double det = det3(wv, 1, cof, &rows), dd = det3(wv, 0, cd, &rd);
+    if ((det == 0.0 || !isfinite(det)) && (dd == 0.0 || !isfinite(dd)))
+        return 1; /* not invertible on either side: the policy's substitute, wv's own entries */
+    if (!(fabs(det) > 0x1p-20 * rows))
         return 0;
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
