@@ -842,6 +842,14 @@ static int perturbed(const fcase *c, oinputs *in, int j1, uint32_t *seed, double
     return rc;
 }
 
+/* Is v a value a float evaluation holds to its own relative precision: 0, or of magnitude in
+ * [ORACLE_TINY, ORACLE_RANGE] (false for NaN and infinities)? */
+static int normal_size(double v)
+{
+    double a = fabs(v);
+    return a <= ORACLE_RANGE && !(a != 0.0 && a < ORACLE_TINY);
+}
+
 /* The determinant of wv's 3x3 (cofactor expansion, as src/mat.c and the oracle compute it),
  * with wv's entries first rounded to float if `rounded`; *rows = the product of its rows'
  * lengths. */
@@ -874,7 +882,7 @@ static double det3(const double wv[16], int rounded, double cof[3][3], double *r
 static int plan_matrices_normal(const double wv[16])
 {
     for (int k = 0; k < 16; k++)
-        if (wv[k] != 0.0 && fabs(wv[k]) < ORACLE_TINY)
+        if (!normal_size(wv[k]))
             return 0;
     double cof[3][3], cd[3][3], rows, rd;
     double det = det3(wv, 1, cof, &rows), dd = det3(wv, 0, cd, &rd);
@@ -884,8 +892,7 @@ static int plan_matrices_normal(const double wv[16])
         return 0;
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
-            double v = cof[r][c] / det;
-            if (v != 0.0 && fabs(v) < ORACLE_TINY)
+            if (!normal_size(cof[r][c] / det))
                 return 0;
         }
     return 1;
@@ -905,8 +912,7 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
         if (oinputs_eval(c, &q, V) != 0)
             return 0;
         for (int k = 0; k < 4; k++)
-            if (!isfinite(V[k]) || fabs(V[k]) > ORACLE_RANGE ||
-                (V[k] != 0.0 && fabs(V[k]) < ORACLE_TINY))
+            if (!normal_size(V[k]))
                 return 0;
     }
     /* the source vector before the texture matrix */
@@ -915,12 +921,11 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
     st->ttff = TG_TTFF_DISABLE;
     if (oinputs_eval(c, &q, V) != 0)
         return 0;
-    for (int k = 0; k < 4; k++)
-        if (!isfinite(V[k]) || fabs(V[k]) > ORACLE_RANGE ||
-            (V[k] != 0.0 && fabs(V[k]) < ORACLE_TINY))
+    for (int k = 0; k < 4; k++) {
+        if (!normal_size(V[k]))
             return 0;
-        else if (fabs(V[k]) > *big)
-            *big = fabs(V[k]);
+        *big = fmax(*big, fabs(V[k]));
+    }
     if (st->api == TG_API_D3D) {
         /* P = sum_i w_i (p * world_i * view), all four components, before any division by w,
          * and each blended term */
@@ -980,7 +985,7 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
             }
         }
         for (int k = 0; k < 4; k++)
-            if (fabs(P4[k]) > ORACLE_RANGE || (P4[k] != 0.0 && fabs(P4[k]) < ORACLE_TINY))
+            if (!normal_size(P4[k]))
                 return 0;
         if (st->tci == TG_TCI_SDK_SPHEREMAP) {
             *lnn = 0.0;
@@ -1014,7 +1019,7 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
         }
         if (oinputs_eval(c, &q, P) != 0) /* P, w included */
             return 0;
-        if (fabs(P[3]) > ORACLE_RANGE || (P[3] != 0.0 && fabs(P[3]) < ORACLE_TINY))
+        if (!normal_size(P[3]))
             return 0;
         st->gl_texgen[3] = TG_GL_NONE;
         {
@@ -1043,10 +1048,9 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
         vals[15 + k] = lp > 0.0 ? P[k] / lp : 0.0; /* the eye vector I */
     }
     for (int k = 0; k < 18; k++) {
-        double a = fabs(vals[k]);
-        if (!isfinite(a) || (a != 0.0 && a < ORACLE_TINY) || a > ORACLE_RANGE)
+        if (!normal_size(vals[k]))
             return 0;
-        *big = fmax(*big, a);
+        *big = fmax(*big, fabs(vals[k]));
     }
     return 1;
 }
@@ -1121,7 +1125,7 @@ static void check_oracle(const fcase *c, const result *want)
             continue;
         int ok = 1;
         for (uint32_t k = 0; k < c->count; k++)
-            ok &= fabs(o[k]) <= ORACLE_RANGE && !(fabs(o[k]) != 0.0 && fabs(o[k]) < ORACLE_TINY);
+            ok &= normal_size(o[k]);
         double big, lnn;
         if (!ok || !camera_values(c, &in, &big, &lnn))
             continue;
