@@ -11,7 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #if !defined(MAP_ANONYMOUS) && defined(MAP_ANON)
@@ -248,4 +250,36 @@ void tu_guard_free(float *p)
     }
     munmap(rec->base, rec->len);
     free(rec);
+}
+
+int tu_make_tmpdir(char *buf, size_t len, const char *tag)
+{
+    const char *base = getenv("TMPDIR");
+    int n = snprintf(buf, len, "%s/tg_%s_XXXXXX", base && *base ? base : "/tmp", tag);
+    if (n < 0 || (size_t)n >= len)
+        return -1;
+    return mkdtemp(buf) ? 0 : -1;
+}
+
+void tu_remove_tree(const char *path)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0)
+        return;
+    if (!S_ISDIR(st.st_mode)) {
+        unlink(path);
+        return;
+    }
+    DIR *d = opendir(path);
+    struct dirent *e;
+    while (d && (e = readdir(d)) != NULL) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        char p[1024];
+        snprintf(p, sizeof p, "%s/%s", path, e->d_name);
+        tu_remove_tree(p);
+    }
+    if (d)
+        closedir(d);
+    rmdir(path);
 }

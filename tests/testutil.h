@@ -41,4 +41,9 @@ float *tu_guard_alloc_end(size_t n);
 float *tu_guard_alloc_start(size_t n);
 void tu_guard_free(float *p);
 
+/* A fresh empty directory $TMPDIR/tg_TAG_XXXXXX (or under /tmp) in buf; 0, or -1 on failure. */
+int tu_make_tmpdir(char *buf, size_t len, const char *tag);
+/* Remove path and, if it is a directory, everything below it (links are not followed). */
+void tu_remove_tree(const char *path);
+
 #endif
