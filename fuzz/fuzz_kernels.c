@@ -724,7 +724,8 @@ static void describe(const fcase *c, size_t i)
  * texture matrix and the transformed one before a PROJECTED division, the outputs, and the
  * entries of world*view and of the normal matrices the plan rounds to float) nonzero below
  * 2^-125 (and no world*view near singular, where rounding it to float decides between the
- * inverse and the policy's substitute: plan_matrices_normal),
+ * inverse and the policy's substitute: plan_matrices_normal; no blend weights summing in
+ * magnitude beyond 2^16, where the float last weight loses their sum),
  * where a correct float evaluation holds absolute subnormal errors that no relative
  * perturbation of the inputs models; none above 2^120 (float need not represent them: the
  * README promises finite results only where the camera-space vectors are finite in float).
@@ -1118,6 +1119,18 @@ static void check_oracle(const fcase *c, const result *want)
     for (size_t i = 0; i < c->n; i++) {
         if (i >= ORACLE_VERTICES - 1 && i != c->n - 1)
             continue;
+        /* blend weights far from [0, 1]: the float last weight 1 - w0 - ... keeps the sum of
+         * the weights only to |w| 2^-24 (w0 = 2^51: 1 - w0 rounds to -w0, the sum is 0, not 1),
+         * a discrete loss that no first-order perturbation shows */
+        if (c->st.api == TG_API_D3D && c->blend > 0 && c->st.tci != TG_TCI_SDK_SPHEREMAP) {
+            double wsum = 0.0, last = 1.0;
+            for (uint32_t b = 0; b < c->blend; b++) {
+                wsum += fabs((double)c->v[S_W0 + b][i]);
+                last -= (double)c->v[S_W0 + b][i];
+            }
+            if (!(wsum + fabs(last) <= 0x1p16))
+                continue;
+        }
         oinputs in;
         oinputs_init(&in, c, i);
         double o[4];
