@@ -1086,8 +1086,8 @@ static int linear_regime(const fcase *c, oinputs *in, int which, uint32_t *seed)
 
 /* The size of the terms that make output component k besides what the condition counts: the
  * value itself, and for sphere maps (s = 0.5 + 0.5 R'x / |R'|, the SDK's 0.5 (1 + N.m)) the
- * constants 0.5 that cancel near the rim, carried through a texture matrix's column k. 0 where
- * no bound applies: a PROJECTED division of sphere-map values (the absolute error of s, t
+ * constants 0.5 that cancel near the rim, carried through a texture matrix's column k. NaN
+ * where no bound applies: a PROJECTED division of sphere-map values (the absolute error of s, t
  * amplified by 1 / q). */
 static int sphere_state(const tg_state *st)
 {
@@ -1102,7 +1102,7 @@ static double term_size(const fcase *c, const double o[4], uint32_t k, double am
     if (!sphere_state(st))
         return fabs(o[k]);
     if (st->api == TG_API_D3D && (st->ttff & TG_TTFF_PROJECTED))
-        return 0.0;
+        return (double)NAN;
     double col = 1.0;
     if (applies_texture(st)) {
         col = 0.0;
@@ -1182,7 +1182,7 @@ static void check_oracle(const fcase *c, const result *want)
         for (uint32_t k = 0; k < c->count; k++) {
             double g = (double)want->out[k][i];
             double b = ORACLE_C * 0x1p-24 * (cond[k] + term_size(c, o, k, amp)) + ORACLE_C * 0x1p-126;
-            pass &= isfinite(g) && fabs(g - o[k]) <= b;
+            pass &= isfinite(g) && fabs(g - o[k]) <= b; /* (false for a NaN bound) */
         }
         if (pass)
             continue;
@@ -1207,7 +1207,7 @@ static void check_oracle(const fcase *c, const result *want)
             if (!(cd * ORACLE_DELTA <= 0x1p-8 * fmax(1.0, fabs(o[k]))))
                 continue;
             double ts = term_size(c, o, k, amp);
-            if (ts == 0.0 && o[k] != 0.0)
+            if (isnan(ts))
                 continue;
             double g = (double)want->out[k][i];
             double b = ORACLE_C * 0x1p-24 * (cd + ts) + ORACLE_C * 0x1p-126;
