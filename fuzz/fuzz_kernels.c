@@ -725,7 +725,8 @@ static void describe(const fcase *c, size_t i)
  * entries of world*view and of the normal matrices the plan rounds to float) nonzero below
  * 2^-125 (and no world*view near singular, where rounding it to float decides between the
  * inverse and the policy's substitute: plan_matrices_normal; no blend weights summing in
- * magnitude beyond 2^16, where the float last weight loses their sum),
+ * magnitude beyond 16, where the float last weight loses their sum; and inside oracle_domain:
+ * matrix and plane entries 0 or within [2^-40, 2^40], vertex values within [2^-100, 2^100]),
  * where a correct float evaluation holds absolute subnormal errors that no relative
  * perturbation of the inputs models; none above 2^120 (float need not represent them: the
  * README promises finite results only where the camera-space vectors are finite in float).
@@ -744,6 +745,9 @@ static void describe(const fcase *c, size_t i)
 #define ORACLE_TINY 0x1p-125
 #define ORACLE_HUGE 0x1p100
 #define ORACLE_RANGE 0x1p120 /* camera-space values beyond: float need not represent them */
+#define ORACLE_MATRIX 0x1p40  /* matrix and plane entries: 0 or in [2^-40, 2^40] */
+#define ORACLE_VERTEX 0x1p100 /* vertex values: 0 or in [2^-100, 2^100] */
+#define ORACLE_WEIGHTS 16.0   /* the blend weights' magnitudes, the last one's included */
 
 /* Every input float of a case: the state's matrices and planes and one vertex's values. */
 typedef struct oinputs {
@@ -1112,6 +1116,44 @@ static double term_size(const fcase *c, const double o[4], uint32_t k, double am
     return fmax(fabs(o[k]), col) * amp;
 }
 
+/* The check's domain: every matrix and plane entry the state reads 0 or of magnitude in
+ * [2^-40, 2^40], and vertex i's positions, normals and texcoords 0 or in [2^-100, 2^100].
+ * Mixed scales (components 2^200 apart), mixed-scale and nearly singular matrices are inside;
+ * outside are the matrices whose products with each other or with the vertex reach the float
+ * range's ends (entries of 2^-107 times 2^-107, 5e33 rows that round to singular), where a
+ * float evaluation's own overflow, underflow and rounding to singular decide the result and the
+ * gates above would have to model every one. */
+static int oracle_domain(const fcase *c, size_t i)
+{
+    const tg_state *st = &c->st;
+    const float *m[8];
+    int nm = 0;
+    if (st->api == TG_API_D3D) {
+        for (uint32_t b = 0; b <= c->blend; b++)
+            m[nm++] = st->world[b];
+        m[nm++] = st->view;
+    } else {
+        m[nm++] = st->modelview;
+        m[nm++] = &st->eye_plane[0][0];
+        m[nm++] = &st->object_plane[0][0];
+    }
+    m[nm++] = st->texture;
+    for (int j = 0; j < nm; j++)
+        for (int k = 0; k < 16; k++) {
+            double a = fabs((double)m[j][k]);
+            if (a != 0.0 && !(a >= 1.0 / ORACLE_MATRIX && a <= ORACLE_MATRIX))
+                return 0;
+        }
+    for (int s = 0; s < S_COUNT; s++) {
+        if (s >= S_W0 && s <= S_W2)
+            continue;
+        double a = fabs((double)c->v[s][i]);
+        if (a != 0.0 && !(a >= 1.0 / ORACLE_VERTEX && a <= ORACLE_VERTEX))
+            return 0;
+    }
+    return 1;
+}
+
 static void check_oracle(const fcase *c, const result *want)
 {
     if (is_legacy(&c->st) || want->status != TG_OK)
@@ -1128,9 +1170,11 @@ static void check_oracle(const fcase *c, const result *want)
                 wsum += fabs((double)c->v[S_W0 + b][i]);
                 last -= (double)c->v[S_W0 + b][i];
             }
-            if (!(wsum + fabs(last) <= 0x1p16))
+            if (!(wsum + fabs(last) <= ORACLE_WEIGHTS))
                 continue;
         }
+        if (!oracle_domain(c, i))
+            continue;
         oinputs in;
         oinputs_init(&in, c, i);
         double o[4];
