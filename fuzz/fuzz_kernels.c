@@ -401,9 +401,10 @@ static int tame_value(float f)
     return a == 0.0f || (a >= 0x1p-20f && a <= 0x1p20f);
 }
 
-static int state_tame(const tg_state *st, uint32_t blend)
+/* The 4x4 matrices and planes the state reads (D3D: world 0..blend, view; GL: modelview, eye
+ * and object planes; then the texture matrix) into m; returns their count. */
+static int state_matrices(const tg_state *st, uint32_t blend, const float *m[6])
 {
-    const float *m[8];
     int nm = 0;
     if (st->api == TG_API_D3D) {
         for (uint32_t k = 0; k < 1 + blend; k++)
@@ -415,6 +416,13 @@ static int state_tame(const tg_state *st, uint32_t blend)
         m[nm++] = &st->object_plane[0][0];
     }
     m[nm++] = st->texture;
+    return nm;
+}
+
+static int state_tame(const tg_state *st, uint32_t blend)
+{
+    const float *m[6];
+    int nm = state_matrices(st, blend, m);
     for (int j = 0; j < nm; j++)
         for (int k = 0; k < 16; k++)
             if (!tame_value(m[j][k]))
@@ -1125,19 +1133,8 @@ static double term_size(const fcase *c, const double o[4], uint32_t k, double am
  * gates above would have to model every one. */
 static int oracle_domain(const fcase *c, size_t i)
 {
-    const tg_state *st = &c->st;
-    const float *m[8];
-    int nm = 0;
-    if (st->api == TG_API_D3D) {
-        for (uint32_t b = 0; b <= c->blend; b++)
-            m[nm++] = st->world[b];
-        m[nm++] = st->view;
-    } else {
-        m[nm++] = st->modelview;
-        m[nm++] = &st->eye_plane[0][0];
-        m[nm++] = &st->object_plane[0][0];
-    }
-    m[nm++] = st->texture;
+    const float *m[6];
+    int nm = state_matrices(&c->st, c->blend, m);
     for (int j = 0; j < nm; j++)
         for (int k = 0; k < 16; k++) {
             double a = fabs((double)m[j][k]);
