@@ -239,6 +239,11 @@ typedef struct lits {
     char **names; /* @include names (the lit.file strings) */
     size_t nnames, capnames;
     int nomem;
+    /* the first @include that cannot be read (libconfig 1.5's scanner exits the process on a
+     * directory: "input in flex scanner failed"), refused before libconfig sees it */
+    int inc_errno, inc_line;
+    const char *inc_in; /* the file it stands in: NULL for the scene file */
+    char inc_name[SC_PATH_MAX];
 } lits;
 
 static void lits_free(lits *L)
@@ -464,8 +469,18 @@ static void scan_literals(lits *L, const char *file, const char *t, size_t n, co
             char *text = NULL, *key = NULL;
             size_t tl = 0;
             snprintf(full, sizeof full, "%s/%s", dir, name);
-            if (depth + 1 >= INCLUDE_DEPTH_MAX || read_whole(full, &text, &tl) != 0)
+            if (depth + 1 >= INCLUDE_DEPTH_MAX)
                 continue; /* libconfig reports it */
+            int re = read_whole(full, &text, &tl);
+            if (re != 0) {
+                if (!L->inc_errno) {
+                    L->inc_errno = re;
+                    L->inc_line = line;
+                    L->inc_in = file;
+                    memcpy(L->inc_name, name, k + 1);
+                }
+                continue;
+            }
             if (L->nnames == L->capnames) {
                 size_t cap = L->capnames ? 2 * L->capnames : 4;
                 char **nn = realloc(L->names, cap * sizeof *nn);
@@ -1814,6 +1829,15 @@ int sc_scene_load(const char *path, sc_scene *out, char *err, size_t errlen)
     lits L;
     memset(&L, 0, sizeof L);
     scan_literals(&L, NULL, text, len, s->dir, 0);
+    if (L.inc_errno) {
+        set_err(err, errlen, "%s:%d: cannot read @include \"%s\": %s",
+                L.inc_in ? L.inc_in : path, L.inc_line, L.inc_name,
+                L.inc_errno == EFBIG ? "larger than the scene file limit" : strerror(L.inc_errno));
+        lits_free(&L);
+        free(text);
+        free(s);
+        return -1;
+    }
     FILE *mem = len ? fmemopen(text, len, "r") : NULL;
     if (L.nomem || (len && !mem)) {
         set_err(err, errlen, "%s:0: out of memory", path);
