@@ -471,7 +471,13 @@ static void scan_literals(lits *L, const char *file, const char *t, size_t n, co
             snprintf(full, sizeof full, "%s/%s", dir, name);
             if (depth + 1 >= INCLUDE_DEPTH_MAX)
                 continue; /* libconfig reports it */
-            int re = read_whole(full, &text, &tl);
+            /* only regular files: a FIFO or a terminal would block the load (libconfig opens
+             * the name as given; an include dir of /proc/self/fd makes "2" standard error) */
+            struct stat ist;
+            int re = stat(full, &ist) != 0 ? errno
+                     : S_ISDIR(ist.st_mode) ? EISDIR
+                     : !S_ISREG(ist.st_mode) ? -1
+                                             : read_whole(full, &text, &tl);
             if (re != 0) {
                 if (!L->inc_errno) {
                     L->inc_errno = re;
@@ -1830,9 +1836,15 @@ int sc_scene_load(const char *path, sc_scene *out, char *err, size_t errlen)
     memset(&L, 0, sizeof L);
     scan_literals(&L, NULL, text, len, s->dir, 0);
     if (L.inc_errno) {
-        set_err(err, errlen, "%s:%d: cannot read @include \"%s\": %s",
-                L.inc_in ? L.inc_in : path, L.inc_line, L.inc_name,
-                L.inc_errno == EFBIG ? "larger than the scene file limit" : strerror(L.inc_errno));
+        const char *why = L.inc_errno == EFBIG ? "larger than the scene file limit"
+                          : L.inc_errno == -1  ? "not a regular file"
+                                               : strerror(L.inc_errno);
+        if (L.inc_in) /* in an included file: the scene's path first, line 0, then where */
+            set_err(err, errlen, "%s:0: @include \"%s\", line %d: cannot read @include \"%s\": %s",
+                    path, L.inc_in, L.inc_line, L.inc_name, why);
+        else
+            set_err(err, errlen, "%s:%d: cannot read @include \"%s\": %s", path, L.inc_line,
+                    L.inc_name, why);
         lits_free(&L);
         free(text);
         free(s);
