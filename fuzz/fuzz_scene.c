@@ -21,6 +21,21 @@ static int all_zero(const void *p, size_t n)
     return 1;
 }
 
+/* A rejected scene's message starts with "PATH:LINE: " (LINE 0 for the file as a whole), or,
+ * for an error inside a file the scene @includes, with that file's name as written and its own
+ * line ("cam.cfg:3: "). */
+static int located(const char *err, const char *path)
+{
+    size_t pl = strlen(path);
+    const char *p = strncmp(err, path, pl) == 0 && err[pl] == ':' ? err + pl : strchr(err, ':');
+    if (!p || p == err || *p != ':' || !(p[1] >= '0' && p[1] <= '9'))
+        return 0;
+    p++;
+    while (*p >= '0' && *p <= '9')
+        p++;
+    return p[0] == ':' && p[1] == ' ';
+}
+
 int fuzz_scene_one(const uint8_t *data, size_t size)
 {
     if (size > 256 * 1024)
@@ -36,8 +51,8 @@ int fuzz_scene_one(const uint8_t *data, size_t size)
     memset(err, 0x5a, sizeof err);
     if (sc_scene_load(path, s, err, sizeof err) != 0) {
         FUZZ_CHECK(memchr(err, '\0', sizeof err) != NULL, "error message not terminated");
-        FUZZ_CHECK(strncmp(err, path, strlen(path)) == 0 && err[strlen(path)] == ':',
-                   "error message does not start with 'path:': %s", err);
+        FUZZ_CHECK(located(err, path), "error message does not start with 'FILE:LINE:': %s",
+                   err);
         FUZZ_CHECK(all_zero(s, sizeof *s), "rejected scene not zeroed: %s", err);
         free(s);
         return 0;
