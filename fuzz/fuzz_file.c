@@ -2,29 +2,48 @@
 #define _GNU_SOURCE 1
 
 #include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include "fuzz_common.h"
 
+/* The inputs live in a private directory of their own: a path-based loader resolves relative
+ * names (a scene's @include) against the input's directory, and under /proc/self/fd those
+ * would be the process's open files (@include "2" read the fuzzer's growing log). */
+static char dir[64];
+static char paths[2][96];
+
+static void remove_files(void)
+{
+    for (int k = 0; k < 2; k++)
+        if (paths[k][0])
+            unlink(paths[k]);
+    if (dir[0])
+        rmdir(dir);
+}
+
 const char *fuzz_file_path(int slot, const uint8_t *data, size_t size)
 {
     static int fds[2] = {-1, -1};
-    static char paths[2][64];
     if (slot < 0 || slot > 1)
         return NULL;
-    if (fds[slot] < 0) {
-        int fd = memfd_create("texgen-fuzz", MFD_CLOEXEC);
-        if (fd < 0) {
-            char tmpl[] = "/tmp/texgen-fuzz-XXXXXX";
-            fd = mkstemp(tmpl);
-            if (fd < 0)
-                return NULL;
-            unlink(tmpl);
+    if (!dir[0]) {
+        snprintf(dir, sizeof dir, "/tmp/texgen-fuzz-XXXXXX");
+        if (!mkdtemp(dir)) {
+            dir[0] = 0;
+            return NULL;
         }
+        atexit(remove_files);
+    }
+    if (fds[slot] < 0) {
+        snprintf(paths[slot], sizeof paths[slot], "%s/input%d", dir, slot);
+        int fd = open(paths[slot], O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+        if (fd < 0)
+            return NULL;
         fds[slot] = fd;
-        snprintf(paths[slot], sizeof paths[slot], "/proc/self/fd/%d", fd);
     }
     int fd = fds[slot];
     if (ftruncate(fd, 0) != 0)
