@@ -17,5 +17,7 @@ echo "bootstrap: installing ${missing[*]}" >&2
 SUDO=
 [ "$(id -u)" -eq 0 ] || SUDO=sudo
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "bootstrap: apt-get update" >&2
+$SUDO apt-get update -q
+# apt-get prints a line per package it unpacks and sets up: progress, never minutes of silence
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

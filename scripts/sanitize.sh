@@ -11,12 +11,15 @@
 #                TEXGEN_ISA=scalar (valgrind cannot run AVX-512 and hides it, so the tests that
 #                force an ISA run scalar, sse2 and avx2), and over `texgen run --frames 3` of the
 #                default scene and `texgen eval` on a small input.
-# Prints one summary line per part; exits 1 if any part reported anything. About 4 minutes
-# on two cores after the first builds.
+# Prints a line as each part starts, its build's progress, each test's result as it finishes,
+# one summary line per part, and the counts in $TEXGEN_SANITIZE_LOGS/summary.txt (one line per
+# part: PART ok|FAIL TESTS_OK TESTS_FAILED) for scripts/test.sh; exits 1 if any part reported
+# anything. About 4 minutes on two cores after the first builds (10 with them).
 #   scripts/sanitize.sh [asan|tsan|valgrind]...   (default: all three)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 "$PWD/scripts/bootstrap.sh" || exit 1
+. scripts/progress.sh
 
 parts=("$@")
 [ ${#parts[@]} -gt 0 ] || parts=(asan tsan valgrind)
@@ -34,6 +37,7 @@ logdir=${TEXGEN_SANITIZE_LOGS:-out/sanitize}
 mkdir -p "$logdir"
 summary=()
 failed=0
+: >"$logdir/summary.txt"
 ncpu=$(nproc 2>/dev/null || echo 2)
 
 # report PART STATUS SECONDS TEXT: one summary line, remembered for the end
@@ -47,6 +51,18 @@ report() {
     fi
     summary+=("$line")
     echo "== $line"
+    printf '%s %s %s\n' "$1" "$([ "$2" -eq 0 ] && echo ok || echo FAIL)" \
+        "$(awk '/^Ok:/ {ok += $2} /^(Fail|Timeout|Unexpected Pass):/ {bad += $NF}
+                END {printf "%d %d", ok, bad}' "$logdir/$1.log")" >>"$logdir/summary.txt"
+}
+
+# mtest PART ARGS...: meson test ARGS, its whole output into the part's log, each test's
+# result line on stdout as it finishes; returns meson's status
+mtest() {
+    local part=$1
+    shift
+    meson test "$@" 2>&1 | tee -a "$logdir/$part.log" | tg_filter_tests "  $part"
+    return "${PIPESTATUS[0]}"
 }
 
 # counts LOG: "N tests ok, M failed" from meson test logs
@@ -63,51 +79,51 @@ export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
 # no address-space limits (the shadow reservation exceeds any ulimit -v)
 export TEXGEN_CLI_SANITIZER=1
 
-# setup DIR ARGS...: configure DIR once (reconfigure if the options differ is left to meson)
+# setup PART DIR ARGS...: configure DIR once (reconfigure if the options differ is left to meson)
 setup() {
-    local dir=$1
-    shift
-    if [ ! -f "$dir/build.ninja" ]; then
-        meson setup "$dir" --buildtype=debugoptimized -Dwerror=true -Dbench=false "$@"
-    fi
+    local part=$1 dir=$2
+    shift 2
+    tg_meson_setup "  $part" "$dir" --buildtype=debugoptimized -Dwerror=true -Dbench=false "$@"
 }
 
 for part in "${parts[@]}"; do
     log=$logdir/$part.log
     : >"$log"
     t0=$(date +%s)
+    echo "== $part: starting"
     case $part in
     asan)
         rc=0
         {
-            setup build-asan -Db_sanitize=address,undefined -Db_lundef=false \
+            setup asan build-asan -Db_sanitize=address,undefined -Db_lundef=false \
                 -Dc_args=-fno-sanitize-recover=all -Dcpp_args=-fno-sanitize-recover=all &&
-                ninja -C build-asan
-        } >>"$log" 2>&1 || rc=$?
+                tg_ninja "  asan" build-asan
+        } 2>&1 | tee -a "$log" || rc=$?
         if [ "$rc" -ne 0 ]; then
             report asan "$rc" $(($(date +%s) - t0)) "build failed"
             continue
         fi
         # native, then capped to scalar
-        meson test -C build-asan --no-rebuild --print-errorlogs --timeout-multiplier=4 \
-            --num-processes "$ncpu" >>"$log" 2>&1 || rc=1
-        TEXGEN_ISA=scalar meson test -C build-asan --no-rebuild --print-errorlogs \
-            --timeout-multiplier=4 --num-processes "$ncpu" >>"$log" 2>&1 || rc=1
+        mtest asan -C build-asan --no-rebuild --print-errorlogs --timeout-multiplier=4 \
+            --num-processes "$ncpu" || rc=1
+        echo "  asan: again under TEXGEN_ISA=scalar"
+        TEXGEN_ISA=scalar mtest asan -C build-asan --no-rebuild --print-errorlogs \
+            --timeout-multiplier=4 --num-processes "$ncpu" || rc=1
         report asan "$rc" $(($(date +%s) - t0)) \
             "ASan+UBSan, whole suite native and TEXGEN_ISA=scalar: $(counts "$log")"
         ;;
     tsan)
         rc=0
         {
-            CC=clang-14 CXX=clang++-14 setup build-tsan -Db_sanitize=thread -Db_lundef=false &&
-                ninja -C build-tsan
-        } >>"$log" 2>&1 || rc=$?
+            CC=clang-14 CXX=clang++-14 setup tsan build-tsan -Db_sanitize=thread -Db_lundef=false &&
+                tg_ninja "  tsan" build-tsan
+        } 2>&1 | tee -a "$log" || rc=$?
         if [ "$rc" -ne 0 ]; then
             report tsan "$rc" $(($(date +%s) - t0)) "build failed"
             continue
         fi
-        meson test -C build-tsan --no-rebuild --print-errorlogs --timeout-multiplier=4 \
-            threads >>"$log" 2>&1 || rc=1
+        mtest tsan -C build-tsan --no-rebuild --print-errorlogs --timeout-multiplier=4 \
+            threads || rc=1
         # a report that did not abort (it always should) still fails the part
         if grep -q "WARNING: ThreadSanitizer" "$log" build-tsan/meson-logs/testlog.txt; then
             rc=1
@@ -123,8 +139,8 @@ for part in "${parts[@]}"; do
             continue
         fi
         vg="valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect --show-leak-kinds=definite,indirect --track-fds=no"
-        TEXGEN_ISA=scalar meson test -C build --no-rebuild --suite unit --print-errorlogs \
-            --wrap="$vg" --timeout-multiplier=20 --num-processes "$ncpu" >>"$log" 2>&1 || rc=1
+        TEXGEN_ISA=scalar mtest valgrind -C build --no-rebuild --suite unit --print-errorlogs \
+            --wrap="$vg" --timeout-multiplier=20 --num-processes "$ncpu" || rc=1
         tool_ok=0
         tmp=$(mktemp -d)
         printf '0 0 -1 0 0 1\n1 2 3 0.6 0 0.8\n# comment\n-1 0.5 4 0 1 0\n' >"$tmp/in.txt"
@@ -135,6 +151,7 @@ for part in "${parts[@]}"; do
             "eval --tci reflection --ttff count3 --projected --input $tmp/in.txt"; do
             st=0
             echo "== valgrind texgen $args" >>"$log"
+            echo "  valgrind: texgen $args"
             TEXGEN_ISA=scalar $vg build/src/texgen $args >>"$log" 2>&1 || st=$?
             if [ "$st" -ne 0 ]; then
                 echo "FAIL: valgrind texgen $args: exit status $st" >>"$log"

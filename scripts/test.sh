@@ -10,7 +10,10 @@
 #      the threads test under ThreadSanitizer, valgrind memcheck on the scalar path;
 #   5. scripts/fuzz.sh: every libFuzzer target for FUZZ_SECONDS (default 30) from its corpus.
 # --quick stops after step 3 (a few minutes instead of about a quarter of an hour).
-# Exit status 0 only if everything passed.
+# Every step prints a line as it starts and one with its result and time as it ends; each test
+# prints its result as it finishes. The last line counts every part: the meson runs' tests, the
+# sanitizer parts and their tests, the fuzz targets.
+# Exit status 0 only if everything passed; 1 otherwise (the failing step's output is above).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 quick=0
@@ -20,52 +23,104 @@ for a in "$@"; do
     *) echo "test.sh: unknown argument '$a' (--quick)" >&2; exit 2 ;;
     esac
 done
-scripts/build.sh
-dir=${TEXGEN_BUILD_DIR:-build}
-
-passed=0
-failed=0
-# Run meson test with the given arguments, echo its output, and add up its Ok/Fail counts.
-run() {
-    local log rc=0
-    log=$(mktemp)
-    meson test -C "$dir" --print-errorlogs "$@" 2>&1 | tee "$log" || rc=$?
-    passed=$((passed + $(awk '/^Ok:/ {s += $2} END {print s + 0}' "$log")))
-    failed=$((failed + $(awk '/^(Fail|Timeout|Unexpected Pass):/ {s += $NF} END {print s + 0}' "$log")))
-    rm -f "$log"
-    if [ "$rc" -ne 0 ]; then
-        echo "$passed passed, $failed failed"
-        exit "$rc"
-    fi
+. scripts/progress.sh
+start=$SECONDS
+nsteps=10
+[ "$(uname -m)" = x86_64 ] || nsteps=$((nsteps - 2))
+[ "$quick" = 1 ] && nsteps=$((nsteps - 2))
+step=0
+t_step=0
+# begin TEXT / end RESULT: the step's start and end lines, "[k/N]" and the elapsed time
+begin() {
+    step=$((step + 1))
+    t_step=$SECONDS
+    echo "== [$step/$nsteps] $1"
+}
+end() {
+    echo "== [$step/$nsteps] $1 ($((SECONDS - t_step)) s; $((SECONDS - start)) s in all)"
 }
 
-echo "== native ($(uname -m))"
-run
+meson_ok=0
+meson_failed=0
+meson_runs=0
+san_line="sanitizers not run (--quick)"
+fuzz_line="fuzzing not run (--quick)"
+totals() {
+    echo "meson: $meson_ok tests passed, $meson_failed failed in $meson_runs runs; $san_line; $fuzz_line"
+}
+# fail STEP: the failing step's verdict and the counts so far, then exit 1
+fail() {
+    end "$1 FAILED"
+    echo "FAILED: $(totals)"
+    exit 1
+}
+
+dir=${TEXGEN_BUILD_DIR:-build}
+begin "build ($dir/, warnings as errors)"
+scripts/build.sh || fail "build"
+end "build done"
+
+# run LABEL ARGS...: meson test with ARGS, each test's line as it finishes, Ok/Fail counted
+run() {
+    local label=$1 log rc=0 ok bad
+    shift
+    log=$(mktemp)
+    meson test -C "$dir" --print-errorlogs "$@" 2>&1 | tee "$log" | tg_filter_tests "  $label" ||
+        rc=$?
+    ok=$(awk '/^Ok:/ {s += $2} END {print s + 0}' "$log")
+    bad=$(awk '/^(Fail|Timeout|Unexpected Pass):/ {s += $NF} END {print s + 0}' "$log")
+    meson_ok=$((meson_ok + ok))
+    meson_failed=$((meson_failed + bad))
+    meson_runs=$((meson_runs + 1))
+    if [ "$rc" -ne 0 ] || [ "$bad" -ne 0 ]; then
+        # meson's own report of the failures (the error logs and its summary), without the
+        # result lines already shown
+        grep -v -E '^ *[0-9]+/[0-9]+ .* (OK|SKIP) ' "$log" | tail -300
+        rm -f "$log"
+        fail "$label: $ok ok, $bad failed"
+    fi
+    rm -f "$log"
+    end "$label: $ok ok, $bad failed"
+}
+
+begin "native ($(uname -m)): every suite"
+run native
 
 for cap in scalar sse2 avx2 avx512; do
-    echo "== TEXGEN_ISA=$cap"
-    TEXGEN_ISA=$cap run --suite unit --no-rebuild
+    begin "TEXGEN_ISA=$cap: unit suites"
+    TEXGEN_ISA=$cap run "TEXGEN_ISA=$cap" --suite unit --no-rebuild
 done
 
 if [ "$(uname -m)" = x86_64 ]; then
     for cpu in Nehalem Haswell; do
-        echo "== qemu-x86_64 -cpu $cpu"
-        run --suite unit --no-rebuild --wrap="qemu-x86_64 -cpu $cpu" --timeout-multiplier=10
+        begin "qemu-x86_64 -cpu $cpu: unit suites"
+        run "qemu $cpu" --suite unit --no-rebuild --wrap="qemu-x86_64 -cpu $cpu" \
+            --timeout-multiplier=10
     done
 else
     echo "== qemu runs: skipped (not an x86_64 host)"
 fi
 if [ "$quick" = 0 ]; then
-    echo "== sanitizers (scripts/sanitize.sh)"
-    if ! scripts/sanitize.sh; then
-        echo "$passed passed, $failed failed; sanitizers FAILED"
-        exit 1
-    fi
-    echo "== fuzzing (scripts/fuzz.sh, ${FUZZ_SECONDS:-30} s per target)"
-    if ! FUZZ_SECONDS=${FUZZ_SECONDS:-30} scripts/fuzz.sh; then
-        echo "$passed passed, $failed failed; fuzzing FAILED"
-        exit 1
-    fi
+    begin "sanitizers (scripts/sanitize.sh: asan, tsan, valgrind)"
+    san_rc=0
+    scripts/sanitize.sh || san_rc=$?
+    sum=${TEXGEN_SANITIZE_LOGS:-out/sanitize}/summary.txt
+    san_line=$(awk '{n++; if ($2 == "ok") ok++; t += $3; f += $4}
+        END {printf "sanitizers: %d of %d parts clean (%d tests passed, %d failed)", ok, n, t, f}' "$sum")
+    [ "$san_rc" -eq 0 ] || fail "$san_line"
+    end "$san_line"
+
+    secs=${FUZZ_SECONDS:-30}
+    begin "fuzzing (scripts/fuzz.sh, $secs s per target)"
+    flog=$(mktemp)
+    fuzz_rc=0
+    FUZZ_SECONDS=$secs scripts/fuzz.sh 2> >(tee "$flog" >&2) || fuzz_rc=$?
+    wait
+    nok=$(grep -c '^fuzz: [a-z]* ok:' "$flog" || true)
+    ntg=$(grep -c '^fuzz: [a-z]* for ' "$flog" || true)
+    rm -f "$flog"
+    fuzz_line="fuzzing: $nok of $ntg targets clean"
+    [ "$fuzz_rc" -eq 0 ] || fail "$fuzz_line"
+    end "$fuzz_line"
 fi
-echo "all test runs passed"
-echo "$passed passed, $failed failed"
+echo "all test runs passed in $((SECONDS - start)) s: $(totals)"

@@ -1,0 +1,76 @@
+# Progress output shared by the scripts (sourced, not run): a build or a test run never stays
+# silent for long, and a failure shows its own output.
+#
+#   tg_ninja LABEL DIR [TARGETS...]   build DIR with ninja; on a terminal ninja's own status
+#                                     line, otherwise one line "LABEL: [n/m] what" at most every
+#                                     5 s and the last one; the whole output is kept in
+#                                     DIR/build.log and its tail printed when the build fails
+#   tg_meson_setup LABEL DIR ARGS...  `meson setup DIR ARGS...` once (when DIR has no build.ninja),
+#                                     with one line saying so; its output in DIR/../setup log
+#   tg_filter_tests LABEL             stdin: meson test output; prints each test's result line
+#                                     ("LABEL:  3/44 unit / api  OK  0.52s"), nothing else
+
+# tg_throttle LABEL: print the [n/m] lines of stdin at most every 5 seconds, and the last one
+tg_throttle() {
+    local label=$1 line last='' shown=-100
+    while IFS= read -r line; do
+        case $line in
+        \[*/*\]*)
+            last=$line
+            if [ $((SECONDS - shown)) -ge 5 ]; then
+                printf '%s: %s\n' "$label" "${line:0:100}"
+                shown=$SECONDS
+                last=''
+            fi
+            ;;
+        esac
+    done
+    [ -n "$last" ] && printf '%s: %s\n' "$label" "${last:0:100}"
+    return 0
+}
+
+tg_ninja() {
+    local label=$1 dir=$2 rc=0
+    shift 2
+    if [ -t 1 ]; then
+        ninja -C "$dir" "$@" || rc=$?
+    else
+        # (with pipefail, ninja's status; the || keeps a caller's set -e from exiting here)
+        ninja -C "$dir" "$@" 2>&1 | tee "$dir/build.log" | tg_throttle "$label" || rc=$?
+        if [ "$rc" -ne 0 ]; then
+            echo "$label: the build failed; the end of $dir/build.log:" >&2
+            grep -v '^\[[0-9]*/[0-9]*\]' "$dir/build.log" | tail -40 >&2
+        fi
+    fi
+    return "$rc"
+}
+
+tg_meson_setup() {
+    local label=$1 dir=$2 rc=0
+    shift 2
+    [ -f "$dir/build.ninja" ] && return 0
+    echo "$label: configuring $dir (meson setup $*)"
+    mkdir -p "$dir"
+    meson setup "$dir" "$@" >"$dir.setup.log" 2>&1 || rc=$?
+    if [ "$rc" -ne 0 ]; then
+        echo "$label: meson setup failed; the end of $dir.setup.log:" >&2
+        tail -30 "$dir.setup.log" >&2
+        return "$rc"
+    fi
+    # what was found and what was left out, in meson's own words
+    grep -E '^(Message|WARNING):' "$dir.setup.log" | sed "s/^/$label: /" || true
+    rm -f "$dir.setup.log"
+}
+
+tg_filter_tests() {
+    local label=$1 line
+    while IFS= read -r line; do
+        case $line in
+        *[0-9]/[0-9]*' '*OK* | *[0-9]/[0-9]*' '*FAIL* | *[0-9]/[0-9]*' '*SKIP* | \
+            *[0-9]/[0-9]*' '*TIMEOUT* | *[0-9]/[0-9]*' '*ERROR*)
+            printf '%s: %s\n' "$label" "$line"
+            ;;
+        esac
+    done
+    return 0
+}
