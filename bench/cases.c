@@ -563,8 +563,10 @@ static void teardown_none(bench_ctx *ctx)
  * pairs: a reference A and a candidate B alternated sample by sample (K passes of A, K passes
  * of B, then B before A, and so on), so both see the same machine. On a shared host with a noisy neighbour this
  * is what makes a ratio such as 1.15 meaningful; the separate cases above give the same
- * ratios with more noise. Counters: a_ns_per_vertex, b_ns_per_vertex (medians over samples)
- * and ratio_median (median of the per-sample B/A).
+ * ratios with more noise. Counters: a_ns_per_vertex, b_ns_per_vertex (medians over samples),
+ * ratio_median (median of the per-sample B/A) and its quartiles ratio_p25, ratio_p75 (the
+ * middle half of the samples' B/A: the report's spread); for the direct-vs-call pairs
+ * added_ns_per_call ((B - A) x n per sample, median) and added_ns_p25, added_ns_p75.
  */
 #define PAIR_MAX_SAMPLES 4096
 
@@ -651,6 +653,16 @@ static double median(double *v, int n)
     return n ? v[n / 2] : 0.0;
 }
 
+/* The median and the quartiles (the middle half of the samples) as counters NAME_median,
+ * NAME_p25 and NAME_p75 (med: the median's own name); sorts v. */
+static void quartile_counters(bench_ctx *ctx, double *v, int n, const char *med,
+                              const char *p25, const char *p75)
+{
+    bench_counter_set(ctx, med, median(v, n), BC_VALUE);
+    bench_counter_set(ctx, p25, n ? v[n / 4] : 0.0, BC_VALUE);
+    bench_counter_set(ctx, p75, n ? v[(3 * n) / 4] : 0.0, BC_VALUE);
+}
+
 static void finish_pair(bench_ctx *ctx)
 {
     pair_priv *q = ctx->priv;
@@ -658,12 +670,12 @@ static void finish_pair(bench_ctx *ctx)
     /* the per-sample statistics first: median() sorts its array in place */
     for (int i = 0; i < q->ns; i++)
         r[i] = q->a[i] > 0.0 ? q->b[i] / q->a[i] : 0.0;
-    bench_counter_set(ctx, "ratio_median", median(r, q->ns), BC_VALUE);
+    quartile_counters(ctx, r, q->ns, "ratio_median", "ratio_p25", "ratio_p75");
     if (q->ca.run == run_call_direct) {
         /* each sample's B minus its own A, per call: what tg_run_soa adds to the kernel */
         for (int i = 0; i < q->ns; i++)
             r[i] = (q->b[i] - q->a[i]) * (double)q->xb.n;
-        bench_counter_set(ctx, "added_ns_per_call", median(r, q->ns), BC_VALUE);
+        quartile_counters(ctx, r, q->ns, "added_ns_per_call", "added_ns_p25", "added_ns_p75");
     }
     bench_counter_set(ctx, "a_ns_per_vertex", median(q->a, q->ns), BC_VALUE);
     bench_counter_set(ctx, "b_ns_per_vertex", median(q->b, q->ns), BC_VALUE);
