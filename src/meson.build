@@ -24,9 +24,32 @@ libtexgen_static = libtexgen.get_static_lib()
 
 subdir('scene')
 
+# Where the installed tool finds its data (the bundled scenes, installed by the top-level
+# meson.build into DATADIR/texgen): relative to its executable (BINDIR/../DATADIR/texgen when
+# both options are relative to the prefix, as by default), else as configured. No path of the
+# source tree is compiled in: an uninstalled build finds the source tree through
+# texgen-uninstalled, written here beside the executable and never installed (src/tool/datadir.c).
+tg_bindir = get_option('bindir')
+tg_datadir = get_option('datadir')
+tg_datadir_rel = ''
+if not tg_bindir.startswith('/') and not tg_datadir.startswith('/')
+  tg_up = ''
+  foreach part : tg_bindir.split('/')
+    if part != '' and part != '.'
+      tg_up = tg_up == '' ? '..' : tg_up / '..'
+    endif
+  endforeach
+  tg_datadir_rel = (tg_up == '' ? '.' : tg_up) / tg_datadir / 'texgen'
+endif
+tg_datadir_abs = get_option('prefix') / tg_datadir / 'texgen'
+configure_file(input : 'tool/texgen-uninstalled.in', output : 'texgen-uninstalled',
+  configuration : {'SOURCE_ROOT' : meson.project_source_root()})
+
 texgen_exe = executable('texgen',
-  files('tool/texgen.c', 'tool/eval.c', 'tool/evalparse.c', 'tool/demo.c', 'tool/args.c', 'tool/scene_cmd.c'),
-  c_args : ['-DTG_DEFAULT_SCENE="' + meson.project_source_root() / 'scenes' / 'teapot.scene' + '"'],
+  files('tool/texgen.c', 'tool/eval.c', 'tool/evalparse.c', 'tool/demo.c', 'tool/args.c',
+        'tool/scene_cmd.c', 'tool/json.c', 'tool/datadir.c'),
+  c_args : ['-DTG_DATADIR_REL="' + tg_datadir_rel + '"',
+            '-DTG_DATADIR_ABS="' + tg_datadir_abs + '"'],
   include_directories : [inc, include_directories('.'), include_directories('scene')],
   dependencies : [tgscene_dep, m_dep],
   install : true)

@@ -99,6 +99,36 @@ typedef struct tool_opt {
 int tool_getopt(const char *cmd, const tool_opt *opts, int argc, char **argv, int *i,
                 const char **arg);
 
+/* ---- the data directory (datadir.c) ---- */
+
+enum { TOOL_PATH_MAX = 4096 };
+
+/* The directory holding scenes/ (the bundled scenes): the first of
+ *   1. $TEXGEN_DATA_DIR, when set and not empty (then no other);
+ *   2. for an uninstalled build, the source tree named by the file texgen-uninstalled beside
+ *      the executable (meson writes it into the build directory; it is never installed);
+ *   3. the executable's directory + the bindir-to-datadir path (../share/texgen), so that a
+ *      moved or DESTDIR-staged installation finds its own data;
+ *   4. the data directory as configured (PREFIX/share/texgen)
+ * that holds scenes/teapot.scene. */
+typedef struct tool_datadir {
+    char dir[TOOL_PATH_MAX]; /* the directory, "" if none was found */
+    const char *source;      /* how it was found (static text), NULL if not found */
+    char looked[4 * TOOL_PATH_MAX + 256]; /* the directories searched, for a message */
+} tool_datadir;
+
+extern const char tool_default_scene_name[];  /* "scenes/teapot.scene", relative to the dir */
+extern const char tool_datadir_configured[];  /* PREFIX/DATADIR/texgen */
+extern const char tool_datadir_relative[];    /* from the bindir, "" when not relative */
+
+/* 0 and *d filled, or -1 (d->looked says where it looked; with TEXGEN_DATA_DIR set, d->dir and
+ * d->source are that directory even though it lacks the scene). */
+int tool_data_dir(tool_datadir *d);
+/* The default scene's path into path: 0; or a message on stderr ("texgen CMD: no default
+ * scene: ...") and TOOL_EXIT_FAIL. With TEXGEN_DATA_DIR set, its scene's path whether or not
+ * it exists: the scene loader reports a missing one as it reports any scene path. */
+int tool_default_scene(const char *cmd, char *path, size_t n);
+
 /* ---- subcommands ---- */
 
 int tool_info(int argc, char **argv); /* texgen.c */
