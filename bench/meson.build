@@ -64,7 +64,7 @@ if get_option('bench')
 
     # `meson test -C build --benchmark --suite quick` (or full); scripts/bench.sh is the
     # usual entry point (it also writes the report).
-    bench_common_args = ['--benchmark_repetitions=3', '--benchmark_report_aggregates_only=true',
+    bench_common_args = ['--benchmark_repetitions=3', '--benchmark_display_aggregates_only=true',
                          '--benchmark_out_format=json']
     benchmark('quick', texgen_bench,
       args : bench_common_args + ['--benchmark_min_time=0.005',

@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # The benchmark command: install what is missing, build, run the quick sweep (about a minute on
 # two cores), write Google Benchmark JSON, Markdown tables and PNG plots to out/bench/ and print
-# the summary: the speed goals of issue 4 with PASS/MISS (medians, ratios from one run).
+# a short plain-text summary of the speed goals (the full Markdown is out/bench/summary.md).
 #
 #   scripts/bench.sh            quick sweep: 1k, 16k, 256k vertices (L1, L2, L3)
 #   scripts/bench.sh --full     full sweep: also 16M vertices (DRAM), longer runs; ~15-30 min
 #   scripts/bench.sh ARGS...    extra arguments go to texgen_bench (e.g. --benchmark_filter=sdk)
+#
+# While the sweep runs, its progress goes to standard error: on a terminal one line updated in
+# place (cases done of total, elapsed seconds), otherwise a line as each group of cases starts
+# and finishes. texgen_bench's own output goes to out/bench/console.txt.
+#
+# Exit status: 0 when the sweep ran and the report was written, whatever the verdicts (a MISS
+# or "within noise" is a measurement, not a failure: read the summary); 1 when the harness was
+# not built, texgen_bench failed or the report could not be written; the build's own status
+# when the build fails.
 #
 # Environment: TEXGEN_BUILD_DIR (default build), TEXGEN_BENCH_OUT (default out/bench).
 set -euo pipefail
@@ -29,15 +38,19 @@ fi
 out=${TEXGEN_BENCH_OUT:-out/bench}
 mkdir -p "$out"
 
-# The legacy loop's z-check must stay a real branch (bench/README.md): show the instruction.
+# The legacy loop's z-check must stay a real branch (bench/README.md): say which instructions
+# it compiles to.
 if command -v objdump >/dev/null; then
     insn=$(objdump -d --no-show-raw-insn "$dir/src/libtexgen.a" 2>/dev/null |
         awk '/<fused_sdk_legacy>:/{f=1} f&&/^$/{exit} f' |
-        grep -m1 -A1 -E 'v?u?comiss' | sed -E 's/^ *[0-9a-f]+:\s*//; s/\s+/ /g' | paste -sd';' || true)
-    if echo "$insn" | grep -qE ';j[a-z]+ '; then
-        echo "legacy z-check (scalar fused_sdk_legacy): $insn (a conditional branch)"
+        grep -m1 -A1 -E 'v?u?comiss' | sed -E 's/^ *[0-9a-f]+:\s*//' | awk '{print $1}' |
+        paste -sd' ' || true)
+    set -- $insn
+    if [ $# = 2 ] && [[ $2 == j* ]]; then
+        echo "The SDK loop's z-check (scalar fused_sdk_legacy) compiles to a conditional branch: $1 + $2."
     else
-        echo "WARNING: no conditional jump after the z-check compare in fused_sdk_legacy" >&2
+        echo "WARNING: the SDK loop's z-check (fused_sdk_legacy) no longer compiles to a compare" \
+            "and a conditional jump (found: ${insn:-nothing}); bench/README.md, Branch study" >&2
     fi
 fi
 
@@ -49,9 +62,12 @@ else
     args=(--benchmark_min_time=0.005)
 fi
 start=$(date +%s)
-if ! "$exe" "${args[@]}" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
-    --benchmark_out="$json" --benchmark_out_format=json ${extra[@]+"${extra[@]}"} \
-    >"$out/console.txt" 2>&1; then
+echo "Running the benchmark sweep (texgen_bench; its output goes to $out/console.txt):"
+# progress on descriptor 3, this script's standard error; repetitions in the JSON (the report's
+# spread), only their aggregates on the console
+if ! "$exe" "${args[@]}" --benchmark_repetitions=3 --benchmark_display_aggregates_only=true \
+    --benchmark_out="$json" --benchmark_out_format=json --progress=3 ${extra[@]+"${extra[@]}"} \
+    3>&2 >"$out/console.txt" 2>&1; then
     tail -20 "$out/console.txt" >&2
     echo "bench: texgen_bench failed (full output in $out/console.txt)" >&2
     exit 1

@@ -1,18 +1,25 @@
 #!/usr/bin/env python3
 """bench_report.py - turn texgen_bench's Google Benchmark JSON into Markdown tables and PNGs.
 
-    scripts/bench_report.py BENCH.json [-o out/bench] [--no-plots]
+    scripts/bench_report.py BENCH.json [-o out/bench] [--no-plots] [--quiet]
 
-Writes OUT/report.md (every table), OUT/summary.md (the speed goals, PASS/MISS) and OUT/*.png,
-and prints the summary. All times are medians over the repetitions of one run (Google
-Benchmark's `median` aggregate; the per-pass median for the hand-timed cases), and every ratio
-compares cases of the same run. Automatically timed cases use process CPU time.
+Writes OUT/report.md (every table), OUT/summary.md (the speed goals, PASS/MISS, with the case
+names) and OUT/*.png, and prints a short plain-text summary (at most 100 columns, in words).
+All times are medians over the repetitions of one run (Google Benchmark's `median` aggregate;
+the per-pass median for the hand-timed cases), and every ratio compares cases of the same run.
+Automatically timed cases use process CPU time. Exit status 0, or 1 when the JSON cannot be read.
 
 Case names are '/'-separated fields (see bench/cases.c). Ratios:
   fraction of the floor = floor ns / kernel ns, the floor being the fastest copy (any width,
       normal or streaming stores) with the kernel's streams at the same size;
   the goals use the `pair/` cases (reference and candidate alternated sample by sample), which
       are robust to a noisy neighbour; the ratio of the separate cases is shown beside them.
+Spread and verdicts: a goal's ratio is the median over repetitions of the pair's median
+per-sample ratio; its spread runs from the lowest 25th to the highest 75th percentile of the
+per-sample ratios over the repetitions (counters ratio_p25, ratio_p75; the z-check rows use the
+passes' quartiles, ns_per_vertex_p25/p75, of the two cases). PASS or MISS only when the whole
+spread is on one side of the goal, "within noise" otherwise. Without the repetitions in the
+JSON (--benchmark_report_aggregates_only) the median aggregate's quartiles are used.
 """
 import argparse
 import json
@@ -37,30 +44,32 @@ def load(path):
         d = json.load(f)
     ctx = d.get("context", {})
     bench = d.get("benchmarks", [])
-    have_agg = any(b.get("run_type") == "aggregate" for b in bench)
     runs, reps, errors = {}, {}, {}
     for b in bench:
         name = clean(b.get("run_name", b["name"]))
         if b.get("error_occurred"):
             errors[name] = b.get("error_message", "error")
             continue
-        if have_agg:
-            if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "median":
+        if b.get("run_type") == "aggregate":
+            if b.get("aggregate_name") == "median":
                 runs[name] = b
-        else:
+        else:  # a repetition (scripts/bench.sh keeps them in the JSON: the spread)
             reps.setdefault(name, []).append(b)
     for name, lst in reps.items():  # no aggregates: median of each numeric field
+        if name in runs:
+            continue
         m = dict(lst[0])
         for k, v in lst[0].items():
             if isinstance(v, (int, float)) and not isinstance(v, bool):
                 m[k] = statistics.median(x.get(k, v) for x in lst)
         runs[name] = m
-    return ctx, runs, errors
+    return ctx, runs, errors, reps
 
 
 class Data:
-    def __init__(self, ctx, runs, errors):
+    def __init__(self, ctx, runs, errors, rep_runs=None):
         self.ctx, self.runs, self.errors = ctx, runs, errors
+        self.rep_runs = rep_runs or {}  # name -> the repetitions' runs (when the JSON has them)
         self.by = {}
         for name in runs:
             f = name.split("/")
@@ -76,6 +85,7 @@ class Data:
                 g = 0.0
         self.ghz = g or float("nan")
         self.reps = max([int(r.get("repetitions", 1)) for r in runs.values()] or [1])
+        self.reps = max([self.reps] + [len(v) for v in self.rep_runs.values()])
 
     def get(self, group, key):
         return self.by.get(group, {}).get(tuple(str(k) for k in key))
@@ -473,181 +483,328 @@ def sec_pairs(d, out):
 
 
 # ------------------------------------------------------------------------------------------
-# goals
+# goals: every ratio with its spread, and a verdict only when the spread is clear of the goal
+
+
+class M:
+    """a measured value with its spread: v the median over repetitions, [lo, hi] the spread
+    (for pairs: the middle half of the paired samples, lowest 25th and highest 75th percentile
+    over all repetitions)"""
+
+    def __init__(self, v, lo=None, hi=None):
+        self.v = float(v)
+        self.lo = float(v if lo is None else lo)
+        self.hi = float(v if hi is None else hi)
+        self.lo, self.hi = min(self.lo, self.v, self.hi), max(self.lo, self.v, self.hi)
+
+    def inv(self):
+        return M(1.0 / self.v, 1.0 / self.hi, 1.0 / self.lo) if self.lo > 0 else None
+
+    def over(self, other):
+        """self / other, the spread from the extremes of both"""
+        if not other or other.lo <= 0:
+            return None
+        return M(self.v / other.v, self.lo / other.hi, self.hi / other.lo)
+
+
+def worst(ms, high):
+    """the worst of several measures (the highest median if high, else the lowest), with its
+    own spread (not the extremes of all the spreads: one noisy size would make every worst-of
+    goal "within noise" however clear the others are)"""
+    ms = [m for m in ms if m is not None]
+    if not ms:
+        return None
+    return (max if high else min)(ms, key=lambda m: m.v)
+
+
+def measure(d, group, key, med, p25, p75):
+    """M of field med of a case: the median aggregate (or the median of the repetitions); its
+    spread is the median repetition's quartiles (fields p25, p75: the middle half of its samples
+    or passes), widened to every repetition's own median, so that one repetition disturbed by
+    the machine widens the spread only as far as its median moved. Without quartile fields: the
+    range of the repetitions' values."""
+    r = d.get(group, key)
+    if not r or r.get(med) is None:
+        return None
+    lst = d.rep_runs.get(group + "/" + "/".join(str(k) for k in key)) or [r]
+    vals = [float(x[med]) for x in lst if x.get(med) is not None] or [float(r[med])]
+    lows = [float(x[p25]) for x in lst if x.get(p25) is not None]
+    highs = [float(x[p75]) for x in lst if x.get(p75) is not None]
+    lo = min([statistics.median(lows)] + vals) if lows else min(vals)
+    hi = max([statistics.median(highs)] + vals) if highs else max(vals)
+    return M(r[med], lo, hi)
+
+
+def pair_m(d, goal, n, invert=False):
+    """B/A of a pair (median of the per-sample ratios, spread of their quartiles); invert: A/B"""
+    m = measure(d, "pair", (goal, n), "ratio_median", "ratio_p25", "ratio_p75")
+    return m.inv() if (m and invert) else m
+
+
+# The smallest relative error the verdicts allow any timed quantity: the back-to-back runs of
+# the quick sweep on the development machine moved the paired ratios by up to 5% (and the
+# calibration pair, a loop against itself, read 0.94 in one run and 1.00 in the next).
+MARGIN_FLOOR = 0.05
+
+
+def margin(d):
+    """the relative error every ratio's spread is widened by: MARGIN_FLOOR, or the calibration
+    pair's distance from 1 in this run when that is larger"""
+    c = pair_m(d, "null-sdk-vs-sdk", 1024)
+    return max(MARGIN_FLOOR, abs(1.0 - c.v) if c else 0.0)
+
+
+def widen(m, rel):
+    """a ratio's spread widened by the relative error rel"""
+    return None if m is None else M(m.v, m.lo / (1.0 + rel), m.hi * (1.0 + rel))
+
+
+def decide(m, op, target):
+    """PASS / MISS only when the whole spread [lo, hi] is on one side of the target"""
+    if m is None:
+        return "n/a"
+    if op in ("<=", "<"):
+        ok = m.hi <= target if op == "<=" else m.hi < target
+        bad = m.lo > target if op == "<=" else m.lo >= target
+    else:
+        ok = m.lo >= target if op == ">=" else m.lo > target
+        bad = m.hi < target if op == ">=" else m.hi <= target
+    return "PASS" if ok else "MISS" if bad else "within noise"
+
+
+LIMIT, NOT_MET = "this machine's limit", "a goal not met"
+
+
+class Goal:
+    """one speed goal: words (plain text, no case names), md (the Markdown row's description),
+    m (M or None), op and target, unit ("" for ratios, " ns"), why (kind, reason) when it is
+    missed (bench/README.md, "The speed goals and their limits"), and an optional condition
+    that no spread can change (cond_ok False: MISS whatever the speed, cond_text says what)"""
+
+    def __init__(self, words, md, m, op, target, why, unit="", note="", cond_ok=None,
+                 cond_text="", info=False, na=""):
+        self.words, self.md, self.m, self.op, self.target = words, md, m, op, target
+        self.why, self.unit, self.note, self.info, self.na = why, unit, note, info, na
+        self.cond_ok, self.cond_text = cond_ok, cond_text
+        v = decide(m, op, target)
+        if cond_ok is False and v != "n/a":
+            v = "MISS"
+        self.verdict = v
+
+    def goal_text(self):
+        return "%s %g%s" % (self.op, self.target, self.unit)
+
+    def value_text(self):
+        return "-" if self.m is None else fmt(self.m.v) + self.unit
+
+    def range_text(self):
+        if self.m is None:
+            return "-"
+        return "%s-%s" % (fmt(self.m.lo), fmt(self.m.hi))
 
 
 def goals(d):
-    """list of (goal, measured, target, verdict, note)"""
+    """the speed goals (list of Goal), from the pair cases (and the branch study for the
+    z-check's cost)"""
     res = []
     isa = best_isa(d)
+    rel = margin(d)
 
-    def verdict(ok):
-        return "n/a" if ok is None else ("PASS" if ok else "MISS")
+    def gp(goal, n, invert=False):
+        return widen(pair_m(d, goal, n, invert), rel)
 
     def sep_ratio(a, b):
         return fmt(ratio(b, a)) if a and b else "-"
 
     # G1a
-    p = pair(d, "copy-vs-sdk", 1024)
     sep = sep_ratio(floor_soa(d, 3, 2, 1024, "cached"), d.ns("sweep", ("sdk", isa, "exact", "soa", 1024)))
-    v = ratio(p[1], p[0]) if p else None
-    res.append(("Normal sphere map (SDK mapping, %s exact), L1: time / copy3x2 (normal stores)" % isa,
-                fmt(v), "<= 1.15", verdict(v <= 1.15 if v else None), "separate cases: %s" % sep))
-    # G1b
-    p = pair(d, "naive-vs-sdk", 1024)
-    v = ratio(p[0], p[1]) if p else None
-    sep = sep_ratio(d.ns("sweep", ("sdk", isa, "exact", "soa", 1024)), d.ns("naive", ("sdk", "native", 1024)))
-    res.append(("Normal sphere map, L1: naive gcc loop / texgen", fmt(v), ">= 1.2",
-                verdict(v >= 1.2 if v else None), "separate cases: %s" % sep))
-    worst, where = None, None
-    for n in d.sizes("pair"):
-        p = pair(d, "naive-vs-sdk", n)
-        if p:
-            r = ratio(p[0], p[1])
-            if r is not None and (worst is None or r < worst):
-                worst, where = r, n
-    res.append(("Normal sphere map, every size: naive / texgen (worst size)", fmt(worst) +
-                (" at %s" % sz(where) if where else ""), ">= 1.0 (never slower)",
-                verdict(worst >= 1.0 if worst else None), ""))
-    # G1a/b with the fast tier (FMA chains with the 0.5 folded in)
-    p = pair(d, "copy-vs-sdk-fast", 1024)
+    res.append(Goal("SDK sphere map, 1k: time / a copy of its bytes",
+                    "Normal sphere map (SDK mapping, %s exact), L1: time / copy3x2 (normal stores)" % isa,
+                    gp("copy-vs-sdk", 1024), "<=", 1.15,
+                    (LIMIT, "the formula needs at least 3 cycles of multiplies per 16 vertices (two "
+                     "multiply pipes), the copy about 2.2; 1.15x would be 2.5"),
+                    note="separate cases: %s" % sep))
+    p = gp("copy-vs-sdk-fast", 1024)
     if p:
-        v = ratio(p[1], p[0])
-        res.append(("Normal sphere map, %s fast tier, L1: time / copy3x2" % isa, fmt(v), "<= 1.15",
-                    verdict(v <= 1.15 if v else None), "the same goal with FMA"))
+        res.append(Goal("  the same, fast tier (fused multiply-adds)",
+                        "Normal sphere map, %s fast tier, L1: time / copy3x2" % isa, p, "<=", 1.15,
+                        (LIMIT, "as above: 6 fused multiply-adds per 16 vertices are 3 cycles too"),
+                        note="the same goal with FMA"))
+    # G1b
+    sep = sep_ratio(d.ns("sweep", ("sdk", isa, "exact", "soa", 1024)), d.ns("naive", ("sdk", "native", 1024)))
+    res.append(Goal("SDK sphere map, 1k: speedup over gcc's loop",
+                    "Normal sphere map, L1: naive gcc loop / texgen", gp("naive-vs-sdk", 1024, True),
+                    ">=", 1.2,
+                    (NOT_MET, "the kernel alone is 1.25x faster than gcc's loop; the call's checks and "
+                     "dispatch (about 5 ns, 8% of a 1k call) take it under 1.2"),
+                    note="separate cases: %s" % sep))
+    per_size = [(n, gp("naive-vs-sdk", n, True)) for n in d.sizes("pair")]
+    per_size = [(n, m) for n, m in per_size if m]
+    w = worst([m for _, m in per_size], high=False)
+    res.append(Goal("  the same, never slower: worst of the sizes",
+                    "Normal sphere map, every size: naive / texgen (worst size)", w, ">=", 1.0,
+                    (NOT_MET, "at 16k vertices (L2) the exact tier's 12 operations per 16 vertices "
+                     "(no FMA) against gcc's 10 still show: 0.97x"),
+                    note="per size: " + ", ".join("%s: %s" % (sz(n), fmt(m.v)) for n, m in per_size)))
     for n in (1024, 16384):
-        p = pair(d, "naive-vs-sdk-fast", n)
+        p = gp("naive-vs-sdk-fast", n, True)
         if p:
-            v = ratio(p[0], p[1])
-            res.append(("Normal sphere map, %s fast tier, %s: naive gcc loop / texgen" % (isa, sz(n)),
-                        fmt(v), ">= 1.2" if n == 1024 else ">= 1.0",
-                        verdict(v >= (1.2 if n == 1024 else 1.0) if v else None), "the same goal with FMA"))
+            res.append(Goal("  the same, fast tier, %s vertices" % sz(n),
+                            "Normal sphere map, %s fast tier, %s: naive gcc loop / texgen" % (isa, sz(n)),
+                            p, ">=", 1.2 if n == 1024 else 1.0,
+                            (NOT_MET, "the fast tier's chain of three dependent multiply-adds runs "
+                             "at about gcc's speed (0.98-1.04x)"), note="the same goal with FMA"))
     # G1c
-    p = pair(d, "scalar-vs-sdk", 1024)
-    v = ratio(p[0], p[1]) if p else None
-    res.append(("Normal sphere map, L1: texgen scalar / texgen %s" % isa, fmt(v), ">= 15",
-                verdict(v >= 15 if v else None), "legacy scalar loop (front): %s" %
-                fmt(ratio(d.ns("branch", ("legacy-scalar", "front", 1024)),
-                          d.ns("branch", ("sdk-%s" % isa, "front", 1024))))))
+    res.append(Goal("SDK sphere map, 1k: speedup over scalar texgen",
+                    "Normal sphere map, L1: texgen scalar / texgen %s" % isa,
+                    gp("scalar-vs-sdk", 1024, True), ">=", 15,
+                    (NOT_MET, "the SIMD path is slower than it should be against the scalar code"),
+                    note="legacy scalar loop (front): %s" %
+                    fmt(ratio(d.ns("branch", ("legacy-scalar", "front", 1024)),
+                              d.ns("branch", ("sdk-%s" % isa, "front", 1024))))))
     # G1d
-    p = pair(d, "copystream-vs-sdk", 16777216)
-    v = ratio(p[1], p[0]) if p else None
-    note = ""
+    p = gp("copystream-vs-sdk", 16777216)
+    note, na = "", ""
     if not p:
-        p2 = pair(d, "copystream-vs-sdk", 262144)
+        p2 = gp("copystream-vs-sdk", 262144)
         note = "quick sweep has no 16M case (scripts/bench.sh --full); at 256k: %s" % (
-            fmt(ratio(p2[1], p2[0])) if p2 else "-")
-    res.append(("Normal sphere map, 16M: time / copy3x2 with streaming stores", fmt(v), "<= 1.05",
-                verdict(v <= 1.05 if v else None), note))
-    # G1e: store choice
-    worst, where = None, None
+            fmt(p2.v) if p2 else "-")
+        na = "measured by the full sweep only (scripts/bench.sh --full)"
+    res.append(Goal("SDK sphere map, 16M: time / a streaming copy",
+                    "Normal sphere map, 16M: time / copy3x2 with streaming stores", p, "<=", 1.05,
+                    (NOT_MET, "the kernel is slower than the memory system allows in DRAM"),
+                    note=note, na=na))
+    # G1e: the store kind texgen picks, against the better of the two forced kinds
+    per_size = []
     for n in d.sizes("pair"):
-        pc, ps = pair(d, "cached-vs-default", n), pair(d, "stream-vs-default", n)
-        if pc and ps:
-            best = min(pc[0], ps[0])
-            r = ratio(pc[1], best)  # default / best forced kind
-            if r is not None and (worst is None or r > worst):
-                worst, where = r, n
-    res.append(("Store kind chosen by texgen: default / best of CACHED, STREAM (worst size)",
-                fmt(worst) + (" at %s" % sz(where) if where else ""), "<= 1.05",
-                verdict(worst <= 1.05 if worst else None), "informational (texgen chooses by size)"))
+        pc, ps = gp("cached-vs-default", n), gp("stream-vs-default", n)
+        if pc and ps:  # default / best forced = the larger of default/cached, default/stream
+            per_size.append(worst([pc, ps], high=True))
+    res.append(Goal("Store kind picked: time / the better (info only)",
+                    "Store kind chosen by texgen: default / best of CACHED, STREAM (worst size)",
+                    worst(per_size, high=True), "<=", 1.05,
+                    (NOT_MET, "texgen's size threshold picks the slower store kind at some size"),
+                    note="informational (texgen chooses by size)", info=True))
     # G2
     acc = {p[0]: p for p in accuracy_points(d).get("gl-sphere", [])}
     naive_err = acc.get("naive gcc", (None, None, None))[2]
     for tier, target, cmp in (("fast", 1.5, "<="), ("exact", 1.0, "<")):
-        p = pair(d, "naive-vs-gl-%s" % tier, 1024)
-        v = ratio(p[0], p[1]) if p else None
         err = acc.get("%s %s" % (isa, tier), (None, None, None))[2]
         err_ok = None
         if err is not None and naive_err is not None:
             err_ok = err <= naive_err if cmp == "<=" else err < naive_err
-        ok = None if v is None else (v >= target and (err_ok is not False))
-        res.append(("GL sphere map (local viewer), L1: naive / texgen %s %s" % (isa, tier), fmt(v),
-                    ">= %g, max error %s naive" % (target, cmp), verdict(ok),
-                    "max error %s vs naive %s" % (fmt(err), fmt(naive_err))))
+        why = ((LIMIT, "1.5x needs about 18 cycles per 16 vertices; the kernel's own multiplies, "
+                "square roots and division take 20.4") if tier == "fast" else
+               (NOT_MET, "the speed is there, the error is not: without FMA the normal transform's "
+                "rounding shows (gcc's loop contracts into FMA)"))
+        res.append(Goal("GL sphere map, %s tier: speedup over gcc's loop" % tier,
+                        "GL sphere map (local viewer), L1: naive / texgen %s %s" % (isa, tier),
+                        gp("naive-vs-gl-%s" % tier, 1024, True), ">=", target, why,
+                        cond_ok=err_ok,
+                        cond_text="and max error %s gcc's: %s against %s" % (
+                            "at most" if cmp == "<=" else "below", fmt(err), fmt(naive_err))))
     # G3
-    worst, where = None, None
-    for n in d.sizes("pair"):
-        p = pair(d, "aoscopy-vs-sdk-aos", n)
-        if p:
-            r = ratio(p[1], p[0])
-            if r is not None and (worst is None or r > worst):
-                worst, where = r, n
-    res.append(("Interleaved 32-byte output (SDK mapping): time / in-place copy (worst size)",
-                fmt(worst) + (" at %s" % sz(where) if where else ""), "<= 1.2",
-                verdict(worst <= 1.2 if worst else None), ""))
-    # G4
+    per_size = [gp("aoscopy-vs-sdk-aos", n) for n in d.sizes("pair")]
+    res.append(Goal("Interleaved vertices, SDK: time / a copy (worst)",
+                    "Interleaved 32-byte output (SDK mapping): time / in-place copy (worst size)",
+                    worst(per_size, high=True), "<=", 1.2,
+                    (LIMIT, "the loads, shuffles and stores alone take 1.19-1.27x the copy, "
+                     "before any arithmetic")))
+    # G4: the branch study's medians of passes, the spread from their quartiles
     for n in (1024, 16384):
-        a = d.ns("branch", ("legacy-scalar", "rand50", n))
-        b = d.ns("branch", ("sdk-%s" % isa, "rand50", n))
-        v = ratio(a, b)
-        res.append(("Fresh random z-signs (50%%), %s: SDK loop / branchless %s" % (sz(n), isa), fmt(v), ">= 30",
-                    verdict(v >= 30 if v else None), "10%%: %s, 1%%: %s" % (
-                        fmt(ratio(d.ns("branch", ("legacy-scalar", "rand10", n)),
-                                  d.ns("branch", ("sdk-%s" % isa, "rand10", n)))),
-                        fmt(ratio(d.ns("branch", ("legacy-scalar", "rand1", n)),
-                                  d.ns("branch", ("sdk-%s" % isa, "rand1", n)))))))
+        a = measure(d, "branch", ("legacy-scalar", "rand50", n), "ns_per_vertex_median",
+                    "ns_per_vertex_p25", "ns_per_vertex_p75")
+        b = measure(d, "branch", ("sdk-%s" % isa, "rand50", n), "ns_per_vertex_median",
+                    "ns_per_vertex_p25", "ns_per_vertex_p75")
+        res.append(Goal("SDK loop, 50%% random z-signs, %s: time / texgen" % sz(n),
+                        "Fresh random z-signs (50%%), %s: SDK loop / branchless %s" % (sz(n), isa),
+                        widen(a.over(b), rel) if a else None, ">=", 30,
+                        (NOT_MET, "the mispredicted branch costs less than expected here"),
+                        note="10%%: %s, 1%%: %s" % (
+                            fmt(ratio(d.ns("branch", ("legacy-scalar", "rand10", n)),
+                                      d.ns("branch", ("sdk-%s" % isa, "rand10", n)))),
+                            fmt(ratio(d.ns("branch", ("legacy-scalar", "rand1", n)),
+                                      d.ns("branch", ("sdk-%s" % isa, "rand1", n)))))))
     # G5: validation and dispatch = tg_run_soa minus the kernel called directly, paired per n;
     # the fit's intercept (validation, dispatch and one vector's latency) is shown beside it
+    names = {"sdk": "SDK sphere map", "gl-sphere": "GL sphere map", "d3d-normal": "D3D normal"}
     for mode in ("sdk", "gl-sphere", "d3d-normal"):
         added = []
         for k in d.keys("pair"):
             if k[0] == "direct-vs-call-" + mode and 1 <= int(k[1]) <= 64:
-                v = d.get("pair", k).get("added_ns_per_call")
-                if v is not None:
-                    added.append((int(k[1]), float(v)))
-        added.sort()
-        if not added:
-            res.append(("Per-call overhead (validation and dispatch), %s" % mode, "-", "< 10 ns", "n/a",
-                        "no pair/direct-vs-call-%s results (the plan runs on the block path at this ISA, "
-                        "or the pairs were filtered out)" % mode))
-        else:
-            worst = max(v for _, v in added)
-            res.append(("Per-call overhead (validation and dispatch), %s: tg_run_soa minus the "
-                        "kernel called directly, worst n of 1..64" % mode, fmt(worst), "< 10 ns",
-                        verdict(worst < 10),
-                        "per n (median of paired samples): " +
-                        ", ".join("%d: %s" % (n, fmt(v)) for n, v in added)))
+                m = measure(d, "pair", k, "added_ns_per_call", "added_ns_p25", "added_ns_p75")
+                if m:  # the margin on a difference: that fraction of the call's own time
+                    e = rel * float(d.get("pair", k).get("b_ns_per_vertex", 0.0)) * int(k[1])
+                    added.append((int(k[1]), M(m.v, m.lo - e, m.hi + e)))
+        added.sort(key=lambda x: x[0])
+        why = (NOT_MET, "the six input pointers the GL sphere map checks (NULL, alignment, "
+               "overlap) cost 8-12 ns") if mode == "gl-sphere" else (
+               NOT_MET, "the call's checks and dispatch are slower than they were")
+        words = ("Per-call cost of checks and dispatch, SDK (ns)" if mode == "sdk"
+                 else "  the same, %s (ns)" % names[mode])
         pts, a, b = call_fit(d, mode)
-        if not pts:
-            continue
         z = None
         for k in d.keys("call"):
             if k[0] == mode and int(k[2]) == 0:
                 z = float(d.get("call", k)["cpu_time"])
-        res.append(("(per-call cost) %s: intercept of ns/call over n = 1..64" % mode, fmt(a), "-", "-",
-                    "validation, dispatch and one vector's latency; 1 vertex: %s ns/call; slope %s "
-                    "ns/vertex; 0 vertices: %s ns" % (fmt(pts[0][1]), fmt(b), fmt(z))))
-    p = pair(d, "null-sdk-vs-sdk", 1024)
-    if p:
-        res.append(("(calibration) the same case paired with itself, L1: B/A", fmt(ratio(p[1], p[0])), "1.00",
-                    "-", "the pair method's bias and noise"))
+        if not added:
+            note = ("no pair/direct-vs-call-%s results (the plan runs on the block path at this ISA, "
+                    "or the pairs were filtered out)" % mode)
+        else:
+            note = "per n (median of paired samples): " + ", ".join("%d: %s" % (n, fmt(m.v)) for n, m in added)
+        if pts:
+            note += ("; fit intercept %s ns/call (validation, dispatch and one vector's latency), "
+                     "1 vertex: %s ns/call, slope %s ns/vertex, 0 vertices: %s ns" % (
+                         fmt(a), fmt(pts[0][1]), fmt(b), fmt(z)))
+        res.append(Goal(words, "Per-call overhead (validation and dispatch), %s: tg_run_soa minus the "
+                        "kernel called directly, worst n of 1..64" % mode,
+                        worst([m for _, m in added], high=True), "<", 10, why, unit=" ns", note=note,
+                        na="" if added else "the plan has no single kernel to call directly here"))
     return res
 
 
-def summary(d):
+def calibration(d):
+    """the same case paired with itself (ideally 1.00): the pair method's bias and noise"""
+    return pair_m(d, "null-sdk-vs-sdk", 1024)
+
+
+def summary(d, gs):
+    """the Markdown summary (out/bench/summary.md)"""
     lines = []
     lines.append("## texgen benchmark summary (%s sweep)\n" % d.ctx.get("sweep", "?"))
     lines.append("Machine: %s, %s CPUs; core clock %.2f GHz (dependent adds); texgen %s, best ISA %s; "
-                 "medians of %d repetitions, all in one run.\n" % (
+                 "%d repetitions, all in one run.\n" % (
                      d.ctx.get("host_name", "?"), d.ctx.get("num_cpus", "?"), d.ghz,
                      d.ctx.get("texgen_version", "?"), best_isa(d), d.reps))
-    lines.append(table(["speed goal", "measured", "target", "verdict", "notes"],
-                       [list(g) for g in goals(d)]))
-    c = branch_costs(d, 1024, "legacy-scalar")
-    costs = [c[p][3] for p in ("rand50", "rand10", "rand1") if p in c and c[p][3] is not None]
-    if costs:
-        m = statistics.median(costs)
-        lines.append("\nMispredicted z-check (legacy scalar loop, 1k, random 50/10/1%%): %s ns = %s cycles "
-                     "per expected mispredict (median of the three patterns).\n" % (fmt(m), fmt(m * d.ghz)))
-    rb = d.sizes("readback")
-    if rb:
-        n = rb[0]
-        base = d.ns("readback", ("cached", n))
-        lines.append("Uncached read-back (%s vertices): %sx the cached loop; the article's fix (system-memory "
-                     "normals, streaming stores): %sx.\n" % (
-                         sz(n), fmt(ratio(d.ns("readback", ("uncached-line", n)), base)),
-                         fmt(ratio(d.ns("readback", ("fix-sysmem-stream", n)), base))))
+    lines.append("Measured: the median over repetitions of each pair's median per-sample ratio (B/A, or "
+                 "A/B for speedups); spread: the 25th to 75th percentile of the per-sample ratios (the "
+                 "median of the repetitions' quartiles; for the z-check rows, of the passes' times), "
+                 "widened to every repetition's median and by the harness's own relative error, "
+                 "%.1f%% in this run (the calibration pair's distance from 1.00, at least %.0f%%; for "
+                 "the per-call rows, that fraction of the call's time). PASS or MISS only when the "
+                 "whole spread is on one side of the target, *within noise* otherwise; a MISS is "
+                 "either *%s* or *%s* (bench/README.md, \"The speed goals and their limits\").\n" % (
+                     100 * margin(d), 100 * MARGIN_FLOOR, LIMIT, NOT_MET))
+    rows = []
+    for g in gs:
+        v = g.verdict
+        if v == "MISS":
+            v = "MISS (%s)" % g.why[0]
+        note = "; ".join(x for x in (g.cond_text if g.cond_ok is not None else "", g.note) if x)
+        rows.append([g.md, g.value_text(), g.range_text(), g.goal_text() +
+                     (" (info)" if g.info else ""), v, note])
+    lines.append(table(["speed goal", "measured", "spread", "target", "verdict", "notes"], rows))
+    c = calibration(d)
+    if c:
+        lines.append("(calibration) the same case paired with itself, L1: B/A %s, spread %s-%s: the pair "
+                     "method's bias and noise.\n" % (fmt(c.v), fmt(c.lo), fmt(c.hi)))
+    misses = [g for g in gs if g.verdict == "MISS"]
+    if misses:
+        lines.append("\nWhy the misses:\n")
+        for g in misses:
+            lines.append("- %s: %s: %s" % (g.md, g.why[0], g.why[1]))
+        lines.append("")
+    lines.extend(extras(d, markdown=True))
     if d.errors:
         kinds = {}
         for k, v in d.errors.items():
@@ -655,6 +812,113 @@ def summary(d):
             kinds[v] += 1
         lines.append("Skipped cases: " + ", ".join("%d (%s)" % (c, m) for m, c in kinds.items()) + "\n")
     return "\n".join(lines)
+
+
+def extras(d, markdown):
+    """the z-check's cost per mispredict and the uncached read-back, in a sentence each"""
+    out = []
+    c = branch_costs(d, 1024, "legacy-scalar")
+    costs = [c[p][3] for p in ("rand50", "rand10", "rand1") if p in c and c[p][3] is not None]
+    if costs:
+        m = statistics.median(costs)
+        if markdown:
+            out.append("Mispredicted z-check (legacy scalar loop, 1k, random 50/10/1%%): %s ns = %s cycles "
+                       "per expected mispredict (median of the three patterns).\n" % (fmt(m), fmt(m * d.ghz)))
+        else:
+            out.append("A mispredicted z-check in the SDK loop costs %s ns (%s cycles) per mispredict." % (
+                fmt(m), fmt(m * d.ghz)))
+    rb = d.sizes("readback")
+    if rb:
+        n = rb[0]
+        base = d.ns("readback", ("cached", n))
+        un = ratio(d.ns("readback", ("uncached-line", n)), base)
+        fx = ratio(d.ns("readback", ("fix-sysmem-stream", n)), base)
+        if markdown:
+            out.append("Uncached read-back (%s vertices): %sx the cached loop; the article's fix (system-memory "
+                       "normals, streaming stores): %sx.\n" % (sz(n), fmt(un), fmt(fx)))
+        else:
+            out.append("Reading normals back from uncached memory (simulated, %s vertices) takes %sx the "
+                       "time of cached memory; the article's fix (normals from a system-memory copy) "
+                       "%sx." % (sz(n), fmt(un), fmt(fx)))
+    return out
+
+
+FORBIDDEN = ("copy3x2", "separate cases", "pair method", "issue 4")
+WIDTH = 100
+
+
+def text_summary(d, gs, outdir):
+    """the short plain-text summary printed at the end of scripts/bench.sh: fits WIDTH columns,
+    says in words what was measured (none of FORBIDDEN)"""
+    import textwrap
+
+    def wrap(text, indent="", first=""):
+        return textwrap.wrap(text, WIDTH - 1, initial_indent=first or indent, subsequent_indent=indent)
+
+    out = []
+    out.append("texgen benchmark summary (%s sweep, %s: %s CPUs, %.2f GHz, best ISA %s)" % (
+        d.ctx.get("sweep", "?"), d.ctx.get("host_name", "?"), d.ctx.get("num_cpus", "?"), d.ghz,
+        best_isa(d)))
+    out.append("")
+    out += wrap("Each row times a texgen kernel against a reference (a plain copy of the same bytes, "
+                "gcc's -O3 -march=native loop of the same formula, or texgen's scalar code), the two "
+                "run alternately in one process. \"ratio\" is the median over the paired samples and "
+                "%d repetitions; \"spread\" holds the middle half of the samples, widened to every "
+                "repetition's median and by the harness's own error (%.0f%%: the calibration row's "
+                "distance from 1.00, at least %.0f%%). PASS or MISS only when the whole spread is on "
+                "one side of the goal; \"within noise\" otherwise. Sizes: 1k vertices fit in the L1 "
+                "cache, 16k in L2. The SDK sphere map is the DirectX 7 SDK's formula; the GL one is "
+                "OpenGL's, with a local viewer." % (d.reps, 100 * margin(d), 100 * MARGIN_FLOOR))
+    out.append("")
+    dw, vw, rw, gw = 50, 6, 11, 8
+    out.append("%-3s%-*s %*s %-*s %-*s %s" % ("", dw, "what was measured", vw, "ratio", rw, "spread",
+                                             gw, "goal", "verdict"))
+    notes = []
+    for i, g in enumerate(gs, 1):
+        v = g.verdict
+        if v == "MISS":
+            v = "MISS (%s)" % ("limit" if g.why[0] == LIMIT else "not met")
+        words = textwrap.wrap(g.words.strip(), dw) or [""]
+        ind = "  " if g.words.startswith("  ") else ""
+        words = [ind + w for w in words]
+        out.append("%2d %-*s %*s %-*s %-*s %s" % (i, dw, words[0], vw, g.value_text().replace(" ns", ""),
+                                                  rw, g.range_text(), gw, g.goal_text(), v))
+        for w in words[1:]:
+            out.append("   " + w)
+        if g.cond_ok is not None:
+            out.append("   " + ind + "  " + g.cond_text)
+        if g.verdict == "MISS":
+            notes.append((i, g.why))
+        elif g.verdict == "n/a" and g.na:
+            notes.append((i, ("n/a", g.na)))
+    c = calibration(d)
+    if c:
+        out.append("%-3s%-*s %*s %-*s %s" % ("", dw, "calibration: a loop timed against itself", vw,
+                                            fmt(c.v), rw, "%s-%s" % (fmt(c.lo), fmt(c.hi)),
+                                            "ideally 1.00"))
+    if notes:
+        out.append("")
+        limit = [i for i, w in notes if w[0] == LIMIT]
+        notmet = [i for i, w in notes if w[0] == NOT_MET]
+        if limit:
+            out += wrap("MISS (limit) means this machine's limit: the hardware cannot do the work "
+                        "the goal asks for in the time it allows (rows %s). MISS (not met) means a "
+                        "goal not met: the hardware allows it and texgen does not reach it yet "
+                        "(rows %s)." % (", ".join(map(str, limit)) or "none",
+                                        ", ".join(map(str, notmet)) or "none"))
+        elif notmet:
+            out += wrap("MISS (not met) means a goal not met: the hardware allows it and texgen does "
+                        "not reach it yet.")
+        for i, (kind, why) in notes:
+            out += wrap("%s: %s" % (kind if kind == "n/a" else kind, why), "      ", "  %2d: " % i)
+    out.append("")
+    for s in extras(d, markdown=False):
+        out += wrap(s)
+    out.append("")
+    out += wrap("Tables: %s; this summary with the case names: %s; plots: %s/*.png; what each goal "
+                "means and why some cannot be met: bench/README.md." % (
+                    os.path.join(outdir, "report.md"), os.path.join(outdir, "summary.md"), outdir))
+    return "\n".join(out)
 
 
 # ------------------------------------------------------------------------------------------
@@ -669,7 +933,7 @@ def plots(d, outdir):
     except ImportError:
         print("bench_report: matplotlib missing, no plots (scripts/bootstrap.sh installs it)", file=sys.stderr)
         return []
-    from matplotlib.ticker import NullFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     def tidy(ax):
         # log axes over a narrow range would show no major tick and label their minor ticks
@@ -694,25 +958,47 @@ def plots(d, outdir):
     for layout in ("soa", "aos"):
         cols = 4
         rows = (len(modes) + cols - 1) // cols
-        fig, axs = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False)
+        fig, axs = plt.subplots(rows, cols, figsize=(4 * cols, 3.4 * rows), squeeze=False)
         sizes = d.sizes("sweep")
+        handles = {}
         for ax, m in zip(axs.flat, modes):
             for isa in ISAS:
                 ys = [d.ns("sweep", (m, isa, "exact", layout, n)) for n in sizes]
                 if any(y is not None for y in ys):
-                    ax.plot(sizes, [y if y else float("nan") for y in ys], "o-", color=colors[isa], label=isa)
+                    h, = ax.plot(sizes, [y if y else float("nan") for y in ys], "o-", color=colors[isa],
+                                 label=isa)
+                    handles.setdefault(isa, h)
             fl = [floor_for(d, (m, "avx512", "exact", layout, str(n))) or floor_for(d, (m, "scalar", "exact", layout, str(n)))
                   for n in sizes]
-            ax.plot(sizes, [f if f else float("nan") for f in fl], "k--", label="floor")
+            h, = ax.plot(sizes, [f if f else float("nan") for f in fl], "k--",
+                         label="memory floor (a copy of the same bytes)")
+            handles.setdefault("floor", h)
             ax.set_xscale("log", base=2)
             ax.set_yscale("log")
             ax.set_title(m, fontsize=9)
             ax.grid(True, which="both", alpha=0.3)
             tidy(ax)
-        for ax in list(axs.flat)[len(modes):]:
+            # ticks at 1, 2, 5 of every decade, labelled as plain numbers
+            ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: "%g" % v))
+            ax.set_xticks(sizes)
+            ax.set_xticklabels([sz(n) for n in sizes], fontsize=8)
+            ax.set_xlabel("vertices per call", fontsize=8)
+            ax.set_ylabel("ns per vertex", fontsize=8)
+            ax.tick_params(labelsize=8)
+        spare = list(axs.flat)[len(modes):]
+        for ax in spare:
             ax.axis("off")
-        axs.flat[0].legend(fontsize=7)
-        fig.suptitle("texgen sweep (%s output, exact tier): ns/vertex vs vertices" % layout)
+        order = [k for k in ISAS + ["floor"] if k in handles]
+        where = spare[0] if spare else None
+        if where is not None:  # the shared legend in the first empty panel
+            where.legend([handles[k] for k in order], order[:-1] + [handles["floor"].get_label()]
+                         if "floor" in handles else order, loc="center", fontsize=10,
+                         title="ISA (exact tier)")
+        else:
+            fig.legend([handles[k] for k in order], order, loc="lower center", ncol=len(order))
+        fig.suptitle("texgen sweep, %s output, exact tier: ns per vertex against vertices per call "
+                     "(log scales)" % ("SoA" if layout == "soa" else "interleaved 32-byte"))
         fig.tight_layout()
         p = os.path.join(outdir, "sweep_%s.png" % layout)
         fig.savefig(p, dpi=90)
@@ -785,16 +1071,18 @@ def plots(d, outdir):
     # per-call cost
     cm = sorted({k[0] for k in d.keys("call")})
     if cm:
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for mode in cm:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for i, mode in enumerate(cm):
             pts, a, b = call_fit(d, mode)
-            ax.plot([x for x, _ in pts], [y for _, y in pts], "o", label=mode)
+            col = "C%d" % i
+            ax.plot([x for x, _ in pts], [y for _, y in pts], "o", color=col, label="%s: measured" % mode)
             if a is not None:
-                ax.plot([1, 64], [a + b, a + 64 * b], "-", alpha=0.5)
-        ax.axhline(10, color="k", ls=":", lw=1)
-        ax.set_xlabel("vertices per call")
+                ax.plot([1, 64], [a + b, a + 64 * b], "-", color=col, alpha=0.7,
+                        label="%s: fit %s + %s n ns" % (mode, fmt(a), fmt(b)))
+        ax.axhline(10, color="k", ls=":", lw=1, label="10 ns")
+        ax.set_xlabel("vertices per call (n)")
         ax.set_ylabel("ns per call")
-        ax.set_title("per-call cost (fit a + b n; dotted: 10 ns)")
+        ax.set_title("per-call cost of tg_run_soa, data in L1 (fit: a + b n)")
         ax.legend(fontsize=8)
         ax.grid(True, alpha=0.3)
         fig.tight_layout()
@@ -865,9 +1153,14 @@ def main():
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--quiet", action="store_true", help="do not print the summary")
     args = ap.parse_args()
-    d = Data(*load(args.json))
+    try:
+        d = Data(*load(args.json))
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        print("bench_report: cannot read %s: %s" % (args.json, e), file=sys.stderr)
+        return 1
     os.makedirs(args.out, exist_ok=True)
-    summ = summary(d)
+    gs = goals(d)
+    summ = summary(d, gs)
     rep = [summ, "\n## Tables\n\n"]
     for f in (sec_pairs, sec_floor, sec_sweep, sec_stores, sec_wc, sec_readback, sec_branch, sec_accuracy,
               sec_naive, sec_call):
@@ -880,9 +1173,9 @@ def main():
     with open(os.path.join(args.out, "report.md"), "w") as f:
         f.write("\n".join(rep))
     if not args.quiet:
-        print(summ)
-        print("report: %s (tables), %d plots in %s" % (os.path.join(args.out, "report.md"), len(made), args.out))
+        print(text_summary(d, gs, args.out))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
