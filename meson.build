@@ -42,6 +42,14 @@ install_headers('include/texgen.h')
 
 subdir('src')
 
+# The installed tool stands alone: the bundled scenes (and every file beside them that a scene
+# includes or reads) in DATADIR/texgen/scenes, where `texgen run` finds its default scene
+# (src/tool/datadir.c); the documentation in DATADIR/doc/texgen; the man page texgen(1).
+install_subdir('scenes', install_dir : get_option('datadir') / 'texgen')
+install_data('README.md', 'docs/scene-format.md', 'docs/json.md',
+  install_dir : get_option('datadir') / 'doc' / 'texgen')
+install_man('docs/texgen.1')
+
 pkg = import('pkgconfig')
 pkg.generate(libtexgen,
   name : 'texgen',

@@ -48,4 +48,13 @@ endif
 
 test('cli', find_program('test_cli.sh'), args : [texgen_exe], timeout : 120)
 
+# The installed tool stands alone: meson install into a temporary DESTDIR, moved elsewhere, the
+# source and build trees hidden; the installed texgen finds its scenes and its man page renders.
+meson_prog = find_program('meson', required : false)
+if meson_prog.found()
+  test('install', find_program('test_install.sh'),
+    args : [meson_prog.full_path(), meson.project_build_root(), meson.project_source_root()],
+    timeout : 300)
+endif
+
 subdir('scene')

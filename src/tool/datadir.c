@@ -6,6 +6,10 @@
  * (never installed); an installed texgen finds its data directory relative to its own
  * executable (/proc/self/exe), so a DESTDIR staging or a moved prefix works, and falls back to
  * the configured one. */
+/* realpath is XSI: glibc declares it with _XOPEN_SOURCE (POSIX 2008 alone hides it). */
+#ifndef _XOPEN_SOURCE
+#define _XOPEN_SOURCE 700
+#endif
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -123,6 +127,11 @@ int tool_data_dir(tool_datadir *d)
     /* 3. installed: the data directory relative to the executable */
     if (have_exe && tool_datadir_relative[0] &&
         join(cand, sizeof cand, exe, tool_datadir_relative) == 0) {
+        /* BINDIR/../share/texgen as the directory it is, when it exists */
+        char *real = realpath(cand, NULL);
+        if (real && strlen(real) < sizeof cand)
+            memcpy(cand, real, strlen(real) + 1);
+        free(real);
         LOOKED("%s%s (beside the executable)", used ? ", " : "", cand);
         if (join(scene, sizeof scene, cand, tool_default_scene_name) == 0 && is_file(scene)) {
             memcpy(d->dir, cand, strlen(cand) + 1);
