@@ -89,16 +89,96 @@ int sc_sim_init(sc_sim *sim, const sc_scene *s, int isa, int tier, char *err, si
 int sc_sim_frame(sc_sim *sim, uint32_t frame, double *frame_ns, char *err, size_t errlen);
 void sc_sim_free(sc_sim *sim);
 
-/* Draw a picture from the simulation's current outputs (the caller has run its frame). The
- * panels are side by side below a 20-pixel title row; a picture with a diff panel has a
- * 36-pixel strip below them for the diff legends when its height leaves the panels 64 pixels.
+/* The layout of a picture width x height (sc_picture_layout): panels side by side below a
+ * title row, then a legend strip, then caption lines.
+ *  - panel width pw = width / npanels (panel k spans x in [k pw, (k + 1) pw)); text scale 2
+ *    (10x14-pixel glyphs) when pw >= 384, else 1 (5x7); the title row is 10 scale + 8 high;
+ *  - the strip, 58 scale high, when a panel draws objects (the environment's legend, under the
+ *    longest run of panels without a diff: a thumbnail of the sphere map and what its colours
+ *    are) or a diff (the heat scale under each diff panel);
+ *  - the caption (caption_text): the scene's caption, "Outlined in yellow in panel N: ..." per
+ *    outline panel, how a largest_difference frame was picked, and the D3D SPHEREMAP note when
+ *    a panel draws such an object, word-wrapped to the picture's width at the text scale,
+ *    10 scale a line plus 8 scale;
+ *  - ph = height - title row - strip - caption; when that leaves the panels fewer than 64 rows
+ *    the caption is left out, then the strip. */
+typedef struct sc_layout {
+    int scale;                  /* text scale, 1 or 2 */
+    int title_h;                /* panels start at y = title_h */
+    int pw, ph;                 /* one panel */
+    int strip_y, strip_h;       /* strip_h 0: no strip */
+    int env_x, env_w;           /* the environment legend's part of the strip (env_w 0: none) */
+    int caption_y, caption_h;   /* caption_h 0: no caption */
+    int caption_lines;
+} sc_layout;
+/* 0, or -1 when the panels would be under 8 pixels (the layout is still filled in). */
+int sc_picture_layout(const sc_scene *s, const sc_picture *pic, int width, int height,
+                      sc_layout *L);
+
+/* Panels are framed (scenefile.h, sc_framing): the drawn objects' projected bounds (every
+ * vertex in front of the near plane, in the scene camera's normalized device coordinates)
+ * are scaled about their centre, which moves to the panel's centre, until the larger of their
+ * width and height (relative to the panel's) is SC_FIT of the panel's. The camera's position
+ * and direction stay; the image plane is zoomed and shifted (an off-axis frustum). */
+#define SC_FIT 0.85
+/* The panels' background and the outline colour. */
+#define SC_PANEL_BG_R 40
+#define SC_PANEL_BG_G 40
+#define SC_PANEL_BG_B 48
+#define SC_OUTLINE_R 255
+#define SC_OUTLINE_G 255
+#define SC_OUTLINE_B 0
+
+/* How a largest_difference picture's frame was picked: over frames first..last, pixels at the
+ * frame drawn (sc_picture_score). */
+typedef struct sc_pick_info {
+    uint32_t first, last;
+    uint64_t pixels;
+} sc_pick_info;
+
+/* Draw a picture from the simulation's current outputs (the caller has run its frame), laid out
+ * by sc_picture_layout, each panel framed (SC_FIT).
  * A diff panel draws the first object's triangles grey (SC_DIFF_SAME_GREY) where the two
  * objects' texture coordinates as sampled (t up, after any projective divide) have the same
  * bits at all three vertices, and elsewhere in sc_heat_color of the largest distance at the
  * vertices between the two, times the size in texels of the texture the first object samples
- * (the sphere map, or its atlas). */
+ * (the sphere map, or its atlas); its title adds "N of M triangles".
+ * An outline panel (`outline = [a, b]`) draws its objects, then, in SC_OUTLINE_*, every pixel
+ * where a's triangles that differ from b's (as in a diff) are visible and that has, within
+ * `scale` pixels, a pixel where they are not: the boundary of the visible differing region, on
+ * the differing triangles only.
+ * D3D SPHEREMAP objects sample the sphere map flipped vertically (the caption says why).
+ * sc_render_picture_ex: pick (may be NULL) goes into a largest_difference picture's caption. */
 int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *env,
                       sc_image *out, char *err, size_t errlen);
+int sc_render_picture_ex(const sc_sim *sim, const sc_picture *pic, const sc_image *env,
+                         const sc_pick_info *pick, sc_image *out, char *err, size_t errlen);
+
+/* The measure of frame = "largest_difference": in the panel of sc_picture_pair, drawn as the
+ * picture draws it (its framing, every object of the panel, depth test, back faces culled),
+ * the number of pixels where the pair's first object shows a triangle whose texture
+ * coordinates differ from the second object's (different bits at any of its vertices, as the
+ * diff panels count them). 0, or -1 with a message. */
+int sc_picture_score(const sc_sim *sim, const sc_picture *pic, const sc_image *env,
+                     uint64_t *pixels, char *err, size_t errlen);
+
+/* A run's pictures, one sc_shot per scene picture (zeroed to start). After each frame of a run
+ * over frames 0..nframes-1, in order, sc_shots_frame draws the pictures of that frame
+ * (sim->frame) and, for largest_difference pictures, measures the frame (sc_picture_score) and
+ * draws it when it beats the best so far (ties keep the earlier frame). After the run,
+ * sc_shots_finish marks the pictures whose frame was not run SC_SHOT_SKIPPED (their frame is
+ * sc_picture.frame). */
+typedef enum sc_shot_state { SC_SHOT_PENDING = 0, SC_SHOT_DRAWN, SC_SHOT_SKIPPED } sc_shot_state;
+typedef struct sc_shot {
+    sc_shot_state state;
+    uint32_t frame;  /* drawn: the frame shown */
+    uint64_t pixels; /* largest_difference: sc_picture_score at that frame */
+    sc_image img;    /* drawn: the picture */
+} sc_shot;
+int sc_shots_frame(sc_shot *shots, const sc_sim *sim, const sc_image *env, uint32_t nframes,
+                   char *err, size_t errlen);
+void sc_shots_finish(sc_shot *shots, const sc_scene *s);
+void sc_shots_free(sc_shot *shots, uint32_t n);
 
 /* The diff panels' colour scale: black for 0 (the same bits; negative distances too), then
  * linear in the distance to violet (120, 40, 200) at 1 texel, linear in log2 to orange-red

@@ -1524,9 +1524,30 @@ static int object_ref(ctx *c, const config_setting_t *e, uint32_t *out)
     return 0;
 }
 
+/* A pair of object names [a, b] on one mesh (a panel's diff or outline). */
+static int object_pair(ctx *c, const config_setting_t *m, const char *key, uint32_t out[2])
+{
+    int t = config_setting_type(m);
+    if ((t != CONFIG_TYPE_ARRAY && t != CONFIG_TYPE_LIST) || config_setting_length(m) != 2)
+        return fail(c, m, "%s: expected two object names [\"a\", \"b\"]", key);
+    for (int i = 0; i < 2; i++)
+        if (object_ref(c, config_setting_get_elem(m, (unsigned)i), &out[i]))
+            return -1;
+    const sc_object *a = &c->s->objects[out[0]], *b = &c->s->objects[out[1]];
+    if (out[0] == out[1])
+        return fail(c, m, "%s needs two different objects ('%s' twice)", key, a->name);
+    if (a->mesh != b->mesh)
+        return fail(c, m,
+                    "%s between objects on different meshes ('%s' uses '%s', '%s' uses "
+                    "'%s')",
+                    key, a->name, c->s->meshes[a->mesh].name, b->name,
+                    c->s->meshes[b->mesh].name);
+    return 0;
+}
+
 static int parse_panel(ctx *c, const config_setting_t *g, sc_panel *p)
 {
-    static const char *const keys[] = {"title", "objects", "diff", NULL};
+    static const char *const keys[] = {"title", "objects", "diff", "outline", NULL};
     if (config_setting_type(g) != CONFIG_TYPE_GROUP)
         return fail(c, g, "a panel must be a group { title = ...; objects = [...]; }");
     p->line = config_setting_source_line(g);
@@ -1544,25 +1565,41 @@ static int parse_panel(ctx *c, const config_setting_t *g, sc_panel *p)
     }
     const config_setting_t *diff = config_setting_get_member(g, "diff");
     if (diff) {
-        int t = config_setting_type(diff);
-        if ((t != CONFIG_TYPE_ARRAY && t != CONFIG_TYPE_LIST) || config_setting_length(diff) != 2)
-            return fail(c, diff, "diff: expected two object names [\"a\", \"b\"]");
-        for (int i = 0; i < 2; i++)
-            if (object_ref(c, config_setting_get_elem(diff, (unsigned)i), &p->diff[i]))
-                return -1;
-        const sc_object *a = &c->s->objects[p->diff[0]], *b = &c->s->objects[p->diff[1]];
-        if (p->diff[0] == p->diff[1])
-            return fail(c, diff, "diff needs two different objects ('%s' twice)", a->name);
-        if (a->mesh != b->mesh)
-            return fail(c, diff,
-                        "diff between objects on different meshes ('%s' uses '%s', '%s' uses "
-                        "'%s')",
-                        a->name, c->s->meshes[a->mesh].name, b->name, c->s->meshes[b->mesh].name);
+        if (object_pair(c, diff, "diff", p->diff))
+            return -1;
         p->has_diff = 1;
     }
     if (p->nobjects == 0 && !p->has_diff)
         return fail(c, g, "a panel needs 'objects' or 'diff'");
+    const config_setting_t *outline = config_setting_get_member(g, "outline");
+    if (outline) {
+        if (object_pair(c, outline, "outline", p->outline))
+            return -1;
+        int drawn = 0;
+        for (uint32_t i = 0; i < p->nobjects; i++)
+            drawn |= p->objects[i] == p->outline[0];
+        if (!drawn)
+            return fail(c, outline, "outline: '%s' is not one of the panel's objects",
+                        c->s->objects[p->outline[0]].name);
+        p->has_outline = 1;
+    }
     return 0;
+}
+
+int sc_picture_pair(const sc_picture *p, uint32_t pair[2])
+{
+    for (int pass = 0; pass < 2; pass++)
+        for (uint32_t k = 0; k < p->npanels; k++) {
+            const sc_panel *pn = &p->panels[k];
+            const uint32_t *two = pass == 0 ? (pn->has_outline ? pn->outline : NULL)
+                                            : (pn->has_diff ? pn->diff : NULL);
+            if (!two)
+                continue;
+            if (pair)
+                pair[0] = two[0], pair[1] = two[1];
+            return (int)k;
+        }
+    return -1;
 }
 
 static int picture_name_ok(const char *n)
@@ -1580,7 +1617,12 @@ static int picture_name_ok(const char *n)
 
 static int parse_picture(ctx *c, const config_setting_t *g, sc_picture *p, uint32_t index)
 {
-    static const char *const keys[] = {"name", "frame", "size", "panels", NULL};
+    static const char *const keys[] = {"name",    "frame",   "size", "panels",
+                                       "framing", "caption", NULL};
+    static const name_value framings[] = {{"panel", SC_FRAMING_PANEL},
+                                          {"picture", SC_FRAMING_PICTURE},
+                                          {"camera", SC_FRAMING_CAMERA},
+                                          {NULL, 0}};
     if (config_setting_type(g) != CONFIG_TYPE_GROUP)
         return fail(c, g, "a picture must be a group { name = ...; frame = ...; panels = (...); }");
     p->line = config_setting_source_line(g);
@@ -1600,8 +1642,21 @@ static int parse_picture(ctx *c, const config_setting_t *g, sc_picture *p, uint3
         if (strcmp(c->s->pictures[i].name, p->name) == 0)
             return fail(c, nm, "duplicate picture name '%s' (first defined at line %u)", p->name,
                         c->s->pictures[i].line);
-    if (get_uint(c, g, "frame", 0, (long long)c->s->camera.frames - 1, &p->frame))
+    const config_setting_t *fr = config_setting_get_member(g, "frame");
+    if (fr && config_setting_type(fr) == CONFIG_TYPE_STRING) {
+        if (strcmp(config_setting_get_string(fr), "largest_difference") != 0)
+            return fail(c, fr,
+                        "frame: expected a frame number or \"largest_difference\", not '%s'",
+                        config_setting_get_string(fr));
+        p->pick = SC_FRAME_LARGEST_DIFFERENCE;
+    } else if (fr && int_of(c, fr, "frame", 0, (long long)c->s->camera.frames - 1, &p->frame)) {
         return -1;
+    }
+    uint32_t framing = SC_FRAMING_PANEL;
+    if (get_enum(c, g, "framing", "framing", framings, &framing) ||
+        get_string(c, g, "caption", p->caption, sizeof p->caption))
+        return -1;
+    p->framing = (sc_framing)framing;
     const config_setting_t *panels;
     if (need(c, g, "panels", what) || list_member(c, g, "panels", SC_MAX_PANELS, "panels", &panels))
         return -1;
@@ -1612,8 +1667,9 @@ static int parse_picture(ctx *c, const config_setting_t *g, sc_picture *p, uint3
         if (parse_panel(c, config_setting_get_elem(panels, (unsigned)i), &p->panels[i]))
             return -1;
     p->npanels = (uint32_t)n;
-    p->width = 320u * p->npanels;
-    p->height = 320u;
+    if (p->pick == SC_FRAME_LARGEST_DIFFERENCE && sc_picture_pair(p, NULL) < 0)
+        return fail(c, fr, "%s: frame = \"largest_difference\" needs a panel with 'outline' or "
+                    "'diff' (the pair whose difference is measured)", what);
     const config_setting_t *size = config_setting_get_member(g, "size");
     if (size) {
         int t = config_setting_type(size);
@@ -1622,6 +1678,12 @@ static int parse_picture(ctx *c, const config_setting_t *g, sc_picture *p, uint3
         if (int_of(c, config_setting_get_elem(size, 0), "width", 16, 8192, &p->width) ||
             int_of(c, config_setting_get_elem(size, 1), "height", 16, 8192, &p->height))
             return -1;
+    } else {
+        /* panels of SC_PANEL_DEFAULT_H square, with the title row, strip and caption below */
+        uint32_t w = SC_PANEL_DEFAULT_H * p->npanels;
+        p->width = w > 8192 ? 8192 : w;
+        uint32_t h = SC_PANEL_DEFAULT_H + sc_picture_chrome_height(c->s, p, p->width);
+        p->height = h > 8192 ? 8192 : h;
     }
     return 0;
 }

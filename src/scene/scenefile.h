@@ -237,17 +237,48 @@ typedef struct sc_panel {
     uint32_t nobjects;
     int has_diff;
     uint32_t diff[2]; /* objects A and B (same mesh): triangles whose texcoords differ */
+    int has_outline;
+    uint32_t outline[2]; /* objects A (one of the panel's objects) and B (same mesh): A's
+                            triangles whose texcoords differ from B's are outlined */
     uint32_t line;
 } sc_panel;
 
+/* How a picture's frame is chosen. */
+typedef enum sc_frame_pick {
+    SC_FRAME_FIXED = 0,             /* `frame = N` (or the default 0) */
+    SC_FRAME_LARGEST_DIFFERENCE = 1 /* `frame = "largest_difference"`: the frame of the run
+                                       whose evaluated pair (sc_picture_pair) shows the most
+                                       pixels of differing triangles */
+} sc_frame_pick;
+
+/* How a picture's panels are framed (pictures.c). */
+typedef enum sc_framing {
+    SC_FRAMING_PANEL = 0,   /* each panel zoomed onto its drawn objects' projected bounds */
+    SC_FRAMING_PICTURE = 1, /* one zoom for every panel: the bounds of all panels' objects */
+    SC_FRAMING_CAMERA = 2   /* the scene camera's projection as it is */
+} sc_framing;
+
+#define SC_PANEL_DEFAULT_H 512 /* a panel's side when the picture's size is not given */
+
 typedef struct sc_picture {
     char name[SC_NAME_MAX]; /* [A-Za-z0-9_-]+, the PNG's file name without .png */
-    uint32_t frame;         /* 0..frames-1 */
-    uint32_t width, height; /* 16..8192 */
+    uint32_t frame;         /* 0..frames-1 (SC_FRAME_FIXED); 0 for largest_difference */
+    sc_frame_pick pick;
+    sc_framing framing;
+    uint32_t width, height; /* 16..8192; default 512 per panel wide, and 512 px panels plus
+                               the picture's title row, legend strip and caption (sc_picture_
+                               layout) high */
+    char caption[SC_TEXT_MAX]; /* the user's line(s) under the panels: what to look for */
     sc_panel panels[SC_MAX_PANELS];
     uint32_t npanels; /* 1..SC_MAX_PANELS */
     uint32_t line;
 } sc_picture;
+
+/* The pair of objects whose difference a picture measures (frame = "largest_difference") and
+ * the panel where it is measured: the first panel with an `outline` (its outline pair), else
+ * the first panel with a `diff` (its diff pair). Returns that panel's index, or -1 if the
+ * picture has neither; pair (may be NULL) gets the two objects. */
+int sc_picture_pair(const sc_picture *p, uint32_t pair[2]);
 
 /* --- scene -------------------------------------------------------------------------------- */
 
@@ -302,6 +333,11 @@ void sc_object_texmat(const sc_object *o, const float *wv, float m[16]);
  * o->tg, the GL planes, and texture = sc_object_texmat(o, wv). World, view and modelview are
  * left identity (the runner fills them per frame). */
 void sc_object_state(const sc_object *o, const float *wv, tg_state *st);
+
+/* The height in pixels of what a picture of that width draws besides its panels: the title
+ * row, the legend strip and the caption lines (pictures.c, sc_picture_layout). A picture
+ * without `size` is SC_PANEL_DEFAULT_H plus this high. */
+uint32_t sc_picture_chrome_height(const sc_scene *s, const sc_picture *p, uint32_t width);
 
 /* Index of the object or mesh called name, or -1. */
 int sc_scene_find_object(const sc_scene *s, const char *name);

@@ -245,9 +245,10 @@ static void test_skip_unchanged(void **state)
     sc_scene_free(&s);
 }
 
-/* The default scene's picture: the SDK loop's panel and the fixed panel differ, and the diff
- * panel marks some front-facing triangles (the artifact) in heat colours: neither the panel's
- * background nor the grey of triangles whose coordinates are the same. */
+/* The default scene's picture, as a run over its frames draws it (at the frame of the largest
+ * difference): the SDK loop's panel and the fixed panel differ, and the diff panel marks some
+ * front-facing triangles (the artifact) in heat colours: neither the panel's background nor
+ * the grey of triangles whose coordinates are the same. */
 static void test_teapot_picture(void **state)
 {
     (void)state;
@@ -257,35 +258,45 @@ static void test_teapot_picture(void **state)
     char err[512];
     assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
     const sc_picture *pic = &s.pictures[0];
-    for (uint32_t f = 0; f <= pic->frame; f++)
-        assert_int_equal(sc_sim_frame(&sim, f, NULL, err, sizeof err), 0);
-    sc_image env, img;
+    sc_image env;
     assert_int_equal(sc_envmap_sphere(&env, (int)s.envmap_size), 0);
-    assert_int_equal(sc_render_picture(&sim, pic, &env, &img, err, sizeof err), 0);
-    assert_int_equal(img.w, (int)pic->width);
-    assert_int_equal(img.h, (int)pic->height);
-    /* heat-coloured pixels in the diff panel (the third; above the 36-pixel legend strip) */
-    int pw = img.w / (int)pic->npanels;
+    sc_shot shots[SC_MAX_PICTURES];
+    memset(shots, 0, sizeof shots);
+    for (uint32_t f = 0; f < s.camera.frames; f++) {
+        assert_int_equal(sc_sim_frame(&sim, f, NULL, err, sizeof err), 0);
+        assert_int_equal(sc_shots_frame(shots, &sim, &env, s.camera.frames, err, sizeof err), 0);
+    }
+    sc_shots_finish(shots, &s);
+    assert_int_equal(shots[0].state, SC_SHOT_DRAWN);
+    const sc_image *img = &shots[0].img;
+    assert_int_equal(img->w, (int)pic->width);
+    assert_int_equal(img->h, (int)pic->height);
+    sc_layout L;
+    assert_int_equal(sc_picture_layout(&s, pic, img->w, img->h, &L), 0);
+    /* heat-coloured pixels in the diff panel (the third) */
+    int pw = L.pw;
     long heat = 0;
-    for (int y = 20; y < img.h - 36; y++)
+    for (int y = L.title_h; y < L.title_h + L.ph; y++)
         for (int x = 2 * pw; x < 3 * pw; x++) {
-            const uint8_t *px = &img.rgb[3 * ((size_t)y * (size_t)img.w + (size_t)x)];
+            const uint8_t *px = &img->rgb[3 * ((size_t)y * (size_t)img->w + (size_t)x)];
             int background = px[0] == 40 && px[1] == 40 && px[2] == 48;
             int same = px[0] == SC_DIFF_SAME_GREY && px[1] == SC_DIFF_SAME_GREY &&
                        px[2] == SC_DIFF_SAME_GREY;
             heat += !background && !same;
         }
-    printf("teapot picture: %ld heat-coloured (differing) pixels in the diff panel\n", heat);
+    printf("teapot picture (frame %u): %ld heat-coloured (differing) pixels in the diff panel\n",
+           (unsigned)shots[0].frame, heat);
     assert_true(heat > 50);
     /* and the two textured panels differ in pixels (the artifact is visible) */
     long differ = 0;
-    for (int y = 20; y < img.h; y++)
+    for (int y = L.title_h; y < L.title_h + L.ph; y++)
         for (int x = 0; x < pw; x++)
-            differ += memcmp(&img.rgb[3 * ((size_t)y * (size_t)img.w + (size_t)x)],
-                             &img.rgb[3 * ((size_t)y * (size_t)img.w + (size_t)(x + pw))], 3) != 0;
+            differ += memcmp(&img->rgb[3 * ((size_t)y * (size_t)img->w + (size_t)x)],
+                             &img->rgb[3 * ((size_t)y * (size_t)img->w + (size_t)(x + pw))],
+                             3) != 0;
     printf("teapot picture: %ld pixels differ between the SDK loop's and the fixed panel\n", differ);
     assert_true(differ > 50);
-    sc_image_free(&img);
+    sc_shots_free(shots, s.npictures);
     sc_image_free(&env);
     sc_sim_free(&sim);
     sc_scene_free(&s);

@@ -161,9 +161,22 @@ static void test_teapot_fields(void **state)
     assert_int_equal(s.npictures, 1);
     const sc_picture *p = &s.pictures[0];
     assert_string_equal(p->name, "sdk_vs_fixed");
-    assert_int_equal(p->frame, 58);
-    assert_int_equal(p->width, 1200);
-    assert_int_equal(p->height, 420);
+    /* the frame of the largest artifact, panels of the default 512 x 512 */
+    assert_int_equal(p->pick, SC_FRAME_LARGEST_DIFFERENCE);
+    assert_int_equal(p->frame, 0);
+    assert_int_equal(p->framing, SC_FRAMING_PANEL);
+    assert_int_equal(p->width, 3 * 512);
+    assert_int_equal(p->height, 512 + sc_picture_chrome_height(&s, p, p->width));
+    assert_true(p->height >= 512 + 28 + 116); /* a title row and a legend strip at scale 2 */
+    assert_true(p->caption[0] != 0);
+    assert_true(p->panels[0].has_outline);
+    assert_int_equal(p->panels[0].outline[0], a);
+    assert_int_equal(p->panels[0].outline[1], b);
+    assert_false(p->panels[1].has_outline);
+    uint32_t pair[2];
+    assert_int_equal(sc_picture_pair(p, pair), 0); /* measured in the outline panel */
+    assert_int_equal(pair[0], a);
+    assert_int_equal(pair[1], b);
     assert_int_equal(p->npanels, 3);
     assert_int_equal(p->panels[0].nobjects, 1);
     assert_int_equal(p->panels[0].objects[0], a);
