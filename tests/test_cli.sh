@@ -552,8 +552,23 @@ else
     for i in sse2 avx2 avx512; do
         grep -Eq "^  $i +(frame|skipped)" "$tmp/r.out" || fail "run: no $i row (run or skipped)"
     done
-    # the picture's frame (59) is past --frames 3: no picture; then a full run writes it
-    [ ! -e "$tmp/pics/sdk_vs_fixed.png" ] || fail "run --frames 3 drew a picture of frame 59"
+    # the default picture's frame is "largest_difference": picked among the frames run
+    grep -Eq "^  picture .*/sdk_vs_fixed\.png \(frame [0-2]\)$" "$tmp/r.out" ||
+        fail "run --frames 3: no picture at one of frames 0-2: $(grep picture "$tmp/r.out")"
+    grep -Eq "^    frame [0-2]: of frames 0 to 2, the one where panel 1 shows the most pixels" \
+        "$tmp/r.out" || fail "run --frames 3: the picked frame is not explained"
+fi
+checks=$((checks + 1))
+# a picture at a fixed frame past --frames is named as skipped, with why (issue 17, item 7)
+st=0
+"$T" run "$(dirname "$0")/../scenes/skinned.scene" --frames 5 --out "$tmp/pics5" --quiet \
+    --no-isa-table >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "run skinned.scene --frames 5: exit status $st: $(cat "$tmp/r.err")"
+else
+    grep -q "^  picture skinned_normalize skipped: its frame 15 was not run (frames 0 to 4 of 60 were)" \
+        "$tmp/r.out" || fail "run --frames 5: the skipped picture is not named: $(cat "$tmp/r.out")"
+    [ ! -e "$tmp/pics5/skinned_normalize.png" ] || fail "run --frames 5 drew frame 15's picture"
 fi
 checks=$((checks + 1))
 st=0
@@ -569,6 +584,375 @@ checks=$((checks + 1))
 st=0
 "$T" run --isa no_such_isa >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
 [ "$st" -eq 2 ] || fail "run --isa no_such_isa: exit status $st, want 2"
+
+# --------------------------------------------------------------------------------------------
+# --json (docs/json.md): info, plan and run print one JSON document on stdout, parsed here with
+# Python's json module (meson itself needs python3); the values are checked against the text
+# outputs and against expectations of their own.
+SRCROOT=$(cd "$(dirname "$0")/.." && pwd -P)
+# py NAME SCRIPT ARGS...: runs the Python SCRIPT (stdin) with ARGS; an assertion that fails is
+# a failure named NAME with Python's message.
+py() {
+    name=$1
+    shift
+    checks=$((checks + 1))
+    if ! python3 - "$@" >"$tmp/py.out" 2>&1; then
+        fail "$name: $(tail -n 3 "$tmp/py.out" | tr '\n' ' ')"
+    fi
+}
+# json_ok NAME FILE: FILE is exactly one JSON document (nothing before or after it)
+json_ok() {
+    py "$1: stdout is one JSON document" "$2" <<'PY'
+import json, sys
+json.loads(open(sys.argv[1], encoding="utf-8").read())
+PY
+}
+
+# info --json against info's text (the same process state: no TEXGEN_ISA from the caller, as
+# the text checks above assume where TEXGEN_ISA_SET is 0).
+st=0
+"$T" info --json >"$tmp/info.json" 2>"$tmp/err" || st=$?
+checks=$((checks + 1))
+[ "$st" -eq 0 ] && [ ! -s "$tmp/err" ] || fail "info --json: status $st, stderr '$(cat "$tmp/err")'"
+json_ok "info --json" "$tmp/info.json"
+py "info --json" "$tmp/info.json" "$tmp/info" "$SRCROOT" <<'PY'
+import json, os, re, sys
+d = json.load(open(sys.argv[1]))
+text = open(sys.argv[2]).read()
+assert d["schema_version"] == 1 and d["command"] == "info", (d["schema_version"], d["command"])
+assert d["texgen_version"] == re.match(r"texgen (\S+) ", text).group(1)
+isa = d["isa"]
+names = [i["name"] for i in isa["list"]]
+assert names == ["scalar", "sse2", "avx2", "avx512"], names
+assert isa["cap"] in names and "scalar" in names
+assert isa["list"][0]["supported"] and "scalar" in d["cpu"]["isas_allowed"]
+assert isa["active"] == re.search(r"^ISA in use: (\S+) ", text, re.M).group(1)
+assert isa["best"] == re.search(r"^Best ISA: +(\S+) ", text, re.M).group(1)
+assert isa["cap"] == re.search(r"^ISA cap: +(\S+) ", text, re.M).group(1)
+for i in isa["list"]:
+    line = re.search(r"^  %s +(.*?)  " % i["name"], text, re.M).group(1).strip()
+    assert line == i["status"], (i["name"], line, i["status"])
+    assert i["in_use"] == (i["name"] == isa["active"]), i
+    assert i["value"] == names.index(i["name"])
+# the CPU features: present and absent as the text lists them ("none" for an empty list),
+# together every name once, and the flags word as printed
+present = re.search(r"^  present: (.*)$", text, re.M).group(1).split()
+absent = re.search(r"^  absent: (.*)$", text, re.M).group(1).split()
+assert d["cpu"]["present"] == ([] if present == ["none"] else present), (present, d["cpu"])
+assert d["cpu"]["absent"] == ([] if absent == ["none"] else absent), (absent, d["cpu"])
+assert len(set(d["cpu"]["present"] + d["cpu"]["absent"])) == 11
+assert d["cpu"]["flags"] == int(re.search(r"tg_cpu_flags = (0x[0-9a-f]+)", text).group(1), 16)
+assert d["cpu"]["isas_allowed"] == re.search(r"ISAs the CPU and OS allow: (.*)$", text, re.M).group(1).split()
+# modes, policies, defaults
+assert [t["name"] for t in d["tiers"]] == ["exact", "fast", "approx"]
+assert {"name": "sdk-spheremap", "value": 0x7f010000} .items() <= [t for t in d["d3d_tci"] if t["name"] == "sdk-spheremap"][0].items()
+assert [p["option"] for p in d["policies"]] == ["spheremap", "nonlocal", "count1", "blend-normal", "singular", "position", "projected-policy"]
+sp = d["policies"][0]
+assert sp["default_d3d"] == "lh-mirror" and sp["default_gl"] is None and sp["d3d_only"], sp
+sg = d["policies"][4]
+assert sg["d3d_only"] is False and sg["default_gl"] is not None, sg
+# the kernels: each mode's exact-tier stages as the Kernels section prints them
+kern = text[text.index("Kernels"):].splitlines()[1:]
+rows = {}
+for line in kern:
+    if line.startswith("  ") and len(line) > 29 and line[2] != " ":
+        rows[line[2:28].strip()] = line[29:]
+assert len(d["kernels"]) == len(rows) and len(rows) > 20, (len(d["kernels"]), len(rows))
+for k in d["kernels"]:
+    exact = k["plans"][0]
+    assert exact["tier"] == "exact" and exact["error"] is None, k
+    assert " ".join(exact["stages"]) == rows[k["mode"]], (k["mode"], exact["stages"], rows[k["mode"]])
+    assert exact["stages"][-1] == "store"
+# the data directory of this uninstalled build: its source tree
+dd = d["data_dir"]
+assert os.path.realpath(dd["path"]) == sys.argv[3], dd
+assert dd["found_as"] == "the source tree of this uninstalled build", dd
+PY
+# info: the CPU feature lines are never empty ("none" when nothing is absent).
+checks=$((checks + 1))
+grep -Eq '^  present: [a-z0-9]' "$tmp/info" && grep -Eq '^  absent: [a-z0-9]' "$tmp/info" ||
+    fail "info: an empty present: or absent: line: $(grep -E '^  (present|absent):' "$tmp/info" | tr '\n' '|')"
+grep -q "^Data directory: $SRCROOT (the source tree of this uninstalled build)$" "$tmp/info" ||
+    fail "info: no 'Data directory: $SRCROOT' line"
+# A cap: the JSON says it, the environment as set, and the ISAs above it.
+TEXGEN_ISA=scalar "$T" info --json >"$tmp/info.cap.json" 2>"$tmp/err" || fail "info --json with TEXGEN_ISA=scalar failed"
+py "info --json with TEXGEN_ISA=scalar" "$tmp/info.cap.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))["isa"]
+assert d["cap"] == "scalar" and d["active"] == "scalar", d
+assert d["texgen_isa_env"] == "scalar" and d["texgen_isa_env_valid"] is True, d
+for i in d["list"][1:]:
+    assert i["above_cap"] == i["supported"] and not i["in_use"], i
+PY
+TEXGEN_ISA=foo "$T" info --json 2>/dev/null >"$tmp/info.foo.json" || fail "info --json with TEXGEN_ISA=foo failed"
+py "info --json with TEXGEN_ISA=foo" "$tmp/info.foo.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))["isa"]
+assert d["texgen_isa_env"] == "foo" and d["texgen_isa_env_valid"] is False and d["cap"] == "avx512", d
+PY
+
+# plan --json: the default scene's plans equal the text output's, object by object.
+# plan_text_to_json TEXT: the objects of a plan text output as Python would parse them.
+"$T" plan >"$tmp/plan.txt" 2>"$tmp/err" || fail "plan failed: $(cat "$tmp/err")"
+"$T" plan --json >"$tmp/plan.json" 2>"$tmp/err" || fail "plan --json failed: $(cat "$tmp/err")"
+json_ok "plan --json" "$tmp/plan.json"
+cat >"$tmp/plan_text.py" <<'PY'
+import re
+def parse(text):
+    """The objects of a plan text (sc_plan_print): name, api, mesh, mode, tier, stages, reasons."""
+    objs = []
+    for line in text.splitlines():
+        m = re.match(r"^(\S.*) \((d3d|gl), mesh (.*), (\S+), tier (\S+)\):$", line)
+        if m:
+            objs.append({"name": m.group(1), "api": m.group(2), "mesh": m.group(3),
+                         "mode": m.group(4), "tier": m.group(5), "stages": None, "reasons": []})
+        elif line.startswith("  stages: "):
+            objs[-1]["stages"] = line[len("  stages: "):].split(" ")
+        elif line.startswith("    - "):
+            objs[-1]["reasons"].append(line[len("    - "):])
+    return objs
+def same(objs, text_objs):
+    assert len(objs) == len(text_objs) > 0, (len(objs), len(text_objs))
+    for o, t in zip(objs, text_objs):
+        for k in t:
+            assert o[k] == t[k], (o["name"], k, o[k], t[k])
+PY
+py "plan --json equals the text" "$tmp/plan.json" "$tmp/plan.txt" "$tmp" <<'PY'
+import json, sys
+sys.path.insert(0, sys.argv[3])
+import plan_text
+d = json.load(open(sys.argv[1]))
+assert d["schema_version"] == 1 and d["command"] == "plan" and d["frame"] == 0, d["command"]
+sc = d["scene"]
+first = open(sys.argv[2]).readline()
+assert first.startswith("scene %s (%s): %d objects, %d frames;" % (sc["name"], sc["path"], sc["objects"], sc["frames"])), (first, sc)
+assert sc["name"] == "teapot" and sc["frames"] == 60 and sc["objects"] == len(d["objects"]) == 2, sc
+plan_text.same(d["objects"], plan_text.parse(open(sys.argv[2]).read()))
+o = d["objects"][0]
+assert o["name"] == "teapot_sdk" and o["stages"] == ["LEGACY-sdk-spheremap-zcheck", "store"], o
+assert o["placement"] == "video" and o["readback"] is True and o["write_combined"] is True, o
+assert o["geometry"] == "static" and o["skip_unchanged"] is True and o["gl_texgen"] is None, o
+assert d["objects"][1]["placement"] == "system" and d["objects"][1]["readback"] is False
+PY
+# A GL scene's modes, and another frame.
+"$T" plan "$SRCROOT/scenes/gl_sphere.scene" --frame 1 --json >"$tmp/plan_gl.json" 2>"$tmp/err" ||
+    fail "plan gl_sphere --json failed: $(cat "$tmp/err")"
+"$T" plan "$SRCROOT/scenes/gl_sphere.scene" --frame 1 >"$tmp/plan_gl.txt" 2>&1 || true
+py "plan --json of a GL scene at frame 1" "$tmp/plan_gl.json" "$tmp/plan_gl.txt" "$tmp" <<'PY'
+import json, sys
+sys.path.insert(0, sys.argv[3])
+import plan_text
+d = json.load(open(sys.argv[1]))
+assert d["frame"] == 1
+plan_text.same(d["objects"], plan_text.parse(open(sys.argv[2]).read()))
+gl = [o for o in d["objects"] if o["api"] == "gl"]
+assert gl and all(o["mode"] == "texgen" and len(o["gl_texgen"]) == 4 for o in gl), gl
+assert all(m in ("none", "eye_linear", "object_linear", "sphere_map", "normal_map", "reflection_map") for o in gl for m in o["gl_texgen"])
+PY
+# Strings are escaped: a scene name with a quote, a backslash, a byte that is not UTF-8 (U+FFFD)
+# and an e-acute; a description with a tab, a newline and a control character; an object name
+# with a quote and a backslash; a file name with a quote and a backslash.
+odd="$tmp/od\"d\\name.scene"
+cat >"$odd" <<'SCENE'
+name = "q\"uo\\te \xff\xc3\xa9";
+description = "tab\there\nnewline\x01ctl";
+camera = { frames = 3; orbit = { target = [0.0, 0.0, 0.0]; radius = 3.0; }; };
+meshes = ( { name = "s"; kind = "sphere"; radius = 1.0; segments = 8; rings = 4; } );
+objects = ( { name = "o\"b\\j"; mesh = "s"; api = "d3d"; d3d = { tci = "spheremap"; }; } );
+SCENE
+for cmd in plan run; do
+    st=0
+    if [ "$cmd" = plan ]; then
+        "$T" plan "$odd" --json >"$tmp/odd.json" 2>"$tmp/err" || st=$?
+    else
+        "$T" run "$odd" --json --no-pictures --no-isa-table >"$tmp/odd.json" 2>"$tmp/err" || st=$?
+    fi
+    checks=$((checks + 1))
+    [ "$st" -eq 0 ] || fail "$cmd --json of a scene with odd names: status $st: $(cat "$tmp/err")"
+    py "$cmd --json escapes strings" "$tmp/odd.json" "$odd" <<'PY'
+import json, sys
+raw = open(sys.argv[1], "rb").read()
+assert all(b >= 0x20 or b == 0x0a for b in raw), "a raw control character in the output"
+d = json.loads(raw.decode("utf-8"))
+sc = d["scene"]
+assert sc["name"] == 'q"uo\\te \ufffd\u00e9', repr(sc["name"])
+assert sc["description"] == "tab\there\nnewline\x01ctl", repr(sc["description"])
+assert sc["path"] == sys.argv[2], repr(sc["path"])
+objs = d["objects"] if d["command"] == "plan" else d["plan"]
+assert objs[0]["name"] == 'o"b\\j', repr(objs[0]["name"])
+if d["command"] == "run":
+    assert d["objects"][0]["name"] == 'o"b\\j'
+PY
+done
+
+# run --json: stdout is the document alone; its numbers match the run's own relations.
+st=0
+"$T" run --json --frames 3 --out "$tmp/jpics" >"$tmp/run.json" 2>"$tmp/err" || st=$?
+checks=$((checks + 1))
+[ "$st" -eq 0 ] || fail "run --json --frames 3: status $st: $(cat "$tmp/err")"
+json_ok "run --json" "$tmp/run.json"
+py "run --json" "$tmp/run.json" "$tmp/info.json" "$tmp/plan.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+info = json.load(open(sys.argv[2]))
+plan = json.load(open(sys.argv[3]))
+assert d["schema_version"] == 1 and d["command"] == "run"
+assert d["frames_run"] == 3 and d["scene"]["frames"] == 60, (d["frames_run"], d["scene"])
+assert d["isa"] == info["isa"]["active"] and d["isa_forced"] is False and d["tier"] is None
+assert d["plan_frame"] == 0 and d["plan"] == plan["objects"], "the run's plan is not plan --json's"
+assert d["frame_time_median_ns"] > 0
+assert [o["name"] for o in d["objects"]] == ["teapot_sdk", "teapot_fixed"]
+for o in d["objects"]:
+    assert o["runs"] + o["skips"] == 3 and o["runs"] >= 1, o
+    assert o["vertices"] > 0 and isinstance(o["vertices"], int), o
+    for k in ("plan_ns", "texgen_ns", "memsim_ns"):
+        assert isinstance(o[k], (int, float)) and o[k] >= 0, (k, o)
+    assert o["texgen_ns"] > 0 and o["plan_ns"] > 0, o
+    nsv = o["texgen_ns"] / (o["runs"] * o["vertices"])
+    assert abs(o["texgen_ns_per_vertex"] - nsv) <= 1e-9 * nsv, (o, nsv)
+# the SDK loop's object flushes its normals (video memory): memory simulation costs time
+assert d["objects"][0]["memsim_ns"] > 0, d["objects"][0]
+sp = d["stage_profile"]
+assert sp["frame"] == 2 and [o["name"] for o in sp["objects"]] == ["teapot_sdk", "teapot_fixed"], sp
+for o, p in zip(sp["objects"], plan["objects"]):
+    steps = [s["name"] for s in o["steps"]]
+    assert steps == ["load"] + p["stages"], (steps, p["stages"])
+    assert all(s["ns_per_vertex"] > 0 for s in o["steps"]), o
+isas = d["per_isa"]
+assert [i["isa"] for i in isas] == ["scalar", "sse2", "avx2", "avx512"], isas
+for i, inf in zip(isas, info["isa"]["list"]):
+    assert i["supported"] == inf["supported"], (i, inf)
+    if i["supported"]:
+        assert i["frame_time_median_ns"] > 0 and i["texgen_ns_per_vertex_median"] > 0, i
+        want = isas[0]["texgen_ns_per_vertex_median"] / i["texgen_ns_per_vertex_median"]
+        assert abs(i["speedup_vs_scalar"] - want) <= 1e-9 * want, (i, want)
+    else:
+        assert i["frame_time_median_ns"] is None and i["speedup_vs_scalar"] is None, i
+assert isas[0]["speedup_vs_scalar"] == 1
+# the picture's frame is past --frames 3: none written
+assert d["pictures_dir"] == sys.argv[1].rsplit("/", 1)[0] + "/jpics" and d["pictures"] == [], (d["pictures_dir"], d["pictures"])
+PY
+# The whole scene: the picture is in the JSON (not on stdout beside it), and is the PNG written.
+st=0
+"$T" run --json --quiet --no-isa-table --out "$tmp/jpics" >"$tmp/run_full.json" 2>"$tmp/err" || st=$?
+checks=$((checks + 1))
+[ "$st" -eq 0 ] || fail "run --json: status $st: $(cat "$tmp/err")"
+json_ok "run --json (all frames)" "$tmp/run_full.json"
+py "run --json (all frames)" "$tmp/run_full.json" "$tmp/jpics" <<'PY'
+import json, os, sys
+d = json.load(open(sys.argv[1]))
+assert d["frames_run"] == 60 and d["per_isa"] is None, (d["frames_run"], d["per_isa"])
+assert all(o["runs"] + o["skips"] == 60 for o in d["objects"]), d["objects"]
+pics = d["pictures"]
+assert [p["name"] for p in pics] == ["sdk_vs_fixed"], pics
+p = pics[0]
+assert p["path"] == sys.argv[2] + "/sdk_vs_fixed.png" and 0 <= p["frame"] < 60, p
+assert open(p["path"], "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+PY
+# --isa: the ISA forced, no per-ISA table; --no-pictures: no picture folder.
+"$T" run --json --frames 2 --isa scalar --no-pictures >"$tmp/run_scalar.json" 2>"$tmp/err" ||
+    fail "run --json --isa scalar: $(cat "$tmp/err")"
+py "run --json --isa scalar" "$tmp/run_scalar.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["isa"] == "scalar" and d["isa_forced"] is True and d["per_isa"] is None, d
+assert d["pictures_dir"] is None and d["pictures"] == []
+PY
+
+# --tier: the plan printed, the JSON and the runs say the tier that runs.
+st=0
+"$T" run --tier fast --frames 2 --no-pictures --no-isa-table --quiet >"$tmp/run_fast.txt" 2>"$tmp/err" || st=$?
+checks=$((checks + 1))
+if [ "$st" -ne 0 ]; then
+    fail "run --tier fast: status $st: $(cat "$tmp/err")"
+elif grep -q "tier exact" "$tmp/run_fast.txt" || [ "$(grep -c ', tier fast):$' "$tmp/run_fast.txt")" -ne 2 ]; then
+    fail "run --tier fast: the plan does not say tier fast for both objects: $(grep 'tier' "$tmp/run_fast.txt" | tr '\n' '|')"
+elif ! grep -Eq '^run on (scalar|sse2|avx2|avx512), tier fast:$' "$tmp/run_fast.txt"; then
+    fail "run --tier fast: no 'run on ISA, tier fast:' line"
+fi
+checks=$((checks + 1))
+"$T" run --frames 2 --no-pictures --no-isa-table --quiet 2>/dev/null | grep -Eq "^run on [a-z0-9]+, each object's tier:$" ||
+    fail "run without --tier: no 'run on ISA, each object's tier:' line"
+"$T" run --json --tier approx --frames 2 --no-pictures --no-isa-table >"$tmp/run_approx.json" 2>"$tmp/err" ||
+    fail "run --json --tier approx: $(cat "$tmp/err")"
+py "run --json --tier approx" "$tmp/run_approx.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["tier"] == "approx" and [o["tier"] for o in d["plan"]] == ["approx", "approx"], (d["tier"], d["plan"])
+PY
+
+# The per-ISA table's ns/vertex is the median over the frames of each frame's texgen time over
+# its vertices, not the total over the frames' vertices (which one preempted frame dominates).
+# A large static object (run once, at frame 0, with cold caches: ~250k vertices) beside a small
+# dynamic one (every frame): the median is the small object's figure, as in a scene of the small
+# object alone; the total over all vertices would be the large one's, several times higher.
+mkscene() { # mkscene FILE WITH_BIG
+    {
+        echo 'name = "median"; camera = { frames = 21; orbit = { target = [0.0, 0.0, 0.0]; radius = 4.0; }; };'
+        echo 'meshes = ( { name = "big"; kind = "sphere"; radius = 1.0; segments = 700; rings = 350; },'
+        echo '           { name = "small"; kind = "sphere"; radius = 1.0; segments = 64; rings = 32; } );'
+        echo 'objects = ('
+        [ "$2" = 1 ] && echo '  { name = "big"; mesh = "big"; api = "d3d"; geometry = "static";
+      d3d = { tci = "spheremap"; normalize_normals = true; ttff = 4; projected = true; };
+      texture = ( { matrix = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]; } ); },'
+        echo '  { name = "small"; mesh = "small"; api = "d3d"; geometry = "dynamic"; d3d = { tci = "passthru"; }; } );'
+    } >"$1"
+}
+mkscene "$tmp/median_big.scene" 1
+mkscene "$tmp/median_small.scene" 0
+st=0
+"$T" run "$tmp/median_big.scene" --json --no-pictures >"$tmp/median_big.json" 2>"$tmp/err" || st=$?
+"$T" run "$tmp/median_small.scene" --json --no-pictures >"$tmp/median_small.json" 2>>"$tmp/err" || st=$?
+checks=$((checks + 1))
+if [ "$st" -ne 0 ]; then
+    fail "run of the median scenes: status $st: $(cat "$tmp/err")"
+else
+    py "per-ISA ns/vertex is a median over the frames" "$tmp/median_big.json" "$tmp/median_small.json" <<'PY'
+import json, sys
+big = json.load(open(sys.argv[1]))
+small = json.load(open(sys.argv[2]))
+assert [o["runs"] for o in big["objects"]] == [1, 21], big["objects"]
+for b, s in zip(big["per_isa"], small["per_isa"]):
+    if not b["supported"]:
+        continue
+    mb, ms = b["texgen_ns_per_vertex_median"], s["texgen_ns_per_vertex_median"]
+    assert ms / 3 <= mb <= ms * 3, (b["isa"], "median with the big object", mb, "without", ms)
+# the main run's per-object figures are totals over vertices: the big object's own is its one run
+o = big["objects"][0]
+assert abs(o["texgen_ns_per_vertex"] - o["texgen_ns"] / o["vertices"]) <= 1e-9 * o["texgen_ns_per_vertex"]
+PY
+fi
+checks=$((checks + 1))
+! grep -q ' 0\.0x scalar' "$tmp/r.out" 2>/dev/null || fail "run: a supported ISA printed 0.0x scalar"
+
+# --json errors: the message on stderr, the exit status of the text mode, nothing on stdout.
+expect_exit_json() {
+    name=$1 want=$2 pattern=$3
+    shift 3
+    checks=$((checks + 1))
+    st=0
+    "$@" >"$tmp/x.out" 2>"$tmp/x.err" </dev/null || st=$?
+    if [ "$st" -ne "$want" ]; then
+        fail "$name: exit status $st, want $want ($(cat "$tmp/x.err"))"
+    elif ! grep -Eq -- "$pattern" "$tmp/x.err" || [ "$(wc -l <"$tmp/x.err")" -ne 1 ]; then
+        fail "$name: stderr '$(cat "$tmp/x.err")' is not one line matching '$pattern'"
+    elif [ -s "$tmp/x.out" ]; then
+        fail "$name: wrote to stdout: $(head -c 200 "$tmp/x.out")"
+    fi
+}
+expect_exit_json "plan --json of a bad scene" 2 "bad\.scene:5: .*no_such_mode" "$T" plan "$tmp/bad.scene" --json
+expect_exit_json "run --json of a bad scene" 2 "bad\.scene:5: .*no_such_mode" "$T" run "$tmp/bad.scene" --json
+expect_exit_json "info --json extra" 2 "^texgen info: unexpected argument 'x'" "$T" info --json x
+expect_exit_json "run --json, --out under a file" 1 "^texgen: --out .*: Not a directory" \
+    "$T" run --json --frames 2 --out "$tmp/bad.scene/pics"
+# a PNG write that fails halfway: the run fails and stdout stays empty (the document is only
+# printed once complete)
+checks=$((checks + 1))
+st=0
+sh -c 'trap "" XFSZ; ulimit -f 16; exec "$@"' sh "$T" run --json --quiet --no-isa-table \
+    --out "$tmp/json_small_pics" >"$tmp/x.out" 2>"$tmp/x.err" || st=$?
+[ "$st" -eq 1 ] && [ ! -s "$tmp/x.out" ] ||
+    fail "run --json, PNG write fails: status $st, $(wc -c <"$tmp/x.out") bytes on stdout ($(cat "$tmp/x.err"))"
 
 # --------------------------------------------------------------------------------------------
 # Errors (README "Errors"): what the tool prints and exits with for each kind of bad input.
@@ -995,8 +1379,9 @@ fi
 # --------------------------------------------------------------------------------------------
 # Write errors on standard output: every command checks stdout when it ends (exit status 1, one
 # line on stderr).
-for args in "info" "--help" "help run" "--version" "plan" "eval --help" "demo --help" \
-    "run --frames 3 --no-pictures --no-isa-table --quiet" "eval --tci normal --input $tmp/in.txt"; do
+for args in "info" "info --json" "--help" "help run" "--version" "plan" "plan --json" "eval --help" \
+    "demo --help" "run --frames 3 --no-pictures --no-isa-table --quiet" \
+    "run --json --frames 3 --no-pictures --no-isa-table" "eval --tci normal --input $tmp/in.txt"; do
     checks=$((checks + 1))
     st=0
     # shellcheck disable=SC2086 # $args is a list of arguments

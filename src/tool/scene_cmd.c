@@ -317,6 +317,14 @@ static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc
         tool_error("out of memory");
         return TOOL_EXIT_FAIL;
     }
+    sc_shot *shots = env ? calloc(s->npictures ? s->npictures : 1, sizeof *shots) : NULL;
+    if (env && !shots) {
+        free(ft);
+        free(nsv);
+        tool_error("out of memory");
+        return TOOL_EXIT_FAIL;
+    }
+    int rc = TOOL_EXIT_OK;
     struct timespec last;
     clock_gettime(CLOCK_MONOTONIC, &last);
     for (uint32_t f = 0; f < nframes; f++) {
@@ -325,39 +333,18 @@ static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc
             run0 += sim->obj[i].stats.run_ns, verts0 += (double)sim->obj[i].stats.vertices;
         if (sc_sim_frame(sim, f, &ft[f], err, sizeof err) != 0) {
             fprintf(stderr, "texgen run: %s\n", err);
-            free(ft);
-            free(nsv);
-            return TOOL_EXIT_FAIL;
+            rc = TOOL_EXIT_FAIL;
+            break;
         }
         for (uint32_t i = 0; i < s->nobjects; i++)
             run1 += sim->obj[i].stats.run_ns, verts1 += (double)sim->obj[i].stats.vertices;
         if (verts1 > verts0)
             nsv[nnsv++] = (run1 - run0) / (verts1 - verts0);
-        for (uint32_t k = 0; env && k < s->npictures; k++) {
-            const sc_picture *pic = &s->pictures[k];
-            if (pic->frame != f)
-                continue;
-            sc_image img;
-            if (sc_render_picture(sim, pic, env, &img, err, sizeof err) != 0) {
-                fprintf(stderr, "texgen run: %s\n", err);
-                free(ft);
-                free(nsv);
-                return TOOL_EXIT_FAIL;
-            }
-            char path[1200];
-            int wr = -1;
-            if ((size_t)snprintf(path, sizeof path, "%s/%s.png", outdir, pic->name) >= sizeof path)
-                snprintf(err, sizeof err, "%s/%s.png: path too long", outdir, pic->name);
-            else
-                wr = sc_image_write_png(&img, path, err, sizeof err);
-            sc_image_free(&img);
-            if (wr != 0) {
-                fprintf(stderr, "texgen run: %s\n", err);
-                free(ft);
-                free(nsv);
-                return TOOL_EXIT_FAIL;
-            }
-            log_picture(pics, pic, path, f);
+        /* the pictures of this frame, and the measure of largest_difference pictures */
+        if (env && sc_shots_frame(shots, sim, env, nframes, err, sizeof err) != 0) {
+            fprintf(stderr, "texgen run: %s\n", err);
+            rc = TOOL_EXIT_FAIL;
+            break;
         }
         struct timespec t;
         clock_gettime(CLOCK_MONOTONIC, &t);
@@ -368,6 +355,46 @@ static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc
     }
     if (progress)
         fprintf(stderr, "\r                          \r");
+    /* the pictures, written after the frames (a largest_difference picture's frame is known
+     * only then); a picture whose frame was not run (--frames) is named, with why */
+    if (env && rc == TOOL_EXIT_OK)
+        sc_shots_finish(shots, s);
+    for (uint32_t k = 0; env && rc == TOOL_EXIT_OK && k < s->npictures; k++) {
+        const sc_picture *pic = &s->pictures[k];
+        if (shots[k].state == SC_SHOT_SKIPPED) {
+            fprintf(pics->json ? stderr : stdout,
+                    "  picture %s skipped: its frame %u was not run (frames 0 to %u of %u "
+                    "were); run without --frames to draw it\n",
+                    pic->name, (unsigned)pic->frame, (unsigned)(nframes - 1),
+                    (unsigned)s->camera.frames);
+            continue;
+        }
+        char path[1200];
+        int wr = -1;
+        if ((size_t)snprintf(path, sizeof path, "%s/%s.png", outdir, pic->name) >= sizeof path)
+            snprintf(err, sizeof err, "%s/%s.png: path too long", outdir, pic->name);
+        else
+            wr = sc_image_write_png(&shots[k].img, path, err, sizeof err);
+        if (wr != 0) {
+            fprintf(stderr, "texgen run: %s\n", err);
+            rc = TOOL_EXIT_FAIL;
+            break;
+        }
+        log_picture(pics, pic, path, shots[k].frame);
+        if (!pics->json && pic->pick == SC_FRAME_LARGEST_DIFFERENCE)
+            printf("    frame %u: of frames 0 to %u, the one where panel %d shows the most pixels "
+                   "of differing triangles (%llu)\n",
+                   (unsigned)shots[k].frame, (unsigned)(nframes - 1),
+                   sc_picture_pair(pic, NULL) + 1, (unsigned long long)shots[k].pixels);
+    }
+    if (shots)
+        sc_shots_free(shots, s->npictures);
+    free(shots);
+    if (rc != TOOL_EXIT_OK) {
+        free(ft);
+        free(nsv);
+        return rc;
+    }
     qsort(ft, nframes, sizeof *ft, cmp_double);
     *median_ns = nframes ? ft[nframes / 2] : 0.0;
     qsort(nsv, nnsv, sizeof *nsv, cmp_double);
