@@ -383,14 +383,13 @@ static void test_largest_difference(void **state)
     sc_sim sim;
     char err[512];
     assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
-    long best = -1, zero_frames = 0;
+    long best = -1;
     uint32_t best_f = 0;
     for (uint32_t f = 0; f < s.camera.frames; f++) {
         assert_int_equal(sc_sim_frame(&sim, f, NULL, err, sizeof err), 0);
         sc_image img;
         assert_int_equal(sc_render_picture(&sim, &fixed, &env, &img, err, sizeof err), 0);
         long n = heat_pixels(&img, &L, dk);
-        zero_frames += n == 0;
         if (n > best)
             best = n, best_f = f;
         sc_image_free(&img);
