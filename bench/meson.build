@@ -12,6 +12,7 @@ endif
 # Benchmark by one thin C++ file. Option `bench` (default on); without libbenchmark, a C++
 # compiler or an x86-64 host it is left out with a message. The branch-simulation driver
 # (scripts/branch_sim.sh) is plain C and builds whenever the option is on.
+bench_ok = false
 if get_option('bench')
   bench_common = static_library('bench_common', 'data.c', 'patterns.c', 'timer.c',
     include_directories : inc,
@@ -74,5 +75,26 @@ if get_option('bench')
       args : bench_common_args + ['--full', '--benchmark_min_time=0.05',
         '--benchmark_out=' + meson.current_build_dir() / 'bench-full.json'],
       suite : 'full', timeout : 7200)
+  endif
+endif
+
+# The benchmark tools' tests (suite 'tools'): scripts/bench_compare.py and the verdicts and
+# summary of scripts/bench_report.py on hand-written JSON (bench/testdata/), and the first
+# lines of texgen_bench --help. They need python3 (the standard library only); without it
+# they are left out with a message.
+if get_option('tests')
+  bench_py = find_program('python3', required : false)
+  if bench_py.found()
+    bench_tools_test = files('test_bench_tools.py')
+    foreach what : ['compare', 'report']
+      test('bench_' + what, bench_py, args : [bench_tools_test, what, meson.project_source_root()],
+        suite : 'tools', timeout : 60)
+    endforeach
+    if bench_ok
+      test('bench_help', bench_py, args : [bench_tools_test, 'help', texgen_bench],
+        suite : 'tools', timeout : 60)
+    endif
+  else
+    message('python3 not found: the benchmark tools\' tests (suite tools) are left out')
   endif
 endif

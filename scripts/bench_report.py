@@ -26,6 +26,7 @@ import json
 import math
 import os
 import re
+import signal
 import statistics
 import sys
 
@@ -901,19 +902,22 @@ def text_summary(d, gs, outdir):
         limit = [i for i, w in notes if w[0] == LIMIT]
         notmet = [i for i, w in notes if w[0] == NOT_MET]
         if limit:
+            def rows(lst):
+                return ("row " if len(lst) == 1 else "rows ") + ", ".join(map(str, lst)) if lst else "none"
             out += wrap("MISS (limit) means this machine's limit: the hardware cannot do the work "
-                        "the goal asks for in the time it allows (rows %s). MISS (not met) means a "
+                        "the goal asks for in the time it allows (%s). MISS (not met) means a "
                         "goal not met: the hardware allows it and texgen does not reach it yet "
-                        "(rows %s)." % (", ".join(map(str, limit)) or "none",
-                                        ", ".join(map(str, notmet)) or "none"))
+                        "(%s)." % (rows(limit), rows(notmet)))
         elif notmet:
             out += wrap("MISS (not met) means a goal not met: the hardware allows it and texgen does "
                         "not reach it yet.")
         for i, (kind, why) in notes:
             out += wrap("%s: %s" % (kind if kind == "n/a" else kind, why), "      ", "  %2d: " % i)
-    out.append("")
-    for s in extras(d, markdown=False):
-        out += wrap(s)
+    ex = extras(d, markdown=False)
+    if ex:
+        out.append("")
+        for s in ex:
+            out += wrap(s)
     out.append("")
     out += wrap("Tables: %s; this summary with the case names: %s; plots: %s/*.png; what each goal "
                 "means and why some cannot be met: bench/README.md." % (
@@ -1178,4 +1182,5 @@ def main():
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `| head` ends the output, not a traceback
     sys.exit(main())

@@ -1,0 +1,180 @@
+#!/usr/bin/env python3
+"""test_bench_tools.py - tests of the benchmark tools (meson test suite 'tools').
+
+    test_bench_tools.py compare SRCDIR          scripts/bench_compare.py on bench/testdata
+    test_bench_tools.py report SRCDIR           scripts/bench_report.py's verdicts and summary
+    test_bench_tools.py help TEXGEN_BENCH       texgen_bench --help: the harness's flags first
+
+The expected numbers were worked out by hand from the JSON files (see the comments).
+"""
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+        print("FAIL: " + what)
+
+
+def run(cmd):
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_compare(src):
+    script = os.path.join(src, "scripts", "bench_compare.py")
+    a = os.path.join(src, "bench", "testdata", "compare_a.json")
+    b = os.path.join(src, "bench", "testdata", "compare_b.json")
+    rc, out, err = run([sys.executable, script, a, b])
+    check(rc == 0, "compare: exit status %d (stderr: %s)" % (rc, err.strip()))
+    rows = {}
+    for line in out.splitlines():
+        f = line.split()
+        if f and f[0].startswith("x/"):
+            rows[f[0]] = f[1:]
+    # (name, A median, B median, B/A, range, verdict)
+    expected = {
+        # repetitions: A cpu 100, 110, 90 (median 100), B 50, 55, 45 (median 50):
+        # 50/100 = 0.5, range 45/110 = 0.409 .. 55/90 = 0.611
+        "x/reps/1024": ["100.0", "50.00", "0.500", "0.409-0.611", "B", "faster"],
+        # aggregates: A median 200 stddev 10, B median 300 stddev 30 (cpu_time; real_time
+        # differs and must not be used): 1.5, range 270/210 = 1.286 .. 330/190 = 1.737
+        "x/aggs/16": ["200.0", "300.0", "1.500", "1.286-1.737", "B", "slower"],
+        # manually timed: real_time A 9, 10, 11, B 10, 10.5, 12 (cpu_time would give 0.01):
+        # 10.5/10 = 1.05, range 10/11 = 0.909 .. 12/9 = 1.333, which holds 1
+        "x/manual": ["10.00", "10.50", "1.050", "0.909-1.333", "same"],
+        # time units: 1000 ns against 2 us
+        "x/units": ["1000", "2000", "2.000", "2.000-2.000", "B", "slower"],
+    }
+    for name, want in expected.items():
+        check(rows.get(name) == want, "compare: %s: got %s, want %s" % (name, rows.get(name), want))
+    check(set(rows) == set(expected), "compare: cases printed %s, want %s (x/failed errored in B, "
+          "x/only-a and x/only-b are in one file only)" % (sorted(rows), sorted(expected)))
+    # geometric mean of 0.5, 1.5, 1.05, 2.0 = 1.575^(1/4) = 1.120
+    check("4 cases in common, 2 only in A, 1 only in B; geometric mean of B/A: 1.120" in out,
+          "compare: the last line: %r" % out.splitlines()[-1:])
+    check(all(len(l) <= 100 for l in out.splitlines()), "compare: a line longer than 100 columns")
+    # errors: exit status 1 and a message naming the file
+    with tempfile.TemporaryDirectory() as tmp:
+        bad = os.path.join(tmp, "bad.json")
+        with open(bad, "w") as f:
+            f.write("{not json")
+        nobench = os.path.join(tmp, "nobench.json")
+        with open(nobench, "w") as f:
+            f.write('{"context": {}}')
+        other = os.path.join(tmp, "other.json")
+        with open(other, "w") as f:
+            f.write('{"benchmarks": [{"name": "y/1", "run_type": "iteration", "cpu_time": 1, '
+                    '"real_time": 1, "time_unit": "ns"}]}')
+        missing = os.path.join(tmp, "missing.json")
+        for path, words in ((missing, "No such file"), (bad, "not JSON"),
+                            (nobench, "not Google Benchmark JSON"), (other, "no case in common")):
+            rc, out, err = run([sys.executable, script, a, path])
+            check(rc == 1 and words in err and not out,
+                  "compare against %s: exit %d, stderr %r (want 1 and '%s')" % (
+                      os.path.basename(path), rc, err.strip(), words))
+    rc, out, err = run([sys.executable, script, a])
+    check(rc == 2, "compare with one file: exit %d, want 2 (usage)" % rc)
+
+
+FORBIDDEN = ("copy3x2", "separate cases", "pair method", "issue 4")
+
+
+def test_report(src):
+    script = os.path.join(src, "scripts", "bench_report.py")
+    data = os.path.join(src, "bench", "testdata", "report.json")
+    # the verdict rule itself, at its edges
+    spec = importlib.util.spec_from_file_location("bench_report", script)
+    br = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(br)
+    M, decide = br.M, br.decide
+    for m, op, target, want in ((M(1.0, 0.9, 1.1), "<=", 1.15, "PASS"),
+                                (M(1.0, 0.9, 1.15), "<=", 1.15, "PASS"),
+                                (M(1.2, 1.1, 1.3), "<=", 1.15, "within noise"),
+                                (M(1.3, 1.2, 1.4), "<=", 1.15, "MISS"),
+                                (M(1.3, 1.2, 1.4), ">=", 1.2, "PASS"),
+                                (M(1.2, 1.1, 1.3), ">=", 1.2, "within noise"),
+                                (M(1.0, 0.9, 1.1), ">=", 1.2, "MISS"),
+                                (M(9.0, 8.0, 10.0), "<", 10, "within noise"),
+                                (M(9.0, 8.0, 9.9), "<", 10, "PASS"),
+                                (None, "<", 10, "n/a")):
+        got = decide(m, op, target)
+        check(got == want, "decide(%s %s %s): %s, want %s" % (
+            m and (m.v, m.lo, m.hi), op, target, got, want))
+    # the summary of a hand-written JSON
+    with tempfile.TemporaryDirectory() as tmp:
+        rc, out, err = run([sys.executable, script, data, "-o", tmp, "--no-plots"])
+        check(rc == 0, "report: exit status %d (stderr: %s)" % (rc, err.strip()))
+        for f in ("summary.md", "report.md"):
+            check(os.path.isfile(os.path.join(tmp, f)), "report: %s not written" % f)
+        lines = out.splitlines()
+        long = [l for l in lines if len(l) > 100]
+        check(not long, "report: lines longer than 100 columns: %s" % long)
+        for w in FORBIDDEN:
+            check(w not in out.lower(), "report: the printed summary says '%s'" % w)
+
+        def row(words):
+            hit = [l for l in lines if words in l]
+            check(len(hit) == 1, "report: %d rows with '%s'" % (len(hit), words))
+            return hit[0] if hit else ""
+        # The margin is 5% (the calibration pair reads 1.00, so the floor applies).
+        # copy: the median repetition's quartiles 0.98-1.02 (the repetitions' medians 0.99-1.01
+        # lie inside), /1.05 and x1.05: 0.933-1.07, all under 1.15
+        r = row("time / a copy of its bytes")
+        check(re.search(r"\s1\s+0\.933-1\.07\s+<= 1\.15\s+PASS$", r), "report: copy row: %r" % r)
+        # interleaved: 1.55-1.65 widened to 1.476-1.733, all over 1.2: a MISS, this machine's limit
+        r = row("Interleaved vertices")
+        check(re.search(r"1\.6\s+1\.48-1\.73\s+<= 1\.2\s+MISS \(limit\)$", r), "report: interleaved row: %r" % r)
+        # gcc's loop: B/A 0.833 (0.80-0.87) inverted: 1.2 (1.149-1.25), widened 1.095-1.31,
+        # which straddles 1.2
+        r = row("1k: speedup over gcc's loop")
+        check(re.search(r"1\.2\s+1\.09-1\.31\s+>= 1\.2\s+within noise$", r), "report: gcc row: %r" % r)
+        # scalar: B/A 0.1 (0.09-0.11): 10 (9.09-11.1), widened 8.66-11.7, all under 15: a MISS,
+        # a goal not met
+        r = row("speedup over scalar texgen")
+        check(re.search(r"10\s+8\.66-11\.7\s+>= 15\s+MISS \(not met\)$", r), "report: scalar row: %r" % r)
+        # per call: 5 ns (4.5-5.5), widened by 5% of the call's 10 ns: 4-6, all under 10
+        r = row("Per-call cost of checks and dispatch, SDK")
+        check(re.search(r"5\s+4-6\s+< 10 ns\s+PASS$", r), "report: per-call row: %r" % r)
+        check(any("this machine's limit" in l for l in lines) and
+              any("a goal not met" in l for l in lines), "report: the misses are not explained")
+        with open(os.path.join(tmp, "summary.md")) as f:
+            md = f.read()
+        check("| PASS |" in md and "MISS (this machine's limit)" in md and "within noise" in md,
+              "report: summary.md lacks the verdicts")
+
+
+def test_help(exe):
+    rc, out, err = run([exe, "--help"])
+    check(rc == 0, "texgen_bench --help: exit status %d" % rc)
+    lines = out.splitlines()
+    first = "\n".join(lines[:10])
+    for flag in ("--list", "--full", "--progress"):
+        check(flag in first, "texgen_bench --help: %s not in the first lines:\n%s" % (flag, first))
+    gb = [i for i, l in enumerate(lines) if "--benchmark_filter" in l]
+    own = [i for i, l in enumerate(lines) if "--list" in l]
+    check(gb and own and own[0] < gb[0], "texgen_bench --help: the harness's flags do not come "
+          "before Google Benchmark's")
+
+
+def main():
+    if len(sys.argv) != 3 or sys.argv[1] not in ("compare", "report", "help"):
+        print(__doc__, file=sys.stderr)
+        return 2
+    {"compare": test_compare, "report": test_report, "help": test_help}[sys.argv[1]](sys.argv[2])
+    if failures:
+        print("%d check(s) failed" % len(failures))
+        return 1
+    print("ok")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
