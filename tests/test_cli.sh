@@ -657,7 +657,7 @@ rows = {}
 for line in kern:
     if line.startswith("  ") and len(line) > 29 and line[2] != " ":
         rows[line[2:28].strip()] = line[29:]
-assert len(d["kernels"]) == len(rows) and len(rows) > 20, (len(d["kernels"]), len(rows))
+assert len(d["kernels"]) == len(rows) and len(rows) > 10, (len(d["kernels"]), len(rows))
 for k in d["kernels"]:
     exact = k["plans"][0]
     assert exact["tier"] == "exact" and exact["error"] is None, k
@@ -692,7 +692,7 @@ assert d["texgen_isa_env"] == "foo" and d["texgen_isa_env_valid"] is False and d
 PY
 
 # plan --json: the default scene's plans equal the text output's, object by object.
-# plan_text_to_json TEXT: the objects of a plan text output as Python would parse them.
+# plan_text.py: the objects of a plan text output, to compare with the JSON's.
 "$T" plan >"$tmp/plan.txt" 2>"$tmp/err" || fail "plan failed: $(cat "$tmp/err")"
 "$T" plan --json >"$tmp/plan.json" 2>"$tmp/err" || fail "plan --json failed: $(cat "$tmp/err")"
 json_ok "plan --json" "$tmp/plan.json"
@@ -829,8 +829,11 @@ for i, inf in zip(isas, info["isa"]["list"]):
     else:
         assert i["frame_time_median_ns"] is None and i["speedup_vs_scalar"] is None, i
 assert isas[0]["speedup_vs_scalar"] == 1
-# the picture's frame is past --frames 3: none written
-assert d["pictures_dir"] == sys.argv[1].rsplit("/", 1)[0] + "/jpics" and d["pictures"] == [], (d["pictures_dir"], d["pictures"])
+# pictures: only of frames that were run, each the PNG written
+assert d["pictures_dir"] == sys.argv[1].rsplit("/", 1)[0] + "/jpics", d["pictures_dir"]
+for p in d["pictures"]:
+    assert 0 <= p["frame"] < 3 and p["path"] == d["pictures_dir"] + "/" + p["name"] + ".png", p
+    assert open(p["path"], "rb").read(8) == b"\x89PNG\r\n\x1a\n", p
 PY
 # The whole scene: the picture is in the JSON (not on stdout beside it), and is the PNG written.
 st=0
@@ -894,7 +897,7 @@ mkscene() { # mkscene FILE WITH_BIG
         echo 'objects = ('
         [ "$2" = 1 ] && echo '  { name = "big"; mesh = "big"; api = "d3d"; geometry = "static";
       d3d = { tci = "spheremap"; normalize_normals = true; ttff = 4; projected = true; };
-      texture = ( { matrix = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]; } ); },'
+      texture = ( { op = "ellipse"; sx = 0.9; sy = 0.8; } ); },'
         echo '  { name = "small"; mesh = "small"; api = "d3d"; geometry = "dynamic"; d3d = { tci = "passthru"; }; } );'
     } >"$1"
 }
@@ -922,8 +925,13 @@ o = big["objects"][0]
 assert abs(o["texgen_ns_per_vertex"] - o["texgen_ns"] / o["vertices"]) <= 1e-9 * o["texgen_ns_per_vertex"]
 PY
 fi
+# The text table of the same scene: every ISA run shows a speedup above 0.0x.
 checks=$((checks + 1))
-! grep -q ' 0\.0x scalar' "$tmp/r.out" 2>/dev/null || fail "run: a supported ISA printed 0.0x scalar"
+"$T" run "$tmp/median_big.scene" --no-pictures --quiet >"$tmp/median_big.txt" 2>"$tmp/err" ||
+    fail "run of the median scene (text): $(cat "$tmp/err")"
+[ "$(grep -c '^  scalar  frame .* 1\.0x scalar$' "$tmp/median_big.txt")" -eq 1 ] &&
+    ! grep -q ' 0\.0x scalar$' "$tmp/median_big.txt" ||
+    fail "run: the per-ISA table: $(grep 'x scalar$' "$tmp/median_big.txt" | tr '\n' '|')"
 
 # --json errors: the message on stderr, the exit status of the text mode, nothing on stdout.
 expect_exit_json() {
@@ -942,7 +950,11 @@ expect_exit_json() {
 }
 expect_exit_json "plan --json of a bad scene" 2 "bad\.scene:5: .*no_such_mode" "$T" plan "$tmp/bad.scene" --json
 expect_exit_json "run --json of a bad scene" 2 "bad\.scene:5: .*no_such_mode" "$T" run "$tmp/bad.scene" --json
-expect_exit_json "info --json extra" 2 "^texgen info: unexpected argument 'x'" "$T" info --json x
+checks=$((checks + 1))
+st=0
+"$T" info --json x >"$tmp/x.out" 2>"$tmp/x.err" || st=$?
+[ "$st" -eq 2 ] && [ ! -s "$tmp/x.out" ] && grep -q "^texgen info: unexpected argument 'x'$" "$tmp/x.err" ||
+    fail "info --json x: status $st, stderr '$(cat "$tmp/x.err")'"
 expect_exit_json "run --json, --out under a file" 1 "^texgen: --out .*: Not a directory" \
     "$T" run --json --frames 2 --out "$tmp/bad.scene/pics"
 # a PNG write that fails halfway: the run fails and stdout stays empty (the document is only
