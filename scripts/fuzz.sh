@@ -35,13 +35,12 @@ runs=${FUZZ_RUNS:-}
 case "$runs" in *[!0-9]*) echo "fuzz.sh: bad FUZZ_RUNS '$runs'" >&2; exit 2 ;; esac
 
 "$root/scripts/bootstrap.sh"
+. scripts/progress.sh
 
 dir=build-fuzz
-if [ ! -f "$dir/build.ninja" ]; then
-    CC=clang-14 CXX=clang++-14 meson setup "$dir" --buildtype=release -Dwerror=true -Dfuzz=true \
-        -Db_sanitize=address,undefined -Db_lundef=false -Dtests=false -Dbench=false >/dev/null
-fi
-ninja -C "$dir" >/dev/null
+CC=clang-14 CXX=clang++-14 tg_meson_setup fuzz "$dir" --buildtype=release -Dwerror=true \
+    -Dfuzz=true -Db_sanitize=address,undefined -Db_lundef=false -Dtests=false -Dbench=false
+tg_ninja fuzz "$dir" >&2
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/texgen-fuzz.XXXXXX")
 mkdir -p out/fuzz
@@ -69,8 +68,23 @@ for t in $targets; do
         extra+=(-jobs="$jobs" -workers="$jobs")
     fi
     [ -n "$runs" ] && extra+=(-runs="$runs")
-    (cd "$work" && "$root/$exe" -max_total_time="$seconds" -print_final_stats=1 -timeout=25 \
-        -rss_limit_mb=2048 -artifact_prefix="$arts/" "${extra[@]}" "$corpus") >"$log" 2>&1 || rc=$?
+    (cd "$work" && exec "$root/$exe" -max_total_time="$seconds" -print_final_stats=1 -timeout=25 \
+        -rss_limit_mb=2048 -artifact_prefix="$arts/" "${extra[@]}" "$corpus") >"$log" 2>&1 &
+    pid=$!
+    # a line every 10 s (a minute in a --long campaign) while it runs: elapsed time and
+    # executions so far (libFuzzer's latest "#N" line)
+    t0=$SECONDS
+    beat=10
+    [ "$long" -eq 1 ] && beat=60
+    while kill -0 "$pid" 2>/dev/null; do
+        for ((i = 0; i < beat; i++)); do
+            sleep 1
+            kill -0 "$pid" 2>/dev/null || break 2
+        done
+        done_n=$(tail -c 4096 "$log" 2>/dev/null | grep -a -o '^#[0-9]*' | tail -1 | tr -d '#' || true)
+        echo "fuzz: $t: $((SECONDS - t0)) of ${seconds} s, ${done_n:-0} executions" >&2
+    done
+    wait "$pid" || rc=$?
     [ "$jobs" -gt 1 ] && cat "$work"/fuzz-*.log >>"$log" 2>/dev/null && rm -f "$work"/fuzz-*.log
     n=$(grep -h 'stat::number_of_executed_units' "$log" | awk '{s += $2} END {print s + 0}')
     execs[$t]=$n
@@ -105,7 +119,7 @@ if [ "$long" -eq 1 ]; then
     fi
     # only the fuzz targets: the other programs of a -Dfuzz=true build without a sanitizer
     # runtime lack the coverage callbacks' symbols that libFuzzer provides
-    ninja -C "$cov" $(for t in $targets; do echo "fuzz/fuzz_$t"; done) >/dev/null
+    tg_ninja fuzz-cov "$cov" $(for t in $targets; do echo "fuzz/fuzz_$t"; done) >&2
     report=${FUZZ_REPORT:-out/fuzz/report.md}
     {
         echo "# Fuzzing campaign"

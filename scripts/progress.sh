@@ -8,7 +8,8 @@
 #   tg_meson_setup LABEL DIR ARGS...  `meson setup DIR ARGS...` once (when DIR has no build.ninja),
 #                                     with one line saying so; its output in DIR/../setup log
 #   tg_filter_tests LABEL             stdin: meson test output; prints each test's result line
-#                                     ("LABEL:  3/44 unit / api  OK  0.52s"), nothing else
+#                                     ("LABEL:  3/44 unit / api  OK  0.52s") and, after 15 s
+#                                     without one, a line saying the tests are still running
 
 # tg_throttle LABEL: print the [n/m] lines of stdin at most every 5 seconds, and the last one
 tg_throttle() {
@@ -63,14 +64,34 @@ tg_meson_setup() {
 }
 
 tg_filter_tests() {
-    local label=$1 line
-    while IFS= read -r line; do
+    local label=$1 line buf='' st last='' t0=$SECONDS
+    while :; do
+        if IFS= read -r -t 15 line; then
+            line=$buf$line
+            buf=''
+        else
+            st=$?
+            if [ "$st" -gt 128 ]; then
+                # nothing for 15 s: say so (a partial line is kept for the next read)
+                buf=$buf$line
+                printf '%s: still running, %d s since the last result%s\n' "$label" \
+                    $((SECONDS - t0)) "${last:+ ($last)}"
+                continue
+            fi
+            line=$buf$line
+            [ -n "$line" ] || break
+            buf=''
+            st=eof
+        fi
         case $line in
         *[0-9]/[0-9]*' '*OK* | *[0-9]/[0-9]*' '*FAIL* | *[0-9]/[0-9]*' '*SKIP* | \
             *[0-9]/[0-9]*' '*TIMEOUT* | *[0-9]/[0-9]*' '*ERROR*)
             printf '%s: %s\n' "$label" "$line"
+            last=$(printf '%s' "$line" | awk '{print $1 " done"}')
+            t0=$SECONDS
             ;;
         esac
+        [ "$st" = eof ] && break
     done
     return 0
 }
