@@ -834,6 +834,23 @@ assert d["pictures_dir"] == sys.argv[1].rsplit("/", 1)[0] + "/jpics", d["picture
 for p in d["pictures"]:
     assert 0 <= p["frame"] < 3 and p["path"] == d["pictures_dir"] + "/" + p["name"] + ".png", p
     assert open(p["path"], "rb").read(8) == b"\x89PNG\r\n\x1a\n", p
+    assert p["frame_pick"] in ("fixed", "largest_difference"), p
+    assert (p["differing_pixels"] is None) == (p["frame_pick"] == "fixed"), p
+assert d["pictures_skipped"] == [], d["pictures_skipped"]
+PY
+# A picture at a fixed frame past --frames: named in pictures_skipped (and on stderr only).
+st=0
+"$T" run "$SRCROOT/scenes/gl_sphere.scene" --json --frames 1 --no-isa-table --out "$tmp/jpics" \
+    >"$tmp/run_skip.json" 2>"$tmp/err" || st=$?
+checks=$((checks + 1))
+[ "$st" -eq 0 ] && grep -q "^  picture gl_texgen skipped: its frame 24 was not run" "$tmp/err" ||
+    fail "run --json --frames 1 of gl_sphere: status $st, stderr '$(cat "$tmp/err")'"
+json_ok "run --json with a picture skipped" "$tmp/run_skip.json"
+# (gl_sphere.scene's picture gl_texgen is at frame = 24)
+py "run --json with a picture skipped" "$tmp/run_skip.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["pictures"] == [] and [(p["name"], p["frame"]) for p in d["pictures_skipped"]] == [("gl_texgen", 24)], d
 PY
 # The whole scene: the picture is in the JSON (not on stdout beside it), and is the PNG written.
 st=0

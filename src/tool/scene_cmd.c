@@ -277,18 +277,26 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* The pictures a run wrote: printed as they are written in text mode, kept for the JSON. */
+/* The pictures a run wrote (printed as they are written in text mode) and those it skipped,
+ * kept for the JSON. */
 typedef struct pic_log {
     int json;
-    uint32_t n;
+    uint32_t n, nskipped;
     struct {
         char name[SC_NAME_MAX];
         char path[1200];
         uint32_t frame;
+        int largest_difference;  /* frame = "largest_difference" */
+        unsigned long long pixels; /* its measure at that frame */
     } pic[SC_MAX_PICTURES];
+    struct {
+        char name[SC_NAME_MAX];
+        uint32_t frame;
+    } skipped[SC_MAX_PICTURES];
 } pic_log;
 
-static void log_picture(pic_log *log, const sc_picture *pic, const char *path, uint32_t frame)
+static void log_picture(pic_log *log, const sc_picture *pic, const char *path, uint32_t frame,
+                        unsigned long long pixels)
 {
     if (!log->json)
         printf("  picture %s (frame %u)\n", path, (unsigned)frame);
@@ -296,8 +304,26 @@ static void log_picture(pic_log *log, const sc_picture *pic, const char *path, u
         snprintf(log->pic[log->n].name, sizeof log->pic[log->n].name, "%s", pic->name);
         snprintf(log->pic[log->n].path, sizeof log->pic[log->n].path, "%s", path);
         log->pic[log->n].frame = frame;
+        log->pic[log->n].largest_difference = pic->pick == SC_FRAME_LARGEST_DIFFERENCE;
+        log->pic[log->n].pixels = pixels;
     }
     log->n++;
+}
+
+/* A picture whose frame was not run: said on stdout (stderr with --json, where the JSON's
+ * pictures_skipped has it too). */
+static void log_skipped(pic_log *log, const sc_picture *pic, uint32_t nframes, uint32_t frames)
+{
+    fprintf(log->json ? stderr : stdout,
+            "  picture %s skipped: its frame %u was not run (frames 0 to %u of %u "
+            "were); run without --frames to draw it\n",
+            pic->name, (unsigned)pic->frame, (unsigned)(nframes - 1), (unsigned)frames);
+    if (log->nskipped < SC_MAX_PICTURES) {
+        snprintf(log->skipped[log->nskipped].name, sizeof log->skipped[log->nskipped].name, "%s",
+                 pic->name);
+        log->skipped[log->nskipped].frame = pic->frame;
+    }
+    log->nskipped++;
 }
 
 /* Run frames [0, nframes) of s; pictures at their frames when env != NULL. Median frame time
@@ -362,11 +388,7 @@ static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc
     for (uint32_t k = 0; env && rc == TOOL_EXIT_OK && k < s->npictures; k++) {
         const sc_picture *pic = &s->pictures[k];
         if (shots[k].state == SC_SHOT_SKIPPED) {
-            fprintf(pics->json ? stderr : stdout,
-                    "  picture %s skipped: its frame %u was not run (frames 0 to %u of %u "
-                    "were); run without --frames to draw it\n",
-                    pic->name, (unsigned)pic->frame, (unsigned)(nframes - 1),
-                    (unsigned)s->camera.frames);
+            log_skipped(pics, pic, nframes, s->camera.frames);
             continue;
         }
         char path[1200];
@@ -380,7 +402,7 @@ static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc
             rc = TOOL_EXIT_FAIL;
             break;
         }
-        log_picture(pics, pic, path, shots[k].frame);
+        log_picture(pics, pic, path, shots[k].frame, (unsigned long long)shots[k].pixels);
         if (!pics->json && pic->pick == SC_FRAME_LARGEST_DIFFERENCE)
             printf("    frame %u: of frames 0 to %u, the one where panel %d shows the most pixels "
                    "of differing triangles (%llu)\n",
@@ -740,6 +762,20 @@ int tool_run(int argc, char **argv)
             tj_str(w, "name", pics->pic[k].name);
             tj_str(w, "path", pics->pic[k].path);
             tj_uint(w, "frame", pics->pic[k].frame);
+            tj_str(w, "frame_pick", pics->pic[k].largest_difference ? "largest_difference" : "fixed");
+            if (pics->pic[k].largest_difference)
+                tj_uint(w, "differing_pixels", pics->pic[k].pixels);
+            else
+                tj_null(w, "differing_pixels");
+            tj_end(w);
+        }
+        tj_end(w);
+        tj_array(w, "pictures_skipped");
+        for (uint32_t k = 0; k < pics->nskipped && k < SC_MAX_PICTURES; k++) {
+            tj_object(w, NULL);
+            tj_str(w, "name", pics->skipped[k].name);
+            tj_uint(w, "frame", pics->skipped[k].frame);
+            tj_str(w, "reason", "its frame was not run (--frames)");
             tj_end(w);
         }
         tj_end(w);
