@@ -140,9 +140,10 @@ def test_report(src):
         # a goal not met
         r = row("speedup over scalar texgen")
         check(re.search(r"10\s+8\.66-11\.7\s+>= 15\s+MISS \(not met\)$", r), "report: scalar row: %r" % r)
-        # per call: 5 ns (4.5-5.5), widened by 5% of the call's 10 ns: 4-6, all under 10
+        # per call: 5 ns (4.5-5.5), widened by 15% (the per-call floor) of the call's 10 ns:
+        # 3-7, all under 10
         r = row("Per-call cost of checks and dispatch, SDK")
-        check(re.search(r"5\s+4-6\s+< 10 ns\s+PASS$", r), "report: per-call row: %r" % r)
+        check(re.search(r"5\s+3-7\s+< 10 ns\s+PASS$", r), "report: per-call row: %r" % r)
         check(any("this machine's limit" in l for l in lines) and
               any("a goal not met" in l for l in lines), "report: the misses are not explained")
         with open(os.path.join(tmp, "summary.md")) as f:

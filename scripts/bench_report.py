@@ -555,6 +555,14 @@ def margin(d):
     return max(MARGIN_FLOOR, abs(1.0 - c.v) if c else 0.0)
 
 
+# The per-call rows are differences of two call times (tg_run_soa against the kernel it
+# dispatches to), which the machine's state moves more than ratios: between two quick sweeps back
+# to back on the development machine tg_run_soa's time at 32 and 64 vertices grew by 16% of
+# itself while the kernel's stayed, the GL sphere map's difference going from 8.5 to 15.8 ns.
+# Their spread is widened by this fraction of the call's time (or the ratios' margin if larger).
+PERCALL_MARGIN_FLOOR = 0.15
+
+
 def widen(m, rel):
     """a ratio's spread widened by the relative error rel"""
     return None if m is None else M(m.v, m.lo / (1.0 + rel), m.hi * (1.0 + rel))
@@ -735,7 +743,7 @@ def goals(d):
             if k[0] == "direct-vs-call-" + mode and 1 <= int(k[1]) <= 64:
                 m = measure(d, "pair", k, "added_ns_per_call", "added_ns_p25", "added_ns_p75")
                 if m:  # the margin on a difference: that fraction of the call's own time
-                    e = rel * float(d.get("pair", k).get("b_ns_per_vertex", 0.0)) * int(k[1])
+                    e = max(rel, PERCALL_MARGIN_FLOOR) * float(d.get("pair", k).get("b_ns_per_vertex", 0.0)) * int(k[1])
                     added.append((int(k[1]), M(m.v, m.lo - e, m.hi + e)))
         added.sort(key=lambda x: x[0])
         why = (NOT_MET, "the six input pointers the GL sphere map checks (NULL, alignment, "
@@ -782,10 +790,10 @@ def summary(d, gs):
                  "median of the repetitions' quartiles; for the z-check rows, of the passes' times), "
                  "widened to every repetition's median and by the harness's own relative error, "
                  "%.1f%% in this run (the calibration pair's distance from 1.00, at least %.0f%%; for "
-                 "the per-call rows, that fraction of the call's time). PASS or MISS only when the "
+                 "the per-call rows, at least %.0f%% of the call's time). PASS or MISS only when the "
                  "whole spread is on one side of the target, *within noise* otherwise; a MISS is "
                  "either *%s* or *%s* (bench/README.md, \"The speed goals and their limits\").\n" % (
-                     100 * margin(d), 100 * MARGIN_FLOOR, LIMIT, NOT_MET))
+                     100 * margin(d), 100 * MARGIN_FLOOR, 100 * PERCALL_MARGIN_FLOOR, LIMIT, NOT_MET))
     rows = []
     for g in gs:
         v = g.verdict
@@ -866,10 +874,12 @@ def text_summary(d, gs, outdir):
                 "run alternately in one process. \"ratio\" is the median over the paired samples and "
                 "%d repetitions; \"spread\" holds the middle half of the samples, widened to every "
                 "repetition's median and by the harness's own error (%.0f%%: the calibration row's "
-                "distance from 1.00, at least %.0f%%). PASS or MISS only when the whole spread is on "
+                "distance from 1.00, at least %.0f%%; %.0f%% of the call's time for the per-call rows). "
+                "PASS or MISS only when the whole spread is on "
                 "one side of the goal; \"within noise\" otherwise. Sizes: 1k vertices fit in the L1 "
                 "cache, 16k in L2. The SDK sphere map is the DirectX 7 SDK's formula; the GL one is "
-                "OpenGL's, with a local viewer." % (d.reps, 100 * margin(d), 100 * MARGIN_FLOOR))
+                "OpenGL's, with a local viewer." % (d.reps, 100 * margin(d), 100 * MARGIN_FLOOR,
+                                                    100 * max(margin(d), PERCALL_MARGIN_FLOOR)))
     out.append("")
     dw, vw, rw, gw = 50, 6, 11, 8
     out.append("%-3s%-*s %*s %-*s %-*s %s" % ("", dw, "what was measured", vw, "ratio", rw, "spread",
