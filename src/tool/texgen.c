@@ -29,7 +29,8 @@ static const char main_help[] =
     "           table and the scene's pictures (default: the teapot scene; texgen run --help)\n"
     "  help     this text (texgen help COMMAND: that command's help)\n"
     "\n"
-    "  eval, demo and run take --isa scalar|sse2|avx2|avx512 to run exactly that ISA.\n"
+    "  eval, demo and run take --isa scalar|sse2|avx2|avx512 to run exactly that ISA;\n"
+    "  info, plan and run take --json for one JSON document on stdout (docs/json.md).\n"
     "  texgen --version   print the version\n";
 
 /* The CPU feature bits `info` names, in texgen.h order. */
