@@ -5,7 +5,7 @@ set -euo pipefail
 
 pkgs=(meson ninja-build pkg-config gcc g++ libcmocka-dev libbenchmark-dev libpng-dev libconfig-dev libtinyobjloader-dev
       clang-14 libfuzzer-14-dev llvm-14
-      python3 python3-matplotlib qemu-user valgrind binutils)
+      python3 python3-matplotlib qemu-user valgrind binutils man-db)
 
 missing=()
 for p in "${pkgs[@]}"; do
