@@ -950,8 +950,9 @@ checks=$((checks + 1))
     ! grep -q ' 0\.0x scalar$' "$tmp/median_big.txt" ||
     fail "run: the per-ISA table: $(grep 'x scalar$' "$tmp/median_big.txt" | tr '\n' '|')"
 
-# --json errors: the message on stderr, the exit status of the text mode, nothing on stdout.
-expect_exit_json() {
+# expect_exit NAME WANT_STATUS 'STDERR PATTERN' CMD...: the status, the message (grep -E), and
+# nothing on stdout.
+expect_exit() {
     name=$1 want=$2 pattern=$3
     shift 3
     checks=$((checks + 1))
@@ -959,11 +960,17 @@ expect_exit_json() {
     "$@" >"$tmp/x.out" 2>"$tmp/x.err" </dev/null || st=$?
     if [ "$st" -ne "$want" ]; then
         fail "$name: exit status $st, want $want ($(cat "$tmp/x.err"))"
-    elif ! grep -Eq -- "$pattern" "$tmp/x.err" || [ "$(wc -l <"$tmp/x.err")" -ne 1 ]; then
-        fail "$name: stderr '$(cat "$tmp/x.err")' is not one line matching '$pattern'"
+    elif ! grep -Eq -- "$pattern" "$tmp/x.err"; then
+        fail "$name: stderr '$(cat "$tmp/x.err")' does not match '$pattern'"
     elif [ -s "$tmp/x.out" ]; then
         fail "$name: wrote to stdout: $(head -c 200 "$tmp/x.out")"
     fi
+}
+# --json errors: the message on stderr in one line, the exit status of the text mode, nothing
+# on stdout.
+expect_exit_json() {
+    expect_exit "$@"
+    [ "$(wc -l <"$tmp/x.err")" -le 1 ] || fail "$1: stderr is more than one line: '$(cat "$tmp/x.err")'"
 }
 expect_exit_json "plan --json of a bad scene" 2 "bad\.scene:5: .*no_such_mode" "$T" plan "$tmp/bad.scene" --json
 expect_exit_json "run --json of a bad scene" 2 "bad\.scene:5: .*no_such_mode" "$T" run "$tmp/bad.scene" --json
@@ -986,22 +993,6 @@ sh -c 'trap "" XFSZ; ulimit -f 16; exec "$@"' sh "$T" run --json --quiet --no-is
 # --------------------------------------------------------------------------------------------
 # Errors (README "Errors"): what the tool prints and exits with for each kind of bad input.
 
-# expect_exit NAME WANT_STATUS 'STDERR PATTERN' CMD...: the status, the message (grep -E), and
-# nothing on stdout.
-expect_exit() {
-    name=$1 want=$2 pattern=$3
-    shift 3
-    checks=$((checks + 1))
-    st=0
-    "$@" >"$tmp/x.out" 2>"$tmp/x.err" </dev/null || st=$?
-    if [ "$st" -ne "$want" ]; then
-        fail "$name: exit status $st, want $want ($(cat "$tmp/x.err"))"
-    elif ! grep -Eq -- "$pattern" "$tmp/x.err"; then
-        fail "$name: stderr '$(cat "$tmp/x.err")' does not match '$pattern'"
-    elif [ -s "$tmp/x.out" ]; then
-        fail "$name: wrote to stdout: $(head -c 200 "$tmp/x.out")"
-    fi
-}
 
 # Bad options and arguments: status 2, "texgen CMD: reason" and a pointer to --help.
 expect_exit "unknown command" 2 "^texgen: unknown command 'frobnicate'" "$T" frobnicate
