@@ -66,6 +66,7 @@ tg_meson_setup() {
 tg_filter_tests() {
     local label=$1 line buf='' st last='' t0=$SECONDS
     while :; do
+        st=''
         if IFS= read -r -t 15 line; then
             line=$buf$line
             buf=''

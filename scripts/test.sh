@@ -43,8 +43,10 @@ end() {
 meson_ok=0
 meson_failed=0
 meson_runs=0
-san_line="sanitizers not run (--quick)"
-fuzz_line="fuzzing not run (--quick)"
+why=not\ run
+[ "$quick" = 1 ] && why="not run (--quick)"
+san_line="sanitizers $why"
+fuzz_line="fuzzing $why"
 totals() {
     echo "meson: $meson_ok tests passed, $meson_failed failed in $meson_runs runs; $san_line; $fuzz_line"
 }
