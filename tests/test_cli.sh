@@ -903,40 +903,43 @@ PY
 
 # The per-ISA table's ns/vertex is the median over the frames of each frame's texgen time over
 # its vertices, not the total over the frames' vertices (which one preempted frame dominates).
-# A large static object (run once, at frame 0, with cold caches: ~250k vertices) beside a small
-# dynamic one (every frame): the median is the small object's figure, as in a scene of the small
-# object alone; the total over all vertices would be the large one's, several times higher.
-mkscene() { # mkscene FILE WITH_BIG
+# Checked without timing anything: a large static object (run once, at frame 0) beside a small
+# dynamic one (every frame), so every one of the 21 frames runs vertices; the JSON's per-frame
+# figures are 21, and the reported median is Python's statistics.median of them on every ISA.
+mkscene() { # mkscene FILE
     {
         echo 'name = "median"; camera = { frames = 21; orbit = { target = [0.0, 0.0, 0.0]; radius = 4.0; }; };'
         echo 'meshes = ( { name = "big"; kind = "sphere"; radius = 1.0; segments = 700; rings = 350; },'
         echo '           { name = "small"; kind = "sphere"; radius = 1.0; segments = 64; rings = 32; } );'
         echo 'objects = ('
-        [ "$2" = 1 ] && echo '  { name = "big"; mesh = "big"; api = "d3d"; geometry = "static";
+        echo '  { name = "big"; mesh = "big"; api = "d3d"; geometry = "static";
       d3d = { tci = "spheremap"; normalize_normals = true; ttff = 4; projected = true; };
       texture = ( { op = "ellipse"; sx = 0.9; sy = 0.8; } ); },'
         echo '  { name = "small"; mesh = "small"; api = "d3d"; geometry = "dynamic"; d3d = { tci = "passthru"; }; } );'
     } >"$1"
 }
-mkscene "$tmp/median_big.scene" 1
-mkscene "$tmp/median_small.scene" 0
+mkscene "$tmp/median_big.scene"
 st=0
 "$T" run "$tmp/median_big.scene" --json --no-pictures >"$tmp/median_big.json" 2>"$tmp/err" || st=$?
-"$T" run "$tmp/median_small.scene" --json --no-pictures >"$tmp/median_small.json" 2>>"$tmp/err" || st=$?
 checks=$((checks + 1))
 if [ "$st" -ne 0 ]; then
-    fail "run of the median scenes: status $st: $(cat "$tmp/err")"
+    fail "run of the median scene: status $st: $(cat "$tmp/err")"
 else
-    py "per-ISA ns/vertex is a median over the frames" "$tmp/median_big.json" "$tmp/median_small.json" <<'PY'
-import json, sys
+    py "per-ISA ns/vertex is a median over the frames" "$tmp/median_big.json" <<'PY'
+import json, statistics, sys
 big = json.load(open(sys.argv[1]))
-small = json.load(open(sys.argv[2]))
 assert [o["runs"] for o in big["objects"]] == [1, 21], big["objects"]
-for b, s in zip(big["per_isa"], small["per_isa"]):
+n = 0
+for b in big["per_isa"]:
     if not b["supported"]:
+        assert b["texgen_ns_per_vertex_frames"] is None, b
         continue
-    mb, ms = b["texgen_ns_per_vertex_median"], s["texgen_ns_per_vertex_median"]
-    assert ms / 3 <= mb <= ms * 3, (b["isa"], "median with the big object", mb, "without", ms)
+    fr = b["texgen_ns_per_vertex_frames"]
+    assert len(fr) == 21 and all(x > 0 for x in fr), (b["isa"], fr)
+    med = statistics.median(fr)
+    assert b["texgen_ns_per_vertex_median"] == med, (b["isa"], b["texgen_ns_per_vertex_median"], med)
+    n += 1
+assert n >= 1
 # the main run's per-object figures are totals over vertices: the big object's own is its one run
 o = big["objects"][0]
 assert abs(o["texgen_ns_per_vertex"] - o["texgen_ns"] / o["vertices"]) <= 1e-9 * o["texgen_ns_per_vertex"]

@@ -131,11 +131,14 @@ checks=$((checks + 1))
 ! find "$prefix" -name 'texgen-uninstalled*' | grep -q . ||
     fail "the build tree's texgen-uninstalled was installed: $(find "$prefix" -name 'texgen-uninstalled*')"
 # No path of the source or build tree in the installed binary (nor in the installed tree's
-# other binaries).
+# other binaries). The debug information of a -g build (the sanitizer builds) names the build
+# directory for debuggers (DW_AT_comp_dir), which the program never reads: the check is of a
+# copy without it.
 checks=$((checks + 1))
 for b in "$T" $(find "$prefix" -type f -name 'lib*.so*'); do
-    if grep -a -q -F -e "$SRC" -e "$BUILD" "$b"; then
-        fail "$b holds a source or build path: $(grep -a -o -F -e "$SRC" -e "$BUILD" "$b" | sort -u | tr '\n' ' ')"
+    objcopy --strip-debug "$b" "$tmp/nodebug" || fail "objcopy --strip-debug $b failed"
+    if grep -a -q -F -e "$SRC" -e "$BUILD" "$tmp/nodebug"; then
+        fail "$b holds a source or build path: $(grep -a -o -F -e "$SRC" -e "$BUILD" "$tmp/nodebug" | sort -u | tr '\n' ' ')"
     fi
 done
 

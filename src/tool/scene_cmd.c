@@ -329,10 +329,12 @@ static void log_skipped(pic_log *log, const sc_picture *pic, uint32_t nframes, u
 
 /* Run frames [0, nframes) of s; pictures at their frames when env != NULL. Median frame time
  * into *median_ns; the median over the frames that ran any vertices of texgen's ns per vertex
- * (all objects' texgen time in the frame over their vertices) into *nsv_median (0 if none). */
+ * (all objects' texgen time in the frame over their vertices) into *nsv_median (0 if none),
+ * and, when nsv_frames is not NULL, those per-frame figures in frame order into nsv_frames[]
+ * (room for nframes) and their count into *nsv_count. */
 static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc_image *env,
                       const char *outdir, int progress, double *median_ns, double *nsv_median,
-                      pic_log *pics)
+                      double *nsv_frames, uint32_t *nsv_count, pic_log *pics)
 {
     char err[1024];
     double *ft = calloc(nframes ? nframes : 1, sizeof *ft);
@@ -420,6 +422,10 @@ static int run_frames(const sc_scene *s, sc_sim *sim, uint32_t nframes, const sc
     }
     qsort(ft, nframes, sizeof *ft, cmp_double);
     *median_ns = nframes ? ft[nframes / 2] : 0.0;
+    if (nsv_frames) {
+        memcpy(nsv_frames, nsv, nnsv * sizeof *nsv);
+        *nsv_count = nnsv;
+    }
     qsort(nsv, nnsv, sizeof *nsv, cmp_double);
     if (nsv_median)
         *nsv_median = nnsv == 0 ? 0.0
@@ -609,7 +615,7 @@ int tool_run(int argc, char **argv)
         return w ? json_end(&doc, TOOL_EXIT_FAIL) : TOOL_EXIT_FAIL;
     }
     pics->json = json;
-    rc = run_frames(&s, &sim, nframes, pictures ? &env : NULL, outdir, progress, &med, NULL, pics);
+    rc = run_frames(&s, &sim, nframes, pictures ? &env : NULL, outdir, progress, &med, NULL, NULL, NULL, pics);
     if (rc == TOOL_EXIT_OK && w) {
         tj_num(w, "frame_time_median_ns", med);
         tj_array(w, "objects");
@@ -709,6 +715,7 @@ int tool_run(int argc, char **argv)
                     tj_null(w, "frame_time_median_ns");
                     tj_null(w, "texgen_ns_per_vertex_median");
                     tj_null(w, "speedup_vs_scalar");
+                    tj_null(w, "texgen_ns_per_vertex_frames");
                     tj_end(w);
                 } else {
                     printf("  %-7s skipped: this CPU (or the build) does not have it\n",
@@ -723,11 +730,21 @@ int tool_run(int argc, char **argv)
                 break;
             }
             double m = 0.0, nsv = 0.0;
-            pic_log none = {.json = 1};
-            rc = run_frames(&s, &ks, nframes, NULL, NULL, 0, &m, &nsv, &none);
-            sc_sim_free(&ks);
-            if (rc != TOOL_EXIT_OK)
+            uint32_t nnsv = 0;
+            double *frames_nsv = w ? calloc(nframes ? nframes : 1, sizeof *frames_nsv) : NULL;
+            if (w && !frames_nsv) {
+                sc_sim_free(&ks);
+                tool_error("out of memory");
+                rc = TOOL_EXIT_FAIL;
                 break;
+            }
+            pic_log none = {.json = 1};
+            rc = run_frames(&s, &ks, nframes, NULL, NULL, 0, &m, &nsv, frames_nsv, &nnsv, &none);
+            sc_sim_free(&ks);
+            if (rc != TOOL_EXIT_OK) {
+                free(frames_nsv);
+                break;
+            }
             if (k == TG_ISA_SCALAR)
                 base = nsv;
             double speedup = nsv > 0.0 && base > 0.0 ? base / nsv : 0.0;
@@ -741,11 +758,16 @@ int tool_run(int argc, char **argv)
                     tj_num(w, "speedup_vs_scalar", speedup);
                 else
                     tj_null(w, "speedup_vs_scalar");
+                tj_array(w, "texgen_ns_per_vertex_frames");
+                for (uint32_t j = 0; j < nnsv; j++)
+                    tj_num(w, NULL, frames_nsv[j]);
+                tj_end(w);
                 tj_end(w);
             } else {
                 printf("  %-7s frame %8.1f us   texgen %7.3f ns/vertex   %5.1fx scalar\n",
                        tg_isa_name((tg_isa)k), m * 1e-3, nsv, speedup);
             }
+            free(frames_nsv);
         }
         if (w)
             tj_end(w);
