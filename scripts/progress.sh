@@ -11,12 +11,14 @@
 #                                     ("LABEL:  3/44 unit / api  OK  0.52s") and, after 15 s
 #                                     without one, a line saying the tests are still running
 
-# tg_throttle LABEL: print the [n/m] lines of stdin at most every 5 seconds, and the last one
+# tg_throttle LABEL [PATTERN]: print the lines of stdin that match the glob PATTERN (default:
+# ninja's "[n/m] ..." lines) at most every 5 seconds, and the last one
 tg_throttle() {
-    local label=$1 line last='' shown=-100
+    local label=$1 pat=${2:-'[[]*/*[]]*'} line last='' shown=-100
     while IFS= read -r line; do
+        # shellcheck disable=SC2254 # the pattern is a glob
         case $line in
-        \[*/*\]*)
+        $pat)
             last=$line
             if [ $((SECONDS - shown)) -ge 5 ]; then
                 printf '%s: %s\n' "$label" "${line:0:100}"
@@ -52,7 +54,8 @@ tg_meson_setup() {
     [ -f "$dir/build.ninja" ] && return 0
     echo "$label: configuring $dir (meson setup $*)"
     mkdir -p "$dir"
-    meson setup "$dir" "$@" >"$dir.setup.log" 2>&1 || rc=$?
+    # meson's checks, a line at most every 5 s (a sanitizer build's checks take a minute)
+    meson setup "$dir" "$@" 2>&1 | tee "$dir.setup.log" | tg_throttle "$label" '?*' || rc=$?
     if [ "$rc" -ne 0 ]; then
         echo "$label: meson setup failed; the end of $dir.setup.log:" >&2
         tail -30 "$dir.setup.log" >&2
