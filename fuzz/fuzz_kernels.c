@@ -36,9 +36,10 @@
  *    undivided divisor at least MIN_DIVISOR relative to the components it divides (a rounding
  *    error in a small divisor is amplified while the result barely depends on the inputs'
  *    perturbation, e.g. v = 0.5 + 0.5 R'y near R'y = -1), and the camera-space normal's length
- *    in [MIN_NORMAL, MAX_NORMAL] (or 0) as test_isa.c's ordinary normals are (a long
- *    unnormalized N amplifies rounding by |N|^2 in R = I - 2 (N.I) N). The bound is multiplied
- *    by what the
+ *    at least MIN_NORMAL (or 0) as test_isa.c's ordinary normals are. The bound is multiplied
+ *    by (1 + 2 |N|^2) / (1 + 2 MAX_NORMAL^2) where a reflection vector is computed from a
+ *    normal longer than MAX_NORMAL (R = I - 2 (N.I) N amplifies the rounding of its own
+ *    operands by 1 + 2 |N|^2, which FMA and separate products round differently), by what the
  *    texture transform can amplify (max(1, its infinity norm)) and by max|s..q| / |q| for the
  *    division: test_isa.c's matrices are rotations x scales in [0.5, 2] and its divisors
  *    >= 0.7, the fuzzer's are anything tame; and by SLACK (4) on top. Last, the scalar result
@@ -72,7 +73,7 @@
 #define SLACK 4.0
 #define MIN_DIVISOR 0.25 /* PROJECTED: |q| / max(1, |s|, |t|, ...) at least this */
 #define MIN_NORMAL 0.125 /* camera-space |N| (test_isa.c: >= 1/4) */
-#define MAX_NORMAL 8.0   /* (test_isa.c: <= 3) */
+#define MAX_NORMAL 8.0   /* the bound's calibration (test_isa.c: <= 3); longer: amplified */
 #define CANARY_FLOATS 8
 #define CANARY_BITS 0x7fa5a5a5u /* a NaN pattern no kernel produces */
 #define CANARY_BYTE 0xa5
@@ -505,6 +506,18 @@ static int applies_texture(const tg_state *st)
     return cnt >= TG_TTFF_COUNT2 && cnt <= TG_TTFF_COUNT4;
 }
 
+/* Does the state's output depend on the camera-space reflection vector (D3D camera-space
+ * reflection and SPHEREMAP, GL REFLECTION_MAP and SPHERE_MAP on any coordinate)? */
+static int reads_reflection(const tg_state *st)
+{
+    if (st->api == TG_API_D3D)
+        return st->tci == TG_TCI_CAMERASPACEREFLECTIONVECTOR || st->tci == TG_TCI_SPHEREMAP;
+    for (int k = 0; k < 4; k++)
+        if (st->gl_texgen[k] == TG_GL_REFLECTION_MAP || st->gl_texgen[k] == TG_GL_SPHERE_MAP)
+            return 1;
+    return 0;
+}
+
 /* Is vertex i of the case well conditioned (see the header comment)? *amp is set to the factor
  * by which the texture transform and a PROJECTED division may amplify a tier's error. */
 static int well_conditioned(const fcase *c, size_t i, const double *scalar, double *amp)
@@ -526,10 +539,14 @@ static int well_conditioned(const fcase *c, size_t i, const double *scalar, doub
     if (!(sphere_dist(c, &v0) >= NEAR_DIST))
         return 0;
     {
-        /* the camera-space normal's length within test_isa.c's ordinary range (its normal
-         * matrices have singular values in [0.5, 2] and its normals lengths in [0.5, 1.5]):
-         * with a long unnormalized N, R = I - 2 (N.I) N amplifies the rounding of I by |N|^2,
-         * which FMA and non-FMA roundings show differently (see the fuzzing report) */
+        /* the camera-space normal's length: at least test_isa.c's ordinary range (its normal
+         * matrices have singular values in [0.5, 2] and its normals lengths in [0.5, 1.5]).
+         * Longer than MAX_NORMAL, the bound grows with the condition of R = I - 2 (N.I) N in
+         * the rounding of its own operands: an error e in I (unit) or e |N| in N.I moves R by
+         * up to e (1 + 2 |N|^2), where the bound is calibrated for |N| <= MAX_NORMAL; the FMA
+         * of the fast tier and the separate products of the exact tier round N.I and I
+         * differently, so their results differ by that much (issue 15, item 3:
+         * fuzz/regress/kernels/fast-tier-long-normal-avx2, |N| about 1000). */
         tg_state ns = c->st;
         if (ns.api == TG_API_D3D) {
             ns.tci = TG_TCI_CAMERASPACENORMAL;
@@ -544,8 +561,10 @@ static int well_conditioned(const fcase *c, size_t i, const double *scalar, doub
         if (oracle_eval(&ns, &v0, nv) != 0)
             return 0;
         double nl = sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
-        if (!(nl >= MIN_NORMAL && nl <= MAX_NORMAL) && nl != 0.0)
+        if (!(nl >= MIN_NORMAL) && nl != 0.0)
             return 0;
+        if (nl > MAX_NORMAL && reads_reflection(&c->st))
+            *amp *= (1.0 + 2.0 * nl * nl) / (1.0 + 2.0 * MAX_NORMAL * MAX_NORMAL);
     }
     if (c->st.api == TG_API_D3D && (c->st.ttff & TG_TTFF_PROJECTED) &&
         c->st.projected == TG_PROJECTED_DIVIDE) {

@@ -2223,6 +2223,95 @@ static void test_mixed_scales(void **state)
     free(out);
 }
 
+/* ---- long normals nearly perpendicular to the eye vector ----------------------------------
+ * R = I - 2 (N.I) N with an unnormalized N of length L and N.I small: N.I cancels (its terms
+ * are up to L, its value L cos) and R amplifies the rounding of its own operands by about
+ * 1 + 2 L^2, whatever the order of operations. The fast tier's fused multiply-adds round N.I
+ * and R differently from the exact tier's separate products, and the two differ by up to that
+ * much (the kernel fuzzer's fuzz/regress/kernels/fast-tier-long-normal-avx2, issue 15 item 3):
+ * a float evaluation has no better guarantee there, so every tier is held to the bound that
+ * follows R's componentwise condition in its operands (mix_refl_tol, as for the mixed scales),
+ * here against the double oracle for L up to 1000 and cos(N, I) down to 0. */
+static void test_long_normal_cancellation(void **state)
+{
+    (void)state;
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x10A6u);
+    enum { NV = 192 };
+    static const double lens[] = {4.0, 30.0, 150.0, 1000.0};
+    static const double coss[] = {1e-1, 1e-3, 1e-5, 0.0};
+    hv *v = malloc(NV * sizeof *v);
+    float(*out)[4] = malloc(NV * sizeof *out);
+    assert_non_null(v);
+    assert_non_null(out);
+    for (int gl = 0; gl < 2; gl++) {
+        double worst = 0.0;
+        int checked = 0;
+        tg_state st;
+        if (gl) {
+            init_gl(&st);
+            for (int c = 0; c < 3; c++)
+                st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+        } else {
+            init_d3d(&st);
+            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.local_viewer = 1;
+        }
+        for (size_t li = 0; li < sizeof lens / sizeof lens[0]; li++)
+            for (size_t ci = 0; ci < sizeof coss / sizeof coss[0]; ci++) {
+                for (int i = 0; i < NV; i++) {
+                    /* P in front of the camera (D3D +z, GL -z), at distance 2..8 */
+                    double p[3], w[3], lp = 0.0, lw = 0.0, dw = 0.0;
+                    for (int k = 0; k < 3; k++)
+                        p[k] = tu_uniform(&r, -1.0, 1.0);
+                    p[2] = gl ? -tu_uniform(&r, 1.0, 2.0) : tu_uniform(&r, 1.0, 2.0);
+                    for (int k = 0; k < 3; k++)
+                        lp += p[k] * p[k];
+                    lp = sqrt(lp);
+                    double dist = tu_uniform(&r, 2.0, 8.0);
+                    for (int k = 0; k < 3; k++)
+                        p[k] *= dist / lp;
+                    /* N = L (cos I + sin W), W a unit vector perpendicular to I */
+                    for (int k = 0; k < 3; k++)
+                        w[k] = tu_uniform(&r, -1.0, 1.0);
+                    for (int k = 0; k < 3; k++)
+                        dw += w[k] * p[k] / dist;
+                    for (int k = 0; k < 3; k++) {
+                        w[k] -= dw * p[k] / dist;
+                        lw += w[k] * w[k];
+                    }
+                    lw = sqrt(lw);
+                    double cs = coss[ci] * (tu_next(&r) & 1 ? 1.0 : -1.0);
+                    double sn = sqrt(1.0 - cs * cs);
+                    v[i] = mkv(p[0], p[1], p[2], 0, 0, 0);
+                    for (int k = 0; k < 3; k++)
+                        v[i].n[k] = (float)(lens[li] * (cs * p[k] / dist + sn * w[k] / lw));
+                }
+                eval_lib(&st, v, NV, 0, out);
+                for (int i = 0; i < NV; i++) {
+                    double P[4], Nraw[4], R[3], N[3];
+                    oracle_pn(&st, &v[i], P, Nraw);
+                    oracle_rn(&st, &v[i], R, N);
+                    char what[200];
+                    snprintf(what, sizeof what,
+                             "%s reflection, |N| = %g, cos(N, I) = %g, p=(%a,%a,%a) n=(%a,%a,%a)",
+                             gl ? "GL" : "D3D", lens[li], coss[ci], (double)v[i].p[0],
+                             (double)v[i].p[1], (double)v[i].p[2], (double)v[i].n[0],
+                             (double)v[i].n[1], (double)v[i].n[2]);
+                    for (int k = 0; k < 3; k++)
+                        worst = fmax(worst, mix_expect(out[i][k], R[k],
+                                                       mix_refl_tol(P, N, SUB, k), what, k));
+                    checked++;
+                }
+            }
+        print_message("%s reflection, long normals nearly perpendicular to I: %d vertices, worst "
+                      "error/bound %.3g\n",
+                      gl ? "GL" : "D3D", checked, worst);
+    }
+    free(v);
+    free(out);
+}
+
 static int tier_exact(void **state)
 {
     (void)state;
@@ -2266,6 +2355,7 @@ int main(void)
         cmocka_unit_test(test_sphere_wide_exponents),
         cmocka_unit_test(test_mixed_scale_reproductions),
         cmocka_unit_test(test_mixed_scales),
+        cmocka_unit_test(test_long_normal_cancellation),
     };
     /* the naive-form demonstrations compare against the exact tier's bound */
     const struct CMUnitTest exact_only[] = {
