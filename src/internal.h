@@ -203,9 +203,13 @@ static inline const tg_kernels *tg_kernels_for(const tg_plan *p)
 int tg_mat_finite(const float *m, size_t n);
 /* c = a * b, computed in double and rounded once; returns 0 if the result is not finite. */
 int tg_mat_mul(const float a[16], const float b[16], float c[16]);
-/* The 3x3 of (A^-1)^T for the 3x3 of a, in double, rounded once; returns 0 if a's 3x3 is
- * singular or the result is not finite in float (out is then unchanged). */
-int tg_normal_matrix(const float a[16], float out[9]);
+/* The 3x3 of (A^-1)^T for the 3x3 of A = a (b NULL) or of the product A = a * b computed in
+ * double and never rounded (the world-view matrix: the normal matrix is rounded once, not
+ * derived from the rounded product), in double, rounded once; returns 0 if A's 3x3 is
+ * singular or the result is not finite in float (out and row2 are then unchanged). row2 (may
+ * be NULL) gets the double length of the result's third row before rounding (the
+ * GL_RESCALE_NORMAL factor is its inverse). */
+int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2);
 /* The plain 3x3 of a. */
 void tg_mat3(const float a[16], float out[9]);
 int tg_mat_is_identity(const float m[16]);

@@ -43,12 +43,19 @@ void tg_mat3(const float a[16], float out[9])
             out[3 * r + c] = a[4 * r + c];
 }
 
-int tg_normal_matrix(const float a[16], float out[9])
+int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2)
 {
     double m[3][3];
     for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++)
-            m[r][c] = (double)a[4 * r + c];
+        for (int c = 0; c < 3; c++) {
+            double s = 0.0;
+            if (b) /* rows 0..2 of a * b: the last row of b (translation) does not enter */
+                for (int k = 0; k < 4; k++)
+                    s += (double)a[4 * r + k] * (double)b[4 * k + c];
+            else
+                s = (double)a[4 * r + c];
+            m[r][c] = s;
+        }
     /* cof[r][c] is the cofactor of m[r][c]; (m^-1)^T = cof / det. */
     double cof[3][3];
     for (int r = 0; r < 3; r++)
@@ -60,15 +67,19 @@ int tg_normal_matrix(const float a[16], float out[9])
     if (det == 0.0 || !isfinite(det))
         return 0;
     float r9[9];
+    double it[3][3];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
             double v = cof[r][c] / det;
             if (!fits_float(v))
                 return 0;
+            it[r][c] = v;
             r9[3 * r + c] = (float)v;
         }
     for (int i = 0; i < 9; i++)
         out[i] = r9[i];
+    if (row2)
+        *row2 = sqrt(it[2][0] * it[2][0] + it[2][1] * it[2][1] + it[2][2] * it[2][2]);
     return 1;
 }
 

@@ -357,11 +357,16 @@ static void omit(tg_plan *p, const char *stage, const char *reason)
     p->why[len + sl + 3 + rl] = '\0';
 }
 
-/* The normal matrix of camera matrix i (policy `singular` when it is not invertible). Returns 1
- * when it is the inverse-transpose, 0 when it is the plain 3x3 or the policy's substitute. */
-static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain)
+/* The normal matrix of camera matrix i (policy `singular` when it is not invertible), from the
+ * double world_i * view product (D3D) or the modelview (GL), rounded once. Returns 1 when it is
+ * the inverse-transpose, 0 when it is the plain 3x3 or the policy's substitute; *row2 gets the
+ * double length of the inverse-transpose's third row (GL_RESCALE_NORMAL), 1 otherwise. */
+static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, double *row2)
 {
-    if (!plain && tg_normal_matrix(p->wv[i], p->nm[i]))
+    *row2 = 1.0;
+    const float *a = st->api == TG_API_D3D ? st->world[i] : st->modelview;
+    const float *b = st->api == TG_API_D3D ? st->view : NULL;
+    if (!plain && tg_normal_matrix(a, b, p->nm[i], row2))
         return 1;
     if (!plain && st->singular == TG_SINGULAR_IDENTITY) {
         memset(p->nm[i], 0, sizeof p->nm[i]);
@@ -373,16 +378,14 @@ static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain)
 }
 
 /* GL_RESCALE_NORMAL's factor f = 1 / |third row of the inverse modelview's 3x3|; in texgen's
- * row-vector view the inverse modelview is the normal matrix nm, so this is nm's third row.
- * Computed in double and rounded once. The factor is defined through the inverse: when the
- * modelview is not invertible (nm is the `singular` policy's substitute), or when f is not a
- * finite float (the inverse's third row shorter than 1/FLT_MAX), f = 1 and N is left as the
- * normal matrix makes it. */
-static float rescale_factor(const float nm[9], int inverse)
+ * row-vector view the inverse modelview is the normal matrix nm, so this is nm's third row,
+ * taken from the double inverse (row2, its length) and rounded once. The factor is defined
+ * through the inverse: when the modelview is not invertible (nm is the `singular` policy's
+ * substitute), or when f is not a finite float (the inverse's third row shorter than
+ * 1/FLT_MAX), f = 1 and N is left as the normal matrix makes it. */
+static float rescale_factor(double row2, int inverse)
 {
-    double r0 = (double)nm[6], r1 = (double)nm[7], r2 = (double)nm[8];
-    double l2 = r0 * r0 + r1 * r1 + r2 * r2;
-    double f = inverse && l2 > 0.0 ? 1.0 / sqrt(l2) : 1.0;
+    double f = inverse && row2 > 0.0 ? 1.0 / row2 : 1.0;
     return f <= (double)FLT_MAX ? (float)f : 1.0f;
 }
 
@@ -452,8 +455,10 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     }
     if (need_nrm) {
         int plain = blend && st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
-        for (uint32_t i = 0; i < p->nmat; i++)
-            normal_matrix(st, p, i, plain);
+        for (uint32_t i = 0; i < p->nmat; i++) {
+            double row2;
+            normal_matrix(st, p, i, plain, &row2);
+        }
         add(p, blend ? TG_ST_BLEND_NORMAL : TG_ST_NORMAL);
         if (st->normalize_normals)
             add(p, TG_ST_NORMALIZE);
@@ -568,12 +573,13 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
     if (need_pos)
         add(p, TG_ST_POSITION);
     if (need_nrm) {
-        int inverse = normal_matrix(st, p, 0, 0);
+        double row2;
+        int inverse = normal_matrix(st, p, 0, 0, &row2);
         add(p, TG_ST_NORMAL);
         if (st->gl_normalize) {
             add(p, TG_ST_NORMALIZE);
         } else if (st->gl_rescale_normal) {
-            p->rescale = rescale_factor(p->nm[0], inverse);
+            p->rescale = rescale_factor(row2, inverse);
             add(p, TG_ST_RESCALE);
         }
     }
