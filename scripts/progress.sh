@@ -12,10 +12,29 @@
 #                                     without one, a line saying the tests are still running
 
 # tg_throttle LABEL [PATTERN]: print the lines of stdin that match the glob PATTERN (default:
-# ninja's "[n/m] ..." lines) at most every 5 seconds, and the last one
+# ninja's "[n/m] ..." lines) at most every 5 seconds, and the last one; after 15 s without a
+# line (off a terminal ninja prints a step when it finishes, and one compile can take that
+# long on a busy machine) a line saying it is still at work
 tg_throttle() {
-    local label=$1 pat=${2:-'[[]*/*[]]*'} line last='' shown=-100
-    while IFS= read -r line; do
+    local label=$1 pat=${2:-'[[]*/*[]]*'} line buf='' st last='' shown=-100 t0=$SECONDS
+    while :; do
+        st=''
+        if IFS= read -r -t 15 line; then
+            line=$buf$line
+            buf=''
+        else
+            st=$?
+            if [ "$st" -gt 128 ]; then
+                buf=$buf$line
+                printf '%s: still at work, %d s since the last step\n' "$label" $((SECONDS - t0))
+                continue
+            fi
+            line=$buf$line
+            [ -n "$line" ] || break
+            buf=''
+            st=eof
+        fi
+        t0=$SECONDS
         # shellcheck disable=SC2254 # the pattern is a glob
         case $line in
         $pat)
@@ -27,6 +46,7 @@ tg_throttle() {
             fi
             ;;
         esac
+        [ "$st" = eof ] && break
     done
     [ -n "$last" ] && printf '%s: %s\n' "$label" "${last:0:100}"
     return 0
