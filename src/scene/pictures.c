@@ -600,11 +600,16 @@ static void caption_text(const sc_scene *s, const sc_picture *pic, uint32_t fram
 #undef ADD
 }
 
+/* Room for the longest caption_text: the scene's caption (SC_TEXT_MAX), one outline paragraph
+ * per panel (about 100 characters and two object names of up to SC_NAME_MAX), the frame's line
+ * and the D3D SPHEREMAP note (a few hundred characters with the panels' numbers). */
+#define CAPTION_MAX (SC_TEXT_MAX + SC_MAX_PANELS * (128 + 2 * SC_NAME_MAX) + 1024)
+
 /* Word-wrap buf in place to at most cols characters a line (words longer than a line are cut);
  * returns the number of lines. */
 static int wrap(char *buf, size_t cap, int cols)
 {
-    char tmp[4 * SC_TEXT_MAX];
+    char tmp[CAPTION_MAX];
     size_t n = 0;
     int lines = buf[0] ? 1 : 0, col = 0;
     if (cols < 1)
@@ -647,7 +652,7 @@ int sc_picture_layout(const sc_scene *s, const sc_picture *pic, int width, int h
     int textured, diff, flipped;
     picture_kinds(s, pic, &textured, &diff, &flipped);
     int strip_h = textured || diff ? 58 * sc : 0;
-    char cap[4 * SC_TEXT_MAX];
+    char cap[CAPTION_MAX];
     caption_text(s, pic, 0, NULL, 1, cap, sizeof cap);
     int lines = wrap(cap, sizeof cap, (width - 12 * sc) / (SC_FONT_ADVANCE * sc));
     int caption_h = lines ? lines * 10 * sc + 8 * sc : 0;
@@ -882,7 +887,7 @@ int sc_render_picture_ex(const sc_sim *sim, const sc_picture *pic, const sc_imag
     if (rc == 0 && L.env_w)
         draw_env_legend(out, L.env_x, L.strip_y, L.env_w, L.strip_h, sc, env);
     if (rc == 0 && L.caption_lines) {
-        char cap[4 * SC_TEXT_MAX];
+        char cap[CAPTION_MAX];
         caption_text(s, pic, sim->frame, pick, 0, cap, sizeof cap);
         int lines = wrap(cap, sizeof cap, ((int)pic->width - 12 * sc) / (SC_FONT_ADVANCE * sc));
         /* at most the lines the layout reserved (the placeholders' count) */

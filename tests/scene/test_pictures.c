@@ -24,7 +24,8 @@
  *    no outline is drawn;
  *  - the legend strip and the caption: the sphere map's thumbnail shows the +z marker (green,
  *    envmap.h) at its centre and the zenith marker (white) above it, the legend's swatches
- *    are there, and every caption line holds text;
+ *    are there, and every caption line holds text; a picture of SC_MAX_PANELS outline panels
+ *    with the longest scene caption lays out and draws every line of its caption;
  *  - D3D SPHEREMAP objects read upright: on trim_atlas.scene's full sphere the sky (bluer than
  *    red) is in the upper half and the ground (redder than blue) in the lower half;
  *  - a run that stops before a picture's frame marks it skipped. */
@@ -595,6 +596,47 @@ static void test_legend_and_caption(void **state)
     sc_scene_free(&s);
 }
 
+/* The longest caption a picture can have: SC_MAX_PANELS outline panels (a paragraph each) and
+ * a scene caption of SC_TEXT_MAX - 1 characters, frame = "largest_difference". At 8192 pixels
+ * (680 columns at scale 2) the caption is one line, each outline paragraph one line and the
+ * frame's one line: every one of them is laid out and drawn, none cut off. */
+static void test_caption_many_panels(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_or_fail(SCENE("teapot.scene"), &s);
+    sc_picture pic = s.pictures[0];
+    assert_true(pic.panels[0].has_outline);
+    for (uint32_t k = 1; k < SC_MAX_PANELS; k++)
+        pic.panels[k] = pic.panels[0];
+    pic.npanels = SC_MAX_PANELS;
+    memset(pic.caption, 'c', SC_TEXT_MAX - 1);
+    pic.caption[SC_TEXT_MAX - 1] = '\0';
+    pic.pick = SC_FRAME_LARGEST_DIFFERENCE;
+    pic.width = 8192;
+    pic.height = SC_PANEL_DEFAULT_H + sc_picture_chrome_height(&s, &pic, pic.width);
+    sc_layout L;
+    layout_of(&s, &pic, &L);
+    assert_int_equal(L.scale, 2);
+    assert_int_equal(L.caption_lines, 1 + SC_MAX_PANELS + 1);
+    sc_image env, img;
+    assert_int_equal(sc_envmap_sphere(&env, (int)s.envmap_size), 0);
+    sc_sim sim;
+    char err[512];
+    assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
+    draw_at(&sim, &pic, 0, &env, &img);
+    for (int l = 0; l < L.caption_lines; l++) {
+        int y0 = L.caption_y + 4 * L.scale + l * 10 * L.scale;
+        long t = count_rgb(&img, 0, y0, img.w, y0 + 7 * L.scale, 210, 210, 210);
+        if (t < 20)
+            fail_msg("caption line %d of %d: %ld text pixels", l, L.caption_lines, t);
+    }
+    sc_image_free(&img);
+    sc_sim_free(&sim);
+    sc_image_free(&env);
+    sc_scene_free(&s);
+}
+
 /* trim_atlas.scene's first panel, a D3D SPHEREMAP sphere: the sky in its upper half, the
  * ground in its lower half (drawn on the real map). */
 static void test_d3d_spheremap_upright(void **state)
@@ -667,6 +709,7 @@ int main(void)
         cmocka_unit_test(test_largest_difference),
         cmocka_unit_test(test_outline),
         cmocka_unit_test(test_legend_and_caption),
+        cmocka_unit_test(test_caption_many_panels),
         cmocka_unit_test(test_d3d_spheremap_upright),
         cmocka_unit_test(test_skipped_picture),
     };
