@@ -105,10 +105,16 @@ fi
 if [ "$quick" = 0 ]; then
     begin "sanitizers (scripts/sanitize.sh: asan, tsan, valgrind)"
     san_rc=0
-    scripts/sanitize.sh || san_rc=$?
+    # (a summary left by an earlier run must not be read as this one's)
     sum=${TEXGEN_SANITIZE_LOGS:-out/sanitize}/summary.txt
-    san_line=$(awk '{n++; if ($2 == "ok") ok++; t += $3; f += $4}
-        END {printf "sanitizers: %d of %d parts clean (%d tests passed, %d failed)", ok, n, t, f}' "$sum")
+    rm -f "$sum"
+    scripts/sanitize.sh || san_rc=$?
+    if [ -f "$sum" ]; then
+        san_line=$(awk '{n++; if ($2 == "ok") ok++; t += $3; f += $4}
+            END {printf "sanitizers: %d of %d parts clean (%d tests passed, %d failed)", ok, n, t, f}' "$sum")
+    else
+        san_line="sanitizers: scripts/sanitize.sh stopped (status $san_rc) before any part ran"
+    fi
     [ "$san_rc" -eq 0 ] || fail "$san_line"
     end "$san_line"
 
@@ -116,8 +122,9 @@ if [ "$quick" = 0 ]; then
     begin "fuzzing (scripts/fuzz.sh, $secs s per target)"
     flog=$(mktemp)
     fuzz_rc=0
-    FUZZ_SECONDS=$secs scripts/fuzz.sh 2> >(tee "$flog" >&2) || fuzz_rc=$?
-    wait
+    # fuzz.sh's standard error shown and kept (a pipeline, so the log is complete when it ends;
+    # `wait` does not wait for a process substitution), its standard output as it is
+    { FUZZ_SECONDS=$secs scripts/fuzz.sh 2>&1 1>&3 3>&- | tee "$flog" >&2; } 3>&1 || fuzz_rc=$?
     nok=$(grep -c '^fuzz: [a-z]* ok:' "$flog" || true)
     ntg=$(grep -c '^fuzz: [a-z]* for ' "$flog" || true)
     rm -f "$flog"
