@@ -114,6 +114,11 @@ struct tg_plan {
     float planes[4][4];       /* GL: the plane used by each linear coordinate */
     float sphere_sign;        /* TG_FUSED_SPHERE: +1 (GL formula) or -1 (LH mirror) */
     int sphere_norm;          /* TG_FUSED_SPHERE: 0 none, 1 normalize, 2 rescale */
+    int cam_obj;              /* REFLECT and SPHERE_*_LOCAL (exact tier): P and N from the
+                                 object-space position and normal through wv[0] and nm[0] (the
+                                 plan has POSITION and NORMAL, neither blending nor DIVIDE_W),
+                                 kept in double; 0: from the block's float P (I) and N */
+    int cam_norm;             /* with cam_obj: 0 none, 1 normalize, 2 rescale */
     float sphere_fused_zw[2]; /* TG_FUSED_SPHERE: components 2 and 3 */
     int sphere_fused_gl_tex;  /* TG_FUSED_SPHERE: components 2, 3 come from the GL texcoord */
     int legacy;               /* the legacy SDK loop: store honours skip[] */

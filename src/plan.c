@@ -752,6 +752,27 @@ static int choose_sphere(tg_plan *p)
     return 1;
 }
 
+/* Where the exact tier's reflection and local-viewer sphere map take P and N from
+ * (tg_plan.cam_obj): the same for a state's minimal and general plans, which list the same
+ * transforms. */
+static void camera_source(tg_plan *p)
+{
+    int pos = 0, nrm = 0, other = 0, norm = 0;
+    for (uint32_t k = 0; k < p->nstages; k++)
+        switch (p->stages[k]) {
+        case TG_ST_POSITION: pos = 1; break;
+        case TG_ST_NORMAL: nrm = 1; break;
+        case TG_ST_NORMALIZE: norm = 1; break;
+        case TG_ST_RESCALE: norm = 2; break;
+        case TG_ST_BLEND_POSITION:
+        case TG_ST_BLEND_NORMAL:
+        case TG_ST_DIVIDE_W: other = 1; break;
+        default: break;
+        }
+    p->cam_obj = pos && nrm && !other;
+    p->cam_norm = norm;
+}
+
 /* The tg_soa_in pointers the plan reads, for tg_run_soa's validation. */
 static void list_slots(tg_plan *p)
 {
@@ -798,6 +819,7 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
         free(p);
         return s;
     }
+    camera_source(p);
     if (!general) {
         choose_fused(p);
         if (p->fused != TG_FUSED_NONE)
