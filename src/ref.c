@@ -112,21 +112,21 @@ static void st_normal(const tg_plan *p, tg_block *b, size_t n)
 }
 
 /* P and N of vertex i in double, never rounded, for the reflection vector and the local sphere
- * map of plans whose P and N are the plain transforms (tg_plan.cam_obj): each row
- * (((x*m0) + (y*m1)) + (z*m2)) + m3 (P) or ((x*m0) + (y*m1)) + (z*m2) (N) (the products of
- * two floats are exact), then N * (1/sqrt(((nx*nx) + (ny*ny)) + (nz*nz))) (normalize; 0 for
- * the zero vector) or N * f (rescale). No float input overflows or underflows a double square
- * (they lie in [2^-298, 2^256)): no prescale. */
+ * map of plans whose P and N are the plain transforms (tg_plan.cam_obj), through the plan's
+ * double matrices (dwv: world[0]*view or the modelview, dnm: its inverse-transpose, neither
+ * rounded to float): each row (((x*m0) + (y*m1)) + (z*m2)) + m3 (P) or ((x*m0) + (y*m1)) +
+ * (z*m2) (N), then N * (1/sqrt(((nx*nx) + (ny*ny)) + (nz*nz))) (normalize; 0 for the zero
+ * vector) or N * f (rescale, f in double). Double has room for every float input: no
+ * prescale. */
 static inline void tg_camera_d(const tg_plan *p, const tg_block *b, size_t i, double P[3],
                                double N[3])
 {
-    const float *m = p->wv[0], *a = p->nm[0];
+    const double *m = p->dwv, *a = p->dnm;
     double x = (double)b->x[i], y = (double)b->y[i], z = (double)b->z[i];
     double nx = (double)b->nx[i], ny = (double)b->ny[i], nz = (double)b->nz[i];
     for (int c = 0; c < 3; c++) {
-        P[c] = (((x * (double)m[c]) + (y * (double)m[4 + c])) + (z * (double)m[8 + c])) +
-               (double)m[12 + c];
-        N[c] = ((nx * (double)a[c]) + (ny * (double)a[3 + c])) + (nz * (double)a[6 + c]);
+        P[c] = (((x * m[c]) + (y * m[4 + c])) + (z * m[8 + c])) + m[12 + c];
+        N[c] = ((nx * a[c]) + (ny * a[3 + c])) + (nz * a[6 + c]);
     }
     if (p->cam_norm == 1) {
         double l2 = ((N[0] * N[0]) + (N[1] * N[1])) + (N[2] * N[2]);
@@ -136,7 +136,7 @@ static inline void tg_camera_d(const tg_plan *p, const tg_block *b, size_t i, do
             N[c] = N[c] * r;
     } else if (p->cam_norm == 2) {
         for (int c = 0; c < 3; c++)
-            N[c] = N[c] * (double)p->rescale;
+            N[c] = N[c] * p->drescale;
     }
 }
 
@@ -352,12 +352,12 @@ static inline void tg_sphere_local_d(double px, double py, double pz, double nx,
     bits = UINT64_C(0x7FE0000000000000) - (bits & UINT64_C(0x7FF0000000000000));
     double k;
     memcpy(&k, &bits, sizeof k);
-    float fa = (float)(vx * k), fb = (float)(vy * k), fc = (float)(vz * k);
-    float q = ((fa * fa) + (fb * fb)) + (fc * fc);
-    float r = 1.0f / sqrtf(q);
-    r = q > 0.0f ? r : 0.0f;
-    *u = tg_clamp01((0.5f * (fa * r)) + 0.5f) + poison;
-    *v = tg_clamp01((0.5f * (fb * r)) + 0.5f) + poison;
+    double a = vx * k, b = vy * k, c = vz * k;
+    double q = ((a * a) + (b * b)) + (c * c);
+    double r = 0.5 / sqrt(q);
+    r = q > 0.0 ? r : 0.0;
+    *u = tg_clamp01((float)((a * r) + 0.5)) + poison;
+    *v = tg_clamp01((float)((b * r) + 0.5)) + poison;
 }
 
 static inline void tg_sphere_local(const tg_plan *p, const tg_block *b, size_t i, float sgn,

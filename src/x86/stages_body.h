@@ -69,18 +69,16 @@ static inline tg_v FN(rlen)(tg_v x, tg_v y, tg_v z)
 #if TG_TIER == 0
 /* ref.c's double helpers, on half a vector. */
 /* (((x*m0) + (y*m1)) + (z*m2)) + m3 */
-static inline tg_d FN(drow4)(tg_d x, tg_d y, tg_d z, float m0, float m1, float m2, float m3)
+static inline tg_d FN(drow4)(tg_d x, tg_d y, tg_d z, double m0, double m1, double m2, double m3)
 {
-    return d_add(d_add(d_add(d_mul(x, d_set1((double)m0)), d_mul(y, d_set1((double)m1))),
-                       d_mul(z, d_set1((double)m2))),
-                 d_set1((double)m3));
+    return d_add(d_add(d_add(d_mul(x, d_set1(m0)), d_mul(y, d_set1(m1))), d_mul(z, d_set1(m2))),
+                 d_set1(m3));
 }
 
 /* ((x*m0) + (y*m1)) + (z*m2) */
-static inline tg_d FN(drow3)(tg_d x, tg_d y, tg_d z, float m0, float m1, float m2)
+static inline tg_d FN(drow3)(tg_d x, tg_d y, tg_d z, double m0, double m1, double m2)
 {
-    return d_add(d_add(d_mul(x, d_set1((double)m0)), d_mul(y, d_set1((double)m1))),
-                 d_mul(z, d_set1((double)m2)));
+    return d_add(d_add(d_mul(x, d_set1(m0)), d_mul(y, d_set1(m1))), d_mul(z, d_set1(m2)));
 }
 
 /* 1/sqrt(((a*a) + (b*b)) + (c*c)), 0 where that is not > 0 */
@@ -93,7 +91,7 @@ static inline tg_d FN(drlen)(tg_d a, tg_d b, tg_d c)
 
 /* ref.c's tg_camera_d on half a vector: P and N in double, not rounded; N normalized
  * (norm 1) or rescaled by f (norm 2) in double. */
-static inline void FN(dcamera_half)(const float *m, const float *a, float f, int norm, tg_d x,
+static inline __attribute__((always_inline)) void FN(dcamera_half)(const double *m, const double *a, double f, int norm, tg_d x,
                                     tg_d y, tg_d z, tg_d nx, tg_d ny, tg_d nz, tg_d P[3],
                                     tg_d N[3])
 {
@@ -106,7 +104,7 @@ static inline void FN(dcamera_half)(const float *m, const float *a, float f, int
         for (int c = 0; c < 3; c++)
             N[c] = d_mul(N[c], r);
     } else if (norm == 2) {
-        tg_d k = d_set1((double)f);
+        tg_d k = d_set1(f);
         for (int c = 0; c < 3; c++)
             N[c] = d_mul(N[c], k);
     }
@@ -208,7 +206,7 @@ static inline __attribute__((always_inline)) void FN(vs_reflect)(tg_v nx, tg_v n
 
 /* ref.c's st_reflect with tg_plan.cam_obj: P and N from the object-space inputs in double
  * (dcamera_half), I = P * (1/|P|), R = I - 2 (N.I) N, rounded once. */
-static inline void FN(cam_reflect_half)(const float *m, const float *a, float f, int norm,
+static inline void FN(cam_reflect_half)(const double *m, const double *a, double f, int norm,
                                         tg_d x, tg_d y, tg_d z, tg_d nx, tg_d ny, tg_d nz,
                                         tg_d R[3])
 {
@@ -222,7 +220,7 @@ static inline void FN(cam_reflect_half)(const float *m, const float *a, float f,
 }
 
 static inline __attribute__((always_inline)) void
-FN(cam_reflect_vec)(const float *m, const float *a, float f, int norm, tg_v x, tg_v y, tg_v z,
+FN(cam_reflect_vec)(const double *m, const double *a, double f, int norm, tg_v x, tg_v y, tg_v z,
                     tg_v nx, tg_v ny, tg_v nz, tg_v *rx, tg_v *ry, tg_v *rz)
 {
     tg_d lo[3], hi[3];
@@ -433,7 +431,7 @@ static void FN(st_reflect)(const tg_plan *p, tg_block *b, size_t n)
         tg_v rx, ry, rz;
 #if TG_TIER == 0
         if (p->cam_obj)
-            FN(cam_reflect_vec)(p->wv[0], p->nm[0], p->rescale, p->cam_norm, v_load(b->x + i),
+            FN(cam_reflect_vec)(p->dwv, p->dnm, p->drescale, p->cam_norm, v_load(b->x + i),
                                 v_load(b->y + i), v_load(b->z + i), v_load(b->nx + i),
                                 v_load(b->ny + i), v_load(b->nz + i), &rx, &ry, &rz);
         else
@@ -617,17 +615,27 @@ static inline void FN(dsphere_half)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny,
     *a = d_mul(vx, k), *b = d_mul(vy, k), *c = d_mul(vz, k);
 }
 
-/* The float end of the exact tier's local-viewer sphere map from the two halves' scaled
- * vectors and poisons (ref.c's tg_sphere_local_d). */
+/* The end of the exact tier's local-viewer sphere map from the two halves' scaled vectors and
+ * poisons (ref.c's tg_sphere_local_d): q and 0.5/sqrt(q) in double, s = a r + 0.5 rounded once,
+ * clamped in float, plus the poison. */
+static inline tg_d FN(dsphere_r)(tg_d a, tg_d b, tg_d c)
+{
+    tg_d q = d_add(d_add(d_mul(a, a), d_mul(b, b)), d_mul(c, c));
+    tg_d r = d_div(d_set1(0.5), d_sqrt(q));
+    return d_sel(d_gt(q, d_set1(0.0)), r, d_set1(0.0));
+}
+
 static inline void FN(dsphere_finish)(tg_d al, tg_d bl, tg_d cl, tg_d pl, tg_d ah, tg_d bh,
                                       tg_d ch, tg_d ph, tg_v *u, tg_v *v)
 {
-    const tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
-    tg_v fa = d_pack(al, ah), fb = d_pack(bl, bh), fc = d_pack(cl, ch), fp = d_pack(pl, ph);
-    tg_v q = v_add(v_add(v_mul(fa, fa), v_mul(fb, fb)), v_mul(fc, fc));
-    tg_v r = v_sel(v_gt(q, zero), v_div(one, v_sqrt(q)), zero);
-    *u = v_add(v_min(one, v_max(zero, v_add(v_mul(half, v_mul(fa, r)), half))), fp);
-    *v = v_add(v_min(one, v_max(zero, v_add(v_mul(half, v_mul(fb, r)), half))), fp);
+    const tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
+    const tg_d h = d_set1(0.5);
+    tg_d rl = FN(dsphere_r)(al, bl, cl), rh = FN(dsphere_r)(ah, bh, ch);
+    tg_v fp = d_pack(pl, ph);
+    tg_v su = d_pack(d_add(d_mul(al, rl), h), d_add(d_mul(ah, rh), h));
+    tg_v sv = d_pack(d_add(d_mul(bl, rl), h), d_add(d_mul(bh, rh), h));
+    *u = v_add(v_min(one, v_max(zero, su)), fp);
+    *v = v_add(v_min(one, v_max(zero, sv)), fp);
 }
 
 /* The exact tier's local-viewer sphere map from float P and N (blending or DIVIDE_W made
@@ -647,7 +655,7 @@ static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v
 
 /* The exact tier's local-viewer sphere map from the object-space inputs (tg_plan.cam_obj):
  * P and N stay in double. */
-static inline void FN(cam_sphere_vec)(const float *m, const float *a, float f, int norm, tg_v x,
+static inline __attribute__((always_inline)) void FN(cam_sphere_vec)(const double *m, const double *a, double f, int norm, tg_v x,
                                       tg_v y, tg_v z, tg_v nx, tg_v ny, tg_v nz, tg_v sg,
                                       tg_v *u, tg_v *v)
 {
@@ -660,6 +668,16 @@ static inline void FN(cam_sphere_vec)(const float *m, const float *a, float f, i
                      N);
     FN(dsphere_half)(P[0], P[1], P[2], N[0], N[1], N[2], sgd, &ah, &bh, &ch, &ph);
     FN(dsphere_finish)(al, bl, cl, pl, ah, bh, ch, ph, u, v);
+}
+
+/* cam_sphere_vec out of line, for the block stage and the register pipeline (whose frames stay
+ * small); the fused sphere kernel inlines it. */
+static __attribute__((noinline)) void FN(cam_sphere_call)(const double *m, const double *a,
+                                                          double f, int norm, tg_v x, tg_v y,
+                                                          tg_v z, tg_v nx, tg_v ny, tg_v nz,
+                                                          tg_v sg, tg_v *u, tg_v *v)
+{
+    FN(cam_sphere_vec)(m, a, f, norm, x, y, z, nx, ny, nz, sg, u, v);
 }
 #else
 static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
@@ -680,7 +698,7 @@ static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t 
         unsigned nv = n - i < TG_VW ? (unsigned)(n - i) : TG_VW;
 #if TG_TIER == 0
         if (p->cam_obj)
-            FN(cam_sphere_vec)(p->wv[0], p->nm[0], p->rescale, p->cam_norm, v_load(b->x + i),
+            FN(cam_sphere_call)(p->dwv, p->dnm, p->drescale, p->cam_norm, v_load(b->x + i),
                                v_load(b->y + i), v_load(b->z + i), v_load(b->nx + i),
                                v_load(b->ny + i), v_load(b->nz + i), sg, &u, &v);
         else
@@ -1059,7 +1077,7 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
     tg_v nz = FN(load_part)(in->nz + i, nh);
     tg_v r[4];
 #if TG_TIER == 0
-    FN(cam_sphere_vec)(p->wv, p->nm, p->rescale, p->norm, x, y, z, nx, ny, nz, sg, &r[0], &r[1]);
+    FN(cam_sphere_vec)(p->dwv, p->dnm, p->drescale, p->norm, x, y, z, nx, ny, nz, sg, &r[0], &r[1]);
 #else
     tg_v px, py, pz, cx, cy, cz;
     FN(sphere_camera)(p, x, y, z, nx, ny, nz, &px, &py, &pz, &cx, &cy, &cz);
@@ -1122,6 +1140,9 @@ static inline void FN(sphere_consts_of)(const tg_plan *p, tg_sphere_consts *lp)
     lp->rescale = p->rescale;
     lp->zw[0] = p->sphere_fused_zw[0], lp->zw[1] = p->sphere_fused_zw[1];
     lp->norm = p->sphere_norm;
+    memcpy(lp->dwv, p->dwv, sizeof lp->dwv);
+    lp->drescale = p->drescale;
+    memcpy(lp->dnm, p->dnm, sizeof lp->dnm);
 }
 
 /* Calls of fewer than two vectors: the one-vector loop alone, in a function of its own (a small
@@ -1203,7 +1224,9 @@ typedef struct FN(pipe_consts) {
     uint32_t tcount;   /* texcoord components read (TG_PIPE_TEX) */
     uint32_t nweights; /* blend weights read (BLEND_*) */
     uint32_t tex_outputs, project_count, gl_mode[4];
-    int cam_obj, cam_norm; /* tg_plan's */
+    int cam_obj, cam_norm;     /* tg_plan's */
+    const double *dwv, *dnm;   /* tg_plan's (the plan is immutable) */
+    double drescale;
 } FN(pipe_consts);
 
 static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_consts) *p,
@@ -1254,7 +1277,7 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
     if (TG_PIPE(TG_ST_REFLECT)) { /* with the eye vector I = normalize(P) */
 #if TG_TIER == 0
         if (p->cam_obj) {
-            FN(cam_reflect_vec)(p->wv[0], p->nm[0], p->rescale, p->cam_norm, x, y, z,
+            FN(cam_reflect_vec)(p->dwv, p->dnm, p->drescale, p->cam_norm, x, y, z,
                                 FN(load_part)(in->nx + i, nh), FN(load_part)(in->ny + i, nh),
                                 FN(load_part)(in->nz + i, nh), &rx, &ry, &rz);
         } else
@@ -1291,7 +1314,7 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
         tg_v sgn = v_set1(TG_PIPE(TG_ST_SPHERE_GL_LOCAL) ? 1.0f : -1.0f);
 #if TG_TIER == 0
         if (p->cam_obj)
-            FN(cam_sphere_vec)(p->wv[0], p->nm[0], p->rescale, p->cam_norm, x, y, z,
+            FN(cam_sphere_call)(p->dwv, p->dnm, p->drescale, p->cam_norm, x, y, z,
                                FN(load_part)(in->nx + i, nh), FN(load_part)(in->ny + i, nh),
                                FN(load_part)(in->nz + i, nh), sgn, &o[0], &o[1]);
         else
@@ -1392,6 +1415,7 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
     k.sphere_zw[0] = p->sphere_zw[0], k.sphere_zw[1] = p->sphere_zw[1];
     k.tex_outputs = p->tex_outputs, k.project_count = p->project_count;
     k.cam_obj = p->cam_obj, k.cam_norm = p->cam_norm;
+    k.dwv = p->dwv, k.dnm = p->dnm, k.drescale = p->drescale;
     if (f & (1u << TG_ST_GL_COORDS)) {
         memcpy(k.planes, p->planes, sizeof k.planes);
         memcpy(k.gl_mode, p->gl_mode, sizeof k.gl_mode);
