@@ -114,16 +114,6 @@ struct tg_plan {
     float planes[4][4];       /* GL: the plane used by each linear coordinate */
     float sphere_sign;        /* TG_FUSED_SPHERE: +1 (GL formula) or -1 (LH mirror) */
     int sphere_norm;          /* TG_FUSED_SPHERE: 0 none, 1 normalize, 2 rescale */
-    int cam_obj;              /* REFLECT and SPHERE_*_LOCAL (exact tier): P and N from the
-                                 object-space position and normal through wv[0] and nm[0] (the
-                                 plan has POSITION and NORMAL, neither blending nor DIVIDE_W),
-                                 kept in double; 0: from the block's float P (I) and N */
-    int cam_norm;             /* with cam_obj: 0 none, 1 normalize, 2 rescale */
-    double dwv[16], dnm[9];   /* with cam_obj: world[0]*view (D3D) or the modelview (GL) and its
-                                 normal matrix in double, never rounded (the exact tier's
-                                 reflection and local sphere map; nm[0]'s substitute as doubles
-                                 where the policy `singular` applies) */
-    double drescale;          /* the GL_RESCALE_NORMAL factor before rounding (1 where f = 1) */
     float sphere_fused_zw[2]; /* TG_FUSED_SPHERE: components 2 and 3 */
     int sphere_fused_gl_tex;  /* TG_FUSED_SPHERE: components 2, 3 come from the GL texcoord */
     int legacy;               /* the legacy SDK loop: store honours skip[] */
@@ -147,7 +137,6 @@ struct tg_plan {
 typedef struct tg_sphere_consts {
     float wv[16], nm[9], rescale, zw[2];
     int norm;
-    double dwv[16], dnm[9], drescale; /* the exact tier's: tg_plan's */
 } tg_sphere_consts;
 
 typedef void (*tg_stage_fn)(const tg_plan *p, tg_block *b, size_t n);
@@ -219,11 +208,8 @@ int tg_mat_mul(const float a[16], const float b[16], float c[16]);
  * derived from the rounded product), in double, rounded once; returns 0 if A's 3x3 is
  * singular or the result is not finite in float (out and row2 are then unchanged). row2 (may
  * be NULL) gets the double length of the result's third row before rounding (the
- * GL_RESCALE_NORMAL factor is its inverse); dout (may be NULL) the 9 doubles before rounding. */
-int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2,
-                     double *dout);
-/* c = a * b (b NULL: a) in double, not rounded. */
-void tg_mat_mul_d(const float a[16], const float *b, double c[16]);
+ * GL_RESCALE_NORMAL factor is its inverse). */
+int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2);
 /* The plain 3x3 of a. */
 void tg_mat3(const float a[16], float out[9]);
 int tg_mat_is_identity(const float m[16]);

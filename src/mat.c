@@ -43,22 +43,7 @@ void tg_mat3(const float a[16], float out[9])
             out[3 * r + c] = a[4 * r + c];
 }
 
-void tg_mat_mul_d(const float a[16], const float *b, double c[16])
-{
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            double s = 0.0;
-            if (b)
-                for (int k = 0; k < 4; k++)
-                    s += (double)a[4 * i + k] * (double)b[4 * k + j];
-            else
-                s = (double)a[4 * i + j];
-            c[4 * i + j] = s;
-        }
-}
-
-int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2,
-                     double *dout)
+int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2)
 {
     double m[3][3];
     for (int r = 0; r < 3; r++)
@@ -95,10 +80,6 @@ int tg_normal_matrix(const float a[16], const float *b, float out[9], double *ro
         out[i] = r9[i];
     if (row2)
         *row2 = sqrt(it[2][0] * it[2][0] + it[2][1] * it[2][1] + it[2][2] * it[2][2]);
-    if (dout)
-        for (int r = 0; r < 3; r++)
-            for (int c = 0; c < 3; c++)
-                dout[3 * r + c] = it[r][c];
     return 1;
 }
 

@@ -366,7 +366,7 @@ static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, 
     *row2 = 1.0;
     const float *a = st->api == TG_API_D3D ? st->world[i] : st->modelview;
     const float *b = st->api == TG_API_D3D ? st->view : NULL;
-    if (!plain && tg_normal_matrix(a, b, p->nm[i], row2, i == 0 ? p->dnm : NULL))
+    if (!plain && tg_normal_matrix(a, b, p->nm[i], row2))
         return 1;
     if (!plain && st->singular == TG_SINGULAR_IDENTITY) {
         memset(p->nm[i], 0, sizeof p->nm[i]);
@@ -374,9 +374,6 @@ static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, 
     } else {
         tg_mat3(p->wv[i], p->nm[i]);
     }
-    if (i == 0)
-        for (int k = 0; k < 9; k++)
-            p->dnm[k] = (double)p->nm[0][k];
     return 0;
 }
 
@@ -386,10 +383,9 @@ static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, 
  * through the inverse: when the modelview is not invertible (nm is the `singular` policy's
  * substitute), or when f is not a finite float (the inverse's third row shorter than
  * 1/FLT_MAX), f = 1 and N is left as the normal matrix makes it. */
-static float rescale_factor(double row2, int inverse, double *fd)
+static float rescale_factor(double row2, int inverse)
 {
     double f = inverse && row2 > 0.0 ? 1.0 / row2 : 1.0;
-    *fd = f <= (double)FLT_MAX ? f : 1.0;
     return f <= (double)FLT_MAX ? (float)f : 1.0f;
 }
 
@@ -583,7 +579,7 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
         if (st->gl_normalize) {
             add(p, TG_ST_NORMALIZE);
         } else if (st->gl_rescale_normal) {
-            p->rescale = rescale_factor(row2, inverse, &p->drescale);
+            p->rescale = rescale_factor(row2, inverse);
             add(p, TG_ST_RESCALE);
         }
     }
@@ -756,27 +752,6 @@ static int choose_sphere(tg_plan *p)
     return 1;
 }
 
-/* Where the exact tier's reflection and local-viewer sphere map take P and N from
- * (tg_plan.cam_obj): the same for a state's minimal and general plans, which list the same
- * transforms. */
-static void camera_source(tg_plan *p)
-{
-    int pos = 0, nrm = 0, other = 0, norm = 0;
-    for (uint32_t k = 0; k < p->nstages; k++)
-        switch (p->stages[k]) {
-        case TG_ST_POSITION: pos = 1; break;
-        case TG_ST_NORMAL: nrm = 1; break;
-        case TG_ST_NORMALIZE: norm = 1; break;
-        case TG_ST_RESCALE: norm = 2; break;
-        case TG_ST_BLEND_POSITION:
-        case TG_ST_BLEND_NORMAL:
-        case TG_ST_DIVIDE_W: other = 1; break;
-        default: break;
-        }
-    p->cam_obj = pos && nrm && !other;
-    p->cam_norm = norm;
-}
-
 /* The tg_soa_in pointers the plan reads, for tg_run_soa's validation. */
 static void list_slots(tg_plan *p)
 {
@@ -813,9 +788,6 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     if (!p)
         return TG_ERR_NOMEM;
     memcpy(p->wv, wv, sizeof wv);
-    /* the exact tier's double camera matrix: world[0] * view (D3D) or the modelview (GL) */
-    tg_mat_mul_d(st->api == TG_API_D3D ? st->world[0] : st->modelview,
-                 st->api == TG_API_D3D ? st->view : NULL, p->dwv);
     p->api = st->api;
     p->tier = st->tier;
     p->forced_isa = -1;
@@ -826,7 +798,6 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
         free(p);
         return s;
     }
-    camera_source(p);
     if (!general) {
         choose_fused(p);
         if (p->fused != TG_FUSED_NONE)

@@ -5,14 +5,6 @@
  * Helpers are written so that their SIMD forms are single instructions:
  *   tg_max(a, b) = a > b ? a : b   (MAXPS a, b: returns b when either is NaN)
  *   tg_min(a, b) = a < b ? a : b   (MINPS a, b)
- *
- * The reflection vector and the local-viewer sphere map's vector are computed in double and
- * rounded to float once, from P and N computed in double themselves (tg_camera_d) where the
- * plan's P and N are the plain transforms (products of two floats are exact in double, and no
- * float input can overflow or underflow a double square: those lengths need no prescale), so
- * R carries one float rounding where a float evaluation carries one per operation; the SIMD
- * kernels convert to double, do the same double operations in the same order and round the
- * same way. The last steps of the sphere maps and everything else stay in float.
  */
 #include <float.h>
 #include <math.h>
@@ -52,12 +44,35 @@ static inline float tg_prescale(float x, float y, float z)
     return k;
 }
 
+/* Prescale to unit size: (v * k) * 0.25 with tg_prescale's k has its largest component in
+ * [0.5, 1) (any finite v with a normal largest component; [2^-24, 0.5) for a subnormal one;
+ * both steps exact). Where a product of the vector with a large normal must not overflow
+ * sooner than it would for a unit vector, this is the prescale to use. */
+static inline void tg_prescale_unit(float *x, float *y, float *z)
+{
+    float k = tg_prescale(*x, *y, *z);
+    *x = (*x * k) * 0.25f;
+    *y = (*y * k) * 0.25f;
+    *z = (*z * k) * 0.25f;
+}
+
 /* 1/|v| for an already prescaled v; 0 for the zero vector (and for +inf). */
 static inline float tg_rlen(float x, float y, float z)
 {
     float l2 = ((x * x) + (y * y)) + (z * z);
     float r = 1.0f / sqrtf(l2);
     return l2 > 0.0f ? r : 0.0f;
+}
+
+/* v = normalize(v); 0 stays 0; non-finite components give NaN. */
+static inline void tg_normalize3(float *x, float *y, float *z)
+{
+    float k = tg_prescale(*x, *y, *z);
+    float sx = *x * k, sy = *y * k, sz = *z * k;
+    float r = tg_rlen(sx, sy, sz);
+    *x = sx * r;
+    *y = sy * r;
+    *z = sz * r;
 }
 
 /* 0 for finite a, b, c; NaN if any is NaN or infinite. */
@@ -70,22 +85,6 @@ static inline float tg_poison(float a, float b, float c)
 static inline float tg_clamp01(float v)
 {
     return tg_min(1.0f, tg_max(0.0f, v));
-}
-
-static inline double tg_dmax(double a, double b)
-{
-    return a > b ? a : b;
-}
-
-/* v = normalize(v); 0 stays 0; non-finite components give NaN. */
-static inline void tg_normalize3(float *x, float *y, float *z)
-{
-    float k = tg_prescale(*x, *y, *z);
-    float sx = *x * k, sy = *y * k, sz = *z * k;
-    float r = tg_rlen(sx, sy, sz);
-    *x = sx * r;
-    *y = sy * r;
-    *z = sz * r;
 }
 
 static void st_position(const tg_plan *p, tg_block *b, size_t n)
@@ -108,35 +107,6 @@ static void st_normal(const tg_plan *p, tg_block *b, size_t n)
         b->cx[i] = ((x * m[0]) + (y * m[3])) + (z * m[6]);
         b->cy[i] = ((x * m[1]) + (y * m[4])) + (z * m[7]);
         b->cz[i] = ((x * m[2]) + (y * m[5])) + (z * m[8]);
-    }
-}
-
-/* P and N of vertex i in double, never rounded, for the reflection vector and the local sphere
- * map of plans whose P and N are the plain transforms (tg_plan.cam_obj), through the plan's
- * double matrices (dwv: world[0]*view or the modelview, dnm: its inverse-transpose, neither
- * rounded to float): each row (((x*m0) + (y*m1)) + (z*m2)) + m3 (P) or ((x*m0) + (y*m1)) +
- * (z*m2) (N), then N * (1/sqrt(((nx*nx) + (ny*ny)) + (nz*nz))) (normalize; 0 for the zero
- * vector) or N * f (rescale, f in double). Double has room for every float input: no
- * prescale. */
-static inline void tg_camera_d(const tg_plan *p, const tg_block *b, size_t i, double P[3],
-                               double N[3])
-{
-    const double *m = p->dwv, *a = p->dnm;
-    double x = (double)b->x[i], y = (double)b->y[i], z = (double)b->z[i];
-    double nx = (double)b->nx[i], ny = (double)b->ny[i], nz = (double)b->nz[i];
-    for (int c = 0; c < 3; c++) {
-        P[c] = (((x * m[c]) + (y * m[4 + c])) + (z * m[8 + c])) + m[12 + c];
-        N[c] = ((nx * a[c]) + (ny * a[3 + c])) + (nz * a[6 + c]);
-    }
-    if (p->cam_norm == 1) {
-        double l2 = ((N[0] * N[0]) + (N[1] * N[1])) + (N[2] * N[2]);
-        double r = 1.0 / sqrt(l2);
-        r = l2 > 0.0 ? r : 0.0;
-        for (int c = 0; c < 3; c++)
-            N[c] = N[c] * r;
-    } else if (p->cam_norm == 2) {
-        for (int c = 0; c < 3; c++)
-            N[c] = N[c] * p->drescale;
     }
 }
 
@@ -234,35 +204,17 @@ static void st_eye(const tg_plan *p, tg_block *b, size_t n)
     }
 }
 
-/* R = I - 2 (N.I) N in double, rounded once: d = ((nx*ix) + (ny*iy)) + (nz*iz), d2 = d + d,
- * R = I - (d2*N), with I = P * (1/sqrt(((px*px) + (py*py)) + (pz*pz))) (0 for P = 0) and P, N
- * from tg_camera_d (tg_plan.cam_obj: the eye-vector stage's float I is not read), else from
- * the block's float I and N (blending or DIVIDE_W made P). */
-static inline void tg_reflect_d(double nx, double ny, double nz, double ix, double iy, double iz,
-                                float *rx, float *ry, float *rz)
-{
-    double d = ((nx * ix) + (ny * iy)) + (nz * iz);
-    double d2 = d + d;
-    *rx = (float)(ix - (d2 * nx));
-    *ry = (float)(iy - (d2 * ny));
-    *rz = (float)(iz - (d2 * nz));
-}
-
 static void st_reflect(const tg_plan *p, tg_block *b, size_t n)
 {
+    (void)p;
     for (size_t i = 0; i < n; i++) {
-        if (p->cam_obj) {
-            double P[3], N[3];
-            tg_camera_d(p, b, i, P, N);
-            double l2 = ((P[0] * P[0]) + (P[1] * P[1])) + (P[2] * P[2]);
-            double r = 1.0 / sqrt(l2);
-            r = l2 > 0.0 ? r : 0.0;
-            tg_reflect_d(N[0], N[1], N[2], P[0] * r, P[1] * r, P[2] * r, &b->rx[i], &b->ry[i],
-                         &b->rz[i]);
-        } else {
-            tg_reflect_d((double)b->cx[i], (double)b->cy[i], (double)b->cz[i], (double)b->ix[i],
-                         (double)b->iy[i], (double)b->iz[i], &b->rx[i], &b->ry[i], &b->rz[i]);
-        }
+        float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
+        float ix = b->ix[i], iy = b->iy[i], iz = b->iz[i];
+        float d = ((nx * ix) + (ny * iy)) + (nz * iz);
+        float d2 = d + d;
+        b->rx[i] = ix - (d2 * nx);
+        b->ry[i] = iy - (d2 * ny);
+        b->rz[i] = iz - (d2 * nz);
     }
 }
 
@@ -325,58 +277,58 @@ static void st_sphere_lh(const tg_plan *p, tg_block *b, size_t n)
 
 /* Eye vector, local reflection and sphere map in one. With L = |P|, I = P/L and
  * R = I - 2(N.I)N = R'/L for R' = P - 2(N.P)N, so R +- (0,0,1) = (R' +- L(0,0,1))/L and L
- * cancels in the normalized sphere-map vector: no eye normalization. The vector
- * v = R' + sgn L (0,0,1) is computed in double from P and N (tg_plan.cam_obj: P and N
- * themselves in double from the object-space inputs, tg_camera_d, never rounded; else the
- * block's float P and N, as blending or DIVIDE_W left them):
- *   L = sqrt(((px*px) + (py*py)) + (pz*pz)), d = ((nx*px) + (ny*py)) + (nz*pz), d2 = d + d,
- *   v = (px - d2*nx, py - d2*ny, (pz - d2*nz) + sgn*L),
- * where nothing overflows or underflows for finite float inputs, then scaled by the power of
- * two k = 2^(1023-E) of its largest component's exponent E (exact; the largest lands in
- * [1, 2)) and rounded to float once per component: (a, b, c). In float: q = ((a*a) + (b*b)) +
- * (c*c) (all three squares, in [1, 12]), r = 1/sqrt(q) (0 for the zero vector: the singular
- * point gives (0.5, 0.5)), u = 0.5 (a r) + 0.5, clamped, plus the NaN poison of v (a non-finite
- * input makes v non-finite). One formula for every input: no lean and robust pieces. */
-static inline void tg_sphere_local_d(double px, double py, double pz, double nx, double ny,
-                                     double nz, float sgn, float *u, float *v)
+ * cancels in the normalized sphere-map vector: one square root and one division fewer. P is
+ * prescaled to unit size (the result is scale-invariant in P), so R' overflows only where R
+ * itself would. */
+static inline void tg_sphere_local_robust(float px, float py, float pz, float nx, float ny,
+                                          float nz, float sgn, float *u, float *v)
 {
-    double len = sqrt(((px * px) + (py * py)) + (pz * pz));
-    double d = ((nx * px) + (ny * py)) + (nz * pz);
-    double d2 = d + d;
-    double vx = px - (d2 * nx), vy = py - (d2 * ny);
-    double vz = (pz - (d2 * nz)) + ((double)sgn * len);
-    float poison = (float)(((vx - vx) + (vy - vy)) + (vz - vz));
-    double s = tg_dmax(tg_dmax(fabs(vx), fabs(vy)), fabs(vz));
-    uint64_t bits;
-    memcpy(&bits, &s, sizeof bits);
-    bits = UINT64_C(0x7FE0000000000000) - (bits & UINT64_C(0x7FF0000000000000));
-    double k;
-    memcpy(&k, &bits, sizeof k);
-    double a = vx * k, b = vy * k, c = vz * k;
-    double q = ((a * a) + (b * b)) + (c * c);
-    double r = 0.5 / sqrt(q);
-    r = q > 0.0 ? r : 0.0;
-    *u = tg_clamp01((float)((a * r) + 0.5)) + poison;
-    *v = tg_clamp01((float)((b * r) + 0.5)) + poison;
+    float x = px, y = py, z = pz;
+    tg_prescale_unit(&x, &y, &z);
+    float len = sqrtf(((x * x) + (y * y)) + (z * z));
+    float d = ((nx * x) + (ny * y)) + (nz * z);
+    float d2 = d + d;
+    float rx = x - (d2 * nx), ry = y - (d2 * ny), rz = z - (d2 * nz);
+    float c = rz + (sgn * len);
+    tg_sphere(rx, ry, c, tg_poison(rx, ry, c), u, v);
 }
 
-static inline void tg_sphere_local(const tg_plan *p, const tg_block *b, size_t i, float sgn,
-                                   float *u, float *v)
+/* The sphere map of (rx, ry, c) with q = |(rx, ry, c)|^2 > 0 and no scaling: r = 1/sqrt(q),
+ * u = 0.5 (rx r) + 0.5, clamped. */
+static inline void tg_sphere_lean_uv(float rx, float ry, float q, float *u, float *v)
 {
-    if (p->cam_obj) {
-        double P[3], N[3];
-        tg_camera_d(p, b, i, P, N);
-        tg_sphere_local_d(P[0], P[1], P[2], N[0], N[1], N[2], sgn, u, v);
-    } else {
-        tg_sphere_local_d((double)b->px[i], (double)b->py[i], (double)b->pz[i],
-                          (double)b->cx[i], (double)b->cy[i], (double)b->cz[i], sgn, u, v);
-    }
+    float r = 1.0f / sqrtf(q);
+    *u = tg_clamp01((0.5f * (rx * r)) + 0.5f);
+    *v = tg_clamp01((0.5f * (ry * r)) + 0.5f);
+}
+
+/* The exact tier's local-viewer sphere map, piecewise: where |P|^2 is in (2^-40, 2^40) and
+ * q = |R' + sgn |P| (0,0,1)|^2 in (2^-100, 2^100) nothing can overflow or underflow, and the
+ * robust formulas' prescales and NaN poison are not needed (the lean formulas, the same
+ * algebra without them); elsewhere (near the eye, near the singular direction, huge or
+ * non-finite values) tg_sphere_local_robust. The SIMD kernels make the same choice lane by
+ * lane with the same comparisons, so the result is bit-identical on every ISA. */
+static inline void tg_sphere_local(const tg_block *b, size_t i, float sgn, float *u, float *v)
+{
+    float px = b->px[i], py = b->py[i], pz = b->pz[i];
+    float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
+    float l2 = ((px * px) + (py * py)) + (pz * pz);
+    float len = sqrtf(l2);
+    float d = ((nx * px) + (ny * py)) + (nz * pz);
+    float d2 = d + d;
+    float rx = px - (d2 * nx), ry = py - (d2 * ny), rz = pz - (d2 * nz);
+    float c = rz + (sgn * len);
+    float q = ((rx * rx) + (ry * ry)) + (c * c);
+    if (l2 > 0x1p-40f && l2 < 0x1p40f && q > 0x1p-100f && q < 0x1p100f)
+        tg_sphere_lean_uv(rx, ry, q, u, v);
+    else
+        tg_sphere_local_robust(px, py, pz, nx, ny, nz, sgn, u, v);
 }
 
 static void st_sphere_gl_local(const tg_plan *p, tg_block *b, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
-        tg_sphere_local(p, b, i, 1.0f, &b->o[0][i], &b->o[1][i]);
+        tg_sphere_local(b, i, 1.0f, &b->o[0][i], &b->o[1][i]);
         b->o[2][i] = p->sphere_zw[0];
         b->o[3][i] = p->sphere_zw[1];
     }
@@ -385,7 +337,7 @@ static void st_sphere_gl_local(const tg_plan *p, tg_block *b, size_t n)
 static void st_sphere_lh_local(const tg_plan *p, tg_block *b, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
-        tg_sphere_local(p, b, i, -1.0f, &b->o[0][i], &b->o[1][i]);
+        tg_sphere_local(b, i, -1.0f, &b->o[0][i], &b->o[1][i]);
         b->o[2][i] = p->sphere_zw[0];
         b->o[3][i] = p->sphere_zw[1];
     }

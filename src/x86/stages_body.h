@@ -7,9 +7,7 @@
  * commutative, so the results are bit-identical (up to which NaN propagates when two meet:
  * x86 returns the first operand's, and C lets the compiler order operands). The fast tier fuses mad/nmad into FMA (where
  * the ISA has it) and refines the rsqrt estimate with one Newton-Raphson step; approx uses the
- * raw estimate. In the exact tier the camera-space transforms, the normalizations, the
- * reflection vector and the local-viewer sphere map's vector are computed in double (d_* of the
- * vector layer, half a vector at a time) and rounded to float once, as ref.c does.
+ * raw estimate.
  *
  * Stages work on tg_block arrays, which are 64-byte aligned and TG_BLOCK long (a multiple of
  * every vector width), over n rounded up to the vector width: the lanes past n hold zeros
@@ -65,52 +63,6 @@ static inline tg_v FN(rlen)(tg_v x, tg_v y, tg_v z)
 #endif
     return v_sel(v_gt(l2, v_set1(0.0f)), r, v_set1(0.0f));
 }
-
-#if TG_TIER == 0
-/* ref.c's double helpers, on half a vector. */
-/* (((x*m0) + (y*m1)) + (z*m2)) + m3 */
-static inline tg_d FN(drow4)(tg_d x, tg_d y, tg_d z, double m0, double m1, double m2, double m3)
-{
-    return d_add(d_add(d_add(d_mul(x, d_set1(m0)), d_mul(y, d_set1(m1))), d_mul(z, d_set1(m2))),
-                 d_set1(m3));
-}
-
-/* ((x*m0) + (y*m1)) + (z*m2) */
-static inline tg_d FN(drow3)(tg_d x, tg_d y, tg_d z, double m0, double m1, double m2)
-{
-    return d_add(d_add(d_mul(x, d_set1(m0)), d_mul(y, d_set1(m1))), d_mul(z, d_set1(m2)));
-}
-
-/* 1/sqrt(((a*a) + (b*b)) + (c*c)), 0 where that is not > 0 */
-static inline tg_d FN(drlen)(tg_d a, tg_d b, tg_d c)
-{
-    tg_d l2 = d_add(d_add(d_mul(a, a), d_mul(b, b)), d_mul(c, c));
-    tg_d r = d_div(d_set1(1.0), d_sqrt(l2));
-    return d_sel(d_gt(l2, d_set1(0.0)), r, d_set1(0.0));
-}
-
-/* ref.c's tg_camera_d on half a vector: P and N in double, not rounded; N normalized
- * (norm 1) or rescaled by f (norm 2) in double. */
-static inline __attribute__((always_inline)) void FN(dcamera_half)(const double *m, const double *a, double f, int norm, tg_d x,
-                                    tg_d y, tg_d z, tg_d nx, tg_d ny, tg_d nz, tg_d P[3],
-                                    tg_d N[3])
-{
-    for (int c = 0; c < 3; c++) {
-        P[c] = FN(drow4)(x, y, z, m[c], m[4 + c], m[8 + c], m[12 + c]);
-        N[c] = FN(drow3)(nx, ny, nz, a[c], a[3 + c], a[6 + c]);
-    }
-    if (norm == 1) {
-        tg_d r = FN(drlen)(N[0], N[1], N[2]);
-        for (int c = 0; c < 3; c++)
-            N[c] = d_mul(N[c], r);
-    } else if (norm == 2) {
-        tg_d k = d_set1(f);
-        for (int c = 0; c < 3; c++)
-            N[c] = d_mul(N[c], k);
-    }
-}
-
-#endif
 
 static inline void FN(normalize3)(tg_v *x, tg_v *y, tg_v *z)
 {
@@ -182,55 +134,6 @@ static inline __attribute__((always_inline)) void FN(vs_rescale)(float f, tg_v *
 }
 
 /* d = ((nx*ix) + (ny*iy)) + (nz*iz); R = I - 2d N */
-#if TG_TIER == 0
-/* ref.c's st_reflect: in double, rounded once */
-static inline tg_d FN(dreflect_d2)(tg_d nx, tg_d ny, tg_d nz, tg_d ix, tg_d iy, tg_d iz)
-{
-    tg_d d = d_add(d_add(d_mul(nx, ix), d_mul(ny, iy)), d_mul(nz, iz));
-    return d_add(d, d);
-}
-
-static inline __attribute__((always_inline)) void FN(vs_reflect)(tg_v nx, tg_v ny, tg_v nz, tg_v ix, tg_v iy, tg_v iz,
-                                  tg_v *rx, tg_v *ry, tg_v *rz)
-{
-    tg_d nxl = d_lo(nx), nxh = d_hi(nx), nyl = d_lo(ny), nyh = d_hi(ny), nzl = d_lo(nz),
-         nzh = d_hi(nz);
-    tg_d ixl = d_lo(ix), ixh = d_hi(ix), iyl = d_lo(iy), iyh = d_hi(iy), izl = d_lo(iz),
-         izh = d_hi(iz);
-    tg_d dl = FN(dreflect_d2)(nxl, nyl, nzl, ixl, iyl, izl);
-    tg_d dh = FN(dreflect_d2)(nxh, nyh, nzh, ixh, iyh, izh);
-    *rx = d_pack(d_sub(ixl, d_mul(dl, nxl)), d_sub(ixh, d_mul(dh, nxh)));
-    *ry = d_pack(d_sub(iyl, d_mul(dl, nyl)), d_sub(iyh, d_mul(dh, nyh)));
-    *rz = d_pack(d_sub(izl, d_mul(dl, nzl)), d_sub(izh, d_mul(dh, nzh)));
-}
-
-/* ref.c's st_reflect with tg_plan.cam_obj: P and N from the object-space inputs in double
- * (dcamera_half), I = P * (1/|P|), R = I - 2 (N.I) N, rounded once. */
-static inline void FN(cam_reflect_half)(const double *m, const double *a, double f, int norm,
-                                        tg_d x, tg_d y, tg_d z, tg_d nx, tg_d ny, tg_d nz,
-                                        tg_d R[3])
-{
-    tg_d P[3], N[3];
-    FN(dcamera_half)(m, a, f, norm, x, y, z, nx, ny, nz, P, N);
-    tg_d r = FN(drlen)(P[0], P[1], P[2]);
-    tg_d I[3] = {d_mul(P[0], r), d_mul(P[1], r), d_mul(P[2], r)};
-    tg_d d2 = FN(dreflect_d2)(N[0], N[1], N[2], I[0], I[1], I[2]);
-    for (int c = 0; c < 3; c++)
-        R[c] = d_sub(I[c], d_mul(d2, N[c]));
-}
-
-static inline __attribute__((always_inline)) void
-FN(cam_reflect_vec)(const double *m, const double *a, double f, int norm, tg_v x, tg_v y, tg_v z,
-                    tg_v nx, tg_v ny, tg_v nz, tg_v *rx, tg_v *ry, tg_v *rz)
-{
-    tg_d lo[3], hi[3];
-    FN(cam_reflect_half)(m, a, f, norm, d_lo(x), d_lo(y), d_lo(z), d_lo(nx), d_lo(ny),
-                         d_lo(nz), lo);
-    FN(cam_reflect_half)(m, a, f, norm, d_hi(x), d_hi(y), d_hi(z), d_hi(nx), d_hi(ny),
-                         d_hi(nz), hi);
-    *rx = d_pack(lo[0], hi[0]), *ry = d_pack(lo[1], hi[1]), *rz = d_pack(lo[2], hi[2]);
-}
-#else
 static inline __attribute__((always_inline)) void FN(vs_reflect)(tg_v nx, tg_v ny, tg_v nz, tg_v ix, tg_v iy, tg_v iz,
                                   tg_v *rx, tg_v *ry, tg_v *rz)
 {
@@ -238,7 +141,6 @@ static inline __attribute__((always_inline)) void FN(vs_reflect)(tg_v nx, tg_v n
     tg_v d2 = v_add(d, d);
     *rx = FN(nmad)(d2, nx, ix), *ry = FN(nmad)(d2, ny, iy), *rz = FN(nmad)(d2, nz, iz);
 }
-#endif
 
 static inline __attribute__((always_inline)) void FN(vs_reflect_minus_z)(tg_v nx, tg_v ny, tg_v nz, tg_v *rx, tg_v *ry,
                                           tg_v *rz)
@@ -429,13 +331,6 @@ static void FN(st_reflect)(const tg_plan *p, tg_block *b, size_t n)
         tg_v nx = v_load(b->cx + i), ny = v_load(b->cy + i), nz = v_load(b->cz + i);
         tg_v ix = v_load(b->ix + i), iy = v_load(b->iy + i), iz = v_load(b->iz + i);
         tg_v rx, ry, rz;
-#if TG_TIER == 0
-        if (p->cam_obj)
-            FN(cam_reflect_vec)(p->dwv, p->dnm, p->drescale, p->cam_norm, v_load(b->x + i),
-                                v_load(b->y + i), v_load(b->z + i), v_load(b->nx + i),
-                                v_load(b->ny + i), v_load(b->nz + i), &rx, &ry, &rz);
-        else
-#endif
         FN(vs_reflect)(nx, ny, nz, ix, iy, iz, &rx, &ry, &rz);
         v_store(b->rx + i, rx);
         v_store(b->ry + i, ry);
@@ -599,87 +494,6 @@ static inline void FN(sphere_local_finish)(tg_v px, tg_v py, tg_v pz, tg_v nx, t
     }
 }
 
-#if TG_TIER == 0
-/* ref.c's tg_sphere_local, on half a vector: v = R' + sgn |P| (0,0,1) in double, its NaN
- * poison, and v scaled by 2^(1023-E) of its largest component (a, b, c). */
-static inline void FN(dsphere_half)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny, tg_d nz,
-                                    tg_d sg, tg_d *a, tg_d *b, tg_d *c, tg_d *poison)
-{
-    tg_d len = d_sqrt(d_add(d_add(d_mul(px, px), d_mul(py, py)), d_mul(pz, pz)));
-    tg_d d = d_add(d_add(d_mul(nx, px), d_mul(ny, py)), d_mul(nz, pz));
-    tg_d d2 = d_add(d, d);
-    tg_d vx = d_sub(px, d_mul(d2, nx)), vy = d_sub(py, d_mul(d2, ny));
-    tg_d vz = d_add(d_sub(pz, d_mul(d2, nz)), d_mul(sg, len));
-    *poison = d_add(d_add(d_sub(vx, vx), d_sub(vy, vy)), d_sub(vz, vz));
-    tg_d k = d_exp_scale(d_max(d_max(d_abs(vx), d_abs(vy)), d_abs(vz)));
-    *a = d_mul(vx, k), *b = d_mul(vy, k), *c = d_mul(vz, k);
-}
-
-/* The end of the exact tier's local-viewer sphere map from the two halves' scaled vectors and
- * poisons (ref.c's tg_sphere_local_d): q and 0.5/sqrt(q) in double, s = a r + 0.5 rounded once,
- * clamped in float, plus the poison. */
-static inline tg_d FN(dsphere_r)(tg_d a, tg_d b, tg_d c)
-{
-    tg_d q = d_add(d_add(d_mul(a, a), d_mul(b, b)), d_mul(c, c));
-    tg_d r = d_div(d_set1(0.5), d_sqrt(q));
-    return d_sel(d_gt(q, d_set1(0.0)), r, d_set1(0.0));
-}
-
-static inline void FN(dsphere_finish)(tg_d al, tg_d bl, tg_d cl, tg_d pl, tg_d ah, tg_d bh,
-                                      tg_d ch, tg_d ph, tg_v *u, tg_v *v)
-{
-    const tg_v zero = v_set1(0.0f), one = v_set1(1.0f);
-    const tg_d h = d_set1(0.5);
-    tg_d rl = FN(dsphere_r)(al, bl, cl), rh = FN(dsphere_r)(ah, bh, ch);
-    tg_v fp = d_pack(pl, ph);
-    tg_v su = d_pack(d_add(d_mul(al, rl), h), d_add(d_mul(ah, rh), h));
-    tg_v sv = d_pack(d_add(d_mul(bl, rl), h), d_add(d_mul(bh, rh), h));
-    *u = v_add(v_min(one, v_max(zero, su)), fp);
-    *v = v_add(v_min(one, v_max(zero, sv)), fp);
-}
-
-/* The exact tier's local-viewer sphere map from float P and N (blending or DIVIDE_W made
- * them): one formula for every lane (ref.c). */
-static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
-                                        tg_v sg, unsigned nvalid, tg_v *u, tg_v *v)
-{
-    (void)nvalid;
-    const tg_d sgd = d_lo(sg);
-    tg_d al, bl, cl, pl, ah, bh, ch, ph;
-    FN(dsphere_half)(d_lo(px), d_lo(py), d_lo(pz), d_lo(nx), d_lo(ny), d_lo(nz), sgd, &al, &bl,
-                     &cl, &pl);
-    FN(dsphere_half)(d_hi(px), d_hi(py), d_hi(pz), d_hi(nx), d_hi(ny), d_hi(nz), sgd, &ah, &bh,
-                     &ch, &ph);
-    FN(dsphere_finish)(al, bl, cl, pl, ah, bh, ch, ph, u, v);
-}
-
-/* The exact tier's local-viewer sphere map from the object-space inputs (tg_plan.cam_obj):
- * P and N stay in double. */
-static inline __attribute__((always_inline)) void FN(cam_sphere_vec)(const double *m, const double *a, double f, int norm, tg_v x,
-                                      tg_v y, tg_v z, tg_v nx, tg_v ny, tg_v nz, tg_v sg,
-                                      tg_v *u, tg_v *v)
-{
-    const tg_d sgd = d_lo(sg);
-    tg_d P[3], N[3], al, bl, cl, pl, ah, bh, ch, ph;
-    FN(dcamera_half)(m, a, f, norm, d_lo(x), d_lo(y), d_lo(z), d_lo(nx), d_lo(ny), d_lo(nz), P,
-                     N);
-    FN(dsphere_half)(P[0], P[1], P[2], N[0], N[1], N[2], sgd, &al, &bl, &cl, &pl);
-    FN(dcamera_half)(m, a, f, norm, d_hi(x), d_hi(y), d_hi(z), d_hi(nx), d_hi(ny), d_hi(nz), P,
-                     N);
-    FN(dsphere_half)(P[0], P[1], P[2], N[0], N[1], N[2], sgd, &ah, &bh, &ch, &ph);
-    FN(dsphere_finish)(al, bl, cl, pl, ah, bh, ch, ph, u, v);
-}
-
-/* cam_sphere_vec out of line, for the block stage and the register pipeline (whose frames stay
- * small); the fused sphere kernel inlines it. */
-static __attribute__((noinline)) void FN(cam_sphere_call)(const double *m, const double *a,
-                                                          double f, int norm, tg_v x, tg_v y,
-                                                          tg_v z, tg_v nx, tg_v ny, tg_v nz,
-                                                          tg_v sg, tg_v *u, tg_v *v)
-{
-    FN(cam_sphere_vec)(m, a, f, norm, x, y, z, nx, ny, nz, sg, u, v);
-}
-#else
 static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
                                         tg_v sg, unsigned nvalid, tg_v *u, tg_v *v)
 {
@@ -688,7 +502,6 @@ static inline void FN(sphere_local_vec)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v
     tg_m ok = FN(sphere_lean_core)(px, py, pz, nx, ny, nz, sg, &rx, &ry, &q);
     FN(sphere_local_finish)(px, py, pz, nx, ny, nz, sg, ok, pad, rx, ry, q, u, v);
 }
-#endif
 
 static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t n, float sgn)
 {
@@ -696,13 +509,6 @@ static inline void FN(sphere_local_stage)(const tg_plan *p, tg_block *b, size_t 
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
         tg_v u, v;
         unsigned nv = n - i < TG_VW ? (unsigned)(n - i) : TG_VW;
-#if TG_TIER == 0
-        if (p->cam_obj)
-            FN(cam_sphere_call)(p->dwv, p->dnm, p->drescale, p->cam_norm, v_load(b->x + i),
-                               v_load(b->y + i), v_load(b->z + i), v_load(b->nx + i),
-                               v_load(b->ny + i), v_load(b->nz + i), sg, &u, &v);
-        else
-#endif
         FN(sphere_local_vec)(v_load(b->px + i), v_load(b->py + i), v_load(b->pz + i),
                              v_load(b->cx + i), v_load(b->cy + i), v_load(b->cz + i), sg, nv,
                              &u, &v);
@@ -1075,20 +881,15 @@ static inline void FN(sphere_soa_vec)(const tg_sphere_consts *p, const tg_soa_in
     tg_v z = FN(load_part)(in->z + i, nh);
     tg_v nx = FN(load_part)(in->nx + i, nh), ny = FN(load_part)(in->ny + i, nh);
     tg_v nz = FN(load_part)(in->nz + i, nh);
-    tg_v r[4];
-#if TG_TIER == 0
-    FN(cam_sphere_vec)(p->dwv, p->dnm, p->drescale, p->norm, x, y, z, nx, ny, nz, sg, &r[0], &r[1]);
-#else
     tg_v px, py, pz, cx, cy, cz;
     FN(sphere_camera)(p, x, y, z, nx, ny, nz, &px, &py, &pz, &cx, &cy, &cz);
+    tg_v r[4];
     FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sg, nh, &r[0], &r[1]);
-#endif
     r[2] = v_set1(p->zw[0]), r[3] = v_set1(p->zw[1]);
     for (uint32_t c = 0; c < cnt; c++)
         FN(store_part)(o[c] + i, r[c], nh);
 }
 
-#if TG_TIER != 0
 /* The first half of one full vector's sphere map, straight from caller memory: the transforms,
  * the normalization and the lean core (R', q and the lanes in the lean range). */
 static inline tg_m FN(sphere_core_at)(const tg_sphere_consts *p, const tg_soa_in *in, size_t j,
@@ -1130,8 +931,6 @@ static inline void FN(sphere_finish_at)(const tg_sphere_consts *p, const tg_soa_
         v_storeu(o[3] + j, v_set1(p->zw[1]));
 }
 
-#endif
-
 /* local copies of what the sphere kernel reads: the output stores cannot alias them */
 static inline void FN(sphere_consts_of)(const tg_plan *p, tg_sphere_consts *lp)
 {
@@ -1140,9 +939,6 @@ static inline void FN(sphere_consts_of)(const tg_plan *p, tg_sphere_consts *lp)
     lp->rescale = p->rescale;
     lp->zw[0] = p->sphere_fused_zw[0], lp->zw[1] = p->sphere_fused_zw[1];
     lp->norm = p->sphere_norm;
-    memcpy(lp->dwv, p->dwv, sizeof lp->dwv);
-    lp->drescale = p->drescale;
-    memcpy(lp->dnm, p->dnm, sizeof lp->dnm);
 }
 
 /* Calls of fewer than two vectors: the one-vector loop alone, in a function of its own (a small
@@ -1165,13 +961,6 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
                              size_t n, int stream)
 {
     (void)stream;
-#if TG_TIER == 0
-    /* one formula for every lane, no lean and robust parts to pipeline: the one-vector loop */
-    if (n) {
-        FN(sphere_small)(p, in, out, n);
-        v_zeroupper();
-    }
-#else
     if (n < 2 * TG_VW) {
         if (n) {
             FN(sphere_small)(p, in, out, n);
@@ -1202,7 +991,6 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
     if (i < n)
         FN(sphere_soa_vec)(&lp, &li, o, cnt, i, (unsigned)(n - i), sg);
     v_zeroupper(); /* GCC may split this part into a local function it tail-calls */
-#endif
 }
 
 /* The register pipeline: plans whose stages are all per-vertex arithmetic on positions and
@@ -1224,9 +1012,6 @@ typedef struct FN(pipe_consts) {
     uint32_t tcount;   /* texcoord components read (TG_PIPE_TEX) */
     uint32_t nweights; /* blend weights read (BLEND_*) */
     uint32_t tex_outputs, project_count, gl_mode[4];
-    int cam_obj, cam_norm;     /* tg_plan's */
-    const double *dwv, *dnm;   /* tg_plan's (the plan is immutable) */
-    double drescale;
 } FN(pipe_consts);
 
 static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_consts) *p,
@@ -1275,18 +1060,9 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
     if (TG_PIPE(TG_ST_RESCALE))
         FN(vs_rescale)(p->rescale, &cx, &cy, &cz);
     if (TG_PIPE(TG_ST_REFLECT)) { /* with the eye vector I = normalize(P) */
-#if TG_TIER == 0
-        if (p->cam_obj) {
-            FN(cam_reflect_vec)(p->dwv, p->dnm, p->drescale, p->cam_norm, x, y, z,
-                                FN(load_part)(in->nx + i, nh), FN(load_part)(in->ny + i, nh),
-                                FN(load_part)(in->nz + i, nh), &rx, &ry, &rz);
-        } else
-#endif
-        {
-            tg_v ix = px, iy = py, iz = pz;
-            FN(normalize3)(&ix, &iy, &iz);
-            FN(vs_reflect)(cx, cy, cz, ix, iy, iz, &rx, &ry, &rz);
-        }
+        tg_v ix = px, iy = py, iz = pz;
+        FN(normalize3)(&ix, &iy, &iz);
+        FN(vs_reflect)(cx, cy, cz, ix, iy, iz, &rx, &ry, &rz);
     }
     if (TG_PIPE(TG_ST_REFLECT_MINUS_Z))
         FN(vs_reflect_minus_z)(cx, cy, cz, &rx, &ry, &rz);
@@ -1311,15 +1087,9 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
         o[2] = v_set1(p->sphere_zw[0]), o[3] = v_set1(p->sphere_zw[1]);
     } else if (TG_PIPE(TG_ST_SPHERE_GL_LOCAL) || TG_PIPE(TG_ST_SPHERE_LH_LOCAL)) {
         /* sphere_local_stage's vector */
-        tg_v sgn = v_set1(TG_PIPE(TG_ST_SPHERE_GL_LOCAL) ? 1.0f : -1.0f);
-#if TG_TIER == 0
-        if (p->cam_obj)
-            FN(cam_sphere_call)(p->dwv, p->dnm, p->drescale, p->cam_norm, x, y, z,
-                               FN(load_part)(in->nx + i, nh), FN(load_part)(in->ny + i, nh),
-                               FN(load_part)(in->nz + i, nh), sgn, &o[0], &o[1]);
-        else
-#endif
-        FN(sphere_local_vec)(px, py, pz, cx, cy, cz, sgn, nh, &o[0], &o[1]);
+        FN(sphere_local_vec)(px, py, pz, cx, cy, cz,
+                             v_set1(TG_PIPE(TG_ST_SPHERE_GL_LOCAL) ? 1.0f : -1.0f), nh, &o[0],
+                             &o[1]);
         o[2] = v_set1(p->sphere_zw[0]), o[3] = v_set1(p->sphere_zw[1]);
     }
     if (TG_PIPE(TG_ST_GL_COORDS)) /* st_gl_coords' vector */
@@ -1414,8 +1184,6 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
     k.rescale = p->rescale;
     k.sphere_zw[0] = p->sphere_zw[0], k.sphere_zw[1] = p->sphere_zw[1];
     k.tex_outputs = p->tex_outputs, k.project_count = p->project_count;
-    k.cam_obj = p->cam_obj, k.cam_norm = p->cam_norm;
-    k.dwv = p->dwv, k.dnm = p->dnm, k.drescale = p->drescale;
     if (f & (1u << TG_ST_GL_COORDS)) {
         memcpy(k.planes, p->planes, sizeof k.planes);
         memcpy(k.gl_mode, p->gl_mode, sizeof k.gl_mode);

@@ -46,32 +46,6 @@ static inline tg_v v_exp_scale(tg_v s)
     return _mm256_castsi256_ps(_mm256_sub_epi32(_mm256_set1_epi32(0x7F800000), e));
 }
 
-/* Doubles, for the exact tier's double-precision steps (stages_body.h): tg_d holds half a
- * tg_v's lanes as doubles; d_lo / d_hi convert the lower / upper half of a float vector
- * (exact), d_pack rounds two halves back to one float vector (round to nearest, as a C cast).
- * Each operation is one IEEE-exact instruction, as for floats. */
-typedef __m256d tg_d;
-typedef __m256d tg_dm;
-static inline tg_d d_lo(tg_v a) { return _mm256_cvtps_pd(_mm256_castps256_ps128(a)); }
-static inline tg_d d_hi(tg_v a) { return _mm256_cvtps_pd(_mm256_extractf128_ps(a, 1)); }
-static inline tg_v d_pack(tg_d lo, tg_d hi) { return _mm256_set_m128(_mm256_cvtpd_ps(hi), _mm256_cvtpd_ps(lo)); }
-static inline tg_d d_set1(double a) { return _mm256_set1_pd(a); }
-static inline tg_d d_add(tg_d a, tg_d b) { return _mm256_add_pd(a, b); }
-static inline tg_d d_sub(tg_d a, tg_d b) { return _mm256_sub_pd(a, b); }
-static inline tg_d d_mul(tg_d a, tg_d b) { return _mm256_mul_pd(a, b); }
-static inline tg_d d_div(tg_d a, tg_d b) { return _mm256_div_pd(a, b); }
-static inline tg_d d_sqrt(tg_d a) { return _mm256_sqrt_pd(a); }
-static inline tg_d d_max(tg_d a, tg_d b) { return _mm256_max_pd(a, b); }
-static inline tg_d d_abs(tg_d a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
-static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
-static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return _mm256_blendv_pd(b, a, m); }
-/* 2^(1023-E) for s with biased exponent E (vec_sse2.h) */
-static inline tg_d d_exp_scale(tg_d s)
-{
-    __m256i e = _mm256_and_si256(_mm256_castpd_si256(s), _mm256_set1_epi64x(0x7FF0000000000000LL));
-    return _mm256_castsi256_pd(_mm256_sub_epi64(_mm256_set1_epi64x(0x7FE0000000000000LL), e));
-}
-
 static inline void v_stream(float *p, tg_v a) { _mm256_stream_ps(p, a); }
 /* Clear the upper vector state before returning to non-AVX code: GCC leaves it out of local
  * functions called directly (it inserts it only where the ABI boundary is visible to it). */

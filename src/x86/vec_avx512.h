@@ -53,35 +53,6 @@ static inline tg_v v_exp_scale(tg_v s)
     return _mm512_castsi512_ps(_mm512_sub_epi32(_mm512_set1_epi32(0x7F800000), e));
 }
 
-/* Doubles, for the exact tier's double-precision steps (stages_body.h): tg_d holds half a
- * tg_v's lanes as doubles; d_lo / d_hi convert the lower / upper half of a float vector
- * (exact), d_pack rounds two halves back to one float vector (round to nearest, as a C cast).
- * Each operation is one IEEE-exact instruction, as for floats. */
-typedef __m512d tg_d;
-typedef __mmask8 tg_dm;
-static inline tg_d d_lo(tg_v a) { return _mm512_cvtps_pd(_mm512_castps512_ps256(a)); }
-static inline tg_d d_hi(tg_v a) { return _mm512_cvtps_pd(_mm512_extractf32x8_ps(a, 1)); }
-static inline tg_v d_pack(tg_d lo, tg_d hi)
-{
-    return _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(lo)), _mm512_cvtpd_ps(hi), 1);
-}
-static inline tg_d d_set1(double a) { return _mm512_set1_pd(a); }
-static inline tg_d d_add(tg_d a, tg_d b) { return _mm512_add_pd(a, b); }
-static inline tg_d d_sub(tg_d a, tg_d b) { return _mm512_sub_pd(a, b); }
-static inline tg_d d_mul(tg_d a, tg_d b) { return _mm512_mul_pd(a, b); }
-static inline tg_d d_div(tg_d a, tg_d b) { return _mm512_div_pd(a, b); }
-static inline tg_d d_sqrt(tg_d a) { return _mm512_sqrt_pd(a); }
-static inline tg_d d_max(tg_d a, tg_d b) { return _mm512_max_pd(a, b); }
-static inline tg_d d_abs(tg_d a) { return _mm512_abs_pd(a); }
-static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
-static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return _mm512_mask_blend_pd(m, b, a); }
-/* 2^(1023-E) for s with biased exponent E (vec_sse2.h) */
-static inline tg_d d_exp_scale(tg_d s)
-{
-    __m512i e = _mm512_and_si512(_mm512_castpd_si512(s), _mm512_set1_epi64(0x7FF0000000000000LL));
-    return _mm512_castsi512_pd(_mm512_sub_epi64(_mm512_set1_epi64(0x7FE0000000000000LL), e));
-}
-
 static inline void v_stream(float *p, tg_v a) { _mm512_stream_ps(p, a); }
 /* Clear the upper vector state before returning to non-AVX code: GCC leaves it out of local
  * functions called directly (it inserts it only where the ABI boundary is visible to it). */

@@ -58,33 +58,6 @@ static inline tg_v v_exp_scale(tg_v s)
     return _mm_castsi128_ps(_mm_sub_epi32(_mm_set1_epi32(0x7F800000), e));
 }
 
-/* Doubles, for the exact tier's double-precision steps (stages_body.h): tg_d holds half a
- * tg_v's lanes as doubles; d_lo / d_hi convert the lower / upper half of a float vector
- * (exact), d_pack rounds two halves back to one float vector (round to nearest, as a C cast).
- * Each operation is one IEEE-exact instruction, as for floats. */
-typedef __m128d tg_d;
-typedef __m128d tg_dm;
-static inline tg_d d_lo(tg_v a) { return _mm_cvtps_pd(a); }
-static inline tg_d d_hi(tg_v a) { return _mm_cvtps_pd(_mm_movehl_ps(a, a)); }
-static inline tg_v d_pack(tg_d lo, tg_d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)); }
-static inline tg_d d_set1(double a) { return _mm_set1_pd(a); }
-static inline tg_d d_add(tg_d a, tg_d b) { return _mm_add_pd(a, b); }
-static inline tg_d d_sub(tg_d a, tg_d b) { return _mm_sub_pd(a, b); }
-static inline tg_d d_mul(tg_d a, tg_d b) { return _mm_mul_pd(a, b); }
-static inline tg_d d_div(tg_d a, tg_d b) { return _mm_div_pd(a, b); }
-static inline tg_d d_sqrt(tg_d a) { return _mm_sqrt_pd(a); }
-static inline tg_d d_max(tg_d a, tg_d b) { return _mm_max_pd(a, b); } /* a > b ? a : b */
-static inline tg_d d_abs(tg_d a) { return _mm_andnot_pd(_mm_set1_pd(-0.0), a); }
-static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm_cmpgt_pd(a, b); }
-static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)); }
-/* bits 0x7FE0000000000000 - (bits(s) & 0x7FF0000000000000): 2^(1023-E) for s with biased
- * exponent E (s * it in [1, 2) for E in 1..2046) */
-static inline tg_d d_exp_scale(tg_d s)
-{
-    __m128i e = _mm_and_si128(_mm_castpd_si128(s), _mm_set1_epi64x(0x7FF0000000000000LL));
-    return _mm_castsi128_pd(_mm_sub_epi64(_mm_set1_epi64x(0x7FE0000000000000LL), e));
-}
-
 static inline void v_stream(float *p, tg_v a) { _mm_stream_ps(p, a); } /* aligned */
 /* Nothing to clear without AVX (see vec_avx2.h). */
 static inline void v_zeroupper(void) {}
