@@ -11,42 +11,50 @@
 #                                     ("LABEL:  3/44 unit / api  OK  0.52s") and, after 15 s
 #                                     without one, a line saying the tests are still running
 
+# tg_read_line: read the next line of stdin into tg_line, waiting at most 15 s. Status 0: a
+# line; 1: the end of the input (tg_line holds an unterminated last line, or is empty); 2: 15 s
+# without a whole line (what arrived of one is kept for the next call). For the loops below,
+# which run in their own pipeline subshells.
+tg_pending=''
+tg_read_line() {
+    local part='' st=0
+    IFS= read -r -t 15 part || st=$?
+    if [ "$st" -gt 128 ]; then
+        tg_pending=$tg_pending$part
+        return 2
+    fi
+    tg_line=$tg_pending$part
+    tg_pending=''
+    [ "$st" -eq 0 ] || return 1
+}
+
 # tg_throttle LABEL [PATTERN]: print the lines of stdin that match the glob PATTERN (default:
 # ninja's "[n/m] ..." lines) at most every 5 seconds, and the last one; after 15 s without a
 # line (off a terminal ninja prints a step when it finishes, and one compile can take that
 # long on a busy machine) a line saying it is still at work
 tg_throttle() {
-    local label=$1 pat=${2:-'[[]*/*[]]*'} line buf='' st last='' shown=-100 t0=$SECONDS
+    local label=$1 pat=${2:-'[[]*/*[]]*'} rs last='' shown=-100 t0=$SECONDS
     while :; do
-        st=''
-        if IFS= read -r -t 15 line; then
-            line=$buf$line
-            buf=''
-        else
-            st=$?
-            if [ "$st" -gt 128 ]; then
-                buf=$buf$line
-                printf '%s: still at work, %d s since the last step\n' "$label" $((SECONDS - t0))
-                continue
-            fi
-            line=$buf$line
-            [ -n "$line" ] || break
-            buf=''
-            st=eof
+        rs=0
+        tg_read_line || rs=$?
+        if [ "$rs" -eq 2 ]; then
+            printf '%s: still at work, %d s since the last step\n' "$label" $((SECONDS - t0))
+            continue
         fi
+        [ "$rs" -eq 1 ] && [ -z "$tg_line" ] && break
         t0=$SECONDS
         # shellcheck disable=SC2254 # the pattern is a glob
-        case $line in
+        case $tg_line in
         $pat)
-            last=$line
+            last=$tg_line
             if [ $((SECONDS - shown)) -ge 5 ]; then
-                printf '%s: %s\n' "$label" "${line:0:100}"
+                printf '%s: %s\n' "$label" "${tg_line:0:100}"
                 shown=$SECONDS
                 last=''
             fi
             ;;
         esac
-        [ "$st" = eof ] && break
+        [ "$rs" -eq 1 ] && break
     done
     [ -n "$last" ] && printf '%s: %s\n' "$label" "${last:0:100}"
     return 0
@@ -87,35 +95,25 @@ tg_meson_setup() {
 }
 
 tg_filter_tests() {
-    local label=$1 line buf='' st last='' t0=$SECONDS
+    local label=$1 rs last='' t0=$SECONDS
     while :; do
-        st=''
-        if IFS= read -r -t 15 line; then
-            line=$buf$line
-            buf=''
-        else
-            st=$?
-            if [ "$st" -gt 128 ]; then
-                # nothing for 15 s: say so (a partial line is kept for the next read)
-                buf=$buf$line
-                printf '%s: still running, %d s since the last result%s\n' "$label" \
-                    $((SECONDS - t0)) "${last:+ ($last)}"
-                continue
-            fi
-            line=$buf$line
-            [ -n "$line" ] || break
-            buf=''
-            st=eof
+        rs=0
+        tg_read_line || rs=$?
+        if [ "$rs" -eq 2 ]; then
+            printf '%s: still running, %d s since the last result%s\n' "$label" \
+                $((SECONDS - t0)) "${last:+ ($last)}"
+            continue
         fi
-        case $line in
+        [ "$rs" -eq 1 ] && [ -z "$tg_line" ] && break
+        case $tg_line in
         *[0-9]/[0-9]*' '*OK* | *[0-9]/[0-9]*' '*FAIL* | *[0-9]/[0-9]*' '*SKIP* | \
             *[0-9]/[0-9]*' '*TIMEOUT* | *[0-9]/[0-9]*' '*ERROR*)
-            printf '%s: %s\n' "$label" "$line"
-            last=$(printf '%s' "$line" | awk '{print $1 " done"}')
+            printf '%s: %s\n' "$label" "$tg_line"
+            last=$(printf '%s' "$tg_line" | awk '{print $1 " done"}')
             t0=$SECONDS
             ;;
         esac
-        [ "$st" = eof ] && break
+        [ "$rs" -eq 1 ] && break
     done
     return 0
 }
