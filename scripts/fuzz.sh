@@ -88,7 +88,16 @@ for t in $targets; do
     [ "$jobs" -gt 1 ] && cat "$work"/fuzz-*.log >>"$log" 2>/dev/null && rm -f "$work"/fuzz-*.log
     n=$(grep -h 'stat::number_of_executed_units' "$log" | awk '{s += $2} END {print s + 0}')
     execs[$t]=$n
-    crashes=$(find "$arts" -type f | sort)
+    # libFuzzer also saves an input that took over 10 s (slow-unit-*) without stopping: on a
+    # shared machine a preemption does that (the scene campaign of 2026-12-22 saved two at 16
+    # and 33 s under full load; both replay in 0.15 s). A hang is a timeout (-timeout=25), which
+    # is a crash; a slow unit is kept and named, not a failure.
+    crashes=$(find "$arts" -type f ! -name 'slow-unit-*' | sort)
+    for u in $(find "$arts" -type f -name 'slow-unit-*' | sort); do
+        keep=out/fuzz/$(basename "$u")-$t
+        cp "$u" "$keep"
+        echo "fuzz: $t: an input took over 10 s once (not a failure; time it again: $exe $keep)" >&2
+    done
     if [ "$rc" -ne 0 ] || [ -n "$crashes" ]; then
         failed=1
         grep -h -E 'fuzz check failed|ERROR: (Address|Undefined|Leak)Sanitizer|runtime error|ERROR: libFuzzer|SUMMARY' \
@@ -155,7 +164,7 @@ if [ "$long" -eq 1 ]; then
         keycov=$(awk -v k="$key" '$1 ~ k"$" {printf "%s %s", k, $10}' "$work/cov-$t.txt")
         [ "$t" = kernels ] && keycov="$keycov, $(awk '$1 ~ /api\.c$/ {printf "api.c %s", $10}' "$work/cov-$t.txt"), $(awk '$1 ~ /stages_body\.h$/ {printf "x86/stages_body.h %s", $10}' "$work/cov-$t.txt")"
         res=ok
-        [ -d "$work/artifacts/$t" ] && [ -n "$(find "$work/artifacts/$t" -type f)" ] && res=CRASH
+        [ -d "$work/artifacts/$t" ] && [ -n "$(find "$work/artifacts/$t" -type f ! -name 'slow-unit-*')" ] && res=CRASH
         echo "| $t | $res | ${execs[$t]} | $(find "$corpus" -type f | wc -l) | $(du -sk "$corpus" | cut -f1) | $lines | $funcs | $keycov |" >>"$report"
     done
     {
