@@ -211,3 +211,16 @@ int tj_finish(tj *w)
     fputc('\n', w->f);
     return w->bad ? -1 : 0;
 }
+
+void tj_split(tj *w, const char *key, const char *s, char sep)
+{
+    const char set[2] = {sep, '\0'};
+    tj_array(w, key);
+    for (const char *q = s ? s : ""; *q;) {
+        size_t len = strcspn(q, set);
+        if (len)
+            tj_strn(w, NULL, q, len);
+        q += len + (q[len] == sep);
+    }
+    tj_end(w);
+}

@@ -36,6 +36,9 @@ void tj_array(tj *w, const char *key);  /* begin an array */
 void tj_end(tj *w);                     /* end the innermost object or array */
 void tj_str(tj *w, const char *key, const char *s);          /* NULL s: null */
 void tj_strn(tj *w, const char *key, const char *s, size_t n); /* n bytes of s */
+/* An array under key of the non-empty pieces of s between separator characters sep (e.g. a
+ * plan's space-separated stage list); s NULL is an empty array. */
+void tj_split(tj *w, const char *key, const char *s, char sep);
 void tj_int(tj *w, const char *key, long long v);
 void tj_uint(tj *w, const char *key, unsigned long long v);
 void tj_num(tj *w, const char *key, double v);

@@ -127,22 +127,8 @@ static void json_plans(tj *w, const char *key, const sc_scene *s, const sc_objpl
             tj_null(w, "gl_texgen");
         }
         tj_str(w, "tier", tier_name(o->tg.tier));
-        tj_array(w, "stages");
-        for (const char *q = p->stages; *q;) {
-            size_t len = strcspn(q, " ");
-            if (len)
-                tj_strn(w, NULL, q, len);
-            q += len + (q[len] == ' ');
-        }
-        tj_end(w);
-        tj_array(w, "reasons");
-        for (const char *q = p->why; *q;) {
-            size_t len = strcspn(q, "\n");
-            if (len)
-                tj_strn(w, NULL, q, len);
-            q += len + (q[len] == '\n');
-        }
-        tj_end(w);
+        tj_split(w, "stages", p->stages, ' ');
+        tj_split(w, "reasons", p->why, '\n');
         tj_uint(w, "out_count", p->out_count);
         tj_str(w, "placement", (unsigned)o->placement < 3 ? placement_names[o->placement] : "?");
         tj_str(w, "geometry", (unsigned)o->geometry < 2 ? geometry_names[o->geometry] : "?");

@@ -281,15 +281,7 @@ static int info_json(void)
                 tj_str(&w, "error", tg_status_str(ts));
                 failures++;
             } else {
-                tj_array(&w, "stages");
-                const char *d = tg_plan_describe(plan);
-                for (const char *q = d ? d : ""; *q;) {
-                    size_t l = strcspn(q, " ");
-                    if (l)
-                        tj_strn(&w, NULL, q, l);
-                    q += l + (q[l] == ' ');
-                }
-                tj_end(&w);
+                tj_split(&w, "stages", tg_plan_describe(plan), ' ');
                 tj_null(&w, "error");
                 tg_plan_destroy(plan);
             }
