@@ -163,7 +163,7 @@ enum {
 /* Precision tiers. The scalar path always computes `exact`; the SIMD kernels may use the
  * freedom a lower tier gives. */
 typedef enum tg_tier {
-    TG_TIER_EXACT = 0,  /* no FMA, IEEE sqrt/div, bit-identical on every ISA */
+    TG_TIER_EXACT = 0,  /* no FMA, IEEE sqrt/div, Mesa's float order, bit-identical on every ISA */
     TG_TIER_FAST = 1,   /* FMA, rsqrt estimate + one Newton-Raphson step */
     TG_TIER_APPROX = 2, /* raw rsqrt/rcp estimates */
 } tg_tier;

@@ -50,9 +50,11 @@ typedef enum tg_stage {
     TG_ST_REFLECT_DOC,     /* R = 2 Nz N - (0,0,1) */
     TG_ST_SPHERE_GL,       /* o = (R.xy / (2|R + (0,0,1)|) + 0.5, sphere_zw) */
     TG_ST_SPHERE_LH,       /* o = (0.5 normalize(R - (0,0,1)).xy + 0.5, sphere_zw) */
-    TG_ST_SPHERE_GL_LOCAL, /* EYE + REFLECT + SPHERE_GL in one: the eye vector's length
-                              cancels, R' = P - 2(N.P)N, a = R' + |P| (0,0,1) */
-    TG_ST_SPHERE_LH_LOCAL, /* the same for SPHERE_LH: a = R' - |P| (0,0,1) */
+    TG_ST_SPHERE_GL_LOCAL, /* EYE + REFLECT + SPHERE_GL in one, from P and N: exact tier
+                              in Mesa's order (u = P/|P|, a = R + (0,0,1) as
+                              (rx, ry, (1 - t nz) + uz)); fast and approx with the eye
+                              vector's length cancelled, R' = P - 2(N.P)N, a = R' + |P| (0,0,1) */
+    TG_ST_SPHERE_LH_LOCAL, /* the same for SPHERE_LH: a = R - (0,0,1) */
     TG_ST_SRC_TEX,         /* o = t */
     TG_ST_SRC_NORMAL,      /* o = (N, 1) */
     TG_ST_SRC_POSITION,    /* o = (P.xyz, 1) */

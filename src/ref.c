@@ -22,6 +22,23 @@ static inline float tg_min(float a, float b)
     return a < b ? a : b;
 }
 
+/* Mesa's float order of operations (README, "Tiers"): a position row
+ * (((x*m0) + (y*m1)) + (z*m2)) + m3 (w = 1), a normal row and every 3-dot summed z, y, x. */
+static inline float tg_row4(float x, float y, float z, const float *m, int c)
+{
+    return (((x * m[c]) + (y * m[4 + c])) + (z * m[8 + c])) + m[12 + c];
+}
+
+static inline float tg_row3(float x, float y, float z, const float *m, int c)
+{
+    return ((z * m[6 + c]) + (y * m[3 + c])) + (x * m[c]);
+}
+
+static inline float tg_dot3(float ax, float ay, float az, float bx, float by, float bz)
+{
+    return ((az * bz) + (ay * by)) + (ax * bx);
+}
+
 /* The one scale of every length texgen takes. With s = max(FLT_MIN, |x|, |y|, |z|) and E the
  * biased exponent of s, k = 2^(128-E), built from the exponent bits (0x7F800000 minus them: a
  * normal float for every E in 1..254, as the SIMD kernels build it). The scaled largest
@@ -59,7 +76,7 @@ static inline void tg_prescale_unit(float *x, float *y, float *z)
 /* 1/|v| for an already prescaled v; 0 for the zero vector (and for +inf). */
 static inline float tg_rlen(float x, float y, float z)
 {
-    float l2 = ((x * x) + (y * y)) + (z * z);
+    float l2 = tg_dot3(x, y, z, x, y, z);
     float r = 1.0f / sqrtf(l2);
     return l2 > 0.0f ? r : 0.0f;
 }
@@ -92,10 +109,10 @@ static void st_position(const tg_plan *p, tg_block *b, size_t n)
     const float *m = p->wv[0];
     for (size_t i = 0; i < n; i++) {
         float x = b->x[i], y = b->y[i], z = b->z[i];
-        b->px[i] = ((x * m[0]) + (y * m[4])) + ((z * m[8]) + m[12]);
-        b->py[i] = ((x * m[1]) + (y * m[5])) + ((z * m[9]) + m[13]);
-        b->pz[i] = ((x * m[2]) + (y * m[6])) + ((z * m[10]) + m[14]);
-        b->pw[i] = ((x * m[3]) + (y * m[7])) + ((z * m[11]) + m[15]);
+        b->px[i] = tg_row4(x, y, z, m, 0);
+        b->py[i] = tg_row4(x, y, z, m, 1);
+        b->pz[i] = tg_row4(x, y, z, m, 2);
+        b->pw[i] = tg_row4(x, y, z, m, 3);
     }
 }
 
@@ -104,9 +121,9 @@ static void st_normal(const tg_plan *p, tg_block *b, size_t n)
     const float *m = p->nm[0];
     for (size_t i = 0; i < n; i++) {
         float x = b->nx[i], y = b->ny[i], z = b->nz[i];
-        b->cx[i] = ((x * m[0]) + (y * m[3])) + (z * m[6]);
-        b->cy[i] = ((x * m[1]) + (y * m[4])) + (z * m[7]);
-        b->cz[i] = ((x * m[2]) + (y * m[5])) + (z * m[8]);
+        b->cx[i] = tg_row3(x, y, z, m, 0);
+        b->cy[i] = tg_row3(x, y, z, m, 1);
+        b->cz[i] = tg_row3(x, y, z, m, 2);
     }
 }
 
@@ -129,10 +146,10 @@ static void st_blend_position(const tg_plan *p, tg_block *b, size_t n)
         for (uint32_t j = 0; j <= k; j++) {
             const float *m = p->wv[j];
             float wj = j < k ? b->w[j][i] : wl;
-            float qx = ((x * m[0]) + (y * m[4])) + ((z * m[8]) + m[12]);
-            float qy = ((x * m[1]) + (y * m[5])) + ((z * m[9]) + m[13]);
-            float qz = ((x * m[2]) + (y * m[6])) + ((z * m[10]) + m[14]);
-            float qw = ((x * m[3]) + (y * m[7])) + ((z * m[11]) + m[15]);
+            float qx = tg_row4(x, y, z, m, 0);
+            float qy = tg_row4(x, y, z, m, 1);
+            float qz = tg_row4(x, y, z, m, 2);
+            float qw = tg_row4(x, y, z, m, 3);
             if (j == 0) {
                 ax = wj * qx, ay = wj * qy, az = wj * qz, aw = wj * qw;
             } else {
@@ -153,9 +170,9 @@ static void st_blend_normal(const tg_plan *p, tg_block *b, size_t n)
         for (uint32_t j = 0; j <= k; j++) {
             const float *m = p->nm[j];
             float wj = j < k ? b->w[j][i] : wl;
-            float qx = ((x * m[0]) + (y * m[3])) + (z * m[6]);
-            float qy = ((x * m[1]) + (y * m[4])) + (z * m[7]);
-            float qz = ((x * m[2]) + (y * m[5])) + (z * m[8]);
+            float qx = tg_row3(x, y, z, m, 0);
+            float qy = tg_row3(x, y, z, m, 1);
+            float qz = tg_row3(x, y, z, m, 2);
             if (j == 0) {
                 ax = wj * qx, ay = wj * qy, az = wj * qz;
             } else {
@@ -210,7 +227,7 @@ static void st_reflect(const tg_plan *p, tg_block *b, size_t n)
     for (size_t i = 0; i < n; i++) {
         float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
         float ix = b->ix[i], iy = b->iy[i], iz = b->iz[i];
-        float d = ((nx * ix) + (ny * iy)) + (nz * iz);
+        float d = tg_dot3(nx, ny, nz, ix, iy, iz);
         float d2 = d + d;
         b->rx[i] = ix - (d2 * nx);
         b->ry[i] = iy - (d2 * ny);
@@ -285,8 +302,8 @@ static inline void tg_sphere_local_robust(float px, float py, float pz, float nx
 {
     float x = px, y = py, z = pz;
     tg_prescale_unit(&x, &y, &z);
-    float len = sqrtf(((x * x) + (y * y)) + (z * z));
-    float d = ((nx * x) + (ny * y)) + (nz * z);
+    float len = sqrtf(tg_dot3(x, y, z, x, y, z));
+    float d = tg_dot3(nx, ny, nz, x, y, z);
     float d2 = d + d;
     float rx = x - (d2 * nx), ry = y - (d2 * ny), rz = z - (d2 * nz);
     float c = rz + (sgn * len);
@@ -302,25 +319,27 @@ static inline void tg_sphere_lean_uv(float rx, float ry, float q, float *u, floa
     *v = tg_clamp01((0.5f * (ry * r)) + 0.5f);
 }
 
-/* The exact tier's local-viewer sphere map, piecewise: where |P|^2 is in (2^-40, 2^40) and
- * q = |R' + sgn |P| (0,0,1)|^2 in (2^-100, 2^100) nothing can overflow or underflow, and the
- * robust formulas' prescales and NaN poison are not needed (the lean formulas, the same
- * algebra without them); elsewhere (near the eye, near the singular direction, huge or
- * non-finite values) tg_sphere_local_robust. The SIMD kernels make the same choice lane by
- * lane with the same comparisons, so the result is bit-identical on every ISA. */
+/* The exact tier's local-viewer sphere map, piecewise. Where |P|^2 is in (2^-100, 2^100) and
+ * q = |v|^2 in (2^-100, 2^100), nothing can overflow or underflow, and the lean formula is
+ * Mesa's float order (README, "Tiers"): u = P * (1/sqrt(P.P)), t = 2 (N.u), v = (ux - t nx,
+ * uy - t ny, (sgn - t nz) + uz), s = 0.5 (vx/sqrt(q)) + 0.5 (the same bits as
+ * vx (0.5/sqrt(q)) + 0.5: the factors 0.5 are exact). Elsewhere (near the eye, near the
+ * singular direction, huge or non-finite values) tg_sphere_local_robust. The SIMD kernels make
+ * the same choice lane by lane with the same comparisons, so the result is bit-identical on
+ * every ISA. */
 static inline void tg_sphere_local(const tg_block *b, size_t i, float sgn, float *u, float *v)
 {
     float px = b->px[i], py = b->py[i], pz = b->pz[i];
     float nx = b->cx[i], ny = b->cy[i], nz = b->cz[i];
-    float l2 = ((px * px) + (py * py)) + (pz * pz);
-    float len = sqrtf(l2);
-    float d = ((nx * px) + (ny * py)) + (nz * pz);
-    float d2 = d + d;
-    float rx = px - (d2 * nx), ry = py - (d2 * ny), rz = pz - (d2 * nz);
-    float c = rz + (sgn * len);
-    float q = ((rx * rx) + (ry * ry)) + (c * c);
-    if (l2 > 0x1p-40f && l2 < 0x1p40f && q > 0x1p-100f && q < 0x1p100f)
-        tg_sphere_lean_uv(rx, ry, q, u, v);
+    float l2 = tg_dot3(px, py, pz, px, py, pz);
+    float inv = 1.0f / sqrtf(l2);
+    float ux = px * inv, uy = py * inv, uz = pz * inv;
+    float d = tg_dot3(nx, ny, nz, ux, uy, uz);
+    float t = d + d;
+    float vx = ux - (t * nx), vy = uy - (t * ny), vz = (sgn - (t * nz)) + uz;
+    float q = tg_dot3(vx, vy, vz, vx, vy, vz);
+    if (l2 > 0x1p-100f && l2 < 0x1p100f && q > 0x1p-100f && q < 0x1p100f)
+        tg_sphere_lean_uv(vx, vy, q, u, v);
     else
         tg_sphere_local_robust(px, py, pz, nx, ny, nz, sgn, u, v);
 }

@@ -17,6 +17,7 @@ unit_tests = {
   'threads' : 'test_threads.c',
   'edges' : 'test_edges.c',
   'stack' : 'test_stack.c',
+  'fidelity' : 'test_fidelity.c',
 }
 
 # Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x
@@ -32,8 +33,13 @@ unit_deps = {
   'stack' : [dependency('threads')],
 }
 
+# Extra sources of single tests: test_fidelity's second comparator, Mesa's float order.
+unit_srcs = {
+  'fidelity' : ['mesa_order.c'],
+}
+
 foreach name, src : unit_tests
-  exe = executable('test_' + name, src, 'testutil.c',
+  exe = executable('test_' + name, src, 'testutil.c', unit_srcs.get(name, []),
     include_directories : [inc, include_directories('../src')],
     link_with : [libtexgen_static, oracle_lib],
     dependencies : [cmocka_dep, m_dep] + unit_deps.get(name, []))

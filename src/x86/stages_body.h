@@ -39,6 +39,12 @@ static inline tg_v FN(nmad)(tg_v a, tg_v b, tg_v c)
 #endif
 }
 
+/* ((az*bz) + (ay*by)) + (ax*bx) (ref.c's tg_dot3) */
+static inline tg_v FN(dot3)(tg_v ax, tg_v ay, tg_v az, tg_v bx, tg_v by, tg_v bz)
+{
+    return FN(mad)(ax, bx, FN(mad)(ay, by, v_mul(az, bz)));
+}
+
 /* ref.c's tg_prescale: 2^(128-E) for the exponent E of max(FLT_MIN, |x|, |y|, |z|). */
 static inline tg_v FN(prescale)(tg_v x, tg_v y, tg_v z)
 {
@@ -49,8 +55,7 @@ static inline tg_v FN(prescale)(tg_v x, tg_v y, tg_v z)
 /* 1/|v| of a prescaled v; 0 for the zero vector. */
 static inline tg_v FN(rlen)(tg_v x, tg_v y, tg_v z)
 {
-    /* l2 = ((x*x) + (y*y)) + (z*z) */
-    tg_v l2 = FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y)));
+    tg_v l2 = FN(dot3)(x, y, z, x, y, z);
 #if TG_TIER == 0
     tg_v r = v_div(v_set1(1.0f), v_sqrt(l2));
 #elif TG_TIER == 1
@@ -80,17 +85,37 @@ static inline size_t FN(lanes)(size_t n)
     return (n + TG_VW - 1) & ~(size_t)(TG_VW - 1);
 }
 
-/* ((x*m0) + (y*m1)) + ((z*m2) + m3): a position row (w = 1). */
+/* A position row (w = 1). Exact tier, ref.c's tg_row4 (Mesa's order):
+ * (((x*m0) + (y*m1)) + (z*m2)) + m3; the others ((x*m0) + (y*m1)) + ((z*m2) + m3), two
+ * fused chains side by side. */
 static inline tg_v FN(row4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2, float m3)
+{
+#if TG_TIER == 0
+    return v_add(v_add(v_add(v_mul(x, v_set1(m0)), v_mul(y, v_set1(m1))), v_mul(z, v_set1(m2))),
+                 v_set1(m3));
+#else
+    return v_add(FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))),
+                 FN(mad)(z, v_set1(m2), v_set1(m3)));
+#endif
+}
+
+/* ((x*m0) + (y*m1)) + ((z*m2) + m3): a GL object-linear plane (ref.c's st_gl_coords). */
+static inline tg_v FN(plane4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2, float m3)
 {
     return v_add(FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))),
                  FN(mad)(z, v_set1(m2), v_set1(m3)));
 }
 
-/* ((x*m0) + (y*m1)) + (z*m2) */
-static inline tg_v FN(row3)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2)
+/* ((x*m0) + (y*m1)) + (z*m2): the SDK sample's order (ref.c's tg_sdk_uv). */
+static inline tg_v FN(sdk_row3)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2)
 {
     return FN(mad)(z, v_set1(m2), FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))));
+}
+
+/* ((z*m2) + (y*m1)) + (x*m0) (ref.c's tg_row3) */
+static inline tg_v FN(row3)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2)
+{
+    return FN(mad)(x, v_set1(m0), FN(mad)(y, v_set1(m1), v_mul(z, v_set1(m2))));
 }
 
 /* Per-vector stage bodies: the block stages below loop over them, the register pipeline
@@ -133,11 +158,11 @@ static inline __attribute__((always_inline)) void FN(vs_rescale)(float f, tg_v *
     *cx = v_mul(*cx, k), *cy = v_mul(*cy, k), *cz = v_mul(*cz, k);
 }
 
-/* d = ((nx*ix) + (ny*iy)) + (nz*iz); R = I - 2d N */
+/* d = N.I; R = I - 2d N */
 static inline __attribute__((always_inline)) void FN(vs_reflect)(tg_v nx, tg_v ny, tg_v nz, tg_v ix, tg_v iy, tg_v iz,
                                   tg_v *rx, tg_v *ry, tg_v *rz)
 {
-    tg_v d = FN(mad)(nz, iz, FN(mad)(nx, ix, v_mul(ny, iy)));
+    tg_v d = FN(dot3)(nx, ny, nz, ix, iy, iz);
     tg_v d2 = v_add(d, d);
     *rx = FN(nmad)(d2, nx, ix), *ry = FN(nmad)(d2, ny, iy), *rz = FN(nmad)(d2, nz, iz);
 }
@@ -413,15 +438,14 @@ static inline void FN(sphere_local_robust)(tg_v px, tg_v py, tg_v pz, tg_v nx, t
     tg_v k = FN(prescale)(px, py, pz), q = v_set1(0.25f);
     tg_v x = v_mul(v_mul(px, k), q), y = v_mul(v_mul(py, k), q), z = v_mul(v_mul(pz, k), q);
 #if TG_TIER == 0
-    /* len = sqrt(((x*x) + (y*y)) + (z*z)) */
-    tg_v len = v_sqrt(FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y))));
+    tg_v len = v_sqrt(FN(dot3)(x, y, z, x, y, z));
 #else
     /* len = l2 * (1/len), the estimate giving 0 for 0 */
-    tg_v l2 = FN(mad)(z, z, FN(mad)(x, x, v_mul(y, y)));
+    tg_v l2 = FN(dot3)(x, y, z, x, y, z);
     tg_v len = v_mul(l2, FN(rlen)(x, y, z));
 #endif
-    /* d = ((nx*x) + (ny*y)) + (nz*z); R' = P - 2d N */
-    tg_v d = FN(mad)(nz, z, FN(mad)(nx, x, v_mul(ny, y)));
+    /* d = N.P; R' = P - 2d N */
+    tg_v d = FN(dot3)(nx, ny, nz, x, y, z);
     tg_v d2 = v_add(d, d);
     tg_v rx = FN(nmad)(d2, nx, x), ry = FN(nmad)(d2, ny, y), rz = FN(nmad)(d2, nz, z);
     tg_v c = v_add(rz, v_mul(sg, len)); /* rz + (sgn * len) */
@@ -457,26 +481,42 @@ static inline void FN(sphere_lean_uv)(tg_v rx, tg_v ry, tg_v q, tg_v *u, tg_v *v
 #endif
 }
 
-/* ref.c's tg_sphere_local: the lean formulas in every lane (sphere_local_robust's without its
- * two power-of-two prescales and its NaN poison), and the robust ones blended in for the lanes
- * outside the lean range, when there are any. The lean range: |P|^2 in (2^-40, 2^40) and
- * q = |R' + sgn |P| (0,0,1)|^2 in (2^-100, 2^100), where nothing overflows or underflows (N
- * needs no test of its own: a huge, infinite or NaN N makes q huge or NaN; NaN fails every
+/* ref.c's tg_sphere_local: the lean formulas in every lane, and the robust ones
+ * (sphere_local_robust) blended in for the lanes outside the lean range, when there are any.
+ * Exact tier: Mesa's order, u = P (1/|P|), t = 2 (N.u), v = (ux - t nx, uy - t ny,
+ * (sgn - t nz) + uz), lean where |P|^2 and q = |v|^2 are in (2^-100, 2^100). Fast and approx:
+ * R' = P - 2(N.P)N and v = R' + sgn |P| (0,0,1) (the eye vector's length cancels), lean where
+ * |P|^2 is in (2^-40, 2^40) and q in (2^-100, 2^100). Nothing overflows or underflows there
+ * (N needs no test of its own: a huge, infinite or NaN N makes q huge or NaN; NaN fails every
  * comparison). A lane's result depends on that lane alone. */
-/* The lean part of sphere_local_vec: R' = P - 2(N.P)N, c = rz' + sgn |P| and q = |(rx, ry, c)|^2;
- * returns the lanes inside the lean range. */
+/* The lean part of sphere_local_vec: v's x, y and q = |v|^2; returns the lanes inside the lean
+ * range. */
 static inline tg_m FN(sphere_lean_core)(tg_v px, tg_v py, tg_v pz, tg_v nx, tg_v ny, tg_v nz,
                                         tg_v sg, tg_v *rx, tg_v *ry, tg_v *q)
 {
-    tg_v l2 = FN(mad)(pz, pz, FN(mad)(px, px, v_mul(py, py)));
+#if TG_TIER == 0
+    /* ref.c's tg_sphere_local: Mesa's order, u = P/|P| first */
+    tg_v l2 = FN(dot3)(px, py, pz, px, py, pz);
+    tg_m ok = FN(within)(l2, 0x1p-100f, 0x1p100f);
+    tg_v inv = v_div(v_set1(1.0f), v_sqrt(l2));
+    tg_v ux = v_mul(px, inv), uy = v_mul(py, inv), uz = v_mul(pz, inv);
+    tg_v d = FN(dot3)(nx, ny, nz, ux, uy, uz);
+    tg_v t = v_add(d, d);
+    *rx = v_sub(ux, v_mul(t, nx)), *ry = v_sub(uy, v_mul(t, ny));
+    tg_v c = v_add(v_sub(sg, v_mul(t, nz)), uz);
+    *q = FN(dot3)(*rx, *ry, c, *rx, *ry, c);
+    return v_mand(ok, FN(within)(*q, 0x1p-100f, 0x1p100f));
+#else
+    tg_v l2 = FN(dot3)(px, py, pz, px, py, pz);
     tg_m ok = FN(within)(l2, 0x1p-40f, 0x1p40f);
     tg_v len = v_sqrt(l2);
-    tg_v d = FN(mad)(nz, pz, FN(mad)(nx, px, v_mul(ny, py)));
+    tg_v d = FN(dot3)(nx, ny, nz, px, py, pz);
     tg_v d2 = v_add(d, d);
     *rx = FN(nmad)(d2, nx, px), *ry = FN(nmad)(d2, ny, py);
     tg_v c = FN(mad)(sg, len, FN(nmad)(d2, nz, pz));
-    *q = FN(mad)(c, c, FN(mad)(*rx, *rx, v_mul(*ry, *ry)));
+    *q = FN(dot3)(*rx, *ry, c, *rx, *ry, c);
     return v_mand(ok, FN(within)(*q, 0x1p-100f, 0x1p100f));
+#endif
 }
 
 /* The sphere map from the lean core's results, the robust formulas blended in for the lanes
@@ -571,8 +611,8 @@ static void FN(st_src_reflect)(const tg_plan *p, tg_block *b, size_t n)
 static inline void FN(sdk_uv)(const float *m, tg_v nx, tg_v ny, tg_v nz, tg_v *tu, tg_v *tv)
 {
     tg_v half = v_set1(0.5f), one = v_set1(1.0f);
-    *tu = v_mul(half, v_add(one, FN(row3)(nx, ny, nz, m[0], m[4], m[8])));
-    *tv = v_mul(half, v_sub(one, FN(row3)(nx, ny, nz, m[1], m[5], m[9])));
+    *tu = v_mul(half, v_add(one, FN(sdk_row3)(nx, ny, nz, m[0], m[4], m[8])));
+    *tv = v_mul(half, v_sub(one, FN(sdk_row3)(nx, ny, nz, m[1], m[5], m[9])));
 }
 
 /* ref.c's tg_sdk_uv_half: from h = 0.5*m, tu = d_u + 0.5, tv = 0.5 - d_v. */
@@ -581,8 +621,8 @@ static inline void FN(sdk_uv_half)(const float *h, tg_v nx, tg_v ny, tg_v nz, tg
 {
     tg_v half = v_set1(0.5f);
 #if TG_TIER == 0
-    *tu = v_add(FN(row3)(nx, ny, nz, h[0], h[4], h[8]), half);
-    *tv = v_sub(half, FN(row3)(nx, ny, nz, h[1], h[5], h[9]));
+    *tu = v_add(FN(sdk_row3)(nx, ny, nz, h[0], h[4], h[8]), half);
+    *tv = v_sub(half, FN(sdk_row3)(nx, ny, nz, h[1], h[5], h[9]));
 #else
     /* fast and approx: the 0.5 folded into a chain of three fused multiply-adds */
     *tu = FN(mad)(nz, v_set1(h[8]), FN(mad)(ny, v_set1(h[4]), FN(mad)(nx, v_set1(h[0]), half)));
@@ -593,7 +633,7 @@ static inline void FN(sdk_uv_half)(const float *h, tg_v nx, tg_v ny, tg_v nz, tg
 
 static inline tg_v FN(sdk_z)(const float *m, tg_v nx, tg_v ny, tg_v nz)
 {
-    return FN(row3)(nx, ny, nz, m[2], m[6], m[10]);
+    return FN(sdk_row3)(nx, ny, nz, m[2], m[6], m[10]);
 }
 
 static void FN(st_sdk)(const tg_plan *p, tg_block *b, size_t n)
@@ -647,7 +687,7 @@ static void FN(st_gl_coords)(const tg_plan *p, tg_block *b, size_t n)
             break;
         case TG_GL_OBJECT_LINEAR:
             for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
-                v_store(o + i, FN(row4)(v_load(b->x + i), v_load(b->y + i), v_load(b->z + i),
+                v_store(o + i, FN(plane4)(v_load(b->x + i), v_load(b->y + i), v_load(b->z + i),
                                         pl[0], pl[1], pl[2], pl[3]));
             break;
         case TG_GL_EYE_LINEAR:
@@ -1097,7 +1137,7 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
             const float *pl = p->planes[c];
             switch (p->gl_mode[c]) {
             case TG_GL_OBJECT_LINEAR:
-                o[c] = FN(row4)(x, y, z, pl[0], pl[1], pl[2], pl[3]);
+                o[c] = FN(plane4)(x, y, z, pl[0], pl[1], pl[2], pl[3]);
                 break;
             case TG_GL_EYE_LINEAR:
                 o[c] = FN(vs_eye_linear)(pl, px, py, pz, pw);
