@@ -160,12 +160,17 @@ enum {
     TG_GL_REFLECTION_MAP = 0x8512,
 };
 
-/* Precision tiers. The scalar path always computes `exact`; the SIMD kernels may use the
- * freedom a lower tier gives. */
+/* Precision tiers. The scalar path computes `exact` for exact, fast and approx; the SIMD
+ * kernels may use the freedom a lower tier gives. `precise` is computed the same way on every
+ * ISA: each vertex's float inputs converted to double, every per-vertex operation in double
+ * (IEEE, no FMA, one fixed order), the plan's matrices in double (never rounded to float), and
+ * each output rounded to float once at the end; bit-identical on every ISA, within about one
+ * float ulp of the true result where the result is well-conditioned in its float inputs. */
 typedef enum tg_tier {
-    TG_TIER_EXACT = 0,  /* no FMA, IEEE sqrt/div, Mesa's float order, bit-identical on every ISA */
-    TG_TIER_FAST = 1,   /* FMA, rsqrt estimate + one Newton-Raphson step */
-    TG_TIER_APPROX = 2, /* raw rsqrt/rcp estimates */
+    TG_TIER_EXACT = 0,   /* no FMA, IEEE sqrt/div, Mesa's float order, bit-identical on every ISA */
+    TG_TIER_FAST = 1,    /* FMA, rsqrt estimate + one Newton-Raphson step */
+    TG_TIER_APPROX = 2,  /* raw rsqrt/rcp estimates */
+    TG_TIER_PRECISE = 3, /* per-vertex arithmetic in double, rounded once; bit-identical */
 } tg_tier;
 
 /* ---------------------------------------------------------------------------------------------
