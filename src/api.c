@@ -69,6 +69,10 @@ static void pad_tex(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
 
 static void run_stages(const tg_kernels *kern, const tg_plan *p, tg_block *b, size_t n)
 {
+    if (kern->whole) { /* the precise tier */
+        kern->whole(p, b, n);
+        return;
+    }
     for (uint32_t s = 0; s < p->nstages; s++)
         kern->stage[p->stages[s]](p, b, n);
 }
@@ -346,7 +350,13 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
         load_block(kern, p, in, &b, k, base, m);
         double t1 = now_ns();
         stage_ns[0] += t1 - t0;
-        for (uint32_t s = 0; s < p->nstages; s++) {
+        if (kern->whole) { /* the precise tier: one kernel, its time on the first stage */
+            kern->whole(p, &b, m);
+            double t2 = now_ns();
+            stage_ns[1] += t2 - t1;
+            t1 = t2;
+        }
+        for (uint32_t s = 0; s < p->nstages && !kern->whole; s++) {
             kern->stage[p->stages[s]](p, &b, m);
             double t2 = now_ns();
             stage_ns[s + 1] += t2 - t1;

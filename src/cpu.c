@@ -217,19 +217,17 @@ const char *tg_isa_name(tg_isa isa)
 }
 
 #if TG_X86
-const tg_kernels *const tg_kernels_table[4][3] = {
-    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
-    {&tg_kernels_sse2[0], &tg_kernels_sse2[1], &tg_kernels_sse2[2]},
-    {&tg_kernels_avx2[0], &tg_kernels_avx2[1], &tg_kernels_avx2[2]},
-    {&tg_kernels_avx512[0], &tg_kernels_avx512[1], &tg_kernels_avx512[2]},
+const tg_kernels *const tg_kernels_table[4][4] = {
+    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar_precise},
+    {&tg_kernels_sse2[0], &tg_kernels_sse2[1], &tg_kernels_sse2[2], &tg_kernels_sse2[3]},
+    {&tg_kernels_avx2[0], &tg_kernels_avx2[1], &tg_kernels_avx2[2], &tg_kernels_avx2[3]},
+    {&tg_kernels_avx512[0], &tg_kernels_avx512[1], &tg_kernels_avx512[2], &tg_kernels_avx512[3]},
 };
 #else
-const tg_kernels *const tg_kernels_table[4][3] = {
-    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
-    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
-    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
-    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar},
-};
+#define TG_SCALAR_ROW                                                                              \
+    {&tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar, &tg_kernels_scalar_precise}
+const tg_kernels *const tg_kernels_table[4][4] = {TG_SCALAR_ROW, TG_SCALAR_ROW, TG_SCALAR_ROW,
+                                                  TG_SCALAR_ROW};
 #endif
 
 tg_isa tg_plan_isa(const tg_plan *p)

@@ -107,6 +107,10 @@ struct tg_plan {
     float wv[4][16];          /* camera matrices: world_i*view (D3D) or the modelview (GL) */
     float nm[4][9];           /* normal matrices, 3x3 row-vector: N_c = sum_r n_r nm[3r+c] */
     float rescale;            /* GL_RESCALE_NORMAL factor */
+    /* TG_TIER_PRECISE: wv, nm and rescale in double, never rounded to float */
+    double dwv[4][16];
+    double dnm[4][9];
+    double drescale;
     float tex[16];            /* texture matrix */
     float sdk_half[12]; /* TG_TCI_SDK_SPHEREMAP: 0.5 * the first 3 rows of wv[0] (exact) */
     uint32_t tex_outputs;     /* TEXMAT: components computed (the rest set to 0) */
@@ -169,22 +173,29 @@ typedef void (*tg_copy_fn)(float *dst, const float *src, size_t m);
 typedef struct tg_kernels {
     tg_copy_fn copy_in, copy_out;
     tg_stage_fn stage[TG_ST_COUNT_];
+    /* The precise tier: the whole stage list over a block in one function (precise_body.h);
+     * NULL in the float tiers' tables. Where set, runs call it instead of the stages (which
+     * are the exact tier's, so that every entry stays non-NULL) and no fused kernel. */
+    tg_stage_fn whole;
     tg_fused_fn fused[TG_FUSED_COUNT_];
     tg_fused_aos_fn fused_aos[TG_FUSED_COUNT_];
 } tg_kernels;
 
-/* The scalar reference (ref.c): the exact tier, used for every tier. */
+/* The scalar reference (ref.c): the exact tier, used for every float tier; and the scalar
+ * precise tier (precise_scalar.c: precise_body.h over one double lane). */
 extern const tg_kernels tg_kernels_scalar;
+extern const tg_kernels tg_kernels_scalar_precise;
+void tg_precise_scalar_precise(const tg_plan *p, tg_block *b, size_t n);
 /* Per-ISA tables, one per tier (src/x86/stages_isa.c, compiled once per ISA). */
-extern const tg_kernels tg_kernels_sse2[3];
-extern const tg_kernels tg_kernels_avx2[3];
-extern const tg_kernels tg_kernels_avx512[3];
+extern const tg_kernels tg_kernels_sse2[4];
+extern const tg_kernels tg_kernels_avx2[4];
+extern const tg_kernels tg_kernels_avx512[4];
 /* Stage names for tg_plan_describe. */
 extern const char *const tg_stage_names[TG_ST_COUNT_];
 
-/* Kernel tables by [isa][tier] (cpu.c); the scalar row serves every tier, and on other
+/* Kernel tables by [isa][tier] (cpu.c); the scalar row serves every float tier, and on other
  * architectures every row is scalar. */
-extern const tg_kernels *const tg_kernels_table[4][3];
+extern const tg_kernels *const tg_kernels_table[4][4];
 /* The active ISA as cpu.c publishes it: min(best, cap), -1 until first computed. */
 extern _Atomic int tg_active_isa_published;
 
@@ -210,8 +221,12 @@ int tg_mat_mul(const float a[16], const float b[16], float c[16]);
  * derived from the rounded product), in double, rounded once; returns 0 if A's 3x3 is
  * singular or the result is not finite in float (out and row2 are then unchanged). row2 (may
  * be NULL) gets the double length of the result's third row before rounding (the
- * GL_RESCALE_NORMAL factor is its inverse). */
-int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2);
+ * GL_RESCALE_NORMAL factor is its inverse); dout (may be NULL) the double result itself. */
+int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2,
+                     double dout[9]);
+/* c = a * b (b NULL: c = a) in double, not rounded (the precise tier's camera matrices; the
+ * same sums as tg_mat_mul's). */
+void tg_mat_mul_d(const float a[16], const float *b, double c[16]);
 /* The plain 3x3 of a. */
 void tg_mat3(const float a[16], float out[9]);
 int tg_mat_is_identity(const float m[16]);

@@ -36,6 +36,20 @@ int tg_mat_mul(const float a[16], const float b[16], float c[16])
     return 1;
 }
 
+void tg_mat_mul_d(const float a[16], const float *b, double c[16])
+{
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double s = 0.0;
+            if (b)
+                for (int k = 0; k < 4; k++)
+                    s += (double)a[4 * i + k] * (double)b[4 * k + j];
+            else
+                s = (double)a[4 * i + j];
+            c[4 * i + j] = s;
+        }
+}
+
 void tg_mat3(const float a[16], float out[9])
 {
     for (int r = 0; r < 3; r++)
@@ -43,7 +57,8 @@ void tg_mat3(const float a[16], float out[9])
             out[3 * r + c] = a[4 * r + c];
 }
 
-int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2)
+int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2,
+                     double dout[9])
 {
     double m[3][3];
     for (int r = 0; r < 3; r++)
@@ -78,6 +93,9 @@ int tg_normal_matrix(const float a[16], const float *b, float out[9], double *ro
         }
     for (int i = 0; i < 9; i++)
         out[i] = r9[i];
+    if (dout)
+        for (int i = 0; i < 9; i++)
+            dout[i] = it[i / 3][i % 3];
     if (row2)
         *row2 = sqrt(it[2][0] * it[2][0] + it[2][1] * it[2][1] + it[2][2] * it[2][2]);
     return 1;

@@ -14,6 +14,14 @@ if host_machine.cpu_family() in ['x86', 'x86_64']
   endforeach
 endif
 
+# The precise tier's scalar kernel: plain scalar code (no auto-vectorization), whatever the
+# build type.
+precise_scalar_lib = static_library('texgen_precise_scalar', 'precise_scalar.c',
+  include_directories : [inc, include_directories('.')],
+  c_args : meson.get_compiler('c').get_supported_arguments('-fno-tree-vectorize'),
+  pic : true)
+isa_objects += precise_scalar_lib.extract_all_objects(recursive : false)
+
 libtexgen = both_libraries('texgen', libtexgen_sources,
   objects : isa_objects,
   include_directories : inc,

@@ -245,7 +245,7 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
         {"singular", (unsigned)st->singular, TG_SINGULAR_IDENTITY},
         {"position", (unsigned)st->position, TG_POSITION_DIVIDE_W},
         {"projected", (unsigned)st->projected, TG_PROJECTED_KEEP},
-        {"tier", (unsigned)st->tier, TG_TIER_APPROX},
+        {"tier", (unsigned)st->tier, TG_TIER_PRECISE},
     };
     for (size_t k = 0; k < sizeof enums / sizeof enums[0]; k++)
         if (enums[k].value > enums[k].last)
@@ -366,13 +366,18 @@ static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, 
     *row2 = 1.0;
     const float *a = st->api == TG_API_D3D ? st->world[i] : st->modelview;
     const float *b = st->api == TG_API_D3D ? st->view : NULL;
-    if (!plain && tg_normal_matrix(a, b, p->nm[i], row2))
+    if (!plain && tg_normal_matrix(a, b, p->nm[i], row2, p->dnm[i]))
         return 1;
     if (!plain && st->singular == TG_SINGULAR_IDENTITY) {
         memset(p->nm[i], 0, sizeof p->nm[i]);
         p->nm[i][0] = p->nm[i][4] = p->nm[i][8] = 1.0f;
+        for (int k = 0; k < 9; k++)
+            p->dnm[i][k] = k % 4 == 0 ? 1.0 : 0.0;
     } else {
         tg_mat3(p->wv[i], p->nm[i]);
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++)
+                p->dnm[i][3 * r + c] = p->dwv[i][4 * r + c];
     }
     return 0;
 }
@@ -383,9 +388,10 @@ static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, 
  * through the inverse: when the modelview is not invertible (nm is the `singular` policy's
  * substitute), or when f is not a finite float (the inverse's third row shorter than
  * 1/FLT_MAX), f = 1 and N is left as the normal matrix makes it. */
-static float rescale_factor(double row2, int inverse)
+static float rescale_factor(double row2, int inverse, double *df)
 {
     double f = inverse && row2 > 0.0 ? 1.0 / row2 : 1.0;
+    *df = f <= (double)FLT_MAX ? f : 1.0; /* the precise tier's, the same decision */
     return f <= (double)FLT_MAX ? (float)f : 1.0f;
 }
 
@@ -579,7 +585,7 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
         if (st->gl_normalize) {
             add(p, TG_ST_NORMALIZE);
         } else if (st->gl_rescale_normal) {
-            p->rescale = rescale_factor(row2, inverse);
+            p->rescale = rescale_factor(row2, inverse, &p->drescale);
             add(p, TG_ST_RESCALE);
         }
     }
@@ -788,6 +794,14 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     if (!p)
         return TG_ERR_NOMEM;
     memcpy(p->wv, wv, sizeof wv);
+    /* the precise tier's camera matrices: the same products, never rounded (check_state has
+     * checked that their float roundings are finite) */
+    if (st->api == TG_API_D3D)
+        for (int i = 0; i < 4; i++)
+            tg_mat_mul_d(st->world[i], st->view, p->dwv[i]);
+    else
+        tg_mat_mul_d(st->modelview, NULL, p->dwv[0]);
+    p->drescale = 1.0;
     p->api = st->api;
     p->tier = st->tier;
     p->forced_isa = -1;
@@ -798,7 +812,10 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
         free(p);
         return s;
     }
-    if (!general) {
+    if (p->tier == TG_TIER_PRECISE) {
+        /* the fused kernels compute in float: every run takes the precise kernel */
+        omit(p, "fused kernels", "the precise tier runs every plan through its double kernel");
+    } else if (!general) {
         choose_fused(p);
         if (p->fused != TG_FUSED_NONE)
             omit(p, p->fused == TG_FUSED_PIPE ? "block path" : "separate stages",

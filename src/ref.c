@@ -551,39 +551,44 @@ static void copy_out(float *dst, const float *src, size_t m)
     memcpy(dst, src, m * sizeof(float));
 }
 
-const tg_kernels tg_kernels_scalar = {.copy_in = copy_in,
-                                      .copy_out = copy_out,
-                                      .fused =
-                                          {
-                                              [TG_FUSED_SDK] = fused_sdk,
-                                              [TG_FUSED_SDK_LEGACY] = fused_sdk_legacy,
-                                          },
-                                      .stage = {
-                                          [TG_ST_POSITION] = st_position,
-                                          [TG_ST_NORMAL] = st_normal,
-                                          [TG_ST_BLEND_POSITION] = st_blend_position,
-                                          [TG_ST_BLEND_NORMAL] = st_blend_normal,
-                                          [TG_ST_DIVIDE_W] = st_divide_w,
-                                          [TG_ST_NORMALIZE] = st_normalize,
-                                          [TG_ST_RESCALE] = st_rescale,
-                                          [TG_ST_EYE] = st_eye,
-                                          [TG_ST_REFLECT] = st_reflect,
-                                          [TG_ST_REFLECT_MINUS_Z] = st_reflect_minus_z,
-                                          [TG_ST_REFLECT_DOC] = st_reflect_doc,
-                                          [TG_ST_SPHERE_GL] = st_sphere_gl,
-                                          [TG_ST_SPHERE_LH] = st_sphere_lh,
-                                          [TG_ST_SPHERE_GL_LOCAL] = st_sphere_gl_local,
-                                          [TG_ST_SPHERE_LH_LOCAL] = st_sphere_lh_local,
-                                          [TG_ST_SRC_TEX] = st_src_tex,
-                                          [TG_ST_SRC_NORMAL] = st_src_normal,
-                                          [TG_ST_SRC_POSITION] = st_src_position,
-                                          [TG_ST_SRC_REFLECT] = st_src_reflect,
-                                          [TG_ST_SDK] = st_sdk,
-                                          [TG_ST_SDK_LEGACY] = st_sdk_legacy,
-                                          [TG_ST_GL_COORDS] = st_gl_coords,
-                                          [TG_ST_TEXMAT] = st_texmat,
-                                          [TG_ST_PROJECT] = st_project,
+#define TG_REF_STAGES                                                                              \
+    .copy_in = copy_in, .copy_out = copy_out,                                                      \
+    .stage = {                                                                                     \
+        [TG_ST_POSITION] = st_position,                                                            \
+        [TG_ST_NORMAL] = st_normal,                                                                \
+        [TG_ST_BLEND_POSITION] = st_blend_position,                                                \
+        [TG_ST_BLEND_NORMAL] = st_blend_normal,                                                    \
+        [TG_ST_DIVIDE_W] = st_divide_w,                                                            \
+        [TG_ST_NORMALIZE] = st_normalize,                                                          \
+        [TG_ST_RESCALE] = st_rescale,                                                              \
+        [TG_ST_EYE] = st_eye,                                                                      \
+        [TG_ST_REFLECT] = st_reflect,                                                              \
+        [TG_ST_REFLECT_MINUS_Z] = st_reflect_minus_z,                                              \
+        [TG_ST_REFLECT_DOC] = st_reflect_doc,                                                      \
+        [TG_ST_SPHERE_GL] = st_sphere_gl,                                                          \
+        [TG_ST_SPHERE_LH] = st_sphere_lh,                                                          \
+        [TG_ST_SPHERE_GL_LOCAL] = st_sphere_gl_local,                                              \
+        [TG_ST_SPHERE_LH_LOCAL] = st_sphere_lh_local,                                              \
+        [TG_ST_SRC_TEX] = st_src_tex,                                                              \
+        [TG_ST_SRC_NORMAL] = st_src_normal,                                                        \
+        [TG_ST_SRC_POSITION] = st_src_position,                                                    \
+        [TG_ST_SRC_REFLECT] = st_src_reflect,                                                      \
+        [TG_ST_SDK] = st_sdk,                                                                      \
+        [TG_ST_SDK_LEGACY] = st_sdk_legacy,                                                        \
+        [TG_ST_GL_COORDS] = st_gl_coords,                                                          \
+        [TG_ST_TEXMAT] = st_texmat,                                                                \
+        [TG_ST_PROJECT] = st_project,                                                              \
+    }
+
+const tg_kernels tg_kernels_scalar = {TG_REF_STAGES,
+                                      .fused = {
+                                          [TG_FUSED_SDK] = fused_sdk,
+                                          [TG_FUSED_SDK_LEGACY] = fused_sdk_legacy,
                                       }};
+
+/* The precise tier: precise_scalar.c's kernel (its stage entries, never run, are the exact
+ * tier's). */
+const tg_kernels tg_kernels_scalar_precise = {TG_REF_STAGES, .whole = tg_precise_scalar_precise};
 
 const char *const tg_stage_names[TG_ST_COUNT_] = {
     [TG_ST_POSITION] = "transform-position",

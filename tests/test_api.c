@@ -441,7 +441,7 @@ static void test_plan_bad_policies(void **state)
     (void)state;
     const uint32_t far[] = {0x7FFFFFFFu, 0xFFFFFFFFu};
     for (int field = 0; field < 8; field++) {
-        static const uint32_t first_bad[8] = {2, 3, 2, 2, 2, 2, 2, 3};
+        static const uint32_t first_bad[8] = {2, 3, 2, 2, 2, 2, 2, 4};
         for (int v = 0; v < 3; v++) {
             uint32_t val = v == 0 ? first_bad[field] : far[v - 1];
             tg_state st;
@@ -1956,7 +1956,7 @@ static void test_state_check_reasons(void **state)
         {GL, 5, 7, TG_ERR_ENUM, "singular: 7 is not a valid value (0..1)"},
         {D3D, 6, 2, TG_ERR_ENUM, "position: 2 is not a valid value (0..1)"},
         {D3D, 7, 2, TG_ERR_ENUM, "projected: 2 is not a valid value (0..1)"},
-        {GL, 8, 3, TG_ERR_ENUM, "tier: 3 is not a valid value (0..2)"},
+        {GL, 8, 4, TG_ERR_ENUM, "tier: 4 is not a valid value (0..3)"},
         {D3D, 9, 0x50000, TG_ERR_ENUM,
          "tci: 0x50000 is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. 0x40000) or an SDK mapping "
          "(0x7f010000, 0x7f020000)"},

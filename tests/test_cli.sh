@@ -644,7 +644,7 @@ assert len(set(d["cpu"]["present"] + d["cpu"]["absent"])) == 11
 assert d["cpu"]["flags"] == int(re.search(r"tg_cpu_flags = (0x[0-9a-f]+)", text).group(1), 16)
 assert d["cpu"]["isas_allowed"] == re.search(r"ISAs the CPU and OS allow: (.*)$", text, re.M).group(1).split()
 # modes, policies, defaults
-assert [t["name"] for t in d["tiers"]] == ["exact", "fast", "approx"]
+assert [t["name"] for t in d["tiers"]] == ["exact", "fast", "approx", "precise"]
 assert {"name": "sdk-spheremap", "value": 0x7f010000} .items() <= [t for t in d["d3d_tci"] if t["name"] == "sdk-spheremap"][0].items()
 assert [p["option"] for p in d["policies"]] == ["spheremap", "nonlocal", "count1", "blend-normal", "singular", "position", "projected-policy"]
 sp = d["policies"][0]

@@ -889,8 +889,8 @@ static void test_rejected_states(void **state)
     st.projected = (tg_projected_policy)2;
     expect_reject("projected 2", &st, TG_ERR_ENUM);
     st = d;
-    st.tier = (tg_tier)3;
-    expect_reject("tier 3", &st, TG_ERR_ENUM);
+    st.tier = (tg_tier)4;
+    expect_reject("tier 4", &st, TG_ERR_ENUM);
     st = d;
     st.api = (tg_api)2;
     expect_reject("api 2", &st, TG_ERR_ENUM);

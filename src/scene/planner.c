@@ -186,9 +186,10 @@ void sc_plan_print(FILE *f, const sc_scene *s, const sc_objplan *plans)
         fprintf(f, "%s (%s, mesh %s, %s, tier %s):\n  stages: %s\n", o->name,
                 o->tg.api == TG_API_D3D ? "d3d" : "gl", m->name,
                 o->tg.api == TG_API_D3D ? sc_tci_name(o->tg.tci) : "texgen",
-                o->tg.tier == TG_TIER_EXACT  ? "exact"
-                : o->tg.tier == TG_TIER_FAST ? "fast"
-                                             : "approx",
+                o->tg.tier == TG_TIER_EXACT    ? "exact"
+                : o->tg.tier == TG_TIER_FAST   ? "fast"
+                : o->tg.tier == TG_TIER_APPROX ? "approx"
+                                               : "precise",
                 plans[i].stages);
         const char *w = plans[i].why;
         while (*w) {

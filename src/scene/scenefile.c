@@ -50,7 +50,8 @@ static const name_value gl_mode_names[] = {
 static const name_value api_names[] = {{"d3d", TG_API_D3D}, {"gl", TG_API_GL}, {NULL, 0}};
 
 static const name_value tier_names[] = {
-    {"exact", TG_TIER_EXACT}, {"fast", TG_TIER_FAST}, {"approx", TG_TIER_APPROX}, {NULL, 0}};
+    {"exact", TG_TIER_EXACT},     {"fast", TG_TIER_FAST}, {"approx", TG_TIER_APPROX},
+    {"precise", TG_TIER_PRECISE}, {NULL, 0}};
 
 static const name_value mesh_kind_names[] = {
     {"teapot", SC_MESH_TEAPOT},     {"torus", SC_MESH_TORUS}, {"sphere", SC_MESH_SPHERE},

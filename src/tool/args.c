@@ -91,9 +91,10 @@ const tool_name tool_gl_names[] = {
 };
 
 const tool_name tool_tier_names[] = {
-    {"exact", TG_TIER_EXACT, "no FMA, IEEE sqrt/div, bit-identical on every ISA"},
+    {"exact", TG_TIER_EXACT, "no FMA, IEEE sqrt/div, Mesa's float order, bit-identical on every ISA"},
     {"fast", TG_TIER_FAST, "FMA, rsqrt estimate + one Newton-Raphson step"},
     {"approx", TG_TIER_APPROX, "raw rsqrt/rcp estimates"},
+    {"precise", TG_TIER_PRECISE, "per-vertex arithmetic in double, rounded once; bit-identical"},
     {NULL, 0, NULL},
 };
 

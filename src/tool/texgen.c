@@ -92,7 +92,7 @@ static int print_kernels(void)
     for (size_t k = 0; k < tool_mode_count; k++) {
         const tool_mode *m = &tool_modes[k];
         char first[256] = "";
-        for (int tier = TG_TIER_EXACT; tier <= TG_TIER_APPROX; tier++) {
+        for (int tier = TG_TIER_EXACT; tier <= TG_TIER_PRECISE; tier++) {
             tg_state st;
             tg_plan *plan;
             tool_mode_state(m, &cam, (tg_tier)tier, &st);
@@ -269,7 +269,7 @@ static int info_json(void)
         tj_str(&w, "mode", m->name);
         tj_str(&w, "api", m->api == TG_API_D3D ? "d3d" : "gl");
         tj_array(&w, "plans");
-        for (int tier = TG_TIER_EXACT; tier <= TG_TIER_APPROX; tier++) {
+        for (int tier = TG_TIER_EXACT; tier <= TG_TIER_PRECISE; tier++) {
             tg_state st;
             tg_plan *plan;
             tool_mode_state(m, &cam, (tg_tier)tier, &st);

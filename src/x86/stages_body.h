@@ -1433,8 +1433,9 @@ static void FN(fused_aos_sdk_legacy)(const tg_plan *p, const tg_aos_io *io, size
     FN(sdk_aos)(p, io, n, 1);
 }
 
-#define TG_KERNELS_INIT                                                                            \
-    {                                                                                              \
+/* The block copies and stages of a table (the precise tier's table has this tier's, TG_TIER 0's,
+ * and tg_kernels.whole; stages_isa.c) */
+#define TG_KERNELS_STAGES                                                                          \
         .copy_in = FN(copy_in), .copy_out = FN(copy_out),                                          \
         .stage =                                                                                   \
             {                                                                                      \
@@ -1462,7 +1463,11 @@ static void FN(fused_aos_sdk_legacy)(const tg_plan *p, const tg_aos_io *io, size
                 [TG_ST_GL_COORDS] = FN(st_gl_coords),                                              \
                 [TG_ST_TEXMAT] = FN(st_texmat),                                                    \
                 [TG_ST_PROJECT] = FN(st_project),                                                  \
-            },                                                                                     \
+            }
+
+#define TG_KERNELS_INIT                                                                            \
+    {                                                                                              \
+        TG_KERNELS_STAGES,                                                                         \
         .fused = {                                                                                 \
             [TG_FUSED_SDK] = FN(fused_sdk),                                                        \
             [TG_FUSED_SDK_LEGACY] = FN(fused_sdk_legacy),                                          \

@@ -76,4 +76,28 @@ static inline void v_storeu_n(float *p, tg_v a, unsigned n)
     tg_sse_store3(p + 4, _mm256_extractf128_ps(a, 1), n - 4);
 }
 
+/* Doubles, for the precise tier (vec_sse2.h, src/precise_body.h): 4 lanes. */
+#define TG_DW 4
+typedef __m256d tg_d;
+typedef __m256d tg_dm;
+static inline tg_d d_loadf(const float *p) { return _mm256_cvtps_pd(_mm_load_ps(p)); }
+static inline void d_storef(float *p, tg_d a) { _mm_store_ps(p, _mm256_cvtpd_ps(a)); }
+static inline tg_d d_set1(double a) { return _mm256_set1_pd(a); }
+static inline tg_d d_add(tg_d a, tg_d b) { return _mm256_add_pd(a, b); }
+static inline tg_d d_sub(tg_d a, tg_d b) { return _mm256_sub_pd(a, b); }
+static inline tg_d d_mul(tg_d a, tg_d b) { return _mm256_mul_pd(a, b); }
+static inline tg_d d_div(tg_d a, tg_d b) { return _mm256_div_pd(a, b); }
+static inline tg_d d_sqrt(tg_d a) { return _mm256_sqrt_pd(a); }
+static inline tg_d d_max(tg_d a, tg_d b) { return _mm256_max_pd(a, b); }
+static inline tg_d d_min(tg_d a, tg_d b) { return _mm256_min_pd(a, b); }
+static inline tg_d d_abs(tg_d a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
+static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return _mm256_blendv_pd(b, a, m); }
+static inline unsigned d_mask_bits(tg_dm m) { return (unsigned)_mm256_movemask_pd(m); }
+static inline tg_d d_exp_scale(tg_d s)
+{
+    const __m256i ex = _mm256_set1_epi64x(0x7FF0000000000000LL);
+    return _mm256_castsi256_pd(_mm256_sub_epi64(ex, _mm256_and_si256(_mm256_castpd_si256(s), ex)));
+}
+
 #endif

@@ -60,4 +60,28 @@ static inline void v_zeroupper(void) { _mm256_zeroupper(); }
 
 #define TG_HAVE_PARTIAL 1
 
+/* Doubles, for the precise tier (vec_sse2.h, src/precise_body.h): 8 lanes. */
+#define TG_DW 8
+typedef __m512d tg_d;
+typedef __mmask8 tg_dm;
+static inline tg_d d_loadf(const float *p) { return _mm512_cvtps_pd(_mm256_load_ps(p)); }
+static inline void d_storef(float *p, tg_d a) { _mm256_store_ps(p, _mm512_cvtpd_ps(a)); }
+static inline tg_d d_set1(double a) { return _mm512_set1_pd(a); }
+static inline tg_d d_add(tg_d a, tg_d b) { return _mm512_add_pd(a, b); }
+static inline tg_d d_sub(tg_d a, tg_d b) { return _mm512_sub_pd(a, b); }
+static inline tg_d d_mul(tg_d a, tg_d b) { return _mm512_mul_pd(a, b); }
+static inline tg_d d_div(tg_d a, tg_d b) { return _mm512_div_pd(a, b); }
+static inline tg_d d_sqrt(tg_d a) { return _mm512_sqrt_pd(a); }
+static inline tg_d d_max(tg_d a, tg_d b) { return _mm512_max_pd(a, b); }
+static inline tg_d d_min(tg_d a, tg_d b) { return _mm512_min_pd(a, b); }
+static inline tg_d d_abs(tg_d a) { return _mm512_abs_pd(a); }
+static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
+static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return _mm512_mask_blend_pd(m, b, a); }
+static inline unsigned d_mask_bits(tg_dm m) { return (unsigned)m; }
+static inline tg_d d_exp_scale(tg_d s)
+{
+    const __m512i ex = _mm512_set1_epi64(0x7FF0000000000000LL);
+    return _mm512_castsi512_pd(_mm512_sub_epi64(ex, _mm512_and_si512(_mm512_castpd_si512(s), ex)));
+}
+
 #endif

@@ -70,4 +70,37 @@ static inline void v_zeroupper(void) {}
 static inline tg_v v_loadu_n(const float *p, unsigned n) { return tg_sse_load3(p, n); }
 static inline void v_storeu_n(float *p, tg_v a, unsigned n) { tg_sse_store3(p, a, n); }
 
+/* Doubles, for the precise tier (src/precise_body.h): TG_DW lanes. d_loadf / d_storef convert
+ * TG_DW floats of a block array (exact / rounded to nearest, as a C cast). Each operation is
+ * one IEEE-exact instruction (or an exact bit operation), as for floats. */
+#define TG_DW 2
+typedef __m128d tg_d;
+typedef __m128d tg_dm;
+static inline tg_d d_loadf(const float *p) { return _mm_cvtps_pd(tg_sse_load2(p)); }
+static inline void d_storef(float *p, tg_d a) { tg_sse_store3(p, _mm_cvtpd_ps(a), 2); }
+static inline tg_d d_set1(double a) { return _mm_set1_pd(a); }
+static inline tg_d d_add(tg_d a, tg_d b) { return _mm_add_pd(a, b); }
+static inline tg_d d_sub(tg_d a, tg_d b) { return _mm_sub_pd(a, b); }
+static inline tg_d d_mul(tg_d a, tg_d b) { return _mm_mul_pd(a, b); }
+static inline tg_d d_div(tg_d a, tg_d b) { return _mm_div_pd(a, b); }
+static inline tg_d d_sqrt(tg_d a) { return _mm_sqrt_pd(a); }
+/* a > b ? a : b and a < b ? a : b (MAXPD/MINPD: the second operand on NaN) */
+static inline tg_d d_max(tg_d a, tg_d b) { return _mm_max_pd(a, b); }
+static inline tg_d d_min(tg_d a, tg_d b) { return _mm_min_pd(a, b); }
+static inline tg_d d_abs(tg_d a) { return _mm_andnot_pd(_mm_set1_pd(-0.0), a); }
+static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm_cmpgt_pd(a, b); }
+/* m ? a : b */
+static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b)
+{
+    return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b));
+}
+static inline unsigned d_mask_bits(tg_dm m) { return (unsigned)_mm_movemask_pd(m); }
+/* 2^(1024-E) for s with biased exponent E (s * it in [2, 4); 0 for E = 2047), v_exp_scale's
+ * double */
+static inline tg_d d_exp_scale(tg_d s)
+{
+    const __m128i ex = _mm_set1_epi64x(0x7FF0000000000000LL);
+    return _mm_castsi128_pd(_mm_sub_epi64(ex, _mm_and_si128(_mm_castpd_si128(s), ex)));
+}
+
 #endif

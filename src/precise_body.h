@@ -1,0 +1,285 @@
+/* precise_body.h - the precise tier's kernel (TG_TIER_PRECISE): a whole plan, a vector of
+ * doubles at a time, from a block's float inputs to its float outputs.
+ *
+ * Included once per vector layer: src/x86/stages_isa.c (SSE2, AVX2, AVX-512 doubles) and
+ * precise_scalar.c (one lane, portable C). The layer provides TG_DW lanes of tg_d and the d_*
+ * operations, each one IEEE double operation or an exact bit operation, no FMA; this body
+ * fixes the order of every operation, so the result is bit-identical on every ISA.
+ *
+ * Each input is converted to double (exactly), every per-vertex operation of the plan's stages
+ * runs in double with the plan's double matrices (tg_plan.dwv, dnm, drescale: never rounded to
+ * float), and each output component is rounded to float once, at the end. There is no lean /
+ * robust split: every length takes the exponent prescale (as the float tiers' robust
+ * formulas), which costs a few exact operations and keeps double intermediates of float
+ * inputs away from overflow and underflow. The policies (NaN poisoning of the sphere maps,
+ * (0.5, 0.5) at the singular point, clamping, components a mode does not write) are the exact
+ * tier's (ref.c). */
+
+#define TG_PCAT2(a, b) a##_##b
+#define TG_PCAT(a, b) TG_PCAT2(a, b)
+#define PFN(name) TG_PCAT(TG_PCAT(tg_##name, TG_ISA_SUFFIX), precise)
+#define TG_PBIT(s) (1u << (s))
+
+/* (((x m[c]) + (y m[4+c])) + (z m[8+c])) + m[12+c]: a position row, w = 1 */
+static inline tg_d PFN(row4)(tg_d x, tg_d y, tg_d z, const double *m, int c)
+{
+    return d_add(d_add(d_add(d_mul(x, d_set1(m[c])), d_mul(y, d_set1(m[4 + c]))),
+                       d_mul(z, d_set1(m[8 + c]))),
+                 d_set1(m[12 + c]));
+}
+
+/* ((z m[6+c]) + (y m[3+c])) + (x m[c]): a normal row */
+static inline tg_d PFN(row3)(tg_d x, tg_d y, tg_d z, const double *m, int c)
+{
+    return d_add(d_add(d_mul(z, d_set1(m[6 + c])), d_mul(y, d_set1(m[3 + c]))),
+                 d_mul(x, d_set1(m[c])));
+}
+
+/* ((az bz) + (ay by)) + (ax bx) */
+static inline tg_d PFN(dot3)(tg_d ax, tg_d ay, tg_d az, tg_d bx, tg_d by, tg_d bz)
+{
+    return d_add(d_add(d_mul(az, bz), d_mul(ay, by)), d_mul(ax, bx));
+}
+
+/* ((x p0) + (y p1)) + ((z p2) + (w p3)): a GL plane (float, exact in double) */
+static inline tg_d PFN(plane)(tg_d x, tg_d y, tg_d z, tg_d w, const float *pl)
+{
+    return d_add(d_add(d_mul(x, d_set1((double)pl[0])), d_mul(y, d_set1((double)pl[1]))),
+                 d_add(d_mul(z, d_set1((double)pl[2])), d_mul(w, d_set1((double)pl[3]))));
+}
+
+/* 2^(1024-E) for the exponent E of max(DBL_MIN, |x|, |y|, |z|): the scaled largest component
+ * lies in [2, 4), the squares' sum in [4, 48]; 0 for an infinite or (in the max chain's last
+ * place) NaN component, which leaves the vector NaN. */
+static inline tg_d PFN(prescale)(tg_d x, tg_d y, tg_d z)
+{
+    tg_d s = d_max(d_set1(DBL_MIN), d_max(d_max(d_abs(x), d_abs(y)), d_abs(z)));
+    return d_exp_scale(s);
+}
+
+/* v = v/|v| (prescaled); 0 stays 0, non-finite components give NaN */
+static inline void PFN(normalize3)(tg_d *x, tg_d *y, tg_d *z)
+{
+    tg_d k = PFN(prescale)(*x, *y, *z);
+    tg_d sx = d_mul(*x, k), sy = d_mul(*y, k), sz = d_mul(*z, k);
+    tg_d l2 = PFN(dot3)(sx, sy, sz, sx, sy, sz);
+    tg_d r = d_sel(d_gt(l2, d_set1(0.0)), d_div(d_set1(1.0), d_sqrt(l2)), d_set1(0.0));
+    *x = d_mul(sx, r), *y = d_mul(sy, r), *z = d_mul(sz, r);
+}
+
+/* ((a - a) + (b - b)) + (c - c): 0 for finite lanes, NaN otherwise */
+static inline tg_d PFN(poison)(tg_d a, tg_d b, tg_d c)
+{
+    return d_add(d_add(d_sub(a, a), d_sub(b, b)), d_sub(c, c));
+}
+
+static inline tg_d PFN(clamp01)(tg_d v)
+{
+    return d_min(d_set1(1.0), d_max(d_set1(0.0), v));
+}
+
+/* The sphere map of (a, b, c): (0.5 a/|v| + 0.5, 0.5 b/|v| + 0.5), clamped, NaN-poisoned,
+ * (0.5, 0.5) for the zero vector (ref.c's tg_sphere, in double). */
+static inline void PFN(sphere)(tg_d a, tg_d b, tg_d c, tg_d poison, tg_d *u, tg_d *v)
+{
+    tg_d half = d_set1(0.5);
+    tg_d k = PFN(prescale)(a, b, c);
+    tg_d sa = d_mul(a, k), sb = d_mul(b, k), sc = d_mul(c, k);
+    tg_d l2 = PFN(dot3)(sa, sb, sc, sa, sb, sc);
+    tg_d r = d_sel(d_gt(l2, d_set1(0.0)), d_div(d_set1(1.0), d_sqrt(l2)), d_set1(0.0));
+    *u = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(sa, r)), half)), poison);
+    *v = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(sb, r)), half)), poison);
+}
+
+/* The local-viewer sphere map from P and N: with P prescaled to x (the map is scale-invariant
+ * in P), R' = x - 2 (N.x) N = |x| R and a = R' + sgn |x| (0,0,1) = |x| (R + sgn (0,0,1)): the
+ * eye vector's length cancels (ref.c's tg_sphere_local_robust, in double; near the rim
+ * rz' + sgn |x| cancels, which costs double bits, not float ones). */
+static inline void PFN(sphere_local)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny, tg_d nz,
+                                     double sgn, tg_d *u, tg_d *v)
+{
+    tg_d k = PFN(prescale)(px, py, pz);
+    tg_d x = d_mul(px, k), y = d_mul(py, k), z = d_mul(pz, k);
+    tg_d len = d_sqrt(PFN(dot3)(x, y, z, x, y, z));
+    tg_d d = PFN(dot3)(nx, ny, nz, x, y, z);
+    tg_d d2 = d_add(d, d);
+    tg_d rx = d_sub(x, d_mul(d2, nx)), ry = d_sub(y, d_mul(d2, ny));
+    tg_d rz = d_sub(z, d_mul(d2, nz));
+    tg_d c = d_add(rz, d_mul(d_set1(sgn), len));
+    PFN(sphere)(rx, ry, c, PFN(poison)(rx, ry, c), u, v);
+}
+
+/* sum_j w_j (v M_j) over the plan's k weights and k + 1 matrices (rows 4: positions through
+ * dwv, rows 3: normals through dnm), the last weight 1 - w0 - w1 - ... in order. */
+static inline void PFN(blend)(const tg_plan *p, int rows, tg_d x, tg_d y, tg_d z,
+                              const tg_d w[3], tg_d a[4])
+{
+    uint32_t k = p->nweights;
+    tg_d wl = d_set1(1.0);
+    for (uint32_t j = 0; j < k; j++)
+        wl = d_sub(wl, w[j]);
+    for (uint32_t j = 0; j <= k; j++) {
+        tg_d wj = j < k ? w[j] : wl;
+        for (int c = 0; c < rows; c++) {
+            tg_d q = rows == 4 ? PFN(row4)(x, y, z, p->dwv[j], c) : PFN(row3)(x, y, z, p->dnm[j], c);
+            a[c] = j == 0 ? d_mul(wj, q) : d_add(a[c], d_mul(wj, q));
+        }
+    }
+}
+
+/* The whole plan over a block's n vertices (tg_kernels.whole): the stages in the plan's order
+ * (the stage ids' order), values kept in registers. Static unless the includer says
+ * otherwise (precise_scalar.c: the scalar table lives in ref.c). */
+#ifndef TG_PRECISE_STORAGE
+#define TG_PRECISE_STORAGE static
+#endif
+TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
+{
+    uint32_t f = 0;
+    for (uint32_t s = 0; s < p->nstages; s++)
+        f |= TG_PBIT(p->stages[s]);
+    /* whole vectors over the block's cleared lanes (a multiple of TG_LANES); one lane: n */
+    const size_t lanes = TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
+    const tg_d zero = d_set1(0.0), one = d_set1(1.0), half = d_set1(0.5);
+    for (size_t i = 0; i < lanes; i += TG_DW) {
+        tg_d x = zero, y = zero, z = zero, nx = zero, ny = zero, nz = zero;
+        tg_d w[3] = {zero, zero, zero}, t[4] = {zero, zero, zero, one};
+        if (p->needs & TG_NEED_POSITION)
+            x = d_loadf(b->x + i), y = d_loadf(b->y + i), z = d_loadf(b->z + i);
+        if (p->needs & TG_NEED_NORMAL)
+            nx = d_loadf(b->nx + i), ny = d_loadf(b->ny + i), nz = d_loadf(b->nz + i);
+        if (p->needs & TG_NEED_WEIGHTS)
+            for (uint32_t j = 0; j < p->nweights; j++)
+                w[j] = d_loadf(b->w[j] + i);
+        if (p->needs & TG_NEED_TEX)
+            for (int c = 0; c < 4; c++)
+                t[c] = d_loadf(b->t[c] + i);
+        tg_d P[4] = {zero, zero, zero, one}, N[4] = {zero, zero, zero, zero}; /* N[3] unused */
+        tg_d I[3] = {zero, zero, zero}, R[3] = {zero, zero, zero};
+        tg_d o[4] = {zero, zero, zero, one};
+        if (f & TG_PBIT(TG_ST_POSITION))
+            for (int c = 0; c < 4; c++)
+                P[c] = PFN(row4)(x, y, z, p->dwv[0], c);
+        if (f & TG_PBIT(TG_ST_NORMAL))
+            for (int c = 0; c < 3; c++)
+                N[c] = PFN(row3)(nx, ny, nz, p->dnm[0], c);
+        if (f & TG_PBIT(TG_ST_BLEND_POSITION))
+            PFN(blend)(p, 4, x, y, z, w, P);
+        if (f & TG_PBIT(TG_ST_BLEND_NORMAL))
+            PFN(blend)(p, 3, nx, ny, nz, w, N);
+        if (f & TG_PBIT(TG_ST_DIVIDE_W))
+            for (int c = 0; c < 3; c++)
+                P[c] = d_div(P[c], P[3]);
+        if (f & TG_PBIT(TG_ST_NORMALIZE))
+            PFN(normalize3)(&N[0], &N[1], &N[2]);
+        if (f & TG_PBIT(TG_ST_RESCALE))
+            for (int c = 0; c < 3; c++)
+                N[c] = d_mul(N[c], d_set1(p->drescale));
+        if (f & TG_PBIT(TG_ST_EYE)) {
+            I[0] = P[0], I[1] = P[1], I[2] = P[2];
+            PFN(normalize3)(&I[0], &I[1], &I[2]);
+        }
+        if (f & TG_PBIT(TG_ST_REFLECT)) {
+            tg_d d = PFN(dot3)(N[0], N[1], N[2], I[0], I[1], I[2]);
+            tg_d d2 = d_add(d, d);
+            for (int c = 0; c < 3; c++)
+                R[c] = d_sub(I[c], d_mul(d2, N[c]));
+        }
+        if (f & TG_PBIT(TG_ST_REFLECT_MINUS_Z)) {
+            tg_d d2 = d_add(N[2], N[2]);
+            R[0] = d_sub(zero, d_mul(d2, N[0]));
+            R[1] = d_sub(zero, d_mul(d2, N[1]));
+            R[2] = d_sub(one, d_mul(d2, N[2]));
+        }
+        if (f & TG_PBIT(TG_ST_REFLECT_DOC)) {
+            tg_d d2 = d_add(N[2], N[2]);
+            R[0] = d_sub(d_mul(d2, N[0]), zero);
+            R[1] = d_sub(d_mul(d2, N[1]), zero);
+            R[2] = d_sub(d_mul(d2, N[2]), one);
+        }
+        if (f & (TG_PBIT(TG_ST_SPHERE_GL) | TG_PBIT(TG_ST_SPHERE_LH))) {
+            tg_d off = d_set1((f & TG_PBIT(TG_ST_SPHERE_GL)) ? 1.0 : -1.0);
+            PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), &o[0],
+                        &o[1]);
+            o[2] = d_set1((double)p->sphere_zw[0]), o[3] = d_set1((double)p->sphere_zw[1]);
+        }
+        if (f & (TG_PBIT(TG_ST_SPHERE_GL_LOCAL) | TG_PBIT(TG_ST_SPHERE_LH_LOCAL))) {
+            double sgn = (f & TG_PBIT(TG_ST_SPHERE_GL_LOCAL)) ? 1.0 : -1.0;
+            PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], sgn, &o[0], &o[1]);
+            o[2] = d_set1((double)p->sphere_zw[0]), o[3] = d_set1((double)p->sphere_zw[1]);
+        }
+        if (f & TG_PBIT(TG_ST_SRC_TEX))
+            for (int c = 0; c < 4; c++)
+                o[c] = t[c];
+        if (f & TG_PBIT(TG_ST_SRC_NORMAL))
+            o[0] = N[0], o[1] = N[1], o[2] = N[2], o[3] = one;
+        if (f & TG_PBIT(TG_ST_SRC_POSITION))
+            o[0] = P[0], o[1] = P[1], o[2] = P[2], o[3] = one;
+        if (f & TG_PBIT(TG_ST_SRC_REFLECT))
+            o[0] = R[0], o[1] = R[1], o[2] = R[2], o[3] = one;
+        if (f & (TG_PBIT(TG_ST_SDK) | TG_PBIT(TG_ST_SDK_LEGACY))) {
+            /* the SDK sample's tu = 0.5 (1 + n.m1), tv = 0.5 (1 - n.m2), m = world*view */
+            const double *m = p->dwv[0];
+            tg_d du = d_add(d_add(d_mul(nx, d_set1(m[0])), d_mul(ny, d_set1(m[4]))),
+                            d_mul(nz, d_set1(m[8])));
+            tg_d dv = d_add(d_add(d_mul(nx, d_set1(m[1])), d_mul(ny, d_set1(m[5]))),
+                            d_mul(nz, d_set1(m[9])));
+            o[0] = d_mul(half, d_add(one, du));
+            o[1] = d_mul(half, d_sub(one, dv));
+            o[2] = zero, o[3] = one;
+            if (f & TG_PBIT(TG_ST_SDK_LEGACY)) {
+                /* the published z-check: skipped vertices keep their old output */
+                tg_d dz = d_add(d_add(d_mul(nx, d_set1(m[2])), d_mul(ny, d_set1(m[6]))),
+                                d_mul(nz, d_set1(m[10])));
+                unsigned skip = d_mask_bits(d_gt(dz, zero));
+                for (unsigned l = 0; l < TG_DW; l++)
+                    b->skip[i + l] = (unsigned char)((skip >> l) & 1u);
+            }
+        }
+        if (f & TG_PBIT(TG_ST_GL_COORDS))
+            for (int c = 0; c < 4; c++) {
+                const float *pl = p->planes[c];
+                switch (p->gl_mode[c]) {
+                case TG_GL_NONE:
+                    o[c] = t[c];
+                    break;
+                case TG_GL_OBJECT_LINEAR:
+                    o[c] = PFN(plane)(x, y, z, one, pl);
+                    break;
+                case TG_GL_EYE_LINEAR:
+                    o[c] = PFN(plane)(P[0], P[1], P[2], P[3], pl);
+                    break;
+                case TG_GL_NORMAL_MAP:
+                    o[c] = c < 3 ? N[c] : zero;
+                    break;
+                case TG_GL_REFLECTION_MAP:
+                    o[c] = c < 3 ? R[c] : zero;
+                    break;
+                default: /* TG_GL_SPHERE_MAP: written by the sphere map */
+                    break;
+                }
+            }
+        if (f & TG_PBIT(TG_ST_TEXMAT)) {
+            const float *m = p->tex;
+            tg_d v0 = o[0], v1 = o[1], v2 = o[2], v3 = o[3];
+            for (uint32_t c = 0; c < 4; c++)
+                o[c] = c < p->tex_outputs
+                           ? d_add(d_add(d_mul(v0, d_set1((double)m[c])),
+                                         d_mul(v1, d_set1((double)m[4 + c]))),
+                                   d_add(d_mul(v2, d_set1((double)m[8 + c])),
+                                         d_mul(v3, d_set1((double)m[12 + c]))))
+                           : zero;
+        }
+        if (f & TG_PBIT(TG_ST_PROJECT)) {
+            uint32_t k = p->project_count;
+            for (uint32_t c = 0; c + 1 < k; c++)
+                o[c] = d_div(o[c], o[k - 1]);
+            o[k - 1] = one;
+        }
+        for (int c = 0; c < 4; c++)
+            d_storef(b->o[c] + i, o[c]);
+    }
+}
+
+#undef PFN
+#undef TG_PBIT
