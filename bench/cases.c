@@ -53,7 +53,10 @@ void bench_counter_add(bench_ctx *ctx, const char *name, double value)
 
 static const char *tier_name(int t)
 {
-    return t == TG_TIER_EXACT ? "exact" : t == TG_TIER_FAST ? "fast" : "approx";
+    return t == TG_TIER_EXACT    ? "exact"
+           : t == TG_TIER_FAST   ? "fast"
+           : t == TG_TIER_APPROX ? "approx"
+                                 : "precise";
 }
 
 static const bench_mode *mode_of(const bench_case *c)
@@ -864,11 +867,15 @@ size_t bench_cases(int full, const bench_case **out)
                     teardown_none);
             snprintf(c->name, sizeof c->name, "floor/aos-inplace/%s/cached/%zu", isa_str(isa), n);
         }
-        /* the sweep: scalar computes the exact tier whatever the tier asked, so it runs once */
+        /* the sweep: scalar computes the exact tier for every float tier, so it runs exact
+         * and precise */
         for (size_t mi = 0; mi < nm; mi++)
             for (int layout = BL_SOA; layout <= BL_AOS; layout++)
                 for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++)
-                    for (int tier = 0; tier < (isa == TG_ISA_SCALAR ? 1 : 3); tier++) {
+                    for (int tier = 0; tier <= TG_TIER_PRECISE; tier++) {
+                        if (isa == TG_ISA_SCALAR && tier != TG_TIER_EXACT &&
+                            tier != TG_TIER_PRECISE)
+                            continue;
                         c = add("sweep", (int)mi, isa, tier, layout, n, 0, setup_sweep,
                                 run_texgen, teardown_texgen);
                         snprintf(c->name, sizeof c->name, "sweep/%s/%s/%s/%s/%zu",

@@ -8,10 +8,9 @@
  *
  * Each input is converted to double (exactly), every per-vertex operation of the plan's stages
  * runs in double with the plan's double matrices (tg_plan.dwv, dnm, drescale: never rounded to
- * float), and each output component is rounded to float once, at the end. There is no lean /
- * robust split: every length takes the exponent prescale (as the float tiers' robust
- * formulas), which costs a few exact operations and keeps double intermediates of float
- * inputs away from overflow and underflow. The policies (NaN poisoning of the sphere maps,
+ * float), and each output component is rounded to float once, at the end. Lengths are taken
+ * plainly where nothing can overflow or underflow and with the exponent prescale elsewhere,
+ * lane by lane, with the same bits either way (in_range). The policies (NaN poisoning of the sphere maps,
  * (0.5, 0.5) at the singular point, clamping, components a mode does not write) are the exact
  * tier's (ref.c). */
 
@@ -57,14 +56,41 @@ static inline tg_d PFN(prescale)(tg_d x, tg_d y, tg_d z)
     return d_exp_scale(s);
 }
 
-/* v = v/|v| (prescaled); 0 stays 0, non-finite components give NaN */
+/* The lanes whose squared length l is in (2^-1000, 2^1000) (false for 0, NaN and infinity).
+ * There the lengths need no prescale: scaling by a power of two changes no bit of a
+ * normalized vector or a sphere map unless something underflows or overflows, so the plain
+ * formulas give exactly the prescaled ones' bits, and the prescaled ones are computed only for
+ * a vector with a lane outside (a zero, huge, tiny or non-finite vector; a tail's padding) and
+ * blended in for those lanes alone. Float inputs in double reach the edges only in absurd
+ * corners (blend weights, positions and matrices all near FLT_MAX). */
+#define TG_DALL ((1u << TG_DW) - 1u)
+static inline tg_dm PFN(in_range)(tg_d l)
+{
+    return d_mand(d_gt(l, d_set1(0x1p-1000)), d_lt(l, d_set1(0x1p1000)));
+}
+
+/* 1/sqrt(l2), 0 where l2 is not positive */
+static inline tg_d PFN(rlen)(tg_d l2)
+{
+    return d_sel(d_gt(l2, d_set1(0.0)), d_div(d_set1(1.0), d_sqrt(l2)), d_set1(0.0));
+}
+
+/* v = v/|v|; 0 stays 0, non-finite components give NaN */
 static inline void PFN(normalize3)(tg_d *x, tg_d *y, tg_d *z)
 {
-    tg_d k = PFN(prescale)(*x, *y, *z);
-    tg_d sx = d_mul(*x, k), sy = d_mul(*y, k), sz = d_mul(*z, k);
-    tg_d l2 = PFN(dot3)(sx, sy, sz, sx, sy, sz);
-    tg_d r = d_sel(d_gt(l2, d_set1(0.0)), d_div(d_set1(1.0), d_sqrt(l2)), d_set1(0.0));
-    *x = d_mul(sx, r), *y = d_mul(sy, r), *z = d_mul(sz, r);
+    tg_d l2 = PFN(dot3)(*x, *y, *z, *x, *y, *z);
+    tg_dm ok = PFN(in_range)(l2);
+    tg_d r = d_div(d_set1(1.0), d_sqrt(l2));
+    tg_d ox = d_mul(*x, r), oy = d_mul(*y, r), oz = d_mul(*z, r);
+    if (d_mask_bits(ok) != TG_DALL) {
+        tg_d k = PFN(prescale)(*x, *y, *z);
+        tg_d sx = d_mul(*x, k), sy = d_mul(*y, k), sz = d_mul(*z, k);
+        tg_d rs = PFN(rlen)(PFN(dot3)(sx, sy, sz, sx, sy, sz));
+        ox = d_sel(ok, ox, d_mul(sx, rs));
+        oy = d_sel(ok, oy, d_mul(sy, rs));
+        oz = d_sel(ok, oz, d_mul(sz, rs));
+    }
+    *x = ox, *y = oy, *z = oz;
 }
 
 /* ((a - a) + (b - b)) + (c - c): 0 for finite lanes, NaN otherwise */
@@ -78,35 +104,69 @@ static inline tg_d PFN(clamp01)(tg_d v)
     return d_min(d_set1(1.0), d_max(d_set1(0.0), v));
 }
 
-/* The sphere map of (a, b, c): (0.5 a/|v| + 0.5, 0.5 b/|v| + 0.5), clamped, NaN-poisoned,
- * (0.5, 0.5) for the zero vector (ref.c's tg_sphere, in double). */
-static inline void PFN(sphere)(tg_d a, tg_d b, tg_d c, tg_d poison, tg_d *u, tg_d *v)
+/* (0.5 a r + 0.5, 0.5 b r + 0.5) clamped, plus the poison */
+static inline void PFN(sphere_uv)(tg_d a, tg_d b, tg_d r, tg_d poison, tg_d *u, tg_d *v)
 {
     tg_d half = d_set1(0.5);
-    tg_d k = PFN(prescale)(a, b, c);
-    tg_d sa = d_mul(a, k), sb = d_mul(b, k), sc = d_mul(c, k);
-    tg_d l2 = PFN(dot3)(sa, sb, sc, sa, sb, sc);
-    tg_d r = d_sel(d_gt(l2, d_set1(0.0)), d_div(d_set1(1.0), d_sqrt(l2)), d_set1(0.0));
-    *u = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(sa, r)), half)), poison);
-    *v = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(sb, r)), half)), poison);
+    *u = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(a, r)), half)), poison);
+    *v = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(b, r)), half)), poison);
 }
 
-/* The local-viewer sphere map from P and N: with P prescaled to x (the map is scale-invariant
- * in P), R' = x - 2 (N.x) N = |x| R and a = R' + sgn |x| (0,0,1) = |x| (R + sgn (0,0,1)): the
- * eye vector's length cancels (ref.c's tg_sphere_local_robust, in double; near the rim
- * rz' + sgn |x| cancels, which costs double bits, not float ones). */
+/* The sphere map of (a, b, c), prescaled: (0.5 a/|v| + 0.5, 0.5 b/|v| + 0.5), clamped,
+ * NaN-poisoned, (0.5, 0.5) for the zero vector (ref.c's tg_sphere, in double). */
+static inline void PFN(sphere_robust)(tg_d a, tg_d b, tg_d c, tg_d poison, tg_d *u, tg_d *v)
+{
+    tg_d k = PFN(prescale)(a, b, c);
+    tg_d sa = d_mul(a, k), sb = d_mul(b, k), sc = d_mul(c, k);
+    PFN(sphere_uv)(sa, sb, PFN(rlen)(PFN(dot3)(sa, sb, sc, sa, sb, sc)), poison, u, v);
+}
+
+/* The same, plain where |(a, b, c)|^2 is in range (in_range), the robust lanes blended in. */
+static inline void PFN(sphere)(tg_d a, tg_d b, tg_d c, tg_d poison, tg_d *u, tg_d *v)
+{
+    tg_d q = PFN(dot3)(a, b, c, a, b, c);
+    tg_dm ok = PFN(in_range)(q);
+    PFN(sphere_uv)(a, b, d_div(d_set1(1.0), d_sqrt(q)), poison, u, v);
+    if (d_mask_bits(ok) != TG_DALL) {
+        tg_d ru, rv;
+        PFN(sphere_robust)(a, b, c, poison, &ru, &rv);
+        *u = d_sel(ok, *u, ru), *v = d_sel(ok, *v, rv);
+    }
+}
+
+/* R' = x - 2 (N.x) N and c = rz' + sgn |x|, for the local sphere map of P = x up to scale */
+static inline void PFN(local_vec)(tg_d x, tg_d y, tg_d z, tg_d nx, tg_d ny, tg_d nz, tg_d l2,
+                                  double sgn, tg_d *rx, tg_d *ry, tg_d *c)
+{
+    tg_d d = PFN(dot3)(nx, ny, nz, x, y, z);
+    tg_d d2 = d_add(d, d);
+    *rx = d_sub(x, d_mul(d2, nx)), *ry = d_sub(y, d_mul(d2, ny));
+    tg_d rz = d_sub(z, d_mul(d2, nz));
+    *c = d_add(rz, d_mul(d_set1(sgn), d_sqrt(l2)));
+}
+
+/* The local-viewer sphere map from P and N: R' = P - 2 (N.P) N = |P| R and a = R' + sgn |P|
+ * (0,0,1) = |P| (R + sgn (0,0,1)), so the eye vector's length cancels (ref.c's
+ * tg_sphere_local_robust, in double; near the rim rz' + sgn |P| cancels, which costs double
+ * bits, not float ones). Plain where |P|^2 and |a|^2 are in range; elsewhere P prescaled (the
+ * map is scale-invariant in P) and the robust sphere map, blended in lane by lane. */
 static inline void PFN(sphere_local)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny, tg_d nz,
                                      double sgn, tg_d *u, tg_d *v)
 {
-    tg_d k = PFN(prescale)(px, py, pz);
-    tg_d x = d_mul(px, k), y = d_mul(py, k), z = d_mul(pz, k);
-    tg_d len = d_sqrt(PFN(dot3)(x, y, z, x, y, z));
-    tg_d d = PFN(dot3)(nx, ny, nz, x, y, z);
-    tg_d d2 = d_add(d, d);
-    tg_d rx = d_sub(x, d_mul(d2, nx)), ry = d_sub(y, d_mul(d2, ny));
-    tg_d rz = d_sub(z, d_mul(d2, nz));
-    tg_d c = d_add(rz, d_mul(d_set1(sgn), len));
-    PFN(sphere)(rx, ry, c, PFN(poison)(rx, ry, c), u, v);
+    tg_d l2 = PFN(dot3)(px, py, pz, px, py, pz);
+    tg_d rx, ry, c;
+    PFN(local_vec)(px, py, pz, nx, ny, nz, l2, sgn, &rx, &ry, &c);
+    tg_d q = PFN(dot3)(rx, ry, c, rx, ry, c);
+    tg_dm ok = d_mand(PFN(in_range)(l2), PFN(in_range)(q));
+    PFN(sphere_uv)(rx, ry, d_div(d_set1(1.0), d_sqrt(q)), d_set1(0.0), u, v);
+    if (d_mask_bits(ok) != TG_DALL) {
+        tg_d k = PFN(prescale)(px, py, pz);
+        tg_d x = d_mul(px, k), y = d_mul(py, k), z = d_mul(pz, k);
+        tg_d sx, sy, sc, ru, rv;
+        PFN(local_vec)(x, y, z, nx, ny, nz, PFN(dot3)(x, y, z, x, y, z), sgn, &sx, &sy, &sc);
+        PFN(sphere_robust)(sx, sy, sc, PFN(poison)(sx, sy, sc), &ru, &rv);
+        *u = d_sel(ok, *u, ru), *v = d_sel(ok, *v, rv);
+    }
 }
 
 /* sum_j w_j (v M_j) over the plan's k weights and k + 1 matrices (rows 4: positions through
@@ -138,6 +198,10 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
     uint32_t f = 0;
     for (uint32_t s = 0; s < p->nstages; s++)
         f |= TG_PBIT(p->stages[s]);
+    /* P.w: read by DIVIDE_W and GL eye-linear coordinates only */
+    int need_w = (f & TG_PBIT(TG_ST_DIVIDE_W)) != 0;
+    for (int c = 0; c < 4; c++)
+        need_w |= (f & TG_PBIT(TG_ST_GL_COORDS)) && p->gl_mode[c] == TG_GL_EYE_LINEAR;
     /* whole vectors over the block's cleared lanes (a multiple of TG_LANES); one lane: n */
     const size_t lanes = TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
     const tg_d zero = d_set1(0.0), one = d_set1(1.0), half = d_set1(0.5);
@@ -158,7 +222,7 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
         tg_d I[3] = {zero, zero, zero}, R[3] = {zero, zero, zero};
         tg_d o[4] = {zero, zero, zero, one};
         if (f & TG_PBIT(TG_ST_POSITION))
-            for (int c = 0; c < 4; c++)
+            for (int c = 0; c < (need_w ? 4 : 3); c++)
                 P[c] = PFN(row4)(x, y, z, p->dwv[0], c);
         if (f & TG_PBIT(TG_ST_NORMAL))
             for (int c = 0; c < 3; c++)
@@ -283,3 +347,4 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
 
 #undef PFN
 #undef TG_PBIT
+#undef TG_DALL

@@ -26,6 +26,8 @@ static inline tg_d d_max(tg_d a, tg_d b) { return a > b ? a : b; }
 static inline tg_d d_min(tg_d a, tg_d b) { return a < b ? a : b; }
 static inline tg_d d_abs(tg_d a) { return fabs(a); }
 static inline tg_dm d_gt(tg_d a, tg_d b) { return a > b; }
+static inline tg_dm d_lt(tg_d a, tg_d b) { return a < b; }
+static inline tg_dm d_mand(tg_dm a, tg_dm b) { return a & b; }
 static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return m ? a : b; }
 static inline unsigned d_mask_bits(tg_dm m) { return (unsigned)m; }
 static inline tg_d d_exp_scale(tg_d s)

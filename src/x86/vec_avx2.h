@@ -92,6 +92,8 @@ static inline tg_d d_max(tg_d a, tg_d b) { return _mm256_max_pd(a, b); }
 static inline tg_d d_min(tg_d a, tg_d b) { return _mm256_min_pd(a, b); }
 static inline tg_d d_abs(tg_d a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
 static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+static inline tg_dm d_lt(tg_d a, tg_d b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+static inline tg_dm d_mand(tg_dm a, tg_dm b) { return _mm256_and_pd(a, b); }
 static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return _mm256_blendv_pd(b, a, m); }
 static inline unsigned d_mask_bits(tg_dm m) { return (unsigned)_mm256_movemask_pd(m); }
 static inline tg_d d_exp_scale(tg_d s)

@@ -76,6 +76,8 @@ static inline tg_d d_max(tg_d a, tg_d b) { return _mm512_max_pd(a, b); }
 static inline tg_d d_min(tg_d a, tg_d b) { return _mm512_min_pd(a, b); }
 static inline tg_d d_abs(tg_d a) { return _mm512_abs_pd(a); }
 static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
+static inline tg_dm d_lt(tg_d a, tg_d b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+static inline tg_dm d_mand(tg_dm a, tg_dm b) { return (tg_dm)(a & b); }
 static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b) { return _mm512_mask_blend_pd(m, b, a); }
 static inline unsigned d_mask_bits(tg_dm m) { return (unsigned)m; }
 static inline tg_d d_exp_scale(tg_d s)

@@ -89,6 +89,8 @@ static inline tg_d d_max(tg_d a, tg_d b) { return _mm_max_pd(a, b); }
 static inline tg_d d_min(tg_d a, tg_d b) { return _mm_min_pd(a, b); }
 static inline tg_d d_abs(tg_d a) { return _mm_andnot_pd(_mm_set1_pd(-0.0), a); }
 static inline tg_dm d_gt(tg_d a, tg_d b) { return _mm_cmpgt_pd(a, b); }
+static inline tg_dm d_lt(tg_d a, tg_d b) { return _mm_cmplt_pd(a, b); }
+static inline tg_dm d_mand(tg_dm a, tg_dm b) { return _mm_and_pd(a, b); }
 /* m ? a : b */
 static inline tg_d d_sel(tg_dm m, tg_d a, tg_d b)
 {
