@@ -41,10 +41,10 @@ static inline tg_d PFN(dot3)(tg_d ax, tg_d ay, tg_d az, tg_d bx, tg_d by, tg_d b
 }
 
 /* ((x p0) + (y p1)) + ((z p2) + (w p3)): a GL plane (float, exact in double) */
-static inline tg_d PFN(plane)(tg_d x, tg_d y, tg_d z, tg_d w, const float *pl)
+static inline tg_d PFN(plane)(tg_d x, tg_d y, tg_d z, tg_d w, const double *pl)
 {
-    return d_add(d_add(d_mul(x, d_set1((double)pl[0])), d_mul(y, d_set1((double)pl[1]))),
-                 d_add(d_mul(z, d_set1((double)pl[2])), d_mul(w, d_set1((double)pl[3]))));
+    return d_add(d_add(d_mul(x, d_set1(pl[0])), d_mul(y, d_set1(pl[1]))),
+                 d_add(d_mul(z, d_set1(pl[2])), d_mul(w, d_set1(pl[3]))));
 }
 
 /* 2^(1024-E) for the exponent E of max(DBL_MIN, |x|, |y|, |z|): the scaled largest component
@@ -171,10 +171,9 @@ static inline void PFN(sphere_local)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny
 
 /* sum_j w_j (v M_j) over the plan's k weights and k + 1 matrices (rows 4: positions through
  * dwv, rows 3: normals through dnm), the last weight 1 - w0 - w1 - ... in order. */
-static inline void PFN(blend)(const tg_plan *p, int rows, tg_d x, tg_d y, tg_d z,
+static inline void PFN(blend)(const tg_plan *p, uint32_t k, int rows, tg_d x, tg_d y, tg_d z,
                               const tg_d w[3], tg_d a[4])
 {
-    uint32_t k = p->nweights;
     tg_d wl = d_set1(1.0);
     for (uint32_t j = 0; j < k; j++)
         wl = d_sub(wl, w[j]);
@@ -187,9 +186,174 @@ static inline void PFN(blend)(const tg_plan *p, int rows, tg_d x, tg_d y, tg_d z
     }
 }
 
-/* The whole plan over a block's n vertices (tg_kernels.whole): the stages in the plan's order
- * (the stage ids' order), values kept in registers. Static unless the includer says
- * otherwise (precise_scalar.c: the scalar table lives in ref.c). */
+/* What the kernel reads of a plan, in double, copied to its stack per call (the float
+ * constants converted once, not per vector). */
+typedef struct PFN(consts) {
+    double wv[16], nm[9], tex[16], pl[4][4], zw[2], rescale;
+    uint32_t needs, nweights, tex_outputs, project_count, mode[4];
+} PFN(consts);
+
+/* One vector at block offset i: the stages of f (the plan's stage bits) in the stage ids'
+ * order, values kept in registers. Always inlined: with f a constant (PFN(precise)'s common
+ * shapes) the stage tests fold away. */
+static inline __attribute__((always_inline)) void
+PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, tg_block *b, size_t i)
+{
+    const tg_d zero = d_set1(0.0), one = d_set1(1.0), half = d_set1(0.5);
+    tg_d x = zero, y = zero, z = zero, nx = zero, ny = zero, nz = zero;
+    tg_d w[3] = {zero, zero, zero}, t[4] = {zero, zero, zero, one};
+    if (k->needs & TG_NEED_POSITION)
+        x = d_loadf(b->x + i), y = d_loadf(b->y + i), z = d_loadf(b->z + i);
+    if (k->needs & TG_NEED_NORMAL)
+        nx = d_loadf(b->nx + i), ny = d_loadf(b->ny + i), nz = d_loadf(b->nz + i);
+    if (k->needs & TG_NEED_WEIGHTS)
+        for (uint32_t j = 0; j < k->nweights; j++)
+            w[j] = d_loadf(b->w[j] + i);
+    if (k->needs & TG_NEED_TEX)
+        for (int c = 0; c < 4; c++)
+            t[c] = d_loadf(b->t[c] + i);
+    tg_d P[4] = {zero, zero, zero, one}, N[4] = {zero, zero, zero, zero}; /* N[3] unused */
+    tg_d I[3] = {zero, zero, zero}, R[3] = {zero, zero, zero};
+    tg_d o[4] = {zero, zero, zero, one};
+    if (f & TG_PBIT(TG_ST_POSITION))
+        for (int c = 0; c < (need_w ? 4 : 3); c++)
+            P[c] = PFN(row4)(x, y, z, k->wv, c);
+    if (f & TG_PBIT(TG_ST_NORMAL))
+        for (int c = 0; c < 3; c++)
+            N[c] = PFN(row3)(nx, ny, nz, k->nm, c);
+    if (f & TG_PBIT(TG_ST_BLEND_POSITION))
+        PFN(blend)(p, k->nweights, 4, x, y, z, w, P);
+    if (f & TG_PBIT(TG_ST_BLEND_NORMAL))
+        PFN(blend)(p, k->nweights, 3, nx, ny, nz, w, N);
+    if (f & TG_PBIT(TG_ST_DIVIDE_W))
+        for (int c = 0; c < 3; c++)
+            P[c] = d_div(P[c], P[3]);
+    if (f & TG_PBIT(TG_ST_NORMALIZE))
+        PFN(normalize3)(&N[0], &N[1], &N[2]);
+    if (f & TG_PBIT(TG_ST_RESCALE))
+        for (int c = 0; c < 3; c++)
+            N[c] = d_mul(N[c], d_set1(k->rescale));
+    if (f & TG_PBIT(TG_ST_EYE)) {
+        I[0] = P[0], I[1] = P[1], I[2] = P[2];
+        PFN(normalize3)(&I[0], &I[1], &I[2]);
+    }
+    if (f & TG_PBIT(TG_ST_REFLECT)) {
+        tg_d d = PFN(dot3)(N[0], N[1], N[2], I[0], I[1], I[2]);
+        tg_d d2 = d_add(d, d);
+        for (int c = 0; c < 3; c++)
+            R[c] = d_sub(I[c], d_mul(d2, N[c]));
+    }
+    if (f & TG_PBIT(TG_ST_REFLECT_MINUS_Z)) {
+        tg_d d2 = d_add(N[2], N[2]);
+        R[0] = d_sub(zero, d_mul(d2, N[0]));
+        R[1] = d_sub(zero, d_mul(d2, N[1]));
+        R[2] = d_sub(one, d_mul(d2, N[2]));
+    }
+    if (f & TG_PBIT(TG_ST_REFLECT_DOC)) {
+        tg_d d2 = d_add(N[2], N[2]);
+        R[0] = d_sub(d_mul(d2, N[0]), zero);
+        R[1] = d_sub(d_mul(d2, N[1]), zero);
+        R[2] = d_sub(d_mul(d2, N[2]), one);
+    }
+    if (f & (TG_PBIT(TG_ST_SPHERE_GL) | TG_PBIT(TG_ST_SPHERE_LH))) {
+        tg_d off = d_set1((f & TG_PBIT(TG_ST_SPHERE_GL)) ? 1.0 : -1.0);
+        PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), &o[0],
+                    &o[1]);
+        o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
+    }
+    if (f & (TG_PBIT(TG_ST_SPHERE_GL_LOCAL) | TG_PBIT(TG_ST_SPHERE_LH_LOCAL))) {
+        double sgn = (f & TG_PBIT(TG_ST_SPHERE_GL_LOCAL)) ? 1.0 : -1.0;
+        PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], sgn, &o[0], &o[1]);
+        o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
+    }
+    if (f & TG_PBIT(TG_ST_SRC_TEX))
+        for (int c = 0; c < 4; c++)
+            o[c] = t[c];
+    if (f & TG_PBIT(TG_ST_SRC_NORMAL))
+        o[0] = N[0], o[1] = N[1], o[2] = N[2], o[3] = one;
+    if (f & TG_PBIT(TG_ST_SRC_POSITION))
+        o[0] = P[0], o[1] = P[1], o[2] = P[2], o[3] = one;
+    if (f & TG_PBIT(TG_ST_SRC_REFLECT))
+        o[0] = R[0], o[1] = R[1], o[2] = R[2], o[3] = one;
+    if (f & (TG_PBIT(TG_ST_SDK) | TG_PBIT(TG_ST_SDK_LEGACY))) {
+        /* the SDK sample's tu = 0.5 (1 + n.m1), tv = 0.5 (1 - n.m2), m = world*view */
+        const double *m = k->wv;
+        tg_d du = d_add(d_add(d_mul(nx, d_set1(m[0])), d_mul(ny, d_set1(m[4]))),
+                        d_mul(nz, d_set1(m[8])));
+        tg_d dv = d_add(d_add(d_mul(nx, d_set1(m[1])), d_mul(ny, d_set1(m[5]))),
+                        d_mul(nz, d_set1(m[9])));
+        o[0] = d_mul(half, d_add(one, du));
+        o[1] = d_mul(half, d_sub(one, dv));
+        o[2] = zero, o[3] = one;
+        if (f & TG_PBIT(TG_ST_SDK_LEGACY)) {
+            /* the published z-check: skipped vertices keep their old output */
+            tg_d dz = d_add(d_add(d_mul(nx, d_set1(m[2])), d_mul(ny, d_set1(m[6]))),
+                            d_mul(nz, d_set1(m[10])));
+            unsigned skip = d_mask_bits(d_gt(dz, zero));
+            for (unsigned l = 0; l < TG_DW; l++)
+                b->skip[i + l] = (unsigned char)((skip >> l) & 1u);
+        }
+    }
+    if (f & TG_PBIT(TG_ST_GL_COORDS))
+        for (int c = 0; c < 4; c++) {
+            const double *pl = k->pl[c];
+            switch (k->mode[c]) {
+            case TG_GL_NONE:
+                o[c] = t[c];
+                break;
+            case TG_GL_OBJECT_LINEAR:
+                o[c] = PFN(plane)(x, y, z, one, pl);
+                break;
+            case TG_GL_EYE_LINEAR:
+                o[c] = PFN(plane)(P[0], P[1], P[2], P[3], pl);
+                break;
+            case TG_GL_NORMAL_MAP:
+                o[c] = c < 3 ? N[c] : zero;
+                break;
+            case TG_GL_REFLECTION_MAP:
+                o[c] = c < 3 ? R[c] : zero;
+                break;
+            default: /* TG_GL_SPHERE_MAP: written by the sphere map */
+                break;
+            }
+        }
+    if (f & TG_PBIT(TG_ST_TEXMAT)) {
+        const double *m = k->tex;
+        tg_d v0 = o[0], v1 = o[1], v2 = o[2], v3 = o[3];
+        for (uint32_t c = 0; c < 4; c++)
+            o[c] = c < k->tex_outputs
+                       ? d_add(d_add(d_mul(v0, d_set1(m[c])),
+                                     d_mul(v1, d_set1(m[4 + c]))),
+                               d_add(d_mul(v2, d_set1(m[8 + c])),
+                                     d_mul(v3, d_set1(m[12 + c]))))
+                       : zero;
+    }
+    if (f & TG_PBIT(TG_ST_PROJECT)) {
+        uint32_t q = k->project_count;
+        for (uint32_t c = 0; c + 1 < q; c++)
+            o[c] = d_div(o[c], o[q - 1]);
+        o[q - 1] = one;
+    }
+    for (int c = 0; c < 4; c++)
+        d_storef(b->o[c] + i, o[c]);
+}
+
+/* The plans most runs are: the camera-space position and normal, normalized or not, then the
+ * local sphere maps (D3D; GL with its coordinates), the reflection vector (D3D, with or
+ * without the texture matrix; GL's reflection map). */
+#define TG_PB(s) TG_PBIT(TG_ST_##s)
+#define TG_PSHAPES(X, PN)                                                                          \
+    X(PN | TG_PB(SPHERE_GL_LOCAL))                                                                 \
+    X(PN | TG_PB(SPHERE_LH_LOCAL))                                                                 \
+    X(PN | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS))                                              \
+    X(PN | TG_PB(EYE) | TG_PB(REFLECT) | TG_PB(SRC_REFLECT))                                       \
+    X(PN | TG_PB(EYE) | TG_PB(REFLECT) | TG_PB(SRC_REFLECT) | TG_PB(TEXMAT))                       \
+    X(PN | TG_PB(EYE) | TG_PB(REFLECT) | TG_PB(GL_COORDS))
+#define TG_PN0 (TG_PB(POSITION) | TG_PB(NORMAL))
+#define TG_PN1 (TG_PB(POSITION) | TG_PB(NORMAL) | TG_PB(NORMALIZE))
+
+/* The whole plan over a block's n vertices (tg_kernels.whole). Static unless the includer
+ * says otherwise (precise_scalar.c: the scalar table lives in ref.c). */
 #ifndef TG_PRECISE_STORAGE
 #define TG_PRECISE_STORAGE static
 #endif
@@ -198,153 +362,45 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
     uint32_t f = 0;
     for (uint32_t s = 0; s < p->nstages; s++)
         f |= TG_PBIT(p->stages[s]);
+    PFN(consts) k;
+    memcpy(k.wv, p->dwv[0], sizeof k.wv);
+    memcpy(k.nm, p->dnm[0], sizeof k.nm);
+    for (int c = 0; c < 16; c++)
+        k.tex[c] = (double)p->tex[c];
+    for (int c = 0; c < 4; c++) {
+        for (int j = 0; j < 4; j++)
+            k.pl[c][j] = (double)p->planes[c][j];
+        k.mode[c] = p->gl_mode[c];
+    }
+    k.zw[0] = (double)p->sphere_zw[0], k.zw[1] = (double)p->sphere_zw[1];
+    k.rescale = p->drescale;
+    k.needs = p->needs, k.nweights = p->nweights;
+    k.tex_outputs = p->tex_outputs, k.project_count = p->project_count;
     /* P.w: read by DIVIDE_W and GL eye-linear coordinates only */
     int need_w = (f & TG_PBIT(TG_ST_DIVIDE_W)) != 0;
     for (int c = 0; c < 4; c++)
         need_w |= (f & TG_PBIT(TG_ST_GL_COORDS)) && p->gl_mode[c] == TG_GL_EYE_LINEAR;
     /* whole vectors over the block's cleared lanes (a multiple of TG_LANES); one lane: n */
     const size_t lanes = TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
-    const tg_d zero = d_set1(0.0), one = d_set1(1.0), half = d_set1(0.5);
-    for (size_t i = 0; i < lanes; i += TG_DW) {
-        tg_d x = zero, y = zero, z = zero, nx = zero, ny = zero, nz = zero;
-        tg_d w[3] = {zero, zero, zero}, t[4] = {zero, zero, zero, one};
-        if (p->needs & TG_NEED_POSITION)
-            x = d_loadf(b->x + i), y = d_loadf(b->y + i), z = d_loadf(b->z + i);
-        if (p->needs & TG_NEED_NORMAL)
-            nx = d_loadf(b->nx + i), ny = d_loadf(b->ny + i), nz = d_loadf(b->nz + i);
-        if (p->needs & TG_NEED_WEIGHTS)
-            for (uint32_t j = 0; j < p->nweights; j++)
-                w[j] = d_loadf(b->w[j] + i);
-        if (p->needs & TG_NEED_TEX)
-            for (int c = 0; c < 4; c++)
-                t[c] = d_loadf(b->t[c] + i);
-        tg_d P[4] = {zero, zero, zero, one}, N[4] = {zero, zero, zero, zero}; /* N[3] unused */
-        tg_d I[3] = {zero, zero, zero}, R[3] = {zero, zero, zero};
-        tg_d o[4] = {zero, zero, zero, one};
-        if (f & TG_PBIT(TG_ST_POSITION))
-            for (int c = 0; c < (need_w ? 4 : 3); c++)
-                P[c] = PFN(row4)(x, y, z, p->dwv[0], c);
-        if (f & TG_PBIT(TG_ST_NORMAL))
-            for (int c = 0; c < 3; c++)
-                N[c] = PFN(row3)(nx, ny, nz, p->dnm[0], c);
-        if (f & TG_PBIT(TG_ST_BLEND_POSITION))
-            PFN(blend)(p, 4, x, y, z, w, P);
-        if (f & TG_PBIT(TG_ST_BLEND_NORMAL))
-            PFN(blend)(p, 3, nx, ny, nz, w, N);
-        if (f & TG_PBIT(TG_ST_DIVIDE_W))
-            for (int c = 0; c < 3; c++)
-                P[c] = d_div(P[c], P[3]);
-        if (f & TG_PBIT(TG_ST_NORMALIZE))
-            PFN(normalize3)(&N[0], &N[1], &N[2]);
-        if (f & TG_PBIT(TG_ST_RESCALE))
-            for (int c = 0; c < 3; c++)
-                N[c] = d_mul(N[c], d_set1(p->drescale));
-        if (f & TG_PBIT(TG_ST_EYE)) {
-            I[0] = P[0], I[1] = P[1], I[2] = P[2];
-            PFN(normalize3)(&I[0], &I[1], &I[2]);
-        }
-        if (f & TG_PBIT(TG_ST_REFLECT)) {
-            tg_d d = PFN(dot3)(N[0], N[1], N[2], I[0], I[1], I[2]);
-            tg_d d2 = d_add(d, d);
-            for (int c = 0; c < 3; c++)
-                R[c] = d_sub(I[c], d_mul(d2, N[c]));
-        }
-        if (f & TG_PBIT(TG_ST_REFLECT_MINUS_Z)) {
-            tg_d d2 = d_add(N[2], N[2]);
-            R[0] = d_sub(zero, d_mul(d2, N[0]));
-            R[1] = d_sub(zero, d_mul(d2, N[1]));
-            R[2] = d_sub(one, d_mul(d2, N[2]));
-        }
-        if (f & TG_PBIT(TG_ST_REFLECT_DOC)) {
-            tg_d d2 = d_add(N[2], N[2]);
-            R[0] = d_sub(d_mul(d2, N[0]), zero);
-            R[1] = d_sub(d_mul(d2, N[1]), zero);
-            R[2] = d_sub(d_mul(d2, N[2]), one);
-        }
-        if (f & (TG_PBIT(TG_ST_SPHERE_GL) | TG_PBIT(TG_ST_SPHERE_LH))) {
-            tg_d off = d_set1((f & TG_PBIT(TG_ST_SPHERE_GL)) ? 1.0 : -1.0);
-            PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), &o[0],
-                        &o[1]);
-            o[2] = d_set1((double)p->sphere_zw[0]), o[3] = d_set1((double)p->sphere_zw[1]);
-        }
-        if (f & (TG_PBIT(TG_ST_SPHERE_GL_LOCAL) | TG_PBIT(TG_ST_SPHERE_LH_LOCAL))) {
-            double sgn = (f & TG_PBIT(TG_ST_SPHERE_GL_LOCAL)) ? 1.0 : -1.0;
-            PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], sgn, &o[0], &o[1]);
-            o[2] = d_set1((double)p->sphere_zw[0]), o[3] = d_set1((double)p->sphere_zw[1]);
-        }
-        if (f & TG_PBIT(TG_ST_SRC_TEX))
-            for (int c = 0; c < 4; c++)
-                o[c] = t[c];
-        if (f & TG_PBIT(TG_ST_SRC_NORMAL))
-            o[0] = N[0], o[1] = N[1], o[2] = N[2], o[3] = one;
-        if (f & TG_PBIT(TG_ST_SRC_POSITION))
-            o[0] = P[0], o[1] = P[1], o[2] = P[2], o[3] = one;
-        if (f & TG_PBIT(TG_ST_SRC_REFLECT))
-            o[0] = R[0], o[1] = R[1], o[2] = R[2], o[3] = one;
-        if (f & (TG_PBIT(TG_ST_SDK) | TG_PBIT(TG_ST_SDK_LEGACY))) {
-            /* the SDK sample's tu = 0.5 (1 + n.m1), tv = 0.5 (1 - n.m2), m = world*view */
-            const double *m = p->dwv[0];
-            tg_d du = d_add(d_add(d_mul(nx, d_set1(m[0])), d_mul(ny, d_set1(m[4]))),
-                            d_mul(nz, d_set1(m[8])));
-            tg_d dv = d_add(d_add(d_mul(nx, d_set1(m[1])), d_mul(ny, d_set1(m[5]))),
-                            d_mul(nz, d_set1(m[9])));
-            o[0] = d_mul(half, d_add(one, du));
-            o[1] = d_mul(half, d_sub(one, dv));
-            o[2] = zero, o[3] = one;
-            if (f & TG_PBIT(TG_ST_SDK_LEGACY)) {
-                /* the published z-check: skipped vertices keep their old output */
-                tg_d dz = d_add(d_add(d_mul(nx, d_set1(m[2])), d_mul(ny, d_set1(m[6]))),
-                                d_mul(nz, d_set1(m[10])));
-                unsigned skip = d_mask_bits(d_gt(dz, zero));
-                for (unsigned l = 0; l < TG_DW; l++)
-                    b->skip[i + l] = (unsigned char)((skip >> l) & 1u);
-            }
-        }
-        if (f & TG_PBIT(TG_ST_GL_COORDS))
-            for (int c = 0; c < 4; c++) {
-                const float *pl = p->planes[c];
-                switch (p->gl_mode[c]) {
-                case TG_GL_NONE:
-                    o[c] = t[c];
-                    break;
-                case TG_GL_OBJECT_LINEAR:
-                    o[c] = PFN(plane)(x, y, z, one, pl);
-                    break;
-                case TG_GL_EYE_LINEAR:
-                    o[c] = PFN(plane)(P[0], P[1], P[2], P[3], pl);
-                    break;
-                case TG_GL_NORMAL_MAP:
-                    o[c] = c < 3 ? N[c] : zero;
-                    break;
-                case TG_GL_REFLECTION_MAP:
-                    o[c] = c < 3 ? R[c] : zero;
-                    break;
-                default: /* TG_GL_SPHERE_MAP: written by the sphere map */
-                    break;
-                }
-            }
-        if (f & TG_PBIT(TG_ST_TEXMAT)) {
-            const float *m = p->tex;
-            tg_d v0 = o[0], v1 = o[1], v2 = o[2], v3 = o[3];
-            for (uint32_t c = 0; c < 4; c++)
-                o[c] = c < p->tex_outputs
-                           ? d_add(d_add(d_mul(v0, d_set1((double)m[c])),
-                                         d_mul(v1, d_set1((double)m[4 + c]))),
-                                   d_add(d_mul(v2, d_set1((double)m[8 + c])),
-                                         d_mul(v3, d_set1((double)m[12 + c]))))
-                           : zero;
-        }
-        if (f & TG_PBIT(TG_ST_PROJECT)) {
-            uint32_t k = p->project_count;
-            for (uint32_t c = 0; c + 1 < k; c++)
-                o[c] = d_div(o[c], o[k - 1]);
-            o[k - 1] = one;
-        }
-        for (int c = 0; c < 4; c++)
-            d_storef(b->o[c] + i, o[c]);
+#define TG_PCASE(F)                                                                                \
+    if (f == (F)) {                                                                                \
+        for (size_t i = 0; i < lanes; i += TG_DW)                                                  \
+            PFN(vec)(p, &k, (F), 0, b, i);                                                         \
+        return;                                                                                    \
     }
+    if (!need_w) {
+        TG_PSHAPES(TG_PCASE, TG_PN0)
+        TG_PSHAPES(TG_PCASE, TG_PN1)
+    }
+#undef TG_PCASE
+    for (size_t i = 0; i < lanes; i += TG_DW)
+        PFN(vec)(p, &k, f, need_w, b, i);
 }
 
+#undef TG_PB
+#undef TG_PSHAPES
+#undef TG_PN0
+#undef TG_PN1
 #undef PFN
 #undef TG_PBIT
 #undef TG_DALL
