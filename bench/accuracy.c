@@ -1,4 +1,5 @@
-/* accuracy.c - max error of each (mode, ISA, tier) and of the naive loops against the
+/* accuracy.c - max error of each (mode, ISA, tier: exact, fast, approx, precise) and of the
+ * naive loops (gcc's from the spec, and the two in Mesa's float order) against the
  * double-precision oracle of the tests (tests/oracle.c, compiled into the harness).
  *
  * Over the first BENCH_ACC_N vertices of the pool (the sweep's inputs). Excluded, as in
@@ -12,8 +13,8 @@
 #include "bench.h"
 #include "oracle.h"
 
-static bench_acc cache[16][4][3];
-static bench_acc cache_naive[3];
+static bench_acc cache[16][4][4];
+static bench_acc cache_naive[BENCH_NAIVE_COUNT];
 
 static int excluded(const bench_mode *m, const oracle_vertex *v)
 {
@@ -116,7 +117,7 @@ bench_acc bench_accuracy(int mode, tg_isa isa, tg_tier tier)
 {
     bench_acc none;
     memset(&none, 0, sizeof none);
-    if (mode < 0 || mode >= 16 || (unsigned)isa > 3u || (unsigned)tier > 2u)
+    if (mode < 0 || mode >= 16 || (unsigned)isa > 3u || (unsigned)tier > 3u)
         return none;
     bench_acc *slot = &cache[mode][isa][tier];
     if (slot->valid)
@@ -155,13 +156,13 @@ bench_acc bench_accuracy_naive(int which)
 {
     bench_acc none;
     memset(&none, 0, sizeof none);
-    if (which < 0 || which > 2)
+    if (which < 0 || which >= BENCH_NAIVE_COUNT)
         return none;
     if (cache_naive[which].valid)
         return cache_naive[which];
     const bench_mode *modes;
     bench_modes(&modes);
-    int mi = bench_mode_find(which == 0 ? "sdk" : which == 1 ? "legacy-sdk" : "gl-sphere");
+    int mi = bench_mode_find(bench_naive_mode(which));
     const bench_mode *m = &modes[mi];
     const bench_pool *p = bench_pool_get(BENCH_ACC_N);
     alloc_outs();
@@ -180,8 +181,17 @@ bench_acc bench_accuracy_naive(int which)
     } else {
         float nm[9];
         bench_normal_matrix(m->st.modelview, nm);
-        naive_gl_sphere(m->st.modelview, nm, p->s[BP_X], p->s[BP_Y], p->s[BP_Z], p->s[BP_NX],
-                        p->s[BP_NY], p->s[BP_NZ], outs[0], outs[1], BENCH_ACC_N);
+        const float *const *s = (const float *const *)p->s;
+        if (which == BENCH_NAIVE_GL_SPHERE)
+            naive_gl_sphere(m->st.modelview, nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY],
+                            s[BP_NZ], outs[0], outs[1], BENCH_ACC_N);
+        else if (which == BENCH_NAIVE_GL_SPHERE_MESA)
+            naive_gl_sphere_mesa(m->st.modelview, nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX],
+                                 s[BP_NY], s[BP_NZ], outs[0], outs[1], BENCH_ACC_N);
+        else
+            naive_gl_reflection_mesa(m->st.modelview, nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX],
+                                     s[BP_NY], s[BP_NZ], outs[0], outs[1], outs[2],
+                                     BENCH_ACC_N);
     }
     cache_naive[which] = measure(m, p, outs, BENCH_ACC_N);
     return cache_naive[which];

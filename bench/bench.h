@@ -142,6 +142,15 @@ void bench_mode_aos_in(const bench_mode *m, const bench_pool *p, tg_aos_in *in);
 /* input streams the mode reads (floats per vertex) */
 uint32_t bench_mode_reads(const bench_mode *m);
 
+/* The naive loops (naive.c), as the naive cases' variant: their case names
+ * (naive/<name>/native/<n>) and the sweep mode each one computes. */
+enum {
+    BENCH_NAIVE_SDK, BENCH_NAIVE_LEGACY, BENCH_NAIVE_GL_SPHERE, BENCH_NAIVE_GL_SPHERE_MESA,
+    BENCH_NAIVE_GL_REFLECTION_MESA, BENCH_NAIVE_COUNT
+};
+const char *bench_naive_name(int which); /* sdk legacy-sdk gl-sphere gl-sphere-mesa ... */
+const char *bench_naive_mode(int which); /* sdk legacy-sdk gl-sphere gl-sphere gl-reflection */
+
 /* ---------------------------------------------------------------------------------------------
  * Accuracy (accuracy.c): max error against the double oracle (tests/oracle.c).
  */
@@ -153,7 +162,7 @@ typedef struct bench_acc {
 } bench_acc;
 /* texgen on (mode, isa, tier); cached per triple. */
 bench_acc bench_accuracy(int mode, tg_isa isa, tg_tier tier);
-/* the naive loops (naive.c): 0 sdk, 1 legacy sdk, 2 gl sphere; cached. */
+/* the naive loops (naive.c), by BENCH_NAIVE_*; cached. */
 bench_acc bench_accuracy_naive(int which);
 #define BENCH_ACC_N 16384
 
@@ -192,7 +201,8 @@ void bench_readback_loop(float *vb, size_t n, const float *m, int flush);
 void bench_sysmem_loop(const float *nrm12, float *vb, size_t n, const float *m, int stream);
 
 /* ---------------------------------------------------------------------------------------------
- * Naive loops (naive.c, compiled -O3 -march=native -fno-math-errno).
+ * Naive loops (naive.c, compiled -O3 -march=native -fno-math-errno -ffp-contract=fast; the two
+ * in Mesa's order without contraction).
  */
 void naive_sdk(const float *m, const float *nx, const float *ny, const float *nz, float *tu,
                float *tv, size_t n);
@@ -201,6 +211,15 @@ void naive_sdk_legacy(const float *m, const float *nx, const float *ny, const fl
 void naive_gl_sphere(const float *mv, const float *nm, const float *x, const float *y,
                      const float *z, const float *nx, const float *ny, const float *nz, float *s,
                      float *t, size_t n);
+/* The GL reflection map and sphere map (local viewer, no GL_NORMALIZE) in Mesa's float order of
+ * operations (tests/mesa_order.h), no FMA: what a plain float implementation such as Mesa's
+ * computes. nm as for naive_gl_sphere. */
+void naive_gl_reflection_mesa(const float *mv, const float *nm, const float *x, const float *y,
+                              const float *z, const float *nx, const float *ny, const float *nz,
+                              float *rx, float *ry, float *rz, size_t n);
+void naive_gl_sphere_mesa(const float *mv, const float *nm, const float *x, const float *y,
+                          const float *z, const float *nx, const float *ny, const float *nz,
+                          float *s, float *t, size_t n);
 /* The 3x3 of (A^-1)^T for the 3x3 of a (row-vector form N_c = sum_r n_r nm[3r+c]), in double. */
 void bench_normal_matrix(const float a[16], float nm[9]);
 

@@ -10,12 +10,15 @@
  *   wc/texgen-aos/<isa>/<default|cached|stream|wc>/<n>   texgen into a separate vertex buffer
  *   readback/<variant>/<n>                          uncached read-back and the article's fix
  *   branch/<kernel>/<pattern>/<n>                   z-check mispredictions (fresh patterns)
- *   naive/<sdk|legacy-sdk|gl-sphere>/native/<n>     gcc -O3 -march=native loops
+ *   naive/<sdk|legacy-sdk|gl-sphere|gl-sphere-mesa|gl-reflection-mesa>/native/<n>
+ *                                                   gcc -O3 -march=native loops (the *-mesa
+ *                                                   ones in Mesa's float order, no FMA)
  *   call/<mode>/<isa>/<n>                           per-call overhead, 1..64 vertices
  *   pair/direct-vs-call-<mode>/<n>                  the plan's kernel called directly against
  *                                                   tg_run_soa: validation and dispatch alone
  *   clock/dep-add/na/na/<n>                         the core clock (dependent adds)
  *   pair/<goal>/<n>                                 two cases alternated, for the goal ratios
+ *   pair/exact-vs-precise-<mode>/<n>                the exact tier against the precise one
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -481,7 +484,7 @@ static void teardown_branch(bench_ctx *ctx)
 }
 
 /* ---------------------------------------------------------------------------------------------
- * naive loops (variant: 0 sdk, 1 legacy sdk, 2 gl sphere)
+ * naive loops (variant: BENCH_NAIVE_*)
  */
 typedef struct naive_priv {
     float wv[16], nm[9];
@@ -508,7 +511,7 @@ static int setup_naive(bench_ctx *ctx)
     } else {
         memcpy(q->wv, m->st.modelview, sizeof q->wv);
         bench_normal_matrix(m->st.modelview, q->nm);
-        ctx->bytes_per_vertex = 32.0;
+        ctx->bytes_per_vertex = 4.0 * (6 + m->count); /* position, normal; the outputs */
     }
     ctx->priv = q;
     ctx->n = c->size;
@@ -517,7 +520,8 @@ static int setup_naive(bench_ctx *ctx)
         if (a.valid) {
             bench_counter_set(ctx, "err_abs", a.max_abs, BC_VALUE);
             bench_counter_set(ctx, "err_scaled", a.max_scaled, BC_VALUE);
-            bench_counter_set(ctx, "err_texels", a.max_abs * 1024.0, BC_VALUE);
+            if (m->unit)
+                bench_counter_set(ctx, "err_texels", a.max_abs * 1024.0, BC_VALUE);
         }
     }
     return 0;
@@ -535,9 +539,17 @@ static void run_naive(bench_ctx *ctx)
     case 1:
         naive_sdk_legacy(q->wv, s[BP_NX], s[BP_NY], s[BP_NZ], p->s[BP_O0], p->s[BP_O1], ctx->n);
         break;
-    default:
+    case BENCH_NAIVE_GL_SPHERE:
         naive_gl_sphere(q->wv, q->nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY], s[BP_NZ],
                         p->s[BP_O0], p->s[BP_O1], ctx->n);
+        break;
+    case BENCH_NAIVE_GL_SPHERE_MESA:
+        naive_gl_sphere_mesa(q->wv, q->nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY],
+                             s[BP_NZ], p->s[BP_O0], p->s[BP_O1], ctx->n);
+        break;
+    default:
+        naive_gl_reflection_mesa(q->wv, q->nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY],
+                                 s[BP_NZ], p->s[BP_O0], p->s[BP_O1], p->s[BP_O2], ctx->n);
         break;
     }
 }
@@ -743,13 +755,19 @@ enum {
     PG_COPY_SDK, PG_COPYSTREAM_SDK, PG_NAIVE_SDK, PG_SCALAR_SDK, PG_NAIVE_GL_FAST,
     PG_NAIVE_GL_EXACT, PG_AOSCOPY_SDK, PG_AOSCOPY_GL, PG_CACHED_DEFAULT, PG_STREAM_DEFAULT,
     PG_NULL, PG_COPY_SDK_FAST, PG_NAIVE_SDK_FAST, PG_DIRECT_SDK, PG_DIRECT_GL, PG_DIRECT_NORMAL,
-    PG_COUNT
+    PG_EXACT_PRECISE, PG_COUNT
 };
 static const char *const pair_names[PG_COUNT] = {
     "copy-vs-sdk", "copystream-vs-sdk", "naive-vs-sdk", "scalar-vs-sdk", "naive-vs-gl-fast",
     "naive-vs-gl-exact", "aoscopy-vs-sdk-aos", "aoscopy-vs-gl-aos", "cached-vs-default",
     "stream-vs-default", "null-sdk-vs-sdk", "copy-vs-sdk-fast", "naive-vs-sdk-fast",
     "direct-vs-call-sdk", "direct-vs-call-gl-sphere", "direct-vs-call-d3d-normal",
+    "exact-vs-precise", /* + "-<mode>": the case's mode */
+};
+
+/* the modes of the precise tier's speed goals: the sphere maps and the reflections */
+static const char *const precise_pair_modes[] = {
+    "gl-sphere", "d3d-sphere-lh", "d3d-sphere-glv", "d3d-reflect-local", "gl-reflection",
 };
 
 static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
@@ -768,6 +786,12 @@ static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
     bench_case sdk_fast = row("sweep", sdk, best, TG_TIER_FAST, BL_SOA, n, 0, setup_sweep,
                               run_texgen, teardown_texgen);
     switch (c->variant) {
+    case PG_EXACT_PRECISE: /* the same mode, exact against precise, on the best ISA */
+        *a = row("sweep", c->mode, best, TG_TIER_EXACT, BL_SOA, n, 0, setup_sweep, run_texgen,
+                 teardown_texgen);
+        *b = row("sweep", c->mode, best, TG_TIER_PRECISE, BL_SOA, n, 0, setup_sweep,
+                 run_texgen, teardown_texgen);
+        break;
     case PG_DIRECT_SDK:
     case PG_DIRECT_GL:
     case PG_DIRECT_NORMAL: {
@@ -908,11 +932,10 @@ size_t bench_cases(int full, const bench_case **out)
                      flags_name(v), n);
         }
         /* naive loops */
-        static const char *const naive_names[] = {"sdk", "legacy-sdk", "gl-sphere"};
-        for (int v = 0; v < 3; v++) {
-            c = add("naive", bench_mode_find(naive_names[v]), -1, -1, BL_SOA, n, v, setup_naive,
-                    run_naive, teardown_none);
-            snprintf(c->name, sizeof c->name, "naive/%s/native/%zu", naive_names[v], n);
+        for (int v = 0; v < BENCH_NAIVE_COUNT; v++) {
+            c = add("naive", bench_mode_find(bench_naive_mode(v)), -1, -1, BL_SOA, n, v,
+                    setup_naive, run_naive, teardown_none);
+            snprintf(c->name, sizeof c->name, "naive/%s/native/%zu", bench_naive_name(v), n);
         }
     }
 
@@ -960,6 +983,23 @@ size_t bench_cases(int full, const bench_case **out)
                 c->iterations = 200;
                 snprintf(c->name, sizeof c->name, "pair/%s/%zu", pair_names[v], n);
             }
+            continue;
+        }
+        if (v == PG_EXACT_PRECISE) {
+            /* L1, L3 (256k) and, in the full sweep, DRAM (16M) */
+            for (size_t k = 0; k < sizeof precise_pair_modes / sizeof precise_pair_modes[0]; k++)
+                for (size_t si = 0; si < nsizes; si++) {
+                    size_t n = sizes[si];
+                    if (n == 16384)
+                        continue;
+                    c = add("pair", bench_mode_find(precise_pair_modes[k]), (int)best,
+                            TG_TIER_PRECISE, BL_SOA, n, v, setup_pair, run_pair, teardown_pair);
+                    c->prepare = prepare_pair;
+                    c->finish = finish_pair;
+                    c->iterations = n <= 16384 ? 200 : n <= 262144 ? 40 : 16;
+                    snprintf(c->name, sizeof c->name, "pair/%s-%s/%zu", pair_names[v],
+                             precise_pair_modes[k], n);
+                }
             continue;
         }
         for (size_t si = 0; si < nsizes; si++) {

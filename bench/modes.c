@@ -131,6 +131,24 @@ size_t bench_modes(const bench_mode **out)
     return nmodes;
 }
 
+static const char *const naive_names[BENCH_NAIVE_COUNT][2] = {
+    {"sdk", "sdk"},
+    {"legacy-sdk", "legacy-sdk"},
+    {"gl-sphere", "gl-sphere"},
+    {"gl-sphere-mesa", "gl-sphere"},
+    {"gl-reflection-mesa", "gl-reflection"},
+};
+
+const char *bench_naive_name(int which)
+{
+    return which >= 0 && which < BENCH_NAIVE_COUNT ? naive_names[which][0] : "?";
+}
+
+const char *bench_naive_mode(int which)
+{
+    return which >= 0 && which < BENCH_NAIVE_COUNT ? naive_names[which][1] : "?";
+}
+
 int bench_mode_find(const char *name)
 {
     build();

@@ -66,3 +66,69 @@ void naive_gl_sphere(const float *mv, const float *nm, const float *restrict x,
         t[i] = ry / mm + 0.5f;
     }
 }
+
+/* Mesa's float order of operations (tests/mesa_order.h's formula, written again here as a user
+ * would write it): all in float, every operation rounded, no FMA. The object is compiled with
+ * -ffp-contract=fast, which would fuse a product into the add after it and so change that
+ * order; these two functions turn contraction off for themselves (GCC's optimize attribute),
+ * and keep the rest of the object's flags (-O3 -march=native, auto-vectorized: gcc keeps the
+ * order of float operations when it vectorizes). eye_c = (((x m[c]) + (y m[4+c])) + (z m[8+c]))
+ * + m[12+c]; N_c = ((nz nm[6+c]) + (ny nm[3+c])) + (nx nm[c]) (no GL_NORMALIZE); every 3-dot
+ * summed z, y, x; u = eye (1/sqrt(eye.eye)); t = 2 (N.u); r = u - t N. */
+#define MESA_ORDER __attribute__((optimize("fp-contract=off")))
+
+MESA_ORDER void naive_gl_reflection_mesa(const float *mv, const float *nm,
+                                         const float *restrict x, const float *restrict y,
+                                         const float *restrict z, const float *restrict nx,
+                                         const float *restrict ny, const float *restrict nz,
+                                         float *restrict rx, float *restrict ry,
+                                         float *restrict rz, size_t n)
+{
+    const float a0 = mv[0], a1 = mv[1], a2 = mv[2], b0 = mv[4], b1 = mv[5], b2 = mv[6];
+    const float c0 = mv[8], c1 = mv[9], c2 = mv[10], d0 = mv[12], d1 = mv[13], d2 = mv[14];
+    const float n0 = nm[0], n1 = nm[1], n2 = nm[2], n3 = nm[3], n4 = nm[4], n5 = nm[5];
+    const float n6 = nm[6], n7 = nm[7], n8 = nm[8];
+    for (size_t i = 0; i < n; i++) {
+        float ex = ((x[i] * a0 + y[i] * b0) + z[i] * c0) + d0;
+        float ey = ((x[i] * a1 + y[i] * b1) + z[i] * c1) + d1;
+        float ez = ((x[i] * a2 + y[i] * b2) + z[i] * c2) + d2;
+        float Nx = (nz[i] * n6 + ny[i] * n3) + nx[i] * n0;
+        float Ny = (nz[i] * n7 + ny[i] * n4) + nx[i] * n1;
+        float Nz = (nz[i] * n8 + ny[i] * n5) + nx[i] * n2;
+        float il = 1.0f / sqrtf((ez * ez + ey * ey) + ex * ex);
+        float ux = ex * il, uy = ey * il, uz = ez * il;
+        float t = 2.0f * ((Nz * uz + Ny * uy) + Nx * ux);
+        rx[i] = ux - t * Nx;
+        ry[i] = uy - t * Ny;
+        rz[i] = uz - t * Nz;
+    }
+}
+
+/* GL_SPHERE_MAP in that order: v = (rx, ry, (1 - t Nz) + uz), s = rx (0.5/sqrt(v.v)) + 0.5,
+ * t likewise. */
+MESA_ORDER void naive_gl_sphere_mesa(const float *mv, const float *nm, const float *restrict x,
+                                     const float *restrict y, const float *restrict z,
+                                     const float *restrict nx, const float *restrict ny,
+                                     const float *restrict nz, float *restrict s,
+                                     float *restrict t, size_t n)
+{
+    const float a0 = mv[0], a1 = mv[1], a2 = mv[2], b0 = mv[4], b1 = mv[5], b2 = mv[6];
+    const float c0 = mv[8], c1 = mv[9], c2 = mv[10], d0 = mv[12], d1 = mv[13], d2 = mv[14];
+    const float n0 = nm[0], n1 = nm[1], n2 = nm[2], n3 = nm[3], n4 = nm[4], n5 = nm[5];
+    const float n6 = nm[6], n7 = nm[7], n8 = nm[8];
+    for (size_t i = 0; i < n; i++) {
+        float ex = ((x[i] * a0 + y[i] * b0) + z[i] * c0) + d0;
+        float ey = ((x[i] * a1 + y[i] * b1) + z[i] * c1) + d1;
+        float ez = ((x[i] * a2 + y[i] * b2) + z[i] * c2) + d2;
+        float Nx = (nz[i] * n6 + ny[i] * n3) + nx[i] * n0;
+        float Ny = (nz[i] * n7 + ny[i] * n4) + nx[i] * n1;
+        float Nz = (nz[i] * n8 + ny[i] * n5) + nx[i] * n2;
+        float il = 1.0f / sqrtf((ez * ez + ey * ey) + ex * ex);
+        float ux = ex * il, uy = ey * il, uz = ez * il;
+        float tt = 2.0f * ((Nz * uz + Ny * uy) + Nx * ux);
+        float vx = ux - tt * Nx, vy = uy - tt * Ny, vz = (1.0f - tt * Nz) + uz;
+        float m = 0.5f / sqrtf((vz * vz + vy * vy) + vx * vx);
+        s[i] = vx * m + 0.5f;
+        t[i] = vy * m + 0.5f;
+    }
+}
