@@ -149,7 +149,7 @@ def table(head, rows):
 
 
 ISAS = ["scalar", "sse2", "avx2", "avx512"]
-TIERS = ["exact", "fast", "approx"]
+TIERS = ["exact", "fast", "approx", "precise"]
 
 
 def combos(d):
@@ -392,10 +392,17 @@ def pareto(points):
     return idx
 
 
+# the naive loops (bench/naive.c): case name -> (the sweep mode it computes, its label: "naive gcc"
+# for the loops written from the spec, "naive mesa-order" for Mesa's float order, no FMA)
+NAIVE = {"sdk": ("sdk", "naive gcc"), "legacy-sdk": ("legacy-sdk", "naive gcc"),
+         "gl-sphere": ("gl-sphere", "naive gcc"),
+         "gl-sphere-mesa": ("gl-sphere", "naive mesa-order"),
+         "gl-reflection-mesa": ("gl-reflection", "naive mesa-order")}
+
+
 def accuracy_points(d):
     """mode -> list of (label, ns/vertex, err_abs, err_texels)"""
     res = {}
-    naive_of = {"sdk": "sdk", "legacy-sdk": "legacy-sdk", "gl-sphere": "gl-sphere"}
     for k in d.keys("sweep"):
         m, isa, tier, layout, n = k
         if layout != "soa" or n != "1024":
@@ -404,11 +411,27 @@ def accuracy_points(d):
         if "err_abs" not in r:
             continue
         res.setdefault(m, []).append(("%s %s" % (isa, tier), d.ns("sweep", k), r["err_abs"], r.get("err_texels")))
-    for m, w in naive_of.items():
+    for w, (m, lab) in NAIVE.items():
         r = d.get("naive", (w, "native", "1024"))
         if r and "err_abs" in r and m in res:
-            res[m].append(("naive gcc", d.ns("naive", (w, "native", "1024")), r["err_abs"], r.get("err_texels")))
+            res[m].append((lab, d.ns("naive", (w, "native", "1024")), r["err_abs"], r.get("err_texels")))
     return res
+
+
+def accuracy_cost(d):
+    """rows of what accuracy costs in time on the best ISA, L1: per mode the exact and precise
+    tiers' ns/vertex and max error, their ratios, and the Mesa-order loop where there is one"""
+    isa = best_isa(d)
+    pts = accuracy_points(d)
+    rows = []
+    for m, lst in pts.items():
+        by = {p[0]: p for p in lst}
+        ex, pr = by.get("%s exact" % isa), by.get("%s precise" % isa)
+        if not ex or not pr:
+            continue
+        mo = by.get("naive mesa-order")
+        rows.append((m, ex, pr, mo))
+    return rows
 
 
 def sec_accuracy(d, out):
@@ -421,7 +444,23 @@ def sec_accuracy(d, out):
     out.append("### Accuracy vs time (L1: 1k vertices, SoA): max error against the double oracle\n\n")
     out.append(table(["mode", "isa tier", "ns/vertex", "max abs error", "texels (1024 map)", "Pareto"], rows) + "\n")
     out.append("Max over %s ordinary vertices (sphere-map vertices within 0.1 of the singular direction and "
-               "legacy-loop vertices with |z'| < 1e-4 excluded); texels only for unit-range outputs.\n\n" % "16384")
+               "legacy-loop vertices with |z'| < 1e-4 excluded); texels only for unit-range outputs. "
+               "naive gcc: the loop written from the spec (gcc -O3 -march=native, contracted into FMA); "
+               "naive mesa-order: the same formula in Mesa's float order, no FMA (what a plain float "
+               "implementation computes; texgen's exact tier gives its bits).\n\n" % "16384")
+    cost = accuracy_cost(d)
+    if cost:
+        rows = []
+        for m, ex, pr, mo in cost:
+            rows.append([m, fmt(ex[1]), fmt(ex[2]), fmt(pr[1]), fmt(pr[2]), fmt(ratio(pr[1], ex[1])),
+                         fmt(ratio(ex[2], pr[2])), fmt(mo[1]) if mo else "-", fmt(mo[2]) if mo else "-"])
+        out.append("### What accuracy costs in time (%s, L1): the precise tier against the exact one\n\n"
+                   % best_isa(d))
+        out.append(table(["mode", "exact ns/v", "exact error", "precise ns/v", "precise error",
+                          "time precise/exact", "error exact/precise", "Mesa-order loop ns/v",
+                          "its error"], rows) + "\n")
+        out.append("Separate cases of one run (the paired ratios are in the speed goals); errors as "
+                   "above.\n\n")
 
 
 def sec_naive(d, out):
@@ -429,13 +468,19 @@ def sec_naive(d, out):
     rows = []
     for n in d.sizes("naive"):
         for w, mode, tiers in (("sdk", "sdk", ["exact"]), ("legacy-sdk", "legacy-sdk", ["exact"]),
-                               ("gl-sphere", "gl-sphere", ["exact", "fast", "approx"])):
+                               ("gl-sphere", "gl-sphere", ["exact", "fast", "approx", "precise"]),
+                               ("gl-sphere-mesa", "gl-sphere", ["exact", "precise"]),
+                               ("gl-reflection-mesa", "gl-reflection", ["exact", "precise"])):
             nv = d.ns("naive", (w, "native", n))
+            if nv is None:
+                continue
             for t in tiers:
                 tv = d.ns("sweep", (mode, isa, t, "soa", n))
                 rows.append([sz(n), w, fmt(nv), "%s %s" % (isa, t), fmt(tv), fmt(ratio(nv, tv))])
     out.append("### The naive loops (gcc -O3 -march=native -fno-math-errno -ffp-contract=fast) against texgen\n\n")
     out.append(table(["n", "loop", "naive ns/v", "texgen", "texgen ns/v", "naive / texgen"], rows) + "\n")
+    out.append("The *-mesa loops compute Mesa's float order without contraction (GCC's optimize "
+               "attribute turns -ffp-contract off for them alone): the exact tier's bits.\n\n")
 
 
 def call_fit(d, mode):
@@ -769,6 +814,99 @@ def goals(d):
                         "kernel called directly, worst n of 1..64" % mode,
                         worst([m for _, m in added], high=True), "<", 10, why, unit=" ns", note=note,
                         na="" if added else "the plan has no single kernel to call directly here"))
+    # G6: what accuracy costs in time
+    res += precise_goals(d, gp)
+    return res
+
+
+# The precise tier's speed goals (pair/exact-vs-precise-<mode>/<n>: A the exact tier, B the precise
+# one, on the best ISA): precise / exact <= 2 in L1, <= 1.1 at 256k and in DRAM, where memory was
+# expected to bound both. The modes, with the Mesa-order naive loop of the same float formula where
+# there is one (bench/naive.c).
+PRECISE_MODES = [("gl-sphere", "GL sphere map", "gl-sphere-mesa"),
+                 ("d3d-sphere-lh", "D3D sphere map, LH mirror", None),
+                 ("d3d-sphere-glv", "D3D sphere map, GL verbatim", None),
+                 ("d3d-reflect-local", "D3D reflection vector", None),
+                 ("gl-reflection", "GL reflection map", "gl-reflection-mesa")]
+PRECISE_SIZES = [(1024, "1k", 2.0), (262144, "256k", 1.1), (16777216, "16M (DRAM)", 1.1)]
+
+
+def precise_floor(d, mode, mesa):
+    """the least ns/vertex the precise tier can take for this mode on this machine, from the
+    exact tier's time in L1 (bench/README.md, "The speed goals and their limits"): at 1k the
+    kernels are bound by arithmetic and a double vector holds half the lanes of a float one, so
+    the same operations take twice the time (square roots and divisions more: 3.3x and 3x per
+    lane); twice the quicker of the exact tier and the Mesa-order loop (the same float formula)
+    in L1. None without the 1k pair."""
+    r = d.get("pair", ("exact-vs-precise-" + mode, 1024))
+    if not r or not r.get("a_ns_per_vertex"):
+        return None
+    t = float(r["a_ns_per_vertex"])
+    mo = d.ns("naive", (mesa, "native", 1024)) if mesa else None
+    return 2.0 * min(t, mo) if mo else 2.0 * t
+
+
+def precise_goals(d, gp):
+    res = []
+    if not any(k[0].startswith("exact-vs-precise-") for k in d.keys("pair")):
+        return [Goal("Precise / exact tier, sphere maps and reflections",
+                     "Precise tier / exact tier: the sphere maps and reflections", None, "<=", 2.0,
+                     (NOT_MET, ""), na="no pair of the exact and precise tiers in this run")]
+    for n, label, target in PRECISE_SIZES:
+        have = [m for m, _, _ in PRECISE_MODES if d.get("pair", ("exact-vs-precise-" + m, n))]
+        if not have and n > 262144:
+            res.append(Goal("Precise / exact tier, %s" % label,
+                            "Precise tier / exact tier (%s), 16M: the sphere maps and reflections"
+                            % best_isa(d), None, "<=", target, (NOT_MET, ""),
+                            na="measured by the full sweep only (scripts/bench.sh --full)"))
+            continue
+        for i, (mode, name, mesa) in enumerate(PRECISE_MODES):
+            key = "exact-vs-precise-" + mode
+            r = d.get("pair", (key, n))
+            m = gp(key, n)
+            a = float(r["a_ns_per_vertex"]) if r and r.get("a_ns_per_vertex") else None
+            b = float(r["b_ns_per_vertex"]) if r and r.get("b_ns_per_vertex") else None
+            fl = precise_floor(d, mode, mesa)
+            # the machine's limit when the precise tier's floor alone is over the goal (at 1k
+            # the floor is the goal itself: 2x for the same operations, and the conversions of
+            # the inputs and outputs come on top)
+            limit = fl is not None and a and fl / a >= target
+            if n == 1024:
+                why = (LIMIT, "at 1k both tiers are bound by arithmetic, and a double vector does half "
+                       "the lanes of a float one: the same operations take 2x (square roots 3.3x, "
+                       "divisions 3x per lane), and converting the inputs and outputs comes on top, "
+                       "so 2x is this machine's floor, not a margin; the rest of the ratio is the "
+                       "precise kernel's own work")
+            elif n <= 262144:
+                why = (LIMIT, "memory does not bound the exact tier at 256k here (L3 feeds it nearly "
+                       "as fast as L1), so the floor of 1k holds: twice the exact tier's arithmetic "
+                       "is more than 1.1x its time") if limit else (
+                       NOT_MET, "twice the exact formula's arithmetic in L1 is within 1.1x of the "
+                       "exact tier's time here: the precise kernel's own work keeps it over")
+            else:
+                why = (LIMIT, "one core's DRAM bandwidth here outruns the double arithmetic: the "
+                       "exact tier runs near a streaming copy's speed, while the precise tier "
+                       "stays bound by arithmetic, whose floor (twice the exact tier's in L1) is "
+                       "more than 1.1x the exact tier's time in DRAM") if limit else (
+                       NOT_MET, "twice the exact formula's arithmetic in L1 is within 1.1x of the "
+                       "exact tier's time in DRAM: the precise kernel's own work keeps it over")
+            if n == 1024 and not limit:
+                why = (NOT_MET, "the exact tier here is slower than its own arithmetic (the "
+                       "Mesa-order loop of the same formula is quicker): the floor is under 2x")
+            note = "exact %s, precise %s ns/vertex" % (fmt(a), fmt(b))
+            if fl is not None and a:
+                note += "; the precise floor (2x the exact formula's arithmetic in L1) %s ns = %sx" % (
+                    fmt(fl), fmt(fl / a))
+            if n > 262144 and b:
+                r1 = d.get("pair", (key, 1024))
+                b1 = float(r1["b_ns_per_vertex"]) if r1 and r1.get("b_ns_per_vertex") else None
+                cp = floor_soa(d, 6, 3 if mode in ("d3d-reflect-local", "gl-reflection") else 2, n)
+                note += "; precise in L1 %s, a copy of the bytes %s" % (fmt(b1), fmt(cp))
+            words = ("Precise / exact tier, %s: %s" % (label, name) if i == 0
+                     else "  the same, %s" % name)
+            res.append(Goal(words, "Precise tier / exact tier (%s), %s, %s" % (best_isa(d), name, sz(n)),
+                            m, "<=", target, why, note=note,
+                            na="" if r else "no pair of the exact and precise tiers for this mode"))
     return res
 
 
@@ -852,6 +990,17 @@ def extras(d, markdown):
     return out
 
 
+def row_list(rows):
+    """row numbers as runs: [15, 16, 17, 19] -> "15-17, 19" """
+    runs = []
+    for i in rows:
+        if runs and i == runs[-1][1] + 1:
+            runs[-1][1] = i
+        else:
+            runs.append([i, i])
+    return ", ".join(str(a) if a == b else "%d-%d" % (a, b) for a, b in runs)
+
+
 FORBIDDEN = ("copy3x2", "separate cases", "pair method", "issue 4")
 WIDTH = 100
 
@@ -870,14 +1019,15 @@ def text_summary(d, gs, outdir):
         best_isa(d)))
     out.append("")
     out += wrap("Each row times a texgen kernel against a reference (a plain copy of the same bytes, "
-                "gcc's -O3 -march=native loop of the same formula, or texgen's scalar code), the two "
+                "gcc's -O3 -march=native loop of the same formula, texgen's scalar code, or for the "
+                "precise tier texgen's exact tier on the same ISA), the two "
                 "run alternately in one process. \"ratio\" is the median over the paired samples and "
                 "%d repetitions; \"spread\" holds the middle half of the samples, widened to every "
                 "repetition's median and by the harness's own error (%.0f%%: the calibration row's "
                 "distance from 1.00, at least %.0f%%; %.0f%% of the call's time for the per-call rows). "
                 "PASS or MISS only when the whole spread is on "
                 "one side of the goal; \"within noise\" otherwise. Sizes: 1k vertices fit in the L1 "
-                "cache, 16k in L2. The SDK sphere map is the DirectX 7 SDK's formula; the GL one is "
+                "cache, 16k in L2, 256k in L3; 16M (the full sweep) is DRAM. The SDK sphere map is the DirectX 7 SDK's formula; the GL one is "
                 "OpenGL's, with a local viewer." % (d.reps, 100 * margin(d), 100 * MARGIN_FLOOR,
                                                     100 * max(margin(d), PERCALL_MARGIN_FLOOR)))
     out.append("")
@@ -921,8 +1071,17 @@ def text_summary(d, gs, outdir):
         elif notmet:
             out += wrap("MISS (not met) means a goal not met: the hardware allows it and texgen does "
                         "not reach it yet.")
-        for i, (kind, why) in notes:
-            out += wrap("%s: %s" % (kind if kind == "n/a" else kind, why), "      ", "  %2d: " % i)
+        # rows with the same reason share one note ("15-18: ...")
+        groups = []
+        for i, w in notes:
+            for g in groups:
+                if g[0] == w:
+                    g[1].append(i)
+                    break
+            else:
+                groups.append((w, [i]))
+        for (kind, why), rows_ in groups:
+            out += wrap("%s: %s" % (kind, why), "      ", "  %s: " % row_list(rows_).rjust(2))
     ex = extras(d, markdown=False)
     if ex:
         out.append("")
@@ -962,7 +1121,7 @@ def plots(d, outdir):
 
     made = []
     colors = {"scalar": "tab:gray", "sse2": "tab:blue", "avx2": "tab:orange", "avx512": "tab:green",
-              "naive": "tab:red", "naive gcc": "tab:red"}
+              "naive": "tab:red", "naive gcc": "tab:red", "naive mesa-order": "tab:purple"}
 
     # sweep: ns/vertex vs size per mode, exact tier per ISA, the floor dashed
     modes = []
@@ -1025,12 +1184,14 @@ def plots(d, outdir):
         cols = 4
         rows = (len(pts) + cols - 1) // cols
         fig, axs = plt.subplots(rows, cols, figsize=(4 * cols, 3.4 * rows), squeeze=False)
-        markers = {"exact": "o", "fast": "s", "approx": "^", "gcc": "*"}
+        markers = {"exact": "o", "fast": "s", "approx": "^", "precise": "D", "gcc": "*",
+                   "mesa-order": "X"}
         for ax, (m, lst) in zip(axs.flat, pts.items()):
             xy = [(p[1], max(p[2], 1e-10)) for p in lst]
             for (lab, t, e, _), (x, y) in zip(lst, xy):
                 isa, tier = lab.split(" ")
-                ax.scatter([x], [y], color=colors.get(isa, "k"), marker=markers.get(tier, "o"), s=30)
+                ax.scatter([x], [y], color=colors.get(lab, colors.get(isa, "k")),
+                           marker=markers.get(tier, "o"), s=30)
             front = sorted(pareto(xy), key=lambda i: xy[i][0])
             fx = [xy[i][0] for i in front]
             fy = [xy[i][1] for i in front]
@@ -1047,9 +1208,12 @@ def plots(d, outdir):
         for ax in list(axs.flat)[len(pts):]:
             ax.axis("off")
         from matplotlib.lines import Line2D
-        handles = [Line2D([], [], color=c, marker="o", ls="") for c in ("tab:gray", "tab:blue", "tab:orange", "tab:green", "tab:red")]
-        handles += [Line2D([], [], color="k", marker=mk, ls="") for mk in ("o", "s", "^")]
-        fig.legend(handles, ["scalar", "sse2", "avx2", "avx512", "naive gcc", "exact", "fast", "approx"],
+        handles = [Line2D([], [], color=c, marker="o", ls="") for c in ("tab:gray", "tab:blue", "tab:orange", "tab:green")]
+        handles += [Line2D([], [], color="tab:red", marker="*", ls=""),
+                    Line2D([], [], color="tab:purple", marker="X", ls="")]
+        handles += [Line2D([], [], color="k", marker=mk, ls="") for mk in ("o", "s", "^", "D")]
+        fig.legend(handles, ["scalar", "sse2", "avx2", "avx512", "naive gcc (spec, FMA)",
+                             "naive, Mesa's float order", "exact", "fast", "approx", "precise"],
                    loc="lower right", fontsize=8)
         fig.suptitle("accuracy vs time (circled: Pareto front; errors of 0 drawn at 1e-10)")
         fig.tight_layout()
