@@ -186,6 +186,8 @@ typedef struct tg_kernels {
 extern const tg_kernels tg_kernels_scalar;
 extern const tg_kernels tg_kernels_scalar_precise;
 void tg_precise_scalar_precise(const tg_plan *p, tg_block *b, size_t n);
+void tg_precise_soa_scalar_precise(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                                   size_t n, int stream);
 /* Per-ISA tables, one per tier (src/x86/stages_isa.c, compiled once per ISA). */
 extern const tg_kernels tg_kernels_sse2[4];
 extern const tg_kernels tg_kernels_avx2[4];

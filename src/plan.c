@@ -813,8 +813,13 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
         return s;
     }
     if (p->tier == TG_TIER_PRECISE) {
-        /* the fused kernels compute in float: every run takes the precise kernel */
-        omit(p, "fused kernels", "the precise tier runs every plan through its double kernel");
+        /* the float tiers' fused kernels compute in float: SoA runs take the precise kernel
+         * straight over caller memory (TG_FUSED_PIPE in the precise tables), interleaved runs
+         * and the legacy loop its block form */
+        if (!p->legacy && !general) {
+            p->fused = TG_FUSED_PIPE;
+            omit(p, "block path", "SoA runs take the precise kernel straight over the streams");
+        }
     } else if (!general) {
         choose_fused(p);
         if (p->fused != TG_FUSED_NONE)

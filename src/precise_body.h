@@ -135,11 +135,15 @@ static inline void PFN(sphere)(tg_d a, tg_d b, tg_d c, tg_d poison, tg_d *u, tg_
 }
 
 /* R' = x - 2 (N.x) N and c = rz' + sgn |x|, for the local sphere map of P = x up to scale */
+/* n2: |N|^2 when N is to be taken normalized (R' = x - 2 (N.x)/|N|^2 N: the normalization
+ * without its square root), else 1 (N as it is) */
 static inline void PFN(local_vec)(tg_d x, tg_d y, tg_d z, tg_d nx, tg_d ny, tg_d nz, tg_d l2,
-                                  double sgn, tg_d *rx, tg_d *ry, tg_d *c)
+                                  tg_d n2, int unit, double sgn, tg_d *rx, tg_d *ry, tg_d *c)
 {
     tg_d d = PFN(dot3)(nx, ny, nz, x, y, z);
     tg_d d2 = d_add(d, d);
+    if (unit)
+        d2 = d_div(d2, n2);
     *rx = d_sub(x, d_mul(d2, nx)), *ry = d_sub(y, d_mul(d2, ny));
     tg_d rz = d_sub(z, d_mul(d2, nz));
     *c = d_add(rz, d_mul(d_set1(sgn), d_sqrt(l2)));
@@ -149,24 +153,59 @@ static inline void PFN(local_vec)(tg_d x, tg_d y, tg_d z, tg_d nx, tg_d ny, tg_d
  * (0,0,1) = |P| (R + sgn (0,0,1)), so the eye vector's length cancels (ref.c's
  * tg_sphere_local_robust, in double; near the rim rz' + sgn |P| cancels, which costs double
  * bits, not float ones). Plain where |P|^2 and |a|^2 are in range; elsewhere P prescaled (the
- * map is scale-invariant in P) and the robust sphere map, blended in lane by lane. */
-static inline void PFN(sphere_local)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny, tg_d nz,
-                                     double sgn, tg_d *u, tg_d *v)
+ * map is scale-invariant in P) and the robust sphere map, blended in lane by lane. In two
+ * halves, so that a loop can overlap one vector's second half (a square root and a division)
+ * with the next one's first (PFN(precise)'s sphere loop). */
+typedef struct PFN(half) {
+    tg_d rx, ry, q, ru, rv; /* a's x and y, |a|^2; the robust results where !all */
+    tg_dm ok;
+    int all; /* every lane plain */
+} PFN(half);
+
+/* unit: N is to be normalized first (NORMALIZENORMALS, GL_NORMALIZE): done through |N|^2
+ * (local_vec), where |N|^2 is in range too; the robust lanes normalize N as normalize3 does. */
+static inline __attribute__((always_inline)) void
+PFN(sphere_front)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny, tg_d nz, int unit, double sgn,
+                  PFN(half) *h)
 {
     tg_d l2 = PFN(dot3)(px, py, pz, px, py, pz);
-    tg_d rx, ry, c;
-    PFN(local_vec)(px, py, pz, nx, ny, nz, l2, sgn, &rx, &ry, &c);
-    tg_d q = PFN(dot3)(rx, ry, c, rx, ry, c);
-    tg_dm ok = d_mand(PFN(in_range)(l2), PFN(in_range)(q));
-    PFN(sphere_uv)(rx, ry, d_div(d_set1(1.0), d_sqrt(q)), d_set1(0.0), u, v);
-    if (d_mask_bits(ok) != TG_DALL) {
+    tg_d n2 = unit ? PFN(dot3)(nx, ny, nz, nx, ny, nz) : d_set1(1.0);
+    tg_d c;
+    PFN(local_vec)(px, py, pz, nx, ny, nz, l2, n2, unit, sgn, &h->rx, &h->ry, &c);
+    h->q = PFN(dot3)(h->rx, h->ry, c, h->rx, h->ry, c);
+    h->ok = d_mand(PFN(in_range)(l2), PFN(in_range)(h->q));
+    if (unit)
+        h->ok = d_mand(h->ok, PFN(in_range)(n2));
+    h->all = d_mask_bits(h->ok) == TG_DALL;
+    h->ru = h->rv = d_set1(0.0);
+    if (!h->all) {
         tg_d k = PFN(prescale)(px, py, pz);
         tg_d x = d_mul(px, k), y = d_mul(py, k), z = d_mul(pz, k);
-        tg_d sx, sy, sc, ru, rv;
-        PFN(local_vec)(x, y, z, nx, ny, nz, PFN(dot3)(x, y, z, x, y, z), sgn, &sx, &sy, &sc);
-        PFN(sphere_robust)(sx, sy, sc, PFN(poison)(sx, sy, sc), &ru, &rv);
-        *u = d_sel(ok, *u, ru), *v = d_sel(ok, *v, rv);
+        tg_d sx, sy, sc;
+        if (unit)
+            PFN(normalize3)(&nx, &ny, &nz);
+        PFN(local_vec)(x, y, z, nx, ny, nz, PFN(dot3)(x, y, z, x, y, z), d_set1(1.0), 0, sgn,
+                       &sx, &sy, &sc);
+        PFN(sphere_robust)(sx, sy, sc, PFN(poison)(sx, sy, sc), &h->ru, &h->rv);
     }
+}
+
+static inline __attribute__((always_inline)) void PFN(sphere_back)(const PFN(half) *h, tg_d *u,
+                                                                   tg_d *v)
+{
+    PFN(sphere_uv)(h->rx, h->ry, d_div(d_set1(1.0), d_sqrt(h->q)), d_set1(0.0), u, v);
+    if (!h->all)
+        *u = d_sel(h->ok, *u, h->ru), *v = d_sel(h->ok, *v, h->rv);
+}
+
+static inline __attribute__((always_inline)) void PFN(sphere_local)(tg_d px, tg_d py, tg_d pz,
+                                                                    tg_d nx, tg_d ny, tg_d nz,
+                                                                    int unit, double sgn,
+                                                                    tg_d *u, tg_d *v)
+{
+    PFN(half) h;
+    PFN(sphere_front)(px, py, pz, nx, ny, nz, unit, sgn, &h);
+    PFN(sphere_back)(&h, u, v);
 }
 
 /* sum_j w_j (v M_j) over the plan's k weights and k + 1 matrices (rows 4: positions through
@@ -193,25 +232,38 @@ typedef struct PFN(consts) {
     uint32_t needs, nweights, tex_outputs, project_count, mode[4];
 } PFN(consts);
 
+/* Where one call reads and writes: src x, y, z, nx, ny, nz, weights 0-2, texcoords 0-3 (the
+ * block's arrays, or the caller's SoA streams), the first ntex texcoords loaded and the
+ * others the constant tpad; nout outputs to dst; the legacy loop's skip flags (block only). */
+typedef struct PFN(io) {
+    const float *src[13];
+    float *dst[4];
+    uint32_t ntex, nout;
+    double tpad[4];
+    unsigned char *skip;
+} PFN(io);
+
 /* One vector at block offset i: the stages of f (the plan's stage bits) in the stage ids'
  * order, values kept in registers. Always inlined: with f a constant (PFN(precise)'s common
  * shapes) the stage tests fold away. */
 static inline __attribute__((always_inline)) void
-PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, tg_block *b, size_t i)
+PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, const PFN(io) *io,
+         size_t i)
 {
     const tg_d zero = d_set1(0.0), one = d_set1(1.0), half = d_set1(0.5);
+    const float *const *src = io->src;
     tg_d x = zero, y = zero, z = zero, nx = zero, ny = zero, nz = zero;
     tg_d w[3] = {zero, zero, zero}, t[4] = {zero, zero, zero, one};
     if (k->needs & TG_NEED_POSITION)
-        x = d_loadf(b->x + i), y = d_loadf(b->y + i), z = d_loadf(b->z + i);
+        x = d_loadfu(src[0] + i), y = d_loadfu(src[1] + i), z = d_loadfu(src[2] + i);
     if (k->needs & TG_NEED_NORMAL)
-        nx = d_loadf(b->nx + i), ny = d_loadf(b->ny + i), nz = d_loadf(b->nz + i);
+        nx = d_loadfu(src[3] + i), ny = d_loadfu(src[4] + i), nz = d_loadfu(src[5] + i);
     if (k->needs & TG_NEED_WEIGHTS)
         for (uint32_t j = 0; j < k->nweights; j++)
-            w[j] = d_loadf(b->w[j] + i);
+            w[j] = d_loadfu(src[6 + j] + i);
     if (k->needs & TG_NEED_TEX)
-        for (int c = 0; c < 4; c++)
-            t[c] = d_loadf(b->t[c] + i);
+        for (uint32_t c = 0; c < 4; c++)
+            t[c] = c < io->ntex ? d_loadfu(src[9 + c] + i) : d_set1(io->tpad[c]);
     tg_d P[4] = {zero, zero, zero, one}, N[4] = {zero, zero, zero, zero}; /* N[3] unused */
     tg_d I[3] = {zero, zero, zero}, R[3] = {zero, zero, zero};
     tg_d o[4] = {zero, zero, zero, one};
@@ -228,6 +280,8 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, tg_bloc
     if (f & TG_PBIT(TG_ST_DIVIDE_W))
         for (int c = 0; c < 3; c++)
             P[c] = d_div(P[c], P[3]);
+    /* the local sphere maps normalize N themselves (sphere_front), from N as transformed */
+    tg_d N0[3] = {N[0], N[1], N[2]};
     if (f & TG_PBIT(TG_ST_NORMALIZE))
         PFN(normalize3)(&N[0], &N[1], &N[2]);
     if (f & TG_PBIT(TG_ST_RESCALE))
@@ -263,7 +317,10 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, tg_bloc
     }
     if (f & (TG_PBIT(TG_ST_SPHERE_GL_LOCAL) | TG_PBIT(TG_ST_SPHERE_LH_LOCAL))) {
         double sgn = (f & TG_PBIT(TG_ST_SPHERE_GL_LOCAL)) ? 1.0 : -1.0;
-        PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], sgn, &o[0], &o[1]);
+        if (f & TG_PBIT(TG_ST_NORMALIZE))
+            PFN(sphere_local)(P[0], P[1], P[2], N0[0], N0[1], N0[2], 1, sgn, &o[0], &o[1]);
+        else
+            PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], 0, sgn, &o[0], &o[1]);
         o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
     }
     if (f & TG_PBIT(TG_ST_SRC_TEX))
@@ -291,7 +348,7 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, tg_bloc
                             d_mul(nz, d_set1(m[10])));
             unsigned skip = d_mask_bits(d_gt(dz, zero));
             for (unsigned l = 0; l < TG_DW; l++)
-                b->skip[i + l] = (unsigned char)((skip >> l) & 1u);
+                io->skip[i + l] = (unsigned char)((skip >> l) & 1u);
         }
     }
     if (f & TG_PBIT(TG_ST_GL_COORDS))
@@ -334,8 +391,59 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, tg_bloc
             o[c] = d_div(o[c], o[q - 1]);
         o[q - 1] = one;
     }
-    for (int c = 0; c < 4; c++)
-        d_storef(b->o[c] + i, o[c]);
+    for (uint32_t c = 0; c < io->nout; c++)
+        d_storefu(io->dst[c] + i, o[c]);
+}
+
+/* The local sphere maps' loop (plans of position, normal, [normalize], a local sphere map and,
+ * in GL, coordinates that are the sphere map's or the texcoord's): vector i's first half
+ * beside vector i - 1's second, so that the double square roots and divisions of one overlap
+ * the next one's arithmetic instead of waiting in one dependent chain. The same operations on
+ * the same values as PFN(vec): the same bits. */
+static inline __attribute__((always_inline)) void PFN(sph_front)(const PFN(consts) *k, uint32_t f,
+                                                                 const PFN(io) *io, size_t i,
+                                                                 PFN(half) *h)
+{
+    const float *const *src = io->src;
+    tg_d x = d_loadfu(src[0] + i), y = d_loadfu(src[1] + i), z = d_loadfu(src[2] + i);
+    tg_d nx = d_loadfu(src[3] + i), ny = d_loadfu(src[4] + i), nz = d_loadfu(src[5] + i);
+    tg_d P[3], N[3];
+    for (int c = 0; c < 3; c++) {
+        P[c] = PFN(row4)(x, y, z, k->wv, c);
+        N[c] = PFN(row3)(nx, ny, nz, k->nm, c);
+    }
+    double sgn = (f & TG_PBIT(TG_ST_SPHERE_GL_LOCAL)) ? 1.0 : -1.0;
+    PFN(sphere_front)(P[0], P[1], P[2], N[0], N[1], N[2], (f & TG_PBIT(TG_ST_NORMALIZE)) != 0,
+                      sgn, h);
+}
+
+static inline __attribute__((always_inline)) void PFN(sph_back)(const PFN(consts) *k, uint32_t f,
+                                                                const PFN(io) *io, size_t i,
+                                                                const PFN(half) *h)
+{
+    tg_d o[4];
+    PFN(sphere_back)(h, &o[0], &o[1]);
+    o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
+    if (f & TG_PBIT(TG_ST_GL_COORDS))
+        for (uint32_t c = 0; c < 4; c++)
+            if (k->mode[c] == TG_GL_NONE)
+                o[c] = c < io->ntex ? d_loadfu(io->src[9 + c] + i) : d_set1(io->tpad[c]);
+    for (uint32_t c = 0; c < io->nout; c++)
+        d_storefu(io->dst[c] + i, o[c]);
+}
+
+/* Whole vectors [0, end), end > 0 a multiple of TG_DW. */
+static inline __attribute__((always_inline)) void PFN(sph_loop)(const PFN(consts) *k, uint32_t f,
+                                                                const PFN(io) *io, size_t end)
+{
+    PFN(half) h0, h1;
+    PFN(sph_front)(k, f, io, 0, &h0);
+    for (size_t i = TG_DW; i < end; i += TG_DW) {
+        PFN(sph_front)(k, f, io, i, &h1);
+        PFN(sph_back)(k, f, io, i - TG_DW, &h0);
+        h0 = h1;
+    }
+    PFN(sph_back)(k, f, io, end - TG_DW, &h0);
 }
 
 /* The plans most runs are: the camera-space position and normal, normalized or not, then the
@@ -352,40 +460,69 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, tg_bloc
 #define TG_PN0 (TG_PB(POSITION) | TG_PB(NORMAL))
 #define TG_PN1 (TG_PB(POSITION) | TG_PB(NORMAL) | TG_PB(NORMALIZE))
 
-/* The whole plan over a block's n vertices (tg_kernels.whole). Static unless the includer
- * says otherwise (precise_scalar.c: the scalar table lives in ref.c). */
-#ifndef TG_PRECISE_STORAGE
-#define TG_PRECISE_STORAGE static
-#endif
-TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
+/* The plan's constants (PFN(consts)) and stage bits; *need_w: whether P.w is read (by
+ * DIVIDE_W and GL eye-linear coordinates only). */
+static uint32_t PFN(setup)(const tg_plan *p, PFN(consts) *k, int *need_w)
 {
     uint32_t f = 0;
     for (uint32_t s = 0; s < p->nstages; s++)
         f |= TG_PBIT(p->stages[s]);
-    PFN(consts) k;
-    memcpy(k.wv, p->dwv[0], sizeof k.wv);
-    memcpy(k.nm, p->dnm[0], sizeof k.nm);
+    memcpy(k->wv, p->dwv[0], sizeof k->wv);
+    memcpy(k->nm, p->dnm[0], sizeof k->nm);
     for (int c = 0; c < 16; c++)
-        k.tex[c] = (double)p->tex[c];
+        k->tex[c] = (double)p->tex[c];
     for (int c = 0; c < 4; c++) {
         for (int j = 0; j < 4; j++)
-            k.pl[c][j] = (double)p->planes[c][j];
-        k.mode[c] = p->gl_mode[c];
+            k->pl[c][j] = (double)p->planes[c][j];
+        k->mode[c] = p->gl_mode[c];
     }
-    k.zw[0] = (double)p->sphere_zw[0], k.zw[1] = (double)p->sphere_zw[1];
-    k.rescale = p->drescale;
-    k.needs = p->needs, k.nweights = p->nweights;
-    k.tex_outputs = p->tex_outputs, k.project_count = p->project_count;
-    /* P.w: read by DIVIDE_W and GL eye-linear coordinates only */
-    int need_w = (f & TG_PBIT(TG_ST_DIVIDE_W)) != 0;
+    k->zw[0] = (double)p->sphere_zw[0], k->zw[1] = (double)p->sphere_zw[1];
+    k->rescale = p->drescale;
+    k->needs = p->needs, k->nweights = p->nweights;
+    k->tex_outputs = p->tex_outputs, k->project_count = p->project_count;
+    *need_w = (f & TG_PBIT(TG_ST_DIVIDE_W)) != 0;
     for (int c = 0; c < 4; c++)
-        need_w |= (f & TG_PBIT(TG_ST_GL_COORDS)) && p->gl_mode[c] == TG_GL_EYE_LINEAR;
-    /* whole vectors over the block's cleared lanes (a multiple of TG_LANES); one lane: n */
-    const size_t lanes = TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
+        *need_w |= (f & TG_PBIT(TG_ST_GL_COORDS)) && p->gl_mode[c] == TG_GL_EYE_LINEAR;
+    return f;
+}
+
+/* Whole vectors [0, end) of io, end a multiple of TG_DW: the common shapes' loops, else the
+ * general one. */
+static void PFN(run)(const tg_plan *p, const PFN(consts) *kp, uint32_t f, int need_w,
+                     const PFN(io) *iop, size_t end)
+{
+    if (end == 0)
+        return;
+    /* local copies: the vector stores may alias anything, a local whose address stays here
+     * does not, so its values stay in registers across them */
+    const PFN(consts) kl = *kp;
+    const PFN(io) il = *iop;
+    const PFN(consts) *k = &kl;
+    const PFN(io) *io = &il;
+    /* GL coordinates other than the sphere map's and the texcoord's read more than the sphere
+     * loop keeps */
+    int sph = 1;
+    for (int c = 0; c < 4; c++)
+        sph &= !(f & TG_PBIT(TG_ST_GL_COORDS)) || k->mode[c] == TG_GL_NONE ||
+               k->mode[c] == TG_GL_SPHERE_MAP;
+#define TG_PSPH(F)                                                                                 \
+    if (f == (F)) {                                                                                \
+        PFN(sph_loop)(k, (F), io, end);                                                            \
+        return;                                                                                    \
+    }
+    if (sph) {
+        TG_PSPH(TG_PN0 | TG_PB(SPHERE_GL_LOCAL))
+        TG_PSPH(TG_PN0 | TG_PB(SPHERE_LH_LOCAL))
+        TG_PSPH(TG_PN0 | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS))
+        TG_PSPH(TG_PN1 | TG_PB(SPHERE_GL_LOCAL))
+        TG_PSPH(TG_PN1 | TG_PB(SPHERE_LH_LOCAL))
+        TG_PSPH(TG_PN1 | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS))
+    }
+#undef TG_PSPH
 #define TG_PCASE(F)                                                                                \
     if (f == (F)) {                                                                                \
-        for (size_t i = 0; i < lanes; i += TG_DW)                                                  \
-            PFN(vec)(p, &k, (F), 0, b, i);                                                         \
+        for (size_t i = 0; i < end; i += TG_DW)                                                    \
+            PFN(vec)(p, k, (F), 0, io, i);                                                         \
         return;                                                                                    \
     }
     if (!need_w) {
@@ -393,8 +530,77 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
         TG_PSHAPES(TG_PCASE, TG_PN1)
     }
 #undef TG_PCASE
-    for (size_t i = 0; i < lanes; i += TG_DW)
-        PFN(vec)(p, &k, f, need_w, b, i);
+    for (size_t i = 0; i < end; i += TG_DW)
+        PFN(vec)(p, k, f, need_w, io, i);
+}
+
+/* The whole plan over a block's n vertices (tg_kernels.whole: interleaved runs, the legacy
+ * loop, profiling): whole vectors over the block's cleared lanes (a multiple of TG_LANES).
+ * Static unless the includer says otherwise (precise_scalar.c: the scalar table lives in
+ * ref.c). */
+#ifndef TG_PRECISE_STORAGE
+#define TG_PRECISE_STORAGE static
+#endif
+TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
+{
+    PFN(consts) k;
+    int need_w;
+    uint32_t f = PFN(setup)(p, &k, &need_w);
+    PFN(io) io = {.src = {b->x, b->y, b->z, b->nx, b->ny, b->nz, b->w[0], b->w[1], b->w[2],
+                          b->t[0], b->t[1], b->t[2], b->t[3]},
+                  .dst = {b->o[0], b->o[1], b->o[2], b->o[3]},
+                  .ntex = 4,
+                  .nout = 4,
+                  .skip = b->skip};
+    size_t end = TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
+    PFN(run)(p, &k, f, need_w, &io, end);
+}
+
+/* SoA runs straight from the caller's streams to the caller's outputs (tg_kernels.fused
+ * [TG_FUSED_PIPE]; never the legacy loop): whole vectors in place, the last n % TG_DW
+ * vertices through a local copy (the same operations, so the same bits). The texcoord's
+ * missing components are the block path's padding, as constants. Normal stores only (a fused
+ * kernel may stream; this one does not). */
+TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
+                                         const tg_soa_out *out, size_t n, int stream)
+{
+    (void)stream;
+    PFN(consts) k;
+    int need_w;
+    uint32_t f = PFN(setup)(p, &k, &need_w);
+    uint32_t ntex = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
+    PFN(io) io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0],
+                          in->weight[1], in->weight[2], in->tex[0], in->tex[1], in->tex[2],
+                          in->tex[3]},
+                  .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
+                  .ntex = ntex,
+                  .nout = out->count,
+                  .skip = NULL};
+    for (uint32_t c = ntex; c < 4; c++)
+        io.tpad[c] = p->gl_pad ? (c == 3 ? 1.0 : 0.0) : (c == (ntex == 0 ? 2u : ntex) ? 1.0 : 0.0);
+    size_t full = n / TG_DW * TG_DW;
+    PFN(run)(p, &k, f, need_w, &io, full);
+    size_t m = n - full;
+    if (m == 0)
+        return;
+    /* the tail: the streams the plan reads, copied into a local vector's lanes (cleared) */
+    float lin[13][TG_DW], lout[4][TG_DW];
+    PFN(io) t = io;
+    memset(lin, 0, sizeof lin);
+    for (int j = 0; j < 13; j++) {
+        int reads = j < 3   ? (p->needs & TG_NEED_POSITION) != 0
+                    : j < 6 ? (p->needs & TG_NEED_NORMAL) != 0
+                    : j < 9 ? (p->needs & TG_NEED_WEIGHTS) && (uint32_t)(j - 6) < p->nweights
+                            : (uint32_t)(j - 9) < ntex;
+        if (reads)
+            memcpy(lin[j], io.src[j] + full, m * sizeof(float));
+        t.src[j] = lin[j];
+    }
+    for (uint32_t c = 0; c < io.nout; c++)
+        t.dst[c] = lout[c];
+    PFN(vec)(p, &k, f, need_w, &t, 0);
+    for (uint32_t c = 0; c < io.nout; c++)
+        memcpy(io.dst[c] + full, lout[c], m * sizeof(float));
 }
 
 #undef TG_PB

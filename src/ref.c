@@ -588,7 +588,9 @@ const tg_kernels tg_kernels_scalar = {TG_REF_STAGES,
 
 /* The precise tier: precise_scalar.c's kernel (its stage entries, never run, are the exact
  * tier's). */
-const tg_kernels tg_kernels_scalar_precise = {TG_REF_STAGES, .whole = tg_precise_scalar_precise};
+const tg_kernels tg_kernels_scalar_precise = {
+    TG_REF_STAGES, .whole = tg_precise_scalar_precise,
+    .fused = {[TG_FUSED_PIPE] = tg_precise_soa_scalar_precise}};
 
 const char *const tg_stage_names[TG_ST_COUNT_] = {
     [TG_ST_POSITION] = "transform-position",

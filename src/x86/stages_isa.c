@@ -32,6 +32,7 @@ const tg_kernels TG_CAT(tg_kernels, TG_ISA_SUFFIX)[4] = {
     TG_KERNELS_INIT,
 #undef TG_TIER
 #define TG_TIER 0
-    {TG_KERNELS_STAGES, .whole = TG_CAT(TG_CAT(tg_precise, TG_ISA_SUFFIX), precise)},
+    {TG_KERNELS_STAGES, .whole = TG_CAT(TG_CAT(tg_precise, TG_ISA_SUFFIX), precise),
+     .fused = {[TG_FUSED_PIPE] = TG_CAT(TG_CAT(tg_precise_soa, TG_ISA_SUFFIX), precise)}},
 #undef TG_TIER
 };

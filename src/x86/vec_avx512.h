@@ -66,6 +66,8 @@ typedef __m512d tg_d;
 typedef __mmask8 tg_dm;
 static inline tg_d d_loadf(const float *p) { return _mm512_cvtps_pd(_mm256_load_ps(p)); }
 static inline void d_storef(float *p, tg_d a) { _mm256_store_ps(p, _mm512_cvtpd_ps(a)); }
+static inline tg_d d_loadfu(const float *p) { return _mm512_cvtps_pd(_mm256_loadu_ps(p)); }
+static inline void d_storefu(float *p, tg_d a) { _mm256_storeu_ps(p, _mm512_cvtpd_ps(a)); }
 static inline tg_d d_set1(double a) { return _mm512_set1_pd(a); }
 static inline tg_d d_add(tg_d a, tg_d b) { return _mm512_add_pd(a, b); }
 static inline tg_d d_sub(tg_d a, tg_d b) { return _mm512_sub_pd(a, b); }

@@ -78,6 +78,9 @@ typedef __m128d tg_d;
 typedef __m128d tg_dm;
 static inline tg_d d_loadf(const float *p) { return _mm_cvtps_pd(tg_sse_load2(p)); }
 static inline void d_storef(float *p, tg_d a) { tg_sse_store3(p, _mm_cvtpd_ps(a), 2); }
+/* the same at any float-aligned address (caller memory) */
+static inline tg_d d_loadfu(const float *p) { return d_loadf(p); }
+static inline void d_storefu(float *p, tg_d a) { d_storef(p, a); }
 static inline tg_d d_set1(double a) { return _mm_set1_pd(a); }
 static inline tg_d d_add(tg_d a, tg_d b) { return _mm_add_pd(a, b); }
 static inline tg_d d_sub(tg_d a, tg_d b) { return _mm_sub_pd(a, b); }
