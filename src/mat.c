@@ -1,6 +1,6 @@
 /* mat.c - the per-plan matrix work: products, normal matrices (inverse-transpose), checks.
- * Everything here runs once per tg_plan_create, in double, rounded to float once, so every
- * ISA sees the same float matrices. */
+ * Everything here runs once per tg_plan_create, in double (the normal matrix in double-double),
+ * rounded to float once, so every ISA sees the same float matrices. */
 #include <math.h>
 #include <float.h>
 
@@ -17,6 +17,67 @@ int tg_mat_finite(const float *m, size_t n)
 static int fits_float(double v)
 {
     return isfinite(v) && fabs(v) <= (double)FLT_MAX;
+}
+
+/* Double-double arithmetic (hi + lo, |lo| <= ulp(hi)/2) from error-free transformations in
+ * plain IEEE double (no FMA: Dekker's product with Veltkamp's split), for the normal matrix:
+ * the cofactors of a nearly singular 3x3 cancel (a 2x2 minor of size s2 s3 from products of
+ * size s1^2), which in double alone costs the precise tier's normals up to 2e-7 at a condition
+ * of 1e6, where this keeps them at double precision. Portable and deterministic: the same bits
+ * on every machine with IEEE double. Magnitudes here are far from overflow (products of float
+ * matrices). */
+typedef struct dd {
+    double hi, lo;
+} dd;
+
+static dd dd_two_sum(double a, double b)
+{
+    double s = a + b, bb = s - a;
+    return (dd){s, (a - (s - bb)) + (b - bb)};
+}
+
+static dd dd_fast_sum(double a, double b) /* |a| >= |b| or a == 0 */
+{
+    double s = a + b;
+    return (dd){s, b - (s - a)};
+}
+
+static dd dd_two_prod(double a, double b)
+{
+    const double split = 134217729.0; /* 2^27 + 1 */
+    double ca = split * a, cb = split * b;
+    double ah = ca - (ca - a), al = a - ah, bh = cb - (cb - b), bl = b - bh;
+    double p = a * b;
+    return (dd){p, ((ah * bh - p) + ah * bl + al * bh) + al * bl};
+}
+
+static dd dd_add(dd a, dd b)
+{
+    dd s = dd_two_sum(a.hi, b.hi), t = dd_two_sum(a.lo, b.lo);
+    s.lo += t.hi;
+    s = dd_fast_sum(s.hi, s.lo);
+    s.lo += t.lo;
+    return dd_fast_sum(s.hi, s.lo);
+}
+
+static dd dd_neg(dd a)
+{
+    return (dd){-a.hi, -a.lo};
+}
+
+static dd dd_mul(dd a, dd b)
+{
+    dd p = dd_two_prod(a.hi, b.hi);
+    p.lo += a.hi * b.lo + a.lo * b.hi;
+    return dd_fast_sum(p.hi, p.lo);
+}
+
+/* a / b rounded to double (b.hi != 0) */
+static double dd_div(dd a, dd b)
+{
+    double q1 = a.hi / b.hi;
+    dd r = dd_add(a, dd_neg(dd_mul((dd){q1, 0.0}, b)));
+    return q1 + r.hi / b.hi;
 }
 
 int tg_mat_mul(const float a[16], const float b[16], float c[16])
@@ -60,32 +121,35 @@ void tg_mat3(const float a[16], float out[9])
 int tg_normal_matrix(const float a[16], const float *b, float out[9], double *row2,
                      double dout[9])
 {
-    double m[3][3];
+    /* the 3x3 of a * b in double-double: each float product is exact in double, their sum
+     * nearly so */
+    dd m[3][3];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
-            double s = 0.0;
+            dd s = {0.0, 0.0};
             if (b) /* rows 0..2 of a * b: the last row of b (translation) does not enter */
                 for (int k = 0; k < 4; k++)
-                    s += (double)a[4 * r + k] * (double)b[4 * k + c];
+                    s = dd_add(s, (dd){(double)a[4 * r + k] * (double)b[4 * k + c], 0.0});
             else
-                s = (double)a[4 * r + c];
+                s.hi = (double)a[4 * r + c];
             m[r][c] = s;
         }
     /* cof[r][c] is the cofactor of m[r][c]; (m^-1)^T = cof / det. */
-    double cof[3][3];
+    dd cof[3][3];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
             int r1 = (r + 1) % 3, r2 = (r + 2) % 3, c1 = (c + 1) % 3, c2 = (c + 2) % 3;
-            cof[r][c] = m[r1][c1] * m[r2][c2] - m[r1][c2] * m[r2][c1];
+            cof[r][c] = dd_add(dd_mul(m[r1][c1], m[r2][c2]), dd_neg(dd_mul(m[r1][c2], m[r2][c1])));
         }
-    double det = m[0][0] * cof[0][0] + m[0][1] * cof[0][1] + m[0][2] * cof[0][2];
-    if (det == 0.0 || !isfinite(det))
+    dd det = dd_add(dd_add(dd_mul(m[0][0], cof[0][0]), dd_mul(m[0][1], cof[0][1])),
+                    dd_mul(m[0][2], cof[0][2]));
+    if (det.hi == 0.0 || !isfinite(det.hi))
         return 0;
     float r9[9];
     double it[3][3];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) {
-            double v = cof[r][c] / det;
+            double v = dd_div(cof[r][c], det);
             if (!fits_float(v))
                 return 0;
             it[r][c] = v;
