@@ -200,7 +200,7 @@ static int decode(const uint8_t *data, size_t size, fcase *c)
         tg_state_init_gl(st);
     else
         tg_state_init_d3d(st);
-    st->tier = tier < 3 ? (tg_tier)tier : TG_TIER_FAST;
+    st->tier = (tg_tier)tier; /* exact, fast, approx, precise */
 
     uint8_t b3 = u8(&r), b4 = u8(&r), b5 = u8(&r), b6 = u8(&r), b7 = u8(&r);
     if (!gl) {
@@ -1289,14 +1289,14 @@ static void compare(const fcase *c, const result *want, const result *got, tg_is
     const char *name = tg_isa_name(isa);
     tg_tier tier = c->st.tier;
     for (size_t i = 0; i < c->n; i++) {
-        if (tier == TG_TIER_EXACT) {
+        if (tier == TG_TIER_EXACT || tier == TG_TIER_PRECISE) { /* bit-identical tiers */
             for (uint32_t k = 0; k < c->count; k++) {
                 float w = want->out[k][i], g = got->out[k][i];
                 FUZZ_CHECK(bitsf(w) == bitsf(g) || (isnan(w) && isnan(g)),
-                           "exact tier, %s vs scalar, vertex %zu component %u: scalar %.9g "
+                           "%s tier, %s vs scalar, vertex %zu component %u: scalar %.9g "
                            "(0x%08x), %s %.9g (0x%08x)",
-                           name, i, k, (double)w, (unsigned)bitsf(w), name, (double)g,
-                           (unsigned)bitsf(g));
+                           tier == TG_TIER_EXACT ? "exact" : "precise", name, i, k, (double)w,
+                           (unsigned)bitsf(w), name, (double)g, (unsigned)bitsf(g));
             }
             continue;
         }
