@@ -1,8 +1,9 @@
 # cmocka test suite. Every test program links the static library (so internal symbols are
-# reachable where a test needs them) and the double-precision oracle.
+# reachable where a test needs them) and the oracle: double precision (oracle.c) and the same
+# code in long double (oracle_ld.c, oracle_eval_ld).
 cmocka_dep = dependency('cmocka')
 
-oracle_lib = static_library('oracle', 'oracle.c',
+oracle_lib = static_library('oracle', 'oracle.c', 'oracle_ld.c',
   include_directories : inc,
   dependencies : m_dep)
 
@@ -18,6 +19,7 @@ unit_tests = {
   'edges' : 'test_edges.c',
   'stack' : 'test_stack.c',
   'fidelity' : 'test_fidelity.c',
+  'precise' : 'test_precise.c',
 }
 
 # Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x

@@ -1,15 +1,17 @@
-/* oracle.c - independent double-precision oracle for the tests.
+/* oracle.c - independent double-precision oracle for the tests (and, compiled again by
+ * tests/oracle_ld.c with ORACLE_LONG_DOUBLE, the long-double oracle oracle_eval_ld).
  *
  * Written from the formulas in include/texgen.h (the "What is computed" section and the
  * policy comments) and shares no code with src/: it reads tg_state as plain data and does all
- * arithmetic in double on the float inputs. Matrices use texgen's memory convention for both
- * APIs: out[c] = sum_r in[r] * m[4*r + c], i.e. a row vector times the row-major 4x4 M[r][c].
+ * arithmetic in oreal (double; long double in oracle_ld.c) on the float inputs. Matrices use
+ * texgen's memory convention for both APIs: out[c] = sum_r in[r] * m[4*r + c], i.e. a row
+ * vector times the row-major 4x4 M[r][c].
  *
  * Conventions for things the contract leaves to the tests:
  *  - the normal matrix is the inverse-transpose of the upper 3x3 (equal to the 3x3 of the 4x4
  *    inverse-transpose whenever the last column of the matrix is (0,0,0,s), which is all the
  *    tests use);
- *  - "not invertible" = the 3x3 determinant is exactly 0 in double, or an element of the inverse
+ *  - "not invertible" = the 3x3 determinant is exactly 0 in oreal, or an element of the inverse
  *    does not fit in a float;
  *  - the SDK mappings return the documented vector (tu, tv, 0, 1); the run-time rule that their
  *    output needs at least 2 components (TG_ERR_COMPONENTS) is outside the oracle's reach;
@@ -25,12 +27,25 @@
 #include <math.h>
 #include <string.h>
 
+/* The working precision of every internal computation: double, or long double when
+ * ORACLE_LONG_DOUBLE is defined (tests/oracle_ld.c: the same code, built again with its exported
+ * functions renamed). <tgmath.h> makes sqrt, fabs and fmax follow the argument's type. The
+ * inputs (tg_state's floats, oracle_vertex's doubles) are converted to oreal on entry and the
+ * results rounded to double once, at the end. */
+#ifdef ORACLE_LONG_DOUBLE
+#include <tgmath.h>
+#undef I /* <complex.h>'s imaginary unit (tgmath.h includes it); the code names vectors I */
+typedef long double oreal;
+#else
+typedef double oreal;
+#endif
+
 typedef struct {
-    double m[4][4];
+    oreal m[4][4];
 } dmat4;
 
 typedef struct {
-    double m[3][3];
+    oreal m[3][3];
 } dmat3;
 
 static dmat4 load4(const float f[16])
@@ -38,7 +53,7 @@ static dmat4 load4(const float f[16])
     dmat4 r;
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 4; j++)
-            r.m[i][j] = (double)f[4 * i + j];
+            r.m[i][j] = (oreal)f[4 * i + j];
     return r;
 }
 
@@ -48,7 +63,7 @@ static dmat4 mul4(dmat4 a, dmat4 b)
     dmat4 r;
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 4; j++) {
-            double s = 0.0;
+            oreal s = 0.0;
             for (int k = 0; k < 4; k++)
                 s += a.m[i][k] * b.m[k][j];
             r.m[i][j] = s;
@@ -57,11 +72,11 @@ static dmat4 mul4(dmat4 a, dmat4 b)
 }
 
 /* row vector v (4) times m */
-static void vmul4(const double v[4], const dmat4 *m, double out[4])
+static void vmul4(const oreal v[4], const dmat4 *m, oreal out[4])
 {
-    double t[4];
+    oreal t[4];
     for (int c = 0; c < 4; c++) {
-        double s = 0.0;
+        oreal s = 0.0;
         for (int r = 0; r < 4; r++)
             s += v[r] * m->m[r][c];
         t[c] = s;
@@ -70,11 +85,11 @@ static void vmul4(const double v[4], const dmat4 *m, double out[4])
 }
 
 /* row vector v (3) times m */
-static void vmul3(const double v[3], const dmat3 *m, double out[3])
+static void vmul3(const oreal v[3], const dmat3 *m, oreal out[3])
 {
-    double t[3];
+    oreal t[3];
     for (int c = 0; c < 3; c++) {
-        double s = 0.0;
+        oreal s = 0.0;
         for (int r = 0; r < 3; r++)
             s += v[r] * m->m[r][c];
         t[c] = s;
@@ -103,8 +118,8 @@ static dmat3 ident3(void)
 /* The inverse-transpose of a (cofactor matrix / det). Returns 0 if a is not invertible. */
 static int inv_transpose3(const dmat3 *a, dmat3 *out)
 {
-    const double(*m)[3] = a->m;
-    double c[3][3];
+    const oreal(*m)[3] = a->m;
+    oreal c[3][3];
     c[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
     c[0][1] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
     c[0][2] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
@@ -114,14 +129,14 @@ static int inv_transpose3(const dmat3 *a, dmat3 *out)
     c[2][0] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
     c[2][1] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
     c[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    double det = m[0][0] * c[0][0] + m[0][1] * c[0][1] + m[0][2] * c[0][2];
+    oreal det = m[0][0] * c[0][0] + m[0][1] * c[0][1] + m[0][2] * c[0][2];
     if (det == 0.0 || !isfinite(det))
         return 0;
     /* (A^-1)^T = cofactor(A) / det */
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
-            double v = c[i][j] / det;
-            if (!isfinite(v) || fabs(v) > (double)FLT_MAX)
+            oreal v = c[i][j] / det;
+            if (!isfinite(v) || fabs(v) > (oreal)FLT_MAX)
                 return 0;
             out->m[i][j] = v;
         }
@@ -151,36 +166,43 @@ static int vertex_finite(const oracle_vertex *vx, int reads_position, unsigned n
     return 1;
 }
 
-static double dot3(const double a[3], const double b[3])
+static oreal dot3(const oreal a[3], const oreal b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 /* normalize; a zero vector stays zero. Uses scaling so that huge/tiny doubles are fine. */
-static void normalize3(double v[3])
+static void normalize3(oreal v[3])
 {
-    double mx = fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2])));
+    oreal mx = fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2])));
     if (mx == 0.0 || !isfinite(mx)) {
         if (!isfinite(mx) || isnan(v[0] + v[1] + v[2])) {
             /* non-finite input: IEEE propagation of the naive formula */
-            double l = sqrt(dot3(v, v));
+            oreal l = sqrt(dot3(v, v));
             v[0] /= l;
             v[1] /= l;
             v[2] /= l;
         }
         return;
     }
-    double a = v[0] / mx, b = v[1] / mx, c = v[2] / mx;
-    double l = sqrt(a * a + b * b + c * c);
+    oreal a = v[0] / mx, b = v[1] / mx, c = v[2] / mx;
+    oreal l = sqrt(a * a + b * b + c * c);
     v[0] = a / l;
     v[1] = b / l;
     v[2] = c / l;
 }
 
-/* r = i - 2 (n.i) n */
-static void reflect3(const double i[3], const double n[3], double r[3])
+/* the result, rounded to double once */
+static void round_out(const oreal v[4], double out[4])
 {
-    double d = 2.0 * dot3(n, i);
+    for (int c = 0; c < 4; c++)
+        out[c] = (double)v[c];
+}
+
+/* r = i - 2 (n.i) n */
+static void reflect3(const oreal i[3], const oreal n[3], oreal r[3])
+{
+    oreal d = 2.0 * dot3(n, i);
     for (int k = 0; k < 3; k++)
         r[k] = i[k] - d * n[k];
 }
@@ -210,7 +232,7 @@ static int valid_policies(const tg_state *st)
     return (unsigned)st->spheremap <= 1u && (unsigned)st->nonlocal <= 2u &&
            (unsigned)st->count1 <= 1u && (unsigned)st->blend_normal <= 1u &&
            (unsigned)st->singular <= 1u && (unsigned)st->position <= 1u &&
-           (unsigned)st->projected <= 1u && (unsigned)st->tier <= 2u;
+           (unsigned)st->projected <= 1u && (unsigned)st->tier <= 3u;
 }
 
 /* Condition estimates (fuzz/fuzz_kernels.c): relative perturbations of what the library
@@ -258,11 +280,11 @@ static dmat3 normal_matrix(const tg_state *st, const dmat4 *wv, int plain, uint3
 }
 
 /* D3D sphere map from a reflection vector */
-static void d3d_spheremap(const tg_state *st, const double r[3], double v[4])
+static void d3d_spheremap(const tg_state *st, const oreal r[3], oreal v[4])
 {
     if (st->spheremap == TG_SPHEREMAP_LH_MIRROR) {
-        double q[3] = {r[0], r[1], r[2] - 1.0};
-        double l2 = dot3(q, q);
+        oreal q[3] = {r[0], r[1], r[2] - 1.0};
+        oreal l2 = dot3(q, q);
         if (l2 == 0.0) {
             v[0] = v[1] = 0.5;
         } else {
@@ -273,8 +295,8 @@ static void d3d_spheremap(const tg_state *st, const double r[3], double v[4])
         v[2] = 1.0;
         v[3] = 0.0;
     } else {
-        double q[3] = {r[0], r[1], r[2] + 1.0};
-        double m = 2.0 * sqrt(dot3(q, q));
+        oreal q[3] = {r[0], r[1], r[2] + 1.0};
+        oreal m = 2.0 * sqrt(dot3(q, q));
         if (m == 0.0) {
             v[0] = v[1] = 0.5;
         } else {
@@ -309,23 +331,23 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
     if (!finite_floats(st->view, 16) || !finite_floats(st->texture, 16))
         return -1;
 
-    const double p[4] = {vx->x, vx->y, vx->z, 1.0};
-    const double n[3] = {vx->nx, vx->ny, vx->nz};
+    const oreal p[4] = {vx->x, vx->y, vx->z, 1.0};
+    const oreal n[3] = {vx->nx, vx->ny, vx->nz};
     const dmat4 view = load4(st->view);
-    double v[4];
+    oreal v[4];
     /* a World*View that overflows float cannot be used (finite inputs, infinite product) */
     for (uint32_t i = 0; i <= (sdk ? 0u : k); i++) {
         dmat4 wv = mul4(load4(st->world[i]), view);
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++)
-                if (!(fabs(wv.m[r][c]) <= (double)FLT_MAX))
+                if (!(fabs(wv.m[r][c]) <= (oreal)FLT_MAX))
                     return -1;
     }
 
     if (sdk) {
         dmat4 wv = mul4(load4(st->world[0]), view);
         jitter4(&wv, 0);
-        double nzc = n[0] * wv.m[0][2] + n[1] * wv.m[1][2] + n[2] * wv.m[2][2];
+        oreal nzc = n[0] * wv.m[0][2] + n[1] * wv.m[1][2] + n[2] * wv.m[2][2];
         if (tci == TG_TCI_LEGACY_SDK_SPHEREMAP && nzc > 0.0) {
             v[0] = vx->old_uv[0];
             v[1] = vx->old_uv[1];
@@ -341,12 +363,12 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
     }
 
     /* 1. camera space */
-    double P[4] = {0, 0, 0, 0}, N[3] = {0, 0, 0};
-    double w[4];
+    oreal P[4] = {0, 0, 0, 0}, N[3] = {0, 0, 0};
+    oreal w[4];
     if (k == 0) {
         w[0] = 1.0;
     } else {
-        double last = 1.0;
+        oreal last = 1.0;
         for (uint32_t i = 0; i < k; i++) {
             w[i] = vx->w[i];
             last -= vx->w[i];
@@ -358,7 +380,7 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
         jitter4(&wv, i);
         int plain = k > 0 && st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
         dmat3 nm = normal_matrix(st, &wv, plain, i);
-        double pi[4], ni[3];
+        oreal pi[4], ni[3];
         vmul4(p, &wv, pi);
         vmul3(n, &nm, ni);
         for (int c = 0; c < 4; c++)
@@ -379,7 +401,7 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
     switch (tci) {
     case TG_TCI_PASSTHRU: {
         unsigned tc = vx->tex_count > 4u ? 4u : vx->tex_count;
-        double t[4] = {0, 0, 0, 0};
+        oreal t[4] = {0, 0, 0, 0};
         unsigned have = tc;
         for (unsigned c = 0; c < tc; c++)
             t[c] = vx->tex[c];
@@ -403,9 +425,9 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
         v[3] = 1.0;
         break;
     default: { /* REFLECTIONVECTOR, SPHEREMAP */
-        double R[3];
+        oreal R[3];
         if (st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL) {
-            double I[3] = {P[0], P[1], P[2]};
+            oreal I[3] = {P[0], P[1], P[2]};
             normalize3(I);
             reflect3(I, N, R);
         } else {
@@ -422,7 +444,7 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
             const int local = st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL;
             if (!vertex_finite(vx, local, k) || !isfinite(R[0]) || !isfinite(R[1]) ||
                 !isfinite(R[2])) {
-                v[0] = v[1] = (double)NAN;
+                v[0] = v[1] = (oreal)NAN;
                 v[2] = st->spheremap == TG_SPHEREMAP_LH_MIRROR ? 1.0 : 0.0;
                 v[3] = 1.0 - v[2];
             } else {
@@ -440,21 +462,21 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
 
     /* 4. texture transform */
     if (count == 0u || (count == 1u && st->count1 == TG_COUNT1_NO_TRANSFORM)) {
-        memcpy(out, v, sizeof v);
+        round_out(v, out);
         return 0;
     }
     dmat4 tex = load4(st->texture);
-    double t[4];
+    oreal t[4];
     vmul4(v, &tex, t);
     for (uint32_t c = count; c < 4u; c++)
         t[c] = 0.0;
     if (projected && st->projected == TG_PROJECTED_DIVIDE) {
-        double q = t[count - 1];
+        oreal q = t[count - 1];
         for (uint32_t c = 0; c + 1 < count; c++)
             t[c] /= q;
         t[count - 1] = 1.0;
     }
-    memcpy(out, t, sizeof t);
+    round_out(t, out);
     return 0;
 }
 
@@ -492,9 +514,9 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
         if (!finite_floats(st->eye_plane[c], 4) || !finite_floats(st->object_plane[c], 4))
             return -1;
 
-    const double p[4] = {vx->x, vx->y, vx->z, 1.0};
+    const oreal p[4] = {vx->x, vx->y, vx->z, 1.0};
     const dmat4 mv = load4(st->modelview);
-    double P[4];
+    oreal P[4];
     vmul4(p, &mv, P);
 
     /* N = (MV^-1)^T n, in memory convention n * NM with NM the inverse-transpose of the upper
@@ -506,8 +528,8 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
         jitter3(&nm, 0);
     if (!inv_ok)
         nm = st->singular == TG_SINGULAR_IDENTITY ? ident3() : a;
-    const double n[3] = {vx->nx, vx->ny, vx->nz};
-    double N[3];
+    const oreal n[3] = {vx->nx, vx->ny, vx->nz};
+    oreal N[3];
     vmul3(n, &nm, N);
     if (st->gl_normalize) {
         normalize3(N);
@@ -515,55 +537,55 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
         /* f = 1/|third row of the 3x3 of MV^-1| in GL (column-vector) terms = the entries
          * inv[2], inv[6], inv[10] of the inverse in glLoadMatrixf memory order = column 2 of
          * the row-major inverse = row 2 of its transpose, nm. */
-        double l =
+        oreal l =
             sqrt(nm.m[2][0] * nm.m[2][0] + nm.m[2][1] * nm.m[2][1] + nm.m[2][2] * nm.m[2][2]);
         /* texgen.h: the factor is 1 when the modelview is not invertible (nm is the singular
          * policy's substitute) or when 1/l is not a finite float */
-        double f = inv_ok && l > 0.0 ? 1.0 / l : 1.0;
-        if (!(f <= (double)FLT_MAX))
+        oreal f = inv_ok && l > 0.0 ? 1.0 / l : 1.0;
+        if (!(f <= (oreal)FLT_MAX))
             f = 1.0;
         N[0] *= f;
         N[1] *= f;
         N[2] *= f;
     }
 
-    double u[3] = {P[0], P[1], P[2]};
+    oreal u[3] = {P[0], P[1], P[2]};
     normalize3(u);
-    double r[3];
+    oreal r[3];
     reflect3(u, N, r);
 
-    double tin[4] = {0.0, 0.0, 0.0, 1.0};
+    oreal tin[4] = {0.0, 0.0, 0.0, 1.0};
     unsigned tc = vx->tex_count > 4u ? 4u : vx->tex_count;
     for (unsigned c = 0; c < tc; c++)
         tin[c] = vx->tex[c];
 
-    double s[4];
+    oreal s[4];
     for (int c = 0; c < 4; c++) {
         switch (st->gl_texgen[c]) {
         case TG_GL_NONE:
             s[c] = tin[c];
             break;
         case TG_GL_OBJECT_LINEAR: {
-            double acc = 0.0;
+            oreal acc = 0.0;
             for (int j = 0; j < 4; j++)
-                acc += (double)st->object_plane[c][j] * p[j];
+                acc += (oreal)st->object_plane[c][j] * p[j];
             s[c] = acc;
             break;
         }
         case TG_GL_EYE_LINEAR: {
-            double acc = 0.0;
+            oreal acc = 0.0;
             for (int j = 0; j < 4; j++)
-                acc += (double)st->eye_plane[c][j] * P[j];
+                acc += (oreal)st->eye_plane[c][j] * P[j];
             s[c] = acc;
             break;
         }
         case TG_GL_SPHERE_MAP: {
             if (!vertex_finite(vx, 1, 0) || !isfinite(r[0]) || !isfinite(r[1]) || !isfinite(r[2])) {
-                s[c] = (double)NAN;
+                s[c] = (oreal)NAN;
                 break;
             }
-            double q[3] = {r[0], r[1], r[2] + 1.0};
-            double m = 2.0 * sqrt(dot3(q, q));
+            oreal q[3] = {r[0], r[1], r[2] + 1.0};
+            oreal m = 2.0 * sqrt(dot3(q, q));
             s[c] = m == 0.0 ? 0.5 : r[c] / m + 0.5;
             break;
         }
@@ -576,7 +598,9 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
         }
     }
     dmat4 tex = load4(st->texture);
-    vmul4(s, &tex, out);
+    oreal t[4];
+    vmul4(s, &tex, t);
+    round_out(t, out);
     return 0;
 }
 

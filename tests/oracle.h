@@ -1,4 +1,4 @@
-/* oracle.h - independent double-precision oracle for the tests.
+/* oracle.h - independent double-precision (and long-double) oracle for the tests.
  *
  * Computes, from the formulas documented in include/texgen.h and docs (D3D and GL
  * fixed-function texgen), the texture coordinate of one vertex in double precision. It shares
@@ -29,5 +29,12 @@ int oracle_eval(const tg_state *st, const oracle_vertex *v, double out[4]);
  * beyond its inputs, which no perturbation of the state's or the vertex's values models. Any
  * may be NULL. Not thread-safe. */
 void oracle_set_jitter(const double wv[64], const double nm[36], const double *wlast);
+
+/* The same oracle computed in long double (tests/oracle_ld.c: oracle.c compiled with
+ * ORACLE_LONG_DOUBLE): every internal operation in long double, the inputs as above, each
+ * output rounded to double once. Its own jitter (oracle_set_jitter_ld), independent of the
+ * double oracle's. */
+int oracle_eval_ld(const tg_state *st, const oracle_vertex *v, double out[4]);
+void oracle_set_jitter_ld(const double wv[64], const double nm[36], const double *wlast);
 
 #endif

@@ -16,10 +16,14 @@
  *     |s_lib - s_oracle| <= 16 u (1 + 2|N|^2) / dist + 16 u,
  *
  * which grows like eps/m (in the fast and approx tiers u is that tier's unit, see UT()). The
- * measured worst error/bound ratio is about 0.06 in the exact tier. The naive forms (m from 1 + rz
- * assuming |r| = 1, lengths from unscaled squares) lose to cancellation and overflow instead: their
- * error grows like eps/m^2 and becomes Inf/NaN, and the tests show them failing this same bound
- * where the library meets it. */
+ * measured worst error/bound ratio is about 0.06 in the exact tier. In the precise tier R is
+ * computed in double and only the output is rounded to float, so the first term's u is double's
+ * (UA() = 2^-53) and the second is the output's rounding (UT() = 2^-24); its measured ratio is
+ * about 0.03 (half an output ulp against 16 u). The naive forms (m from 1 + rz assuming |r| = 1,
+ * lengths from unscaled squares) lose to cancellation and overflow instead: their error grows
+ * like eps/m^2 and becomes Inf/NaN, and the tests show them failing this same bound where the
+ * library meets it. test_sphere_continuity_sweep shows the jump of the mapping at the singular
+ * direction and no other. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -44,12 +48,22 @@
  * The suite runs once per precision tier (texgen.h: the numerical policy holds in every tier);
  * every state is made through init_d3d / init_gl, which set the tier under test, and every
  * tolerance on a library result is in units of that tier's rounding unit UT(): exact 2^-24,
- * fast (FMA, rsqrt + one Newton step) 2^-21, approx (raw 12-bit rsqrt estimates) 2^-11. */
+ * fast (FMA, rsqrt + one Newton step) 2^-21, approx (raw 12-bit rsqrt estimates) 2^-11, precise
+ * 2^-24 (its arithmetic is double, so what remains is the rounding of the output to float).
+ * Where a bound amplifies the rounding of intermediate values by a condition number (the
+ * sphere map's 1/dist, the reflection's cancellation in N.I), it uses UA(), the unit of the
+ * tier's arithmetic: UT() in the float tiers, 2^-53 in the precise tier. The precise tier is
+ * checked against the long-double oracle (oracle_eval_ld), the others against the double one. */
 static tg_tier g_tier = TG_TIER_EXACT;
 
 static double UT(void)
 {
     return g_tier == TG_TIER_APPROX ? 0x1p-11 : g_tier == TG_TIER_FAST ? 0x1p-21 : U;
+}
+
+static double UA(void)
+{
+    return g_tier == TG_TIER_PRECISE ? 0x1p-53 : UT();
 }
 
 static void init_d3d(tg_state *st)
@@ -110,7 +124,7 @@ static oracle_vertex ov_of(const hv *v, uint32_t tex_count)
 static void oracle4(const tg_state *st, const hv *v, uint32_t tex_count, double out[4])
 {
     oracle_vertex o = ov_of(v, tex_count);
-    int rc = oracle_eval(st, &o, out);
+    int rc = g_tier == TG_TIER_PRECISE ? oracle_eval_ld(st, &o, out) : oracle_eval(st, &o, out);
     if (rc != 0) {
         print_error("the oracle rejects a state the test thinks valid\n");
         fail();
@@ -123,9 +137,9 @@ static int same_or_both_nan(float a, float b)
 }
 
 /* Run the library on n vertices through tg_eval_soa (all streams given, count 4), once as one
- * batch and once vertex by vertex; in the exact tier both must agree bit for bit (texgen.h:
- * every kernel reproduces the scalar reference), so the SIMD body and the tail paths are both
- * held to every check made on the result. */
+ * batch and once vertex by vertex; in the exact and precise tiers both must agree bit for bit
+ * (texgen.h: every kernel reproduces the scalar reference), so the SIMD body and the tail paths
+ * are both held to every check made on the result. */
 static void eval_lib(const tg_state *st, const hv *v, size_t n, uint32_t tex_count, float (*out)[4])
 {
     float *a[13], *o[4];
@@ -174,12 +188,13 @@ static void eval_lib(const tg_state *st, const hv *v, size_t n, uint32_t tex_cou
         float one[4];
         tg_soa_out so1 = {{&one[0], &one[1], &one[2], &one[3]}, 4, 0};
         assert_int_equal(tg_eval_soa(st, &in1, &so1, 1), TG_OK);
-        if (st->tier == TG_TIER_EXACT)
+        if (st->tier == TG_TIER_EXACT || st->tier == TG_TIER_PRECISE)
             for (int k = 0; k < 4; k++)
                 if (!same_or_both_nan(one[k], out[i][k])) {
-                    print_error("vertex %zu component %d: batch %.9g, alone %.9g (exact tier must "
-                                "be bit-identical)\n",
-                                i, k, (double)out[i][k], (double)one[k]);
+                    print_error("vertex %zu component %d: batch %.9g, alone %.9g (the %s tier "
+                                "must be bit-identical)\n",
+                                i, k, (double)out[i][k], (double)one[k],
+                                st->tier == TG_TIER_EXACT ? "exact" : "precise");
                     fail();
                 }
     }
@@ -284,7 +299,7 @@ static double sphere_bound(double dist, const double N[3])
     double scale = 1.0 + 2.0 * (N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
     if (dist == 0.0)
         return 16.0 * UT();
-    return 16.0 * UT() * scale / dist + 16.0 * UT();
+    return 16.0 * UA() * scale / dist + 16.0 * UT();
 }
 
 /* Checks s, t of a sphere-map state: finite, in [0,1], within the bound of the oracle. Returns
@@ -669,6 +684,177 @@ static void test_sphere_near_singular_d3d_verbatim(void **state)
 {
     (void)state;
     near_singular(CONV_VERBATIM);
+}
+
+/* ---- continuity through the singular direction -------------------------------------------
+ * One-parameter families whose reflection vector passes through R_s at t = 0 (identity
+ * matrices, and the same vertices behind a rotated, scaled, translated camera): A tilts the
+ * normal out of the grazing (GL, LH) or facing (verbatim) position by the angle t (family A of
+ * near_cases), B moves the vertex off the view axis by t with the normal kept grazing/facing
+ * (family B). The exact mapping is continuous for t != 0 and jumps at t = 0: (s, t) goes from
+ * near one edge of the map through the centre (0.5, 0.5) at the singular point to the opposite
+ * edge (a jump of ~0.5 on each side of t = 0). The sweep runs t = 0 and +-0.5 * 10^(-k/8),
+ * k = 0..64 (down to |t| = 5e-9), and compares consecutive samples: wherever the two samples'
+ * error bounds (sphere_bound) sum to less than 0.1, the library's step must follow the oracle's
+ * within that sum, so the library jumps (a step above 0.25) exactly where the oracle does and
+ * nowhere else. In a float tier the bound exceeds 0.1 close to t = 0 (its rounding of R is
+ * ~eps, comparable to dist there) and those pairs are only held to check_sphere's per-sample
+ * bound; in the precise tier every pair is resolved, with identity matrices down to the jump
+ * itself. */
+
+#define SWEEP_K 65
+#define SWEEP_N (2 * SWEEP_K + 1)
+
+/* t of sample j (sorted: -0.5 .. -5e-9, 0, 5e-9 .. 0.5) */
+static double sweep_t(int j)
+{
+    if (j == SWEEP_K)
+        return 0.0;
+    int k = j < SWEEP_K ? j : 2 * SWEEP_K - j; /* 0 at the ends, SWEEP_K - 1 next to t = 0 */
+    double t = 0.5 * pow(10.0, -(double)k / 8.0);
+    return j < SWEEP_K ? -t : t;
+}
+
+static hv sweep_vertex(conv c, int family, double phi, double t)
+{
+    double cp = cos(phi), sp = sin(phi);
+    if (family == 0) {
+        if (c == CONV_GL)
+            return mkv(0, 0, -1, cos(t) * cp, cos(t) * sp, sin(t));
+        if (c == CONV_LH)
+            return mkv(0, 0, 1, cos(t) * cp, cos(t) * sp, sin(t));
+        return mkv(0, 0, 1, sin(t) * cp, sin(t) * sp, -cos(t));
+    }
+    if (c == CONV_VERBATIM)
+        return mkv(t * cp, t * sp, 1, 0, 0, -1);
+    /* the grazing normal perpendicular to the direction of motion's x part */
+    return mkv(t * cp, t * sp, c == CONV_GL ? -1 : 1, 0, 1, 0);
+}
+
+static void test_sphere_continuity_sweep(void **state)
+{
+    (void)state;
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0xC0471u);
+    hv v[SWEEP_N];
+    float out[SWEEP_N][4];
+    double want[SWEEP_N][4], b[SWEEP_N];
+    int sweeps = 0, resolved_all = 1, total_oracle = 0, total_lib = 0;
+    double smallest_resolved = 1.0; /* the smallest |t| of a resolved pair next to the jump */
+    for (int ci = 0; ci < 3; ci++)
+        for (int norm = 0; norm < 2; norm++)
+            for (int family = 0; family < 2; family++)
+                for (int cam = 0; cam < 2; cam++)
+                    for (int dir = 0; dir < 2; dir++) {
+                        conv c = (conv)ci;
+                        /* family B moves along x with a y normal (or the facing normal): phi
+                         * near 0 keeps the x part, whose sign flips, dominant */
+                        double phi = family ? 0.3 * dir : 0.3 + PI * dir;
+                        tg_state st;
+                        st_conv(&st, c, norm);
+                        float m[16];
+                        tu_identity(m);
+                        if (cam)
+                            tu_random_affine(&r, m, 0.5, 2.0, 0.0, 0);
+                        double s2 = (double)m[0] * (double)m[0] + (double)m[1] * (double)m[1] +
+                                    (double)m[2] * (double)m[2];
+                        double tr[3] = {0, 0, 0};
+                        if (cam)
+                            for (int k = 0; k < 3; k++)
+                                m[12 + k] = (float)(tr[k] = tu_uniform(&r, -3, 3));
+                        memcpy(c == CONV_GL ? st.modelview : st.view, m, sizeof m);
+                        for (int j = 0; j < SWEEP_N; j++) {
+                            hv cv = sweep_vertex(c, family, phi, sweep_t(j));
+                            v[j] = cv;
+                            if (cam) /* object space: (camera - t) * Rot^T / s, n * m^T */
+                                for (int k = 0; k < 3; k++) {
+                                    double po = 0, no = 0;
+                                    for (int q = 0; q < 3; q++) {
+                                        po += ((double)cv.p[q] - tr[q]) * (double)m[4 * k + q];
+                                        no += (double)cv.n[q] * (double)m[4 * k + q];
+                                    }
+                                    v[j].p[k] = (float)(po / s2);
+                                    v[j].n[k] = (float)no;
+                                }
+                        }
+                        eval_lib(&st, v, SWEEP_N, 0, out);
+                        char what[128];
+                        snprintf(what, sizeof what, "%s%s continuity sweep, family %c%s, dir %d",
+                                 conv_name[c], norm ? " normalized" : "", family ? 'B' : 'A',
+                                 cam ? ", camera" : "", dir);
+                        for (int j = 0; j < SWEEP_N; j++) {
+                            double R[3], N[3];
+                            check_sphere(&st, &v[j], out[j], what);
+                            oracle4(&st, &v[j], 0, want[j]);
+                            oracle_rn(&st, &v[j], R, N);
+                            b[j] = sphere_bound(sing_dist_of(c, R), N);
+                        }
+                        int jumps_oracle = 0, jumps_lib = 0, unresolved = 0;
+                        for (int j = 0; j + 1 < SWEEP_N; j++) {
+                            double dw = fmax(fabs(want[j + 1][0] - want[j][0]),
+                                             fabs(want[j + 1][1] - want[j][1]));
+                            double dg = fmax(fabs((double)out[j + 1][0] - (double)out[j][0]),
+                                             fabs((double)out[j + 1][1] - (double)out[j][1]));
+                            int ow = dw > 0.25, lw = dg > 0.25;
+                            jumps_oracle += ow;
+                            double tol = b[j] + b[j + 1];
+                            if (!(tol < 0.1)) {
+                                unresolved++;
+                                continue;
+                            }
+                            jumps_lib += lw;
+                            if (fabs(sweep_t(j)) < 1e-3 || fabs(sweep_t(j + 1)) < 1e-3)
+                                smallest_resolved = fmin(
+                                    smallest_resolved,
+                                    fmax(fabs(sweep_t(j)), fabs(sweep_t(j + 1))));
+                            for (int k = 0; k < 2; k++) {
+                                double e = fabs(((double)out[j + 1][k] - (double)out[j][k]) -
+                                                (want[j + 1][k] - want[j][k]));
+                                if (!(e <= tol) || ow != lw) {
+                                    print_error("%s: t %.3g -> %.3g, component %d: library "
+                                                "step %.9g, oracle step %.9g (allowed %.3g)%s\n",
+                                                what, sweep_t(j), sweep_t(j + 1), k,
+                                                (double)out[j + 1][k] - (double)out[j][k],
+                                                want[j + 1][k] - want[j][k], tol,
+                                                ow != lw ? ": a jump the mapping does not make, or "
+                                                           "a jump it makes missing"
+                                                         : "");
+                                    fail();
+                                }
+                            }
+                        }
+                        /* the mapping itself jumps at t = 0, twice with identity matrices:
+                         * into the centre and out of it (behind the camera, the rounding of the
+                         * object-space inputs, ~1e-7, makes the family pass R_s at about that
+                         * distance, so the samples near t = 0 swing round the centre with or
+                         * without a step above 0.25: there the library just follows the
+                         * oracle) */
+                        if (!cam && jumps_oracle != 2) {
+                            print_error("%s: the oracle jumps %d times: the sweep does not cross "
+                                        "the singular direction as intended\n",
+                                        what, jumps_oracle);
+                            fail();
+                        }
+                        if (!cam && g_tier == TG_TIER_PRECISE && unresolved) {
+                            print_error("%s: %d pairs not resolved in the precise tier\n", what,
+                                        unresolved);
+                            fail();
+                        }
+                        resolved_all &= unresolved == 0;
+                        total_oracle += jumps_oracle;
+                        total_lib += jumps_lib;
+                        sweeps++;
+                    }
+    char near[64];
+    if (smallest_resolved < 1.0)
+        snprintf(near, sizeof near, "at |t| = %.2g", smallest_resolved);
+    else
+        snprintf(near, sizeof near, "none with |t| < 1e-3");
+    print_message("%d continuity sweeps of %d samples through the singular direction (|t| >= "
+                  "5e-9): the oracle jumps %d times, the library %d times on the pairs the bound "
+                  "resolves, each where the oracle does; nearest resolved pair to t = 0: %s%s\n",
+                  sweeps, SWEEP_N, total_oracle, total_lib, near,
+                  resolved_all ? " (every pair resolved)" : "");
 }
 
 /* ---- the naive forms ----------------------------------------------------------------------- */
@@ -2011,7 +2197,8 @@ static void test_sphere_wide_exponents(void **state)
  * when not: the condition of R_k (the magnitude of the terms that cancel in it), and the
  * subnormal floors carried through (a camera-space component that is a subnormal float holds
  * an absolute error up to 2^-150, which normalization divides by the vector's length).
- * C = 16. */
+ * C = 16. In the precise tier the cancellation is in double: C UA cond + C UT |R_k| (the
+ * output's rounding) instead of C UT cond. */
 
 #define MIX_C 16.0
 #define SUB 0x1p-149
@@ -2035,6 +2222,8 @@ static double mix_refl_tol(const double P[3], const double N[3], double eN, int 
     double eI = SUB * (1.0 + 1.0 / lp);
     double cond = fabs(I[k]) + 2.0 * fabs(N[k]) * sni;
     double flo = eI + 2.0 * fabs(N[k]) * (sn * eI + si * eN) + 2.0 * fabs(d) * eN;
+    if (g_tier == TG_TIER_PRECISE)
+        return MIX_C * (UA() * cond + UT() * fabs(I[k] - 2.0 * d * N[k])) + MIX_C * flo;
     return MIX_C * UT() * cond + MIX_C * flo;
 }
 
@@ -2333,6 +2522,13 @@ static int tier_approx(void **state)
     return 0;
 }
 
+static int tier_precise(void **state)
+{
+    (void)state;
+    g_tier = TG_TIER_PRECISE;
+    return 0;
+}
+
 int main(void)
 {
     /* every hard case in every tier */
@@ -2343,6 +2539,7 @@ int main(void)
         cmocka_unit_test(test_sphere_near_singular_gl),
         cmocka_unit_test(test_sphere_near_singular_d3d_lh),
         cmocka_unit_test(test_sphere_near_singular_d3d_verbatim),
+        cmocka_unit_test(test_sphere_continuity_sweep),
         cmocka_unit_test(test_naive_normalize_fails_extremes),
         cmocka_unit_test(test_zero_normal),
         cmocka_unit_test(test_vertex_at_eye),
@@ -2367,5 +2564,6 @@ int main(void)
     rc |= cmocka_run_group_tests_name("exact tier, naive forms", exact_only, tier_exact, NULL);
     rc |= cmocka_run_group_tests_name("fast tier", tiered, tier_fast, NULL);
     rc |= cmocka_run_group_tests_name("approx tier", tiered, tier_approx, NULL);
+    rc |= cmocka_run_group_tests_name("precise tier", tiered, tier_precise, NULL);
     return rc;
 }
