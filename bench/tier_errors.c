@@ -4,7 +4,7 @@
  * vertices (default 200000) through a plan forced onto each ISA the CPU supports, at each tier
  * (exact, fast, approx, precise; the scalar ISA computes exact in the fast and approx tiers and
  * has its own precise one), and measures against tests/oracle.c (the precise tier, whose
- * errors are near float's own rounding, against PRECISE_ORACLE below):
+ * errors are near float's own rounding, against its long-double build, oracle_eval_ld):
  *  - the maximum absolute error over the compared components;
  *  - the maximum scaled error max|got - want| / max(1, |want|inf), the measure whose bound
  *    test_isa.c enforces (equal to the absolute error for unit-range modes);
@@ -28,9 +28,11 @@
 #define NISAS 4
 #define PRECISE TG_TIER_PRECISE
 
-/* The oracle the precise tier is measured against, and its name in the output. */
-#define PRECISE_ORACLE oracle_eval
-#define PRECISE_ORACLE_NAME "the double oracle"
+/* The oracle the precise tier is measured against, and its name in the output; the bound
+ * tests/test_precise.c enforces on it (PB: scaled, ordinary vertices). */
+#define PRECISE_ORACLE oracle_eval_ld
+#define PRECISE_ORACLE_NAME "the long-double oracle (tests/oracle_ld.c)"
+#define PRECISE_BOUND "1.2e-7"
 
 static const char *tier_name(int t)
 {
@@ -393,6 +395,8 @@ int main(int argc, char **argv)
 
     /* README.md's tier table: the ISAs of a tier with the same printed figures share a row */
     printf("\n## README.md's tier table (ISAs with the same figures in one row)\n\n");
+    printf("The enforced bounds: test_isa.c's for exact, fast and approx (not read here), "
+           "test_precise.c's for precise.\n\n");
     printf("| tier | ISA | max scaled error, all modes | unit-range max abs | in texels of "
            "1024x1024 | enforced bound (scaled) |\n");
     printf("|---|---|---|---|---|---|\n");
@@ -423,9 +427,9 @@ int main(int argc, char **argv)
                     snprintf(isas + strlen(isas), sizeof isas - strlen(isas), "%s%s",
                              cnt++ ? ", " : "", tg_isa_name((tg_isa)j));
                 }
-            printf("| %s | %s | %s | %s | %s | - |\n", tier_name(ti),
+            printf("| %s | %s | %s | %s | %s | %s |\n", tier_name(ti),
                    cnt == nhave && nhave == NISAS ? "every ISA" : isas, fs[k][0], fs[k][1],
-                   fs[k][2]);
+                   fs[k][2], ti == PRECISE ? PRECISE_BOUND " (test_precise.c)" : "-");
         }
     }
     for (int c = 0; c < 4; c++) {
