@@ -146,8 +146,46 @@ def test_report(src):
         check(re.search(r"5\s+3-7\s+< 10 ns\s+PASS$", r), "report: per-call row: %r" % r)
         check(any("this machine's limit" in l for l in lines) and
               any("a goal not met" in l for l in lines), "report: the misses are not explained")
+        # the precise tier against the exact one (pair/exact-vs-precise-<mode>/<n>), 1k: the D3D
+        # sphere map's B/A 3.0 (2.8-3.2) widened to 2.67-3.36, over 2: a MISS, this machine's
+        # limit (its floor, twice the exact tier's 0.8 ns, is the goal itself); the GL reflection
+        # map's 1.8 (1.75-1.85) widened to 1.67-1.94, under 2: PASS. 256k: the D3D sphere map's
+        # floor 1.6 ns is over 1.1 x 0.85: limit; the GL reflection map's (twice the Mesa-order
+        # loop's 0.4 ns) 0.8 is under 1.1 x 0.9: not met. Each mode has its row at both sizes.
+        hits = [l for l in lines if "the same, D3D sphere map, LH mirror" in l]
+        check(len(hits) == 2 and re.search(r"\s3\s+2\.67-3\.36\s+<= 2\s+MISS \(limit\)$", hits[0]) and
+              re.search(r"\s3\s+2\.67-3\.36\s+<= 1\.1\s+MISS \(limit\)$", hits[1]),
+              "report: precise D3D sphere map rows: %r" % hits)
+        hits = [l for l in lines if "the same, GL reflection map" in l]
+        check(len(hits) == 2 and re.search(r"1\.8\s+1\.67-1\.94\s+<= 2\s+PASS$", hits[0]) and
+              re.search(r"\s2\s+1\.81-2\.21\s+<= 1\.1\s+MISS \(not met\)$", hits[1]),
+              "report: precise GL reflection rows: %r" % hits)
+        r = row("Precise / exact tier, 1k: GL sphere map")
+        check(r.endswith("n/a"), "report: precise GL sphere map row without its pair: %r" % r)
+        r = row("Precise / exact tier, 16M (DRAM)")
+        check(r.endswith("n/a"), "report: the 16M precise row in a quick sweep: %r" % r)
+        # rows with one reason share one note: the full-sweep-only rows, the missing pairs
+        check(any(re.match(r"\s*5, 25: n/a: measured by the full sweep only", l) for l in lines),
+              "report: rows 5 and 25 do not share their note")
+        check(any(re.match(r"\s*15, 17-18, 20, 22-23: n/a: no pair", l) for l in lines),
+              "report: the missing precise pairs do not share one note")
+        check(any(re.match(r"\s*16: this machine's limit: at 1k both tiers are bound by arithmetic", l)
+                  for l in lines) and
+              any(re.match(r"\s*24: a goal not met: the double arithmetic's floor", l) for l in lines),
+              "report: the precise misses are not explained")
         with open(os.path.join(tmp, "summary.md")) as f:
             md = f.read()
+        check("| Precise tier / exact tier (avx512), GL reflection map, 256k | 2 | 1.81-2.21 | <= 1.1 | "
+              "MISS (a goal not met) | exact 0.9, precise 1.8 ns/vertex" in md,
+              "report: summary.md lacks the precise GL reflection row at 256k")
+        # what accuracy costs: the exact tier's 1.1 ns and 5.3e-07 against the precise tier's
+        # 1.98 ns and 3e-08 (1.8x the time, 17.7x less error), the Mesa-order loop's 0.4 ns
+        with open(os.path.join(tmp, "report.md")) as f:
+            rep = f.read()
+        check("| gl-reflection | 1.1 | 5.30e-07 | 1.98 | 3.00e-08 | 1.8 | 17.7 | 0.4 | 5.30e-07 |" in rep,
+              "report: report.md lacks the cost of accuracy for the GL reflection map")
+        check("| gl-reflection | naive mesa-order | 0.4 | 5.30e-07 | - | **yes** |" in rep,
+              "report: the accuracy table lacks the Mesa-order loop")
         check("| PASS |" in md and "MISS (this machine's limit)" in md and "within noise" in md,
               "report: summary.md lacks the verdicts")
 

@@ -832,18 +832,23 @@ PRECISE_SIZES = [(1024, "1k", 2.0), (262144, "256k", 1.1), (16777216, "16M (DRAM
 
 
 def precise_floor(d, mode, mesa):
-    """the least ns/vertex the precise tier can take for this mode on this machine, from the
-    exact tier's time in L1 (bench/README.md, "The speed goals and their limits"): at 1k the
-    kernels are bound by arithmetic and a double vector holds half the lanes of a float one, so
-    the same operations take twice the time (square roots and divisions more: 3.3x and 3x per
-    lane); twice the quicker of the exact tier and the Mesa-order loop (the same float formula)
-    in L1. None without the 1k pair."""
+    """(floor, how) for this mode: the least ns/vertex this machine leaves the precise tier's
+    arithmetic (bench/README.md, "The speed goals and their limits"). At 1k the kernels are bound
+    by arithmetic and a double vector does half the lanes of a float one, so the float formula's
+    operations take twice its time in double (square roots 3.3x, divisions 3x per lane): twice
+    the quicker of the exact tier and the Mesa-order loop (the same float formula) in L1. A
+    precise kernel already quicker than that in L1 does fewer operations than the float formula:
+    then its own L1 time. None without the 1k pair."""
     r = d.get("pair", ("exact-vs-precise-" + mode, 1024))
-    if not r or not r.get("a_ns_per_vertex"):
-        return None
-    t = float(r["a_ns_per_vertex"])
+    if not r or not r.get("a_ns_per_vertex") or not r.get("b_ns_per_vertex"):
+        return None, ""
+    t, tp = float(r["a_ns_per_vertex"]), float(r["b_ns_per_vertex"])
     mo = d.ns("naive", (mesa, "native", 1024)) if mesa else None
-    return 2.0 * min(t, mo) if mo else 2.0 * t
+    f2 = 2.0 * (min(t, mo) if mo else t)
+    if tp < f2:
+        return tp, "its own L1 time, already under twice the float formula's"
+    return f2, "twice the float formula's L1 time (%s)" % ("the Mesa-order loop's" if mo and mo < t
+                                                            else "the exact tier's")
 
 
 def precise_goals(d, gp):
@@ -864,44 +869,48 @@ def precise_goals(d, gp):
             key = "exact-vs-precise-" + mode
             r = d.get("pair", (key, n))
             m = gp(key, n)
-            a = float(r["a_ns_per_vertex"]) if r and r.get("a_ns_per_vertex") else None
-            b = float(r["b_ns_per_vertex"]) if r and r.get("b_ns_per_vertex") else None
-            fl = precise_floor(d, mode, mesa)
-            # the machine's limit when the precise tier's floor alone is over the goal (at 1k
-            # the floor is the goal itself: 2x for the same operations, and the conversions of
-            # the inputs and outputs come on top)
-            limit = fl is not None and a and fl / a >= target
+
+            def ns(rr, f):
+                return float(rr[f]) if rr and rr.get(f) else None
+            a, b = ns(r, "a_ns_per_vertex"), ns(r, "b_ns_per_vertex")
+            b1 = ns(d.get("pair", (key, 1024)), "b_ns_per_vertex")
+            fl, how = precise_floor(d, mode, mesa)
+            # this machine's limit when the precise tier's arithmetic floor alone is over the
+            # goal (at 1k a floor of exactly 2x counts: the conversions of the inputs and outputs
+            # come on top)
+            limit = fl is not None and a and fl >= target * a
             if n == 1024:
-                why = (LIMIT, "at 1k both tiers are bound by arithmetic, and a double vector does half "
+                why = (LIMIT, "at 1k both tiers are bound by arithmetic and a double vector does half "
                        "the lanes of a float one: the same operations take 2x (square roots 3.3x, "
-                       "divisions 3x per lane), and converting the inputs and outputs comes on top, "
-                       "so 2x is this machine's floor, not a margin; the rest of the ratio is the "
-                       "precise kernel's own work")
+                       "divisions 3x per lane), which leaves nothing for converting the inputs and "
+                       "outputs; only a double formula with fewer operations than the float one "
+                       "gets under 2x") if limit else (
+                       NOT_MET, "the exact tier is slower here than its float formula (the "
+                       "Mesa-order loop of the same operations is quicker), so twice that "
+                       "formula's time is under 2x the exact tier's: the precise kernel's own work "
+                       "keeps it over")
             elif n <= 262144:
-                why = (LIMIT, "memory does not bound the exact tier at 256k here (L3 feeds it nearly "
-                       "as fast as L1), so the floor of 1k holds: twice the exact tier's arithmetic "
-                       "is more than 1.1x its time") if limit else (
-                       NOT_MET, "twice the exact formula's arithmetic in L1 is within 1.1x of the "
-                       "exact tier's time here: the precise kernel's own work keeps it over")
+                why = (LIMIT, "memory bounds neither tier at 256k here (L3 feeds both at about their "
+                       "L1 speed), so the ratio is the arithmetic's, and the double arithmetic's "
+                       "floor is over 1.1x the exact tier's time") if limit else (
+                       NOT_MET, "the double arithmetic's floor (twice the float formula's time in "
+                       "L1) is within 1.1x of the exact tier's time here: the precise kernel's own "
+                       "work keeps it over")
             else:
-                why = (LIMIT, "one core's DRAM bandwidth here outruns the double arithmetic: the "
-                       "exact tier runs near a streaming copy's speed, while the precise tier "
-                       "stays bound by arithmetic, whose floor (twice the exact tier's in L1) is "
-                       "more than 1.1x the exact tier's time in DRAM") if limit else (
-                       NOT_MET, "twice the exact formula's arithmetic in L1 is within 1.1x of the "
-                       "exact tier's time in DRAM: the precise kernel's own work keeps it over")
-            if n == 1024 and not limit:
-                why = (NOT_MET, "the exact tier here is slower than its own arithmetic (the "
-                       "Mesa-order loop of the same formula is quicker): the floor is under 2x")
+                why = (LIMIT, "one core's DRAM bandwidth here keeps up with the float arithmetic but "
+                       "not with the double: the exact tier runs near a streaming copy's speed, the "
+                       "precise one stays bound by its arithmetic, whose floor is over 1.1x the "
+                       "exact tier's time in DRAM") if limit else (
+                       NOT_MET, "the double arithmetic's floor (twice the float formula's time in "
+                       "L1) is within 1.1x of the exact tier's time in DRAM: the precise kernel's "
+                       "own work keeps it over")
             note = "exact %s, precise %s ns/vertex" % (fmt(a), fmt(b))
-            if fl is not None and a:
-                note += "; the precise floor (2x the exact formula's arithmetic in L1) %s ns = %sx" % (
-                    fmt(fl), fmt(fl / a))
-            if n > 262144 and b:
-                r1 = d.get("pair", (key, 1024))
-                b1 = float(r1["b_ns_per_vertex"]) if r1 and r1.get("b_ns_per_vertex") else None
+            if n > 1024:
                 cp = floor_soa(d, 6, 3 if mode in ("d3d-reflect-local", "gl-reflection") else 2, n)
-                note += "; precise in L1 %s, a copy of the bytes %s" % (fmt(b1), fmt(cp))
+                note += " (precise in L1 %s; a copy of the same bytes %s)" % (fmt(b1), fmt(cp))
+            if fl is not None and a:
+                note += "; the precise arithmetic's floor %s ns = %sx exact (%s)" % (
+                    fmt(fl), fmt(fl / a), how)
             words = ("Precise / exact tier, %s: %s" % (label, name) if i == 0
                      else "  the same, %s" % name)
             res.append(Goal(words, "Precise tier / exact tier (%s), %s, %s" % (best_isa(d), name, sz(n)),
