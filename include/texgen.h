@@ -441,6 +441,206 @@ typedef struct tg_aos_out {
 } tg_aos_out;
 
 /* ---------------------------------------------------------------------------------------------
+ * Vertex formats: the layout of one vertex of an interleaved (AoS) buffer, decoded from a D3D
+ * FVF code (tg_fvf_decode) or a D3D9 vertex declaration (tg_decl_decode). Element i of an
+ * element the vertex has is at base + OFFSET + i*stride, the tg_aos_stream form.
+ *
+ * Errors (tg_fvf_decode): TG_ERR_NULL (out), TG_ERR_ENUM (a reserved bit: 0x1, 0x2000; position
+ * bits that are no D3DFVF position), TG_ERR_COMPONENTS (TEXCOUNT above 8), TG_ERR_STATE
+ * (LASTBETA_UBYTE4 together with LASTBETA_D3DCOLOR; a LASTBETA flag without XYZB1..XYZB5; XYZW),
+ * TG_ERR_MISSING_STREAM (no position; XYZRHW). Only XYZ and XYZB1..XYZB5 positions are inputs
+ * texgen transforms: XYZRHW vertices are already transformed to screen space (Direct3D runs no
+ * vertex processing on them, and there is no object-space position to take to camera space),
+ * and XYZW is a clip-space position that D3D9 allows only with programmable vertex processing.
+ * The TEXCOORDSIZE bits of the sets past TEXCOUNT describe no data and are ignored, as the D3D9
+ * runtime's FVF conversion does (Wine's vdecl_convert_fvf reads the first TEXCOUNT sets only).
+ *
+ * Errors (tg_decl_decode): TG_ERR_NULL (out; elems with count > 0), TG_ERR_ENUM (a stream
+ * above 15 other than 0xFF, a type above UNUSED (17), a method above LOOKUPPRESAMPLED (6), a
+ * usage above SAMPLE (13)), TG_ERR_STATE (an element texgen reads on a stream other than 0,
+ * with a method other than DEFAULT or a type it cannot read for that element, or given twice),
+ * TG_ERR_STRIDE (an element described ends past `stride`), TG_ERR_MISSING_STREAM (no POSITION
+ * 0, or a POSITIONT element: transformed vertices, as XYZRHW).
+ *
+ * On error *out is not written. tg_fvf_check / tg_decl_check run the same code without an
+ * output and say why, as tg_state_check does.
+ */
+
+/* FVF bits (D3DFVF_*, the documented values). */
+enum {
+    TG_FVF_XYZ = 0x002,
+    TG_FVF_XYZRHW = 0x004, /* refused: transformed vertices */
+    TG_FVF_XYZB1 = 0x006,  /* XYZBn: the position then n floats ("betas") */
+    TG_FVF_XYZB2 = 0x008,
+    TG_FVF_XYZB3 = 0x00A,
+    TG_FVF_XYZB4 = 0x00C,
+    TG_FVF_XYZB5 = 0x00E,
+    TG_FVF_XYZW = 0x4002, /* refused: programmable vertex processing only */
+    TG_FVF_POSITION_MASK = 0x400E,
+    TG_FVF_NORMAL = 0x010,
+    TG_FVF_PSIZE = 0x020,
+    TG_FVF_DIFFUSE = 0x040,
+    TG_FVF_SPECULAR = 0x080,
+    TG_FVF_TEXCOUNT_MASK = 0xF00,
+    TG_FVF_TEXCOUNT_SHIFT = 8,
+    TG_FVF_LASTBETA_UBYTE4 = 0x1000,   /* the last beta holds 4 blend indices, UBYTE4 */
+    TG_FVF_LASTBETA_D3DCOLOR = 0x8000, /* the last beta holds 4 blend indices, D3DCOLOR */
+};
+/* TEXn: n texture coordinate sets (0..8). TEXCOORDSIZEk(set): set `set` has k floats; a set
+ * without one has 2 (TEXCOORDSIZE2 is 0). */
+#define TG_FVF_TEX(n) ((uint32_t)(n) << TG_FVF_TEXCOUNT_SHIFT)
+#define TG_FVF_TEXCOORDSIZE1(set) (3u << ((set) * 2 + 16))
+#define TG_FVF_TEXCOORDSIZE2(set) (0u)
+#define TG_FVF_TEXCOORDSIZE3(set) (1u << ((set) * 2 + 16))
+#define TG_FVF_TEXCOORDSIZE4(set) (2u << ((set) * 2 + 16))
+
+/* The offset of an element the vertex does not have. */
+#define TG_VF_ABSENT ((size_t)-1)
+/* The most texture coordinate sets a vertex has (TEX8; TEXCOORD0..7). */
+#define TG_VF_MAX_TEX 8
+
+/* tg_vertex_format.position: how the position is stored. */
+enum {
+    TG_VF_POSITION_XYZ = 1, /* 3 floats, object space (w = 1): D3DFVF_XYZ(Bn), POSITION FLOAT3 */
+};
+
+/* tg_vertex_format.indices: how the 4 blend indices (indexed vertex blending) are stored. */
+enum {
+    TG_VF_INDICES_NONE = 0,
+    TG_VF_INDICES_UBYTE4 = 1,   /* 4 bytes, index k in byte k */
+    TG_VF_INDICES_D3DCOLOR = 2, /* a D3DCOLOR DWORD 0xAARRGGBB read as (R, G, B, A): indices 0..3
+                                   in bytes 2, 1, 0, 3 (little-endian) */
+};
+
+/* One vertex of an interleaved buffer. Offsets are in bytes from the start of the vertex;
+ * TG_VF_ABSENT for an element the vertex does not have. The decoders write every field and
+ * the struct has no padding, so two formats compare equal with memcmp exactly when they
+ * describe the same layout. */
+typedef struct tg_vertex_format {
+    size_t stride;          /* bytes from one vertex to the next: the FVF's vertex size, or the
+                               stride given to tg_decl_decode */
+    size_t position_offset; /* the position (tg_vertex_format.position); always present */
+    size_t weight_offset;   /* weight_count floats of blend weights; TG_VF_ABSENT for none */
+    size_t indices_offset;  /* 4 blend indices (tg_vertex_format.indices); TG_VF_ABSENT for none */
+    size_t normal_offset;   /* 3 floats, object space */
+    size_t psize_offset;    /* 1 float, the point size (not read by texgen; for copying) */
+    size_t diffuse_offset;  /* 1 D3DCOLOR DWORD (not read by texgen; for copying) */
+    size_t specular_offset; /* 1 D3DCOLOR DWORD (not read by texgen; for copying) */
+    uint32_t position;      /* TG_VF_POSITION_XYZ */
+    uint32_t weight_count;  /* FVF: the betas of XYZB1..XYZB5 (1..5), one fewer with a LASTBETA
+                               flag (the last beta is then the indices); 0 for XYZ. Declaration:
+                               BLENDWEIGHT 0 as FLOAT1..FLOAT4 (1..4), 0 without one. */
+    uint32_t indices;       /* TG_VF_INDICES_*: FVF LASTBETA_UBYTE4 / LASTBETA_D3DCOLOR;
+                               declaration BLENDINDICES 0 as UBYTE4 / D3DCOLOR */
+    uint32_t tex_count;     /* texture coordinate sets: 0..8, sets 0..tex_count-1. FVF: TEXn.
+                               Declaration: 1 + the highest TEXCOORD 0..7 usage index given
+                               (0 without one) */
+    size_t tex_offset[TG_VF_MAX_TEX];       /* set k: tex_components[k] floats at tex_offset[k];
+                                               TG_VF_ABSENT for k >= tex_count and for a set a
+                                               declaration leaves out */
+    uint32_t tex_components[TG_VF_MAX_TEX]; /* 1..4; 0 where tex_offset[k] is TG_VF_ABSENT */
+} tg_vertex_format;
+
+/* Decodes a D3D FVF code. The elements follow each other in the documented FVF order, with no
+ * padding: position (12 bytes), the blend weights (4 each), the blend indices (4), normal (12),
+ * point size (4), diffuse (4), specular (4), then the texture coordinate sets in order
+ * (4 per float, TEXCOORDSIZEn). D3DFVF_XYZ | D3DFVF_NORMAL | D3DFVF_TEX1: normal at 12, set 0
+ * (2 floats) at 24, stride 32. Errors above; on error *out is not written. */
+TG_API tg_status tg_fvf_decode(uint32_t fvf, tg_vertex_format *out);
+/* tg_fvf_decode's checks without an output: the status tg_fvf_decode returns for fvf (never
+ * TG_ERR_NULL), and one line in why naming the fault, e.g. "fvf 0x00009006: LASTBETA_UBYTE4
+ * and LASTBETA_D3DCOLOR together (the last beta has one type)"; "" for TG_OK. why may be NULL;
+ * otherwise at most len bytes are written, NUL-terminated (truncated if need be). */
+TG_API tg_status tg_fvf_check(uint32_t fvf, char *why, size_t len);
+
+/* One element of a D3D9 vertex declaration: the members, order, types and size (8 bytes) of
+ * D3DVERTEXELEMENT9, so an array of those can be copied into an array of these with memcpy.
+ * Values are D3D9's: */
+typedef struct tg_vertex_element {
+    uint16_t stream;     /* 0..15; 0xFF (TG_DECL_END_STREAM) ends the declaration (D3DDECL_END) */
+    uint16_t offset;     /* bytes from the start of the vertex in its stream */
+    uint8_t type;        /* TG_DECLTYPE_* (D3DDECLTYPE) */
+    uint8_t method;      /* TG_DECLMETHOD_* (D3DDECLMETHOD) */
+    uint8_t usage;       /* TG_DECLUSAGE_* (D3DDECLUSAGE) */
+    uint8_t usage_index; /* which one of that usage (TEXCOORD k, COLOR 0 diffuse / 1 specular) */
+} tg_vertex_element;
+
+#define TG_DECL_END_STREAM 0xFF
+
+/* D3DDECLTYPE. */
+enum {
+    TG_DECLTYPE_FLOAT1 = 0,
+    TG_DECLTYPE_FLOAT2 = 1,
+    TG_DECLTYPE_FLOAT3 = 2,
+    TG_DECLTYPE_FLOAT4 = 3,
+    TG_DECLTYPE_D3DCOLOR = 4,
+    TG_DECLTYPE_UBYTE4 = 5,
+    TG_DECLTYPE_SHORT2 = 6,
+    TG_DECLTYPE_SHORT4 = 7,
+    TG_DECLTYPE_UBYTE4N = 8,
+    TG_DECLTYPE_SHORT2N = 9,
+    TG_DECLTYPE_SHORT4N = 10,
+    TG_DECLTYPE_USHORT2N = 11,
+    TG_DECLTYPE_USHORT4N = 12,
+    TG_DECLTYPE_UDEC3 = 13,
+    TG_DECLTYPE_DEC3N = 14,
+    TG_DECLTYPE_FLOAT16_2 = 15,
+    TG_DECLTYPE_FLOAT16_4 = 16,
+    TG_DECLTYPE_UNUSED = 17,
+};
+
+/* D3DDECLMETHOD. texgen reads elements with DEFAULT only (the others are computed by the
+ * tessellator, not stored in the vertex). */
+enum {
+    TG_DECLMETHOD_DEFAULT = 0,
+    TG_DECLMETHOD_PARTIALU = 1,
+    TG_DECLMETHOD_PARTIALV = 2,
+    TG_DECLMETHOD_CROSSUV = 3,
+    TG_DECLMETHOD_UV = 4,
+    TG_DECLMETHOD_LOOKUP = 5,
+    TG_DECLMETHOD_LOOKUPPRESAMPLED = 6,
+};
+
+/* D3DDECLUSAGE. */
+enum {
+    TG_DECLUSAGE_POSITION = 0,
+    TG_DECLUSAGE_BLENDWEIGHT = 1,
+    TG_DECLUSAGE_BLENDINDICES = 2,
+    TG_DECLUSAGE_NORMAL = 3,
+    TG_DECLUSAGE_PSIZE = 4,
+    TG_DECLUSAGE_TEXCOORD = 5,
+    TG_DECLUSAGE_TANGENT = 6,
+    TG_DECLUSAGE_BINORMAL = 7,
+    TG_DECLUSAGE_TESSFACTOR = 8,
+    TG_DECLUSAGE_POSITIONT = 9,
+    TG_DECLUSAGE_COLOR = 10,
+    TG_DECLUSAGE_FOG = 11,
+    TG_DECLUSAGE_DEPTH = 12,
+    TG_DECLUSAGE_SAMPLE = 13,
+};
+
+/* Decodes the stream-0 vertex of a D3D9 vertex declaration into the same description as
+ * tg_fvf_decode. Reads elems[0 .. count-1], stopping early at the first element with stream
+ * 0xFF (D3DDECL_END); elems may be NULL when count is 0. A declaration holds no stride: pass
+ * the stream's (SetStreamSource); every element described must end within it.
+ * The elements texgen reads, with usage index 0 unless said, must be on stream 0 with method
+ * DEFAULT, each at most once, as:
+ *   POSITION FLOAT3; NORMAL FLOAT3; BLENDWEIGHT FLOAT1..FLOAT4; BLENDINDICES UBYTE4 or
+ *   D3DCOLOR; TEXCOORD 0..7 FLOAT1..FLOAT4.
+ * PSIZE 0 (FLOAT1), COLOR 0 (diffuse) and COLOR 1 (specular) (D3DCOLOR) are described where
+ * they have these types, stream 0 and method DEFAULT, and are otherwise left absent (texgen
+ * does not read them; each may still be given once only). Every other element (TEXCOORD 8 and
+ * up, POSITION 1 and NORMAL 1 of tweening, TANGENT, FOG, any element of another stream that
+ * texgen does not read, ...) is ignored. A POSITIONT element is refused like XYZRHW. Errors
+ * above; on error *out is not written. */
+TG_API tg_status tg_decl_decode(const tg_vertex_element *elems, size_t count, size_t stride,
+                                tg_vertex_format *out);
+/* tg_decl_decode's checks without an output, with the reason in why as tg_fvf_check, e.g.
+ * "element 1 (NORMAL 0): type FLOAT16_4: texgen reads NORMAL as FLOAT3". */
+TG_API tg_status tg_decl_check(const tg_vertex_element *elems, size_t count, size_t stride,
+                               char *why, size_t len);
+
+/* ---------------------------------------------------------------------------------------------
  * Plans.
  */
 typedef struct tg_plan tg_plan;

@@ -4,6 +4,7 @@ libtexgen_sources = files(
   'mat.c',
   'plan.c',
   'ref.c',
+  'vertex_format.c',
 )
 
 isa_objects = []
