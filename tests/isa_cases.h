@@ -880,7 +880,10 @@ static inline double ic_abs_err(const ic_mode *m, const double want[4], const fl
 
 static inline const char *ic_tier_name(tg_tier t)
 {
-    return t == TG_TIER_EXACT ? "exact" : t == TG_TIER_FAST ? "fast" : "approx";
+    return t == TG_TIER_EXACT    ? "exact"
+           : t == TG_TIER_FAST   ? "fast"
+           : t == TG_TIER_APPROX ? "approx"
+                                 : "precise";
 }
 
 #endif

@@ -274,6 +274,28 @@ for args in "--tci reflection --view $V" "--tci spheremap --view $V" \
     done
 done
 
+# The precise tier: the same bytes on every ISA too, and values a float evaluation misses.
+for args in "--tci reflection --view $V" "--tci spheremap --normalizenormals 1 --view $V" \
+    "--api gl --texgen sphere --modelview $V"; do
+    # shellcheck disable=SC2086
+    "$T" eval $args --tier precise --isa scalar --input "$tmp/many.txt" >"$tmp/precise.scalar"
+    for i in $supported_isas; do
+        checks=$((checks + 1))
+        # shellcheck disable=SC2086
+        "$T" eval $args --tier precise --isa "$i" --input "$tmp/many.txt" >"$tmp/precise.isa" 2>&1
+        cmp -s "$tmp/precise.scalar" "$tmp/precise.isa" ||
+            fail "precise tier: --isa scalar and --isa $i differ for: ${args%% --*}"
+    done
+done
+# A mixed-scale reflection (issue 12's): R.x = -2 (N.I) N.x with I = P/|P|, P = (1e-21, 0, 1e16)
+# and N = (1e20, 0, 0) as floats is -1999.99996218... (worked out in 60 digits); the float
+# nearest is -2000 (the neighbour -1999.99988 is 8.4e-5 away). The precise tier rounds once and
+# prints -2000; the exact tier's float steps land on -1999.99988 (printed to 9 digits, so the
+# check is on the text).
+checks=$((checks + 1))
+got=$(printf '1e-21 0 1e16 1e20 0 0\n' | "$T" eval --tci reflection --tier precise 2>&1)
+[ "$got" = "-2000 0 1 1" ] || fail "precise: mixed-scale reflection gave '$got', want '-2000 0 1 1'"
+
 # --isa on this CPU: an ISA it lacks is refused with status 1 before any input is read (here: an
 # input file that does not exist, and no output file is created).
 for i in $unsupported_isas; do

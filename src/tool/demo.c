@@ -812,7 +812,7 @@ done:
 /* ------------------------------------------------------------------------------------------ */
 
 static const char demo_help[] =
-    "Usage: texgen demo [--segments U,V] [--reps N] [--tier exact|fast|approx]\n"
+    "Usage: texgen demo [--segments U,V] [--reps N] [--tier exact|fast|approx|precise]\n"
     "                   [--isa scalar|sse2|avx2|avx512]\n"
     "\n"
     "Runs a built-in torus (U x V segments, default 64,32; analytic normals; ring radius 1, tube\n"

@@ -51,13 +51,13 @@ static const char eval_help[] =
     "                           written directly\n"
     "  --tex-count K            input texcoords per vertex, 0..4 (default 0)\n"
     "  --texture-matrix M       texture matrix (D3DTS_TEXTUREn / GL_TEXTURE)\n"
-    "  --tier exact|fast|approx precision tier (default exact)\n"
+    "  --tier T                 precision tier: exact (default), fast, approx, precise\n"
     "  --isa scalar|sse2|avx2|avx512\n"
     "                           run exactly this ISA (tg_plan_set_isa), whatever TEXGEN_ISA\n"
     "                           says. Default: the best the CPU has, capped by TEXGEN_ISA\n"
     "                           ('texgen info' shows both). If the CPU lacks it, texgen says so\n"
     "                           and exits with status 1 before reading any input. In the exact\n"
-    "                           tier every ISA prints the same bytes\n"
+    "                           and precise tiers every ISA prints the same bytes\n"
     "  --help                   this text\n"
     "\n"
     "Policies (see texgen.h; 'texgen info' prints the defaults):\n"
@@ -308,7 +308,8 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
     case O_TIER:
         if (tool_lookup(tool_tier_names, arg, &v) != 0)
             return tool_usage_error("eval",
-                                    "--tier: unknown tier '%s' (expected exact|fast|approx)", arg);
+                                    "--tier: unknown tier '%s' (expected exact, fast, approx or "
+                                    "precise)", arg);
         st->tier = (tg_tier)v;
         return 0;
     case O_ISA:

@@ -53,7 +53,8 @@ static const char run_help[] =
     "\n"
     "Options:\n"
     "  --isa scalar|sse2|avx2|avx512   run on exactly that ISA (default: the best available)\n"
-    "  --tier exact|fast|approx        override every object's tier (plans and runs)\n"
+    "  --tier T                        override every object's tier (exact, fast, approx,\n"
+    "                                  precise; plans and runs)\n"
     "  --frames N                      run only the first N frames\n"
     "  --out DIR                       where pictures go (default out/pictures)\n"
     "  --no-pictures                   do not draw\n"
@@ -483,7 +484,7 @@ int tool_run(int argc, char **argv)
         } else if (strcmp(a, "--tier") == 0) {
             uint32_t t;
             if (!v || tool_lookup(tool_tier_names, v, &t) != 0)
-                return tool_usage_error("run", "--tier needs exact|fast|approx");
+                return tool_usage_error("run", "--tier needs exact|fast|approx|precise");
             tier = (int)t, i++;
         } else if (strcmp(a, "--frames") == 0) {
             int rc = parse_u32("run", "--frames", v, &frames);
