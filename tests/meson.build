@@ -20,6 +20,7 @@ unit_tests = {
   'stack' : 'test_stack.c',
   'fidelity' : 'test_fidelity.c',
   'precise' : 'test_precise.c',
+  'vertex_format' : 'test_vertex_format.c',
 }
 
 # Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x
