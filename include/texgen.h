@@ -442,8 +442,8 @@ typedef struct tg_aos_out {
 
 /* ---------------------------------------------------------------------------------------------
  * Vertex formats: the layout of one vertex of an interleaved (AoS) buffer, decoded from a D3D
- * FVF code (tg_fvf_decode) or a D3D9 vertex declaration (tg_decl_decode). Element i of an
- * element the vertex has is at base + OFFSET + i*stride, the tg_aos_stream form.
+ * FVF code (tg_fvf_decode) or a D3D9 vertex declaration (tg_decl_decode). An element at offset
+ * OFF is, in vertex i, at base + OFF + i*stride: a tg_aos_stream with that offset and stride.
  *
  * Errors (tg_fvf_decode): TG_ERR_NULL (out), TG_ERR_ENUM (a reserved bit: 0x1, 0x2000; position
  * bits that are no D3DFVF position), TG_ERR_COMPONENTS (TEXCOUNT above 8), TG_ERR_STATE
@@ -452,8 +452,8 @@ typedef struct tg_aos_out {
  * texgen transforms: XYZRHW vertices are already transformed to screen space (Direct3D runs no
  * vertex processing on them, and there is no object-space position to take to camera space),
  * and XYZW is a clip-space position that D3D9 allows only with programmable vertex processing.
- * The TEXCOORDSIZE bits of the sets past TEXCOUNT describe no data and are ignored, as the D3D9
- * runtime's FVF conversion does (Wine's vdecl_convert_fvf reads the first TEXCOUNT sets only).
+ * The TEXCOORDSIZE bits of the sets past TEXCOUNT describe no data and are ignored, as Wine's
+ * D3D9 FVF conversion ignores them (vdecl_convert_fvf reads the first TEXCOUNT sets only).
  *
  * Errors (tg_decl_decode): TG_ERR_NULL (out; elems with count > 0), TG_ERR_ENUM (a stream
  * above 15 other than 0xFF, a type above UNUSED (17), a method above LOOKUPPRESAMPLED (6), a
@@ -462,8 +462,9 @@ typedef struct tg_aos_out {
  * TG_ERR_STRIDE (an element described ends past `stride`), TG_ERR_MISSING_STREAM (no POSITION
  * 0, or a POSITIONT element: transformed vertices, as XYZRHW).
  *
- * On error *out is not written. tg_fvf_check / tg_decl_check run the same code without an
- * output and say why, as tg_state_check does.
+ * On error *out is not written; with several faults, which status is returned is not
+ * specified. tg_fvf_check / tg_decl_check run the same code without an output and say why, as
+ * tg_state_check does.
  */
 
 /* FVF bits (D3DFVF_*, the documented values). */
