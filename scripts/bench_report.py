@@ -857,6 +857,8 @@ def precise_goals(d, gp):
         return [Goal("Precise / exact tier, sphere maps and reflections",
                      "Precise tier / exact tier: the sphere maps and reflections", None, "<=", 2.0,
                      (NOT_MET, ""), na="no pair of the exact and precise tiers in this run")]
+    cp = floor_soa(d, 6, 2, 16777216, "stream")
+    dram_gbs = 32.0 / cp if cp else None  # bytes per ns: GB/s
     for n, label, target in PRECISE_SIZES:
         have = [m for m, _, _ in PRECISE_MODES if d.get("pair", ("exact-vs-precise-" + m, n))]
         if not have and n > 262144:
@@ -897,10 +899,10 @@ def precise_goals(d, gp):
                        "L1) is within 1.1x of the exact tier's time here: the precise kernel's own "
                        "work keeps it over")
             else:
-                why = (LIMIT, "one core's DRAM bandwidth here keeps up with the float arithmetic but "
-                       "not with the double: the exact tier runs near a streaming copy's speed, the "
-                       "precise one stays bound by its arithmetic, whose floor is over 1.1x the "
-                       "exact tier's time in DRAM") if limit else (
+                why = (LIMIT, "one core's DRAM bandwidth here (%s GB/s by a streaming copy of the "
+                       "bytes) outruns the double arithmetic: the precise tier stays bound by its "
+                       "arithmetic in DRAM (it takes little more there than in L1), whose floor is over "
+                       "1.1x the exact tier's time there" % fmt(dram_gbs)) if limit else (
                        NOT_MET, "the double arithmetic's floor (twice the float formula's time in "
                        "L1) is within 1.1x of the exact tier's time in DRAM: the precise kernel's "
                        "own work keeps it over")
@@ -909,7 +911,7 @@ def precise_goals(d, gp):
                 cp = floor_soa(d, 6, 3 if mode in ("d3d-reflect-local", "gl-reflection") else 2, n)
                 note += " (precise in L1 %s; a copy of the same bytes %s)" % (fmt(b1), fmt(cp))
             if fl is not None and a:
-                note += "; the precise arithmetic's floor %s ns = %sx exact (%s)" % (
+                note += "; the precise arithmetic's floor %s ns = %sx exact: %s" % (
                     fmt(fl), fmt(fl / a), how)
             words = ("Precise / exact tier, %s: %s" % (label, name) if i == 0
                      else "  the same, %s" % name)
