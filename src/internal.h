@@ -214,6 +214,14 @@ static inline const tg_kernels *tg_kernels_for(const tg_plan *p)
     return tg_kernels_table[isa][p->tier];
 }
 
+/* Writes the reason (printf-style) into why when why and len allow, and returns s: the
+ * reason strings of tg_state_check, tg_fvf_check and tg_decl_check (plan.c). */
+#if defined(__GNUC__)
+__attribute__((format(printf, 4, 5)))
+#endif
+tg_status
+tg_reject(tg_status s, char *why, size_t len, const char *fmt, ...);
+
 /* Matrix helpers (mat.c). Row-vector convention: c = a * b applies a first. */
 int tg_mat_finite(const float *m, size_t n);
 /* c = a * b, computed in double and rounded once; returns 0 if the result is not finite. */

@@ -116,12 +116,8 @@ void tg_article_texture_matrix(const float local_to_eye[16], float bias42, float
 
 /* ---- validation: the one place a tg_state is checked (tg_plan_create, tg_state_check) ---- */
 
-/* Writes the reason into why (when there is room) and returns s. */
-#if defined(__GNUC__)
-static tg_status reject(tg_status s, char *why, size_t len, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-#endif
-static tg_status reject(tg_status s, char *why, size_t len, const char *fmt, ...)
+/* Writes the reason into why (when there is room) and returns s (internal.h). */
+tg_status tg_reject(tg_status s, char *why, size_t len, const char *fmt, ...)
 {
     if (why && len) {
         va_list ap;
@@ -152,8 +148,8 @@ static tg_status check_d3d_matrix(const char *name, const float m[16], char *why
     int e = first_nonfinite(m, 16);
     if (e < 0)
         return TG_OK;
-    return reject(TG_ERR_MATRIX, why, len, "%s: element %d (_%d%d) is %s", name, e, e / 4 + 1,
-                  e % 4 + 1, nonfinite_name(m[e]));
+    return tg_reject(TG_ERR_MATRIX, why, len, "%s: element %d (_%d%d) is %s", name, e, e / 4 + 1,
+                     e % 4 + 1, nonfinite_name(m[e]));
 }
 
 /* A GL matrix or plane (n elements, glLoadMatrixf order): TG_OK, or TG_ERR_MATRIX. */
@@ -162,7 +158,8 @@ static tg_status check_gl_floats(const char *name, const float *m, int n, char *
     int e = first_nonfinite(m, n);
     if (e < 0)
         return TG_OK;
-    return reject(TG_ERR_MATRIX, why, len, "%s: element %d is %s", name, e, nonfinite_name(m[e]));
+    return tg_reject(TG_ERR_MATRIX, why, len, "%s: element %d is %s", name, e,
+                     nonfinite_name(m[e]));
 }
 
 /* The D3DTTFF flags as text: "COUNT2|PROJECTED", "PROJECTED", "DISABLE", or hex. */
@@ -230,10 +227,10 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
     if (why && len)
         why[0] = '\0';
     if (!st)
-        return reject(TG_ERR_NULL, why, len, "the state is NULL");
+        return tg_reject(TG_ERR_NULL, why, len, "the state is NULL");
     if ((unsigned)st->api > TG_API_GL)
-        return reject(TG_ERR_ENUM, why, len, "api: %u is neither TG_API_D3D (0) nor TG_API_GL (1)",
-                      (unsigned)st->api);
+        return tg_reject(TG_ERR_ENUM, why, len,
+                         "api: %u is neither TG_API_D3D (0) nor TG_API_GL (1)", (unsigned)st->api);
     const struct {
         const char *name;
         unsigned value, last;
@@ -249,8 +246,8 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
     };
     for (size_t k = 0; k < sizeof enums / sizeof enums[0]; k++)
         if (enums[k].value > enums[k].last)
-            return reject(TG_ERR_ENUM, why, len, "%s: %u is not a valid value (0..%u)",
-                          enums[k].name, enums[k].value, enums[k].last);
+            return tg_reject(TG_ERR_ENUM, why, len, "%s: %u is not a valid value (0..%u)",
+                             enums[k].name, enums[k].value, enums[k].last);
     tg_status s;
     if (st->api == TG_API_D3D) {
         uint32_t tci = st->tci;
@@ -259,32 +256,32 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
             tci != TG_TCI_CAMERASPACEPOSITION && tci != TG_TCI_CAMERASPACEREFLECTIONVECTOR &&
             tci != TG_TCI_SPHEREMAP && tci != TG_TCI_SDK_SPHEREMAP &&
             tci != TG_TCI_LEGACY_SDK_SPHEREMAP)
-            return reject(TG_ERR_ENUM, why, len,
-                          "tci: 0x%x is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. 0x40000) or an "
-                          "SDK mapping (0x7f010000, 0x7f020000)",
-                          (unsigned)tci);
+            return tg_reject(TG_ERR_ENUM, why, len,
+                             "tci: 0x%x is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. 0x40000) or an "
+                             "SDK mapping (0x7f010000, 0x7f020000)",
+                             (unsigned)tci);
         uint32_t count = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
         if (count > TG_TTFF_COUNT4)
-            return reject(TG_ERR_ENUM, why, len,
-                          "ttff: 0x%x is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED",
-                          (unsigned)st->ttff);
+            return tg_reject(TG_ERR_ENUM, why, len,
+                             "ttff: 0x%x is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED",
+                             (unsigned)st->ttff);
         if (st->vertex_blend > TG_VBLEND_3WEIGHTS)
-            return reject(TG_ERR_ENUM, why, len,
-                          "vertex_blend: %u is not DISABLE or 1..3 WEIGHTS (0..3)",
-                          (unsigned)st->vertex_blend);
+            return tg_reject(TG_ERR_ENUM, why, len,
+                             "vertex_blend: %u is not DISABLE or 1..3 WEIGHTS (0..3)",
+                             (unsigned)st->vertex_blend);
         if ((st->ttff & TG_TTFF_PROJECTED) && count <= TG_TTFF_COUNT1)
-            return reject(TG_ERR_STATE, why, len, "ttff: PROJECTED needs COUNT2..COUNT4, got %s",
-                          ttff_text(st->ttff, tt, sizeof tt));
+            return tg_reject(TG_ERR_STATE, why, len, "ttff: PROJECTED needs COUNT2..COUNT4, got %s",
+                             ttff_text(st->ttff, tt, sizeof tt));
         int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
         if (sdk && st->vertex_blend != TG_VBLEND_DISABLE)
-            return reject(TG_ERR_STATE, why, len,
-                          "vertex_blend: tci %s takes no vertex blending, got %u weight%s",
-                          tci_text(tci), (unsigned)st->vertex_blend,
-                          st->vertex_blend > 1 ? "s" : "");
+            return tg_reject(TG_ERR_STATE, why, len,
+                             "vertex_blend: tci %s takes no vertex blending, got %u weight%s",
+                             tci_text(tci), (unsigned)st->vertex_blend,
+                             st->vertex_blend > 1 ? "s" : "");
         if (sdk && st->ttff != TG_TTFF_DISABLE)
-            return reject(TG_ERR_STATE, why, len,
-                          "ttff: tci %s takes no texture transform (DISABLE), got %s",
-                          tci_text(tci), ttff_text(st->ttff, tt, sizeof tt));
+            return tg_reject(TG_ERR_STATE, why, len,
+                             "ttff: tci %s takes no texture transform (DISABLE), got %s",
+                             tci_text(tci), ttff_text(st->ttff, tt, sizeof tt));
         static const char *const worlds[4] = {"world[0]", "world[1]", "world[2]", "world[3]"};
         for (int i = 0; i < 4; i++)
             if ((s = check_d3d_matrix(worlds[i], st->world[i], why, len)) != TG_OK)
@@ -294,8 +291,8 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
             return s;
         for (uint32_t i = 0; i < d3d_matrix_count(st); i++)
             if (!tg_mat_mul(st->world[i], st->view, wv[i]))
-                return reject(TG_ERR_MATRIX, why, len,
-                              "world[%u] * view: the product overflows float", (unsigned)i);
+                return tg_reject(TG_ERR_MATRIX, why, len,
+                                 "world[%u] * view: the product overflows float", (unsigned)i);
         return TG_OK;
     }
 
@@ -303,18 +300,18 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
                                                "gl_texgen[2] (R)", "gl_texgen[3] (Q)"};
     for (int c = 0; c < 4; c++)
         if (!gl_mode_valid(st->gl_texgen[c]))
-            return reject(TG_ERR_ENUM, why, len,
-                          "%s: 0x%x is not a GL texgen mode (0 none, 0x2400..0x2402, 0x8511, "
-                          "0x8512)",
-                          coord_names[c], (unsigned)st->gl_texgen[c]);
+            return tg_reject(TG_ERR_ENUM, why, len,
+                             "%s: 0x%x is not a GL texgen mode (0 none, 0x2400..0x2402, 0x8511, "
+                             "0x8512)",
+                             coord_names[c], (unsigned)st->gl_texgen[c]);
     for (int c = 0; c < 4; c++) {
         uint32_t m = st->gl_texgen[c];
         if (m == TG_GL_SPHERE_MAP && c >= 2)
-            return reject(TG_ERR_STATE, why, len, "%s: SPHERE_MAP is only valid for S and T",
-                          coord_names[c]);
+            return tg_reject(TG_ERR_STATE, why, len, "%s: SPHERE_MAP is only valid for S and T",
+                             coord_names[c]);
         if ((m == TG_GL_NORMAL_MAP || m == TG_GL_REFLECTION_MAP) && c == 3)
-            return reject(TG_ERR_STATE, why, len, "%s: %s is only valid for S, T and R",
-                          coord_names[c], gl_mode_text(m));
+            return tg_reject(TG_ERR_STATE, why, len, "%s: %s is only valid for S, T and R",
+                             coord_names[c], gl_mode_text(m));
     }
     static const char *const planes[2][4] = {
         {"eye_plane[0] (S)", "eye_plane[1] (T)", "eye_plane[2] (R)", "eye_plane[3] (Q)"},

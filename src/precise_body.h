@@ -10,8 +10,8 @@
  * runs in double with the plan's double matrices (tg_plan.dwv, dnm, drescale: never rounded to
  * float), and each output component is rounded to float once, at the end. Lengths are taken
  * plainly where nothing can overflow or underflow and with the exponent prescale elsewhere,
- * lane by lane, with the same bits either way (in_range). The policies (NaN poisoning of the sphere maps,
- * (0.5, 0.5) at the singular point, clamping, components a mode does not write) are the exact
+ * lane by lane, with the same bits either way (in_range). The policies (NaN poisoning of the sphere
+ * maps, (0.5, 0.5) at the singular point, clamping, components a mode does not write) are the exact
  * tier's (ref.c). */
 
 #define TG_PCAT2(a, b) a##_##b
@@ -164,9 +164,10 @@ typedef struct PFN(half) {
 
 /* unit: N is to be normalized first (NORMALIZENORMALS, GL_NORMALIZE): done through |N|^2
  * (local_vec), where |N|^2 is in range too; the robust lanes normalize N as normalize3 does. */
-static inline __attribute__((always_inline)) void
-PFN(sphere_front)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny, tg_d nz, int unit, double sgn,
-                  PFN(half) *h)
+static inline __attribute__((always_inline)) void PFN(sphere_front)(tg_d px, tg_d py, tg_d pz,
+                                                                    tg_d nx, tg_d ny, tg_d nz,
+                                                                    int unit, double sgn,
+                                                                    PFN(half) * h)
 {
     tg_d l2 = PFN(dot3)(px, py, pz, px, py, pz);
     tg_d n2 = unit ? PFN(dot3)(nx, ny, nz, nx, ny, nz) : d_set1(1.0);
@@ -184,13 +185,13 @@ PFN(sphere_front)(tg_d px, tg_d py, tg_d pz, tg_d nx, tg_d ny, tg_d nz, int unit
         tg_d sx, sy, sc;
         if (unit)
             PFN(normalize3)(&nx, &ny, &nz);
-        PFN(local_vec)(x, y, z, nx, ny, nz, PFN(dot3)(x, y, z, x, y, z), d_set1(1.0), 0, sgn,
-                       &sx, &sy, &sc);
+        PFN(local_vec)
+        (x, y, z, nx, ny, nz, PFN(dot3)(x, y, z, x, y, z), d_set1(1.0), 0, sgn, &sx, &sy, &sc);
         PFN(sphere_robust)(sx, sy, sc, PFN(poison)(sx, sy, sc), &h->ru, &h->rv);
     }
 }
 
-static inline __attribute__((always_inline)) void PFN(sphere_back)(const PFN(half) *h, tg_d *u,
+static inline __attribute__((always_inline)) void PFN(sphere_back)(const PFN(half) * h, tg_d *u,
                                                                    tg_d *v)
 {
     PFN(sphere_uv)(h->rx, h->ry, d_div(d_set1(1.0), d_sqrt(h->q)), d_set1(0.0), u, v);
@@ -200,8 +201,8 @@ static inline __attribute__((always_inline)) void PFN(sphere_back)(const PFN(hal
 
 static inline __attribute__((always_inline)) void PFN(sphere_local)(tg_d px, tg_d py, tg_d pz,
                                                                     tg_d nx, tg_d ny, tg_d nz,
-                                                                    int unit, double sgn,
-                                                                    tg_d *u, tg_d *v)
+                                                                    int unit, double sgn, tg_d *u,
+                                                                    tg_d *v)
 {
     PFN(half) h;
     PFN(sphere_front)(px, py, pz, nx, ny, nz, unit, sgn, &h);
@@ -219,7 +220,8 @@ static inline void PFN(blend)(const tg_plan *p, uint32_t k, int rows, tg_d x, tg
     for (uint32_t j = 0; j <= k; j++) {
         tg_d wj = j < k ? w[j] : wl;
         for (int c = 0; c < rows; c++) {
-            tg_d q = rows == 4 ? PFN(row4)(x, y, z, p->dwv[j], c) : PFN(row3)(x, y, z, p->dnm[j], c);
+            tg_d q =
+                rows == 4 ? PFN(row4)(x, y, z, p->dwv[j], c) : PFN(row3)(x, y, z, p->dnm[j], c);
             a[c] = j == 0 ? d_mul(wj, q) : d_add(a[c], d_mul(wj, q));
         }
     }
@@ -246,9 +248,9 @@ typedef struct PFN(io) {
 /* One vector at block offset i: the stages of f (the plan's stage bits) in the stage ids'
  * order, values kept in registers. Always inlined: with f a constant (PFN(precise)'s common
  * shapes) the stage tests fold away. */
-static inline __attribute__((always_inline)) void
-PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, const PFN(io) *io,
-         size_t i)
+static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, const PFN(consts) * k,
+                                                           uint32_t f, int need_w,
+                                                           const PFN(io) * io, size_t i)
 {
     const tg_d zero = d_set1(0.0), one = d_set1(1.0), half = d_set1(0.5);
     const float *const *src = io->src;
@@ -311,8 +313,7 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, const P
     }
     if (f & (TG_PBIT(TG_ST_SPHERE_GL) | TG_PBIT(TG_ST_SPHERE_LH))) {
         tg_d off = d_set1((f & TG_PBIT(TG_ST_SPHERE_GL)) ? 1.0 : -1.0);
-        PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), &o[0],
-                    &o[1]);
+        PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), &o[0], &o[1]);
         o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
     }
     if (f & (TG_PBIT(TG_ST_SPHERE_GL_LOCAL) | TG_PBIT(TG_ST_SPHERE_LH_LOCAL))) {
@@ -335,10 +336,10 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, const P
     if (f & (TG_PBIT(TG_ST_SDK) | TG_PBIT(TG_ST_SDK_LEGACY))) {
         /* the SDK sample's tu = 0.5 (1 + n.m1), tv = 0.5 (1 - n.m2), m = world*view */
         const double *m = k->wv;
-        tg_d du = d_add(d_add(d_mul(nx, d_set1(m[0])), d_mul(ny, d_set1(m[4]))),
-                        d_mul(nz, d_set1(m[8])));
-        tg_d dv = d_add(d_add(d_mul(nx, d_set1(m[1])), d_mul(ny, d_set1(m[5]))),
-                        d_mul(nz, d_set1(m[9])));
+        tg_d du =
+            d_add(d_add(d_mul(nx, d_set1(m[0])), d_mul(ny, d_set1(m[4]))), d_mul(nz, d_set1(m[8])));
+        tg_d dv =
+            d_add(d_add(d_mul(nx, d_set1(m[1])), d_mul(ny, d_set1(m[5]))), d_mul(nz, d_set1(m[9])));
         o[0] = d_mul(half, d_add(one, du));
         o[1] = d_mul(half, d_sub(one, dv));
         o[2] = zero, o[3] = one;
@@ -379,10 +380,8 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, const P
         tg_d v0 = o[0], v1 = o[1], v2 = o[2], v3 = o[3];
         for (uint32_t c = 0; c < 4; c++)
             o[c] = c < k->tex_outputs
-                       ? d_add(d_add(d_mul(v0, d_set1(m[c])),
-                                     d_mul(v1, d_set1(m[4 + c]))),
-                               d_add(d_mul(v2, d_set1(m[8 + c])),
-                                     d_mul(v3, d_set1(m[12 + c]))))
+                       ? d_add(d_add(d_mul(v0, d_set1(m[c])), d_mul(v1, d_set1(m[4 + c]))),
+                               d_add(d_mul(v2, d_set1(m[8 + c])), d_mul(v3, d_set1(m[12 + c]))))
                        : zero;
     }
     if (f & TG_PBIT(TG_ST_PROJECT)) {
@@ -400,9 +399,8 @@ PFN(vec)(const tg_plan *p, const PFN(consts) *k, uint32_t f, int need_w, const P
  * beside vector i - 1's second, so that the double square roots and divisions of one overlap
  * the next one's arithmetic instead of waiting in one dependent chain. The same operations on
  * the same values as PFN(vec): the same bits. */
-static inline __attribute__((always_inline)) void PFN(sph_front)(const PFN(consts) *k, uint32_t f,
-                                                                 const PFN(io) *io, size_t i,
-                                                                 PFN(half) *h)
+static inline __attribute__((always_inline)) void
+PFN(sph_front)(const PFN(consts) * k, uint32_t f, const PFN(io) * io, size_t i, PFN(half) * h)
 {
     const float *const *src = io->src;
     tg_d x = d_loadfu(src[0] + i), y = d_loadfu(src[1] + i), z = d_loadfu(src[2] + i);
@@ -413,13 +411,12 @@ static inline __attribute__((always_inline)) void PFN(sph_front)(const PFN(const
         N[c] = PFN(row3)(nx, ny, nz, k->nm, c);
     }
     double sgn = (f & TG_PBIT(TG_ST_SPHERE_GL_LOCAL)) ? 1.0 : -1.0;
-    PFN(sphere_front)(P[0], P[1], P[2], N[0], N[1], N[2], (f & TG_PBIT(TG_ST_NORMALIZE)) != 0,
-                      sgn, h);
+    PFN(sphere_front)
+    (P[0], P[1], P[2], N[0], N[1], N[2], (f & TG_PBIT(TG_ST_NORMALIZE)) != 0, sgn, h);
 }
 
-static inline __attribute__((always_inline)) void PFN(sph_back)(const PFN(consts) *k, uint32_t f,
-                                                                const PFN(io) *io, size_t i,
-                                                                const PFN(half) *h)
+static inline __attribute__((always_inline)) void
+PFN(sph_back)(const PFN(consts) * k, uint32_t f, const PFN(io) * io, size_t i, const PFN(half) * h)
 {
     tg_d o[4];
     PFN(sphere_back)(h, &o[0], &o[1]);
@@ -433,8 +430,8 @@ static inline __attribute__((always_inline)) void PFN(sph_back)(const PFN(consts
 }
 
 /* Whole vectors [0, end), end > 0 a multiple of TG_DW. */
-static inline __attribute__((always_inline)) void PFN(sph_loop)(const PFN(consts) *k, uint32_t f,
-                                                                const PFN(io) *io, size_t end)
+static inline __attribute__((always_inline)) void PFN(sph_loop)(const PFN(consts) * k, uint32_t f,
+                                                                const PFN(io) * io, size_t end)
 {
     PFN(half) h0, h1;
     PFN(sph_front)(k, f, io, 0, &h0);
@@ -462,7 +459,7 @@ static inline __attribute__((always_inline)) void PFN(sph_loop)(const PFN(consts
 
 /* The plan's constants (PFN(consts)) and stage bits; *need_w: whether P.w is read (by
  * DIVIDE_W and GL eye-linear coordinates only). */
-static uint32_t PFN(setup)(const tg_plan *p, PFN(consts) *k, int *need_w)
+static uint32_t PFN(setup)(const tg_plan *p, PFN(consts) * k, int *need_w)
 {
     uint32_t f = 0;
     for (uint32_t s = 0; s < p->nstages; s++)
@@ -488,8 +485,8 @@ static uint32_t PFN(setup)(const tg_plan *p, PFN(consts) *k, int *need_w)
 
 /* Whole vectors [0, end) of io, end a multiple of TG_DW: the common shapes' loops, else the
  * general one. */
-static void PFN(run)(const tg_plan *p, const PFN(consts) *kp, uint32_t f, int need_w,
-                     const PFN(io) *iop, size_t end)
+static void PFN(run)(const tg_plan *p, const PFN(consts) * kp, uint32_t f, int need_w,
+                     const PFN(io) * iop, size_t end)
 {
     if (end == 0)
         return;
@@ -546,12 +543,13 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
     PFN(consts) k;
     int need_w;
     uint32_t f = PFN(setup)(p, &k, &need_w);
-    PFN(io) io = {.src = {b->x, b->y, b->z, b->nx, b->ny, b->nz, b->w[0], b->w[1], b->w[2],
-                          b->t[0], b->t[1], b->t[2], b->t[3]},
-                  .dst = {b->o[0], b->o[1], b->o[2], b->o[3]},
-                  .ntex = 4,
-                  .nout = 4,
-                  .skip = b->skip};
+    PFN(io)
+    io = {.src = {b->x, b->y, b->z, b->nx, b->ny, b->nz, b->w[0], b->w[1], b->w[2], b->t[0],
+                  b->t[1], b->t[2], b->t[3]},
+          .dst = {b->o[0], b->o[1], b->o[2], b->o[3]},
+          .ntex = 4,
+          .nout = 4,
+          .skip = b->skip};
     size_t end = TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
     PFN(run)(p, &k, f, need_w, &io, end);
 }
@@ -569,13 +567,13 @@ TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
     int need_w;
     uint32_t f = PFN(setup)(p, &k, &need_w);
     uint32_t ntex = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
-    PFN(io) io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0],
-                          in->weight[1], in->weight[2], in->tex[0], in->tex[1], in->tex[2],
-                          in->tex[3]},
-                  .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
-                  .ntex = ntex,
-                  .nout = out->count,
-                  .skip = NULL};
+    PFN(io)
+    io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0], in->weight[1],
+                  in->weight[2], in->tex[0], in->tex[1], in->tex[2], in->tex[3]},
+          .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
+          .ntex = ntex,
+          .nout = out->count,
+          .skip = NULL};
     for (uint32_t c = ntex; c < 4; c++)
         io.tpad[c] = p->gl_pad ? (c == 3 ? 1.0 : 0.0) : (c == (ntex == 0 ? 2u : ntex) ? 1.0 : 0.0);
     size_t full = n / TG_DW * TG_DW;

@@ -17,27 +17,11 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "texgen.h"
+#include "internal.h"
 
 _Static_assert(sizeof(tg_vertex_element) == 8, "tg_vertex_element has D3DVERTEXELEMENT9's size");
 _Static_assert(sizeof(tg_vertex_format) == 16 * sizeof(size_t) + 12 * sizeof(uint32_t),
                "tg_vertex_format has no padding (memcmp compares two formats)");
-
-/* Writes the reason into why (when there is room) and returns s. */
-#if defined(__GNUC__)
-static tg_status reject(tg_status s, char *why, size_t len, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-#endif
-static tg_status reject(tg_status s, char *why, size_t len, const char *fmt, ...)
-{
-    if (why && len) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(why, len, fmt, ap);
-        va_end(ap);
-    }
-    return s;
-}
 
 /* A format with every element absent. */
 static void vf_empty(tg_vertex_format *f)
@@ -78,49 +62,52 @@ static tg_status fvf_decode(uint32_t fvf, tg_vertex_format *f, char *why, size_t
                            TG_FVF_SPECULAR | TG_FVF_TEXCOUNT_MASK | TG_FVF_LASTBETA_UBYTE4 |
                            TG_FVF_LASTBETA_D3DCOLOR | 0xFFFF0000u;
     if (fvf & ~known)
-        return reject(TG_ERR_ENUM, why, len,
-                      "fvf 0x%08x: reserved bits 0x%x (D3DFVF_RESERVED0 is 0x1, D3DFVF_RESERVED2 "
-                      "0x6000 less XYZW's 0x4000)",
-                      (unsigned)fvf, (unsigned)(fvf & ~known));
+        return tg_reject(
+            TG_ERR_ENUM, why, len,
+            "fvf 0x%08x: reserved bits 0x%x (D3DFVF_RESERVED0 is 0x1, D3DFVF_RESERVED2 "
+            "0x6000 less XYZW's 0x4000)",
+            (unsigned)fvf, (unsigned)(fvf & ~known));
     const uint32_t pos = fvf & TG_FVF_POSITION_MASK;
     if ((pos & 0x4000u) && pos != TG_FVF_XYZW)
-        return reject(TG_ERR_ENUM, why, len,
-                      "fvf 0x%08x: position bits 0x%x are no D3DFVF position (the bit 0x4000 is "
-                      "only in XYZW, 0x4002)",
-                      (unsigned)fvf, (unsigned)pos);
+        return tg_reject(TG_ERR_ENUM, why, len,
+                         "fvf 0x%08x: position bits 0x%x are no D3DFVF position (the bit 0x4000 is "
+                         "only in XYZW, 0x4002)",
+                         (unsigned)fvf, (unsigned)pos);
     const uint32_t ntex = (fvf & TG_FVF_TEXCOUNT_MASK) >> TG_FVF_TEXCOUNT_SHIFT;
     if (ntex > TG_VF_MAX_TEX)
-        return reject(TG_ERR_COMPONENTS, why, len,
-                      "fvf 0x%08x: TEXCOUNT %u: at most 8 texture coordinate sets (TEX0..TEX8)",
-                      (unsigned)fvf, (unsigned)ntex);
+        return tg_reject(TG_ERR_COMPONENTS, why, len,
+                         "fvf 0x%08x: TEXCOUNT %u: at most 8 texture coordinate sets (TEX0..TEX8)",
+                         (unsigned)fvf, (unsigned)ntex);
     const uint32_t lastbeta = fvf & (TG_FVF_LASTBETA_UBYTE4 | TG_FVF_LASTBETA_D3DCOLOR);
     if (lastbeta == (TG_FVF_LASTBETA_UBYTE4 | TG_FVF_LASTBETA_D3DCOLOR))
-        return reject(TG_ERR_STATE, why, len,
-                      "fvf 0x%08x: LASTBETA_UBYTE4 and LASTBETA_D3DCOLOR together (the last beta "
-                      "has one type)",
-                      (unsigned)fvf);
+        return tg_reject(
+            TG_ERR_STATE, why, len,
+            "fvf 0x%08x: LASTBETA_UBYTE4 and LASTBETA_D3DCOLOR together (the last beta "
+            "has one type)",
+            (unsigned)fvf);
     const uint32_t betas =
         pos >= TG_FVF_XYZB1 && pos <= TG_FVF_XYZB5 ? (pos - TG_FVF_XYZB1) / 2 + 1 : 0;
     if (lastbeta && betas == 0)
-        return reject(TG_ERR_STATE, why, len,
-                      "fvf 0x%08x: %s needs a position with betas (XYZB1..XYZB5), got %s",
-                      (unsigned)fvf,
-                      lastbeta == TG_FVF_LASTBETA_UBYTE4 ? "LASTBETA_UBYTE4" : "LASTBETA_D3DCOLOR",
-                      fvf_position_name(pos));
+        return tg_reject(
+            TG_ERR_STATE, why, len,
+            "fvf 0x%08x: %s needs a position with betas (XYZB1..XYZB5), got %s", (unsigned)fvf,
+            lastbeta == TG_FVF_LASTBETA_UBYTE4 ? "LASTBETA_UBYTE4" : "LASTBETA_D3DCOLOR",
+            fvf_position_name(pos));
     if (pos == 0)
-        return reject(TG_ERR_MISSING_STREAM, why, len,
-                      "fvf 0x%08x: no position (XYZ or XYZB1..XYZB5)", (unsigned)fvf);
+        return tg_reject(TG_ERR_MISSING_STREAM, why, len,
+                         "fvf 0x%08x: no position (XYZ or XYZB1..XYZB5)", (unsigned)fvf);
     if (pos == TG_FVF_XYZRHW)
-        return reject(TG_ERR_MISSING_STREAM, why, len,
-                      "fvf 0x%08x: XYZRHW vertices are already transformed (screen space); texgen "
-                      "transforms object-space positions (XYZ, XYZB1..XYZB5)",
-                      (unsigned)fvf);
+        return tg_reject(
+            TG_ERR_MISSING_STREAM, why, len,
+            "fvf 0x%08x: XYZRHW vertices are already transformed (screen space); texgen "
+            "transforms object-space positions (XYZ, XYZB1..XYZB5)",
+            (unsigned)fvf);
     if (pos == TG_FVF_XYZW)
-        return reject(TG_ERR_STATE, why, len,
-                      "fvf 0x%08x: XYZW is a clip-space position for programmable vertex "
-                      "processing only; texgen transforms object-space positions (XYZ, "
-                      "XYZB1..XYZB5)",
-                      (unsigned)fvf);
+        return tg_reject(TG_ERR_STATE, why, len,
+                         "fvf 0x%08x: XYZW is a clip-space position for programmable vertex "
+                         "processing only; texgen transforms object-space positions (XYZ, "
+                         "XYZB1..XYZB5)",
+                         (unsigned)fvf);
 
     tg_vertex_format v;
     vf_empty(&v);
@@ -134,8 +121,8 @@ static tg_status fvf_decode(uint32_t fvf, tg_vertex_format *f, char *why, size_t
         at += 4 * (size_t)v.weight_count;
     }
     if (lastbeta) {
-        v.indices = lastbeta == TG_FVF_LASTBETA_UBYTE4 ? TG_VF_INDICES_UBYTE4
-                                                       : TG_VF_INDICES_D3DCOLOR;
+        v.indices =
+            lastbeta == TG_FVF_LASTBETA_UBYTE4 ? TG_VF_INDICES_UBYTE4 : TG_VF_INDICES_D3DCOLOR;
         v.indices_offset = at;
         at += 4;
     }
@@ -184,16 +171,16 @@ tg_status tg_fvf_check(uint32_t fvf, char *why, size_t len)
 /* ---- vertex declarations ------------------------------------------------------------------ */
 
 static const char *const decltype_names[] = {
-    "FLOAT1",   "FLOAT2",   "FLOAT3", "FLOAT4", "D3DCOLOR",  "UBYTE4",    "SHORT2",
-    "SHORT4",   "UBYTE4N",  "SHORT2N", "SHORT4N", "USHORT2N", "USHORT4N", "UDEC3",
-    "DEC3N",    "FLOAT16_2", "FLOAT16_4", "UNUSED",
+    "FLOAT1",   "FLOAT2", "FLOAT3",  "FLOAT4",    "D3DCOLOR",  "UBYTE4",
+    "SHORT2",   "SHORT4", "UBYTE4N", "SHORT2N",   "SHORT4N",   "USHORT2N",
+    "USHORT4N", "UDEC3",  "DEC3N",   "FLOAT16_2", "FLOAT16_4", "UNUSED",
 };
 static const char *const declmethod_names[] = {
     "DEFAULT", "PARTIALU", "PARTIALV", "CROSSUV", "UV", "LOOKUP", "LOOKUPPRESAMPLED",
 };
 static const char *const declusage_names[] = {
-    "POSITION", "BLENDWEIGHT", "BLENDINDICES", "NORMAL",    "PSIZE", "TEXCOORD", "TANGENT",
-    "BINORMAL", "TESSFACTOR",  "POSITIONT",    "COLOR",     "FOG",   "DEPTH",    "SAMPLE",
+    "POSITION", "BLENDWEIGHT", "BLENDINDICES", "NORMAL", "PSIZE", "TEXCOORD", "TANGENT",
+    "BINORMAL", "TESSFACTOR",  "POSITIONT",    "COLOR",  "FOG",   "DEPTH",    "SAMPLE",
 };
 #define COUNT_OF(a) (sizeof(a) / sizeof((a)[0]))
 
@@ -282,7 +269,7 @@ static tg_status decl_decode(const tg_vertex_element *elems, size_t count, size_
     if (why && len)
         why[0] = '\0';
     if (!elems && count)
-        return reject(TG_ERR_NULL, why, len, "the declaration is NULL (count %zu)", count);
+        return tg_reject(TG_ERR_NULL, why, len, "the declaration is NULL (count %zu)", count);
 
     tg_vertex_format v;
     vf_empty(&v);
@@ -292,69 +279,70 @@ static tg_status decl_decode(const tg_vertex_element *elems, size_t count, size_
         if (e->stream == TG_DECL_END_STREAM)
             break;
         if (e->stream > 15)
-            return reject(TG_ERR_ENUM, why, len,
-                          "element %zu: stream %u: D3D9 has streams 0..15 (0xFF ends the "
-                          "declaration)",
-                          i, (unsigned)e->stream);
+            return tg_reject(TG_ERR_ENUM, why, len,
+                             "element %zu: stream %u: D3D9 has streams 0..15 (0xFF ends the "
+                             "declaration)",
+                             i, (unsigned)e->stream);
         if (e->type >= COUNT_OF(decltype_names))
-            return reject(TG_ERR_ENUM, why, len,
-                          "element %zu: type %u is not a D3DDECLTYPE (FLOAT1 0 .. UNUSED 17)", i,
-                          (unsigned)e->type);
+            return tg_reject(TG_ERR_ENUM, why, len,
+                             "element %zu: type %u is not a D3DDECLTYPE (FLOAT1 0 .. UNUSED 17)", i,
+                             (unsigned)e->type);
         if (e->method >= COUNT_OF(declmethod_names))
-            return reject(TG_ERR_ENUM, why, len,
-                          "element %zu: method %u is not a D3DDECLMETHOD (DEFAULT 0 .. "
-                          "LOOKUPPRESAMPLED 6)",
-                          i, (unsigned)e->method);
+            return tg_reject(TG_ERR_ENUM, why, len,
+                             "element %zu: method %u is not a D3DDECLMETHOD (DEFAULT 0 .. "
+                             "LOOKUPPRESAMPLED 6)",
+                             i, (unsigned)e->method);
         if (e->usage >= COUNT_OF(declusage_names))
-            return reject(TG_ERR_ENUM, why, len,
-                          "element %zu: usage %u is not a D3DDECLUSAGE (POSITION 0 .. SAMPLE 13)",
-                          i, (unsigned)e->usage);
+            return tg_reject(
+                TG_ERR_ENUM, why, len,
+                "element %zu: usage %u is not a D3DDECLUSAGE (POSITION 0 .. SAMPLE 13)", i,
+                (unsigned)e->usage);
         const char *uname = declusage_names[e->usage];
         const unsigned uidx = e->usage_index;
         if (e->usage == TG_DECLUSAGE_POSITIONT)
-            return reject(TG_ERR_MISSING_STREAM, why, len,
-                          "element %zu (POSITIONT %u): the vertices are already transformed "
-                          "(screen space); texgen transforms object-space positions (POSITION "
-                          "FLOAT3)",
-                          i, uidx);
+            return tg_reject(TG_ERR_MISSING_STREAM, why, len,
+                             "element %zu (POSITIONT %u): the vertices are already transformed "
+                             "(screen space); texgen transforms object-space positions (POSITION "
+                             "FLOAT3)",
+                             i, uidx);
         const int role = decl_role(e);
         if (role < 0)
             continue; /* not an element texgen reads or describes */
         if (seen[role])
-            return reject(TG_ERR_STATE, why, len,
-                          "element %zu (%s %u): given twice (element %zu is %s %u too)", i, uname,
-                          uidx, seen[role] - 1, uname, uidx);
+            return tg_reject(TG_ERR_STATE, why, len,
+                             "element %zu (%s %u): given twice (element %zu is %s %u too)", i,
+                             uname, uidx, seen[role] - 1, uname, uidx);
         seen[role] = i + 1;
         const int read = role != ROLE_PSIZE && role != ROLE_DIFFUSE && role != ROLE_SPECULAR;
         if (e->stream != 0) {
             if (!read)
                 continue; /* not in the stream-0 vertex: absent from it */
-            return reject(TG_ERR_STATE, why, len,
-                          "element %zu (%s %u): stream %u: texgen reads one interleaved stream, "
-                          "stream 0",
-                          i, uname, uidx, (unsigned)e->stream);
+            return tg_reject(TG_ERR_STATE, why, len,
+                             "element %zu (%s %u): stream %u: texgen reads one interleaved stream, "
+                             "stream 0",
+                             i, uname, uidx, (unsigned)e->stream);
         }
         if (e->method != TG_DECLMETHOD_DEFAULT) {
             if (!read)
                 continue;
-            return reject(TG_ERR_STATE, why, len,
-                          "element %zu (%s %u): method %s: texgen reads stored data (method "
-                          "DEFAULT); the others are the tessellator's",
-                          i, uname, uidx, declmethod_names[e->method]);
+            return tg_reject(TG_ERR_STATE, why, len,
+                             "element %zu (%s %u): method %s: texgen reads stored data (method "
+                             "DEFAULT); the others are the tessellator's",
+                             i, uname, uidx, declmethod_names[e->method]);
         }
         uint32_t n = 0;
         const size_t size = decl_element_size(role, e->type, &n);
         if (size == 0) {
             if (!read)
                 continue; /* not the FVF's type: not described */
-            return reject(TG_ERR_STATE, why, len,
-                          "element %zu (%s %u): type %s: texgen reads %s as %s", i, uname, uidx,
-                          decltype_names[e->type], uname, decl_role_types(role));
+            return tg_reject(TG_ERR_STATE, why, len,
+                             "element %zu (%s %u): type %s: texgen reads %s as %s", i, uname, uidx,
+                             decltype_names[e->type], uname, decl_role_types(role));
         }
         if ((size_t)e->offset > stride || size > stride - e->offset)
-            return reject(TG_ERR_STRIDE, why, len,
-                          "element %zu (%s %u): bytes %u..%zu end past the stride %zu", i, uname,
-                          uidx, (unsigned)e->offset, (size_t)e->offset + size - 1, stride);
+            return tg_reject(TG_ERR_STRIDE, why, len,
+                             "element %zu (%s %u): bytes %u..%zu end past the stride %zu", i, uname,
+                             uidx, (unsigned)e->offset, (size_t)e->offset + size - 1, stride);
         const size_t off = e->offset;
         switch (role) {
         case ROLE_POSITION:
@@ -391,8 +379,9 @@ static tg_status decl_decode(const tg_vertex_element *elems, size_t count, size_
         }
     }
     if (!seen[ROLE_POSITION])
-        return reject(TG_ERR_MISSING_STREAM, why, len,
-                      "no POSITION 0 element (FLOAT3): texgen transforms object-space positions");
+        return tg_reject(
+            TG_ERR_MISSING_STREAM, why, len,
+            "no POSITION 0 element (FLOAT3): texgen transforms object-space positions");
     v.stride = stride;
     if (f)
         memcpy(f, &v, sizeof v);
