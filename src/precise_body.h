@@ -421,8 +421,8 @@ PFN(sph_back)(const PFN(consts) * k, uint32_t f, const PFN(io) * io, size_t i, c
     tg_d o[4];
     PFN(sphere_back)(h, &o[0], &o[1]);
     o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
-    if (f & TG_PBIT(TG_ST_GL_COORDS))
-        for (uint32_t c = 0; c < 4; c++)
+    if (f & TG_PBIT(TG_ST_GL_COORDS)) /* only the coordinates stored */
+        for (uint32_t c = 0; c < io->nout; c++)
             if (k->mode[c] == TG_GL_NONE)
                 o[c] = c < io->ntex ? d_loadfu(io->src[9 + c] + i) : d_set1(io->tpad[c]);
     for (uint32_t c = 0; c < io->nout; c++)
