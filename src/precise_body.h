@@ -227,6 +227,27 @@ static inline void PFN(blend)(const tg_plan *p, uint32_t k, int rows, tg_d x, tg
     }
 }
 
+/* Out-of-line forms of the larger stages for the general loop (PFN(vec) with ool set), whose
+ * stage tests are made at run time: inlined there, their spilled vectors would add up to a
+ * frame that, below the block path's 15 KiB block, passes the stack bound (README,
+ * "Concurrency"). The same operations: the same bits. */
+static __attribute__((noinline)) void PFN(sphere_local_ool)(const tg_d *P, const tg_d *N, int unit,
+                                                            double sgn, tg_d *u, tg_d *v)
+{
+    PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], unit, sgn, u, v);
+}
+
+static __attribute__((noinline)) void PFN(sphere_ool)(const tg_d *R, tg_d off, tg_d *u, tg_d *v)
+{
+    PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), u, v);
+}
+
+static __attribute__((noinline)) void PFN(blend_ool)(const tg_plan *p, uint32_t k, int rows,
+                                                     const tg_d *v, const tg_d w[3], tg_d a[4])
+{
+    PFN(blend)(p, k, rows, v[0], v[1], v[2], w, a);
+}
+
 /* What the kernel reads of a plan, in double, copied to its stack per call (the float
  * constants converted once, not per vector). */
 typedef struct PFN(consts) {
@@ -249,7 +270,7 @@ typedef struct PFN(io) {
  * order, values kept in registers. Always inlined: with f a constant (PFN(precise)'s common
  * shapes) the stage tests fold away. */
 static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, const PFN(consts) * k,
-                                                           uint32_t f, int need_w,
+                                                           uint32_t f, int need_w, int ool,
                                                            const PFN(io) * io, size_t i)
 {
     const tg_d zero = d_set1(0.0), one = d_set1(1.0), half = d_set1(0.5);
@@ -275,10 +296,22 @@ static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, con
     if (f & TG_PBIT(TG_ST_NORMAL))
         for (int c = 0; c < 3; c++)
             N[c] = PFN(row3)(nx, ny, nz, k->nm, c);
-    if (f & TG_PBIT(TG_ST_BLEND_POSITION))
-        PFN(blend)(p, k->nweights, 4, x, y, z, w, P);
-    if (f & TG_PBIT(TG_ST_BLEND_NORMAL))
-        PFN(blend)(p, k->nweights, 3, nx, ny, nz, w, N);
+    if (f & TG_PBIT(TG_ST_BLEND_POSITION)) {
+        if (ool) {
+            const tg_d v[3] = {x, y, z};
+            PFN(blend_ool)(p, k->nweights, 4, v, w, P);
+        } else {
+            PFN(blend)(p, k->nweights, 4, x, y, z, w, P);
+        }
+    }
+    if (f & TG_PBIT(TG_ST_BLEND_NORMAL)) {
+        if (ool) {
+            const tg_d v[3] = {nx, ny, nz};
+            PFN(blend_ool)(p, k->nweights, 3, v, w, N);
+        } else {
+            PFN(blend)(p, k->nweights, 3, nx, ny, nz, w, N);
+        }
+    }
     if (f & TG_PBIT(TG_ST_DIVIDE_W))
         for (int c = 0; c < 3; c++)
             P[c] = d_div(P[c], P[3]);
@@ -313,15 +346,25 @@ static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, con
     }
     if (f & (TG_PBIT(TG_ST_SPHERE_GL) | TG_PBIT(TG_ST_SPHERE_LH))) {
         tg_d off = d_set1((f & TG_PBIT(TG_ST_SPHERE_GL)) ? 1.0 : -1.0);
-        PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), &o[0], &o[1]);
+        if (ool)
+            PFN(sphere_ool)(R, off, &o[0], &o[1]);
+        else
+            PFN(sphere)(R[0], R[1], d_add(R[2], off), PFN(poison)(R[0], R[1], R[2]), &o[0],
+                        &o[1]);
         o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
     }
     if (f & (TG_PBIT(TG_ST_SPHERE_GL_LOCAL) | TG_PBIT(TG_ST_SPHERE_LH_LOCAL))) {
         double sgn = (f & TG_PBIT(TG_ST_SPHERE_GL_LOCAL)) ? 1.0 : -1.0;
         if (f & TG_PBIT(TG_ST_NORMALIZE))
-            PFN(sphere_local)(P[0], P[1], P[2], N0[0], N0[1], N0[2], 1, sgn, &o[0], &o[1]);
+            if (ool)
+                PFN(sphere_local_ool)(P, N0, 1, sgn, &o[0], &o[1]);
+            else
+                PFN(sphere_local)(P[0], P[1], P[2], N0[0], N0[1], N0[2], 1, sgn, &o[0], &o[1]);
         else
-            PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], 0, sgn, &o[0], &o[1]);
+            if (ool)
+                PFN(sphere_local_ool)(P, N, 0, sgn, &o[0], &o[1]);
+            else
+                PFN(sphere_local)(P[0], P[1], P[2], N[0], N[1], N[2], 0, sgn, &o[0], &o[1]);
         o[2] = d_set1(k->zw[0]), o[3] = d_set1(k->zw[1]);
     }
     if (f & TG_PBIT(TG_ST_SRC_TEX))
@@ -443,27 +486,24 @@ static inline __attribute__((always_inline)) void PFN(sph_loop)(const PFN(consts
     PFN(sph_back)(k, f, io, end - TG_DW, &h0);
 }
 
-/* The plans most runs are: the camera-space position and normal, normalized or not, then the
- * local sphere maps (D3D; GL with its coordinates), the reflection vector (D3D, with or
- * without the texture matrix; GL's reflection map). */
-#define TG_PB(s) TG_PBIT(TG_ST_##s)
-#define TG_PSHAPES(X, PN)                                                                          \
-    X(PN | TG_PB(SPHERE_GL_LOCAL))                                                                 \
-    X(PN | TG_PB(SPHERE_LH_LOCAL))                                                                 \
-    X(PN | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS))                                              \
-    X(PN | TG_PB(EYE) | TG_PB(REFLECT) | TG_PB(SRC_REFLECT))                                       \
-    X(PN | TG_PB(EYE) | TG_PB(REFLECT) | TG_PB(SRC_REFLECT) | TG_PB(TEXMAT))                       \
-    X(PN | TG_PB(EYE) | TG_PB(REFLECT) | TG_PB(GL_COORDS))
-#define TG_PN0 (TG_PB(POSITION) | TG_PB(NORMAL))
-#define TG_PN1 (TG_PB(POSITION) | TG_PB(NORMAL) | TG_PB(NORMALIZE))
-
-/* The plan's constants (PFN(consts)) and stage bits; *need_w: whether P.w is read (by
- * DIVIDE_W and GL eye-linear coordinates only). */
-static uint32_t PFN(setup)(const tg_plan *p, PFN(consts) * k, int *need_w)
+/* The plan's stage bits; *need_w: whether P.w is read (by DIVIDE_W and GL eye-linear
+ * coordinates only). */
+static uint32_t PFN(bits)(const tg_plan *p, int *need_w)
 {
     uint32_t f = 0;
     for (uint32_t s = 0; s < p->nstages; s++)
         f |= TG_PBIT(p->stages[s]);
+    *need_w = (f & TG_PBIT(TG_ST_DIVIDE_W)) != 0;
+    for (int c = 0; c < 4; c++)
+        *need_w |= (f & TG_PBIT(TG_ST_GL_COORDS)) && p->gl_mode[c] == TG_GL_EYE_LINEAR;
+    return f;
+}
+
+/* The plan's constants (PFN(consts)), into a local of the loop function that uses them: the
+ * vector stores may alias anything, a local whose address stays there does not, so its values
+ * stay in registers across them. */
+static inline __attribute__((always_inline)) void PFN(setup)(const tg_plan *p, PFN(consts) *k)
+{
     memcpy(k->wv, p->dwv[0], sizeof k->wv);
     memcpy(k->nm, p->dnm[0], sizeof k->nm);
     for (int c = 0; c < 16; c++)
@@ -477,58 +517,82 @@ static uint32_t PFN(setup)(const tg_plan *p, PFN(consts) * k, int *need_w)
     k->rescale = p->drescale;
     k->needs = p->needs, k->nweights = p->nweights;
     k->tex_outputs = p->tex_outputs, k->project_count = p->project_count;
-    *need_w = (f & TG_PBIT(TG_ST_DIVIDE_W)) != 0;
-    for (int c = 0; c < 4; c++)
-        *need_w |= (f & TG_PBIT(TG_ST_GL_COORDS)) && p->gl_mode[c] == TG_GL_EYE_LINEAR;
-    return f;
 }
 
-/* Whole vectors [0, end) of io, end a multiple of TG_DW: the common shapes' loops, else the
- * general one. */
-static void PFN(run)(const tg_plan *p, const PFN(consts) * kp, uint32_t f, int need_w,
-                     const PFN(io) * iop, size_t end)
+/* The plans most runs are, each with a loop of its own where the stage tests fold away: the
+ * camera-space position and normal, normalized or not, then a local sphere map (D3D; GL with
+ * coordinates that are the sphere map's or the texcoord's: the sphere loop, SPH = 1), or the
+ * reflection vector (D3D, with or without the texture matrix; GL's reflection map). Out of
+ * line, one at a time: their frames (vectors spilled across the stages) do not add up on the
+ * stack (README, "Concurrency"). */
+#define TG_PB(s) TG_PBIT(TG_ST_##s)
+#define TG_PN0 (TG_PB(POSITION) | TG_PB(NORMAL))
+#define TG_PN1 (TG_PB(POSITION) | TG_PB(NORMAL) | TG_PB(NORMALIZE))
+#define TG_PREFL (TG_PB(EYE) | TG_PB(REFLECT))
+#define TG_PSHAPES(X)                                                                              \
+    X(sph_gl0, TG_PN0 | TG_PB(SPHERE_GL_LOCAL), 1)                                                 \
+    X(sph_lh0, TG_PN0 | TG_PB(SPHERE_LH_LOCAL), 1)                                                 \
+    X(sph_glc0, TG_PN0 | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS), 1)                             \
+    X(sph_gl1, TG_PN1 | TG_PB(SPHERE_GL_LOCAL), 1)                                                 \
+    X(sph_lh1, TG_PN1 | TG_PB(SPHERE_LH_LOCAL), 1)                                                 \
+    X(sph_glc1, TG_PN1 | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS), 1)                             \
+    X(refl0, TG_PN0 | TG_PREFL | TG_PB(SRC_REFLECT), 0)                                            \
+    X(refl_tm0, TG_PN0 | TG_PREFL | TG_PB(SRC_REFLECT) | TG_PB(TEXMAT), 0)                         \
+    X(refl_gl0, TG_PN0 | TG_PREFL | TG_PB(GL_COORDS), 0)                                           \
+    X(refl1, TG_PN1 | TG_PREFL | TG_PB(SRC_REFLECT), 0)                                            \
+    X(refl_tm1, TG_PN1 | TG_PREFL | TG_PB(SRC_REFLECT) | TG_PB(TEXMAT), 0)                         \
+    X(refl_gl1, TG_PN1 | TG_PREFL | TG_PB(GL_COORDS), 0)
+
+#define TG_PSHAPE_FN(NAME, F, SPH)                                                                 \
+    static __attribute__((noinline)) void PFN(NAME)(const tg_plan *p, const PFN(io) *iop,        \
+                                                    size_t end)                                    \
+    {                                                                                              \
+        PFN(consts) k;                                                                             \
+        PFN(setup)(p, &k);                                                                         \
+        const PFN(io) io = *iop;                                                                   \
+        if (SPH)                                                                                   \
+            PFN(sph_loop)(&k, (F), &io, end);                                                      \
+        else                                                                                       \
+            for (size_t i = 0; i < end; i += TG_DW)                                                \
+                PFN(vec)(p, &k, (F), 0, 0, &io, i);                                                \
+    }
+TG_PSHAPES(TG_PSHAPE_FN)
+#undef TG_PSHAPE_FN
+
+/* Every other plan: the stage tests at run time. */
+static __attribute__((noinline)) void PFN(general)(const tg_plan *p, const PFN(io) *iop,
+                                                   size_t end)
+{
+    PFN(consts) k;
+    PFN(setup)(p, &k);
+    const PFN(io) io = *iop;
+    int need_w;
+    uint32_t f = PFN(bits)(p, &need_w);
+    for (size_t i = 0; i < end; i += TG_DW)
+        PFN(vec)(p, &k, f, need_w, 1, &io, i);
+}
+
+/* Whole vectors [0, end) of io, end a multiple of TG_DW: the plan's shape's loop. The sphere
+ * loop keeps no GL coordinate but the sphere map's and the texcoord's; the shapes read no
+ * P.w. */
+static void PFN(run)(const tg_plan *p, const PFN(io) *io, size_t end)
 {
     if (end == 0)
         return;
-    /* local copies: the vector stores may alias anything, a local whose address stays here
-     * does not, so its values stay in registers across them */
-    const PFN(consts) kl = *kp;
-    const PFN(io) il = *iop;
-    const PFN(consts) *k = &kl;
-    const PFN(io) *io = &il;
-    /* GL coordinates other than the sphere map's and the texcoord's read more than the sphere
-     * loop keeps */
+    int need_w;
+    uint32_t f = PFN(bits)(p, &need_w);
     int sph = 1;
     for (int c = 0; c < 4; c++)
-        sph &= !(f & TG_PBIT(TG_ST_GL_COORDS)) || k->mode[c] == TG_GL_NONE ||
-               k->mode[c] == TG_GL_SPHERE_MAP;
-#define TG_PSPH(F)                                                                                 \
-    if (f == (F)) {                                                                                \
-        PFN(sph_loop)(k, (F), io, end);                                                            \
+        sph &= !(f & TG_PBIT(TG_ST_GL_COORDS)) || p->gl_mode[c] == TG_GL_NONE ||
+               p->gl_mode[c] == TG_GL_SPHERE_MAP;
+#define TG_PCALL(NAME, F, SPH)                                                                     \
+    if (f == (F) && ((SPH) ? sph : !need_w)) {                                                     \
+        PFN(NAME)(p, io, end);                                                                     \
         return;                                                                                    \
     }
-    if (sph) {
-        TG_PSPH(TG_PN0 | TG_PB(SPHERE_GL_LOCAL))
-        TG_PSPH(TG_PN0 | TG_PB(SPHERE_LH_LOCAL))
-        TG_PSPH(TG_PN0 | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS))
-        TG_PSPH(TG_PN1 | TG_PB(SPHERE_GL_LOCAL))
-        TG_PSPH(TG_PN1 | TG_PB(SPHERE_LH_LOCAL))
-        TG_PSPH(TG_PN1 | TG_PB(SPHERE_GL_LOCAL) | TG_PB(GL_COORDS))
-    }
-#undef TG_PSPH
-#define TG_PCASE(F)                                                                                \
-    if (f == (F)) {                                                                                \
-        for (size_t i = 0; i < end; i += TG_DW)                                                    \
-            PFN(vec)(p, k, (F), 0, io, i);                                                         \
-        return;                                                                                    \
-    }
-    if (!need_w) {
-        TG_PSHAPES(TG_PCASE, TG_PN0)
-        TG_PSHAPES(TG_PCASE, TG_PN1)
-    }
-#undef TG_PCASE
-    for (size_t i = 0; i < end; i += TG_DW)
-        PFN(vec)(p, k, f, need_w, io, i);
+    TG_PSHAPES(TG_PCALL)
+#undef TG_PCALL
+    PFN(general)(p, io, end);
 }
 
 /* The whole plan over a block's n vertices (tg_kernels.whole: interleaved runs, the legacy
@@ -540,18 +604,13 @@ static void PFN(run)(const tg_plan *p, const PFN(consts) * kp, uint32_t f, int n
 #endif
 TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
 {
-    PFN(consts) k;
-    int need_w;
-    uint32_t f = PFN(setup)(p, &k, &need_w);
-    PFN(io)
-    io = {.src = {b->x, b->y, b->z, b->nx, b->ny, b->nz, b->w[0], b->w[1], b->w[2], b->t[0],
-                  b->t[1], b->t[2], b->t[3]},
-          .dst = {b->o[0], b->o[1], b->o[2], b->o[3]},
-          .ntex = 4,
-          .nout = 4,
-          .skip = b->skip};
-    size_t end = TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1);
-    PFN(run)(p, &k, f, need_w, &io, end);
+    PFN(io) io = {.src = {b->x, b->y, b->z, b->nx, b->ny, b->nz, b->w[0], b->w[1], b->w[2],
+                          b->t[0], b->t[1], b->t[2], b->t[3]},
+                  .dst = {b->o[0], b->o[1], b->o[2], b->o[3]},
+                  .ntex = 4,
+                  .nout = 4,
+                  .skip = b->skip};
+    PFN(run)(p, &io, TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
 }
 
 /* SoA runs straight from the caller's streams to the caller's outputs (tg_kernels.fused
@@ -563,21 +622,18 @@ TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
                                          const tg_soa_out *out, size_t n, int stream)
 {
     (void)stream;
-    PFN(consts) k;
-    int need_w;
-    uint32_t f = PFN(setup)(p, &k, &need_w);
     uint32_t ntex = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
-    PFN(io)
-    io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0], in->weight[1],
-                  in->weight[2], in->tex[0], in->tex[1], in->tex[2], in->tex[3]},
-          .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
-          .ntex = ntex,
-          .nout = out->count,
-          .skip = NULL};
+    PFN(io) io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0],
+                          in->weight[1], in->weight[2], in->tex[0], in->tex[1], in->tex[2],
+                          in->tex[3]},
+                  .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
+                  .ntex = ntex,
+                  .nout = out->count,
+                  .skip = NULL};
     for (uint32_t c = ntex; c < 4; c++)
         io.tpad[c] = p->gl_pad ? (c == 3 ? 1.0 : 0.0) : (c == (ntex == 0 ? 2u : ntex) ? 1.0 : 0.0);
     size_t full = n / TG_DW * TG_DW;
-    PFN(run)(p, &k, f, need_w, &io, full);
+    PFN(run)(p, &io, full);
     size_t m = n - full;
     if (m == 0)
         return;
@@ -596,7 +652,7 @@ TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
     }
     for (uint32_t c = 0; c < io.nout; c++)
         t.dst[c] = lout[c];
-    PFN(vec)(p, &k, f, need_w, &t, 0);
+    PFN(run)(p, &t, TG_DW);
     for (uint32_t c = 0; c < io.nout; c++)
         memcpy(io.dst[c] + full, lout[c], m * sizeof(float));
 }
@@ -605,6 +661,7 @@ TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
 #undef TG_PSHAPES
 #undef TG_PN0
 #undef TG_PN1
+#undef TG_PREFL
 #undef PFN
 #undef TG_PBIT
 #undef TG_DALL

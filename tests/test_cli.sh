@@ -1308,21 +1308,22 @@ signum() {
     XFSZ) echo 25 ;;
     esac
 }
-# Background jobs of a non-interactive shell start with SIGINT ignored; env resets it where
-# it can (coreutils >= 8.31), else the SIGINT case is skipped.
+# Background jobs of a non-interactive shell start with SIGINT ignored, and under nohup SIGHUP
+# is ignored from the start (texgen keeps a signal ignored that was ignored when it started,
+# as nohup expects); env resets both where it can (coreutils >= 8.31), else the SIGINT case is
+# skipped, and the SIGHUP case too when SIGHUP is ignored here.
 if env --default-signal=INT true 2>/dev/null; then
     sigs="TERM INT HUP"
+    dflt="env --default-signal=INT,HUP"
 else
-    sigs="TERM HUP"
-    echo "SKIP eval interrupted by SIGINT (env --default-signal not available)"
+    sigs="TERM"
+    dflt=""
+    echo "SKIP eval interrupted by SIGINT and SIGHUP (env --default-signal not available)"
 fi
 for sig in $sigs; do
     checks=$((checks + 1))
-    if [ "$sig" = INT ]; then
-        env --default-signal=INT "$T" eval --input "$tmp/s/in" --output "$tmp/s/out.txt" 2>/dev/null &
-    else
-        "$T" eval --input "$tmp/s/in" --output "$tmp/s/out.txt" 2>/dev/null &
-    fi
+    # shellcheck disable=SC2086 # $dflt is a command prefix or nothing
+    $dflt "$T" eval --input "$tmp/s/in" --output "$tmp/s/out.txt" 2>/dev/null &
     pid=$!
     exec 3>"$tmp/s/in"
     printf '0 0 0 0 0 1\n' >&3

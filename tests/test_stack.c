@@ -12,8 +12,12 @@
  * the caller is painted with a pattern; after it, the lowest word no longer holding the pattern is
  * the call's high-water mark, measured from the caller's frame. The maximum per path is printed and
  * checked against the stated bounds:
- *  - STATED_ALL: every call (the block path's scratch block is the largest frame);
- *  - STATED_REGISTER: runs on the fused kernels and the register pipeline (SIMD ISAs).
+ *  - STATED_ALL: every call of the float tiers (the block path's scratch block is the largest
+ *    frame), and the precise tier's register-path and plan calls;
+ *  - STATED_PRECISE: the precise tier's block-path and one-shot calls (the block and the
+ *    double kernel's frames);
+ *  - STATED_REGISTER: runs on the fused kernels and the register pipeline (SIMD ISAs), the
+ *    precise tier's SoA runs included.
  * Which path a run takes is read from the plan the way src/api.c dispatches.
  *
  * The bounds are the library's own: the dynamic linker's lazy binding, which the first call of
@@ -95,6 +99,10 @@
  * gcc 12, 16.4 KiB and 3.4 KiB with clang 14, x86-64 release builds). */
 #define STATED_ALL (18 * 1024)
 #define STATED_REGISTER (9 * 1024)
+/* The precise tier's block-path calls (interleaved runs, the legacy loop, profiling, one-shot
+ * calls; its SoA runs are register-path calls): the scratch block and the double kernel's
+ * frames, whose AVX-512 vectors spill 64 bytes each (measured 19.8 KiB with gcc 12). */
+#define STATED_PRECISE (22 * 1024)
 
 #define NMAX (2 * TG_BLOCK + 37)
 static const size_t counts[] = {1, 5, 19, 37, NMAX};
@@ -105,12 +113,13 @@ static const size_t counts[] = {1, 5, 19, 37, NMAX};
  * scanning functions' own frames live there); a call using less reads as this much */
 #define UNPAINTED 512
 
-enum path { P_BLOCK, P_REGISTER, P_PLAN, P_EVAL, P_COUNT };
+enum path { P_BLOCK, P_REGISTER, P_PLAN, P_EVAL, P_PRECISE, P_COUNT };
 static const char *const path_names[P_COUNT] = {
     "block path (runs)",
     "fused kernels and register pipeline (runs)",
     "tg_plan_create / tg_plan_create_general",
     "tg_eval_soa / tg_eval_aos (plan creation and run)",
+    "precise tier, block path and one-shot calls",
 };
 
 enum entry {
@@ -352,6 +361,8 @@ static void run_case(job *j, const ic_mode *m, tg_tier tier, tg_isa isa)
                 path = P_EVAL;
                 break;
             }
+            if (tier == TG_TIER_PRECISE && path != P_REGISTER && path != P_PLAN)
+                path = P_PRECISE;
             snprintf(g_case, sizeof g_case, "%s, mode \"%s\", tier %d, isa %s, n = %zu",
                      entry_names[e], m->name, (int)tier, tg_isa_name(isa), counts[ci]);
             if (e == E_EVAL_SOA || e == E_EVAL_AOS)
@@ -374,7 +385,7 @@ static void run_case(job *j, const ic_mode *m, tg_tier tier, tg_isa isa)
 static void all_cases(job *j)
 {
     for (size_t m = 0; m < j->modes.count; m++)
-        for (int tier = TG_TIER_EXACT; tier <= TG_TIER_APPROX; tier++)
+        for (int tier = TG_TIER_EXACT; tier <= TG_TIER_PRECISE; tier++)
             for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++)
                 if (tg_isa_supported((tg_isa)isa))
                     run_case(j, &j->modes.m[m], (tg_tier)tier, (tg_isa)isa);
@@ -475,7 +486,7 @@ static void test_stack_bound(void **state)
     uintptr_t frame = 0;
     assert_int_equal(run_on_stack(overhead_main, &frame, big), 0);
     size_t overhead = (size_t)(g_stack_lo + big - frame);
-    size_t stack = overhead + STATED_ALL + UNPAINTED + 4096;
+    size_t stack = overhead + STATED_PRECISE + UNPAINTED + 4096;
     if (!CHECKED)
         stack = big;
     j.warm = 1;
@@ -491,12 +502,14 @@ static void test_stack_bound(void **state)
                 (double)j.w[k].bytes / 1024.0, j.w[k].what);
     assert_false(j.failed);
     if (CHECKED) {
-        for (int k = 0; k < P_COUNT; k++)
-            if (j.w[k].bytes > STATED_ALL) {
-                print_error("%s: %zu bytes of stack, above the stated %d\n", path_names[k],
-                            j.w[k].bytes, STATED_ALL);
+        for (int k = 0; k < P_COUNT; k++) {
+            size_t bound = k == P_PRECISE ? STATED_PRECISE : STATED_ALL;
+            if (j.w[k].bytes > bound) {
+                print_error("%s: %zu bytes of stack, above the stated %zu\n", path_names[k],
+                            j.w[k].bytes, bound);
                 j.failed = 1;
             }
+        }
         if (j.w[P_REGISTER].bytes > STATED_REGISTER) {
             print_error("%s: %zu bytes of stack, above the stated %d\n", path_names[P_REGISTER],
                         j.w[P_REGISTER].bytes, STATED_REGISTER);

@@ -155,13 +155,14 @@ static const mode modes[] = {
 };
 #define N_MODES (sizeof modes / sizeof modes[0])
 
-static const tg_tier tiers[] = {TG_TIER_EXACT, TG_TIER_FAST, TG_TIER_APPROX};
+static const tg_tier tiers[] = {TG_TIER_EXACT, TG_TIER_FAST, TG_TIER_APPROX, TG_TIER_PRECISE};
 
 /* ---- oracle comparison ------------------------------------------------------------------------
  */
 
 /* Relative rounding unit of a tier: exact and fast are IEEE float (fast may differ by a few
- * ulps: FMA and one Newton step), approx uses raw 12-bit estimates (rsqrtps: 1.5 * 2^-12). */
+ * ulps: FMA and one Newton step), approx uses raw 12-bit estimates (rsqrtps: 1.5 * 2^-12);
+ * precise rounds once (2^-24 is generous for it). */
 static double tier_unit(tg_tier t)
 {
     return t == TG_TIER_APPROX ? 0x1p-11 : t == TG_TIER_FAST ? 0x1p-22 : 0x1p-24;
@@ -938,7 +939,7 @@ static void test_aos_32_matches_soa_every_tier(void **state)
     tu_rng r;
     tu_rng_init(&r, tu_seed() ^ 0x3232u);
     static const size_t ns[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 31, 100};
-    for (int tier = TG_TIER_EXACT; tier <= TG_TIER_APPROX; tier++)
+    for (int tier = TG_TIER_EXACT; tier <= TG_TIER_PRECISE; tier++)
         for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
             if (!tg_isa_supported((tg_isa)isa))
                 continue;
