@@ -383,7 +383,7 @@ static void measure_class(size_t ci, bins *b)
     const fclass *fc = &classes[ci];
     memset(b, 0, sizeof *b);
     for (int k = 0; k < NBINS; k++)
-        b->dist_lo[k] = INFINITY;
+        b->dist_lo[k] = HUGE_VAL;
     tu_rng r;
     tu_rng_init(&r, tu_seed() ^ (UINT64_C(0xF1DE11A7) * (ci + 1)));
     static float x[PER_SCENE], y[PER_SCENE], z[PER_SCENE], nx[PER_SCENE], ny[PER_SCENE],

@@ -418,11 +418,18 @@ static int expect_within(const char *what, const ic_data *d, size_t i, const flo
  * the long-double oracle
  */
 
+/* Does long double carry more precision than double at run time? (No under valgrind, which
+ * emulates x87 in double precision, nor where long double is double.) */
+static int ld_is_wider(void)
+{
+    volatile long double one = 1.0L, tiny = 0x1p-60L;
+    return LDBL_MANT_DIG > DBL_MANT_DIG && one + tiny != one;
+}
+
 static void test_ld_oracle(void **state)
 {
     (void)state;
-    volatile long double one = 1.0L, tiny = 0x1p-60L;
-    if (!(LDBL_MANT_DIG > DBL_MANT_DIG) || one + tiny == one) {
+    if (!ld_is_wider()) {
         print_message("long double carries no more precision than double at run time "
                       "(LDBL_MANT_DIG %d; e.g. under valgrind): the long-double oracle is the "
                       "double one here\n",
@@ -1130,6 +1137,13 @@ static void ns_state(tg_state *st, ns_mode m, const float mat[16], const float v
 static void test_near_singular_matrices(void **state)
 {
     (void)state;
+    /* the oracle's own inverse of a matrix of condition 1e6 is accurate to the float output
+     * only in long double: in double its cofactors lose as much as the library's did */
+    if (!ld_is_wider()) {
+        print_message("long double is no wider than double at run time (e.g. under valgrind): "
+                      "the near-singular class needs the long-double oracle; skipped\n");
+        skip();
+    }
     enum { NVX = 64, PERSIG = 4 };
     static const double sig3[] = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6};
     tu_rng r;
