@@ -878,6 +878,21 @@ static inline double ic_abs_err(const ic_mode *m, const double want[4], const fl
     return e;
 }
 
+/* Does vertex i read a non-finite input (the streams the mode reads)? */
+static inline int ic_reads_nonfinite(const ic_mode *m, const ic_data *d, size_t i)
+{
+    for (int k = 0; k < 3; k++) {
+        if (m->reads_pos && !isfinite(d->f[IC_X + k][i]))
+            return 1;
+        if (m->reads_nrm && !isfinite(d->f[IC_NX + k][i]))
+            return 1;
+    }
+    for (int k = 0; k < m->nweights; k++)
+        if (!isfinite(d->f[IC_W0 + k][i]))
+            return 1;
+    return 0;
+}
+
 static inline const char *ic_tier_name(tg_tier t)
 {
     return t == TG_TIER_EXACT    ? "exact"

@@ -418,20 +418,6 @@ static void report(run_ctx *rc, size_t i, const char *fmt, ...)
         print_inputs(&rc->md->d, i);
 }
 
-/* Does vertex i read a non-finite input (the streams the mode reads)? */
-static int reads_nonfinite(const ic_mode *m, const ic_data *d, size_t i)
-{
-    for (int k = 0; k < 3; k++) {
-        if (m->reads_pos && !isfinite(d->f[IC_X + k][i]))
-            return 1;
-        if (m->reads_nrm && !isfinite(d->f[IC_NX + k][i]))
-            return 1;
-    }
-    for (int k = 0; k < m->nweights; k++)
-        if (!isfinite(d->f[IC_W0 + k][i]))
-            return 1;
-    return 0;
-}
 
 /* the largest |input| among the normal and weights of vertex i */
 static double normal_inputs_max(const ic_mode *m, const ic_data *d, size_t i)
@@ -514,7 +500,7 @@ static void check_vertex(run_ctx *rc, size_t i, const float *got)
 
     unsigned sc = sphere_comps(m);
     if (sc) {
-        int bad = reads_nonfinite(m, d, i);
+        int bad = ic_reads_nonfinite(m, d, i);
         int nans = 0;
         for (int c = 0; c < 2; c++) {
             if (!(sc & (1u << c)))
@@ -540,7 +526,7 @@ static void check_vertex(run_ctx *rc, size_t i, const float *got)
                    (double)got[1]);
     }
 
-    if (m->normalized && !reads_nonfinite(m, d, i) && normal_inputs_max(m, d, i) <= 1e20) {
+    if (m->normalized && !ic_reads_nonfinite(m, d, i) && normal_inputs_max(m, d, i) <= 1e20) {
         double l2 = 0.0;
         int fin = 1;
         for (int c = 0; c < 3; c++) {
@@ -1107,7 +1093,7 @@ static void test_sphere_boundaries(void **state)
                         oracle_vertex v;
                         ic_oracle_vertex(m, &work, i, (double)canary(), &v);
                         assert_int_equal(oracle_eval(&m->st, &v, want[i]), 0);
-                        work.cls[i] = reads_nonfinite(m, &work, i)                 ? IC_HARD
+                        work.cls[i] = ic_reads_nonfinite(m, &work, i)                 ? IC_HARD
                                       : ic_sphere_dist(m, &work, i) < IC_NEAR_DIST ? IC_NEAR
                                                                                    : IC_ORDINARY;
                         outliers++;

@@ -541,20 +541,6 @@ static void family_of(const ic_mode *m, char *buf, size_t len)
     snprintf(buf, len, "d3d %s%s%s", base, sph, extra);
 }
 
-/* Does vertex i read a non-finite input? */
-static int reads_nonfinite(const ic_mode *m, const ic_data *d, size_t i)
-{
-    for (int k = 0; k < 3; k++) {
-        if (m->reads_pos && !isfinite(d->f[IC_X + k][i]))
-            return 1;
-        if (m->reads_nrm && !isfinite(d->f[IC_NX + k][i]))
-            return 1;
-    }
-    for (int k = 0; k < m->nweights; k++)
-        if (!isfinite(d->f[IC_W0 + k][i]))
-            return 1;
-    return 0;
-}
 
 static unsigned sphere_comps(const ic_mode *m)
 {
@@ -620,7 +606,7 @@ static void test_catalogue_oracle(void **state)
             int cls = mc->d.cls[i];
             if (cls == IC_HARD) {
                 /* the contracts */
-                int nonfin = reads_nonfinite(m, &mc->d, i);
+                int nonfin = ic_reads_nonfinite(m, &mc->d, i);
                 for (int c = 0; c < 2; c++) {
                     if (!(sc & (1u << c)))
                         continue;
