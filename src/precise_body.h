@@ -105,11 +105,20 @@ static inline tg_d PFN(clamp01)(tg_d v)
 }
 
 /* (0.5 a r + 0.5, 0.5 b r + 0.5) clamped, plus the poison */
-static inline void PFN(sphere_uv)(tg_d a, tg_d b, tg_d r, tg_d poison, tg_d *u, tg_d *v)
+/* (a m + 0.5, b m + 0.5) clamped, m = 0.5/|v| (the same bits as 0.5 (a (1/|v|)) + 0.5: the
+ * factor 0.5 is exact, and a product small enough to be subnormal vanishes in the + 0.5) */
+static inline void PFN(sphere_uv0)(tg_d a, tg_d b, tg_d m, tg_d *u, tg_d *v)
 {
     tg_d half = d_set1(0.5);
-    *u = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(a, r)), half)), poison);
-    *v = d_add(PFN(clamp01)(d_add(d_mul(half, d_mul(b, r)), half)), poison);
+    *u = PFN(clamp01)(d_add(d_mul(a, m), half));
+    *v = PFN(clamp01)(d_add(d_mul(b, m), half));
+}
+
+/* the same plus the poison (NaN for non-finite lanes) */
+static inline void PFN(sphere_uv)(tg_d a, tg_d b, tg_d m, tg_d poison, tg_d *u, tg_d *v)
+{
+    PFN(sphere_uv0)(a, b, m, u, v);
+    *u = d_add(*u, poison), *v = d_add(*v, poison);
 }
 
 /* The sphere map of (a, b, c), prescaled: (0.5 a/|v| + 0.5, 0.5 b/|v| + 0.5), clamped,
@@ -118,7 +127,8 @@ static inline void PFN(sphere_robust)(tg_d a, tg_d b, tg_d c, tg_d poison, tg_d 
 {
     tg_d k = PFN(prescale)(a, b, c);
     tg_d sa = d_mul(a, k), sb = d_mul(b, k), sc = d_mul(c, k);
-    PFN(sphere_uv)(sa, sb, PFN(rlen)(PFN(dot3)(sa, sb, sc, sa, sb, sc)), poison, u, v);
+    tg_d m = d_mul(d_set1(0.5), PFN(rlen)(PFN(dot3)(sa, sb, sc, sa, sb, sc)));
+    PFN(sphere_uv)(sa, sb, m, poison, u, v);
 }
 
 /* The same, plain where |(a, b, c)|^2 is in range (in_range), the robust lanes blended in. */
@@ -126,7 +136,7 @@ static inline void PFN(sphere)(tg_d a, tg_d b, tg_d c, tg_d poison, tg_d *u, tg_
 {
     tg_d q = PFN(dot3)(a, b, c, a, b, c);
     tg_dm ok = PFN(in_range)(q);
-    PFN(sphere_uv)(a, b, d_div(d_set1(1.0), d_sqrt(q)), poison, u, v);
+    PFN(sphere_uv)(a, b, d_div(d_set1(0.5), d_sqrt(q)), poison, u, v);
     if (d_mask_bits(ok) != TG_DALL) {
         tg_d ru, rv;
         PFN(sphere_robust)(a, b, c, poison, &ru, &rv);
@@ -194,7 +204,9 @@ static inline __attribute__((always_inline)) void PFN(sphere_front)(tg_d px, tg_
 static inline __attribute__((always_inline)) void PFN(sphere_back)(const PFN(half) * h, tg_d *u,
                                                                    tg_d *v)
 {
-    PFN(sphere_uv)(h->rx, h->ry, d_div(d_set1(1.0), d_sqrt(h->q)), d_set1(0.0), u, v);
+    /* in range: finite, no poison to add (x + 0 would change no bit: a clamped x + 0.5 is
+     * never -0) */
+    PFN(sphere_uv0)(h->rx, h->ry, d_div(d_set1(0.5), d_sqrt(h->q)), u, v);
     if (!h->all)
         *u = d_sel(h->ok, *u, h->ru), *v = d_sel(h->ok, *v, h->rv);
 }
