@@ -274,6 +274,7 @@ typedef struct PFN(io) {
     const float *src[13];
     float *dst[4];
     uint32_t ntex, nout;
+    int stream; /* streaming stores (every dst aligned to a vector of TG_DW floats) */
     double tpad[4];
     unsigned char *skip;
 } PFN(io);
@@ -445,8 +446,12 @@ static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, con
             o[c] = d_div(o[c], o[q - 1]);
         o[q - 1] = one;
     }
-    for (uint32_t c = 0; c < io->nout; c++)
-        d_storefu(io->dst[c] + i, o[c]);
+    for (uint32_t c = 0; c < io->nout; c++) {
+        if (io->stream)
+            d_streamf(io->dst[c] + i, o[c]);
+        else
+            d_storefu(io->dst[c] + i, o[c]);
+    }
 }
 
 /* The local sphere maps' loop (plans of position, normal, [normalize], a local sphere map and,
@@ -480,8 +485,12 @@ PFN(sph_back)(const PFN(consts) * k, uint32_t f, const PFN(io) * io, size_t i, c
         for (uint32_t c = 0; c < io->nout; c++)
             if (k->mode[c] == TG_GL_NONE)
                 o[c] = c < io->ntex ? d_loadfu(io->src[9 + c] + i) : d_set1(io->tpad[c]);
-    for (uint32_t c = 0; c < io->nout; c++)
-        d_storefu(io->dst[c] + i, o[c]);
+    for (uint32_t c = 0; c < io->nout; c++) {
+        if (io->stream)
+            d_streamf(io->dst[c] + i, o[c]);
+        else
+            d_storefu(io->dst[c] + i, o[c]);
+    }
 }
 
 /* Whole vectors [0, end), end > 0 a multiple of TG_DW. */
@@ -628,12 +637,10 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
 /* SoA runs straight from the caller's streams to the caller's outputs (tg_kernels.fused
  * [TG_FUSED_PIPE]; never the legacy loop): whole vectors in place, the last n % TG_DW
  * vertices through a local copy (the same operations, so the same bits). The texcoord's
- * missing components are the block path's padding, as constants. Normal stores only (a fused
- * kernel may stream; this one does not). */
+ * missing components are the block path's padding, as constants. */
 TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
                                          const tg_soa_out *out, size_t n, int stream)
 {
-    (void)stream;
     uint32_t ntex = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
     PFN(io) io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0],
                           in->weight[1], in->weight[2], in->tex[0], in->tex[1], in->tex[2],
@@ -644,14 +651,22 @@ TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
                   .skip = NULL};
     for (uint32_t c = ntex; c < 4; c++)
         io.tpad[c] = p->gl_pad ? (c == 3 ? 1.0 : 0.0) : (c == (ntex == 0 ? 2u : ntex) ? 1.0 : 0.0);
+    /* streaming stores where tg_run_soa asks for them and every output is aligned to a whole
+     * vector of floats (else normal stores: the bits are the same either way) */
+    io.stream = stream;
+    for (uint32_t c = 0; c < io.nout; c++)
+        io.stream &= (uintptr_t)io.dst[c] % (TG_DW * sizeof(float)) == 0;
     size_t full = n / TG_DW * TG_DW;
     PFN(run)(p, &io, full);
+    if (io.stream)
+        d_sfence();
     size_t m = n - full;
     if (m == 0)
         return;
     /* the tail: the streams the plan reads, copied into a local vector's lanes (cleared) */
     float lin[13][TG_DW], lout[4][TG_DW];
     PFN(io) t = io;
+    t.stream = 0;
     memset(lin, 0, sizeof lin);
     for (int j = 0; j < 13; j++) {
         int reads = j < 3   ? (p->needs & TG_NEED_POSITION) != 0

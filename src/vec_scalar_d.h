@@ -18,6 +18,8 @@ static inline tg_d d_loadf(const float *p) { return (double)*p; }
 static inline void d_storef(float *p, tg_d a) { *p = (float)a; }
 static inline tg_d d_loadfu(const float *p) { return (double)*p; }
 static inline void d_storefu(float *p, tg_d a) { *p = (float)a; }
+static inline void d_streamf(float *p, tg_d a) { *p = (float)a; } /* portable C: normal stores */
+static inline void d_sfence(void) {}
 static inline tg_d d_set1(double a) { return a; }
 static inline tg_d d_add(tg_d a, tg_d b) { return a + b; }
 static inline tg_d d_sub(tg_d a, tg_d b) { return a - b; }

@@ -68,6 +68,8 @@ static inline tg_d d_loadf(const float *p) { return _mm512_cvtps_pd(_mm256_load_
 static inline void d_storef(float *p, tg_d a) { _mm256_store_ps(p, _mm512_cvtpd_ps(a)); }
 static inline tg_d d_loadfu(const float *p) { return _mm512_cvtps_pd(_mm256_loadu_ps(p)); }
 static inline void d_storefu(float *p, tg_d a) { _mm256_storeu_ps(p, _mm512_cvtpd_ps(a)); }
+static inline void d_streamf(float *p, tg_d a) { _mm256_stream_ps(p, _mm512_cvtpd_ps(a)); } /* 32 B */
+static inline void d_sfence(void) { _mm_sfence(); }
 static inline tg_d d_set1(double a) { return _mm512_set1_pd(a); }
 static inline tg_d d_add(tg_d a, tg_d b) { return _mm512_add_pd(a, b); }
 static inline tg_d d_sub(tg_d a, tg_d b) { return _mm512_sub_pd(a, b); }

@@ -81,6 +81,18 @@ static inline void d_storef(float *p, tg_d a) { tg_sse_store3(p, _mm_cvtpd_ps(a)
 /* the same at any float-aligned address (caller memory) */
 static inline tg_d d_loadfu(const float *p) { return d_loadf(p); }
 static inline void d_storefu(float *p, tg_d a) { d_storef(p, a); }
+/* Streaming (non-temporal) store of the two floats, as two 4-byte MOVNTIs (SSE2 has no 8-byte
+ * float one); d_sfence orders them before what follows. */
+static inline void d_streamf(float *p, tg_d a)
+{
+    __m128i c = _mm_castps_si128(_mm_cvtpd_ps(a));
+    int lo = _mm_cvtsi128_si32(c), hi = _mm_cvtsi128_si32(_mm_srli_si128(c, 4));
+    int w[2] = {lo, hi};
+    int *q = (int *)(void *)p;
+    _mm_stream_si32(q, w[0]);
+    _mm_stream_si32(q + 1, w[1]);
+}
+static inline void d_sfence(void) { _mm_sfence(); }
 static inline tg_d d_set1(double a) { return _mm_set1_pd(a); }
 static inline tg_d d_add(tg_d a, tg_d b) { return _mm_add_pd(a, b); }
 static inline tg_d d_sub(tg_d a, tg_d b) { return _mm_sub_pd(a, b); }
