@@ -582,8 +582,10 @@ static inline void ic_soa_in(const ic_mode *m, const ic_data *d, size_t first, t
     in->tex_count = m->tex_count;
 }
 
-static inline void ic_oracle_vertex(const ic_mode *m, const ic_data *d, size_t i, double old,
-                                    oracle_vertex *v)
+/* Vertex i of d as the oracle's input, tex_count texcoords, old the legacy loop's previous
+ * output. */
+static inline void ic_oracle_vertex_n(const ic_data *d, size_t i, uint32_t tex_count, double old,
+                                      oracle_vertex *v)
 {
     memset(v, 0, sizeof *v);
     v->x = (double)d->f[IC_X][i], v->y = (double)d->f[IC_Y][i], v->z = (double)d->f[IC_Z][i];
@@ -593,8 +595,28 @@ static inline void ic_oracle_vertex(const ic_mode *m, const ic_data *d, size_t i
         v->w[k] = (double)d->f[IC_W0 + k][i];
     for (int k = 0; k < 4; k++)
         v->tex[k] = (double)d->f[IC_T0 + k][i];
-    v->tex_count = m->tex_count;
+    v->tex_count = tex_count;
     v->old_uv[0] = v->old_uv[1] = old;
+}
+
+static inline void ic_oracle_vertex(const ic_mode *m, const ic_data *d, size_t i, double old,
+                                    oracle_vertex *v)
+{
+    ic_oracle_vertex_n(d, i, m->tex_count, old, v);
+}
+
+/* The components of a mode that are sphere-map outputs (bit mask). */
+static inline unsigned ic_sphere_comps(const ic_mode *m)
+{
+    if (m->sphere <= 0)
+        return 0;
+    if (m->st.api == TG_API_D3D)
+        return 0x3;
+    unsigned s = 0;
+    for (int c = 0; c < 2; c++)
+        if (m->st.gl_texgen[c] == TG_GL_SPHERE_MAP)
+            s |= 1u << c;
+    return s;
 }
 
 /* The 3x3 of the camera matrix in double, row-vector form (D3D: world[0]*view; GL: modelview). */

@@ -435,19 +435,6 @@ static int is_axis_value(float f)
     return f == 0.0f || f == 1.0f || f == -1.0f;
 }
 
-/* The components of a mode that are sphere-map outputs (bit mask). */
-static unsigned sphere_comps(const ic_mode *m)
-{
-    if (m->sphere <= 0)
-        return 0;
-    if (m->st.api == TG_API_D3D)
-        return 0x3;
-    unsigned s = 0;
-    for (int c = 0; c < 2; c++)
-        if (m->st.gl_texgen[c] == TG_GL_SPHERE_MAP)
-            s |= 1u << c;
-    return s;
-}
 
 /* Checks vertex i's output (got[0..ncomp-1]) against the oracle and the contracts. */
 static void check_vertex(run_ctx *rc, size_t i, const float *got)
@@ -498,7 +485,7 @@ static void check_vertex(run_ctx *rc, size_t i, const float *got)
         }
     }
 
-    unsigned sc = sphere_comps(m);
+    unsigned sc = ic_sphere_comps(m);
     if (sc) {
         int bad = ic_reads_nonfinite(m, d, i);
         int nans = 0;

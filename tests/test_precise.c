@@ -83,16 +83,7 @@ static void want_ld(const tg_state *st, const oracle_vertex *v, double out[4])
 
 static void ov_of(const ic_data *d, size_t i, uint32_t tex_count, oracle_vertex *v)
 {
-    memset(v, 0, sizeof *v);
-    v->x = (double)d->f[IC_X][i], v->y = (double)d->f[IC_Y][i], v->z = (double)d->f[IC_Z][i];
-    v->nx = (double)d->f[IC_NX][i], v->ny = (double)d->f[IC_NY][i];
-    v->nz = (double)d->f[IC_NZ][i];
-    for (int k = 0; k < 3; k++)
-        v->w[k] = (double)d->f[IC_W0 + k][i];
-    for (int k = 0; k < 4; k++)
-        v->tex[k] = (double)d->f[IC_T0 + k][i];
-    v->tex_count = tex_count;
-    v->old_uv[0] = v->old_uv[1] = (double)OLD;
+    ic_oracle_vertex_n(d, i, tex_count, (double)OLD, v);
 }
 
 static tg_plan *plan_on(const tg_state *st0, tg_isa isa)
@@ -542,18 +533,6 @@ static void family_of(const ic_mode *m, char *buf, size_t len)
 }
 
 
-static unsigned sphere_comps(const ic_mode *m)
-{
-    if (m->sphere <= 0)
-        return 0;
-    if (m->st.api == TG_API_D3D)
-        return 0x3;
-    unsigned s = 0;
-    for (int c = 0; c < 2; c++)
-        if (m->st.gl_texgen[c] == TG_GL_SPHERE_MAP)
-            s |= 1u << c;
-    return s;
-}
 
 /* the largest absolute row sum of the texture matrix (|v * T|inf <= it * |v|inf) */
 static double tex_norm(const tg_state *st)
@@ -596,7 +575,7 @@ static void test_catalogue_oracle(void **state)
         }
         fam *fm = &fams[f];
         fm->modes++;
-        unsigned sc = sphere_comps(m);
+        unsigned sc = ic_sphere_comps(m);
         double tn = m->sphere < 0 ? tex_norm(&m->st) : 1.0;
         for (size_t i = 0; i < NV; i++) {
             float got[4];
