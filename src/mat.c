@@ -82,18 +82,13 @@ static double dd_div(dd a, dd b)
 
 int tg_mat_mul(const float a[16], const float b[16], float c[16])
 {
-    float r[16];
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            double s = 0.0;
-            for (int k = 0; k < 4; k++)
-                s += (double)a[4 * i + k] * (double)b[4 * k + j];
-            if (!fits_float(s))
-                return 0;
-            r[4 * i + j] = (float)s;
-        }
+    double d[16];
+    tg_mat_mul_d(a, b, d);
     for (int i = 0; i < 16; i++)
-        c[i] = r[i];
+        if (!fits_float(d[i]))
+            return 0;
+    for (int i = 0; i < 16; i++)
+        c[i] = (float)d[i];
     return 1;
 }
 

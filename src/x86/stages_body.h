@@ -85,6 +85,13 @@ static inline size_t FN(lanes)(size_t n)
     return (n + TG_VW - 1) & ~(size_t)(TG_VW - 1);
 }
 
+/* ((x*m0) + (y*m1)) + ((z*m2) + m3): a GL object-linear plane (ref.c's st_gl_coords). */
+static inline tg_v FN(plane4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2, float m3)
+{
+    return v_add(FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))),
+                 FN(mad)(z, v_set1(m2), v_set1(m3)));
+}
+
 /* A position row (w = 1). Exact tier, ref.c's tg_row4 (Mesa's order):
  * (((x*m0) + (y*m1)) + (z*m2)) + m3; the others ((x*m0) + (y*m1)) + ((z*m2) + m3), two
  * fused chains side by side. */
@@ -94,16 +101,8 @@ static inline tg_v FN(row4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2
     return v_add(v_add(v_add(v_mul(x, v_set1(m0)), v_mul(y, v_set1(m1))), v_mul(z, v_set1(m2))),
                  v_set1(m3));
 #else
-    return v_add(FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))),
-                 FN(mad)(z, v_set1(m2), v_set1(m3)));
+    return FN(plane4)(x, y, z, m0, m1, m2, m3);
 #endif
-}
-
-/* ((x*m0) + (y*m1)) + ((z*m2) + m3): a GL object-linear plane (ref.c's st_gl_coords). */
-static inline tg_v FN(plane4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2, float m3)
-{
-    return v_add(FN(mad)(x, v_set1(m0), v_mul(y, v_set1(m1))),
-                 FN(mad)(z, v_set1(m2), v_set1(m3)));
 }
 
 /* ((x*m0) + (y*m1)) + (z*m2): the SDK sample's order (ref.c's tg_sdk_uv). */
