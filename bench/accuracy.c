@@ -21,11 +21,12 @@ static int excluded(const bench_mode *m, const oracle_vertex *v)
     if (m->sphere) {
         tg_state st = m->st;
         if (st.api == TG_API_D3D) {
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-            st.ttff = TG_TTFF_DISABLE;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].ttff = TG_TTFF_DISABLE;
         } else {
-            st.gl_texgen[0] = st.gl_texgen[1] = st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
-            st.gl_texgen[3] = TG_GL_NONE;
+            st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = st.stage[0].gl_texgen[2] =
+                TG_GL_REFLECTION_MAP;
+            st.stage[0].gl_texgen[3] = TG_GL_NONE;
         }
         double r[4];
         if (oracle_eval(&st, v, r) != 0)

@@ -30,7 +30,7 @@ static tg_plan *plan_for(const float *m, int legacy, tg_isa isa)
     tg_state st;
     tg_state_init_d3d(&st);
     memcpy(st.world[0], m, sizeof st.world[0]);
-    st.tci = legacy ? TG_TCI_LEGACY_SDK_SPHEREMAP : TG_TCI_SDK_SPHEREMAP;
+    st.stage[0].texcoord_index = legacy ? TG_TCI_LEGACY_SDK_SPHEREMAP : TG_TCI_SDK_SPHEREMAP;
     tg_plan *p;
     if (tg_plan_create(&st, &p) != TG_OK || tg_plan_set_isa(p, isa) != TG_OK) {
         fprintf(stderr, "branch_driver: cannot create the plan\n");

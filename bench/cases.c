@@ -231,7 +231,7 @@ static int setup_call_direct(bench_ctx *ctx)
         return -1;
     run_priv *r = ctx->priv;
     const tg_kernels *k = tg_kernels_for(r->plan);
-    if (r->plan->fused == TG_FUSED_NONE || !k->fused[r->plan->fused] || r->in.tex_count) {
+    if (r->plan->fused == TG_FUSED_NONE || !k->fused[r->plan->fused] || r->in.texcoord_size[0]) {
         ctx->error = "the plan runs on the block path: no single kernel to call directly";
         return -1;
     }
@@ -415,7 +415,7 @@ static int branch_plan(bench_ctx *ctx, branch_priv *b)
     tg_state st;
     tg_state_init_d3d(&st);
     memcpy(st.world[0], b->pd.m, sizeof st.world[0]);
-    st.tci = b->legacy ? TG_TCI_LEGACY_SDK_SPHEREMAP : TG_TCI_SDK_SPHEREMAP;
+    st.stage[0].texcoord_index = b->legacy ? TG_TCI_LEGACY_SDK_SPHEREMAP : TG_TCI_SDK_SPHEREMAP;
     tg_plan_destroy(b->plan);
     b->plan = make_plan(ctx, st, b->isa, TG_TIER_EXACT);
     return b->plan ? 0 : -1;

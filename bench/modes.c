@@ -50,7 +50,7 @@ static bench_mode *d3d(const char *name, uint32_t tci, uint32_t count)
     rotation(m->st.world[0], 1.0, 2.0, 3.0, 0.7);
     m->st.world[0][12] = 0.1f, m->st.world[0][13] = -0.2f, m->st.world[0][14] = 0.3f;
     m->st.view[14] = 10.0f;
-    m->st.tci = tci;
+    m->st.stage[0].texcoord_index = tci;
     m->count = count;
     m->ncheck = count;
     int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
@@ -70,7 +70,8 @@ static bench_mode *gl(const char *name, uint32_t s, uint32_t t, uint32_t r, uint
     tg_state_init_gl(&m->st);
     rotation(m->st.modelview, 1.0, 2.0, 3.0, 0.7);
     m->st.modelview[12] = 0.1f, m->st.modelview[13] = -0.2f, m->st.modelview[14] = -10.0f;
-    m->st.gl_texgen[0] = s, m->st.gl_texgen[1] = t, m->st.gl_texgen[2] = r;
+    m->st.stage[0].gl_texgen[0] = s, m->st.stage[0].gl_texgen[1] = t,
+    m->st.stage[0].gl_texgen[2] = r;
     m->count = count;
     m->ncheck = count;
     m->reads_pos = 1;
@@ -109,11 +110,11 @@ static void build(void)
     m->tex_count = 3;
     m->tex_is_normal = 1;
     m->unit = 1;
-    m->st.ttff = TG_TTFF_COUNT2;
+    m->st.stage[0].ttff = TG_TTFF_COUNT2;
     {
         float wv[16];
         mat_mul(m->st.world[0], m->st.view, wv);
-        tg_article_texture_matrix(wv, 0.5f, m->st.texture);
+        tg_article_texture_matrix(wv, 0.5f, m->st.stage[0].texture);
     }
     m = d3d("sdk", TG_TCI_SDK_SPHEREMAP, 2);
     m = d3d("legacy-sdk", TG_TCI_LEGACY_SDK_SPHEREMAP, 2);
@@ -165,7 +166,7 @@ uint32_t bench_mode_reads(const bench_mode *m)
         r += 3;
     if (m->reads_nrm)
         r += 3;
-    if (m->st.api == TG_API_D3D && m->st.tci == TG_TCI_PASSTHRU)
+    if (m->st.api == TG_API_D3D && m->st.stage[0].texcoord_index == TG_TCI_PASSTHRU)
         r += m->tex_count;
     return r;
 }
@@ -176,11 +177,12 @@ void bench_mode_soa_in(const bench_mode *m, const bench_pool *p, tg_soa_in *in)
     in->x = p->s[BP_X], in->y = p->s[BP_Y], in->z = p->s[BP_Z];
     in->nx = p->s[BP_NX], in->ny = p->s[BP_NY], in->nz = p->s[BP_NZ];
     if (m->tex_is_normal) {
-        in->tex[0] = p->s[BP_NX], in->tex[1] = p->s[BP_NY], in->tex[2] = p->s[BP_NZ];
+        in->texcoord[0][0] = p->s[BP_NX], in->texcoord[0][1] = p->s[BP_NY],
+        in->texcoord[0][2] = p->s[BP_NZ];
     } else {
-        in->tex[0] = p->s[BP_T0], in->tex[1] = p->s[BP_T1];
+        in->texcoord[0][0] = p->s[BP_T0], in->texcoord[0][1] = p->s[BP_T1];
     }
-    in->tex_count = m->tex_count;
+    in->texcoord_size[0] = m->tex_count;
 }
 
 /* In place in the 32-byte vertex buffer: position at 0, normal at 12, output tu, tv at 24.
@@ -191,8 +193,9 @@ void bench_mode_aos_in(const bench_mode *m, const bench_pool *p, tg_aos_in *in)
     memset(in, 0, sizeof *in);
     in->position.base = p->vb, in->position.offset = 0, in->position.stride = 32;
     in->normal.base = p->vb, in->normal.offset = 12, in->normal.stride = 32;
-    in->tex.base = p->vb, in->tex.offset = m->tex_is_normal ? 12 : 0, in->tex.stride = 32;
-    in->tex_count = m->tex_count;
+    in->texcoord[0].base = p->vb, in->texcoord[0].offset = m->tex_is_normal ? 12 : 0,
+    in->texcoord[0].stride = 32;
+    in->texcoord_size[0] = m->tex_count;
 }
 
 void bench_normal_matrix(const float a[16], float nm[9])

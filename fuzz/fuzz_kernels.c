@@ -204,15 +204,15 @@ static int decode(const uint8_t *data, size_t size, fcase *c)
 
     uint8_t b3 = u8(&r), b4 = u8(&r), b5 = u8(&r), b6 = u8(&r), b7 = u8(&r);
     if (!gl) {
-        st->tci = k_tci[b3 % 7u];
-        st->ttff = k_ttff[b4 % 10u];
+        st->stage[0].texcoord_index = k_tci[b3 % 7u];
+        st->stage[0].ttff = k_ttff[b4 % 10u];
         st->vertex_blend = b5 & 3u;
         st->normalize_normals = (b5 >> 2) & 1;
         st->local_viewer = (b5 >> 3) & 1;
     } else {
         uint32_t g = (uint32_t)b3 | (uint32_t)b4 << 8;
         for (int k = 0; k < 4; k++)
-            st->gl_texgen[k] = k_gl[((g >> (3 * k)) & 7u) % 6u];
+            st->stage[0].gl_texgen[k] = k_gl[((g >> (3 * k)) & 7u) % 6u];
         st->gl_normalize = b5 & 1;
         st->gl_rescale_normal = (b5 >> 1) & 1;
     }
@@ -230,10 +230,16 @@ static int decode(const uint8_t *data, size_t size, fcase *c)
         uint32_t v = u32(&r);
         switch (which % 12u) {
         case 0: st->api = (tg_api)v; break;
-        case 1: st->tci = v; break;
-        case 2: st->ttff = v; break;
+        case 1:
+            st->stage[0].texcoord_index = v;
+            break;
+        case 2:
+            st->stage[0].ttff = v;
+            break;
         case 3: st->vertex_blend = v; break;
-        case 4: st->gl_texgen[v & 3u] = v >> 2; break;
+        case 4:
+            st->stage[0].gl_texgen[v & 3u] = v >> 2;
+            break;
         case 5: st->spheremap = (tg_spheremap_policy)v; break;
         case 6: st->nonlocal = (tg_nonlocal_policy)v; break;
         case 7: st->singular = (tg_singular_policy)v; break;
@@ -252,10 +258,10 @@ static int decode(const uint8_t *data, size_t size, fcase *c)
         read_floats(&r, st->view, 16, c->tame_mat);
     } else {
         read_floats(&r, st->modelview, 16, c->tame_mat);
-        read_floats(&r, &st->eye_plane[0][0], 16, c->tame_mat);
-        read_floats(&r, &st->object_plane[0][0], 16, c->tame_mat);
+        read_floats(&r, &st->stage[0].eye_plane[0][0], 16, c->tame_mat);
+        read_floats(&r, &st->stage[0].object_plane[0][0], 16, c->tame_mat);
     }
-    read_floats(&r, st->texture, 16, c->tame_mat);
+    read_floats(&r, st->stage[0].texture, 16, c->tame_mat);
 
     uint8_t b8 = u8(&r);
     c->ipad = b8 & 7u;
@@ -291,7 +297,7 @@ typedef struct result {
 
 static int is_legacy(const tg_state *st)
 {
-    return st->api == TG_API_D3D && st->tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+    return st->api == TG_API_D3D && st->stage[0].texcoord_index == TG_TCI_LEGACY_SDK_SPHEREMAP;
 }
 
 /* Runs plan over the case, checks canaries, returns the outputs. */
@@ -319,8 +325,8 @@ static void run(const fcase *c, const tg_plan *plan, result *res, const char *wh
         for (int k = 0; k < 3; k++)
             in.weight[k] = c->v[S_W0 + k];
         for (int k = 0; k < 4; k++)
-            in.tex[k] = c->v[S_T0 + k];
-        in.tex_count = c->tex_count;
+            in.texcoord[0][k] = c->v[S_T0 + k];
+        in.texcoord_size[0] = c->tex_count;
         res->status = tg_run_soa(plan, &in, &out, n);
         for (int k = 0; k < 4; k++) {
             size_t from = k < (int)c->count ? n : 0;
@@ -361,8 +367,8 @@ static void run(const fcase *c, const tg_plan *plan, result *res, const char *wh
     if (c->blend)
         in.weights = (tg_aos_stream){ib, c->ioff + 24, istride};
     if (c->tex_count)
-        in.tex = (tg_aos_stream){ib, c->ioff + 24 + 4 * (size_t)c->blend, istride};
-    in.tex_count = c->tex_count;
+        in.texcoord[0] = (tg_aos_stream){ib, c->ioff + 24 + 4 * (size_t)c->blend, istride};
+    in.texcoord_size[0] = c->tex_count;
 
     size_t ostride = 4 * (size_t)c->count + c->opad;
     size_t osize = c->ooff + n * ostride + 4 * CANARY_FLOATS;
@@ -413,10 +419,10 @@ static int state_matrices(const tg_state *st, uint32_t blend, const float *m[6])
         m[nm++] = st->view;
     } else {
         m[nm++] = st->modelview;
-        m[nm++] = &st->eye_plane[0][0];
-        m[nm++] = &st->object_plane[0][0];
+        m[nm++] = &st->stage[0].eye_plane[0][0];
+        m[nm++] = &st->stage[0].object_plane[0][0];
     }
-    m[nm++] = st->texture;
+    m[nm++] = st->stage[0].texture;
     return nm;
 }
 
@@ -473,19 +479,21 @@ static double sphere_dist(const fcase *c, const oracle_vertex *v)
     tg_state st = c->st;
     double tz;
     if (st.api == TG_API_D3D) {
-        if (st.tci != TG_TCI_SPHEREMAP)
+        if (st.stage[0].texcoord_index != TG_TCI_SPHEREMAP)
             return (double)INFINITY;
         tz = st.spheremap == TG_SPHEREMAP_LH_MIRROR ? 1.0 : -1.0;
-        st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        st.ttff = TG_TTFF_DISABLE;
+        st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st.stage[0].ttff = TG_TTFF_DISABLE;
     } else {
-        if (st.gl_texgen[0] != TG_GL_SPHERE_MAP && st.gl_texgen[1] != TG_GL_SPHERE_MAP)
+        if (st.stage[0].gl_texgen[0] != TG_GL_SPHERE_MAP &&
+            st.stage[0].gl_texgen[1] != TG_GL_SPHERE_MAP)
             return (double)INFINITY;
         tz = -1.0;
-        st.gl_texgen[0] = st.gl_texgen[1] = st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
-        st.gl_texgen[3] = TG_GL_NONE;
+        st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = st.stage[0].gl_texgen[2] =
+            TG_GL_REFLECTION_MAP;
+        st.stage[0].gl_texgen[3] = TG_GL_NONE;
         for (int k = 0; k < 16; k++)
-            st.texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+            st.stage[0].texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
     }
     double R[4];
     if (oracle_eval(&st, v, R) != 0)
@@ -499,8 +507,8 @@ static int is_identity(const float m[16]);
 static int applies_texture(const tg_state *st)
 {
     if (st->api == TG_API_GL)
-        return !is_identity(st->texture);
-    uint32_t cnt = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+        return !is_identity(st->stage[0].texture);
+    uint32_t cnt = st->stage[0].ttff & ~(uint32_t)TG_TTFF_PROJECTED;
     if (cnt == TG_TTFF_COUNT1)
         return st->count1 == TG_COUNT1_TRANSFORM;
     return cnt >= TG_TTFF_COUNT2 && cnt <= TG_TTFF_COUNT4;
@@ -511,9 +519,11 @@ static int applies_texture(const tg_state *st)
 static int reads_reflection(const tg_state *st)
 {
     if (st->api == TG_API_D3D)
-        return st->tci == TG_TCI_CAMERASPACEREFLECTIONVECTOR || st->tci == TG_TCI_SPHEREMAP;
+        return st->stage[0].texcoord_index == TG_TCI_CAMERASPACEREFLECTIONVECTOR ||
+               st->stage[0].texcoord_index == TG_TCI_SPHEREMAP;
     for (int k = 0; k < 4; k++)
-        if (st->gl_texgen[k] == TG_GL_REFLECTION_MAP || st->gl_texgen[k] == TG_GL_SPHERE_MAP)
+        if (st->stage[0].gl_texgen[k] == TG_GL_REFLECTION_MAP ||
+            st->stage[0].gl_texgen[k] == TG_GL_SPHERE_MAP)
             return 1;
     return 0;
 }
@@ -549,13 +559,14 @@ static int well_conditioned(const fcase *c, size_t i, const double *scalar, doub
          * fuzz/regress/kernels/fast-tier-long-normal-avx2, |N| about 1000). */
         tg_state ns = c->st;
         if (ns.api == TG_API_D3D) {
-            ns.tci = TG_TCI_CAMERASPACENORMAL;
-            ns.ttff = TG_TTFF_DISABLE;
+            ns.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+            ns.stage[0].ttff = TG_TTFF_DISABLE;
         } else {
-            ns.gl_texgen[0] = ns.gl_texgen[1] = ns.gl_texgen[2] = TG_GL_NORMAL_MAP;
-            ns.gl_texgen[3] = TG_GL_NONE;
+            ns.stage[0].gl_texgen[0] = ns.stage[0].gl_texgen[1] = ns.stage[0].gl_texgen[2] =
+                TG_GL_NORMAL_MAP;
+            ns.stage[0].gl_texgen[3] = TG_GL_NONE;
             for (int k = 0; k < 16; k++)
-                ns.texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+                ns.stage[0].texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
         }
         double nv[4];
         if (oracle_eval(&ns, &v0, nv) != 0)
@@ -566,14 +577,14 @@ static int well_conditioned(const fcase *c, size_t i, const double *scalar, doub
         if (nl > MAX_NORMAL && reads_reflection(&c->st))
             *amp *= (1.0 + 2.0 * nl * nl) / (1.0 + 2.0 * MAX_NORMAL * MAX_NORMAL);
     }
-    if (c->st.api == TG_API_D3D && (c->st.ttff & TG_TTFF_PROJECTED) &&
+    if (c->st.api == TG_API_D3D && (c->st.stage[0].ttff & TG_TTFF_PROJECTED) &&
         c->st.projected == TG_PROJECTED_DIVIDE) {
         /* the divisor, undivided: well away from 0 relative to what it divides (test_isa.c's
          * ordinary inputs keep it >= 0.7) */
         tg_state keep = c->st;
         keep.projected = TG_PROJECTED_KEEP;
         double k4[4];
-        uint32_t q = (c->st.ttff & 7u) - 1;
+        uint32_t q = (c->st.stage[0].ttff & 7u) - 1;
         if (q > 3 || oracle_eval(&keep, &v0, k4) != 0)
             return 0;
         double mag = 1.0;
@@ -592,7 +603,7 @@ static int well_conditioned(const fcase *c, size_t i, const double *scalar, doub
         for (int r = 0; r < 4; r++) {
             double row = 0.0;
             for (int k = 0; k < 4; k++)
-                row += fabs((double)c->st.texture[4 * r + k]);
+                row += fabs((double)c->st.stage[0].texture[4 * r + k]);
             if (row > norm)
                 norm = row;
         }
@@ -611,9 +622,9 @@ static int well_conditioned(const fcase *c, size_t i, const double *scalar, doub
             perturb(&st.world[0][0], 64, deltas[d], &seed);
             perturb(st.view, 16, deltas[d], &seed);
             perturb(st.modelview, 16, deltas[d], &seed);
-            perturb(&st.eye_plane[0][0], 16, deltas[d], &seed);
-            perturb(&st.object_plane[0][0], 16, deltas[d], &seed);
-            perturb(st.texture, 16, deltas[d], &seed);
+            perturb(&st.stage[0].eye_plane[0][0], 16, deltas[d], &seed);
+            perturb(&st.stage[0].object_plane[0][0], 16, deltas[d], &seed);
+            perturb(st.stage[0].texture, 16, deltas[d], &seed);
             float vf[S_COUNT];
             for (int s = 0; s < S_COUNT; s++)
                 vf[s] = c->v[s][i];
@@ -664,16 +675,16 @@ static unsigned sphere_components(const tg_state *st)
     if (st->api == TG_API_D3D) {
         /* The SDK mappings are not in the list: they neither normalize the normal nor use an
          * orthonormal matrix (0.5 * (1 + n.m)), so [0,1] holds only for unit n and a rotation. */
-        if (st->tci == TG_TCI_SPHEREMAP &&
-            (st->ttff == TG_TTFF_DISABLE ||
-             (st->ttff == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_NO_TRANSFORM)))
+        if (st->stage[0].texcoord_index == TG_TCI_SPHEREMAP &&
+            (st->stage[0].ttff == TG_TTFF_DISABLE ||
+             (st->stage[0].ttff == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_NO_TRANSFORM)))
             return 3u;
         return 0;
     }
     unsigned m = 0;
-    if (is_identity(st->texture))
+    if (is_identity(st->stage[0].texture))
         for (int k = 0; k < 2; k++)
-            if (st->gl_texgen[k] == TG_GL_SPHERE_MAP)
+            if (st->stage[0].gl_texgen[k] == TG_GL_SPHERE_MAP)
                 m |= 1u << k;
     return m;
 }
@@ -703,11 +714,12 @@ static void describe(const fcase *c, size_t i)
             "normalize %d rescale %d | policies sph %d nonlocal %d count1 %d blendn %d singular "
             "%d position %d projected %d\n",
             (int)st->api, (int)st->tier, c->aos ? "AoS" : "SoA", c->n, c->count, c->flags,
-            c->tex_count, st->tci, st->ttff, st->vertex_blend, st->normalize_normals,
-            st->local_viewer, st->gl_texgen[0], st->gl_texgen[1], st->gl_texgen[2],
-            st->gl_texgen[3], st->gl_normalize, st->gl_rescale_normal, (int)st->spheremap,
-            (int)st->nonlocal, (int)st->count1, (int)st->blend_normal, (int)st->singular,
-            (int)st->position, (int)st->projected);
+            c->tex_count, st->stage[0].texcoord_index, st->stage[0].ttff, st->vertex_blend,
+            st->normalize_normals, st->local_viewer, st->stage[0].gl_texgen[0],
+            st->stage[0].gl_texgen[1], st->stage[0].gl_texgen[2], st->stage[0].gl_texgen[3],
+            st->gl_normalize, st->gl_rescale_normal, (int)st->spheremap, (int)st->nonlocal,
+            (int)st->count1, (int)st->blend_normal, (int)st->singular, (int)st->position,
+            (int)st->projected);
     if (i < c->n) {
         fprintf(stderr, "vertex %zu:", i);
         for (int s = 0; s < S_COUNT; s++)
@@ -715,9 +727,12 @@ static void describe(const fcase *c, size_t i)
         fputc('\n', stderr);
     }
     const int d3d = st->api == TG_API_D3D;
-    const float *m[6] = {d3d ? st->world[0] : st->modelview, d3d ? st->view : &st->eye_plane[0][0],
-                         st->texture, d3d ? st->world[1] : &st->object_plane[0][0],
-                         st->world[2], st->world[3]};
+    const float *m[6] = {d3d ? st->world[0] : st->modelview,
+                         d3d ? st->view : &st->stage[0].eye_plane[0][0],
+                         st->stage[0].texture,
+                         d3d ? st->world[1] : &st->stage[0].object_plane[0][0],
+                         st->world[2],
+                         st->world[3]};
     static const char *const names[6] = {"world0|modelview", "view|eye_plane", "texture",
                                          "world1|object_plane", "world2", "world3"};
     int nm = d3d ? 3 + (int)st->vertex_blend : 4;
@@ -788,9 +803,15 @@ typedef struct oinputs {
 static void oinputs_index(oinputs *in)
 {
     in->n = 0;
-    float *m[9] = {in->st.world[0], in->st.world[1], in->st.world[2], in->st.world[3],
-                   in->st.view, in->st.modelview, &in->st.eye_plane[0][0],
-                   &in->st.object_plane[0][0], in->st.texture};
+    float *m[9] = {in->st.world[0],
+                   in->st.world[1],
+                   in->st.world[2],
+                   in->st.world[3],
+                   in->st.view,
+                   in->st.modelview,
+                   &in->st.stage[0].eye_plane[0][0],
+                   &in->st.stage[0].object_plane[0][0],
+                   in->st.stage[0].texture};
     for (int j = 0; j < 9; j++)
         for (int k = 0; k < 16; k++)
             if (m[j][k] != 0.0f)
@@ -812,14 +833,14 @@ static void oinputs_init(oinputs *in, const fcase *c, size_t i)
 static void to_reflection(tg_state *st)
 {
     for (int k = 0; k < 16; k++)
-        st->texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+        st->stage[0].texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
     if (st->api == TG_API_D3D) {
-        st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        st->ttff = TG_TTFF_DISABLE;
+        st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st->stage[0].ttff = TG_TTFF_DISABLE;
     } else {
         for (int k = 0; k < 3; k++)
-            st->gl_texgen[k] = TG_GL_REFLECTION_MAP;
-        st->gl_texgen[3] = TG_GL_NONE;
+            st->stage[0].gl_texgen[k] = TG_GL_REFLECTION_MAP;
+        st->stage[0].gl_texgen[3] = TG_GL_NONE;
     }
 }
 
@@ -938,7 +959,7 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
     double P[4], Nr[4], N[4], R[4], V[4];
     tg_state *st = &q.st;
     *big = 0.0;
-    if (st->api == TG_API_D3D && (st->ttff & TG_TTFF_PROJECTED)) {
+    if (st->api == TG_API_D3D && (st->stage[0].ttff & TG_TTFF_PROJECTED)) {
         /* the transformed vector before the PROJECTED division */
         st->projected = TG_PROJECTED_KEEP;
         if (oinputs_eval(c, &q, V) != 0)
@@ -949,8 +970,8 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
     }
     /* the source vector before the texture matrix */
     for (int k = 0; k < 16; k++)
-        st->texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
-    st->ttff = TG_TTFF_DISABLE;
+        st->stage[0].texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+    st->stage[0].ttff = TG_TTFF_DISABLE;
     if (oinputs_eval(c, &q, V) != 0)
         return 0;
     for (int k = 0; k < 4; k++) {
@@ -961,7 +982,7 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
     if (st->api == TG_API_D3D) {
         /* P = sum_i w_i (p * world_i * view), all four components, before any division by w,
          * and each blended term */
-        uint32_t nb = st->tci == TG_TCI_SDK_SPHEREMAP ? 0 : st->vertex_blend;
+        uint32_t nb = st->stage[0].texcoord_index == TG_TCI_SDK_SPHEREMAP ? 0 : st->vertex_blend;
         double wl = 1.0, P4[4] = {0, 0, 0, 0};
         const double p[4] = {(double)in->v[S_X], (double)in->v[S_Y], (double)in->v[S_Z], 1.0};
         for (uint32_t b = 0; b <= nb; b++) {
@@ -1004,11 +1025,11 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
                 double nbv[4];
                 one.st.vertex_blend = TG_VBLEND_DISABLE;
                 memcpy(one.st.world[0], in->st.world[b], sizeof one.st.world[0]);
-                one.st.tci = TG_TCI_CAMERASPACENORMAL;
-                one.st.ttff = TG_TTFF_DISABLE;
+                one.st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+                one.st.stage[0].ttff = TG_TTFF_DISABLE;
                 one.st.normalize_normals = 0;
                 for (int k = 0; k < 16; k++)
-                    one.st.texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+                    one.st.stage[0].texture[k] = (k % 5 == 0) ? 1.0f : 0.0f;
                 if (oinputs_eval(c, &one, nbv) != 0)
                     return 0;
                 for (int k = 0; k < 3; k++)
@@ -1019,11 +1040,11 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
         for (int k = 0; k < 4; k++)
             if (!normal_size(P4[k]))
                 return 0;
-        if (st->tci == TG_TCI_SDK_SPHEREMAP) {
+        if (st->stage[0].texcoord_index == TG_TCI_SDK_SPHEREMAP) {
             *lnn = 0.0;
             return 1; /* no camera-space vectors: n times the world-view, then the outputs */
         }
-        st->tci = TG_TCI_CAMERASPACEPOSITION;
+        st->stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
         if (oinputs_eval(c, &q, P) != 0)
             return 0;
         {
@@ -1032,7 +1053,7 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
             if (oinputs_eval(c, &r, R) != 0)
                 return 0;
         }
-        st->tci = TG_TCI_CAMERASPACENORMAL;
+        st->stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         if (oinputs_eval(c, &q, N) != 0)
             return 0;
         st->normalize_normals = 0;
@@ -1045,15 +1066,15 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
         if (!plan_matrices_normal(mv))
             return 0;
         for (int k = 0; k < 4; k++) {
-            st->gl_texgen[k] = TG_GL_EYE_LINEAR;
+            st->stage[0].gl_texgen[k] = TG_GL_EYE_LINEAR;
             for (int e = 0; e < 4; e++)
-                st->eye_plane[k][e] = k == e ? 1.0f : 0.0f;
+                st->stage[0].eye_plane[k][e] = k == e ? 1.0f : 0.0f;
         }
         if (oinputs_eval(c, &q, P) != 0) /* P, w included */
             return 0;
         if (!normal_size(P[3]))
             return 0;
-        st->gl_texgen[3] = TG_GL_NONE;
+        st->stage[0].gl_texgen[3] = TG_GL_NONE;
         {
             oinputs r = q;
             to_reflection(&r.st);
@@ -1061,7 +1082,7 @@ static int camera_values(const fcase *c, const oinputs *in, double *big, double 
                 return 0;
         }
         for (int k = 0; k < 3; k++)
-            st->gl_texgen[k] = TG_GL_NORMAL_MAP;
+            st->stage[0].gl_texgen[k] = TG_GL_NORMAL_MAP;
         if (oinputs_eval(c, &q, N) != 0)
             return 0;
         st->gl_normalize = st->gl_rescale_normal = 0;
@@ -1123,8 +1144,10 @@ static int linear_regime(const fcase *c, oinputs *in, int which, uint32_t *seed)
 static int sphere_state(const tg_state *st)
 {
     if (st->api == TG_API_D3D)
-        return st->tci == TG_TCI_SPHEREMAP || st->tci == TG_TCI_SDK_SPHEREMAP;
-    return st->gl_texgen[0] == TG_GL_SPHERE_MAP || st->gl_texgen[1] == TG_GL_SPHERE_MAP;
+        return st->stage[0].texcoord_index == TG_TCI_SPHEREMAP ||
+               st->stage[0].texcoord_index == TG_TCI_SDK_SPHEREMAP;
+    return st->stage[0].gl_texgen[0] == TG_GL_SPHERE_MAP ||
+           st->stage[0].gl_texgen[1] == TG_GL_SPHERE_MAP;
 }
 
 static double term_size(const fcase *c, const double o[4], uint32_t k, double amp)
@@ -1132,13 +1155,13 @@ static double term_size(const fcase *c, const double o[4], uint32_t k, double am
     const tg_state *st = &c->st;
     if (!sphere_state(st))
         return fabs(o[k]);
-    if (st->api == TG_API_D3D && (st->ttff & TG_TTFF_PROJECTED))
+    if (st->api == TG_API_D3D && (st->stage[0].ttff & TG_TTFF_PROJECTED))
         return (double)NAN;
     double col = 1.0;
     if (applies_texture(st)) {
         col = 0.0;
         for (int r = 0; r < 4; r++)
-            col += fabs((double)st->texture[4 * r + k]);
+            col += fabs((double)st->stage[0].texture[4 * r + k]);
     }
     return fmax(fabs(o[k]), col) * amp;
 }
@@ -1180,7 +1203,8 @@ static void check_oracle(const fcase *c, const result *want)
         /* blend weights far from [0, 1]: the float last weight 1 - w0 - ... keeps the sum of
          * the weights only to |w| 2^-24 (w0 = 2^51: 1 - w0 rounds to -w0, the sum is 0, not 1),
          * a discrete loss that no first-order perturbation shows */
-        if (c->st.api == TG_API_D3D && c->blend > 0 && c->st.tci != TG_TCI_SDK_SPHEREMAP) {
+        if (c->st.api == TG_API_D3D && c->blend > 0 &&
+            c->st.stage[0].texcoord_index != TG_TCI_SDK_SPHEREMAP) {
             double wsum = 0.0, last = 1.0;
             for (uint32_t b = 0; b < c->blend; b++) {
                 wsum += fabs((double)c->v[S_W0 + b][i]);
@@ -1206,7 +1230,7 @@ static void check_oracle(const fcase *c, const result *want)
          * direction (README; tests/test_hardcases.c's bound 16 u (1 + 2 |N|^2) / dist), where
          * R's own rounding, not the inputs', decides the direction of R - R_s */
         double amp = 1.0;
-        if (sphere_state(&c->st) && c->st.tci != TG_TCI_SDK_SPHEREMAP) {
+        if (sphere_state(&c->st) && c->st.stage[0].texcoord_index != TG_TCI_SDK_SPHEREMAP) {
             oracle_vertex ov;
             oracle_in(c, i, &ov);
             amp = 1.0 + (1.0 + 2.0 * lnn * lnn) / sphere_dist(c, &ov);
@@ -1225,16 +1249,16 @@ static void check_oracle(const fcase *c, const result *want)
          * vector: those in their linear regime too (an R or a divisor whose float evaluation is
          * noise, e.g. N.I or N.z cancelling to far below its terms, may land where the map is
          * steep or the divisor 0 although the oracle's is not there) */
-        if (ok && sphere_state(&c->st) && c->st.tci != TG_TCI_SDK_SPHEREMAP) {
+        if (ok && sphere_state(&c->st) && c->st.stage[0].texcoord_index != TG_TCI_SDK_SPHEREMAP) {
             oinputs rin = in;
             to_reflection(&rin.st);
             ok = linear_regime(c, &rin, 0, &seed);
         }
-        if (ok && c->st.api == TG_API_D3D && (c->st.ttff & TG_TTFF_PROJECTED) &&
+        if (ok && c->st.api == TG_API_D3D && (c->st.stage[0].ttff & TG_TTFF_PROJECTED) &&
             c->st.projected == TG_PROJECTED_DIVIDE) {
             oinputs kin = in;
             kin.st.projected = TG_PROJECTED_KEEP;
-            ok = linear_regime(c, &kin, 1 + (int)((c->st.ttff & 7u) - 1), &seed);
+            ok = linear_regime(c, &kin, 1 + (int)((c->st.stage[0].ttff & 7u) - 1), &seed);
         }
         if (!ok)
             continue;
@@ -1258,7 +1282,7 @@ static void check_oracle(const fcase *c, const result *want)
         /* a non-finite component is judged only where no other one can carry a float
          * overflow into it: every component well determined, and no texture matrix mixing
          * them (a source component that overflows times a 0 entry is NaN, as IEEE says) */
-        int determined = !applies_texture(&c->st) || is_identity(c->st.texture);
+        int determined = !applies_texture(&c->st) || is_identity(c->st.stage[0].texture);
         for (uint32_t k = 0; k < c->count; k++)
             determined &= ORACLE_C * 0x1p-24 * fmax(cond[k], sum[k]) < fmax(1.0, fabs(o[k]));
         for (uint32_t k = 0; k < c->count; k++) {

@@ -298,31 +298,56 @@ typedef enum tg_projected_policy {
  * State: plain data mirroring fixed-function state. Initialise it with tg_state_init_d3d or
  * tg_state_init_gl, then change fields. Fields of the other API are ignored.
  */
-typedef struct tg_state {
-    tg_api api;
+/* The most texture stages (D3D) / texture units (GL) a state holds, and the most input
+ * texcoord sets a vertex has. */
+#define TG_MAX_STAGES 8
+#define TG_MAX_SETS 8
 
-    /* --- Direct3D (api == TG_API_D3D) --- */
-    float world[4][16];    /* D3DTS_WORLDMATRIX(0..3); world[0] alone without blending */
-    float view[16];        /* D3DTS_VIEW */
-    uint32_t vertex_blend; /* TG_VBLEND_* (number of weights in the blend-weight stream) */
-    uint32_t tci;          /* TG_TCI_* */
-    uint32_t ttff;         /* TG_TTFF_COUNTn, optionally | TG_TTFF_PROJECTED */
-    int normalize_normals; /* D3DRS_NORMALIZENORMALS (default 0) */
-    int local_viewer;      /* D3DRS_LOCALVIEWER (default 1) */
+/* One D3D texture stage / GL texture unit. Stage (unit) i writes output set i. */
+typedef struct tg_stage_state {
+    /* --- Direct3D --- */
+    uint32_t texcoord_index; /* D3DTSS_TEXCOORDINDEX as the API has it: TG_TCI_* in the high
+                                word, the input texcoord set in the low word (PASSTHRU reads
+                                it; a set the vertex does not have reads as zeros) */
+    uint32_t ttff;           /* D3DTSS_TEXTURETRANSFORMFLAGS: TG_TTFF_COUNTn, | PROJECTED */
 
-    /* --- OpenGL (api == TG_API_GL) --- */
-    float modelview[16];      /* glLoadMatrixf order */
-    uint32_t gl_texgen[4];    /* TG_GL_* for S, T, R, Q. SPHERE_MAP is valid for S and T only;
-                                 NORMAL_MAP and REFLECTION_MAP for S, T and R only. */
+    /* --- OpenGL: unit i reads input texcoord set i --- */
+    uint32_t gl_texgen[4];    /* TG_GL_* for S, T, R, Q (TG_GL_NONE: GL_TEXTURE_GEN_x disabled).
+                                 SPHERE_MAP is valid for S and T only; NORMAL_MAP and
+                                 REFLECTION_MAP for S, T and R only. */
     float eye_plane[4][4];    /* per coordinate, in eye space (as GL stores it after multiplying
                                  by the inverse modelview in effect at glTexGen time; see
                                  tg_gl_eye_plane) */
     float object_plane[4][4]; /* per coordinate, in object space */
-    int gl_normalize;         /* GL_NORMALIZE */
-    int gl_rescale_normal;    /* GL_RESCALE_NORMAL (ignored when gl_normalize is set) */
 
     /* --- both --- */
-    float texture[16]; /* D3DTS_TEXTUREn / GL_TEXTURE matrix */
+    float texture[16]; /* D3DTS_TEXTUREi / unit i's GL_TEXTURE matrix */
+} tg_stage_state;
+
+/* The TCI source and the texcoord set of a D3DTSS_TEXCOORDINDEX value. */
+#define TG_TCI_SOURCE(texcoord_index) ((uint32_t)(texcoord_index)&0xFFFF0000u)
+#define TG_TCI_SET(texcoord_index) ((uint32_t)(texcoord_index)&0xFFFFu)
+
+typedef struct tg_state {
+    tg_api api;
+
+    /* --- Direct3D device state (api == TG_API_D3D) --- */
+    float world[4][16];    /* D3DTS_WORLDMATRIX(0..3); world[0] alone without blending */
+    float view[16];        /* D3DTS_VIEW */
+    uint32_t vertex_blend; /* TG_VBLEND_* (number of weights in the blend-weight stream) */
+    int normalize_normals; /* D3DRS_NORMALIZENORMALS (default 0) */
+    int local_viewer;      /* D3DRS_LOCALVIEWER (default 1) */
+
+    /* --- OpenGL state shared by the units (api == TG_API_GL) --- */
+    float modelview[16];   /* glLoadMatrixf order */
+    int gl_normalize;      /* GL_NORMALIZE */
+    int gl_rescale_normal; /* GL_RESCALE_NORMAL (ignored when gl_normalize is set) */
+
+    /* --- texture stages / units --- */
+    uint32_t stage_count; /* 1..TG_MAX_STAGES: stages 0 .. stage_count-1 run, each writing its
+                             output set; camera-space P, N, I and R are computed once per vertex
+                             for all of them */
+    tg_stage_state stage[TG_MAX_STAGES];
 
     /* policies (see above) */
     tg_spheremap_policy spheremap;
@@ -365,9 +390,12 @@ TG_API void tg_article_texture_matrix(const float local_to_eye[16], float bias42
  *    GL EYE/OBJECT_LINEAR, SPHERE_MAP and REFLECTION_MAP.
  *  - nx, ny, nz: object-space normal. Every normal-based mode and the SDK mappings.
  *  - weight[0..vertex_blend-1]: blend weights (D3D vertex blending).
- *  - tex[0..tex_count-1]: input texcoords (PASSTHRU, GL coordinates without texgen). Missing
- *    components are padded the D3D way (k components: a 1 in slot k, zeros after) or the GL way
- *    (0,0,0,1). With tex_count = 0 the texcoord reads as (0,0) padded, as in D3D.
+ *  - texcoord[s][0..texcoord_size[s]-1]: input texcoord set s (TG_MAX_SETS sets of 1..4
+ *    floats; size 0: the vertex does not have set s). Read by D3D PASSTHRU stages (the set in
+ *    the low word of texcoord_index) and GL coordinates without texgen (unit i reads set i).
+ *    Missing components are padded the D3D way (k components: a 1 in slot k, zeros after) or
+ *    the GL way (0,0,0,1). A set the vertex does not have reads as (0,0) padded in D3D and
+ *    (0,0,0,1) in GL.
  * Unneeded pointers may be NULL. Pointers must be aligned to float (4 bytes; TG_ERR_STRIDE
  * otherwise); no further alignment is required.
  */
@@ -375,8 +403,8 @@ typedef struct tg_soa_in {
     const float *x, *y, *z;
     const float *nx, *ny, *nz;
     const float *weight[3];
-    const float *tex[4];
-    uint32_t tex_count; /* 0..4 */
+    const float *texcoord[TG_MAX_SETS][4];
+    uint32_t texcoord_size[TG_MAX_SETS]; /* 0..4 */
 } tg_soa_in;
 
 /* Output flags: where the destination lives and which kind of store to use.
@@ -413,7 +441,7 @@ typedef struct tg_soa_out {
  * base + offset + i*stride (bytes). A stream with a NULL base is absent. Bases, offsets and
  * strides need no alignment (elements are copied bytewise); a stride must be at least the
  * element size. Position and normal are
- * 3 floats; weights `vertex_blend` floats; texcoords tex_count floats. */
+ * 3 floats; weights `vertex_blend` floats; texcoord set s texcoord_size[s] floats. */
 typedef struct tg_aos_stream {
     const void *base;
     size_t offset;
@@ -421,8 +449,9 @@ typedef struct tg_aos_stream {
 } tg_aos_stream;
 
 typedef struct tg_aos_in {
-    tg_aos_stream position, normal, weights, tex;
-    uint32_t tex_count;
+    tg_aos_stream position, normal, weights;
+    tg_aos_stream texcoord[TG_MAX_SETS]; /* set s: texcoord_size[s] floats (0..4) */
+    uint32_t texcoord_size[TG_MAX_SETS];
 } tg_aos_in;
 
 /* Interleaved output: `count` floats per vertex at base + offset + i*stride. The destination may
@@ -682,9 +711,15 @@ TG_API const char *tg_plan_describe(const tg_plan *plan);
  * and the fused kernel if one runs. "" for a general plan. Static storage owned by the plan. */
 TG_API const char *tg_plan_explain(const tg_plan *plan);
 
-/* Run a plan over n vertices. Errors (nothing is written): TG_ERR_NULL, TG_ERR_MISSING_STREAM,
- * TG_ERR_COMPONENTS, TG_ERR_STRIDE, TG_ERR_OVERFLOW, TG_ERR_OVERLAP. n = 0 is valid and
- * writes nothing. */
+/* The number of outputs a run of the plan writes: the state's stage_count (one output set per
+ * texture stage / unit); 0 for NULL. */
+TG_API uint32_t tg_plan_output_count(const tg_plan *plan);
+
+/* Run a plan over n vertices. `out` points to tg_plan_output_count(plan) outputs: out[i]
+ * receives the output set of stage i (each with its own count and flags). No output may
+ * overlap another or an input any stage reads. Errors (nothing is written): TG_ERR_NULL,
+ * TG_ERR_MISSING_STREAM, TG_ERR_COMPONENTS, TG_ERR_STRIDE, TG_ERR_OVERFLOW, TG_ERR_OVERLAP.
+ * n = 0 is valid and writes nothing. */
 TG_API tg_status tg_run_soa(const tg_plan *plan, const tg_soa_in *in, const tg_soa_out *out,
                             size_t n);
 TG_API tg_status tg_run_aos(const tg_plan *plan, const tg_aos_in *in, const tg_aos_out *out,

@@ -52,16 +52,11 @@ static int ranges_overlap(range a, range b)
     return a.lo < a.hi && b.lo < b.hi && a.lo < b.hi && b.lo < a.hi;
 }
 
-/* Pad the input texcoord of a block: D3D puts a 1 after the last given component (and reads
- * a missing set as (0,0)); GL fills (0,0,0,1). */
+/* Pad the input texcoord of a block (tg_tex_pad). */
 static void pad_tex(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
 {
     for (uint32_t c = k; c < 4; c++) {
-        float v;
-        if (p->gl_pad)
-            v = c == 3 ? 1.0f : 0.0f;
-        else
-            v = c == (k == 0 ? 2u : k) ? 1.0f : 0.0f;
+        float v = tg_tex_pad(p, k, c);
         for (size_t i = 0; i < n; i++)
             b->t[c][i] = v;
     }
@@ -143,7 +138,7 @@ static void load_block(const tg_kernels *kern, const tg_plan *p, const tg_soa_in
     for (uint32_t j = 0; j < p->nweights; j++)
         cp(b->w[j], in->weight[j] + base, m);
     for (uint32_t j = 0; j < k; j++)
-        cp(b->t[j], in->tex[j] + base, m);
+        cp(b->t[j], tg_in_tex(p, in, j) + base, m);
     if (p->needs & TG_NEED_TEX) /* only PASSTHRU and GL coordinates without texgen read t */
         pad_tex(p, b, k, (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
 }
@@ -171,7 +166,7 @@ static __attribute__((noinline)) void run_soa_blocks(const tg_kernels *kern, con
                                                      size_t n)
 {
     tg_block b;
-    uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
+    uint32_t k = (p->needs & TG_NEED_TEX) ? tg_in_tex_size(p, in) : 0;
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         load_block(kern, p, in, &b, k, base, m);
@@ -197,7 +192,7 @@ static inline uintptr_t slot_input(const tg_plan *p, const tg_soa_in *in, uint32
 /* ... or, for j >= nslots, texcoord set j - nslots. */
 static inline uintptr_t soa_input(const tg_plan *p, const tg_soa_in *in, uint32_t j)
 {
-    return j < p->nslots ? slot_input(p, in, j) : (uintptr_t)in->tex[j - p->nslots];
+    return j < p->nslots ? slot_input(p, in, j) : (uintptr_t)tg_in_tex(p, in, j - p->nslots);
 }
 
 /* Inputs against outputs, pair by pair: only called when the hulls of the two meet. */
@@ -244,9 +239,10 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
     if (!olo)
         return TG_ERR_NULL;
     uintptr_t any = o[0] | o[1] | o[2] | o[3];
-    if (in->tex_count > 4)
+    const uint32_t tsize = tg_in_tex_size(p, in);
+    if (tsize > 4)
         return TG_ERR_COMPONENTS;
-    const uint32_t ntex = (p->needs & TG_NEED_TEX) ? in->tex_count : 0u;
+    const uint32_t ntex = (p->needs & TG_NEED_TEX) ? tsize : 0u;
     const uint32_t nin = p->nslots + ntex;
     uintptr_t ilo = UINTPTR_MAX, ihi = 0;
     for (uint32_t j = 0; j < p->nslots; j++) {
@@ -255,7 +251,7 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
         ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
     }
     for (uint32_t j = 0; j < ntex; j++) {
-        uintptr_t q = (uintptr_t)in->tex[j];
+        uintptr_t q = (uintptr_t)tg_in_tex(p, in, j);
         any |= q;
         ilo = q < ilo ? q : ilo, ihi = q > ihi ? q : ihi;
     }
@@ -288,8 +284,99 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
     return TG_OK;
 }
 
+/* Several stages (p->nout > 1): the input pointers stage i reads, into q (at most
+ * TG_MAX_SLOTS + 4); returns their number. */
+static uint32_t stage_inputs(const tg_plan *sub, const tg_soa_in *in, uintptr_t *q)
+{
+    uint32_t nin = 0;
+    for (uint32_t j = 0; j < sub->nslots; j++)
+        q[nin++] = slot_input(sub, in, j);
+    if (sub->needs & TG_NEED_TEX)
+        for (uint32_t j = 0; j < tg_in_tex_size(sub, in) && j < 4; j++)
+            q[nin++] = (uintptr_t)tg_in_tex(sub, in, j);
+    return nin;
+}
+
+/* tg_run_soa's checks for several stages: each stage's own (validate_soa: its inputs, its
+ * output, the output against its inputs), then every output against the other stages'
+ * outputs and inputs. */
+static tg_status validate_multi(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
+                                size_t n)
+{
+    if (!in || !out)
+        return TG_ERR_NULL;
+    for (uint32_t i = 0; i < p->nout; i++) {
+        tg_status s = validate_soa(p->sub[i], in, &out[i], n);
+        if (s != TG_OK)
+            return s;
+    }
+    if (n == 0)
+        return TG_OK;
+    const uintptr_t bytes = n * sizeof(float);
+    for (uint32_t i = 0; i < p->nout; i++)
+        for (uint32_t j = 0; j < p->nout; j++) {
+            if (j == i)
+                continue;
+            uintptr_t q[TG_MAX_SLOTS + 4];
+            uint32_t nin = stage_inputs(p->sub[j], in, q);
+            for (uint32_t c = 0; c < out[i].count; c++) {
+                uintptr_t o = (uintptr_t)out[i].c[c];
+                for (uint32_t d = 0; j > i && d < out[j].count; d++)
+                    if (spans_meet(o, (uintptr_t)out[j].c[d], bytes))
+                        return TG_ERR_OVERLAP;
+                for (uint32_t k = 0; k < nin; k++)
+                    if (spans_meet(o, q[k], bytes))
+                        return TG_ERR_OVERLAP;
+            }
+        }
+    return TG_OK;
+}
+
+/* Several stages over SoA blocks: the shared inputs loaded and the shared camera-space stages
+ * run once per block, then per stage its texcoord set, its own stages and its store. The
+ * precise tier keeps its camera-space vectors in double registers, not in the block: there
+ * each stage's kernel computes them from the block's inputs (the same bits for every stage). */
+static __attribute__((noinline)) void run_multi_blocks(const tg_kernels *kern, const tg_plan *p,
+                                                       const tg_soa_in *in, const tg_soa_out *out,
+                                                       size_t n)
+{
+    tg_block b;
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        load_block(kern, p, in, &b, 0, base, m);
+        for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
+            kern->stage[p->stages[s]](p, &b, m);
+        for (uint32_t i = 0; i < p->nout; i++) {
+            const tg_plan *q = p->sub[i];
+            if (q->needs & TG_NEED_TEX) {
+                uint32_t k = tg_in_tex_size(q, in);
+                for (uint32_t j = 0; j < k; j++)
+                    kern->copy_in(b.t[j], tg_in_tex(q, in, j) + base, m);
+                pad_tex(q, &b, k, (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
+            }
+            if (kern->whole)
+                kern->whole(q, &b, m);
+            for (uint32_t s = p->back[i]; s < q->nstages && !kern->whole; s++)
+                kern->stage[q->stages[s]](q, &b, m);
+            store_block(kern, q, &b, &out[i], base, m);
+        }
+    }
+}
+
+static __attribute__((noinline)) tg_status run_soa_multi(const tg_plan *p, const tg_soa_in *in,
+                                                         const tg_soa_out *out, size_t n)
+{
+    tg_status vs = validate_multi(p, in, out, n);
+    if (vs != TG_OK)
+        return vs;
+    run_multi_blocks(tg_kernels_for(p), p, in, out, n);
+    return TG_OK;
+}
+
 tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
 {
+    if (p && p->nout > 1)
+        return run_soa_multi(p, in, out, n);
     tg_status vs = validate_soa(p, in, out, n);
     if (vs != TG_OK)
         return vs;
@@ -298,7 +385,7 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
     tg_fused fu = p->fused;
     /* GL sphere maps take R and Q from the texcoord: the sphere kernel only while they are
      * padding, the register pipeline otherwise (tg_plan.pipe is set for such plans) */
-    if (p->sphere_fused_gl_tex && cnt > 2 && in->tex_count > 2)
+    if (p->sphere_fused_gl_tex && cnt > 2 && tg_in_tex_size(p, in) > 2)
         fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;
     if (fu != TG_FUSED_NONE && kern->fused[fu]) {
         int stream = out->flags ? use_stream(out->flags, 0)
@@ -336,6 +423,8 @@ const char *tg_plan_stage_name(const tg_plan *p, size_t i)
 tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out,
                              size_t n, double *stage_ns)
 {
+    if (p && p->nout > 1) /* several stages: per-stage timing is not kept */
+        return TG_ERR_UNSUPPORTED;
     tg_status vs = validate_soa(p, in, out, n);
     if (vs != TG_OK)
         return vs;
@@ -343,7 +432,7 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
         return TG_ERR_NULL;
     const tg_kernels *kern = tg_kernels_for(p);
     tg_block b;
-    uint32_t k = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
+    uint32_t k = (p->needs & TG_NEED_TEX) ? tg_in_tex_size(p, in) : 0;
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         double t0 = now_ns();
@@ -487,67 +576,37 @@ static void gather(float *dst, const aos_field *f, size_t comp, size_t first, si
         memcpy(&dst[i], p, sizeof(float));
 }
 
-/* The general interleaved path: blocks gathered from the streams, the plan's stages, the
- * outputs scattered (out of line like run_soa_blocks, so that validation and the fused
- * interleaved kernels do not set up the block's stack frame). Streams absent are NULL; k
- * texcoord components from ftex. */
-static __attribute__((noinline)) void run_aos_blocks(const tg_kernels *kern, const tg_plan *p,
-                                                     const aos_field *fpos, const aos_field *fnrm,
-                                                     const aos_field *fw, uint32_t k,
-                                                     const aos_field *ftex, const tg_aos_out *out,
-                                                     size_t n)
-{
-    tg_block b;
-    unsigned char *obase = (unsigned char *)out->base + out->offset;
-    /* read once: for the compiler the stores below could alias *p and *out */
-    const size_t ostride = out->stride;
-    const uint32_t cnt = out->count;
-    const int legacy = p->legacy;
-    for (size_t base = 0; base < n; base += TG_BLOCK) {
-        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
-        if (fpos) {
-            gather(b.x, fpos, 0, base, m);
-            gather(b.y, fpos, 1, base, m);
-            gather(b.z, fpos, 2, base, m);
-        }
-        if (fnrm) {
-            gather(b.nx, fnrm, 0, base, m);
-            gather(b.ny, fnrm, 1, base, m);
-            gather(b.nz, fnrm, 2, base, m);
-        }
-        if (fw)
-            for (uint32_t j = 0; j < p->nweights; j++)
-                gather(b.w[j], fw, j, base, m);
-        for (uint32_t j = 0; j < k; j++)
-            gather(b.t[j], ftex, j, base, m);
-        finish_gather(p, &b, k, m);
-        run_stages(kern, p, &b, m);
-        unsigned char *dst = obase + base * ostride;
-        for (size_t i = 0; i < m; i++, dst += ostride) {
-            if (legacy && b.skip[i])
-                continue;
-            for (uint32_t c = 0; c < cnt; c++)
-                memcpy(dst + c * sizeof(float), &b.o[c][i], sizeof(float));
-        }
-    }
-}
+/* One stage's interleaved streams, validated (aos_check). */
+typedef struct aos_io {
+    aos_field fo, fi[4];
+    range ro, ri[4];
+    unsigned nin;
+    const aos_field *fpos, *fnrm, *fw, *ftex; /* NULL: not read */
+    uint32_t k;                               /* texcoord components read from ftex */
+} aos_io;
 
-tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *out, size_t n)
+/* tg_run_aos's checks of one stage's plan p: its output, the streams it reads, each against
+ * the output. */
+static tg_status aos_check(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *out, size_t n,
+                           aos_io *io)
 {
-    if (!p || !in || !out || !out->base)
+    if (!out->base)
         return TG_ERR_NULL;
     if (out->count < p->min_count || out->count > 4)
         return TG_ERR_COMPONENTS;
     tg_status fs = check_out_flags(out->flags);
     if (fs != TG_OK)
         return fs;
-    if (in->tex_count > 4)
+    uint32_t tsize = p->tex_set < 0 ? 0u : in->texcoord_size[p->tex_set];
+    if (tsize > 4)
         return TG_ERR_COMPONENTS;
-    aos_field fo, fi[4];
-    range ro, ri[4];
-    unsigned nin = 0;
-    tg_status s =
-        aos_span(out->base, out->offset, out->stride, out->count * sizeof(float), n, &fo, &ro);
+    static const tg_aos_stream none = {NULL, 0, 0};
+    const tg_aos_stream *tex = p->tex_set < 0 ? &none : &in->texcoord[p->tex_set];
+    io->nin = 0;
+    io->fpos = io->fnrm = io->fw = io->ftex = NULL;
+    io->k = 0;
+    tg_status s = aos_span(out->base, out->offset, out->stride, out->count * sizeof(float), n,
+                           &io->fo, &io->ro);
     if (s != TG_OK)
         return s;
     struct {
@@ -558,41 +617,170 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
         {TG_NEED_POSITION, &in->position, 3 * sizeof(float)},
         {TG_NEED_NORMAL, &in->normal, 3 * sizeof(float)},
         {TG_NEED_WEIGHTS, &in->weights, p->nweights * sizeof(float)},
-        {TG_NEED_TEX, &in->tex, in->tex_count * sizeof(float)},
+        {TG_NEED_TEX, tex, tsize * sizeof(float)},
     };
-    aos_field *fpos = NULL, *fnrm = NULL, *fw = NULL, *ftex = NULL;
     for (int j = 0; j < 4; j++) {
         if (!(p->needs & want[j].need) || want[j].size == 0)
             continue;
         if (!want[j].st->base)
             return TG_ERR_MISSING_STREAM;
-        s = aos_span(want[j].st->base, want[j].st->offset, want[j].st->stride, want[j].size, n,
-                     &fi[nin], &ri[nin]);
+        aos_field *f = &io->fi[io->nin];
+        s = aos_span(want[j].st->base, want[j].st->offset, want[j].st->stride, want[j].size, n, f,
+                     &io->ri[io->nin]);
         if (s != TG_OK)
             return s;
-        if (aos_overlap(&fi[nin], ri[nin], &fo, ro))
+        if (aos_overlap(f, io->ri[io->nin], &io->fo, io->ro))
             return TG_ERR_OVERLAP;
-        aos_field *f = &fi[nin++];
+        io->nin++;
         if (j == 0)
-            fpos = f;
+            io->fpos = f;
         else if (j == 1)
-            fnrm = f;
+            io->fnrm = f;
         else if (j == 2)
-            fw = f;
+            io->fw = f;
         else
-            ftex = f;
+            io->ftex = f, io->k = tsize;
     }
+    return TG_OK;
+}
 
+/* Scatter a block's m outputs to vertices [base, base + m) of out (the legacy loop keeps its
+ * skipped vertices' old values). */
+static void scatter(const tg_plan *p, const tg_block *b, const tg_aos_out *out, size_t base,
+                    size_t m)
+{
+    /* read once: for the compiler the stores below could alias *p and *out */
+    const size_t ostride = out->stride;
+    const uint32_t cnt = out->count;
+    const int legacy = p->legacy;
+    unsigned char *dst = (unsigned char *)out->base + out->offset + base * ostride;
+    for (size_t i = 0; i < m; i++, dst += ostride) {
+        if (legacy && b->skip[i])
+            continue;
+        for (uint32_t c = 0; c < cnt; c++)
+            memcpy(dst + c * sizeof(float), &b->o[c][i], sizeof(float));
+    }
+}
+
+static void gather_inputs(const tg_plan *p, tg_block *b, const aos_io *io, size_t base, size_t m)
+{
+    if (io->fpos) {
+        gather(b->x, io->fpos, 0, base, m);
+        gather(b->y, io->fpos, 1, base, m);
+        gather(b->z, io->fpos, 2, base, m);
+    }
+    if (io->fnrm) {
+        gather(b->nx, io->fnrm, 0, base, m);
+        gather(b->ny, io->fnrm, 1, base, m);
+        gather(b->nz, io->fnrm, 2, base, m);
+    }
+    if (io->fw)
+        for (uint32_t j = 0; j < p->nweights; j++)
+            gather(b->w[j], io->fw, j, base, m);
+    for (uint32_t j = 0; j < io->k; j++)
+        gather(b->t[j], io->ftex, j, base, m);
+}
+
+/* Several stages over interleaved streams, as run_multi_blocks: io[i] is stage i's. */
+static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *kern, const tg_plan *p,
+                                                           const aos_io *io, const tg_aos_out *out,
+                                                           size_t n)
+{
+    tg_block b;
+    /* the union of the stages' position, normal and weight streams (the same streams) */
+    aos_io shared = {0};
+    for (uint32_t i = 0; i < p->nout; i++) {
+        shared.fpos = shared.fpos ? shared.fpos : io[i].fpos;
+        shared.fnrm = shared.fnrm ? shared.fnrm : io[i].fnrm;
+        shared.fw = shared.fw ? shared.fw : io[i].fw; /* every stage reads vertex_blend */
+    }
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        gather_inputs(p, &b, &shared, base, m);
+        finish_gather(p, &b, 0, m);
+        for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
+            kern->stage[p->stages[s]](p, &b, m);
+        for (uint32_t i = 0; i < p->nout; i++) {
+            const tg_plan *q = p->sub[i];
+            if (q->needs & TG_NEED_TEX) {
+                for (uint32_t j = 0; j < io[i].k; j++)
+                    gather(b.t[j], io[i].ftex, j, base, m);
+                for (uint32_t j = 0; j < io[i].k && m % TG_LANES; j++)
+                    zero_tail(b.t[j], m);
+                pad_tex(q, &b, io[i].k, (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
+            }
+            if (kern->whole)
+                kern->whole(q, &b, m);
+            for (uint32_t s = p->back[i]; s < q->nstages && !kern->whole; s++)
+                kern->stage[q->stages[s]](q, &b, m);
+            scatter(q, &b, &out[i], base, m);
+        }
+    }
+}
+
+static __attribute__((noinline)) tg_status run_aos_multi(const tg_plan *p, const tg_aos_in *in,
+                                                         const tg_aos_out *out, size_t n)
+{
+    aos_io io[TG_MAX_STAGES];
+    for (uint32_t i = 0; i < p->nout; i++) {
+        tg_status s = aos_check(p->sub[i], in, &out[i], n, &io[i]);
+        if (s != TG_OK)
+            return s;
+    }
+    /* every output against the other stages' outputs and inputs */
+    for (uint32_t i = 0; i < p->nout; i++)
+        for (uint32_t j = 0; j < p->nout; j++) {
+            if (j == i)
+                continue;
+            if (j > i && aos_overlap(&io[i].fo, io[i].ro, &io[j].fo, io[j].ro))
+                return TG_ERR_OVERLAP;
+            for (unsigned k = 0; k < io[j].nin; k++)
+                if (aos_overlap(&io[j].fi[k], io[j].ri[k], &io[i].fo, io[i].ro))
+                    return TG_ERR_OVERLAP;
+        }
+    if (n == 0)
+        return TG_OK;
+    run_aos_multi_blocks(tg_kernels_for(p), p, io, out, n);
+    return TG_OK;
+}
+
+/* The general interleaved path: blocks gathered from the streams, the plan's stages, the
+ * outputs scattered (out of line like run_soa_blocks, so that validation and the fused
+ * interleaved kernels do not set up the block's stack frame). */
+static __attribute__((noinline)) void run_aos_blocks(const tg_kernels *kern, const tg_plan *p,
+                                                     const aos_io *io, const tg_aos_out *out,
+                                                     size_t n)
+{
+    tg_block b;
+    for (size_t base = 0; base < n; base += TG_BLOCK) {
+        size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
+        gather_inputs(p, &b, io, base, m);
+        finish_gather(p, &b, io->k, m);
+        run_stages(kern, p, &b, m);
+        scatter(p, &b, out, base, m);
+    }
+}
+
+tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *out, size_t n)
+{
+    if (!p || !in || !out)
+        return TG_ERR_NULL;
+    if (p->nout > 1)
+        return run_aos_multi(p, in, out, n);
+    aos_io io;
+    tg_status s = aos_check(p, in, out, n, &io);
+    if (s != TG_OK)
+        return s;
     if (n == 0) /* nothing to do; and base + offset need not point into any object */
         return TG_OK;
     const tg_kernels *kern = tg_kernels_for(p);
     if (p->fused != TG_FUSED_NONE && kern->fused_aos[p->fused]) {
-        tg_aos_io io = {fnrm->base, fnrm->stride, (unsigned char *)out->base + out->offset,
-                        out->stride, out->count};
-        kern->fused_aos[p->fused](p, &io, n);
+        tg_aos_io fio = {io.fnrm->base, io.fnrm->stride, (unsigned char *)out->base + out->offset,
+                         out->stride, out->count};
+        kern->fused_aos[p->fused](p, &fio, n);
         return TG_OK;
     }
-    run_aos_blocks(kern, p, fpos, fnrm, fw, ftex ? in->tex_count : 0, ftex, out, n);
+    run_aos_blocks(kern, p, &io, out, n);
     return TG_OK;
 }
 

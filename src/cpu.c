@@ -249,5 +249,8 @@ tg_status tg_plan_set_isa(tg_plan *p, tg_isa isa)
     if (!tg_isa_supported(isa))
         return TG_ERR_UNSUPPORTED;
     p->forced_isa = (int)isa;
+    for (uint32_t i = 0; i < TG_MAX_STAGES; i++)
+        if (p->sub[i])
+            p->sub[i]->forced_isa = (int)isa;
     return TG_OK;
 }

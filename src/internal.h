@@ -79,7 +79,7 @@ typedef enum tg_fused {
     TG_FUSED_COUNT_
 } tg_fused;
 
-#define TG_MAX_STAGES 16
+#define TG_MAX_PLAN_STAGES 16
 /* tg_plan.pipe: the plan reads the input texcoord / the object-space position (bits above
  * every stage's) */
 #define TG_PIPE_TEX (1u << 31)
@@ -132,11 +132,39 @@ struct tg_plan {
     uint32_t nslots;                     /* tg_soa_in pointers the plan reads ... */
     uint16_t slot_off[TG_MAX_SLOTS];     /* ... as offsets into tg_soa_in (tg_run_soa) */
     uint32_t nstages;
-    tg_stage stages[TG_MAX_STAGES];
+    tg_stage stages[TG_MAX_PLAN_STAGES];
     char desc[256];
     int general;     /* tg_plan_create_general: nothing omitted, nothing fused */
     char why[768];   /* tg_plan_explain */
+    int tex_set;     /* the input texcoord set the stage reads (tg_soa_in.texcoord[tex_set]);
+                        -1: one no vertex has (D3D set indices >= TG_MAX_SETS) */
+    /* Several texture stages (nout > 1): sub[i] is stage i's own plan; this plan's stages are
+     * the camera-space ones they share (computed once per block), and sub[i]'s stages from
+     * back[i] on are stage i's own. nout == 1: the plan is its one stage's, sub[] NULL. */
+    uint32_t nout;
+    struct tg_plan *sub[TG_MAX_STAGES];
+    uint8_t back[TG_MAX_STAGES];
 };
+
+/* The texcoord size and components a (one-stage) plan reads from a SoA input. */
+static inline uint32_t tg_in_tex_size(const struct tg_plan *p, const tg_soa_in *in)
+{
+    return p->tex_set < 0 ? 0u : in->texcoord_size[p->tex_set];
+}
+static inline const float *tg_in_tex(const struct tg_plan *p, const tg_soa_in *in, uint32_t c)
+{
+    return p->tex_set < 0 ? NULL : in->texcoord[p->tex_set][c];
+}
+
+/* The value of padded texcoord component c (c >= k) of a k-component input texcoord: D3D puts
+ * a 1 after the last given component (a set the vertex does not have, k = 0, reads as (0,0)
+ * padded); GL fills (0,0,0,1). */
+static inline float tg_tex_pad(const struct tg_plan *p, uint32_t k, uint32_t c)
+{
+    if (p->gl_pad)
+        return c == 3 ? 1.0f : 0.0f;
+    return c == (k == 0 ? 2u : k) ? 1.0f : 0.0f;
+}
 
 /* What the fused sphere-map kernel reads of a plan, copied to its stack per call (a few dozen
  * bytes rather than the whole plan). */

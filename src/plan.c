@@ -22,10 +22,17 @@ static void init_common(tg_state *st)
         identity(st->world[i]);
     identity(st->view);
     identity(st->modelview);
-    identity(st->texture);
     st->local_viewer = 1;
-    st->eye_plane[0][0] = st->object_plane[0][0] = 1.0f;
-    st->eye_plane[1][1] = st->object_plane[1][1] = 1.0f;
+    st->stage_count = 1;
+    for (int i = 0; i < TG_MAX_STAGES; i++) {
+        tg_stage_state *ss = &st->stage[i];
+        identity(ss->texture);
+        /* D3D: stage i reads texcoord set i (D3DTSS_TEXCOORDINDEX's default); GL's unit i
+         * always reads set i */
+        ss->texcoord_index = (uint32_t)i;
+        ss->eye_plane[0][0] = ss->object_plane[0][0] = 1.0f;
+        ss->eye_plane[1][1] = ss->object_plane[1][1] = 1.0f;
+    }
 }
 
 void tg_state_init_d3d(tg_state *st)
@@ -197,10 +204,17 @@ static const char *gl_mode_text(uint32_t m)
 
 /* The camera matrices of a D3D state: World_0 * View, and World_1..3 * View with blending; the
  * SDK mappings read World_0 * View only. */
+static int tci_is_sdk(uint32_t tci)
+{
+    return tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+}
+
 static uint32_t d3d_matrix_count(const tg_state *st)
 {
-    int sdk = st->tci == TG_TCI_SDK_SPHEREMAP || st->tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
-    return sdk ? 1 : st->vertex_blend + 1;
+    int all_sdk = 1;
+    for (uint32_t i = 0; i < st->stage_count; i++)
+        all_sdk &= tci_is_sdk(TG_TCI_SOURCE(st->stage[i].texcoord_index));
+    return all_sdk ? 1 : st->vertex_blend + 1;
 }
 
 static int gl_mode_valid(uint32_t m)
@@ -248,47 +262,62 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
         if (enums[k].value > enums[k].last)
             return tg_reject(TG_ERR_ENUM, why, len, "%s: %u is not a valid value (0..%u)",
                              enums[k].name, enums[k].value, enums[k].last);
+    if (st->stage_count < 1 || st->stage_count > TG_MAX_STAGES)
+        return tg_reject(TG_ERR_COMPONENTS, why, len, "stage_count: %u is not 1..%d",
+                         (unsigned)st->stage_count, TG_MAX_STAGES);
     tg_status s;
+    char name[64];
     if (st->api == TG_API_D3D) {
-        uint32_t tci = st->tci;
-        char tt[32];
-        if (tci != TG_TCI_PASSTHRU && tci != TG_TCI_CAMERASPACENORMAL &&
-            tci != TG_TCI_CAMERASPACEPOSITION && tci != TG_TCI_CAMERASPACEREFLECTIONVECTOR &&
-            tci != TG_TCI_SPHEREMAP && tci != TG_TCI_SDK_SPHEREMAP &&
-            tci != TG_TCI_LEGACY_SDK_SPHEREMAP)
-            return tg_reject(TG_ERR_ENUM, why, len,
-                             "tci: 0x%x is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. 0x40000) or an "
-                             "SDK mapping (0x7f010000, 0x7f020000)",
-                             (unsigned)tci);
-        uint32_t count = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
-        if (count > TG_TTFF_COUNT4)
-            return tg_reject(TG_ERR_ENUM, why, len,
-                             "ttff: 0x%x is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED",
-                             (unsigned)st->ttff);
         if (st->vertex_blend > TG_VBLEND_3WEIGHTS)
             return tg_reject(TG_ERR_ENUM, why, len,
                              "vertex_blend: %u is not DISABLE or 1..3 WEIGHTS (0..3)",
                              (unsigned)st->vertex_blend);
-        if ((st->ttff & TG_TTFF_PROJECTED) && count <= TG_TTFF_COUNT1)
-            return tg_reject(TG_ERR_STATE, why, len, "ttff: PROJECTED needs COUNT2..COUNT4, got %s",
-                             ttff_text(st->ttff, tt, sizeof tt));
-        int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
-        if (sdk && st->vertex_blend != TG_VBLEND_DISABLE)
-            return tg_reject(TG_ERR_STATE, why, len,
-                             "vertex_blend: tci %s takes no vertex blending, got %u weight%s",
-                             tci_text(tci), (unsigned)st->vertex_blend,
-                             st->vertex_blend > 1 ? "s" : "");
-        if (sdk && st->ttff != TG_TTFF_DISABLE)
-            return tg_reject(TG_ERR_STATE, why, len,
-                             "ttff: tci %s takes no texture transform (DISABLE), got %s",
-                             tci_text(tci), ttff_text(st->ttff, tt, sizeof tt));
+        for (uint32_t i = 0; i < st->stage_count; i++) {
+            const tg_stage_state *ss = &st->stage[i];
+            uint32_t tci = TG_TCI_SOURCE(ss->texcoord_index);
+            char tt[32];
+            if (tci != TG_TCI_PASSTHRU && tci != TG_TCI_CAMERASPACENORMAL &&
+                tci != TG_TCI_CAMERASPACEPOSITION && tci != TG_TCI_CAMERASPACEREFLECTIONVECTOR &&
+                tci != TG_TCI_SPHEREMAP && !tci_is_sdk(tci))
+                return tg_reject(TG_ERR_ENUM, why, len,
+                                 "stage[%u].texcoord_index: TCI 0x%x is not a D3DTSS_TCI_* mode "
+                                 "(0x0, 0x10000 .. 0x40000) or an SDK mapping (0x7f010000, "
+                                 "0x7f020000)",
+                                 (unsigned)i, (unsigned)tci);
+            uint32_t count = ss->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+            if (count > TG_TTFF_COUNT4)
+                return tg_reject(TG_ERR_ENUM, why, len,
+                                 "stage[%u].ttff: 0x%x is not DISABLE or COUNT1..COUNT4, "
+                                 "optionally |PROJECTED",
+                                 (unsigned)i, (unsigned)ss->ttff);
+            if ((ss->ttff & TG_TTFF_PROJECTED) && count <= TG_TTFF_COUNT1)
+                return tg_reject(TG_ERR_STATE, why, len,
+                                 "stage[%u].ttff: PROJECTED needs COUNT2..COUNT4, got %s",
+                                 (unsigned)i, ttff_text(ss->ttff, tt, sizeof tt));
+            int sdk = tci_is_sdk(tci);
+            if (sdk && st->vertex_blend != TG_VBLEND_DISABLE)
+                return tg_reject(TG_ERR_STATE, why, len,
+                                 "vertex_blend: stage[%u]'s TCI %s takes no vertex blending, "
+                                 "got %u weight%s",
+                                 (unsigned)i, tci_text(tci), (unsigned)st->vertex_blend,
+                                 st->vertex_blend > 1 ? "s" : "");
+            if (sdk && ss->ttff != TG_TTFF_DISABLE)
+                return tg_reject(TG_ERR_STATE, why, len,
+                                 "stage[%u].ttff: TCI %s takes no texture transform (DISABLE), "
+                                 "got %s",
+                                 (unsigned)i, tci_text(tci), ttff_text(ss->ttff, tt, sizeof tt));
+        }
         static const char *const worlds[4] = {"world[0]", "world[1]", "world[2]", "world[3]"};
         for (int i = 0; i < 4; i++)
             if ((s = check_d3d_matrix(worlds[i], st->world[i], why, len)) != TG_OK)
                 return s;
-        if ((s = check_d3d_matrix("view", st->view, why, len)) != TG_OK ||
-            (s = check_d3d_matrix("texture", st->texture, why, len)) != TG_OK)
+        if ((s = check_d3d_matrix("view", st->view, why, len)) != TG_OK)
             return s;
+        for (uint32_t i = 0; i < st->stage_count; i++) {
+            snprintf(name, sizeof name, "stage[%u].texture", (unsigned)i);
+            if ((s = check_d3d_matrix(name, st->stage[i].texture, why, len)) != TG_OK)
+                return s;
+        }
         for (uint32_t i = 0; i < d3d_matrix_count(st); i++)
             if (!tg_mat_mul(st->world[i], st->view, wv[i]))
                 return tg_reject(TG_ERR_MATRIX, why, len,
@@ -296,35 +325,44 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
         return TG_OK;
     }
 
-    static const char *const coord_names[4] = {"gl_texgen[0] (S)", "gl_texgen[1] (T)",
-                                               "gl_texgen[2] (R)", "gl_texgen[3] (Q)"};
-    for (int c = 0; c < 4; c++)
-        if (!gl_mode_valid(st->gl_texgen[c]))
-            return tg_reject(TG_ERR_ENUM, why, len,
-                             "%s: 0x%x is not a GL texgen mode (0 none, 0x2400..0x2402, 0x8511, "
-                             "0x8512)",
-                             coord_names[c], (unsigned)st->gl_texgen[c]);
-    for (int c = 0; c < 4; c++) {
-        uint32_t m = st->gl_texgen[c];
-        if (m == TG_GL_SPHERE_MAP && c >= 2)
-            return tg_reject(TG_ERR_STATE, why, len, "%s: SPHERE_MAP is only valid for S and T",
-                             coord_names[c]);
-        if ((m == TG_GL_NORMAL_MAP || m == TG_GL_REFLECTION_MAP) && c == 3)
-            return tg_reject(TG_ERR_STATE, why, len, "%s: %s is only valid for S, T and R",
-                             coord_names[c], gl_mode_text(m));
-    }
-    static const char *const planes[2][4] = {
-        {"eye_plane[0] (S)", "eye_plane[1] (T)", "eye_plane[2] (R)", "eye_plane[3] (Q)"},
-        {"object_plane[0] (S)", "object_plane[1] (T)", "object_plane[2] (R)",
-         "object_plane[3] (Q)"}};
-    if ((s = check_gl_floats("modelview", st->modelview, 16, why, len)) != TG_OK ||
-        (s = check_gl_floats("texture", st->texture, 16, why, len)) != TG_OK)
-        return s;
-    for (int k = 0; k < 2; k++)
+    static const char *const coords = "STRQ";
+    for (uint32_t i = 0; i < st->stage_count; i++) {
+        const tg_stage_state *ss = &st->stage[i];
         for (int c = 0; c < 4; c++)
-            if ((s = check_gl_floats(planes[k][c], k ? st->object_plane[c] : st->eye_plane[c], 4,
-                                     why, len)) != TG_OK)
-                return s;
+            if (!gl_mode_valid(ss->gl_texgen[c]))
+                return tg_reject(TG_ERR_ENUM, why, len,
+                                 "stage[%u].gl_texgen[%d] (%c): 0x%x is not a GL texgen mode (0 "
+                                 "none, 0x2400..0x2402, 0x8511, 0x8512)",
+                                 (unsigned)i, c, coords[c], (unsigned)ss->gl_texgen[c]);
+        for (int c = 0; c < 4; c++) {
+            uint32_t m = ss->gl_texgen[c];
+            if (m == TG_GL_SPHERE_MAP && c >= 2)
+                return tg_reject(TG_ERR_STATE, why, len,
+                                 "stage[%u].gl_texgen[%d] (%c): SPHERE_MAP is only valid for S "
+                                 "and T",
+                                 (unsigned)i, c, coords[c]);
+            if ((m == TG_GL_NORMAL_MAP || m == TG_GL_REFLECTION_MAP) && c == 3)
+                return tg_reject(TG_ERR_STATE, why, len,
+                                 "stage[%u].gl_texgen[%d] (%c): %s is only valid for S, T and R",
+                                 (unsigned)i, c, coords[c], gl_mode_text(m));
+        }
+    }
+    if ((s = check_gl_floats("modelview", st->modelview, 16, why, len)) != TG_OK)
+        return s;
+    for (uint32_t i = 0; i < st->stage_count; i++) {
+        const tg_stage_state *ss = &st->stage[i];
+        snprintf(name, sizeof name, "stage[%u].texture", (unsigned)i);
+        if ((s = check_gl_floats(name, ss->texture, 16, why, len)) != TG_OK)
+            return s;
+        for (int k = 0; k < 2; k++)
+            for (int c = 0; c < 4; c++) {
+                snprintf(name, sizeof name, "stage[%u].%s[%d] (%c)", (unsigned)i,
+                         k ? "object_plane" : "eye_plane", c, coords[c]);
+                if ((s = check_gl_floats(name, k ? ss->object_plane[c] : ss->eye_plane[c], 4, why,
+                                         len)) != TG_OK)
+                    return s;
+            }
+    }
     return TG_OK;
 }
 
@@ -392,13 +430,15 @@ static float rescale_factor(double row2, int inverse, double *df)
     return f <= (double)FLT_MAX ? (float)f : 1.0f;
 }
 
-static tg_status compile_d3d(const tg_state *st, tg_plan *p)
+static tg_status compile_d3d(const tg_state *st, const tg_stage_state *ss, tg_plan *p)
 {
     /* check_state has validated st and put the world-view products into p->wv */
-    uint32_t tci = st->tci;
-    uint32_t count = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
-    int projected = (st->ttff & TG_TTFF_PROJECTED) != 0;
-    int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+    uint32_t tci = TG_TCI_SOURCE(ss->texcoord_index);
+    uint32_t set = TG_TCI_SET(ss->texcoord_index);
+    p->tex_set = set < TG_MAX_SETS ? (int)set : -1;
+    uint32_t count = ss->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+    int projected = (ss->ttff & TG_TTFF_PROJECTED) != 0;
+    int sdk = tci_is_sdk(tci);
 
     p->nweights = st->vertex_blend;
     p->nmat = d3d_matrix_count(st);
@@ -506,11 +546,11 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     }
     int transform =
         count >= TG_TTFF_COUNT2 || (count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
-    if (transform && count == TG_TTFF_COUNT4 && !p->general && tg_mat_is_identity(st->texture)) {
+    if (transform && count == TG_TTFF_COUNT4 && !p->general && tg_mat_is_identity(ss->texture)) {
         omit(p, "texture-matrix", "the identity (COUNT4: no component to clear; -0 and infinite "
                                   "components keep their value)");
     } else if (transform) {
-        memcpy(p->tex, st->texture, sizeof p->tex);
+        memcpy(p->tex, ss->texture, sizeof p->tex);
         p->tex_outputs = count;
         add(p, TG_ST_TEXMAT);
     } else {
@@ -525,13 +565,13 @@ static tg_status compile_d3d(const tg_state *st, tg_plan *p)
     return TG_OK;
 }
 
-static tg_status compile_gl(const tg_state *st, tg_plan *p)
+static tg_status compile_gl(const tg_state *st, const tg_stage_state *ss, tg_plan *p)
 {
     int need_pos = 0, need_nrm = 0, need_refl = 0, need_obj = 0, sphere = 0, need_tex = 0;
     int need_r = 0; /* a coordinate reads R itself (REFLECTION_MAP) */
     /* check_state has validated st */
     for (int c = 0; c < 4; c++) {
-        uint32_t m = st->gl_texgen[c];
+        uint32_t m = ss->gl_texgen[c];
         p->gl_mode[c] = m;
         switch (m) {
         case TG_GL_NONE:
@@ -539,11 +579,11 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
             break;
         case TG_GL_OBJECT_LINEAR:
             need_obj = 1;
-            memcpy(p->planes[c], st->object_plane[c], sizeof p->planes[c]);
+            memcpy(p->planes[c], ss->object_plane[c], sizeof p->planes[c]);
             break;
         case TG_GL_EYE_LINEAR:
             need_pos = 1;
-            memcpy(p->planes[c], st->eye_plane[c], sizeof p->planes[c]);
+            memcpy(p->planes[c], ss->eye_plane[c], sizeof p->planes[c]);
             break;
         case TG_GL_SPHERE_MAP:
             sphere = 1;
@@ -603,8 +643,8 @@ static tg_status compile_gl(const tg_state *st, tg_plan *p)
         add(p, TG_ST_SPHERE_GL_LOCAL);
     }
     add(p, TG_ST_GL_COORDS);
-    if (p->general || !tg_mat_is_identity(st->texture)) {
-        memcpy(p->tex, st->texture, sizeof p->tex);
+    if (p->general || !tg_mat_is_identity(ss->texture)) {
+        memcpy(p->tex, ss->texture, sizeof p->tex);
         p->tex_outputs = 4;
         add(p, TG_ST_TEXMAT);
     } else {
@@ -778,24 +818,19 @@ static const char *const fused_names[TG_FUSED_COUNT_] = {
     "SoA runs take the fused sphere-map kernel (GL: unless R or Q come from a texcoord)",
     "SIMD SoA runs keep each vector in registers through the stages (register pipeline)"};
 
-static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
+/* The plan of stage i alone (the whole plan of a one-stage state; a sub-plan otherwise). */
+static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16], int general,
+                            tg_plan **out)
 {
-    if (!plan)
-        return TG_ERR_NULL;
-    *plan = NULL;
-    float wv[4][16] = {{0.0f}};
-    tg_status s = check_state(st, wv, NULL, 0);
-    if (s != TG_OK)
-        return s;
     tg_plan *p = calloc(1, sizeof *p);
     if (!p)
         return TG_ERR_NOMEM;
-    memcpy(p->wv, wv, sizeof wv);
+    memcpy(p->wv, wv, sizeof p->wv);
     /* the precise tier's camera matrices: the same products, never rounded (check_state has
      * checked that their float roundings are finite) */
     if (st->api == TG_API_D3D)
-        for (int i = 0; i < 4; i++)
-            tg_mat_mul_d(st->world[i], st->view, p->dwv[i]);
+        for (int k = 0; k < 4; k++)
+            tg_mat_mul_d(st->world[k], st->view, p->dwv[k]);
     else
         tg_mat_mul_d(st->modelview, NULL, p->dwv[0]);
     p->drescale = 1.0;
@@ -804,7 +839,10 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     p->forced_isa = -1;
     p->min_count = 1;
     p->general = general;
-    s = st->api == TG_API_D3D ? compile_d3d(st, p) : compile_gl(st, p);
+    p->nout = 1;
+    p->tex_set = (int)i; /* GL: unit i reads set i; D3D: compile_d3d reads texcoord_index */
+    tg_status s = st->api == TG_API_D3D ? compile_d3d(st, &st->stage[i], p)
+                                        : compile_gl(st, &st->stage[i], p);
     if (s != TG_OK) {
         free(p);
         return s;
@@ -825,8 +863,122 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     }
     describe(p);
     list_slots(p);
-    *plan = p;
+    *out = p;
     return TG_OK;
+}
+
+/* Stages computed once for every texture stage: the camera-space vectors (pipe_rank 1..6). */
+static int is_front(tg_stage s)
+{
+    int r = pipe_rank(s);
+    return r >= 1 && r <= 6;
+}
+
+static void append(char *dst, size_t cap, const char *src)
+{
+    size_t l = strlen(dst), k = strlen(src);
+    if (l + k + 1 > cap)
+        k = cap - l - 1;
+    memcpy(dst + l, src, k);
+    dst[l + k] = '\0';
+}
+
+/* A plan of several stages: the sub-plans of each, and this plan's own stages, the union of
+ * their shared camera-space stages (each sub-plan's are a subsequence of one canonical order:
+ * every choice among them is made by device-wide state), run once per block. */
+static tg_status multi_plan(const tg_state *st, const float wv[4][16], int general, tg_plan **out)
+{
+    tg_plan *p = calloc(1, sizeof *p);
+    if (!p)
+        return TG_ERR_NOMEM;
+    p->nout = st->stage_count;
+    for (uint32_t i = 0; i < p->nout; i++) {
+        tg_status s = stage_plan(st, i, wv, general, &p->sub[i]);
+        if (s != TG_OK) {
+            tg_plan_destroy(p);
+            return s;
+        }
+    }
+    const tg_plan *first = p->sub[0];
+    memcpy(p->wv, first->wv, sizeof p->wv);
+    memcpy(p->dwv, first->dwv, sizeof p->dwv);
+    p->api = first->api;
+    p->tier = first->tier;
+    p->forced_isa = -1;
+    p->general = general;
+    p->min_count = 1;
+    p->tex_set = -1;
+    p->drescale = 1.0;
+    tg_stage front[7] = {0};
+    int have[7] = {0};
+    for (uint32_t i = 0; i < p->nout; i++) {
+        tg_plan *q = p->sub[i];
+        p->needs |= q->needs & (TG_NEED_POSITION | TG_NEED_NORMAL | TG_NEED_WEIGHTS);
+        if (q->nweights > p->nweights)
+            p->nweights = q->nweights;
+        if (q->nmat > p->nmat)
+            p->nmat = q->nmat;
+        if (q->needs & TG_NEED_NORMAL) {
+            memcpy(p->nm, q->nm, sizeof p->nm);
+            memcpy(p->dnm, q->dnm, sizeof p->dnm);
+            p->rescale = q->rescale;
+            p->drescale = q->drescale;
+        }
+        uint32_t k = 0;
+        for (; k < q->nstages && is_front(q->stages[k]); k++) {
+            front[pipe_rank(q->stages[k])] = q->stages[k];
+            have[pipe_rank(q->stages[k])] = 1;
+        }
+        p->back[i] = (uint8_t)k;
+    }
+    for (int r = 1; r <= 6; r++)
+        if (have[r])
+            p->stages[p->nstages++] = front[r];
+    /* describe: "shared: ... | stage 0: ... | stage 1: ..." */
+    append(p->desc, sizeof p->desc, "shared:");
+    for (uint32_t k = 0; k < p->nstages; k++) {
+        append(p->desc, sizeof p->desc, " ");
+        append(p->desc, sizeof p->desc, tg_stage_names[p->stages[k]]);
+    }
+    if (!p->nstages)
+        append(p->desc, sizeof p->desc, " none");
+    for (uint32_t i = 0; i < p->nout; i++) {
+        char head[32];
+        snprintf(head, sizeof head, " | stage %u:", (unsigned)i);
+        append(p->desc, sizeof p->desc, head);
+        const tg_plan *q = p->sub[i];
+        for (uint32_t j = p->back[i]; j < q->nstages; j++) {
+            append(p->desc, sizeof p->desc, " ");
+            append(p->desc, sizeof p->desc, tg_stage_names[q->stages[j]]);
+        }
+        append(p->desc, sizeof p->desc, " store");
+        if (!general && q->why[0]) {
+            char line[32];
+            snprintf(line, sizeof line, "stage %u:\n", (unsigned)i);
+            append(p->why, sizeof p->why, line);
+            append(p->why, sizeof p->why, q->why);
+        }
+    }
+    if (!general)
+        append(p->why, sizeof p->why,
+               "fused kernels: several stages run on the block path, the camera-space vectors "
+               "computed once per block for all of them\n");
+    list_slots(p);
+    *out = p;
+    return TG_OK;
+}
+
+static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
+{
+    if (!plan)
+        return TG_ERR_NULL;
+    *plan = NULL;
+    float wv[4][16] = {{0.0f}};
+    tg_status s = check_state(st, wv, NULL, 0);
+    if (s != TG_OK)
+        return s;
+    return st->stage_count == 1 ? stage_plan(st, 0, wv, general, plan)
+                                : multi_plan(st, wv, general, plan);
 }
 
 tg_status tg_plan_create(const tg_state *st, tg_plan **plan)
@@ -846,7 +998,16 @@ const char *tg_plan_explain(const tg_plan *plan)
 
 void tg_plan_destroy(tg_plan *plan)
 {
+    if (!plan)
+        return;
+    for (uint32_t i = 0; i < TG_MAX_STAGES; i++)
+        free(plan->sub[i]);
     free(plan);
+}
+
+uint32_t tg_plan_output_count(const tg_plan *plan)
+{
+    return plan ? plan->nout : 0u;
 }
 
 const char *tg_plan_describe(const tg_plan *plan)

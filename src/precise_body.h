@@ -641,16 +641,17 @@ TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
 TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
                                          const tg_soa_out *out, size_t n, int stream)
 {
-    uint32_t ntex = (p->needs & TG_NEED_TEX) ? in->tex_count : 0;
-    PFN(io) io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0],
-                          in->weight[1], in->weight[2], in->tex[0], in->tex[1], in->tex[2],
-                          in->tex[3]},
-                  .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
-                  .ntex = ntex,
-                  .nout = out->count,
-                  .skip = NULL};
+    uint32_t ntex = (p->needs & TG_NEED_TEX) ? tg_in_tex_size(p, in) : 0;
+    PFN(io)
+    io = {.src = {in->x, in->y, in->z, in->nx, in->ny, in->nz, in->weight[0], in->weight[1],
+                  in->weight[2], tg_in_tex(p, in, 0), tg_in_tex(p, in, 1), tg_in_tex(p, in, 2),
+                  tg_in_tex(p, in, 3)},
+          .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
+          .ntex = ntex,
+          .nout = out->count,
+          .skip = NULL};
     for (uint32_t c = ntex; c < 4; c++)
-        io.tpad[c] = p->gl_pad ? (c == 3 ? 1.0 : 0.0) : (c == (ntex == 0 ? 2u : ntex) ? 1.0 : 0.0);
+        io.tpad[c] = tg_tex_pad(p, ntex, c);
     /* streaming stores where tg_run_soa asks for them and every output is aligned to a whole
      * vector of floats (else normal stores: the bits are the same either way) */
     io.stream = stream;

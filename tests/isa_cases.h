@@ -146,17 +146,17 @@ static inline void ic_make_matrices(ic_mode *m, tu_rng *r)
         tu_mat_mul(base, view, st->modelview);
         for (int c = 0; c < 4; c++)
             for (int j = 0; j < 4; j++) {
-                st->eye_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
-                st->object_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
+                st->stage[0].eye_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
+                st->stage[0].object_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
             }
     }
     if (m->flags & IC_F_TEXID) {
-        tu_identity(st->texture);
+        tu_identity(st->stage[0].texture);
     } else {
-        tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+        tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
         if (m->flags & IC_F_PROJ) {
-            uint32_t n = st->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
-            ic_safe_column(st->texture, n - 1, (m->flags & IC_F_PROJ_W0) ? 1.0f : 0.1f);
+            uint32_t n = st->stage[0].ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+            ic_safe_column(st->stage[0].texture, n - 1, (m->flags & IC_F_PROJ_W0) ? 1.0f : 0.1f);
         }
     }
 }
@@ -219,7 +219,7 @@ static inline void ic_finish(ic_table *t, ic_mode *m)
     }
     tg_state *st = &m->st;
     if (st->api == TG_API_D3D) {
-        uint32_t tci = st->tci;
+        uint32_t tci = st->stage[0].texcoord_index;
         int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
         int reflect = tci == TG_TCI_CAMERASPACEREFLECTIONVECTOR || tci == TG_TCI_SPHEREMAP;
         int local = st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL;
@@ -228,20 +228,20 @@ static inline void ic_finish(ic_table *t, ic_mode *m)
         m->nweights = (m->reads_pos || m->reads_nrm) && !sdk ? st->vertex_blend : 0;
         m->legacy = tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
         m->ncheck = sdk ? 2 : m->ncomp;
-        if (tci == TG_TCI_SPHEREMAP && st->ttff == TG_TTFF_DISABLE)
+        if (tci == TG_TCI_SPHEREMAP && st->stage[0].ttff == TG_TTFF_DISABLE)
             m->sphere = st->spheremap == TG_SPHEREMAP_LH_MIRROR ? IC_SPH_D3D_LH : IC_SPH_D3D_GL;
         else if (tci == TG_TCI_SPHEREMAP)
             m->sphere = st->spheremap == TG_SPHEREMAP_LH_MIRROR ? -IC_SPH_D3D_LH : -IC_SPH_D3D_GL;
         m->unit = sdk || m->sphere > 0;
         m->normalized = tci == TG_TCI_CAMERASPACENORMAL && st->normalize_normals &&
-                        (st->ttff & ~(uint32_t)TG_TTFF_PROJECTED) <= 1 &&
-                        !(st->ttff == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
+                        (st->stage[0].ttff & ~(uint32_t)TG_TTFF_PROJECTED) <= 1 &&
+                        !(st->stage[0].ttff == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
         if (sdk)
             m->flags |= IC_F_ROTONLY | IC_F_UNITNRM;
     } else {
         int sph = 0, pos = 0, nrm = 0;
         for (int c = 0; c < 4; c++) {
-            uint32_t g = st->gl_texgen[c];
+            uint32_t g = st->stage[0].gl_texgen[c];
             sph |= g == TG_GL_SPHERE_MAP;
             pos |= g == TG_GL_EYE_LINEAR || g == TG_GL_OBJECT_LINEAR || g == TG_GL_SPHERE_MAP ||
                    g == TG_GL_REFLECTION_MAP;
@@ -252,11 +252,12 @@ static inline void ic_finish(ic_table *t, ic_mode *m)
         m->ncheck = m->ncomp;
         if (sph)
             m->sphere = (m->flags & IC_F_TEXID) ? IC_SPH_GL : -IC_SPH_GL;
-        m->unit = m->sphere > 0 && st->gl_texgen[0] == TG_GL_SPHERE_MAP &&
-                  st->gl_texgen[1] == TG_GL_SPHERE_MAP;
-        m->normalized =
-            st->gl_normalize && (m->flags & IC_F_TEXID) && st->gl_texgen[0] == TG_GL_NORMAL_MAP &&
-            st->gl_texgen[1] == TG_GL_NORMAL_MAP && st->gl_texgen[2] == TG_GL_NORMAL_MAP;
+        m->unit = m->sphere > 0 && st->stage[0].gl_texgen[0] == TG_GL_SPHERE_MAP &&
+                  st->stage[0].gl_texgen[1] == TG_GL_SPHERE_MAP;
+        m->normalized = st->gl_normalize && (m->flags & IC_F_TEXID) &&
+                        st->stage[0].gl_texgen[0] == TG_GL_NORMAL_MAP &&
+                        st->stage[0].gl_texgen[1] == TG_GL_NORMAL_MAP &&
+                        st->stage[0].gl_texgen[2] == TG_GL_NORMAL_MAP;
     }
     tu_rng r;
     tu_rng_init(&r, t->seed ^ (UINT64_C(0xA24BAED4963EE407) * (uint64_t)(t->count + 1)));
@@ -269,7 +270,7 @@ static inline ic_mode ic_d3d(uint32_t tci)
     ic_mode m;
     memset(&m, 0, sizeof m);
     tg_state_init_d3d(&m.st);
-    m.st.tci = tci;
+    m.st.stage[0].texcoord_index = tci;
     m.ncomp = 4;
     return m;
 }
@@ -279,7 +280,8 @@ static inline ic_mode ic_gl(uint32_t s, uint32_t t, uint32_t r, uint32_t q)
     ic_mode m;
     memset(&m, 0, sizeof m);
     tg_state_init_gl(&m.st);
-    m.st.gl_texgen[0] = s, m.st.gl_texgen[1] = t, m.st.gl_texgen[2] = r, m.st.gl_texgen[3] = q;
+    m.st.stage[0].gl_texgen[0] = s, m.st.stage[0].gl_texgen[1] = t, m.st.stage[0].gl_texgen[2] = r,
+    m.st.stage[0].gl_texgen[3] = q;
     m.ncomp = 4;
     return m;
 }
@@ -345,7 +347,8 @@ static inline void ic_build(ic_table *t, uint64_t seed)
                 if (v == 0)
                     m.st.nonlocal = (tg_nonlocal_policy)(nn ? 1 : 2); /* ignored when local */
                 m.st.normalize_normals = nn;
-                snprintf(m.name, sizeof m.name, "d3d %s%s %s%s", ic_tci_name(m.st.tci),
+                snprintf(m.name, sizeof m.name, "d3d %s%s %s%s",
+                         ic_tci_name(m.st.stage[0].texcoord_index),
                          sph == 1   ? "-lh"
                          : sph == 2 ? "-glverbatim"
                                     : "",
@@ -437,10 +440,11 @@ static inline void ic_build(ic_table *t, uint64_t seed)
                 m = ic_d3d(TG_TCI_PASSTHRU);
                 m.tex_count = 2;
             }
-            m.st.ttff = count;
+            m.st.stage[0].ttff = count;
             m.st.count1 = c == 5 ? TG_COUNT1_TRANSFORM : TG_COUNT1_NO_TRANSFORM;
             m.ncomp = count == 1 ? 1 : count == 2 ? 2 : 4;
-            snprintf(m.name, sizeof m.name, "d3d %s%s count%u%s", ic_tci_name(m.st.tci),
+            snprintf(m.name, sizeof m.name, "d3d %s%s count%u%s",
+                     ic_tci_name(m.st.stage[0].texcoord_index),
                      src == 1   ? "-lh"
                      : src == 2 ? " tex2"
                                 : "",
@@ -465,12 +469,12 @@ static inline void ic_build(ic_table *t, uint64_t seed)
                     m = ic_d3d(TG_TCI_PASSTHRU);
                     m.tex_count = 3; /* (t0, t1, t2, 1) */
                 }
-                m.st.ttff = count | TG_TTFF_PROJECTED;
+                m.st.stage[0].ttff = count | TG_TTFF_PROJECTED;
                 m.st.projected = keep ? TG_PROJECTED_KEEP : TG_PROJECTED_DIVIDE;
                 m.flags |= IC_F_PROJ;
                 m.ncomp = count == 3 ? 3 : 4;
                 snprintf(m.name, sizeof m.name, "d3d %s%s count%u+projected %s",
-                         ic_tci_name(m.st.tci),
+                         ic_tci_name(m.st.stage[0].texcoord_index),
                          src == 0   ? " normalize"
                          : src == 1 ? "-lh"
                          : src == 2 ? "-glverbatim"
@@ -578,8 +582,8 @@ static inline void ic_soa_in(const ic_mode *m, const ic_data *d, size_t first, t
     for (int k = 0; k < 3; k++)
         in->weight[k] = d->f[IC_W0 + k] + first;
     for (int k = 0; k < 4; k++)
-        in->tex[k] = d->f[IC_T0 + k] + first;
-    in->tex_count = m->tex_count;
+        in->texcoord[0][k] = d->f[IC_T0 + k] + first;
+    in->texcoord_size[0] = m->tex_count;
 }
 
 /* Vertex i of d as the oracle's input, tex_count texcoords, old the legacy loop's previous
@@ -614,7 +618,7 @@ static inline unsigned ic_sphere_comps(const ic_mode *m)
         return 0x3;
     unsigned s = 0;
     for (int c = 0; c < 2; c++)
-        if (m->st.gl_texgen[c] == TG_GL_SPHERE_MAP)
+        if (m->st.stage[0].gl_texgen[c] == TG_GL_SPHERE_MAP)
             s |= 1u << c;
     return s;
 }
@@ -809,12 +813,13 @@ static inline double ic_sphere_dist(const ic_mode *m, const ic_data *d, size_t i
 {
     tg_state st = m->st;
     if (st.api == TG_API_D3D) {
-        st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        st.ttff = TG_TTFF_DISABLE;
+        st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st.stage[0].ttff = TG_TTFF_DISABLE;
     } else {
-        st.gl_texgen[0] = st.gl_texgen[1] = st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
-        st.gl_texgen[3] = TG_GL_NONE;
-        tu_identity(st.texture);
+        st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = st.stage[0].gl_texgen[2] =
+            TG_GL_REFLECTION_MAP;
+        st.stage[0].gl_texgen[3] = TG_GL_NONE;
+        tu_identity(st.stage[0].texture);
     }
     oracle_vertex v;
     ic_oracle_vertex(m, d, i, 0.0, &v);

@@ -310,8 +310,8 @@ static void d3d_spheremap(const tg_state *st, const oreal r[3], oreal v[4])
 
 static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4])
 {
-    const uint32_t tci = st->tci;
-    const uint32_t ttff = st->ttff;
+    const uint32_t tci = st->stage[0].texcoord_index;
+    const uint32_t ttff = st->stage[0].ttff;
     const uint32_t count = ttff & ~(uint32_t)TG_TTFF_PROJECTED;
     const int projected = (ttff & TG_TTFF_PROJECTED) != 0;
     const uint32_t k = st->vertex_blend;
@@ -328,7 +328,7 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
     for (uint32_t i = 0; i < 4u; i++)
         if (!finite_floats(st->world[i], 16))
             return -1;
-    if (!finite_floats(st->view, 16) || !finite_floats(st->texture, 16))
+    if (!finite_floats(st->view, 16) || !finite_floats(st->stage[0].texture, 16))
         return -1;
 
     const oreal p[4] = {vx->x, vx->y, vx->z, 1.0};
@@ -465,7 +465,7 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
         round_out(v, out);
         return 0;
     }
-    dmat4 tex = load4(st->texture);
+    dmat4 tex = load4(st->stage[0].texture);
     oreal t[4];
     vmul4(v, &tex, t);
     for (uint32_t c = count; c < 4u; c++)
@@ -506,12 +506,13 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
     if (!valid_policies(st))
         return -1;
     for (int c = 0; c < 4; c++)
-        if (valid_gl_mode(st->gl_texgen[c], c) != 1)
+        if (valid_gl_mode(st->stage[0].gl_texgen[c], c) != 1)
             return -1;
-    if (!finite_floats(st->modelview, 16) || !finite_floats(st->texture, 16))
+    if (!finite_floats(st->modelview, 16) || !finite_floats(st->stage[0].texture, 16))
         return -1;
     for (int c = 0; c < 4; c++)
-        if (!finite_floats(st->eye_plane[c], 4) || !finite_floats(st->object_plane[c], 4))
+        if (!finite_floats(st->stage[0].eye_plane[c], 4) ||
+            !finite_floats(st->stage[0].object_plane[c], 4))
             return -1;
 
     const oreal p[4] = {vx->x, vx->y, vx->z, 1.0};
@@ -561,21 +562,21 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
 
     oreal s[4];
     for (int c = 0; c < 4; c++) {
-        switch (st->gl_texgen[c]) {
+        switch (st->stage[0].gl_texgen[c]) {
         case TG_GL_NONE:
             s[c] = tin[c];
             break;
         case TG_GL_OBJECT_LINEAR: {
             oreal acc = 0.0;
             for (int j = 0; j < 4; j++)
-                acc += (oreal)st->object_plane[c][j] * p[j];
+                acc += (oreal)st->stage[0].object_plane[c][j] * p[j];
             s[c] = acc;
             break;
         }
         case TG_GL_EYE_LINEAR: {
             oreal acc = 0.0;
             for (int j = 0; j < 4; j++)
-                acc += (oreal)st->eye_plane[c][j] * P[j];
+                acc += (oreal)st->stage[0].eye_plane[c][j] * P[j];
             s[c] = acc;
             break;
         }
@@ -597,7 +598,7 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
             break;
         }
     }
-    dmat4 tex = load4(st->texture);
+    dmat4 tex = load4(st->stage[0].texture);
     oreal t[4];
     vmul4(s, &tex, t);
     round_out(t, out);

@@ -109,8 +109,8 @@ static void bufs_init(bufs *b)
     for (int k = 0; k < 3; k++)
         b->in.weight[k] = b->w[k];
     for (int k = 0; k < 4; k++)
-        b->in.tex[k] = b->tex[k];
-    b->in.tex_count = 4;
+        b->in.texcoord[0][k] = b->tex[k];
+    b->in.texcoord_size[0] = 4;
     for (int k = 0; k < 4; k++)
         b->o.c[k] = b->out[k];
     b->o.count = 4;
@@ -122,18 +122,18 @@ static void d3d_full(tg_state *st)
 {
     tg_state_init_d3d(st);
     st->vertex_blend = TG_VBLEND_3WEIGHTS;
-    st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-    st->ttff = TG_TTFF_COUNT4;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st->stage[0].ttff = TG_TTFF_COUNT4;
 }
 
 /* A GL state with a different mode on each coordinate (EYE, OBJECT, NORMAL_MAP, NONE). */
 static void gl_mixed(tg_state *st)
 {
     tg_state_init_gl(st);
-    st->gl_texgen[0] = TG_GL_EYE_LINEAR;
-    st->gl_texgen[1] = TG_GL_OBJECT_LINEAR;
-    st->gl_texgen[2] = TG_GL_NORMAL_MAP;
-    st->gl_texgen[3] = TG_GL_NONE;
+    st->stage[0].gl_texgen[0] = TG_GL_EYE_LINEAR;
+    st->stage[0].gl_texgen[1] = TG_GL_OBJECT_LINEAR;
+    st->stage[0].gl_texgen[2] = TG_GL_NORMAL_MAP;
+    st->stage[0].gl_texgen[3] = TG_GL_NONE;
 }
 
 /* ---- expectation helpers ------------------------------------------------------------------- */
@@ -183,8 +183,8 @@ static void expect_plan_error_at(const tg_state *st, tg_status want, const char 
         .position = {vb, 0, 64},
         .normal = {vb, 12, 64},
         .weights = {vb, 24, 64},
-        .tex = {vb, 36, 64},
-        .tex_count = 4,
+        .texcoord = {{vb, 36, 64}},
+        .texcoord_size = {4},
     };
     tg_aos_out ao = {ob, 0, 16, 4, 0};
     s = tg_eval_aos(st, &ai, &ao, NV);
@@ -348,8 +348,8 @@ static void test_plan_nomem(void **state)
                     in[4],
                     in[5],
                     {in[6], in[7], in[8]},
-                    {in[9], in[10], in[11], in[12]},
-                    4};
+                    {{in[9], in[10], in[11], in[12]}},
+                    {4}};
     tg_soa_out so = {{out[0], out[1], out[2], out[3]}, 4, 0};
     alloc_calls = 0;
     alloc_fail = 1;
@@ -392,7 +392,7 @@ static void test_plan_bad_tci(void **state)
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         tg_state st;
         tg_state_init_d3d(&st);
-        st.tci = bad[i];
+        st.stage[0].texcoord_index = bad[i];
         expect_plan_error(&st, TG_ERR_ENUM, "tci");
     }
 }
@@ -404,8 +404,8 @@ static void test_plan_bad_ttff(void **state)
     for (size_t i = 0; i < sizeof bad_enum / sizeof bad_enum[0]; i++) {
         tg_state st;
         tg_state_init_d3d(&st);
-        st.tci = TG_TCI_CAMERASPACEPOSITION;
-        st.ttff = bad_enum[i];
+        st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
+        st.stage[0].ttff = bad_enum[i];
         expect_plan_error(&st, TG_ERR_ENUM, "ttff");
     }
     /* valid flags in an invalid combination */
@@ -414,9 +414,9 @@ static void test_plan_bad_ttff(void **state)
         for (int c1 = 0; c1 < 2; c1++) {
             tg_state st;
             tg_state_init_d3d(&st);
-            st.tci = TG_TCI_CAMERASPACEPOSITION;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
             st.count1 = c1 ? TG_COUNT1_TRANSFORM : TG_COUNT1_NO_TRANSFORM;
-            st.ttff = bad_state[i];
+            st.stage[0].ttff = bad_state[i];
             expect_plan_error(&st, TG_ERR_STATE, "ttff combination");
         }
 }
@@ -428,7 +428,7 @@ static void test_plan_bad_vertex_blend(void **state)
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         tg_state st;
         tg_state_init_d3d(&st);
-        st.tci = TG_TCI_CAMERASPACENORMAL;
+        st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         st.vertex_blend = bad[i];
         expect_plan_error(&st, TG_ERR_ENUM, "vertex_blend");
     }
@@ -446,10 +446,10 @@ static void test_plan_bad_policies(void **state)
             uint32_t val = v == 0 ? first_bad[field] : far[v - 1];
             tg_state st;
             tg_state_init_d3d(&st);
-            st.tci = TG_TCI_SPHEREMAP;
+            st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
             st.local_viewer = 0;
             st.vertex_blend = TG_VBLEND_1WEIGHTS;
-            st.ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+            st.stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
             switch (field) {
             case 0:
                 st.spheremap = (tg_spheremap_policy)val;
@@ -481,7 +481,7 @@ static void test_plan_bad_policies(void **state)
             expect_plan_error(&st, TG_ERR_ENUM, what);
             if (field == 4 || field == 7) {
                 tg_state_init_gl(&st);
-                st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
+                st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
                 if (field == 4)
                     st.singular = (tg_singular_policy)val;
                 else
@@ -501,7 +501,7 @@ static void test_plan_bad_gl_modes(void **state)
         for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
             tg_state st;
             tg_state_init_gl(&st);
-            st.gl_texgen[c] = bad[i];
+            st.stage[0].gl_texgen[c] = bad[i];
             char what[64];
             snprintf(what, sizeof what, "gl_texgen[%d] = 0x%x", c, (unsigned)bad[i]);
             expect_plan_error(&st, TG_ERR_ENUM, what);
@@ -519,7 +519,7 @@ static void test_plan_bad_gl_modes(void **state)
     for (size_t i = 0; i < sizeof bad_state / sizeof bad_state[0]; i++) {
         tg_state st;
         tg_state_init_gl(&st);
-        st.gl_texgen[bad_state[i].c] = bad_state[i].m;
+        st.stage[0].gl_texgen[bad_state[i].c] = bad_state[i].m;
         expect_plan_error(&st, TG_ERR_STATE, "GL mode on a coordinate that cannot take it");
     }
 }
@@ -532,7 +532,7 @@ static void test_plan_sdk_state(void **state)
         tg_state st;
         for (uint32_t vb = 1; vb <= 3; vb++) {
             tg_state_init_d3d(&st);
-            st.tci = tci[k];
+            st.stage[0].texcoord_index = tci[k];
             st.vertex_blend = vb;
             expect_plan_error(&st, TG_ERR_STATE, "SDK mapping with blending");
         }
@@ -540,8 +540,8 @@ static void test_plan_sdk_state(void **state)
                                TG_TTFF_COUNT3 | TG_TTFF_PROJECTED};
         for (size_t i = 0; i < sizeof tt / sizeof tt[0]; i++) {
             tg_state_init_d3d(&st);
-            st.tci = tci[k];
-            st.ttff = tt[i];
+            st.stage[0].texcoord_index = tci[k];
+            st.stage[0].ttff = tt[i];
             expect_plan_error(&st, TG_ERR_STATE, "SDK mapping with a texture transform");
         }
     }
@@ -566,31 +566,31 @@ static void test_plan_nonfinite_matrices(void **state)
         st.view[e] = bad;
         expect_plan_error(&st, TG_ERR_MATRIX, "D3D view");
         d3d_full(&st);
-        st.texture[e] = bad;
+        st.stage[0].texture[e] = bad;
         expect_plan_error(&st, TG_ERR_MATRIX, "D3D texture");
 
         gl_mixed(&st);
         st.modelview[e] = bad;
         expect_plan_error(&st, TG_ERR_MATRIX, "GL modelview");
         gl_mixed(&st);
-        st.texture[e] = bad;
+        st.stage[0].texture[e] = bad;
         expect_plan_error(&st, TG_ERR_MATRIX, "GL texture");
         if (e < 4) {
             gl_mixed(&st);
-            st.eye_plane[0][e] = bad;
+            st.stage[0].eye_plane[0][e] = bad;
             expect_plan_error(&st, TG_ERR_MATRIX, "GL eye plane S");
             gl_mixed(&st);
-            st.object_plane[1][e] = bad;
+            st.stage[0].object_plane[1][e] = bad;
             expect_plan_error(&st, TG_ERR_MATRIX, "GL object plane T");
             /* linear modes on R and Q too */
             for (int c = 2; c < 4; c++) {
                 tg_state_init_gl(&st);
-                st.gl_texgen[c] = TG_GL_EYE_LINEAR;
-                st.eye_plane[c][e] = bad;
+                st.stage[0].gl_texgen[c] = TG_GL_EYE_LINEAR;
+                st.stage[0].eye_plane[c][e] = bad;
                 expect_plan_error(&st, TG_ERR_MATRIX, "GL eye plane R/Q");
                 tg_state_init_gl(&st);
-                st.gl_texgen[c] = TG_GL_OBJECT_LINEAR;
-                st.object_plane[c][e] = bad;
+                st.stage[0].gl_texgen[c] = TG_GL_OBJECT_LINEAR;
+                st.stage[0].object_plane[c][e] = bad;
                 expect_plan_error(&st, TG_ERR_MATRIX, "GL object plane R/Q");
             }
         }
@@ -606,9 +606,9 @@ static void test_plan_other_api_ignored(void **state)
     for (int e = 0; e < 16; e++)
         st.modelview[e] = NAN;
     for (int c = 0; c < 4; c++) {
-        st.gl_texgen[c] = 0xDEADBEEFu;
+        st.stage[0].gl_texgen[c] = 0xDEADBEEFu;
         for (int e = 0; e < 4; e++)
-            st.eye_plane[c][e] = st.object_plane[c][e] = INFINITY;
+            st.stage[0].eye_plane[c][e] = st.stage[0].object_plane[c][e] = INFINITY;
     }
     st.gl_normalize = 12345;
     tg_plan *p = NULL;
@@ -622,8 +622,8 @@ static void test_plan_other_api_ignored(void **state)
             st.world[i][e] = NAN;
     for (int e = 0; e < 16; e++)
         st.view[e] = -INFINITY;
-    st.tci = 0xDEADBEEFu;
-    st.ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
+    st.stage[0].texcoord_index = 0xDEADBEEFu;
+    st.stage[0].ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
     st.vertex_blend = 77;
     p = NULL;
     assert_int_equal(tg_plan_create(&st, &p), TG_OK);
@@ -697,7 +697,7 @@ static const float **soa_stream(tg_soa_in *in, int s)
     case S_W2:
         return &in->weight[s - S_W0];
     default:
-        return &in->tex[s - S_T0];
+        return &in->texcoord[0][s - S_T0];
     }
 }
 
@@ -713,17 +713,17 @@ typedef struct mode_case {
 static void m_pos(tg_state *st)
 {
     tg_state_init_d3d(st);
-    st->tci = TG_TCI_CAMERASPACEPOSITION;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
 }
 static void m_nrm(tg_state *st)
 {
     tg_state_init_d3d(st);
-    st->tci = TG_TCI_CAMERASPACENORMAL;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
 }
 static void m_refl(tg_state *st)
 {
     tg_state_init_d3d(st);
-    st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
 }
 static void m_refl_nonlocal(tg_state *st)
 {
@@ -733,7 +733,7 @@ static void m_refl_nonlocal(tg_state *st)
 static void m_sphere(tg_state *st)
 {
     tg_state_init_d3d(st);
-    st->tci = TG_TCI_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
 }
 static void m_sphere_nonlocal(tg_state *st)
 {
@@ -759,42 +759,42 @@ static void m_blend1_pos(tg_state *st)
 static void m_pass(tg_state *st)
 {
     tg_state_init_d3d(st);
-    st->ttff = TG_TTFF_COUNT4;
+    st->stage[0].ttff = TG_TTFF_COUNT4;
 }
 static void m_sdk(tg_state *st)
 {
     tg_state_init_d3d(st);
-    st->tci = TG_TCI_SDK_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SDK_SPHEREMAP;
 }
 static void m_sdk_legacy(tg_state *st)
 {
     tg_state_init_d3d(st);
-    st->tci = TG_TCI_LEGACY_SDK_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_LEGACY_SDK_SPHEREMAP;
 }
 static void m_gl_eye(tg_state *st)
 {
     tg_state_init_gl(st);
-    st->gl_texgen[0] = TG_GL_EYE_LINEAR;
+    st->stage[0].gl_texgen[0] = TG_GL_EYE_LINEAR;
 }
 static void m_gl_obj(tg_state *st)
 {
     tg_state_init_gl(st);
-    st->gl_texgen[3] = TG_GL_OBJECT_LINEAR;
+    st->stage[0].gl_texgen[3] = TG_GL_OBJECT_LINEAR;
 }
 static void m_gl_sphere(tg_state *st)
 {
     tg_state_init_gl(st);
-    st->gl_texgen[0] = st->gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
 }
 static void m_gl_nmap(tg_state *st)
 {
     tg_state_init_gl(st);
-    st->gl_texgen[2] = TG_GL_NORMAL_MAP;
+    st->stage[0].gl_texgen[2] = TG_GL_NORMAL_MAP;
 }
 static void m_gl_rmap(tg_state *st)
 {
     tg_state_init_gl(st);
-    st->gl_texgen[1] = TG_GL_REFLECTION_MAP;
+    st->stage[0].gl_texgen[1] = TG_GL_REFLECTION_MAP;
 }
 static void m_gl_none(tg_state *st)
 {
@@ -856,7 +856,7 @@ static void test_soa_missing_streams(void **state)
             bufs_init(&b);
             for (int k = 0; k < 4; k++)
                 arrays[k] = b.out[k];
-            b.in.tex_count = mc->tex_count;
+            b.in.texcoord_size[0] = mc->tex_count;
             *soa_stream(&b.in, s) = NULL;
             char what[128];
             snprintf(what, sizeof what, "%s, stream %d NULL", mc->name, s);
@@ -864,7 +864,7 @@ static void test_soa_missing_streams(void **state)
                        arrays, 4, NV, what);
         }
         bufs_init(&b);
-        b.in.tex_count = mc->tex_count;
+        b.in.texcoord_size[0] = mc->tex_count;
         for (int s = 0; s < S_COUNT; s++)
             if (!stream_needed(mc, s))
                 *soa_stream(&b.in, s) = NULL;
@@ -890,14 +890,16 @@ static void test_soa_missing_streams(void **state)
             float got[4];
             for (int k = 0; k < 4; k++)
                 got[k] = b.out[k][i];
-            if (st.tci == TG_TCI_LEGACY_SDK_SPHEREMAP) {
+            if (st.stage[0].texcoord_index == TG_TCI_LEGACY_SDK_SPHEREMAP) {
                 /* skipped vertices keep whatever was in the output: the last pass's canary */
                 ov.old_uv[0] = (double)got[0];
                 ov.old_uv[1] = (double)got[1];
             }
             assert_int_equal(oracle_eval(&st, &ov, want), 0);
-            int ncomp =
-                (st.tci == TG_TCI_SDK_SPHEREMAP || st.tci == TG_TCI_LEGACY_SDK_SPHEREMAP) ? 2 : 4;
+            int ncomp = (st.stage[0].texcoord_index == TG_TCI_SDK_SPHEREMAP ||
+                         st.stage[0].texcoord_index == TG_TCI_LEGACY_SDK_SPHEREMAP)
+                            ? 2
+                            : 4;
             for (int k = 0; k < ncomp; k++)
                 if (!(tu_abs_err((double)got[k], want[k]) <= 1e-5 * fmax(1.0, fabs(want[k])))) {
                     print_error("%s: vertex %d comp %d: got %.9g want %.9g\n", mc->name, i, k,
@@ -930,7 +932,7 @@ static void test_soa_components(void **state)
         bufs_init(&b);
         for (int k = 0; k < 4; k++)
             arrays[k] = b.out[k];
-        b.in.tex_count = bad_tex[i];
+        b.in.texcoord_size[0] = bad_tex[i];
         expect_soa(&st, &b.in, &b.o, NV, TG_ERR_COMPONENTS, arrays, 4, NV, "tex_count");
     }
     /* the SDK mappings write two components: one is not enough */
@@ -1006,7 +1008,7 @@ static void test_out_flags(void **state)
                 for (int k = 0; k < NV * 16; k++)
                     vb[k] = (float)(0.03125 * (k % 29) - 0.3);
                 float ob[NV * 4];
-                tg_aos_in ai = {{vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {vb, 36, 64}, 4};
+                tg_aos_in ai = {{vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {{vb, 36, 64}}, {4}};
                 tg_aos_out ao = {ob, 0, 16, which == 0 ? 2u : 4u, cases[i].flags};
                 if (which < 2) {
                     expect_aos(&st, &ai, &ao, n, cases[i].want, ob, sizeof ob, NULL, what);
@@ -1081,7 +1083,7 @@ static void test_soa_overlap(void **state)
         memset(&in, 0, sizeof in);
         for (int s = 0; s < S_COUNT; s++)
             *soa_stream(&in, s) = pool + 64 + (size_t)s * n;
-        in.tex_count = 4;
+        in.texcoord_size[0] = 4;
         for (int k = 0; k < 4; k++)
             out.c[k] = pool + 256 + (size_t)k * n;
         out.count = 4;
@@ -1132,17 +1134,17 @@ static void test_soa_overlap(void **state)
             break;
         case 10:
             use = &pass;
-            out.c[0] = (float *)in.tex[0];
+            out.c[0] = (float *)in.texcoord[0][0];
             what = "c0 == tex0";
             break;
         case 11:
             use = &pass;
-            out.c[3] = (float *)in.tex[3] + 5;
+            out.c[3] = (float *)in.texcoord[0][3] + 5;
             what = "c3 = tex3 + 5";
             break;
         case 12:
             use = &pass;
-            out.c[1] = (float *)in.tex[0] + 7;
+            out.c[1] = (float *)in.texcoord[0][0] + 7;
             what = "c1 ends in tex0/tex1";
             break;
         /* accepted neighbours */
@@ -1187,8 +1189,8 @@ static void test_soa_overlap(void **state)
         }
         if (use == &st) {
             for (int k = 0; k < 4; k++)
-                in.tex[k] = NULL;
-            in.tex_count = 0;
+                in.texcoord[0][k] = NULL;
+            in.texcoord_size[0] = 0;
         } else {
             for (int s2 = S_X; s2 <= S_W2; s2++)
                 *soa_stream(&in, s2) = NULL;
@@ -1236,8 +1238,8 @@ static tg_aos_in aos_in_all(const void *base)
         .position = {base, 0, 64},
         .normal = {base, 12, 64},
         .weights = {base, 24, 64},
-        .tex = {base, 36, 64},
-        .tex_count = 4,
+        .texcoord = {{base, 36, 64}},
+        .texcoord_size = {4},
     };
     return in;
 }
@@ -1278,7 +1280,7 @@ static void test_aos_missing_streams(void **state)
         mc->setup(&st);
         for (int s = 0; s < 4; s++) {
             tg_aos_in in = aos_in_all(v.bytes);
-            in.tex_count = mc->tex_count;
+            in.texcoord_size[0] = mc->tex_count;
             int needed;
             switch (s) {
             case 0:
@@ -1294,7 +1296,7 @@ static void test_aos_missing_streams(void **state)
                 needed = mc->needs & (NEED_W1 | NEED_W2 | NEED_W3);
                 break;
             default:
-                in.tex.base = NULL;
+                in.texcoord[0].base = NULL;
                 needed = (mc->needs & NEED_T) && mc->tex_count > 0;
                 break;
             }
@@ -1323,7 +1325,7 @@ static void test_aos_components(void **state)
     }
     m_pass(&st);
     tg_aos_in in = aos_in_all(v.bytes);
-    in.tex_count = 5;
+    in.texcoord_size[0] = 5;
     tg_aos_out out = {ob, 0, 16, 4, 0};
     expect_aos(&st, &in, &out, NV, TG_ERR_COMPONENTS, ob, sizeof ob, NULL, "tex_count 5");
     m_sdk(&st);
@@ -1386,11 +1388,11 @@ static void test_aos_stride(void **state)
             break;
         case 9:
             use = &pass;
-            in.tex.stride = 12;
+            in.texcoord[0].stride = 12;
             break; /* 4 texcoords need 16 */
         case 10:
             use = &pass;
-            in.tex.stride = 18;
+            in.texcoord[0].stride = 18;
             break;
         case 11:
             out.stride = 12;
@@ -1418,7 +1420,7 @@ static void test_aos_stride(void **state)
             break;
         case 19:
             use = &pass;
-            in.tex.offset = 37;
+            in.texcoord[0].offset = 37;
             break;
         case 20:
             out.base = (unsigned char *)ob + 1;
@@ -1435,13 +1437,13 @@ static void test_aos_stride(void **state)
             in.position.stride = 12;
             in.normal.stride = 12;
             in.weights.stride = 12;
-            in.tex.stride = 16;
+            in.texcoord[0].stride = 16;
             out.stride = 16;
             break;
         case 24:
             want = TG_OK;
             use = &pass;
-            in.tex.stride = 16;
+            in.texcoord[0].stride = 16;
             out.stride = 16;
             break;
         case 25:
@@ -1548,8 +1550,10 @@ static void test_aos_overlap(void **state)
     tg_state pass;
     m_pass(&pass); /* reads tex (2 floats at 24) */
     for (int c = 0; c < 16; c++) {
-        tg_aos_in in = {
-            .position = {vb, 0, 32}, .normal = {vb, 12, 32}, .tex = {vb, 24, 32}, .tex_count = 2};
+        tg_aos_in in = {.position = {vb, 0, 32},
+                        .normal = {vb, 12, 32},
+                        .texcoord = {{vb, 24, 32}},
+                        .texcoord_size = {2}};
         tg_aos_out out = {vb, 24, 32, 2, 0};
         const tg_state *use = &refl;
         tg_status want = TG_ERR_OVERLAP;
@@ -1622,7 +1626,7 @@ static void test_aos_overlap(void **state)
         case 13:
             want = TG_OK;
             use = &pass;
-            in.tex.offset = 24;
+            in.texcoord[0].offset = 24;
             out.offset = 12;
             out.count = 3;
             /* passthru reads only tex (24..32); writing over position/normal is fine */
@@ -1633,8 +1637,8 @@ static void test_aos_overlap(void **state)
         }
         /* give only the streams the state reads */
         if (use == &refl) {
-            in.tex.base = NULL;
-            in.tex_count = 0;
+            in.texcoord[0].base = NULL;
+            in.texcoord_size[0] = 0;
         } else {
             in.position.base = NULL;
             in.normal.base = NULL;
@@ -1871,11 +1875,11 @@ static void test_aos_overlap_random(void **state)
         seen[eq][overlap]++;
         tg_aos_in in;
         memset(&in, 0, sizeof in);
-        tg_aos_stream *sp[4] = {&in.position, &in.normal, &in.weights, &in.tex};
+        tg_aos_stream *sp[4] = {&in.position, &in.normal, &in.weights, &in.texcoord[0]};
         for (int s = 0; s < 4; s++)
             if (sz[s])
                 *sp[s] = (tg_aos_stream){vb, off[s], stride[s]};
-        in.tex_count = tex_count;
+        in.texcoord_size[0] = tex_count;
         tg_aos_out out = {vb, off[4], stride[4], count, 0};
         int isa = (int)(tu_next(&r) % 4);
         tg_plan *p = plans[k][isa];
@@ -1958,36 +1962,40 @@ static void test_state_check_reasons(void **state)
         {D3D, 7, 2, TG_ERR_ENUM, "projected: 2 is not a valid value (0..1)"},
         {GL, 8, 4, TG_ERR_ENUM, "tier: 4 is not a valid value (0..3)"},
         {D3D, 9, 0x50000, TG_ERR_ENUM,
-         "tci: 0x50000 is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. 0x40000) or an SDK mapping "
+         "stage[0].texcoord_index: TCI 0x50000 is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. "
+         "0x40000) or an SDK mapping "
          "(0x7f010000, 0x7f020000)"},
         {D3D, 10, 0x205, TG_ERR_ENUM,
-         "ttff: 0x205 is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED"},
+         "stage[0].ttff: 0x205 is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED"},
         {D3D, 11, 4, TG_ERR_ENUM, "vertex_blend: 4 is not DISABLE or 1..3 WEIGHTS (0..3)"},
         {D3D, 10, TG_TTFF_COUNT1 | TG_TTFF_PROJECTED, TG_ERR_STATE,
-         "ttff: PROJECTED needs COUNT2..COUNT4, got COUNT1|PROJECTED"},
+         "stage[0].ttff: PROJECTED needs COUNT2..COUNT4, got COUNT1|PROJECTED"},
         {D3D, 10, TG_TTFF_PROJECTED, TG_ERR_STATE,
-         "ttff: PROJECTED needs COUNT2..COUNT4, got PROJECTED"},
+         "stage[0].ttff: PROJECTED needs COUNT2..COUNT4, got PROJECTED"},
         {D3D, 12, 2, TG_ERR_STATE,
-         "vertex_blend: tci SDK_SPHEREMAP takes no vertex blending, got 2 weights"},
+         "vertex_blend: stage[0]'s TCI SDK_SPHEREMAP takes no vertex blending, got 2 weights"},
         {D3D, 13, TG_TTFF_COUNT3 | TG_TTFF_PROJECTED, TG_ERR_STATE,
-         "ttff: tci LEGACY_SDK_SPHEREMAP takes no texture transform (DISABLE), got "
-         "COUNT3|PROJECTED"},
+         "stage[0].ttff: TCI LEGACY_SDK_SPHEREMAP takes no texture transform (DISABLE), "
+         "got COUNT3|PROJECTED"},
         {GL, 14, 1, TG_ERR_ENUM,
-         "gl_texgen[1] (T): 0x2403 is not a GL texgen mode (0 none, 0x2400..0x2402, 0x8511, "
+         "stage[0].gl_texgen[1] (T): 0x2403 is not a GL texgen mode (0 none, 0x2400..0x2402, "
+         "0x8511, "
          "0x8512)"},
-        {GL, 15, 2, TG_ERR_STATE, "gl_texgen[2] (R): SPHERE_MAP is only valid for S and T"},
-        {GL, 15, 3, TG_ERR_STATE, "gl_texgen[3] (Q): SPHERE_MAP is only valid for S and T"},
+        {GL, 15, 2, TG_ERR_STATE,
+         "stage[0].gl_texgen[2] (R): SPHERE_MAP is only valid for S and T"},
+        {GL, 15, 3, TG_ERR_STATE,
+         "stage[0].gl_texgen[3] (Q): SPHERE_MAP is only valid for S and T"},
         {GL, 16, TG_GL_NORMAL_MAP, TG_ERR_STATE,
-         "gl_texgen[3] (Q): NORMAL_MAP is only valid for S, T and R"},
+         "stage[0].gl_texgen[3] (Q): NORMAL_MAP is only valid for S, T and R"},
         {GL, 16, TG_GL_REFLECTION_MAP, TG_ERR_STATE,
-         "gl_texgen[3] (Q): REFLECTION_MAP is only valid for S, T and R"},
+         "stage[0].gl_texgen[3] (Q): REFLECTION_MAP is only valid for S, T and R"},
         {D3D, 17, 0, TG_ERR_MATRIX, "world[2]: element 5 (_22) is NaN"},
         {D3D, 18, 0, TG_ERR_MATRIX, "view: element 12 (_41) is +Inf"},
-        {D3D, 19, 0, TG_ERR_MATRIX, "texture: element 15 (_44) is -Inf"},
+        {D3D, 19, 0, TG_ERR_MATRIX, "stage[0].texture: element 15 (_44) is -Inf"},
         {D3D, 20, 0, TG_ERR_MATRIX, "world[1] * view: the product overflows float"},
         {GL, 21, 0, TG_ERR_MATRIX, "modelview: element 3 is NaN"},
-        {GL, 22, 0, TG_ERR_MATRIX, "eye_plane[2] (R): element 1 is +Inf"},
-        {GL, 23, 0, TG_ERR_MATRIX, "object_plane[3] (Q): element 0 is NaN"},
+        {GL, 22, 0, TG_ERR_MATRIX, "stage[0].eye_plane[2] (R): element 1 is +Inf"},
+        {GL, 23, 0, TG_ERR_MATRIX, "stage[0].object_plane[3] (Q): element 0 is NaN"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         tg_state st;
@@ -2006,24 +2014,44 @@ static void test_state_check_reasons(void **state)
         case 6: st.position = (tg_position_policy)v; break;
         case 7: st.projected = (tg_projected_policy)v; break;
         case 8: st.tier = (tg_tier)v; break;
-        case 9: st.tci = v; break;
-        case 10: st.ttff = v; break;
+        case 9:
+            st.stage[0].texcoord_index = v;
+            break;
+        case 10:
+            st.stage[0].ttff = v;
+            break;
         case 11: st.vertex_blend = v; break;
-        case 12: st.tci = TG_TCI_SDK_SPHEREMAP, st.vertex_blend = v; break;
-        case 13: st.tci = TG_TCI_LEGACY_SDK_SPHEREMAP, st.ttff = v; break;
-        case 14: st.gl_texgen[v] = 0x2403u; break;
-        case 15: st.gl_texgen[v] = TG_GL_SPHERE_MAP; break;
-        case 16: st.gl_texgen[3] = v; break;
+        case 12:
+            st.stage[0].texcoord_index = TG_TCI_SDK_SPHEREMAP, st.vertex_blend = v;
+            break;
+        case 13:
+            st.stage[0].texcoord_index = TG_TCI_LEGACY_SDK_SPHEREMAP, st.stage[0].ttff = v;
+            break;
+        case 14:
+            st.stage[0].gl_texgen[v] = 0x2403u;
+            break;
+        case 15:
+            st.stage[0].gl_texgen[v] = TG_GL_SPHERE_MAP;
+            break;
+        case 16:
+            st.stage[0].gl_texgen[3] = v;
+            break;
         case 17: st.vertex_blend = 2, st.world[2][5] = NAN; break;
         case 18: st.view[12] = INFINITY; break;
-        case 19: st.texture[15] = -INFINITY; break;
+        case 19:
+            st.stage[0].texture[15] = -INFINITY;
+            break;
         case 20: /* finite matrices whose product does not fit a float: 1e20 * 1e20 */
             st.vertex_blend = 1;
             st.world[1][0] = 1e20f, st.view[0] = 1e20f;
             break;
         case 21: st.modelview[3] = NAN; break;
-        case 22: st.eye_plane[2][1] = INFINITY; break;
-        default: st.object_plane[3][0] = NAN; break;
+        case 22:
+            st.stage[0].eye_plane[2][1] = INFINITY;
+            break;
+        default:
+            st.stage[0].object_plane[3][0] = NAN;
+            break;
         }
         char why[256];
         tg_status s = tg_state_check(&st, why, sizeof why);
@@ -2044,13 +2072,13 @@ static void test_state_check_reasons(void **state)
     tg_state_init_d3d(&st);
     st.vertex_blend = 3;
     st.world[3][0] = 2.0f;
-    st.ttff = TG_TTFF_COUNT2 | TG_TTFF_PROJECTED;
+    st.stage[0].ttff = TG_TTFF_COUNT2 | TG_TTFF_PROJECTED;
     memset(why, 'x', sizeof why);
     assert_int_equal(tg_state_check(&st, why, sizeof why), TG_OK);
     assert_string_equal(why, "");
     tg_state_init_gl(&st);
-    st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
-    st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
+    st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st.stage[0].gl_texgen[2] = TG_GL_REFLECTION_MAP;
     assert_int_equal(tg_state_check(&st, why, sizeof why), TG_OK);
     assert_string_equal(why, "");
     assert_int_equal(tg_state_check(&st, NULL, 0), TG_OK);
@@ -2059,13 +2087,13 @@ static void test_state_check_reasons(void **state)
 
     /* a short buffer holds the start of the reason, terminated; NULL or 0 bytes: status only */
     tg_state_init_d3d(&st);
-    st.ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
+    st.stage[0].ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
     memset(why, 'x', sizeof why);
     assert_int_equal(tg_state_check(&st, why, 9), TG_ERR_STATE);
-    assert_string_equal(why, "ttff: PR");
+    assert_string_equal(why, "stage[0]");
     assert_int_equal(why[9], 'x');
     assert_int_equal(tg_state_check(&st, why, 0), TG_ERR_STATE);
-    assert_int_equal(why[0], 't');
+    assert_int_equal(why[0], 's');
     assert_int_equal(tg_state_check(&st, NULL, 100), TG_ERR_STATE);
 }
 

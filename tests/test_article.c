@@ -278,7 +278,7 @@ static void lib_sdk_aos_in_place(const tg_state *st, D3DVERTEX *v, size_t n, int
 static void sdk_state(tg_state *st, uint32_t tci, const float world[16], const float view[16])
 {
     tg_state_init_d3d(st);
-    st->tci = tci;
+    st->stage[0].texcoord_index = tci;
     memcpy(st->world[0], world, 16 * sizeof(float));
     memcpy(st->view, view, 16 * sizeof(float));
 }
@@ -488,15 +488,15 @@ static void test_c_article_texture_matrix(void **state)
             }
             tg_state st;
             tg_state_init_d3d(&st);
-            st.tci = TG_TCI_PASSTHRU;
-            st.ttff = TG_TTFF_COUNT2;
-            memcpy(st.texture, printed16, sizeof st.texture);
+            st.stage[0].texcoord_index = TG_TCI_PASSTHRU;
+            st.stage[0].ttff = TG_TTFF_COUNT2;
+            memcpy(st.stage[0].texture, printed16, sizeof st.stage[0].texture);
             tg_soa_in in;
             memset(&in, 0, sizeof in);
-            in.tex[0] = t0;
-            in.tex[1] = t1;
-            in.tex[2] = t2;
-            in.tex_count = 3; /* padded to (nx, ny, nz, 1): the translation row is _41/_42 */
+            in.texcoord[0][0] = t0;
+            in.texcoord[0][1] = t1;
+            in.texcoord[0][2] = t2;
+            in.texcoord_size[0] = 3; /* padded to (nx, ny, nz, 1): the translation row is _41/_42 */
             tg_soa_out out;
             memset(&out, 0, sizeof out);
             out.c[0] = o0;
@@ -564,12 +564,12 @@ static void run_d(tu_rng *r, int aniso, double *max_diff)
         a[5][i] = vtx[i].nz;
     }
     sdk_state(&st, TG_TCI_CAMERASPACENORMAL, world, view);
-    st.ttff = TG_TTFF_COUNT2;
-    memset(st.texture, 0, sizeof st.texture);
-    st.texture[0] = 0.5f;  /* _11 */
-    st.texture[5] = -0.5f; /* _22 */
-    st.texture[12] = 0.5f; /* _41 */
-    st.texture[13] = 0.5f; /* _42 */
+    st.stage[0].ttff = TG_TTFF_COUNT2;
+    memset(st.stage[0].texture, 0, sizeof st.stage[0].texture);
+    st.stage[0].texture[0] = 0.5f;  /* _11 */
+    st.stage[0].texture[5] = -0.5f; /* _22 */
+    st.stage[0].texture[12] = 0.5f; /* _41 */
+    st.stage[0].texture[13] = 0.5f; /* _42 */
     tg_soa_in in;
     memset(&in, 0, sizeof in);
     in.x = a[0];

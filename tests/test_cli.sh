@@ -1032,13 +1032,13 @@ expect_exit "info: extra argument" 2 "Try 'texgen info --help'" "$T" info extra
 # A state the library rejects (TG_ERR_STATE / _ENUM / _MATRIX / _COMPONENTS) is bad input too;
 # the message names the field and its value (tg_state_check).
 expect_exit "eval: invalid state" 2 \
-    "^texgen: invalid state: ttff: PROJECTED needs COUNT2\.\.COUNT4, got COUNT1\|PROJECTED$" \
+    "^texgen: invalid state: stage\[0\]\.ttff: PROJECTED needs COUNT2\.\.COUNT4, got COUNT1\|PROJECTED$" \
     "$T" eval --ttff count1 --projected
 expect_exit "eval: invalid GL state" 2 \
-    "^texgen: invalid state: gl_texgen\[2\] \(R\): SPHERE_MAP is only valid for S and T$" \
+    "^texgen: invalid state: stage\[0\]\.gl_texgen\[2\] \(R\): SPHERE_MAP is only valid for S and T$" \
     "$T" eval --api gl --texgen-r sphere
 expect_exit "eval: invalid SDK state" 2 \
-    "^texgen: invalid state: ttff: tci SDK_SPHEREMAP takes no texture transform \(DISABLE\), got COUNT2$" \
+    "^texgen: invalid state: stage\[0\]\.ttff: TCI SDK_SPHEREMAP takes no texture transform \(DISABLE\), got COUNT2$" \
     "$T" eval --tci sdk-spheremap --ttff count2
 expect_exit "eval: world*view overflows" 2 \
     "^texgen: invalid state: world\[0\] \* view: the product overflows float$" \

@@ -146,18 +146,18 @@ static void s_sdk(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     d3d_camera(st, r);
-    st->tci = TG_TCI_SDK_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SDK_SPHEREMAP;
 }
 static void s_legacy(tg_state *st, tu_rng *r)
 {
     s_sdk(st, r);
-    st->tci = TG_TCI_LEGACY_SDK_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_LEGACY_SDK_SPHEREMAP;
 }
 static void s_sphere_local(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     d3d_camera(st, r);
-    st->tci = TG_TCI_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st->normalize_normals = 1;
 }
 static void s_sphere_nonlocal(tg_state *st, tu_rng *r)
@@ -171,48 +171,48 @@ static void s_blend3(tg_state *st, tu_rng *r)
     tg_state_init_d3d(st);
     d3d_camera(st, r);
     st->vertex_blend = TG_VBLEND_3WEIGHTS;
-    st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     st->normalize_normals = 1;
-    st->ttff = TG_TTFF_COUNT4;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
 }
 static void s_blend1_proj(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     d3d_camera(st, r);
     st->vertex_blend = TG_VBLEND_1WEIGHTS;
-    st->tci = TG_TCI_CAMERASPACEPOSITION;
-    st->ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 0);
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
+    st->stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 0);
     /* q = Pz + 30 with camera-space Pz in 25 +- 16: far from 0 */
-    st->texture[2] = st->texture[6] = 0.0f;
-    st->texture[10] = 1.0f;
-    st->texture[14] = 30.0f;
+    st->stage[0].texture[2] = st->stage[0].texture[6] = 0.0f;
+    st->stage[0].texture[10] = 1.0f;
+    st->stage[0].texture[14] = 30.0f;
 }
 static void s_passthru3(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
-    st->ttff = TG_TTFF_COUNT4;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
 }
 static void s_gl_sphere(tg_state *st, tu_rng *r)
 {
     tg_state_init_gl(st);
     gl_camera(st, r);
-    st->gl_texgen[0] = st->gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
     st->gl_normalize = 1;
 }
 static void s_gl_linear(tg_state *st, tu_rng *r)
 {
     tg_state_init_gl(st);
     gl_camera(st, r);
-    st->gl_texgen[0] = TG_GL_EYE_LINEAR;
-    st->gl_texgen[1] = TG_GL_OBJECT_LINEAR;
-    st->gl_texgen[2] = TG_GL_NORMAL_MAP;
+    st->stage[0].gl_texgen[0] = TG_GL_EYE_LINEAR;
+    st->stage[0].gl_texgen[1] = TG_GL_OBJECT_LINEAR;
+    st->stage[0].gl_texgen[2] = TG_GL_NORMAL_MAP;
     for (int c = 0; c < 4; c++)
         for (int e = 0; e < 4; e++) {
-            st->eye_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
-            st->object_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
+            st->stage[0].eye_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
+            st->stage[0].object_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
         }
 }
 
@@ -282,21 +282,21 @@ static double sphere_m(const tg_state *st, const oracle_vertex *ov)
     tg_state s2 = *st;
     double r[4];
     if (st->api == TG_API_D3D) {
-        if (st->tci != TG_TCI_SPHEREMAP)
+        if (st->stage[0].texcoord_index != TG_TCI_SPHEREMAP)
             return (double)INFINITY;
-        s2.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        s2.ttff = TG_TTFF_DISABLE;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        s2.stage[0].ttff = TG_TTFF_DISABLE;
         if (oracle_eval(&s2, ov, r) != 0)
             return (double)INFINITY;
         if (st->spheremap == TG_SPHEREMAP_LH_MIRROR)
             return sqrt(r[0] * r[0] + r[1] * r[1] + (r[2] - 1.0) * (r[2] - 1.0));
         return 2.0 * sqrt(r[0] * r[0] + r[1] * r[1] + (r[2] + 1.0) * (r[2] + 1.0));
     }
-    if (st->gl_texgen[0] != TG_GL_SPHERE_MAP)
+    if (st->stage[0].gl_texgen[0] != TG_GL_SPHERE_MAP)
         return (double)INFINITY;
     for (int c = 0; c < 3; c++)
-        s2.gl_texgen[c] = TG_GL_REFLECTION_MAP;
-    tu_identity(s2.texture);
+        s2.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
+    tu_identity(s2.stage[0].texture);
     if (oracle_eval(&s2, ov, r) != 0)
         return (double)INFINITY;
     return 2.0 * sqrt(r[0] * r[0] + r[1] * r[1] + (r[2] + 1.0) * (r[2] + 1.0));
@@ -312,7 +312,7 @@ static void check_oracle(const tg_state *st, const oracle_vertex *ov, const floa
         double u = 0x1p-24, mag = fmax(30.0, fabs(want[k]));
         double tol = 64.0 * u * mag + (isfinite(m) ? 256.0 * u / fmax(m, 1e-30) : 0.0);
         /* PROJECTED divides by q: its relative error carries over */
-        if ((st->ttff & TG_TTFF_PROJECTED) != 0)
+        if ((st->stage[0].ttff & TG_TTFF_PROJECTED) != 0)
             tol *= 8.0;
         double err = tu_abs_err((double)got[k], want[k]);
         if (!(err <= tol)) {
@@ -336,7 +336,7 @@ static tg_aos_stream *aos_stream(tg_aos_in *in, int s)
     case 2:
         return &in->weights;
     default:
-        return &in->tex;
+        return &in->texcoord[0];
     }
 }
 
@@ -437,8 +437,8 @@ static void aos_case(const mode *md, size_t n, int kind, int at_end, uint32_t co
         .position = {in[0].p, l.offset[0], l.stride[0]},
         .normal = {in[1].p, l.offset[1], l.stride[1]},
         .weights = {in[2].p, l.offset[2], l.stride[2]},
-        .tex = {in[3].p, l.offset[3], l.stride[3]},
-        .tex_count = md->tex_count,
+        .texcoord = {{in[3].p, l.offset[3], l.stride[3]}},
+        .texcoord_size = {md->tex_count},
     };
     tg_aos_out ao = {out.p, l.offset[4], l.stride[4], count, 0};
     char what[200];
@@ -543,12 +543,22 @@ static void soa_case(const mode *md, size_t n, int at_end, uint32_t count, tu_rn
         o[k] = galloc(4 * n, (at_end + (int)k) & 1);
     tg_soa_in si;
     memset(&si, 0, sizeof si);
-    const float **dst[13] = {&si.x,         &si.y,         &si.z,         &si.nx,        &si.ny,
-                             &si.nz,        &si.weight[0], &si.weight[1], &si.weight[2], &si.tex[0],
-                             &si.tex[1],    &si.tex[2],    &si.tex[3]};
+    const float **dst[13] = {&si.x,
+                             &si.y,
+                             &si.z,
+                             &si.nx,
+                             &si.ny,
+                             &si.nz,
+                             &si.weight[0],
+                             &si.weight[1],
+                             &si.weight[2],
+                             &si.texcoord[0][0],
+                             &si.texcoord[0][1],
+                             &si.texcoord[0][2],
+                             &si.texcoord[0][3]};
     for (int s = 0; s < 13; s++)
         *dst[s] = used[s] ? (const float *)(const void *)a[s].p : NULL;
-    si.tex_count = md->tex_count;
+    si.texcoord_size[0] = md->tex_count;
     tg_soa_out so = {{NULL, NULL, NULL, NULL}, count, 0};
     for (uint32_t k = 0; k < count; k++)
         so.c[k] = (float *)(void *)o[k].p;
@@ -678,8 +688,8 @@ static void test_eval_flush(void **state)
                         .position = {in[0].p, l.offset[0], l.stride[0]},
                         .normal = {in[1].p, l.offset[1], l.stride[1]},
                         .weights = {in[2].p, l.offset[2], l.stride[2]},
-                        .tex = {in[3].p, l.offset[3], l.stride[3]},
-                        .tex_count = md->tex_count,
+                        .texcoord = {{in[3].p, l.offset[3], l.stride[3]}},
+                        .texcoord_size = {md->tex_count},
                     };
                     tg_aos_out ao = {out.p, l.offset[4], l.stride[4], count, 0};
                     for (int pass = 0; pass < 2; pass++) {
@@ -734,11 +744,18 @@ static void test_zero_count_unreadable(void **state)
     for (size_t m = 0; m < N_MODES; m++) {
         tg_state st;
         modes[m].setup(&st, &r);
-        tg_soa_in si = {f, f + 1, f + 2, f + 3, f + 4, f + 5, {f + 6, f + 7, f + 8},
-                        {f + 9, f + 10, f + 11, f + 12}, modes[m].tex_count};
+        tg_soa_in si = {f,
+                        f + 1,
+                        f + 2,
+                        f + 3,
+                        f + 4,
+                        f + 5,
+                        {f + 6, f + 7, f + 8},
+                        {{f + 9, f + 10, f + 11, f + 12}},
+                        {modes[m].tex_count}};
         tg_soa_out so = {{fo, fo + 1, fo + 2, fo + 3}, 4, 0};
-        tg_aos_in ai = {{none, 3, 48}, {none, 17, 48}, {none, 29, 48}, {none, 1, 16},
-                        modes[m].tex_count};
+        tg_aos_in ai = {
+            {none, 3, 48}, {none, 17, 48}, {none, 29, 48}, {{none, 1, 16}}, {modes[m].tex_count}};
         tg_aos_out ao = {none + 1000, 5, 16, 4, 0};
         for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
             if (!tg_isa_supported((tg_isa)isa))
@@ -857,8 +874,15 @@ static void test_soa_overflow_limit(void **state)
     for (size_t m = 0; m < N_MODES; m++) {
         tg_state st;
         modes[m].setup(&st, &r);
-        tg_soa_in si = {in[0], in[1], in[2], in[3], in[4], in[5], {in[6], in[7], in[8]},
-                        {in[9], in[10], in[11], in[12]}, modes[m].tex_count};
+        tg_soa_in si = {in[0],
+                        in[1],
+                        in[2],
+                        in[3],
+                        in[4],
+                        in[5],
+                        {in[6], in[7], in[8]},
+                        {{in[9], in[10], in[11], in[12]}},
+                        {modes[m].tex_count}};
         tg_soa_out so = {{out[0], out[1], out[2], out[3]}, 4, 0};
         char what[160];
         for (size_t b = 0; b < sizeof bad_n / sizeof bad_n[0]; b++) {
@@ -885,7 +909,7 @@ static void test_soa_overflow_limit(void **state)
         else if (modes[m].needs & NEED_P)
             tin.z = hi;
         else
-            tin.tex[modes[m].tex_count - 1] = hi;
+            tin.texcoord[0][modes[m].tex_count - 1] = hi;
         snprintf(what, sizeof what, "%s: SoA input 37 floats below the top, n = 38", modes[m].name);
         soa_expect(&st, &tin, &so, 38, TG_ERR_OVERFLOW, (unsigned char *)out, sizeof out, what);
         /* and n = 0 there is fine */
@@ -927,7 +951,7 @@ static void test_aos_overflow_limit(void **state)
         uint32_t count = md->ncomp;
         size_t e[5];
         elem_sizes(md, count, e);
-        tg_aos_in ai = {{vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {vb, 36, 64}, md->tex_count};
+        tg_aos_in ai = {{vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {{vb, 36, 64}}, {md->tex_count}};
         tg_aos_out ao = {ob, 0, 16, count, 0};
         /* the reference: one vertex, ordinary strides, scalar */
         tg_plan *p = NULL;

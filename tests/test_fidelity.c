@@ -152,10 +152,10 @@ static void make_scene(tu_rng *r, const fclass *fc, scene *sc)
     if (fc->api == TG_API_GL) {
         tg_state_init_gl(&sc->st);
         if (fc->kind == K_SPHERE) {
-            sc->st.gl_texgen[0] = sc->st.gl_texgen[1] = TG_GL_SPHERE_MAP;
+            sc->st.stage[0].gl_texgen[0] = sc->st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
         } else {
             for (int c = 0; c < 3; c++)
-                sc->st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                sc->st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
         }
         sc->st.gl_normalize = fc->nrm == NRM_NORMALIZE;
         tu_random_affine(r, m, rigid ? 1.0 : 0.5, rigid ? 1.0 : 2.0, 2.0, 0);
@@ -166,7 +166,8 @@ static void make_scene(tu_rng *r, const fclass *fc, scene *sc)
         sc->front = -1.0;
     } else {
         tg_state_init_d3d(&sc->st);
-        sc->st.tci = fc->kind == K_SPHERE ? TG_TCI_SPHEREMAP : TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        sc->st.stage[0].texcoord_index =
+            fc->kind == K_SPHERE ? TG_TCI_SPHEREMAP : TG_TCI_CAMERASPACEREFLECTIONVECTOR;
         sc->st.spheremap = (tg_spheremap_policy)fc->spheremap;
         sc->st.normalize_normals = fc->nrm == NRM_NORMALIZE;
         float w[16], v[16];
@@ -355,10 +356,10 @@ static double oracle_dist(const scene *sc, const oracle_vertex *v)
     tg_state s2 = sc->st;
     if (s2.api == TG_API_GL) {
         for (int c = 0; c < 3; c++)
-            s2.gl_texgen[c] = TG_GL_REFLECTION_MAP;
-        s2.gl_texgen[3] = TG_GL_NONE;
+            s2.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
+        s2.stage[0].gl_texgen[3] = TG_GL_NONE;
     } else {
-        s2.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     }
     double R[4];
     assert_int_equal(oracle_eval(&s2, v, R), 0);

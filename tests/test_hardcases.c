@@ -161,8 +161,8 @@ static void eval_lib(const tg_state *st, const hv *v, size_t n, uint32_t tex_cou
             a[9 + k][i] = v[i].t[k];
     }
     tg_soa_in in = {
-        a[0],     a[1], a[2], a[3], a[4], a[5], {a[6], a[7], a[8]}, {a[9], a[10], a[11], a[12]},
-        tex_count};
+        a[0],       a[1], a[2], a[3], a[4], a[5], {a[6], a[7], a[8]}, {{a[9], a[10], a[11], a[12]}},
+        {tex_count}};
     tg_soa_out so = {{o[0], o[1], o[2], o[3]}, 4, 0};
     tg_status s = tg_eval_soa(st, &in, &so, n);
     if (s != TG_OK) {
@@ -184,7 +184,7 @@ static void eval_lib(const tg_state *st, const hv *v, size_t n, uint32_t tex_cou
         for (int k = 0; k < 3; k++)
             in1.weight[k] = a[6 + k] + i;
         for (int k = 0; k < 4; k++)
-            in1.tex[k] = a[9 + k] + i;
+            in1.texcoord[0][k] = a[9 + k] + i;
         float one[4];
         tg_soa_out so1 = {{&one[0], &one[1], &one[2], &one[3]}, 4, 0};
         assert_int_equal(tg_eval_soa(st, &in1, &so1, 1), TG_OK);
@@ -220,8 +220,9 @@ static const char *const conv_name[] = {"GL", "D3D LH-mirror", "D3D GL-verbatim"
 static int is_sphere_state(const tg_state *st)
 {
     if (st->api == TG_API_D3D)
-        return st->tci == TG_TCI_SPHEREMAP;
-    return st->gl_texgen[0] == TG_GL_SPHERE_MAP || st->gl_texgen[1] == TG_GL_SPHERE_MAP;
+        return st->stage[0].texcoord_index == TG_TCI_SPHEREMAP;
+    return st->stage[0].gl_texgen[0] == TG_GL_SPHERE_MAP ||
+           st->stage[0].gl_texgen[1] == TG_GL_SPHERE_MAP;
 }
 
 static conv conv_of(const tg_state *st)
@@ -237,22 +238,22 @@ static void oracle_rn(const tg_state *st, const hv *v, double R[3], double N[3])
     tg_state s2 = *st;
     double o[4];
     if (st->api == TG_API_D3D) {
-        s2.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        s2.ttff = TG_TTFF_DISABLE;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        s2.stage[0].ttff = TG_TTFF_DISABLE;
         oracle4(&s2, v, 0, o);
         memcpy(R, o, 3 * sizeof(double));
-        s2.tci = TG_TCI_CAMERASPACENORMAL;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         oracle4(&s2, v, 0, o);
         memcpy(N, o, 3 * sizeof(double));
     } else {
-        tu_identity(s2.texture);
+        tu_identity(s2.stage[0].texture);
         for (int c = 0; c < 3; c++)
-            s2.gl_texgen[c] = TG_GL_REFLECTION_MAP;
-        s2.gl_texgen[3] = TG_GL_NONE;
+            s2.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
+        s2.stage[0].gl_texgen[3] = TG_GL_NONE;
         oracle4(&s2, v, 0, o);
         memcpy(R, o, 3 * sizeof(double));
         for (int c = 0; c < 3; c++)
-            s2.gl_texgen[c] = TG_GL_NORMAL_MAP;
+            s2.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
         oracle4(&s2, v, 0, o);
         memcpy(N, o, 3 * sizeof(double));
     }
@@ -264,23 +265,23 @@ static void oracle_pn(const tg_state *st, const hv *v, double P[4], double Nraw[
 {
     tg_state s2 = *st;
     if (st->api == TG_API_D3D) {
-        s2.tci = TG_TCI_CAMERASPACEPOSITION;
-        s2.ttff = TG_TTFF_DISABLE;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
+        s2.stage[0].ttff = TG_TTFF_DISABLE;
         oracle4(&s2, v, 0, P);
-        s2.tci = TG_TCI_CAMERASPACENORMAL;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         s2.normalize_normals = 0;
         oracle4(&s2, v, 0, Nraw);
     } else {
-        tu_identity(s2.texture);
+        tu_identity(s2.stage[0].texture);
         for (int k = 0; k < 3; k++)
-            s2.gl_texgen[k] = TG_GL_EYE_LINEAR;
-        s2.gl_texgen[3] = TG_GL_NONE;
+            s2.stage[0].gl_texgen[k] = TG_GL_EYE_LINEAR;
+        s2.stage[0].gl_texgen[3] = TG_GL_NONE;
         for (int k = 0; k < 3; k++)
             for (int e = 0; e < 4; e++)
-                s2.eye_plane[k][e] = k == e ? 1.0f : 0.0f;
+                s2.stage[0].eye_plane[k][e] = k == e ? 1.0f : 0.0f;
         oracle4(&s2, v, 0, P);
         for (int k = 0; k < 3; k++)
-            s2.gl_texgen[k] = TG_GL_NORMAL_MAP;
+            s2.stage[0].gl_texgen[k] = TG_GL_NORMAL_MAP;
         s2.gl_normalize = 0;
         s2.gl_rescale_normal = 0;
         oracle4(&s2, v, 0, Nraw);
@@ -338,14 +339,14 @@ static double check_sphere(const tg_state *st, const hv *v, const float got[4], 
 static void st_gl_sphere(tg_state *st, int normalize)
 {
     init_gl(st);
-    st->gl_texgen[0] = st->gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
     st->gl_normalize = normalize;
 }
 
 static void st_d3d_sphere(tg_state *st, tg_spheremap_policy pol, int local, int normalize)
 {
     init_d3d(st);
-    st->tci = TG_TCI_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st->spheremap = pol;
     st->local_viewer = local;
     st->normalize_normals = normalize;
@@ -969,12 +970,12 @@ static void test_naive_normalize_fails_extremes(void **state)
         tg_state st;
         if (api == 0) {
             init_d3d(&st);
-            st.tci = TG_TCI_CAMERASPACENORMAL;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
             st.normalize_normals = 1;
         } else {
             init_gl(&st);
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
             st.gl_normalize = 1;
         }
         hv v[16];
@@ -1105,7 +1106,7 @@ static void test_zero_normal(void **state)
             init_d3d(&st);
             if (cam)
                 tu_random_affine(&r, st.world[0], 0.5, 2.0, 0.5, 1);
-            st.tci = TG_TCI_CAMERASPACENORMAL;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
             st.normalize_normals = norm;
             eval1(&st, &v, 0, out);
             const double zero_n[4] = {0, 0, 0, 1};
@@ -1119,7 +1120,7 @@ static void test_zero_normal(void **state)
                 if (cam)
                     tu_random_affine(&r, st.modelview, 0.5, 2.0, 0.5, 1);
                 for (int c = 0; c < 3; c++)
-                    st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+                    st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
                 st.gl_normalize = mode == 1;
                 st.gl_rescale_normal = mode == 2;
                 eval1(&st, &vgl, 0, out);
@@ -1130,7 +1131,7 @@ static void test_zero_normal(void **state)
             /* reflection with a zero normal: R = I (local viewer, identity camera: I =
              * (0.6, 0, 0.8)); non-local: R = (0,0,1) (viewer at -z) or (0,0,-1) (doc) */
             init_d3d(&st);
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
             st.normalize_normals = norm;
             if (cam) {
                 tu_random_affine(&r, st.world[0], 0.5, 2.0, 0.5, 1);
@@ -1159,7 +1160,7 @@ static void test_zero_normal(void **state)
                 /* GL: r = u = (0.6, 0, -0.8) */
                 init_gl(&st);
                 for (int c = 0; c < 3; c++)
-                    st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                    st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
                 st.gl_normalize = norm;
                 eval1(&st, &vgl, 0, out);
                 const double u_vec[4] = {0.6, 0, -0.8, 0};
@@ -1207,13 +1208,13 @@ static void test_vertex_at_eye(void **state)
             if (cam)
                 st.view[14] = 5.0f;
             st.normalize_normals = norm;
-            st.tci = TG_TCI_CAMERASPACEPOSITION;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
             eval_lib(&st, v, nv, 0, out);
             for (size_t i = 0; i < nv; i++) {
                 const double zero_p[4] = {0, 0, 0, 1};
                 expect_vec(out[i], zero_p, 4, 0.0, "D3D position at the eye");
             }
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
             eval_lib(&st, v, nv, 0, out);
             for (size_t i = 0; i < nv; i++) {
                 const double zero_r[4] = {0, 0, 0, 1};
@@ -1234,7 +1235,7 @@ static void test_vertex_at_eye(void **state)
                 st.modelview[14] = 5.0f;
             st.gl_normalize = norm;
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
             eval_lib(&st, v, nv, 0, out);
             for (size_t i = 0; i < nv; i++) {
                 const double zero_g[4] = {0, 0, 0, 0};
@@ -1287,7 +1288,7 @@ static void test_nonunit_normals(void **state)
             init_d3d(&st);
             for (int k = 0; k < 3; k++)
                 st.world[0][5 * k] = d3d[i].scale[k];
-            st.tci = TG_TCI_CAMERASPACENORMAL;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
             st.normalize_normals = norm;
             hv v = mkv(1, 2, 3, (double)d3d[i].n[0], (double)d3d[i].n[1], (double)d3d[i].n[2]);
             float out[4];
@@ -1303,12 +1304,12 @@ static void test_nonunit_normals(void **state)
             oracle4(&st, &v, 0, ow);
             expect_vec(out, ow, 4, 4 * UT(), "D3D normal vs oracle");
             /* reflection and sphere map with that (non-unit or normalized) normal */
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
             eval1(&st, &v, 0, out);
             oracle4(&st, &v, 0, ow);
             expect_rel(out, ow, 3, 32 * UT(), 1.0, "D3D reflection, scaled world");
             for (int pol = 0; pol < 2; pol++) {
-                st.tci = TG_TCI_SPHEREMAP;
+                st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
                 st.spheremap = (tg_spheremap_policy)pol;
                 eval1(&st, &v, 0, out);
                 check_sphere(&st, &v, out, "D3D sphere map, scaled world");
@@ -1332,7 +1333,7 @@ static void test_nonunit_normals(void **state)
             for (int k = 0; k < 3; k++)
                 st.modelview[5 * k] = gl[i].scale[k];
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
             st.gl_normalize = mode == 1 || mode == 3;
             st.gl_rescale_normal = mode >= 2;
             hv v = mkv(1, 2, -3, (double)gl[i].n[0], (double)gl[i].n[1], (double)gl[i].n[2]);
@@ -1355,7 +1356,7 @@ static void test_nonunit_normals(void **state)
             double ow[4];
             oracle4(&st, &v, 0, ow);
             expect_vec(out, ow, 3, 4 * UT(), "GL normal map vs oracle");
-            st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
+            st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
             eval1(&st, &v, 0, out);
             check_sphere(&st, &v, out, "GL sphere map, scaled modelview");
         }
@@ -1391,13 +1392,13 @@ static void test_singular_worldview(void **state)
                         float *m;
                         if (api == 0) {
                             init_d3d(&st);
-                            st.tci = TG_TCI_CAMERASPACENORMAL;
+                            st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
                             st.normalize_normals = norm;
                             m = st.world[0];
                         } else {
                             init_gl(&st);
                             for (int c = 0; c < 3; c++)
-                                st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+                                st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
                             st.gl_normalize = norm == 1;
                             st.gl_rescale_normal = norm == 2;
                             m = st.modelview;
@@ -1440,21 +1441,21 @@ static void test_singular_worldview(void **state)
                         expect_rel(out, ow, api == 0 ? 4 : 3, 4 * UT(), 1.0, what);
                         /* every other mode stays finite, sphere maps in [0,1] */
                         if (api == 0) {
-                            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+                            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
                             st.view[14] = 4.0f;
                             eval1(&st, &v, 0, out);
                             oracle4(&st, &v, 0, ow);
                             expect_rel(out, ow, 3, 32 * UT(), 1.0, what);
                             for (int sp = 0; sp < 2; sp++) {
-                                st.tci = TG_TCI_SPHEREMAP;
+                                st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
                                 st.spheremap = (tg_spheremap_policy)sp;
                                 eval1(&st, &v, 0, out);
                                 check_sphere(&st, &v, out, what);
                             }
                         } else {
                             st.modelview[14] = -4.0f;
-                            st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
-                            st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
+                            st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
+                            st.stage[0].gl_texgen[2] = TG_GL_REFLECTION_MAP;
                             eval1(&st, &v, 0, out);
                             check_sphere(&st, &v, out, what);
                             oracle4(&st, &v, 0, ow);
@@ -1466,7 +1467,7 @@ static void test_singular_worldview(void **state)
     for (int pol = 0; pol < 2; pol++) {
         tg_state st;
         init_d3d(&st);
-        st.tci = TG_TCI_CAMERASPACENORMAL;
+        st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         st.vertex_blend = TG_VBLEND_1WEIGHTS;
         st.singular = (tg_singular_policy)pol;
         st.world[1][5] = 0.0f;
@@ -1483,7 +1484,7 @@ static void test_singular_worldview(void **state)
      * a float denormal): the inverse-transpose diag(1, 1e20, 1e20) is used. */
     tg_state st;
     init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     st.world[0][5] = 1e-20f;
     st.world[0][10] = 1e-20f;
     hv v = mkv(1, 2, 3, 0.5, 0.25, -0.75);
@@ -1537,7 +1538,7 @@ static void test_huge_tiny_inputs(void **state)
             const uint32_t tcis[] = {TG_TCI_CAMERASPACEPOSITION, TG_TCI_CAMERASPACENORMAL,
                                      TG_TCI_CAMERASPACEREFLECTIONVECTOR};
             for (int t = 0; t < 3; t++) {
-                st.tci = tcis[t];
+                st.stage[0].texcoord_index = tcis[t];
                 eval_lib(&st, v, nv, 0, out);
                 for (size_t i = 0; i < nv; i++) {
                     double want[4];
@@ -1550,7 +1551,7 @@ static void test_huge_tiny_inputs(void **state)
             /* unnormalized tiny normals: reflection R = I - 2(N.I)N ~ I */
             if (g < 1) {
                 st.normalize_normals = 0;
-                st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+                st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
                 eval_lib(&st, v, nv, 0, out);
                 for (size_t i = 0; i < nv; i++) {
                     double want[4];
@@ -1564,7 +1565,7 @@ static void test_huge_tiny_inputs(void **state)
             memcpy(st.modelview, cm, sizeof cm);
             st.gl_normalize = 1;
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
             eval_lib(&st, v, nv, 0, out);
             for (size_t i = 0; i < nv; i++) {
                 double want[4];
@@ -1611,7 +1612,8 @@ static void test_denormal_inputs(void **state)
     /* passthrough: exact */
     init_d3d(&st);
     for (uint32_t tt = 0; tt <= 4; tt += 2) {
-        st.ttff = tt; /* DISABLE; COUNT2 and COUNT4 with the identity matrix: still exact */
+        st.stage[0].ttff =
+            tt; /* DISABLE; COUNT2 and COUNT4 with the identity matrix: still exact */
         eval_lib(&st, v, 6, 4, out);
         for (int i = 0; i < 6; i++)
             for (uint32_t k = 0; k < (tt ? tt : 4); k++)
@@ -1623,8 +1625,8 @@ static void test_denormal_inputs(void **state)
                 }
     }
     /* camera-space position with the identity world-view: exact */
-    st.ttff = TG_TTFF_DISABLE;
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].ttff = TG_TTFF_DISABLE;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     eval_lib(&st, v, 6, 0, out);
     for (int i = 0; i < 6; i++)
         for (int k = 0; k < 3; k++)
@@ -1643,12 +1645,12 @@ static void test_denormal_inputs(void **state)
     for (int api = 0; api < 2; api++) {
         if (api == 0) {
             init_d3d(&st);
-            st.tci = TG_TCI_CAMERASPACENORMAL;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
             st.normalize_normals = 1;
         } else {
             init_gl(&st);
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
             st.gl_normalize = 1;
         }
         eval_lib(&st, v, 6, 0, out);
@@ -1662,10 +1664,10 @@ static void test_denormal_inputs(void **state)
         }
         /* reflection: I from a denormal position */
         if (api == 0) {
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
         } else {
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
         }
         eval_lib(&st, v, 6, 0, out);
         for (int i = 0; i < 6; i++) {
@@ -1684,7 +1686,7 @@ static void test_denormal_inputs(void **state)
         }
     /* denormal blend weights */
     init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     st.vertex_blend = TG_VBLEND_2WEIGHTS;
     st.world[1][12] = 1.0f;
     st.world[2][13] = 2.0f;
@@ -1780,8 +1782,8 @@ static void b_d3d_sphere_tex(tg_state *st, tu_rng *r)
 {
     st_d3d_sphere(st, TG_SPHEREMAP_LH_MIRROR, 1, 1);
     camera_d3d(r, st);
-    st->ttff = TG_TTFF_COUNT4;
-    dense(r, st->texture);
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    dense(r, st->stage[0].texture);
 }
 static void b_gl_sphere(tg_state *st, tu_rng *r)
 {
@@ -1793,14 +1795,14 @@ static void b_d3d_position(tg_state *st, tu_rng *r)
 {
     init_d3d(st);
     camera_d3d(r, st);
-    st->tci = TG_TCI_CAMERASPACEPOSITION;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     st->vertex_blend = TG_VBLEND_3WEIGHTS;
 }
 static void b_d3d_normal(tg_state *st, tu_rng *r)
 {
     init_d3d(st);
     camera_d3d(r, st);
-    st->tci = TG_TCI_CAMERASPACENORMAL;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
 }
 static void b_d3d_normal_normalized(tg_state *st, tu_rng *r)
 {
@@ -1811,10 +1813,10 @@ static void b_d3d_reflection(tg_state *st, tu_rng *r)
 {
     init_d3d(st);
     camera_d3d(r, st);
-    st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     st->normalize_normals = 1;
-    st->ttff = TG_TTFF_COUNT4;
-    dense(r, st->texture);
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    dense(r, st->stage[0].texture);
 }
 static void b_d3d_passthru(tg_state *st, tu_rng *r)
 {
@@ -1824,21 +1826,21 @@ static void b_d3d_passthru(tg_state *st, tu_rng *r)
 static void b_d3d_passthru_tex(tg_state *st, tu_rng *r)
 {
     init_d3d(st);
-    st->ttff = TG_TTFF_COUNT4;
-    dense(r, st->texture);
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    dense(r, st->stage[0].texture);
 }
 static void b_gl_linear(tg_state *st, tu_rng *r)
 {
     init_gl(st);
     b_gl_sphere(st, r);
-    st->gl_texgen[0] = TG_GL_EYE_LINEAR;
-    st->gl_texgen[1] = TG_GL_OBJECT_LINEAR;
-    st->gl_texgen[2] = TG_GL_NORMAL_MAP;
-    st->gl_texgen[3] = TG_GL_NONE;
+    st->stage[0].gl_texgen[0] = TG_GL_EYE_LINEAR;
+    st->stage[0].gl_texgen[1] = TG_GL_OBJECT_LINEAR;
+    st->stage[0].gl_texgen[2] = TG_GL_NORMAL_MAP;
+    st->stage[0].gl_texgen[3] = TG_GL_NONE;
     for (int c = 0; c < 4; c++)
         for (int e = 0; e < 4; e++) {
-            st->eye_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
-            st->object_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
+            st->stage[0].eye_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
+            st->stage[0].object_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
         }
 }
 static void b_gl_none(tg_state *st, tu_rng *r)
@@ -1970,7 +1972,7 @@ static void nonfinite_case(const bad_case *bc, float bad, tu_rng *r)
                                 what, (double)clean[i][k], (double)dirty[i][k]);
                     fail();
                 }
-            if (is_sphere_state(&st) && st.ttff == TG_TTFF_DISABLE) {
+            if (is_sphere_state(&st) && st.stage[0].ttff == TG_TTFF_DISABLE) {
                 check_sphere(&st, &v[i], dirty[i], what);
             } else {
                 for (int k = 0; k < 4; k++)
@@ -2250,7 +2252,7 @@ static void test_mixed_scale_reproductions(void **state)
      * R = (1e-37 - 2e3, 0, 1) */
     hv v = mkv(1e-21, 0, 1e16, 1e20, 0, 0);
     init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     eval1(&st, &v, 0, out);
     const double r1[4] = {-2000.0, 0.0, 1.0, 1.0};
     for (int k = 0; k < 4; k++)
@@ -2259,7 +2261,7 @@ static void test_mixed_scale_reproductions(void **state)
     v = mkv(1e-21, 0, -1e16, 1e20, 0, 0);
     init_gl(&st);
     for (int c = 0; c < 3; c++)
-        st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+        st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
     eval1(&st, &v, 0, out);
     const double r2[3] = {-2000.0, 0.0, -1.0};
     for (int k = 0; k < 3; k++)
@@ -2269,7 +2271,7 @@ static void test_mixed_scale_reproductions(void **state)
     for (int i = 0; i < 2; i++) {
         v = mkv(0, 0, 5, 1e16, small[i], 0);
         init_d3d(&st);
-        st.tci = TG_TCI_CAMERASPACENORMAL;
+        st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         st.normalize_normals = 1;
         eval1(&st, &v, 0, out);
         double want[3] = {1.0, (double)(float)small[i] / (double)1e16f, 0.0};
@@ -2325,12 +2327,13 @@ static void mix_state(tg_state *st, mix_mode m, const float mat[16])
         init_gl(st);
         memcpy(st->modelview, mat, 16 * sizeof(float));
         for (int c = 0; c < 3; c++)
-            st->gl_texgen[c] = normal ? TG_GL_NORMAL_MAP : TG_GL_REFLECTION_MAP;
+            st->stage[0].gl_texgen[c] = normal ? TG_GL_NORMAL_MAP : TG_GL_REFLECTION_MAP;
         st->gl_normalize = norm;
     } else {
         init_d3d(st);
         memcpy(st->world[0], mat, 16 * sizeof(float));
-        st->tci = normal ? TG_TCI_CAMERASPACENORMAL : TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st->stage[0].texcoord_index =
+            normal ? TG_TCI_CAMERASPACENORMAL : TG_TCI_CAMERASPACEREFLECTIONVECTOR;
         st->normalize_normals = norm;
     }
 }
@@ -2440,10 +2443,10 @@ static void test_long_normal_cancellation(void **state)
         if (gl) {
             init_gl(&st);
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
         } else {
             init_d3d(&st);
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
             st.local_viewer = 1;
         }
         for (size_t li = 0; li < sizeof lens / sizeof lens[0]; li++)

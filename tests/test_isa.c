@@ -532,9 +532,9 @@ static void check_vertex(run_ctx *rc, size_t i, const float *got)
 static int reads_tex(const ic_mode *m)
 {
     if (m->st.api == TG_API_D3D)
-        return m->st.tci == TG_TCI_PASSTHRU;
+        return m->st.stage[0].texcoord_index == TG_TCI_PASSTHRU;
     for (int c = 0; c < 4; c++)
-        if (m->st.gl_texgen[c] == TG_GL_NONE)
+        if (m->st.stage[0].gl_texgen[c] == TG_GL_NONE)
             return 1;
     return 0;
 }
@@ -634,8 +634,8 @@ static void soa_run(run_ctx *rc, tg_plan *plan, tg_plan *ref, gset *g, float *re
     for (int k = 0; k < 3; k++)
         in.weight[k] = g->in[IC_W0 + k];
     for (int k = 0; k < 4; k++)
-        in.tex[k] = g->in[IC_T0 + k];
-    in.tex_count = m->tex_count;
+        in.texcoord[0][k] = g->in[IC_T0 + k];
+    in.texcoord_size[0] = m->tex_count;
     tg_soa_out out;
     memset(&out, 0, sizeof out);
     out.count = m->ncomp;
@@ -722,8 +722,8 @@ static void aos_run(run_ctx *rc, tg_plan *plan, tg_plan *ref, size_t ci)
     in.position = (tg_aos_stream){ib, 0, AOS_IN * sizeof(float)};
     in.normal = (tg_aos_stream){ib, 3 * sizeof(float), AOS_IN * sizeof(float)};
     in.weights = (tg_aos_stream){ib, 6 * sizeof(float), AOS_IN * sizeof(float)};
-    in.tex = (tg_aos_stream){ib, 9 * sizeof(float), AOS_IN * sizeof(float)};
-    in.tex_count = m->tex_count;
+    in.texcoord[0] = (tg_aos_stream){ib, 9 * sizeof(float), AOS_IN * sizeof(float)};
+    in.texcoord_size[0] = m->tex_count;
     size_t off = variant == 0 ? 1 : 0, can = variant == 0 ? 0 : m->ncomp;
     tg_aos_out out = {ob, off * sizeof(float), os * sizeof(float), m->ncomp, rc->flags};
     fill_canary(ob, n * os);
@@ -1096,8 +1096,8 @@ static void test_sphere_boundaries(void **state)
                     for (int f = 0; f < 3; f++)
                         si.weight[f] = in[IC_W0 + f];
                     for (int f = 0; f < 4; f++)
-                        si.tex[f] = in[IC_T0 + f];
-                    si.tex_count = m->tex_count;
+                        si.texcoord[0][f] = in[IC_T0 + f];
+                    si.texcoord_size[0] = m->tex_count;
                     tg_soa_out out;
                     memset(&out, 0, sizeof out);
                     out.count = m->ncomp;
@@ -1307,7 +1307,7 @@ static void test_plan_set_isa(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_SPHEREMAP;
+    st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     tg_plan *p;
     assert_int_equal(tg_plan_create(&st, &p), TG_OK);
     tg_isa last = tg_plan_isa(p);

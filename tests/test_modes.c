@@ -109,8 +109,8 @@ static void batch_soa(const batch *b, tg_soa_in *in)
     for (int i = 0; i < 3; i++)
         in->weight[i] = b->a[S_W0 + i];
     for (int i = 0; i < 4; i++)
-        in->tex[i] = b->a[S_T0 + i];
-    in->tex_count = b->tex_count;
+        in->texcoord[0][i] = b->a[S_T0 + i];
+    in->texcoord_size[0] = b->tex_count;
 }
 
 static void batch_vertex(const batch *b, size_t i, oracle_vertex *v)
@@ -186,9 +186,9 @@ static void src_vector(const tg_state *st, const oracle_vertex *v, double src[4]
 {
     tg_state s = *st;
     if (s.api == TG_API_D3D)
-        s.ttff = TG_TTFF_DISABLE;
+        s.stage[0].ttff = TG_TTFF_DISABLE;
     else
-        tu_identity(s.texture);
+        tu_identity(s.stage[0].texture);
     oracle_ok(&s, v, src);
 }
 
@@ -208,7 +208,7 @@ static double sdk_nz(const tg_state *st, const oracle_vertex *v)
 /* Is vertex v well conditioned for st (see the bound at the top)? */
 static int d3d_vertex_ok(const tg_state *st, const oracle_vertex *v)
 {
-    const uint32_t tci = st->tci;
+    const uint32_t tci = st->stage[0].texcoord_index;
     tg_state s;
     double o[4];
     if (tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP)
@@ -217,33 +217,33 @@ static int d3d_vertex_ok(const tg_state *st, const oracle_vertex *v)
     const int local = st->local_viewer || st->nonlocal == TG_NONLOCAL_AS_LOCAL;
     if (refl || tci == TG_TCI_CAMERASPACENORMAL) {
         s = *st;
-        s.tci = TG_TCI_CAMERASPACENORMAL;
+        s.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         s.normalize_normals = 0;
-        s.ttff = TG_TTFF_DISABLE;
+        s.stage[0].ttff = TG_TTFF_DISABLE;
         oracle_ok(&s, v, o);
         if (len3(o) < 0.2)
             return 0;
     }
     if (refl && local) {
         s = *st;
-        s.tci = TG_TCI_CAMERASPACEPOSITION;
-        s.ttff = TG_TTFF_DISABLE;
+        s.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
+        s.stage[0].ttff = TG_TTFF_DISABLE;
         oracle_ok(&s, v, o);
         if (len3(o) < 1.0)
             return 0;
     }
     if (tci == TG_TCI_SPHEREMAP) {
         s = *st;
-        s.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        s.ttff = TG_TTFF_DISABLE;
+        s.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        s.stage[0].ttff = TG_TTFF_DISABLE;
         oracle_ok(&s, v, o);
         double lr = len3(o);
         double q[3] = {o[0], o[1], o[2] + (st->spheremap == TG_SPHEREMAP_LH_MIRROR ? -1.0 : 1.0)};
         if (len3(q) < 0.25 * fmax(1.0, lr))
             return 0;
     }
-    if (st->ttff & TG_TTFF_PROJECTED) {
-        uint32_t cnt = st->ttff & 7u;
+    if (st->stage[0].ttff & TG_TTFF_PROJECTED) {
+        uint32_t cnt = st->stage[0].ttff & 7u;
         double src[4];
         src_vector(st, v, src);
         s = *st;
@@ -258,7 +258,7 @@ static int d3d_vertex_ok(const tg_state *st, const oracle_vertex *v)
 static int uses_gl(const tg_state *st, uint32_t mode)
 {
     for (int c = 0; c < 4; c++)
-        if (st->gl_texgen[c] == mode)
+        if (st->stage[0].gl_texgen[c] == mode)
             return 1;
     return 0;
 }
@@ -274,9 +274,9 @@ static int gl_vertex_ok(const tg_state *st, const oracle_vertex *v)
         s.gl_normalize = 0;
         s.gl_rescale_normal = 0;
         for (int c = 0; c < 3; c++)
-            s.gl_texgen[c] = TG_GL_NORMAL_MAP;
-        s.gl_texgen[3] = TG_GL_NONE;
-        tu_identity(s.texture);
+            s.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
+        s.stage[0].gl_texgen[3] = TG_GL_NONE;
+        tu_identity(s.stage[0].texture);
         oracle_ok(&s, v, o);
         if (len3(o) < 0.2)
             return 0;
@@ -284,12 +284,12 @@ static int gl_vertex_ok(const tg_state *st, const oracle_vertex *v)
     if (refl) {
         s = *st;
         for (int c = 0; c < 3; c++) {
-            s.gl_texgen[c] = TG_GL_EYE_LINEAR;
+            s.stage[0].gl_texgen[c] = TG_GL_EYE_LINEAR;
             for (int j = 0; j < 4; j++)
-                s.eye_plane[c][j] = c == j ? 1.0f : 0.0f;
+                s.stage[0].eye_plane[c][j] = c == j ? 1.0f : 0.0f;
         }
-        s.gl_texgen[3] = TG_GL_NONE;
-        tu_identity(s.texture);
+        s.stage[0].gl_texgen[3] = TG_GL_NONE;
+        tu_identity(s.stage[0].texture);
         oracle_ok(&s, v, o);
         if (len3(o) < 1.0)
             return 0;
@@ -297,9 +297,9 @@ static int gl_vertex_ok(const tg_state *st, const oracle_vertex *v)
     if (sph) {
         s = *st;
         for (int c = 0; c < 3; c++)
-            s.gl_texgen[c] = TG_GL_REFLECTION_MAP;
-        s.gl_texgen[3] = TG_GL_NONE;
-        tu_identity(s.texture);
+            s.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
+        s.stage[0].gl_texgen[3] = TG_GL_NONE;
+        tu_identity(s.stage[0].texture);
         oracle_ok(&s, v, o);
         double q[3] = {o[0], o[1], o[2] + 1.0};
         if (len3(q) < 0.25 * fmax(1.0, len3(o)))
@@ -324,7 +324,7 @@ static unsigned long g_rerolls;
 static void gen_batch(tu_rng *r, tg_state *st, batch *b, double (*want)[4], double *mag)
 {
     const unsigned nw = st->api == TG_API_D3D ? st->vertex_blend : 0u;
-    const int positive_tex = st->api == TG_API_D3D && (st->ttff & TG_TTFF_PROJECTED) != 0;
+    const int positive_tex = st->api == TG_API_D3D && (st->stage[0].ttff & TG_TTFF_PROJECTED) != 0;
     int rerolls = 0;
 restart:
     for (size_t i = 0; i < b->n; i++) {
@@ -354,11 +354,11 @@ restart:
             /* eye planes see P (|P| ~ 20): cancellation happens relative to |P| */
             tg_state s = *st;
             for (int c = 0; c < 4; c++) {
-                s.gl_texgen[c] = TG_GL_EYE_LINEAR;
+                s.stage[0].gl_texgen[c] = TG_GL_EYE_LINEAR;
                 for (int j = 0; j < 4; j++)
-                    s.eye_plane[c][j] = c == j ? 1.0f : 0.0f;
+                    s.stage[0].eye_plane[c][j] = c == j ? 1.0f : 0.0f;
             }
-            tu_identity(s.texture);
+            tu_identity(s.stage[0].texture);
             double pe[4];
             oracle_ok(&s, &v, pe);
             mag[i] = fmax(mag[i], inf_norm4(pe));
@@ -376,15 +376,15 @@ static void describe(const tg_state *st, uint32_t count, char *buf, size_t len)
                  "D3D tci=0x%x ttff=0x%x blend=%u normalize=%d local=%d count=%u "
                  "policies(sph=%d nonlocal=%d count1=%d blend_normal=%d singular=%d "
                  "position=%d projected=%d)",
-                 (unsigned)st->tci, (unsigned)st->ttff, (unsigned)st->vertex_blend,
-                 st->normalize_normals, st->local_viewer, (unsigned)count, (int)st->spheremap,
-                 (int)st->nonlocal, (int)st->count1, (int)st->blend_normal, (int)st->singular,
-                 (int)st->position, (int)st->projected);
+                 (unsigned)st->stage[0].texcoord_index, (unsigned)st->stage[0].ttff,
+                 (unsigned)st->vertex_blend, st->normalize_normals, st->local_viewer,
+                 (unsigned)count, (int)st->spheremap, (int)st->nonlocal, (int)st->count1,
+                 (int)st->blend_normal, (int)st->singular, (int)st->position, (int)st->projected);
     else
         snprintf(buf, len, "GL texgen=(0x%x,0x%x,0x%x,0x%x) normalize=%d rescale=%d count=%u",
-                 (unsigned)st->gl_texgen[0], (unsigned)st->gl_texgen[1], (unsigned)st->gl_texgen[2],
-                 (unsigned)st->gl_texgen[3], st->gl_normalize, st->gl_rescale_normal,
-                 (unsigned)count);
+                 (unsigned)st->stage[0].gl_texgen[0], (unsigned)st->stage[0].gl_texgen[1],
+                 (unsigned)st->stage[0].gl_texgen[2], (unsigned)st->stage[0].gl_texgen[3],
+                 st->gl_normalize, st->gl_rescale_normal, (unsigned)count);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -402,8 +402,8 @@ static float canary(void)
 
 static int is_sdk(const tg_state *st)
 {
-    return st->api == TG_API_D3D &&
-           (st->tci == TG_TCI_SDK_SPHEREMAP || st->tci == TG_TCI_LEGACY_SDK_SPHEREMAP);
+    return st->api == TG_API_D3D && (st->stage[0].texcoord_index == TG_TCI_SDK_SPHEREMAP ||
+                                     st->stage[0].texcoord_index == TG_TCI_LEGACY_SDK_SPHEREMAP);
 }
 
 static void prefill(const tg_state *st, const batch *b, float **out, uint32_t count)
@@ -416,7 +416,7 @@ static void prefill(const tg_state *st, const batch *b, float **out, uint32_t co
 static void check_outputs(const tg_state *st, const batch *b, float *const *out, uint32_t count,
                           const double (*want)[4], const double *mag, const char *how)
 {
-    const int legacy = is_sdk(st) && st->tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+    const int legacy = is_sdk(st) && st->stage[0].texcoord_index == TG_TCI_LEGACY_SDK_SPHEREMAP;
     for (size_t i = 0; i < b->n; i++) {
         /* the legacy loop skipped this vertex: the oracle returned its old (tu, tv) */
         const int skipped = legacy && want[i][0] == (double)b->a[S_OLD0][i] &&
@@ -581,10 +581,10 @@ static void random_d3d(tu_rng *r, tg_state *st, uint32_t tci, uint32_t blend, in
                        uint32_t ttff, unsigned variant)
 {
     tg_state_init_d3d(st);
-    st->tci = tci;
+    st->stage[0].texcoord_index = tci;
     st->vertex_blend = blend;
     st->normalize_normals = normalize;
-    st->ttff = ttff;
+    st->stage[0].ttff = ttff;
     const int aniso = (variant & 1u) != 0;
     const int projective = (variant % 3u) == 2u;
     for (uint32_t i = 0; i <= blend; i++) {
@@ -593,7 +593,7 @@ static void random_d3d(tu_rng *r, tg_state *st, uint32_t tci, uint32_t blend, in
             st->world[i][15] = (float)tu_uniform(r, 0.5, 2.0); /* w != 1, last column (0,0,0,s) */
     }
     random_view(r, st->view, aniso && (variant & 2u));
-    random_texture(r, st->texture, ttff);
+    random_texture(r, st->stage[0].texture, ttff);
     st->local_viewer = (int)((variant >> 1) & 1u);
     st->spheremap = (tg_spheremap_policy)((variant >> 2) & 1u);
     st->nonlocal = (tg_nonlocal_policy)(variant % 3u);
@@ -628,7 +628,7 @@ static void sdk_count1_rejected(uint32_t tci)
 {
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = tci;
+    st.stage[0].texcoord_index = tci;
     float nx[3] = {0, 0, 0}, ny[3] = {0, 0, 0}, nz[3] = {-1, -1, -1}, o[3] = {7, 7, 7};
     tg_soa_in in;
     memset(&in, 0, sizeof in);
@@ -751,13 +751,13 @@ static void random_gl(tu_rng *r, tg_state *st, unsigned variant)
     v[14] = -v[14]; /* GL looks along -z */
     tu_mat_mul(w, v, st->modelview);
     if ((variant >> 1) % 3u == 0u)
-        tu_identity(st->texture); /* the common case: identity is skipped */
+        tu_identity(st->stage[0].texture); /* the common case: identity is skipped */
     else
-        random_texture(r, st->texture, 0);
+        random_texture(r, st->stage[0].texture, 0);
     for (int c = 0; c < 4; c++)
         for (int j = 0; j < 4; j++) {
-            st->eye_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
-            st->object_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
+            st->stage[0].eye_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
+            st->stage[0].object_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
         }
     st->gl_normalize = (int)((variant >> 2) & 1u);
     st->gl_rescale_normal = (int)((variant >> 3) & 1u);
@@ -775,7 +775,7 @@ static void reroll_matrices(tu_rng *r, tg_state *st)
                 st->world[i][15] = (float)tu_uniform(r, 0.5, 2.0);
         }
         random_view(r, st->view, aniso && (tu_next(r) & 1u));
-        random_texture(r, st->texture, st->ttff);
+        random_texture(r, st->stage[0].texture, st->stage[0].ttff);
     } else {
         float w[16], v[16];
         const int projective = st->modelview[15] != 1.0f;
@@ -785,12 +785,12 @@ static void reroll_matrices(tu_rng *r, tg_state *st)
         random_view(r, v, 0);
         v[14] = -v[14];
         tu_mat_mul(w, v, st->modelview);
-        if (!is_identity(st->texture))
-            random_texture(r, st->texture, 0);
+        if (!is_identity(st->stage[0].texture))
+            random_texture(r, st->stage[0].texture, 0);
         for (int c = 0; c < 4; c++)
             for (int j = 0; j < 4; j++) {
-                st->eye_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
-                st->object_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
+                st->stage[0].eye_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
+                st->stage[0].object_plane[c][j] = (float)tu_uniform(r, -1.0, 1.0);
             }
     }
 }
@@ -806,12 +806,12 @@ static void gl_mode_sweep(uint32_t mode, uint64_t salt)
             random_gl(&r, &st, variant++);
             for (int c = 0; c < 4; c++) {
                 if (gl_mode_valid(mode, c) && (rep & 3u) != 3u)
-                    st.gl_texgen[c] = mode;
+                    st.stage[0].gl_texgen[c] = mode;
                 else /* the other coordinates: a random valid mode */
                     for (;;) {
                         uint32_t m = k_gl_modes[tu_next(&r) % 6u];
                         if (gl_mode_valid(m, c)) {
-                            st.gl_texgen[c] = m;
+                            st.stage[0].gl_texgen[c] = m;
                             break;
                         }
                     }
@@ -916,10 +916,10 @@ static void aos_vs_soa_isa(const tg_state *st, const batch *b, uint32_t count, i
         ain.weights.offset = 12;
         ain.weights.stride = vsize;
     }
-    ain.tex.base = vb;
-    ain.tex.offset = skinned ? 36u : 24u;
-    ain.tex.stride = vsize;
-    ain.tex_count = b->tex_count;
+    ain.texcoord[0].base = vb;
+    ain.texcoord[0].offset = skinned ? 36u : 24u;
+    ain.texcoord[0].stride = vsize;
+    ain.texcoord_size[0] = b->tex_count;
 
     /* output: count floats per vertex with a 4-byte gap before and after */
     const size_t ostride = 4u * count + 8u;
@@ -1042,7 +1042,7 @@ static void aos_sweep(int skinned, uint64_t salt)
                 for (;;) {
                     uint32_t md = k_gl_modes[tu_next(&r) % 6u];
                     if (gl_mode_valid(md, c)) {
-                        st.gl_texgen[c] = md;
+                        st.stage[0].gl_texgen[c] = md;
                         break;
                     }
                 }
@@ -1187,7 +1187,8 @@ static void tier_sweep(tg_tier tier, double tol, uint64_t salt)
             random_gl(&r, &st, variant++);
             st.tier = tier;
             for (int c = 0; c < 4; c++)
-                st.gl_texgen[c] = gl_mode_valid(k_gl_modes[m], c) ? k_gl_modes[m] : TG_GL_NONE;
+                st.stage[0].gl_texgen[c] =
+                    gl_mode_valid(k_gl_modes[m], c) ? k_gl_modes[m] : TG_GL_NONE;
             g_tex_count_override = rep % 5u;
             run_case(&r, &st, 1u + rep % 4u, random_n(&r));
         }

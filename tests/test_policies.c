@@ -57,8 +57,8 @@ static tg_status lib_eval(const tg_state *st, const vtx *v, float out[4])
     for (int k = 0; k < 3; k++)
         in.weight[k] = a[6 + k];
     for (int k = 0; k < 4; k++)
-        in.tex[k] = a[9 + k];
-    in.tex_count = v->tex_count;
+        in.texcoord[0][k] = a[9 + k];
+    in.texcoord_size[0] = v->tex_count;
     tg_soa_out out4;
     memset(&out4, 0, sizeof out4);
     for (int c = 0; c < 4; c++) {
@@ -154,7 +154,7 @@ static void test_spheremap_policy(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_SPHEREMAP;
+    st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st.normalize_normals = 1;
     /* Vertex on the view axis, P = (0,0,5): I = (0,0,1). N = (0,0.6,-0.8) (unit).
      * N.I = -0.8, R = I - 2(N.I)N = (0,0,1) + 1.6*(0,0.6,-0.8) = (0, 0.96, -0.28).
@@ -199,10 +199,10 @@ static void test_spheremap_policy(void **state)
      * texture = identity with _31 = 0.25, _41 = 0.125. For the first vertex:
      * LH (u,v,1,0): u' = 0.5 + 1*_31 = 0.75, v' = 0.8 + 1*_32(0) = 0.8; components 2,3 = 0.
      * GL (u,v,0,1): u' = 0.5 + 1*_41 = 0.625, v' = 0.9. */
-    st.ttff = TG_TTFF_COUNT2;
-    tu_identity(st.texture);
-    st.texture[8] = 0.25f;
-    st.texture[12] = 0.125f;
+    st.stage[0].ttff = TG_TTFF_COUNT2;
+    tu_identity(st.stage[0].texture);
+    st.stage[0].texture[8] = 0.25f;
+    st.stage[0].texture[12] = 0.125f;
     st.spheremap = TG_SPHEREMAP_LH_MIRROR;
     check_case("spheremap LH_MIRROR + texture", &st, &v, (double[4]){0.75, 0.8, 0, 0}, 4, 1e-7);
     st.spheremap = TG_SPHEREMAP_GL_VERBATIM;
@@ -217,7 +217,7 @@ static void test_nonlocal_policy(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     st.local_viewer = 0;
     /* Vertex off axis, P = (3,0,4): the local eye vector is I = (0.6, 0, 0.8).
      * N = (0, 0.6, -0.8).
@@ -253,7 +253,7 @@ static void test_nonlocal_policy(void **state)
     /* The non-local reflection feeds SPHEREMAP too: MINUS_Z, LH, first vertex: R as above
      * (0,0.96,-0.28) -> (0.5, 0.8, 1, 0) (worked in test_spheremap_policy). DOC:
      * R = (0,-0.96,0.28), R - (0,0,1) = (0,-0.96,-0.72), length 1.2, R'y = -0.8, v = 0.1. */
-    st.tci = TG_TCI_SPHEREMAP;
+    st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st.nonlocal = TG_NONLOCAL_VIEWER_MINUS_Z;
     check_case("nonlocal MINUS_Z spheremap", &st, &v, (double[4]){0.5, 0.8, 1, 0}, 4, 1e-7);
     st.nonlocal = TG_NONLOCAL_DOC_FORMULA;
@@ -268,22 +268,22 @@ static void test_count1_policy(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
-    st.ttff = TG_TTFF_COUNT1;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].ttff = TG_TTFF_COUNT1;
     /* texture: identity with _11 = 2, _21 = 3, _41 = 0.25. N = (0.5, 0.25, -1), v = (N, 1).
      * NO_TRANSFORM: like DISABLE: (0.5, 0.25, -1, 1).
      * TRANSFORM: t0 = 0.5*2 + 0.25*3 + (-1)*0 + 1*0.25 = 2; components 1..3 set to 0. */
-    tu_identity(st.texture);
-    st.texture[0] = 2.0f;
-    st.texture[4] = 3.0f;
-    st.texture[12] = 0.25f;
+    tu_identity(st.stage[0].texture);
+    st.stage[0].texture[0] = 2.0f;
+    st.stage[0].texture[4] = 3.0f;
+    st.stage[0].texture[12] = 0.25f;
     vtx v = {{0, 0, 5}, {0.5f, 0.25f, -1}, {0}, {0}, 0};
     st.count1 = TG_COUNT1_NO_TRANSFORM;
     check_case("count1 NO_TRANSFORM", &st, &v, (double[4]){0.5, 0.25, -1, 1}, 4, 1e-12);
     st.count1 = TG_COUNT1_TRANSFORM;
     check_case("count1 TRANSFORM", &st, &v, (double[4]){2, 0, 0, 0}, 4, 1e-12);
     /* COUNT2 is unaffected by the policy: t0 = 2 (as above), t1 = 0.25*1 = 0.25 (_22 = 1). */
-    st.ttff = TG_TTFF_COUNT2;
+    st.stage[0].ttff = TG_TTFF_COUNT2;
     for (int p = 0; p <= 1; p++) {
         st.count1 = (tg_count1_policy)p;
         check_case("count2 ignores count1", &st, &v, (double[4]){2, 0.25, 0, 0}, 4, 1e-12);
@@ -298,7 +298,7 @@ static void test_blend_normal_policy(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     st.vertex_blend = TG_VBLEND_1WEIGHTS;
     /* world[0] = diag(2,1,1) (non-uniform), world[1] = identity, view = identity.
      * w0 = 0.25, implicit w1 = 0.75. n = (1, 1, 0).
@@ -314,12 +314,12 @@ static void test_blend_normal_policy(void **state)
 
     /* The positions blend with the plain matrices either way: p = (1,1,1):
      * 0.25*(2,1,1) + 0.75*(1,1,1) = (1.25, 1, 1). */
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     check_case("blended position", &st, &v, (double[4]){1.25, 1, 1, 1}, 4, 1e-12);
 
     /* With NORMALIZENORMALS the blend sum is normalized afterwards:
      * (0.875,1,0)/sqrt(0.765625+1) = (0.875, 1, 0)/1.3287682 = (0.6585046, 0.7525767, 0). */
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     st.normalize_normals = 1;
     st.blend_normal = TG_BLEND_NORMAL_INVERSE_TRANSPOSE;
     double l = sqrt(0.875 * 0.875 + 1.0);
@@ -370,7 +370,7 @@ static void test_singular_policy(void **state)
     vtx v = {{0, 0, 0}, {1, 2, 3}, {0}, {0}, 0};
 
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     memcpy(st.world[0], sing, sizeof sing);
     check_case("D3D default singular (PLAIN_3X3)", &st, &v, (double[4]){3, 6, 3, 1}, 4, 1e-12);
     st.singular = TG_SINGULAR_PLAIN_3X3;
@@ -380,7 +380,7 @@ static void test_singular_policy(void **state)
 
     /* Singular through the view instead: world = I, view = diag(1,0,1): PLAIN (1,0,3). */
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     set_diag(st.view, 1, 0, 1);
     check_case("D3D singular view PLAIN_3X3", &st, &v, (double[4]){1, 0, 3, 1}, 4, 1e-12);
     st.singular = TG_SINGULAR_IDENTITY;
@@ -389,7 +389,7 @@ static void test_singular_policy(void **state)
     /* det != 0 but the inverse is not finite in float: diag(1, 1e-39, 1) (a denormal scale;
      * 1/1e-39 = 1e39 > FLT_MAX). PLAIN: (1, 2*1e-39, 3) ~ (1, 2e-39, 3). IDENTITY: (1,2,3). */
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     set_diag(st.world[0], 1, 1e-39f, 1);
     check_case("D3D inverse not finite, PLAIN_3X3", &st, &v,
                (double[4]){1, 2.0 * (double)1e-39f, 3, 1}, 4, 1e-12);
@@ -411,7 +411,7 @@ static void test_singular_policy(void **state)
     tg_state_init_gl(&st);
     memcpy(st.modelview, sing, sizeof sing);
     for (int c = 0; c < 3; c++)
-        st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+        st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
     check_case("GL default singular (IDENTITY)", &st, &v, (double[4]){1, 2, 3, 1}, 4, 1e-12);
     st.singular = TG_SINGULAR_PLAIN_3X3;
     check_case("GL singular PLAIN_3X3", &st, &v, (double[4]){3, 6, 3, 1}, 4, 1e-12);
@@ -428,7 +428,7 @@ static void test_position_policy(void **state)
     /* world = identity with _44 = -2: P = (x, y, z, -2).
      * p = (3, 0, 4): RAW: CAMERASPACEPOSITION (3, 0, 4, 1). DIVIDE_W: (-1.5, 0, -2, 1). */
     st.world[0][15] = -2.0f;
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     vtx v = {{3, 0, 4}, {0, 0, -1}, {0}, {0}, 0};
     st.position = TG_POSITION_RAW;
     check_case("position RAW", &st, &v, (double[4]){3, 0, 4, 1}, 4, 1e-12);
@@ -440,7 +440,7 @@ static void test_position_policy(void **state)
      *   = (0.6, 0, -0.8).
      * DIVIDE_W: I = normalize(-1.5,0,-2) = (-0.6,0,-0.8), N.I = 0.8,
      *   R = (-0.6,0,-0.8) - 1.6*(0,0,-1) = (-0.6, 0, 0.8). */
-    st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     st.position = TG_POSITION_RAW;
     check_case("position RAW reflection", &st, &v, (double[4]){0.6, 0, -0.8, 1}, 4, 1e-12);
     st.position = TG_POSITION_DIVIDE_W;
@@ -448,7 +448,7 @@ static void test_position_policy(void **state)
 
     /* w = 1 (affine): the policy changes nothing. p = (1,2,3) -> (1,2,3,1) both ways. */
     st.world[0][15] = 1.0f;
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     vtx a = {{1, 2, 3}, {0, 0, -1}, {0}, {0}, 0};
     for (int p = 0; p <= 1; p++) {
         st.position = (tg_position_policy)p;
@@ -464,31 +464,31 @@ static void test_projected_policy(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     vtx v = {{2, 4, 8}, {0, 0, -1}, {0}, {0}, 0};
     /* texture = identity, v = (2,4,8,1).
      * COUNT3|PROJECTED: t = (2,4,8,0) (component 3 zeroed).
      *   DIVIDE: (2/8, 4/8, 1, 0) = (0.25, 0.5, 1, 0). KEEP: (2, 4, 8, 0). */
-    st.ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+    st.stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
     st.projected = TG_PROJECTED_DIVIDE;
     check_case("COUNT3|PROJECTED DIVIDE", &st, &v, (double[4]){0.25, 0.5, 1, 0}, 4, 1e-12);
     st.projected = TG_PROJECTED_KEEP;
     check_case("COUNT3|PROJECTED KEEP", &st, &v, (double[4]){2, 4, 8, 0}, 4, 1e-12);
     /* COUNT2|PROJECTED: t = (2,4,0,0): DIVIDE (0.5, 1, 0, 0); KEEP (2, 4, 0, 0). */
-    st.ttff = TG_TTFF_COUNT2 | TG_TTFF_PROJECTED;
+    st.stage[0].ttff = TG_TTFF_COUNT2 | TG_TTFF_PROJECTED;
     st.projected = TG_PROJECTED_DIVIDE;
     check_case("COUNT2|PROJECTED DIVIDE", &st, &v, (double[4]){0.5, 1, 0, 0}, 4, 1e-12);
     st.projected = TG_PROJECTED_KEEP;
     check_case("COUNT2|PROJECTED KEEP", &st, &v, (double[4]){2, 4, 0, 0}, 4, 1e-12);
     /* COUNT4|PROJECTED with _44 = 4: t = (2,4,8,4): DIVIDE (0.5, 1, 2, 1); KEEP (2,4,8,4). */
-    st.ttff = TG_TTFF_COUNT4 | TG_TTFF_PROJECTED;
-    st.texture[15] = 4.0f;
+    st.stage[0].ttff = TG_TTFF_COUNT4 | TG_TTFF_PROJECTED;
+    st.stage[0].texture[15] = 4.0f;
     st.projected = TG_PROJECTED_DIVIDE;
     check_case("COUNT4|PROJECTED DIVIDE", &st, &v, (double[4]){0.5, 1, 2, 1}, 4, 1e-12);
     st.projected = TG_PROJECTED_KEEP;
     check_case("COUNT4|PROJECTED KEEP", &st, &v, (double[4]){2, 4, 8, 4}, 4, 1e-12);
     /* Without PROJECTED the policy does nothing: COUNT4: (2,4,8,4). */
-    st.ttff = TG_TTFF_COUNT4;
+    st.stage[0].ttff = TG_TTFF_COUNT4;
     for (int p = 0; p <= 1; p++) {
         st.projected = (tg_projected_policy)p;
         check_case("COUNT4 ignores projected", &st, &v, (double[4]){2, 4, 8, 4}, 4, 1e-12);
@@ -496,10 +496,10 @@ static void test_projected_policy(void **state)
     /* The divisor is the transformed component: texture maps z to component 2 as z/2 + 1:
      * _33 = 0.5, _43 = 1: t = (2, 4, 8*0.5 + 1 = 5, 0); COUNT3|PROJECTED DIVIDE:
      * (0.4, 0.8, 1, 0). */
-    tu_identity(st.texture);
-    st.texture[10] = 0.5f;
-    st.texture[14] = 1.0f;
-    st.ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+    tu_identity(st.stage[0].texture);
+    st.stage[0].texture[10] = 0.5f;
+    st.stage[0].texture[14] = 1.0f;
+    st.stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
     st.projected = TG_PROJECTED_DIVIDE;
     check_case("COUNT3|PROJECTED DIVIDE transformed", &st, &v, (double[4]){0.4, 0.8, 1, 0}, 4,
                1e-12);
@@ -528,9 +528,9 @@ static void test_documented_formulas(void **state)
     check_case("D3D pad 4", &st, &v, (double[4]){0.25, 0.75, 0.5, 2}, 4, 1e-12);
     /* ... so a 2D texcoord takes its COUNT2 translation from _31/_32: _31 = 0.5, _41 = 8:
      * u = 0.25 + 1*0.5 = 0.75 (the _41 row is multiplied by the padded 0). */
-    st.ttff = TG_TTFF_COUNT2;
-    st.texture[8] = 0.5f;
-    st.texture[12] = 8.0f;
+    st.stage[0].ttff = TG_TTFF_COUNT2;
+    st.stage[0].texture[8] = 0.5f;
+    st.stage[0].texture[12] = 8.0f;
     v.tex_count = 2;
     check_case("D3D 2D translation row", &st, &v, (double[4]){0.75, 0.75, 0, 0}, 4, 1e-12);
 
@@ -546,7 +546,7 @@ static void test_documented_formulas(void **state)
     /* NORMALIZENORMALS: world = 2*I, n = (0,3,4): N = n*(I/2) = (0, 1.5, 2);
      * normalized (0, 0.6, 0.8). A zero normal stays zero. */
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     set_diag(st.world[0], 2, 2, 2);
     vtx n = {{0, 0, 0}, {0, 3, 4}, {0}, {0}, 0};
     check_case("no NORMALIZENORMALS", &st, &n, (double[4]){0, 1.5, 2, 1}, 4, 1e-12);
@@ -562,7 +562,7 @@ static void test_documented_formulas(void **state)
     tg_state_init_gl(&st);
     set_diag(st.modelview, 2, 2, 2);
     for (int c = 0; c < 3; c++)
-        st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+        st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
     check_case("GL no normalize", &st, &n, (double[4]){0, 1.5, 2, 1}, 4, 1e-12);
     st.gl_rescale_normal = 1;
     check_case("GL_RESCALE_NORMAL uniform", &st, &n, (double[4]){0, 3, 4, 1}, 4, 1e-12);
@@ -587,7 +587,7 @@ static void test_documented_formulas(void **state)
     st.modelview[6] = 3.0f;
     st.modelview[10] = 4.0f;
     for (int c = 0; c < 3; c++)
-        st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+        st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
     st.gl_rescale_normal = 1;
     vtx nz = {{0, 0, 0}, {0, 0, 1}, {0}, {0}, 0};
     double f = 1.0 / sqrt(0.625);
@@ -601,7 +601,7 @@ static void test_documented_formulas(void **state)
      *   m = 2*sqrt(0.9216 + 1.6384) = 3.2, t = 0.96/3.2 + 0.5 = 0.8: (0.5, 0.8).
      * N = (1,0,0) (grazing): r = u = (0,0,-1), m = 0: the singular point, (0.5, 0.5). */
     tg_state_init_gl(&st);
-    st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
     vtx s1 = {{0, 0, -5}, {0, 0, 1}, {0}, {0}, 0};
     check_case("GL sphere map centre", &st, &s1, (double[4]){0.5, 0.5, 0, 1}, 4, 1e-12);
     vtx s2 = {{0, 0, -5}, {0, 0.6f, 0.8f}, {0}, {0}, 0};
@@ -609,17 +609,18 @@ static void test_documented_formulas(void **state)
     vtx s3 = {{0, 0, -5}, {1, 0, 0}, {0}, {0}, 0};
     check_case("GL sphere map singular", &st, &s3, (double[4]){0.5, 0.5, 0, 1}, 4, 1e-12);
     /* REFLECTION_MAP on S, T, R for the second vertex: (0, 0.96, 0.28), Q = 1. */
-    st.gl_texgen[0] = st.gl_texgen[1] = st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
+    st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = st.stage[0].gl_texgen[2] =
+        TG_GL_REFLECTION_MAP;
     check_case("GL reflection map", &st, &s2, (double[4]){0, 0.96, 0.28, 1}, 4, 1e-7);
 
     /* A vertex at the eye: I = normalize(0) = 0 (zero vectors normalize to zero), so the local
      * reflection R = I - 2(N.I)N = 0: (0, 0, 0, 1). Its LH sphere map: R' = normalize(0,0,-1),
      * (0.5, 0.5, 1, 0). */
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     vtx e = {{0, 0, 0}, {0, 0.6f, -0.8f}, {0}, {0}, 0};
     check_case("D3D reflection at the eye", &st, &e, (double[4]){0, 0, 0, 1}, 4, 0.0);
-    st.tci = TG_TCI_SPHEREMAP;
+    st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     check_case("D3D LH sphere map at the eye", &st, &e, (double[4]){0.5, 0.5, 1, 0}, 4, 0.0);
 }
 
@@ -690,7 +691,7 @@ static void test_nonfinite_spheremap(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_SPHEREMAP;
+    st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st.normalize_normals = 1;
     run_nonfinite("D3D LH_MIRROR", &st, 5.0f, -0.8f, (double[2]){0.5, 0.8});
     st.spheremap = TG_SPHEREMAP_GL_VERBATIM;
@@ -702,7 +703,7 @@ static void test_nonfinite_spheremap(void **state)
     st.spheremap = TG_SPHEREMAP_LH_MIRROR;
     run_nonfinite("D3D LH_MIRROR non-local", &st, 5.0f, -0.8f, (double[2]){0.5, 0.8});
     tg_state_init_gl(&st);
-    st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
     st.gl_normalize = 1;
     run_nonfinite("GL SPHERE_MAP", &st, -5.0f, 0.8f, (double[2]){0.5, 0.8});
 }
@@ -728,10 +729,10 @@ static void test_defaults_d3d(void **state)
     for (int i = 0; i < 4; i++)
         assert_true(is_identity(st.world[i]));
     assert_true(is_identity(st.view));
-    assert_true(is_identity(st.texture));
+    assert_true(is_identity(st.stage[0].texture));
     assert_int_equal(st.vertex_blend, TG_VBLEND_DISABLE);
-    assert_int_equal(st.tci, TG_TCI_PASSTHRU);
-    assert_int_equal(st.ttff, TG_TTFF_DISABLE);
+    assert_int_equal(st.stage[0].texcoord_index, TG_TCI_PASSTHRU);
+    assert_int_equal(st.stage[0].ttff, TG_TTFF_DISABLE);
     assert_int_equal(st.normalize_normals, 0);
     assert_int_equal(st.local_viewer, 1);
     assert_int_equal(st.tier, TG_TIER_EXACT);
@@ -756,13 +757,13 @@ static void test_defaults_gl(void **state)
     tg_state_init_gl(&st);
     assert_int_equal(st.api, TG_API_GL);
     assert_true(is_identity(st.modelview));
-    assert_true(is_identity(st.texture));
+    assert_true(is_identity(st.stage[0].texture));
     for (int c = 0; c < 4; c++) {
-        assert_int_equal(st.gl_texgen[c], TG_GL_NONE);
+        assert_int_equal(st.stage[0].gl_texgen[c], TG_GL_NONE);
         for (int j = 0; j < 4; j++) {
             float want = (c < 2 && j == c) ? 1.0f : 0.0f; /* S=(1,0,0,0), T=(0,1,0,0), R=Q=0 */
-            assert_true(st.eye_plane[c][j] == want);
-            assert_true(st.object_plane[c][j] == want);
+            assert_true(st.stage[0].eye_plane[c][j] == want);
+            assert_true(st.stage[0].object_plane[c][j] == want);
         }
     }
     assert_int_equal(st.gl_normalize, 0);
@@ -777,10 +778,10 @@ static void test_defaults_gl(void **state)
      * modelview the same: p = (3, 5, 7) -> (3, 5, 0, 0) with R, Q planes = 0. */
     vtx p = {{3, 5, 7}, {0, 0, 1}, {0}, {0}, 0};
     for (int c = 0; c < 4; c++)
-        st.gl_texgen[c] = TG_GL_OBJECT_LINEAR;
+        st.stage[0].gl_texgen[c] = TG_GL_OBJECT_LINEAR;
     check_case("GL default object planes", &st, &p, (double[4]){3, 5, 0, 0}, 4, 1e-12);
     for (int c = 0; c < 4; c++)
-        st.gl_texgen[c] = TG_GL_EYE_LINEAR;
+        st.stage[0].gl_texgen[c] = TG_GL_EYE_LINEAR;
     check_case("GL default eye planes", &st, &p, (double[4]){3, 5, 0, 0}, 4, 1e-12);
 }
 
@@ -826,21 +827,21 @@ static void test_rejected_states(void **state)
     tg_state_init_d3d(&d);
 
     st = d;
-    st.ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
+    st.stage[0].ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
     expect_reject("COUNT1|PROJECTED", &st, TG_ERR_STATE);
     st.count1 = TG_COUNT1_TRANSFORM;
     expect_reject("COUNT1|PROJECTED (TRANSFORM policy)", &st, TG_ERR_STATE);
     st = d;
-    st.ttff = TG_TTFF_PROJECTED;
+    st.stage[0].ttff = TG_TTFF_PROJECTED;
     expect_reject("PROJECTED without count", &st, TG_ERR_STATE);
-    st.ttff = 5;
+    st.stage[0].ttff = 5;
     expect_reject("ttff 5", &st, TG_ERR_ENUM);
-    st.ttff = TG_TTFF_COUNT2 | 0x200u;
+    st.stage[0].ttff = TG_TTFF_COUNT2 | 0x200u;
     expect_reject("ttff unknown bit", &st, TG_ERR_ENUM);
     st = d;
-    st.tci = 0x50000u;
+    st.stage[0].texcoord_index = 0x50000u;
     expect_reject("tci 0x50000", &st, TG_ERR_ENUM);
-    st.tci = 0x7F030000u;
+    st.stage[0].texcoord_index = 0x7F030000u;
     expect_reject("tci 0x7F030000", &st, TG_ERR_ENUM);
     st = d;
     st.vertex_blend = 4;
@@ -849,19 +850,19 @@ static void test_rejected_states(void **state)
     static const uint32_t sdk[] = {TG_TCI_SDK_SPHEREMAP, TG_TCI_LEGACY_SDK_SPHEREMAP};
     for (int i = 0; i < 2; i++) {
         st = d;
-        st.tci = sdk[i];
+        st.stage[0].texcoord_index = sdk[i];
         expect_accept("SDK mapping, plain state", &st);
         st.vertex_blend = TG_VBLEND_1WEIGHTS;
         expect_reject("SDK mapping with blending", &st, TG_ERR_STATE);
         st.vertex_blend = 0;
-        st.ttff = TG_TTFF_COUNT2;
+        st.stage[0].ttff = TG_TTFF_COUNT2;
         expect_reject("SDK mapping with COUNT2", &st, TG_ERR_STATE);
-        st.ttff = TG_TTFF_COUNT1;
+        st.stage[0].ttff = TG_TTFF_COUNT1;
         expect_reject("SDK mapping with COUNT1", &st, TG_ERR_STATE);
-        st.ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+        st.stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
         expect_reject("SDK mapping with COUNT3|PROJECTED", &st, TG_ERR_STATE);
         /* NORMALIZENORMALS is ignored, not rejected */
-        st.ttff = 0;
+        st.stage[0].ttff = 0;
         st.normalize_normals = 1;
         expect_accept("SDK mapping with NORMALIZENORMALS", &st);
     }
@@ -903,8 +904,8 @@ static void test_rejected_states(void **state)
     st.view[12] = INFINITY;
     expect_reject("view Inf", &st, TG_ERR_MATRIX);
     st = d;
-    st.ttff = TG_TTFF_COUNT2;
-    st.texture[0] = -INFINITY;
+    st.stage[0].ttff = TG_TTFF_COUNT2;
+    st.stage[0].texture[0] = -INFINITY;
     expect_reject("texture -Inf", &st, TG_ERR_MATRIX);
     st = d;
     st.vertex_blend = 2;
@@ -918,8 +919,8 @@ static void test_rejected_states(void **state)
         for (size_t j = 0; j < sizeof tcis / sizeof tcis[0]; j++)
             for (uint32_t b = 0; b <= 3; b++) {
                 st = d;
-                st.ttff = ttffs[i];
-                st.tci = tcis[j];
+                st.stage[0].ttff = ttffs[i];
+                st.stage[0].texcoord_index = tcis[j];
                 st.vertex_blend = b;
                 expect_accept("valid D3D combination", &st);
             }
@@ -928,41 +929,41 @@ static void test_rejected_states(void **state)
     tg_state g;
     tg_state_init_gl(&g);
     st = g;
-    st.gl_texgen[2] = TG_GL_SPHERE_MAP;
+    st.stage[0].gl_texgen[2] = TG_GL_SPHERE_MAP;
     expect_reject("GL SPHERE_MAP on R", &st, TG_ERR_STATE);
     st = g;
-    st.gl_texgen[3] = TG_GL_SPHERE_MAP;
+    st.stage[0].gl_texgen[3] = TG_GL_SPHERE_MAP;
     expect_reject("GL SPHERE_MAP on Q", &st, TG_ERR_STATE);
     st = g;
-    st.gl_texgen[3] = TG_GL_NORMAL_MAP;
+    st.stage[0].gl_texgen[3] = TG_GL_NORMAL_MAP;
     expect_reject("GL NORMAL_MAP on Q", &st, TG_ERR_STATE);
     st = g;
-    st.gl_texgen[3] = TG_GL_REFLECTION_MAP;
+    st.stage[0].gl_texgen[3] = TG_GL_REFLECTION_MAP;
     expect_reject("GL REFLECTION_MAP on Q", &st, TG_ERR_STATE);
     st = g;
-    st.gl_texgen[1] = 0x2403u;
+    st.stage[0].gl_texgen[1] = 0x2403u;
     expect_reject("GL unknown mode", &st, TG_ERR_ENUM);
     st = g;
     st.modelview[3] = NAN;
     expect_reject("GL modelview NaN", &st, TG_ERR_MATRIX);
     st = g;
-    st.gl_texgen[0] = TG_GL_EYE_LINEAR;
-    st.eye_plane[0][1] = INFINITY;
+    st.stage[0].gl_texgen[0] = TG_GL_EYE_LINEAR;
+    st.stage[0].eye_plane[0][1] = INFINITY;
     expect_reject("GL eye plane Inf", &st, TG_ERR_MATRIX);
     st = g;
-    st.gl_texgen[1] = TG_GL_OBJECT_LINEAR;
-    st.object_plane[1][3] = NAN;
+    st.stage[0].gl_texgen[1] = TG_GL_OBJECT_LINEAR;
+    st.stage[0].object_plane[1][3] = NAN;
     expect_reject("GL object plane NaN", &st, TG_ERR_MATRIX);
     st = g;
-    st.texture[7] = NAN;
+    st.stage[0].texture[7] = NAN;
     expect_reject("GL texture NaN", &st, TG_ERR_MATRIX);
     st = g;
-    st.gl_texgen[0] = st.gl_texgen[1] = TG_GL_SPHERE_MAP;
-    st.gl_texgen[2] = TG_GL_REFLECTION_MAP;
-    st.gl_texgen[3] = TG_GL_EYE_LINEAR;
+    st.stage[0].gl_texgen[0] = st.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st.stage[0].gl_texgen[2] = TG_GL_REFLECTION_MAP;
+    st.stage[0].gl_texgen[3] = TG_GL_EYE_LINEAR;
     expect_accept("GL S,T sphere R reflection Q eye", &st);
-    st.gl_texgen[2] = TG_GL_NORMAL_MAP;
-    st.gl_texgen[3] = TG_GL_OBJECT_LINEAR;
+    st.stage[0].gl_texgen[2] = TG_GL_NORMAL_MAP;
+    st.stage[0].gl_texgen[3] = TG_GL_OBJECT_LINEAR;
     expect_accept("GL R normal Q object", &st);
 }
 
@@ -987,9 +988,9 @@ static void test_gl_sphere_st_independent_of_r(void **state)
     tg_state_init_gl(&a);
     tu_random_affine(&r, a.modelview, 0.5, 2.0, 1.0, 0);
     a.modelview[14] -= 6.0f; /* the object in front of the eye */
-    a.gl_texgen[0] = a.gl_texgen[1] = TG_GL_SPHERE_MAP;
+    a.stage[0].gl_texgen[0] = a.stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
     b = a;
-    b.gl_texgen[2] = TG_GL_REFLECTION_MAP;
+    b.stage[0].gl_texgen[2] = TG_GL_REFLECTION_MAP;
     for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
         if (!tg_isa_supported((tg_isa)isa))
             continue;

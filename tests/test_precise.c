@@ -110,8 +110,8 @@ static void soa_of(const ic_data *d, uint32_t tex_count, tg_soa_in *in)
     for (int k = 0; k < 3; k++)
         in->weight[k] = d->f[IC_W0 + k];
     for (int k = 0; k < 4; k++)
-        in->tex[k] = d->f[IC_T0 + k];
-    in->tex_count = tex_count;
+        in->texcoord[0][k] = d->f[IC_T0 + k];
+    in->texcoord_size[0] = tex_count;
 }
 
 static void fill(float *p, size_t n, float v)
@@ -238,8 +238,8 @@ static void check_isa(const tg_state *st, const ic_data *d, uint32_t tex_count, 
     ai.position = (tg_aos_stream){ib, 0, 13 * sizeof(float)};
     ai.normal = (tg_aos_stream){ib, 3 * sizeof(float), 13 * sizeof(float)};
     ai.weights = (tg_aos_stream){ib, 6 * sizeof(float), 13 * sizeof(float)};
-    ai.tex = (tg_aos_stream){ib, 9 * sizeof(float), 13 * sizeof(float)};
-    ai.tex_count = tex_count;
+    ai.texcoord[0] = (tg_aos_stream){ib, 9 * sizeof(float), 13 * sizeof(float)};
+    ai.texcoord_size[0] = tex_count;
     tg_aos_out ao = {ob, 0, os * sizeof(float), ncomp, 0};
     tg_status s = tg_run_aos(p, &ai, &ao, n);
     if (s != TG_OK)
@@ -313,22 +313,22 @@ static void cam_rn(const tg_state *st, const oracle_vertex *v, double R[3], doub
     tg_state s2 = *st;
     double o[4];
     if (st->api == TG_API_D3D) {
-        s2.ttff = TG_TTFF_DISABLE;
-        s2.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        s2.stage[0].ttff = TG_TTFF_DISABLE;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
         want_ld(&s2, v, o);
         memcpy(R, o, 3 * sizeof(double));
-        s2.tci = TG_TCI_CAMERASPACENORMAL;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
         want_ld(&s2, v, o);
         memcpy(N, o, 3 * sizeof(double));
     } else {
-        tu_identity(s2.texture);
+        tu_identity(s2.stage[0].texture);
         for (int c = 0; c < 3; c++)
-            s2.gl_texgen[c] = TG_GL_REFLECTION_MAP;
-        s2.gl_texgen[3] = TG_GL_NONE;
+            s2.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
+        s2.stage[0].gl_texgen[3] = TG_GL_NONE;
         want_ld(&s2, v, o);
         memcpy(R, o, 3 * sizeof(double));
         for (int c = 0; c < 3; c++)
-            s2.gl_texgen[c] = TG_GL_NORMAL_MAP;
+            s2.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
         want_ld(&s2, v, o);
         memcpy(N, o, 3 * sizeof(double));
     }
@@ -432,7 +432,7 @@ static void test_ld_oracle(void **state)
      * (P.x = 0) and long double keeps it (P.x = 2^-30 exactly). */
     tg_state st;
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     st.world[0][4] = 0x1p-30f;
     st.world[0][12] = -0x1p24f;
     oracle_vertex v;
@@ -450,7 +450,7 @@ static void test_ld_oracle(void **state)
     /* and a normalization: |(1, 2^-40, 0)| = 1 + 2^-81, whose reciprocal only long double
      * sees: n.y / |n| = 2^-40 (1 - 2^-81) in long double, 2^-40 in double */
     tg_state_init_d3d(&st);
-    st.tci = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     st.normalize_normals = 1;
     v.nx = 1.0;
     v.ny = 0x1p-40;
@@ -521,14 +521,14 @@ static void family_of(const ic_mode *m, char *buf, size_t len)
         snprintf(buf, len, "%.*s", (int)l, m->name);
         return;
     }
-    const char *base = ic_tci_name(st->tci);
-    const char *sph = st->tci != TG_TCI_SPHEREMAP               ? ""
-                      : st->spheremap == TG_SPHEREMAP_LH_MIRROR ? "-lh"
-                                                                : "-glverbatim";
-    const char *extra = st->vertex_blend                 ? " blend"
-                        : (st->ttff & TG_TTFF_PROJECTED) ? " projected"
-                        : st->ttff                       ? " texture transform"
-                                                         : "";
+    const char *base = ic_tci_name(st->stage[0].texcoord_index);
+    const char *sph = st->stage[0].texcoord_index != TG_TCI_SPHEREMAP ? ""
+                      : st->spheremap == TG_SPHEREMAP_LH_MIRROR       ? "-lh"
+                                                                      : "-glverbatim";
+    const char *extra = st->vertex_blend                          ? " blend"
+                        : (st->stage[0].ttff & TG_TTFF_PROJECTED) ? " projected"
+                        : st->stage[0].ttff                       ? " texture transform"
+                                                                  : "";
     snprintf(buf, len, "d3d %s%s%s", base, sph, extra);
 }
 
@@ -541,7 +541,7 @@ static double tex_norm(const tg_state *st)
     for (int c = 0; c < 4; c++) {
         double s = 0.0;
         for (int r = 0; r < 4; r++)
-            s += fabs((double)st->texture[4 * r + c]);
+            s += fabs((double)st->stage[0].texture[4 * r + c]);
         mx = fmax(mx, s);
     }
     return mx;
@@ -716,8 +716,9 @@ static void eval_hv(const tg_state *st, const hv *v, size_t n, uint32_t tex_coun
 static int is_sphere_state(const tg_state *st)
 {
     if (st->api == TG_API_D3D)
-        return st->tci == TG_TCI_SPHEREMAP;
-    return st->gl_texgen[0] == TG_GL_SPHERE_MAP || st->gl_texgen[1] == TG_GL_SPHERE_MAP;
+        return st->stage[0].texcoord_index == TG_TCI_SPHEREMAP;
+    return st->stage[0].gl_texgen[0] == TG_GL_SPHERE_MAP ||
+           st->stage[0].gl_texgen[1] == TG_GL_SPHERE_MAP;
 }
 
 typedef enum conv { CONV_GL, CONV_LH, CONV_VERBATIM } conv;
@@ -727,11 +728,11 @@ static void st_conv(tg_state *st, conv c, int normalize)
 {
     if (c == CONV_GL) {
         tg_state_init_gl(st);
-        st->gl_texgen[0] = st->gl_texgen[1] = TG_GL_SPHERE_MAP;
+        st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
         st->gl_normalize = normalize;
     } else {
         tg_state_init_d3d(st);
-        st->tci = TG_TCI_SPHEREMAP;
+        st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
         st->spheremap = c == CONV_LH ? TG_SPHEREMAP_LH_MIRROR : TG_SPHEREMAP_GL_VERBATIM;
         st->normalize_normals = normalize;
     }
@@ -751,7 +752,7 @@ static int check_block(const tg_state *st, const hv *v, size_t n, uint32_t tex_c
     for (size_t i = 0; i < n; i++) {
         double bound = PB;
         uint32_t k = nc;
-        if (is_sphere_state(st) && (st->api == TG_API_GL || st->ttff == TG_TTFF_DISABLE)) {
+        if (is_sphere_state(st) && (st->api == TG_API_GL || st->stage[0].ttff == TG_TTFF_DISABLE)) {
             oracle_vertex ov;
             ov_of(&d, i, tex_count, &ov);
             double R[3], N[3];
@@ -1082,16 +1083,16 @@ static void ns_state(tg_state *st, ns_mode m, const float mat[16], const float v
                      : m >= NS_GL_SPHERE_NORM ? TG_GL_SPHERE_MAP
                                               : TG_GL_NORMAL_MAP;
         for (int c = 0; c < 3; c++)
-            st->gl_texgen[c] = g == TG_GL_SPHERE_MAP && c == 2 ? TG_GL_NONE : g;
+            st->stage[0].gl_texgen[c] = g == TG_GL_SPHERE_MAP && c == 2 ? TG_GL_NONE : g;
         st->gl_normalize = m == NS_GL_RMAP_NORM || m == NS_GL_SPHERE_NORM;
         st->gl_rescale_normal = m == NS_GL_NMAP_RESCALE || m == NS_GL_SPHERE_RESCALE;
     } else {
         tg_state_init_d3d(st);
         memcpy(st->world[0], mat, 16 * sizeof(float));
         memcpy(st->view, view, 16 * sizeof(float));
-        st->tci = m <= NS_D3D_NORMAL_NORM ? TG_TCI_CAMERASPACENORMAL
-                  : m <= NS_D3D_REFL_NORM ? TG_TCI_CAMERASPACEREFLECTIONVECTOR
-                                          : TG_TCI_SPHEREMAP;
+        st->stage[0].texcoord_index = m <= NS_D3D_NORMAL_NORM ? TG_TCI_CAMERASPACENORMAL
+                                      : m <= NS_D3D_REFL_NORM ? TG_TCI_CAMERASPACEREFLECTIONVECTOR
+                                                              : TG_TCI_SPHEREMAP;
         st->spheremap =
             m == NS_D3D_VERBATIM_NORM ? TG_SPHEREMAP_GL_VERBATIM : TG_SPHEREMAP_LH_MIRROR;
         st->normalize_normals = m != NS_D3D_NORMAL && m != NS_D3D_REFL;
@@ -1244,16 +1245,16 @@ static void cam_p(const tg_state *st, const oracle_vertex *v, double P[3])
     tg_state s2 = *st;
     double o[4];
     if (st->api == TG_API_D3D) {
-        s2.tci = TG_TCI_CAMERASPACEPOSITION;
-        s2.ttff = TG_TTFF_DISABLE;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
+        s2.stage[0].ttff = TG_TTFF_DISABLE;
     } else {
-        tu_identity(s2.texture);
+        tu_identity(s2.stage[0].texture);
         for (int k = 0; k < 3; k++) {
-            s2.gl_texgen[k] = TG_GL_EYE_LINEAR;
+            s2.stage[0].gl_texgen[k] = TG_GL_EYE_LINEAR;
             for (int e = 0; e < 4; e++)
-                s2.eye_plane[k][e] = k == e ? 1.0f : 0.0f;
+                s2.stage[0].eye_plane[k][e] = k == e ? 1.0f : 0.0f;
         }
-        s2.gl_texgen[3] = TG_GL_NONE;
+        s2.stage[0].gl_texgen[3] = TG_GL_NONE;
     }
     want_ld(&s2, v, o);
     memcpy(P, o, 3 * sizeof(double));
@@ -1336,14 +1337,14 @@ static void mix_state(tg_state *st, mix_mode m, const float mat[16])
                      : m == MIX_GL_SPHERE_NORM ? TG_GL_SPHERE_MAP
                                                : TG_GL_REFLECTION_MAP;
         for (int c = 0; c < 3; c++)
-            st->gl_texgen[c] = g == TG_GL_SPHERE_MAP && c == 2 ? TG_GL_NONE : g;
+            st->stage[0].gl_texgen[c] = g == TG_GL_SPHERE_MAP && c == 2 ? TG_GL_NONE : g;
         st->gl_normalize = norm;
     } else {
         tg_state_init_d3d(st);
         memcpy(st->world[0], mat, 16 * sizeof(float));
-        st->tci = m == MIX_D3D_NORMAL    ? TG_TCI_CAMERASPACENORMAL
-                  : m == MIX_D3D_LH_NORM ? TG_TCI_SPHEREMAP
-                                         : TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st->stage[0].texcoord_index = m == MIX_D3D_NORMAL    ? TG_TCI_CAMERASPACENORMAL
+                                      : m == MIX_D3D_LH_NORM ? TG_TCI_SPHEREMAP
+                                                             : TG_TCI_CAMERASPACEREFLECTIONVECTOR;
         st->normalize_normals = norm;
     }
     st->tier = TG_TIER_PRECISE;
@@ -1467,10 +1468,10 @@ static void test_long_normals(void **state)
         if (gl) {
             tg_state_init_gl(&st);
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
         } else {
             tg_state_init_d3d(&st);
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
         }
         st.tier = TG_TIER_PRECISE;
         double scale = 1.0;
@@ -1602,7 +1603,7 @@ static void test_zero_vectors(void **state)
             /* D3D normal: (0, 0, 0, 1) exactly for a zero normal */
             tg_state_init_d3d(&st);
             st.tier = TG_TIER_PRECISE;
-            st.tci = TG_TCI_CAMERASPACENORMAL;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
             st.normalize_normals = norm;
             if (cam)
                 random_camera(&r, &st);
@@ -1611,7 +1612,7 @@ static void test_zero_vectors(void **state)
             expect_exact("zero: D3D normal", 0, out[0], z4, 4, &bad);
             /* reflection: local (zero normal: R = I; at the eye: R = 0), non-local
              * (zero normal: (0, 0, +-1) exactly) */
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
             for (int nl = 0; nl < 3; nl++) {
                 st.local_viewer = nl == 0;
                 st.nonlocal = nl == 2 ? TG_NONLOCAL_DOC_FORMULA : TG_NONLOCAL_VIEWER_MINUS_Z;
@@ -1650,14 +1651,14 @@ static void test_zero_vectors(void **state)
                 if (cam)
                     random_camera(&r, &st);
                 for (int c = 0; c < 3; c++)
-                    st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+                    st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
                 st.gl_normalize = mode == 1;
                 st.gl_rescale_normal = mode == 2;
                 bad += block_ok(&st, vg, 4, 0, 3, &w, &xr, "zero: GL normal map", out);
                 const float z3[3] = {0, 0, 0};
                 expect_exact("zero: GL normal map", 0, out[0], z3, 3, &bad);
                 for (int c = 0; c < 3; c++)
-                    st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                    st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
                 bad += block_ok(&st, vg, 4, 0, 3, &w, &xr, "zero: GL reflection map", out);
                 if (!cam)
                     expect_exact("zero: GL reflection map at the eye", 2, out[2], z3, 3, &bad);
@@ -1762,18 +1763,18 @@ static void nf_make(tu_rng *r, int kind, tg_state *st)
         tu_random_affine(r, st->modelview, 0.5, 2.0, 0.0, 1);
         st->modelview[14] = -25.0f;
         st->gl_normalize = 1;
-        st->gl_texgen[0] = st->gl_texgen[1] = TG_GL_SPHERE_MAP;
+        st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
         if (kind == 8) {
-            st->gl_texgen[0] = TG_GL_EYE_LINEAR;
-            st->gl_texgen[1] = TG_GL_OBJECT_LINEAR;
-            st->gl_texgen[2] = TG_GL_NORMAL_MAP;
-            st->gl_texgen[3] = TG_GL_NONE;
+            st->stage[0].gl_texgen[0] = TG_GL_EYE_LINEAR;
+            st->stage[0].gl_texgen[1] = TG_GL_OBJECT_LINEAR;
+            st->stage[0].gl_texgen[2] = TG_GL_NORMAL_MAP;
+            st->stage[0].gl_texgen[3] = TG_GL_NONE;
             for (int c = 0; c < 4; c++)
                 for (int e = 0; e < 4; e++) {
-                    st->eye_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
-                    st->object_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
+                    st->stage[0].eye_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
+                    st->stage[0].object_plane[c][e] = (float)tu_uniform(r, 0.25, 1.0);
                 }
-            dense(r, st->texture);
+            dense(r, st->stage[0].texture);
         }
     } else {
         tg_state_init_d3d(st);
@@ -1792,14 +1793,14 @@ static void nf_make(tu_rng *r, int kind, tg_state *st)
                                                TG_TCI_CAMERASPACEREFLECTIONVECTOR,
                                                0};
         static const uint32_t blend[NF_KINDS] = {0, 3, 2, 1, 0, 3, 0, 0, 0};
-        st->tci = tci[kind];
+        st->stage[0].texcoord_index = tci[kind];
         st->vertex_blend = blend[kind];
         st->spheremap = kind == 2 ? TG_SPHEREMAP_GL_VERBATIM : TG_SPHEREMAP_LH_MIRROR;
         st->local_viewer = kind != 3;
         st->normalize_normals = kind != 2;
         if (kind == 4 || kind == 5 || kind == 7) {
-            st->ttff = TG_TTFF_COUNT4;
-            dense(r, st->texture);
+            st->stage[0].ttff = TG_TTFF_COUNT4;
+            dense(r, st->stage[0].texture);
         }
     }
     st->tier = TG_TIER_PRECISE;
@@ -1947,7 +1948,7 @@ static void test_denormals(void **state)
         bad += block_ok(&st, v, NDV, 4, 4, &w, &xr, "denormal passthrough", out);
         for (int i = 0; i < NDV; i++)
             expect_exact("denormal passthrough", (size_t)i, out[i], &v[i].f[IC_T0], 4, &bad);
-        st.tci = TG_TCI_CAMERASPACEPOSITION;
+        st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
         if (cam)
             random_camera(&r, &st);
         bad += block_ok(&st, v, NDV, 0, 3, &w, &xr, "denormal position", out);
@@ -1962,9 +1963,9 @@ static void test_denormals(void **state)
             if (cam)
                 random_camera(&r, &st);
             st.normalize_normals = norm;
-            st.tci = TG_TCI_CAMERASPACENORMAL;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
             bad += block_ok(&st, v, NDV, 0, 3, &w, &xr, "denormal D3D normal", out);
-            st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+            st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
             bad += block_ok(&st, v, NDV, 0, 3, &w, &xr, "denormal D3D reflection", out);
             tg_state_init_gl(&st);
             st.tier = TG_TIER_PRECISE;
@@ -1972,10 +1973,10 @@ static void test_denormals(void **state)
                 random_camera(&r, &st);
             st.gl_normalize = norm;
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_NORMAL_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_NORMAL_MAP;
             bad += block_ok(&st, v, NDV, 0, 3, &w, &xr, "denormal GL normal map", out);
             for (int c = 0; c < 3; c++)
-                st.gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                st.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
             bad += block_ok(&st, v, NDV, 0, 3, &w, &xr, "denormal GL reflection map", out);
             for (int ci = 0; ci < 3; ci++) {
                 st_conv(&st, (conv)ci, norm);
@@ -1989,7 +1990,7 @@ static void test_denormals(void **state)
     tg_state st;
     tg_state_init_d3d(&st);
     st.tier = TG_TIER_PRECISE;
-    st.tci = TG_TCI_CAMERASPACEPOSITION;
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     st.vertex_blend = TG_VBLEND_2WEIGHTS;
     st.world[1][12] = 1.0f;
     st.world[2][13] = 2.0f;

@@ -252,7 +252,7 @@ static enum path soa_path(const tg_plan *p, const tg_soa_in *in, const tg_soa_ou
 {
     const tg_kernels *k = tg_kernels_for(p);
     tg_fused fu = p->fused;
-    if (p->sphere_fused_gl_tex && out->count > 2 && in->tex_count > 2)
+    if (p->sphere_fused_gl_tex && out->count > 2 && in->texcoord_size[0] > 2)
         fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;
     return fu != TG_FUSED_NONE && k->fused[fu] ? P_REGISTER : P_BLOCK;
 }
@@ -311,13 +311,13 @@ static void run_case(job *j, const ic_mode *m, tg_tier tier, tg_isa isa)
     ic_soa_in(m, &j->d, 0, &si);
     tg_soa_out so = {{j->out[0], j->out[1], j->out[2], j->out[3]}, m->ncomp, 0};
     tg_aos_in ai = {
-        {j->vb, 0, 64}, {j->vb, 12, 64}, {j->vb, 24, 64}, {j->vb, 36, 64}, m->tex_count};
+        {j->vb, 0, 64}, {j->vb, 12, 64}, {j->vb, 24, 64}, {{j->vb, 36, 64}}, {m->tex_count}};
     tg_aos_out ao = {j->ob, 0, 16, m->ncomp, 0};
-    int sdk = st.api == TG_API_D3D &&
-              (st.tci == TG_TCI_SDK_SPHEREMAP || st.tci == TG_TCI_LEGACY_SDK_SPHEREMAP);
-    tg_aos_in ai32 = {{NULL, 0, 0}, {j->vb32, 12, 32}, {NULL, 0, 0}, {NULL, 0, 0}, 0};
+    int sdk = st.api == TG_API_D3D && (st.stage[0].texcoord_index == TG_TCI_SDK_SPHEREMAP ||
+                                       st.stage[0].texcoord_index == TG_TCI_LEGACY_SDK_SPHEREMAP);
+    tg_aos_in ai32 = {{NULL, 0, 0}, {j->vb32, 12, 32}, {NULL, 0, 0}, {{NULL, 0, 0}}, {0}};
     tg_aos_out ao32 = {j->vb32, 24, 32, 2, 0};
-    double ns[TG_MAX_STAGES + 2];
+    double ns[TG_MAX_PLAN_STAGES + 2];
     memset(ns, 0, sizeof ns);
     tg_isa cap = tg_isa_cap();
     for (size_t ci = 0; ci < N_COUNTS; ci++) {

@@ -53,10 +53,10 @@ static void setup_blend3_reflect(tg_state *st, tu_rng *r)
     tg_state_init_d3d(st);
     d3d_camera(st, r, 1);
     st->vertex_blend = TG_VBLEND_3WEIGHTS;
-    st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     st->normalize_normals = 1;
-    st->ttff = TG_TTFF_COUNT4;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
 }
 
 static void setup_blend1_position(tg_state *st, tu_rng *r)
@@ -64,16 +64,16 @@ static void setup_blend1_position(tg_state *st, tu_rng *r)
     tg_state_init_d3d(st);
     d3d_camera(st, r, 0);
     st->vertex_blend = TG_VBLEND_1WEIGHTS;
-    st->tci = TG_TCI_CAMERASPACEPOSITION;
-    st->ttff = TG_TTFF_COUNT3;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 0);
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
+    st->stage[0].ttff = TG_TTFF_COUNT3;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 0);
 }
 
 static void setup_passthru4(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
-    st->ttff = TG_TTFF_COUNT4;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
 }
 
 static void setup_passthru3(tg_state *st, tu_rng *r)
@@ -86,7 +86,7 @@ static void setup_sphere_lh(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     d3d_camera(st, r, 1);
-    st->tci = TG_TCI_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st->normalize_normals = 1;
 }
 
@@ -94,7 +94,7 @@ static void setup_sphere_verbatim_nonlocal(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     d3d_camera(st, r, 0);
-    st->tci = TG_TCI_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st->spheremap = TG_SPHEREMAP_GL_VERBATIM;
     st->local_viewer = 0;
     st->normalize_normals = 1;
@@ -104,7 +104,7 @@ static void setup_legacy_sdk(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     d3d_camera(st, r, 1);
-    st->tci = TG_TCI_LEGACY_SDK_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_LEGACY_SDK_SPHEREMAP;
 }
 
 static void gl_camera(tg_state *st, tu_rng *r)
@@ -119,9 +119,9 @@ static void setup_gl_sphere(tg_state *st, tu_rng *r)
 {
     tg_state_init_gl(st);
     gl_camera(st, r);
-    st->gl_texgen[0] = st->gl_texgen[1] = TG_GL_SPHERE_MAP;
-    st->gl_texgen[2] = TG_GL_NORMAL_MAP;
-    st->gl_texgen[3] = TG_GL_NONE;
+    st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st->stage[0].gl_texgen[2] = TG_GL_NORMAL_MAP;
+    st->stage[0].gl_texgen[3] = TG_GL_NONE;
     st->gl_normalize = 1;
 }
 
@@ -129,17 +129,17 @@ static void setup_gl_linear(tg_state *st, tu_rng *r)
 {
     tg_state_init_gl(st);
     gl_camera(st, r);
-    st->gl_texgen[0] = TG_GL_EYE_LINEAR;
-    st->gl_texgen[1] = TG_GL_OBJECT_LINEAR;
-    st->gl_texgen[2] = TG_GL_REFLECTION_MAP;
-    st->gl_texgen[3] = TG_GL_NONE;
+    st->stage[0].gl_texgen[0] = TG_GL_EYE_LINEAR;
+    st->stage[0].gl_texgen[1] = TG_GL_OBJECT_LINEAR;
+    st->stage[0].gl_texgen[2] = TG_GL_REFLECTION_MAP;
+    st->stage[0].gl_texgen[3] = TG_GL_NONE;
     st->gl_rescale_normal = 1;
     for (int c = 0; c < 4; c++)
         for (int e = 0; e < 4; e++) {
-            st->eye_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
-            st->object_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
+            st->stage[0].eye_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
+            st->stage[0].object_plane[c][e] = (float)tu_uniform(r, -1.0, 1.0);
         }
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
 }
 
 static const mode modes[] = {
@@ -175,21 +175,22 @@ static double sphere_m(const tg_state *st, const oracle_vertex *ov)
     tg_state s2 = *st;
     double r[4];
     if (st->api == TG_API_D3D) {
-        if (st->tci != TG_TCI_SPHEREMAP)
+        if (st->stage[0].texcoord_index != TG_TCI_SPHEREMAP)
             return (double)INFINITY;
-        s2.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        s2.ttff = TG_TTFF_DISABLE;
+        s2.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        s2.stage[0].ttff = TG_TTFF_DISABLE;
         if (oracle_eval(&s2, ov, r) != 0)
             return (double)INFINITY;
         if (st->spheremap == TG_SPHEREMAP_LH_MIRROR)
             return sqrt(r[0] * r[0] + r[1] * r[1] + (r[2] - 1.0) * (r[2] - 1.0));
         return 2.0 * sqrt(r[0] * r[0] + r[1] * r[1] + (r[2] + 1.0) * (r[2] + 1.0));
     }
-    if (st->gl_texgen[0] != TG_GL_SPHERE_MAP && st->gl_texgen[1] != TG_GL_SPHERE_MAP)
+    if (st->stage[0].gl_texgen[0] != TG_GL_SPHERE_MAP &&
+        st->stage[0].gl_texgen[1] != TG_GL_SPHERE_MAP)
         return (double)INFINITY;
     for (int c = 0; c < 3; c++)
-        s2.gl_texgen[c] = TG_GL_REFLECTION_MAP;
-    tu_identity(s2.texture);
+        s2.stage[0].gl_texgen[c] = TG_GL_REFLECTION_MAP;
+    tu_identity(s2.stage[0].texture);
     if (oracle_eval(&s2, ov, r) != 0)
         return (double)INFINITY;
     return 2.0 * sqrt(r[0] * r[0] + r[1] * r[1] + (r[2] + 1.0) * (r[2] + 1.0));
@@ -301,8 +302,8 @@ static void soa_in_from(tg_soa_in *in, float *const *a, uint32_t tex_count)
     for (int k = 0; k < 3; k++)
         in->weight[k] = a[6 + k];
     for (int k = 0; k < 4; k++)
-        in->tex[k] = a[9 + k];
-    in->tex_count = tex_count;
+        in->texcoord[0][k] = a[9 + k];
+    in->texcoord_size[0] = tex_count;
 }
 
 /* Prefilled output value (finite, so the legacy loop's untouched vertices compare cleanly). */
@@ -574,8 +575,8 @@ static void run_aos_case(const mode *md, size_t n, const size_t in_stride[4],
         .position = {buf[0], in_off[0], in_stride[0]},
         .normal = {buf[1], in_off[1], in_stride[1]},
         .weights = {buf[2], in_off[2], in_stride[2]},
-        .tex = {buf[3], in_off[3], in_stride[3]},
-        .tex_count = md->tex_count,
+        .texcoord = {{buf[3], in_off[3], in_stride[3]}},
+        .texcoord_size = {md->tex_count},
     };
     tg_aos_out ao = {obuf, out_off, out_stride, count, 0};
     tg_status s = tg_eval_aos(&st, &ai, &ao, n);
@@ -685,7 +686,7 @@ static void test_aos_misaligned(void **state)
                 tg_state st;
                 tg_state_init_d3d(&st);
                 if (!tex_mode) {
-                    st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+                    st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
                     st.vertex_blend = TG_VBLEND_2WEIGHTS;
                     d3d_camera(&st, &r, 1);
                 }
@@ -729,8 +730,8 @@ static void test_aos_misaligned(void **state)
                     .position = {tex_mode ? NULL : base[0], off[0], stride[0]},
                     .normal = {tex_mode ? NULL : base[1], off[1], stride[1]},
                     .weights = {tex_mode ? NULL : base[2], off[2], stride[2]},
-                    .tex = {tex_mode ? base[3] : NULL, off[3], stride[3]},
-                    .tex_count = tex_mode ? 2 : 0,
+                    .texcoord = {{tex_mode ? base[3] : NULL, off[3], stride[3]}},
+                    .texcoord_size = {tex_mode ? 2 : 0},
                 };
                 unsigned char *obase = (unsigned char *)base[4];
                 tg_aos_out ao = {obase, off[4], stride[4], 4, 0};
@@ -781,21 +782,21 @@ static void in_place_state(tg_state *st, int which, tu_rng *r)
     d3d_camera(st, r, 1);
     switch (which) {
     case 0:
-        st->tci = TG_TCI_SPHEREMAP;
+        st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
         st->normalize_normals = 1;
         break;
     case 1:
-        st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-        st->ttff = TG_TTFF_COUNT2;
-        tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+        st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+        st->stage[0].ttff = TG_TTFF_COUNT2;
+        tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
         break;
     case 2:
-        st->tci = TG_TCI_SDK_SPHEREMAP;
+        st->stage[0].texcoord_index = TG_TCI_SDK_SPHEREMAP;
         break;
     default:
-        st->tci = TG_TCI_CAMERASPACENORMAL;
-        st->ttff = TG_TTFF_COUNT2;
-        tg_article_texture_matrix(st->view, 0.5f, st->texture); /* any matrix will do */
+        st->stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+        st->stage[0].ttff = TG_TTFF_COUNT2;
+        tg_article_texture_matrix(st->view, 0.5f, st->stage[0].texture); /* any matrix will do */
         break;
     }
 }

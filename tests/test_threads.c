@@ -71,14 +71,14 @@ static void m_sdk(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     camera(st, r);
-    st->tci = TG_TCI_SDK_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SDK_SPHEREMAP;
 }
 
 static void m_sphere_local(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     camera(st, r);
-    st->tci = TG_TCI_SPHEREMAP;
+    st->stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st->normalize_normals = 1;
 }
 
@@ -87,7 +87,7 @@ static void m_gl_sphere(tg_state *st, tu_rng *r)
     tg_state_init_gl(st);
     tu_random_affine(r, st->modelview, 0.5, 2.0, 0.0, 1);
     st->modelview[14] = -25.0f;
-    st->gl_texgen[0] = st->gl_texgen[1] = TG_GL_SPHERE_MAP;
+    st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = TG_GL_SPHERE_MAP;
     st->gl_normalize = 1;
 }
 
@@ -95,10 +95,10 @@ static void m_texmat(tg_state *st, tu_rng *r)
 {
     tg_state_init_d3d(st);
     camera(st, r);
-    st->tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
-    st->ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
-    st->texture[11] = 0.25f; /* a projective third column, q not constant */
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
+    st->stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
+    st->stage[0].texture[11] = 0.25f; /* a projective third column, q not constant */
 }
 
 static void m_blend(tg_state *st, tu_rng *r)
@@ -106,9 +106,9 @@ static void m_blend(tg_state *st, tu_rng *r)
     tg_state_init_d3d(st);
     camera(st, r);
     st->vertex_blend = TG_VBLEND_3WEIGHTS;
-    st->tci = TG_TCI_CAMERASPACEPOSITION;
-    st->ttff = TG_TTFF_COUNT4;
-    tu_random_affine(r, st->texture, 0.5, 2.0, 1.0, 1);
+    st->stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
+    st->stage[0].ttff = TG_TTFF_COUNT4;
+    tu_random_affine(r, st->stage[0].texture, 0.5, 2.0, 1.0, 1);
 }
 
 static const tmode modes[] = {

@@ -2264,20 +2264,21 @@ void sc_object_state(const sc_object *o, const float *wv, tg_state *st)
     if (t->api == TG_API_GL) {
         tg_state_init_gl(st);
         for (int c = 0; c < 4; c++) {
-            st->gl_texgen[c] = t->gl_texgen[c];
+            st->stage[0].gl_texgen[c] = t->gl_texgen[c];
             if (t->gl_texgen[c] == TG_GL_EYE_LINEAR)
-                memcpy(st->eye_plane[c], t->plane[c], sizeof st->eye_plane[c]);
+                memcpy(st->stage[0].eye_plane[c], t->plane[c], sizeof st->stage[0].eye_plane[c]);
             else if (t->gl_texgen[c] == TG_GL_OBJECT_LINEAR)
-                memcpy(st->object_plane[c], t->plane[c], sizeof st->object_plane[c]);
+                memcpy(st->stage[0].object_plane[c], t->plane[c],
+                       sizeof st->stage[0].object_plane[c]);
         }
         st->gl_normalize = t->gl_normalize;
         st->gl_rescale_normal = t->gl_rescale_normal;
     } else {
         tg_state_init_d3d(st);
-        st->tci = t->tci;
+        st->stage[0].texcoord_index = t->tci;
         st->local_viewer = t->local_viewer;
         st->normalize_normals = t->normalize_normals;
-        st->ttff = t->ttff;
+        st->stage[0].ttff = t->ttff;
         st->vertex_blend = t->vertex_blend;
     }
     st->spheremap = t->spheremap;
@@ -2288,5 +2289,5 @@ void sc_object_state(const sc_object *o, const float *wv, tg_state *st)
     st->position = t->position;
     st->projected = t->projected;
     st->tier = t->tier;
-    sc_object_texmat(o, wv, st->texture);
+    sc_object_texmat(o, wv, st->stage[0].texture);
 }

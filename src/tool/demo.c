@@ -44,7 +44,7 @@ void tool_camera_identity(tool_camera *cam)
 static void set_d3d(tg_state *st, const tool_camera *cam, uint32_t tci)
 {
     memcpy(st->view, cam->d3d_view, sizeof st->view);
-    st->tci = tci;
+    st->stage[0].texcoord_index = tci;
 }
 
 static void m_passthru(tg_state *st, const tool_camera *cam)
@@ -92,20 +92,20 @@ static void m_legacy(tg_state *st, const tool_camera *cam)
 static void m_normal_count2(tg_state *st, const tool_camera *cam)
 {
     set_d3d(st, cam, TG_TCI_CAMERASPACENORMAL);
-    st->ttff = TG_TTFF_COUNT2;
-    memset(st->texture, 0, sizeof st->texture);
-    st->texture[0] = 0.5f;
-    st->texture[5] = -0.5f;
-    st->texture[12] = 0.5f;
-    st->texture[13] = 0.5f;
+    st->stage[0].ttff = TG_TTFF_COUNT2;
+    memset(st->stage[0].texture, 0, sizeof st->stage[0].texture);
+    st->stage[0].texture[0] = 0.5f;
+    st->stage[0].texture[5] = -0.5f;
+    st->stage[0].texture[12] = 0.5f;
+    st->stage[0].texture[13] = 0.5f;
 }
 /* The article's method (b): the object normal copied into a 3-component texcoord, COUNT2, the
  * texture matrix built from Local*World*View (World is the identity here) with _42 = +0.5. */
 static void m_article(tg_state *st, const tool_camera *cam)
 {
     set_d3d(st, cam, TG_TCI_PASSTHRU);
-    st->ttff = TG_TTFF_COUNT2;
-    tg_article_texture_matrix(cam->d3d_view, 0.5f, st->texture);
+    st->stage[0].ttff = TG_TTFF_COUNT2;
+    tg_article_texture_matrix(cam->d3d_view, 0.5f, st->stage[0].texture);
 }
 /* Projective texturing from the camera: CAMERASPACEPOSITION through a 60-degree projection with
  * the scale/bias to [0,1], COUNT3|PROJECTED: (u, v, w) / w. */
@@ -113,13 +113,13 @@ static void m_projective(tg_state *st, const tool_camera *cam)
 {
     const float c = 1.7320508f; /* cot(30 degrees) */
     set_d3d(st, cam, TG_TCI_CAMERASPACEPOSITION);
-    st->ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
-    memset(st->texture, 0, sizeof st->texture);
-    st->texture[0] = 0.5f * c;  /* _11: u = 0.5 c x + 0.5 z */
-    st->texture[8] = 0.5f;      /* _31 */
-    st->texture[5] = -0.5f * c; /* _22: v = -0.5 c y + 0.5 z */
-    st->texture[9] = 0.5f;      /* _32 */
-    st->texture[10] = 1.0f;     /* _33: w = z */
+    st->stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+    memset(st->stage[0].texture, 0, sizeof st->stage[0].texture);
+    st->stage[0].texture[0] = 0.5f * c;  /* _11: u = 0.5 c x + 0.5 z */
+    st->stage[0].texture[8] = 0.5f;      /* _31 */
+    st->stage[0].texture[5] = -0.5f * c; /* _22: v = -0.5 c y + 0.5 z */
+    st->stage[0].texture[9] = 0.5f;      /* _32 */
+    st->stage[0].texture[10] = 1.0f;     /* _33: w = z */
 }
 /* Vertex blending with 2 weights (3 world matrices): identity, a 25-degree roll, and a
  * non-uniform stretch, so the two blend-normal policies differ. */
@@ -153,10 +153,10 @@ static void set_gl(tg_state *st, const tool_camera *cam, uint32_t s, uint32_t t,
                    uint32_t q)
 {
     memcpy(st->modelview, cam->gl_modelview, sizeof st->modelview);
-    st->gl_texgen[0] = s;
-    st->gl_texgen[1] = t;
-    st->gl_texgen[2] = r;
-    st->gl_texgen[3] = q;
+    st->stage[0].gl_texgen[0] = s;
+    st->stage[0].gl_texgen[1] = t;
+    st->stage[0].gl_texgen[2] = r;
+    st->stage[0].gl_texgen[3] = q;
 }
 static void g_sphere(tg_state *st, const tool_camera *cam)
 {
@@ -177,15 +177,15 @@ static void g_eye(tg_state *st, const tool_camera *cam)
 {
     uint32_t m = TG_GL_EYE_LINEAR;
     set_gl(st, cam, m, m, m, m);
-    st->eye_plane[2][2] = 1.0f;
-    st->eye_plane[3][3] = 1.0f;
+    st->stage[0].eye_plane[2][2] = 1.0f;
+    st->stage[0].eye_plane[3][3] = 1.0f;
 }
 static void g_object(tg_state *st, const tool_camera *cam)
 {
     uint32_t m = TG_GL_OBJECT_LINEAR;
     set_gl(st, cam, m, m, m, m);
-    st->object_plane[2][2] = 1.0f;
-    st->object_plane[3][3] = 1.0f;
+    st->stage[0].object_plane[2][2] = 1.0f;
+    st->stage[0].object_plane[3][3] = 1.0f;
 }
 
 const tool_mode tool_modes[] = {
@@ -355,14 +355,14 @@ static void fill_in(const mesh *m, const tool_mode *mode, tg_soa_in *in)
     in->weight[0] = m->w0;
     in->weight[1] = m->w1;
     if (mode->tex_input == TOOL_TEX_NORMAL3) {
-        in->tex[0] = m->nx;
-        in->tex[1] = m->ny;
-        in->tex[2] = m->nz;
-        in->tex_count = 3;
+        in->texcoord[0][0] = m->nx;
+        in->texcoord[0][1] = m->ny;
+        in->texcoord[0][2] = m->nz;
+        in->texcoord_size[0] = 3;
     } else {
-        in->tex[0] = m->u;
-        in->tex[1] = m->v;
-        in->tex_count = 2;
+        in->texcoord[0][0] = m->u;
+        in->texcoord[0][1] = m->v;
+        in->texcoord_size[0] = 2;
     }
 }
 
@@ -370,8 +370,8 @@ static void fill_in(const mesh *m, const tool_mode *mode, tg_soa_in *in)
 static void prefill(const mesh *m, const tg_soa_in *in, float *const out[4])
 {
     for (unsigned k = 0; k < 4; k++) {
-        if (k < in->tex_count)
-            memcpy(out[k], in->tex[k], m->nv * sizeof(float));
+        if (k < in->texcoord_size[0])
+            memcpy(out[k], in->texcoord[0][k], m->nv * sizeof(float));
         else
             memset(out[k], 0, m->nv * sizeof(float));
     }

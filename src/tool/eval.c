@@ -253,17 +253,18 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
             return tool_usage_error("eval", "--%s: unknown mode '%s' (expected %s)", name, arg,
                                     list);
         }
-        st->gl_texgen[id - O_TEXGEN_C] = v;
+        st->stage[0].gl_texgen[id - O_TEXGEN_C] = v;
         return 0;
     }
     if (id >= O_EYE_PLANE && id < O_EYE_PLANE + 4) {
-        if (tool_parse_list(arg, st->eye_plane[id - O_EYE_PLANE], 4, err, sizeof err) != 0)
+        if (tool_parse_list(arg, st->stage[0].eye_plane[id - O_EYE_PLANE], 4, err, sizeof err) != 0)
             return tool_usage_error("eval", "--%s: %s", name, err);
         cfg->eye_given[id - O_EYE_PLANE] = 1;
         return 0;
     }
     if (id >= O_OBJECT_PLANE && id < O_OBJECT_PLANE + 4) {
-        if (tool_parse_list(arg, st->object_plane[id - O_OBJECT_PLANE], 4, err, sizeof err) != 0)
+        if (tool_parse_list(arg, st->stage[0].object_plane[id - O_OBJECT_PLANE], 4, err,
+                            sizeof err) != 0)
             return tool_usage_error("eval", "--%s: %s", name, err);
         return 0;
     }
@@ -289,7 +290,7 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
         st->vertex_blend = (uint32_t)u;
         return 0;
     case O_TEXTURE:
-        if (tool_parse_list(arg, st->texture, 16, err, sizeof err) != 0)
+        if (tool_parse_list(arg, st->stage[0].texture, 16, err, sizeof err) != 0)
             return tool_usage_error("eval", "--%s: %s", name, err);
         return 0;
     case O_VIEW:
@@ -322,7 +323,7 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
             tool_name_list(tool_tci_names, list, sizeof list);
             return tool_usage_error("eval", "--tci: unknown mode '%s' (expected %s)", arg, list);
         }
-        st->tci = v;
+        st->stage[0].texcoord_index = v;
         cfg->tci_given = 1;
         return 0;
     case O_LEGACY:
@@ -355,17 +356,17 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
         /* What a typical application enables for each mode (documented in --help). */
         switch (v) {
         case TG_GL_SPHERE_MAP:
-            st->gl_texgen[0] = st->gl_texgen[1] = v;
-            st->gl_texgen[2] = st->gl_texgen[3] = TG_GL_NONE;
+            st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = v;
+            st->stage[0].gl_texgen[2] = st->stage[0].gl_texgen[3] = TG_GL_NONE;
             break;
         case TG_GL_NORMAL_MAP:
         case TG_GL_REFLECTION_MAP:
-            st->gl_texgen[0] = st->gl_texgen[1] = st->gl_texgen[2] = v;
-            st->gl_texgen[3] = TG_GL_NONE;
+            st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = st->stage[0].gl_texgen[2] = v;
+            st->stage[0].gl_texgen[3] = TG_GL_NONE;
             break;
         default: /* none, eye-linear, object-linear: all four */
             for (int c = 0; c < 4; c++)
-                st->gl_texgen[c] = v;
+                st->stage[0].gl_texgen[c] = v;
             break;
         }
         return 0;
@@ -408,7 +409,7 @@ static int parse_args(eval_cfg *cfg, int argc, char **argv)
         tg_state_init_gl(&cfg->st);
     else
         tg_state_init_d3d(&cfg->st);
-    cfg->ttff_count = cfg->st.ttff;
+    cfg->ttff_count = cfg->st.stage[0].ttff;
 
     /* Pass 2: apply in command-line order, so a later option overrides an earlier one. */
     for (int i = 1; i < argc;) {
@@ -420,22 +421,22 @@ static int parse_args(eval_cfg *cfg, int argc, char **argv)
 
     tg_state *st = &cfg->st;
     if (cfg->legacy) {
-        if (cfg->tci_given && st->tci != TG_TCI_SDK_SPHEREMAP &&
-            st->tci != TG_TCI_LEGACY_SDK_SPHEREMAP)
+        if (cfg->tci_given && st->stage[0].texcoord_index != TG_TCI_SDK_SPHEREMAP &&
+            st->stage[0].texcoord_index != TG_TCI_LEGACY_SDK_SPHEREMAP)
             return tool_usage_error("eval", "--legacy-sdk-loop conflicts with --tci %s",
-                                    tool_name_of(tool_tci_names, st->tci));
-        st->tci = TG_TCI_LEGACY_SDK_SPHEREMAP;
+                                    tool_name_of(tool_tci_names, st->stage[0].texcoord_index));
+        st->stage[0].texcoord_index = TG_TCI_LEGACY_SDK_SPHEREMAP;
     }
     if (api == TG_API_D3D)
-        st->ttff = cfg->ttff_count | (cfg->projected ? (uint32_t)TG_TTFF_PROJECTED : 0u);
+        st->stage[0].ttff = cfg->ttff_count | (cfg->projected ? (uint32_t)TG_TTFF_PROJECTED : 0u);
 
     if (cfg->eye_mv_given) {
         for (int c = 0; c < 4; c++) {
             if (!cfg->eye_given[c])
                 continue;
             float plane[4];
-            memcpy(plane, st->eye_plane[c], sizeof plane);
-            tg_status s = tg_gl_eye_plane(plane, cfg->eye_mv, st->eye_plane[c]);
+            memcpy(plane, st->stage[0].eye_plane[c], sizeof plane);
+            tg_status s = tg_gl_eye_plane(plane, cfg->eye_mv, st->stage[0].eye_plane[c]);
             if (s != TG_OK) {
                 tool_error("--eye-plane-modelview: %s", tg_status_str(s));
                 return TOOL_EXIT_USAGE;
@@ -488,8 +489,8 @@ static int run_chunk(const tg_plan *plan, chunk *c, const eval_cfg *cfg, FILE *s
     for (unsigned k = 0; k < cfg->blend; k++)
         in.weight[k] = c->w[k];
     for (unsigned k = 0; k < cfg->tex_count; k++)
-        in.tex[k] = c->tex[k];
-    in.tex_count = cfg->tex_count;
+        in.texcoord[0][k] = c->tex[k];
+    in.texcoord_size[0] = cfg->tex_count;
     out.count = 4;
 
     /* Prefill: what a component holds if the mode does not write it (see --help). */

@@ -1047,7 +1047,8 @@ static void FN(fused_sphere)(const tg_plan *p, const tg_soa_in *in, const tg_soa
  * alias it, so the compiler keeps the broadcasts out of the loop. */
 typedef struct FN(pipe_consts) {
     float wv[4][16], nm[4][9], tex[16], rescale, sphere_zw[2], planes[4][4];
-    float tpad[4];     /* texcoord components past in->tex_count: pad_tex's values */
+    float tpad[4];        /* texcoord components past the input's size: tg_tex_pad's values */
+    const float *tsrc[4]; /* the texcoord set's components (tcount of them) */
     uint32_t tcount;   /* texcoord components read (TG_PIPE_TEX) */
     uint32_t nweights; /* blend weights read (BLEND_*) */
     uint32_t tex_outputs, project_count, gl_mode[4];
@@ -1111,7 +1112,7 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
     tg_v t[4] = {zero, zero, zero, zero};
     if (f & TG_PIPE_TEX)
         for (uint32_t c = 0; c < 4; c++)
-            t[c] = c < p->tcount ? FN(load_part)(in->tex[c] + i, nh) : v_set1(p->tpad[c]);
+            t[c] = c < p->tcount ? FN(load_part)(p->tsrc[c] + i, nh) : v_set1(p->tpad[c]);
     if (TG_PIPE(TG_ST_SRC_TEX))
         o[0] = t[0], o[1] = t[1], o[2] = t[2], o[3] = t[3];
     else if (TG_PIPE(TG_ST_SRC_NORMAL))
@@ -1229,10 +1230,11 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
     }
     k.tcount = 0;
     if (f & TG_PIPE_TEX) { /* api.c's pad_tex */
-        k.tcount = in->tex_count;
-        for (uint32_t c = 0; c < 4; c++)
-            k.tpad[c] = p->gl_pad ? (c == 3 ? 1.0f : 0.0f)
-                                  : (c == (k.tcount == 0 ? 2u : k.tcount) ? 1.0f : 0.0f);
+        k.tcount = tg_in_tex_size(p, in);
+        for (uint32_t c = 0; c < 4; c++) {
+            k.tpad[c] = tg_tex_pad(p, k.tcount, c);
+            k.tsrc[c] = c < k.tcount ? tg_in_tex(p, in, c) : NULL;
+        }
     }
     const tg_soa_in li = *in;
     float *const dst[4] = {out->c[0], out->c[1], out->c[2], out->c[3]};

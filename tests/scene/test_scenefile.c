@@ -827,7 +827,7 @@ static void test_defaults_and_names(void **state)
     assert_true(o->scale[0] == 1.0f && o->scale[1] == 1.0f && o->scale[2] == 1.0f);
     tg_state st;
     sc_object_state(o, NULL, &st);
-    assert_true(st.eye_plane[1][1] == 0.15f && st.eye_plane[1][3] == 0.5f);
+    assert_true(st.stage[0].eye_plane[1][1] == 0.15f && st.stage[0].eye_plane[1][3] == 0.5f);
     o = &s.objects[sc_scene_find_object(&s, "gl_reflection_map")];
     assert_int_equal(o->tg.gl_texgen[2], TG_GL_REFLECTION_MAP);
     assert_int_equal(o->ntexops, 1);
