@@ -671,6 +671,19 @@ TG_API tg_status tg_decl_decode(const tg_vertex_element *elems, size_t count, si
 TG_API tg_status tg_decl_check(const tg_vertex_element *elems, size_t count, size_t stride,
                                char *why, size_t len);
 
+/* The input streams of an interleaved vertex buffer at `base` laid out as vf: position,
+ * normal, blend weights and every texcoord set vf has (the others absent). Errors: TG_ERR_NULL,
+ * TG_ERR_COMPONENTS (a format no decoder makes). On error *in is not written. */
+TG_API tg_status tg_aos_in_from_format(const tg_vertex_format *vf, const void *base,
+                                       tg_aos_in *in);
+/* The outputs of a destination vertex buffer at `base` laid out as vf (ProcessVertices): one
+ * per texcoord set of vf, out[k] = set k with vf's component count and `flags`, *count =
+ * vf->tex_count: a plan with stage_count = *count writes the destination's texcoord sets and
+ * no other byte of it. Errors: TG_ERR_NULL, TG_ERR_MISSING_STREAM (a declaration that leaves
+ * out a set below tex_count), TG_ERR_COMPONENTS. On error nothing is written. */
+TG_API tg_status tg_aos_out_from_format(const tg_vertex_format *vf, void *base, uint32_t flags,
+                                        tg_aos_out out[TG_MAX_STAGES], uint32_t *count);
+
 /* ---------------------------------------------------------------------------------------------
  * Plans.
  */

@@ -347,7 +347,7 @@ static __attribute__((noinline)) void run_multi_blocks(const tg_kernels *kern, c
         for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
             kern->stage[p->stages[s]](p, &b, m);
         for (uint32_t i = 0; i < p->nout; i++) {
-            const tg_plan *q = p->sub[i];
+            const tg_plan *q = tg_plan_for_size(p->sub[i], tg_in_tex_size(p->sub[i], in));
             if (q->needs & TG_NEED_TEX) {
                 uint32_t k = tg_in_tex_size(q, in);
                 for (uint32_t j = 0; j < k; j++)
@@ -380,6 +380,8 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
     tg_status vs = validate_soa(p, in, out, n);
     if (vs != TG_OK)
         return vs;
+    if (p->kvar[0])
+        p = tg_plan_for_size(p, tg_in_tex_size(p, in));
     const uint32_t cnt = out->count;
     const tg_kernels *kern = tg_kernels_for(p);
     tg_fused fu = p->fused;
@@ -430,6 +432,7 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
         return vs;
     if (!stage_ns)
         return TG_ERR_NULL;
+    p = tg_plan_for_size(p, tg_in_tex_size(p, in));
     const tg_kernels *kern = tg_kernels_for(p);
     tg_block b;
     uint32_t k = (p->needs & TG_NEED_TEX) ? tg_in_tex_size(p, in) : 0;
@@ -701,7 +704,7 @@ static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *ker
         for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
             kern->stage[p->stages[s]](p, &b, m);
         for (uint32_t i = 0; i < p->nout; i++) {
-            const tg_plan *q = p->sub[i];
+            const tg_plan *q = tg_plan_for_size(p->sub[i], io[i].k);
             if (q->needs & TG_NEED_TEX) {
                 for (uint32_t j = 0; j < io[i].k; j++)
                     gather(b.t[j], io[i].ftex, j, base, m);
@@ -773,6 +776,7 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
         return s;
     if (n == 0) /* nothing to do; and base + offset need not point into any object */
         return TG_OK;
+    p = tg_plan_for_size(p, io.k);
     const tg_kernels *kern = tg_kernels_for(p);
     if (p->fused != TG_FUSED_NONE && kern->fused_aos[p->fused]) {
         tg_aos_io fio = {io.fnrm->base, io.fnrm->stride, (unsigned char *)out->base + out->offset,

@@ -251,6 +251,9 @@ tg_status tg_plan_set_isa(tg_plan *p, tg_isa isa)
     p->forced_isa = (int)isa;
     for (uint32_t i = 0; i < TG_MAX_STAGES; i++)
         if (p->sub[i])
-            p->sub[i]->forced_isa = (int)isa;
+            tg_plan_set_isa(p->sub[i], isa);
+    for (int k = 0; k <= 4; k++)
+        if (p->kvar[k])
+            tg_plan_set_isa(p->kvar[k], isa);
     return TG_OK;
 }

@@ -114,7 +114,14 @@ struct tg_plan {
     float tex[16];            /* texture matrix */
     float sdk_half[12]; /* TG_TCI_SDK_SPHEREMAP: 0.5 * the first 3 rows of wv[0] (exact) */
     uint32_t tex_outputs;     /* TEXMAT: components computed (the rest set to 0) */
-    uint32_t project_count;   /* PROJECT: n (divide 0..n-2 by n-1) */
+    uint32_t project_count;   /* PROJECT: n, the divisor's index + 1 (1..4) */
+    int project_keep;         /* PROJECT: TG_PROJECTED_KEEP (copy the divisor into w, no
+                                 division); else divide 0..n-2 by n-1 (0 where it is 0), and
+                                 components n-1 and 3 are 1 */
+    float src_w;              /* w of the camera-space vectors (SRC_NORMAL/POSITION/REFLECT): 1
+                                 into a texture matrix, 0 where none applies (D3D) */
+    int pad_zero;             /* D3D without a texture matrix: the texcoord's missing
+                                 components read 0 (no padding 1) */
     float sphere_zw[2];       /* components 2, 3 written by the sphere stages */
     uint32_t gl_mode[4];      /* GL: TG_GL_* per coordinate */
     float planes[4][4];       /* GL: the plane used by each linear coordinate */
@@ -133,9 +140,9 @@ struct tg_plan {
     uint16_t slot_off[TG_MAX_SLOTS];     /* ... as offsets into tg_soa_in (tg_run_soa) */
     uint32_t nstages;
     tg_stage stages[TG_MAX_PLAN_STAGES];
-    char desc[256];
+    char desc[1024];
     int general;     /* tg_plan_create_general: nothing omitted, nothing fused */
-    char why[768];   /* tg_plan_explain */
+    char why[2048];  /* tg_plan_explain */
     int tex_set;     /* the input texcoord set the stage reads (tg_soa_in.texcoord[tex_set]);
                         -1: one no vertex has (D3D set indices >= TG_MAX_SETS) */
     /* Several texture stages (nout > 1): sub[i] is stage i's own plan; this plan's stages are
@@ -143,6 +150,10 @@ struct tg_plan {
      * back[i] on are stage i's own. nout == 1: the plan is its one stage's, sub[] NULL. */
     uint32_t nout;
     struct tg_plan *sub[TG_MAX_STAGES];
+    /* D3D PASSTHRU with PROJECTED and no texture matrix divides by the last component the
+     * vertex supplies, which the run's texcoord size says: kvar[k] is the plan for size k
+     * (0..4), NULL for every other plan (tg_plan_for_size). */
+    struct tg_plan *kvar[5];
     uint8_t back[TG_MAX_STAGES];
 };
 
@@ -157,13 +168,19 @@ static inline const float *tg_in_tex(const struct tg_plan *p, const tg_soa_in *i
 }
 
 /* The value of padded texcoord component c (c >= k) of a k-component input texcoord: D3D puts
- * a 1 after the last given component (a set the vertex does not have, k = 0, reads as (0,0)
- * padded); GL fills (0,0,0,1). */
+ * a 1 after the last given component into a texture matrix (a set the vertex does not have,
+ * k = 0, reads as zeros), and zeros where no matrix applies; GL fills (0,0,0,1). */
 static inline float tg_tex_pad(const struct tg_plan *p, uint32_t k, uint32_t c)
 {
     if (p->gl_pad)
         return c == 3 ? 1.0f : 0.0f;
-    return c == (k == 0 ? 2u : k) ? 1.0f : 0.0f;
+    return !p->pad_zero && k > 0 && c == k ? 1.0f : 0.0f;
+}
+
+/* The plan that runs for a SoA / interleaved texcoord size k (tg_plan.kvar). */
+static inline const struct tg_plan *tg_plan_for_size(const struct tg_plan *p, uint32_t k)
+{
+    return p->kvar[0] && k <= 4 ? p->kvar[k] : p;
 }
 
 /* What the fused sphere-map kernel reads of a plan, copied to its stack per call (a few dozen

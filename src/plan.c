@@ -284,16 +284,8 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
                                  "(0x0, 0x10000 .. 0x40000) or an SDK mapping (0x7f010000, "
                                  "0x7f020000)",
                                  (unsigned)i, (unsigned)tci);
-            uint32_t count = ss->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
-            if (count > TG_TTFF_COUNT4)
-                return tg_reject(TG_ERR_ENUM, why, len,
-                                 "stage[%u].ttff: 0x%x is not DISABLE or COUNT1..COUNT4, "
-                                 "optionally |PROJECTED",
-                                 (unsigned)i, (unsigned)ss->ttff);
-            if ((ss->ttff & TG_TTFF_PROJECTED) && count <= TG_TTFF_COUNT1)
-                return tg_reject(TG_ERR_STATE, why, len,
-                                 "stage[%u].ttff: PROJECTED needs COUNT2..COUNT4, got %s",
-                                 (unsigned)i, ttff_text(ss->ttff, tt, sizeof tt));
+            /* every TEXTURETRANSFORMFLAGS value is accepted, as the runtime does: values
+             * outside COUNT2..COUNT4 (and COUNT1, by policy) apply no matrix (compile_d3d) */
             int sdk = tci_is_sdk(tci);
             if (sdk && st->vertex_blend != TG_VBLEND_DISABLE)
                 return tg_reject(TG_ERR_STATE, why, len,
@@ -438,6 +430,16 @@ static tg_status compile_d3d(const tg_state *st, const tg_stage_state *ss, tg_pl
     p->tex_set = set < TG_MAX_SETS ? (int)set : -1;
     uint32_t count = ss->ttff & ~(uint32_t)TG_TTFF_PROJECTED;
     int projected = (ss->ttff & TG_TTFF_PROJECTED) != 0;
+    /* the texture matrix applies for COUNT2..COUNT4 (the whole value: 0xffffff03 is not
+     * COUNT3, Windows), and for COUNT1 under TG_COUNT1_TRANSFORM as for COUNT2 (AMD); n
+     * components computed. Every other value passes the vector through untransformed, its
+     * unwritten components 0 (Windows writes no 1 into them). */
+    uint32_t n = count >= TG_TTFF_COUNT2 && count <= TG_TTFF_COUNT4 ? count
+                 : count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM ? 2u
+                                                                               : 0u;
+    int transform = n != 0;
+    p->src_w = transform ? 1.0f : 0.0f;
+    p->pad_zero = !transform;
     int sdk = tci_is_sdk(tci);
 
     p->nweights = st->vertex_blend;
@@ -535,32 +537,41 @@ static tg_status compile_d3d(const tg_state *st, const tg_stage_state *ss, tg_pl
         add(p, TG_ST_SRC_REFLECT);
         break;
     default: /* TG_TCI_SPHEREMAP */
+        /* components 2, 3: the policy's into a texture matrix, 0 otherwise */
         if (st->spheremap == TG_SPHEREMAP_LH_MIRROR) {
-            p->sphere_zw[0] = 1.0f, p->sphere_zw[1] = 0.0f;
+            p->sphere_zw[0] = transform ? 1.0f : 0.0f, p->sphere_zw[1] = 0.0f;
             add(p, fused_sphere ? TG_ST_SPHERE_LH_LOCAL : TG_ST_SPHERE_LH);
         } else {
-            p->sphere_zw[0] = 0.0f, p->sphere_zw[1] = 1.0f;
+            p->sphere_zw[0] = 0.0f, p->sphere_zw[1] = transform ? 1.0f : 0.0f;
             add(p, fused_sphere ? TG_ST_SPHERE_GL_LOCAL : TG_ST_SPHERE_GL);
         }
         break;
     }
-    int transform =
-        count >= TG_TTFF_COUNT2 || (count == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM);
-    if (transform && count == TG_TTFF_COUNT4 && !p->general && tg_mat_is_identity(ss->texture)) {
+    if (transform && n == TG_TTFF_COUNT4 && !p->general && tg_mat_is_identity(ss->texture)) {
         omit(p, "texture-matrix", "the identity (COUNT4: no component to clear; -0 and infinite "
                                   "components keep their value)");
     } else if (transform) {
         memcpy(p->tex, ss->texture, sizeof p->tex);
-        p->tex_outputs = count;
+        p->tex_outputs = n;
         add(p, TG_ST_TEXMAT);
     } else {
-        omit(p, "texture-matrix", count == TG_TTFF_DISABLE
-                                      ? "TEXTURETRANSFORMFLAGS is DISABLE"
-                                      : "COUNT1 under TG_COUNT1_NO_TRANSFORM");
+        omit(p, "texture-matrix",
+             count == TG_TTFF_DISABLE ? "TEXTURETRANSFORMFLAGS is DISABLE"
+             : count == TG_TTFF_COUNT1
+                 ? "COUNT1 under TG_COUNT1_NO_TRANSFORM"
+                 : "TEXTURETRANSFORMFLAGS' count is not COUNT1..COUNT4: as DISABLE (Windows)");
     }
-    if (projected && st->projected == TG_PROJECTED_DIVIDE) {
-        p->project_count = count;
-        add(p, TG_ST_PROJECT);
+    if (projected) {
+        /* the divisor: the last component the matrix computes, else the last one the mode
+         * supplies (PASSTHRU: the texcoord's size, known at run time: tg_plan.kvar) */
+        uint32_t q = transform ? n : tci == TG_TCI_SPHEREMAP ? 2u : 3u;
+        if (!transform && tci == TG_TCI_PASSTHRU)
+            q = p->project_count; /* set by plan_kvar for each size */
+        if (q > 0 && !(st->projected == TG_PROJECTED_KEEP && q == 4)) {
+            p->project_count = q;
+            p->project_keep = st->projected == TG_PROJECTED_KEEP;
+            add(p, TG_ST_PROJECT);
+        }
     }
     return TG_OK;
 }
@@ -820,7 +831,7 @@ static const char *const fused_names[TG_FUSED_COUNT_] = {
 
 /* The plan of stage i alone (the whole plan of a one-stage state; a sub-plan otherwise). */
 static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16], int general,
-                            tg_plan **out)
+                            int kproj, tg_plan **out)
 {
     tg_plan *p = calloc(1, sizeof *p);
     if (!p)
@@ -841,6 +852,7 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
     p->general = general;
     p->nout = 1;
     p->tex_set = (int)i; /* GL: unit i reads set i; D3D: compile_d3d reads texcoord_index */
+    p->project_count = kproj < 0 ? 0u : (uint32_t)kproj; /* tg_plan.kvar's size */
     tg_status s = st->api == TG_API_D3D ? compile_d3d(st, &st->stage[i], p)
                                         : compile_gl(st, &st->stage[i], p);
     if (s != TG_OK) {
@@ -863,6 +875,19 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
     }
     describe(p);
     list_slots(p);
+    const tg_stage_state *ss = &st->stage[i];
+    if (kproj < 0 && st->api == TG_API_D3D &&
+        TG_TCI_SOURCE(ss->texcoord_index) == TG_TCI_PASSTHRU && p->pad_zero &&
+        (ss->ttff & TG_TTFF_PROJECTED)) {
+        /* PASSTHRU projected by the texcoord's last component: a plan per size */
+        for (int k = 0; k <= 4; k++) {
+            s = stage_plan(st, i, wv, general, k, &p->kvar[k]);
+            if (s != TG_OK) {
+                tg_plan_destroy(p);
+                return s;
+            }
+        }
+    }
     *out = p;
     return TG_OK;
 }
@@ -893,7 +918,7 @@ static tg_status multi_plan(const tg_state *st, const float wv[4][16], int gener
         return TG_ERR_NOMEM;
     p->nout = st->stage_count;
     for (uint32_t i = 0; i < p->nout; i++) {
-        tg_status s = stage_plan(st, i, wv, general, &p->sub[i]);
+        tg_status s = stage_plan(st, i, wv, general, -1, &p->sub[i]);
         if (s != TG_OK) {
             tg_plan_destroy(p);
             return s;
@@ -918,7 +943,10 @@ static tg_status multi_plan(const tg_state *st, const float wv[4][16], int gener
             p->nweights = q->nweights;
         if (q->nmat > p->nmat)
             p->nmat = q->nmat;
-        if (q->needs & TG_NEED_NORMAL) {
+        int camera_normal = 0; /* (the SDK mappings read the object-space normal only) */
+        for (uint32_t k = 0; k < q->nstages; k++)
+            camera_normal |= q->stages[k] == TG_ST_NORMAL || q->stages[k] == TG_ST_BLEND_NORMAL;
+        if (camera_normal) {
             memcpy(p->nm, q->nm, sizeof p->nm);
             memcpy(p->dnm, q->dnm, sizeof p->dnm);
             p->rescale = q->rescale;
@@ -977,7 +1005,7 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     tg_status s = check_state(st, wv, NULL, 0);
     if (s != TG_OK)
         return s;
-    return st->stage_count == 1 ? stage_plan(st, 0, wv, general, plan)
+    return st->stage_count == 1 ? stage_plan(st, 0, wv, general, -1, plan)
                                 : multi_plan(st, wv, general, plan);
 }
 
@@ -1001,7 +1029,9 @@ void tg_plan_destroy(tg_plan *plan)
     if (!plan)
         return;
     for (uint32_t i = 0; i < TG_MAX_STAGES; i++)
-        free(plan->sub[i]);
+        tg_plan_destroy(plan->sub[i]);
+    for (int k = 0; k <= 4; k++)
+        tg_plan_destroy(plan->kvar[k]);
     free(plan);
 }
 

@@ -265,6 +265,8 @@ static __attribute__((noinline)) void PFN(blend_ool)(const tg_plan *p, uint32_t 
 typedef struct PFN(consts) {
     double wv[16], nm[9], tex[16], pl[4][4], zw[2], rescale;
     uint32_t needs, nweights, tex_outputs, project_count, mode[4];
+    int project_keep;
+    double src_w;
 } PFN(consts);
 
 /* Where one call reads and writes: src x, y, z, nx, ny, nz, weights 0-2, texcoords 0-3 (the
@@ -384,11 +386,11 @@ static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, con
         for (int c = 0; c < 4; c++)
             o[c] = t[c];
     if (f & TG_PBIT(TG_ST_SRC_NORMAL))
-        o[0] = N[0], o[1] = N[1], o[2] = N[2], o[3] = one;
+        o[0] = N[0], o[1] = N[1], o[2] = N[2], o[3] = d_set1(k->src_w);
     if (f & TG_PBIT(TG_ST_SRC_POSITION))
-        o[0] = P[0], o[1] = P[1], o[2] = P[2], o[3] = one;
+        o[0] = P[0], o[1] = P[1], o[2] = P[2], o[3] = d_set1(k->src_w);
     if (f & TG_PBIT(TG_ST_SRC_REFLECT))
-        o[0] = R[0], o[1] = R[1], o[2] = R[2], o[3] = one;
+        o[0] = R[0], o[1] = R[1], o[2] = R[2], o[3] = d_set1(k->src_w);
     if (f & (TG_PBIT(TG_ST_SDK) | TG_PBIT(TG_ST_SDK_LEGACY))) {
         /* the SDK sample's tu = 0.5 (1 + n.m1), tv = 0.5 (1 - n.m2), m = world*view */
         const double *m = k->wv;
@@ -440,11 +442,17 @@ static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, con
                                d_add(d_mul(v2, d_set1(m[8 + c])), d_mul(v3, d_set1(m[12 + c]))))
                        : zero;
     }
-    if (f & TG_PBIT(TG_ST_PROJECT)) {
+    if (f & TG_PBIT(TG_ST_PROJECT)) { /* ref.c's st_project */
         uint32_t q = k->project_count;
-        for (uint32_t c = 0; c + 1 < q; c++)
-            o[c] = d_div(o[c], o[q - 1]);
-        o[q - 1] = one;
+        if (k->project_keep) {
+            o[3] = o[q - 1];
+        } else {
+            tg_dm qz = d_lt(d_abs(o[q - 1]), d_set1(0x1p-1074));
+            for (uint32_t c = 0; c + 1 < q; c++)
+                o[c] = d_sel(qz, zero, d_div(o[c], o[q - 1]));
+            o[q - 1] = one;
+            o[3] = one;
+        }
     }
     for (uint32_t c = 0; c < io->nout; c++) {
         if (io->stream)
@@ -538,6 +546,7 @@ static inline __attribute__((always_inline)) void PFN(setup)(const tg_plan *p, P
     k->rescale = p->drescale;
     k->needs = p->needs, k->nweights = p->nweights;
     k->tex_outputs = p->tex_outputs, k->project_count = p->project_count;
+    k->project_keep = p->project_keep, k->src_w = (double)p->src_w;
 }
 
 /* The plans most runs are, each with a loop of its own where the stage tests fold away: the

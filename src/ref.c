@@ -370,32 +370,31 @@ static void st_src_tex(const tg_plan *p, tg_block *b, size_t n)
             b->o[c][i] = b->t[c][i];
 }
 
-static void st_src_vec(tg_block *b, size_t n, const float *x, const float *y, const float *z)
+static void st_src_vec(const tg_plan *p, tg_block *b, size_t n, const float *x, const float *y,
+                       const float *z)
 {
+    const float w = p->src_w;
     for (size_t i = 0; i < n; i++) {
         b->o[0][i] = x[i];
         b->o[1][i] = y[i];
         b->o[2][i] = z[i];
-        b->o[3][i] = 1.0f;
+        b->o[3][i] = w;
     }
 }
 
 static void st_src_normal(const tg_plan *p, tg_block *b, size_t n)
 {
-    (void)p;
-    st_src_vec(b, n, b->cx, b->cy, b->cz);
+    st_src_vec(p, b, n, b->cx, b->cy, b->cz);
 }
 
 static void st_src_position(const tg_plan *p, tg_block *b, size_t n)
 {
-    (void)p;
-    st_src_vec(b, n, b->px, b->py, b->pz);
+    st_src_vec(p, b, n, b->px, b->py, b->pz);
 }
 
 static void st_src_reflect(const tg_plan *p, tg_block *b, size_t n)
 {
-    (void)p;
-    st_src_vec(b, n, b->rx, b->ry, b->rz);
+    st_src_vec(p, b, n, b->rx, b->ry, b->rz);
 }
 
 /* The DirectX 7 SDK sample's mapping, as in ApplySphereMapToObject():
@@ -501,9 +500,15 @@ static void st_project(const tg_plan *p, tg_block *b, size_t n)
     uint32_t k = p->project_count;
     for (size_t i = 0; i < n; i++) {
         float q = b->o[k - 1][i];
+        if (p->project_keep) {
+            b->o[3][i] = q;
+            continue;
+        }
+        /* a zero divisor samples (0, 0) (Windows): the divided components are 0 */
         for (uint32_t c = 0; c + 1 < k; c++)
-            b->o[c][i] = b->o[c][i] / q;
+            b->o[c][i] = q == 0.0f ? 0.0f : b->o[c][i] / q;
         b->o[k - 1][i] = 1.0f;
+        b->o[3][i] = 1.0f;
     }
 }
 

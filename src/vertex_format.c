@@ -401,3 +401,61 @@ tg_status tg_decl_check(const tg_vertex_element *elems, size_t count, size_t str
 {
     return decl_decode(elems, count, stride, NULL, why, len);
 }
+
+/* ---- streams of a vertex buffer described by a format ---- */
+
+static tg_aos_stream vf_stream(const void *base, size_t offset, size_t stride)
+{
+    tg_aos_stream s = {NULL, 0, 0};
+    if (offset != TG_VF_ABSENT)
+        s.base = base, s.offset = offset, s.stride = stride;
+    return s;
+}
+
+tg_status tg_aos_in_from_format(const tg_vertex_format *vf, const void *base, tg_aos_in *in)
+{
+    if (!vf || !base || !in)
+        return TG_ERR_NULL;
+    if (vf->tex_count > TG_VF_MAX_TEX || vf->weight_count > 5)
+        return TG_ERR_COMPONENTS;
+    tg_aos_in r;
+    memset(&r, 0, sizeof r);
+    r.position = vf_stream(base, vf->position_offset, vf->stride);
+    r.normal = vf_stream(base, vf->normal_offset, vf->stride);
+    r.weights = vf_stream(base, vf->weight_offset, vf->stride);
+    for (uint32_t k = 0; k < vf->tex_count; k++) {
+        if (vf->tex_offset[k] == TG_VF_ABSENT)
+            continue;
+        if (vf->tex_components[k] < 1 || vf->tex_components[k] > 4)
+            return TG_ERR_COMPONENTS;
+        r.texcoord[k] = vf_stream(base, vf->tex_offset[k], vf->stride);
+        r.texcoord_size[k] = vf->tex_components[k];
+    }
+    *in = r;
+    return TG_OK;
+}
+
+tg_status tg_aos_out_from_format(const tg_vertex_format *vf, void *base, uint32_t flags,
+                                 tg_aos_out out[TG_MAX_STAGES], uint32_t *count)
+{
+    if (!vf || !base || !out || !count)
+        return TG_ERR_NULL;
+    if (vf->tex_count > TG_VF_MAX_TEX)
+        return TG_ERR_COMPONENTS;
+    tg_aos_out r[TG_MAX_STAGES];
+    memset(r, 0, sizeof r);
+    for (uint32_t k = 0; k < vf->tex_count; k++) {
+        if (vf->tex_offset[k] == TG_VF_ABSENT) /* a declaration that skips a set */
+            return TG_ERR_MISSING_STREAM;
+        if (vf->tex_components[k] < 1 || vf->tex_components[k] > 4)
+            return TG_ERR_COMPONENTS;
+        r[k].base = base;
+        r[k].offset = vf->tex_offset[k];
+        r[k].stride = vf->stride;
+        r[k].count = vf->tex_components[k];
+        r[k].flags = flags;
+    }
+    memcpy(out, r, vf->tex_count * sizeof r[0]);
+    *count = vf->tex_count;
+    return TG_OK;
+}

@@ -19,8 +19,18 @@
  *    whether the state uses it or not (the literal reading of tg_plan_create's doc), and so is
  *    a World*View product that overflows float;
  *  - a non-finite vertex input poisons sphere maps only if the state reads it (the position is
- *    not read under a D3D non-local viewer).
+ *    not read under a D3D non-local viewer);
+ *  - texture stages (oracle_eval_stage): a stage is evaluated from the device-wide state and
+ *    its own stage[] entry only, with the input texcoord set the caller passes in the vertex
+ *    (the set D3D's texcoord_index names, set i for GL unit i; a set the vertex does not have
+ *    as tex_count 0). Its verdict covers the device-wide state and that stage (and
+ *    stage < stage_count <= TG_MAX_STAGES); a whole state is valid when every stage below
+ *    stage_count is.
  */
+/* tests/oracle_ld.c renames the exported functions it knows of; this one is renamed here */
+#ifdef ORACLE_LONG_DOUBLE
+#define oracle_eval_stage oracle_eval_stage_ld
+#endif
 #include "oracle.h"
 
 #include <float.h>
@@ -308,27 +318,39 @@ static void d3d_spheremap(const tg_state *st, const oreal r[3], oreal v[4])
     }
 }
 
-static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4])
+static int oracle_d3d(const tg_state *st, unsigned stage, const oracle_vertex *vx,
+                      double out[4])
 {
-    const uint32_t tci = st->stage[0].texcoord_index;
-    const uint32_t ttff = st->stage[0].ttff;
+    const tg_stage_state *ss = &st->stage[stage];
+    /* the TCI source; the set in the low word only says which input set the caller passes in
+     * vx (any set is valid: one the vertex does not have, or >= TG_MAX_SETS, reads as missing) */
+    const uint32_t tci = TG_TCI_SOURCE(ss->texcoord_index);
+    const uint32_t ttff = ss->ttff;
     const uint32_t count = ttff & ~(uint32_t)TG_TTFF_PROJECTED;
     const int projected = (ttff & TG_TTFF_PROJECTED) != 0;
     const uint32_t k = st->vertex_blend;
     const int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
+    /* Windows (Wine's d3d9 visual tests, test_texture_transform_flags): the texture matrix
+     * applies for the whole flag value COUNT2..COUNT4 (PROJECTED aside; 0xffffff03 is not
+     * COUNT3), COUNT1 as COUNT2 under the AMD policy; ncomp components computed, 0 = none. */
+    const uint32_t ncomp = count >= 2u && count <= 4u                              ? count
+                        : count == 1u && st->count1 == TG_COUNT1_TRANSFORM ? 2u
+                                                                             : 0u;
+    /* the matrix input carries a 1 after the supplied components; without a matrix those
+     * components are 0 in the output ("does *not* fill the W component with 1") */
+    const oreal pad1 = ncomp ? 1.0 : 0.0;
+    unsigned supplied = 3u; /* components the mode supplies (PROJECTED's divisor is the last) */
 
-    /* validation */
-    if (!valid_tci(tci) || count > 4u || k > 3u || !valid_policies(st))
+    /* validation: every TTFF value is valid (Windows accepts them all) */
+    if (!valid_tci(tci) || k > 3u || !valid_policies(st))
         return -1;
-    if (projected && (count == 0u || count == 1u))
-        return -1; /* PROJECTED without a count, COUNT1|PROJECTED */
     if (sdk && (k != 0u || ttff != TG_TTFF_DISABLE))
         return -1;
     /* "a non-finite matrix": every matrix of the API's state, used or not */
     for (uint32_t i = 0; i < 4u; i++)
         if (!finite_floats(st->world[i], 16))
             return -1;
-    if (!finite_floats(st->view, 16) || !finite_floats(st->stage[0].texture, 16))
+    if (!finite_floats(st->view, 16) || !finite_floats(ss->texture, 16))
         return -1;
 
     const oreal p[4] = {vx->x, vx->y, vx->z, 1.0};
@@ -402,27 +424,26 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
     case TG_TCI_PASSTHRU: {
         unsigned tc = vx->tex_count > 4u ? 4u : vx->tex_count;
         oreal t[4] = {0, 0, 0, 0};
-        unsigned have = tc;
         for (unsigned c = 0; c < tc; c++)
             t[c] = vx->tex[c];
-        if (tc == 0u)
-            have = 2u; /* a missing texcoord reads as (0,0) */
-        if (have < 4u)
-            t[have] = 1.0;
+        /* a missing set reads as zeros (Windows: (0,0,0) through an identity COUNT3) */
+        if (tc > 0u && tc < 4u)
+            t[tc] = pad1;
         memcpy(v, t, sizeof v);
+        supplied = tc;
         break;
     }
     case TG_TCI_CAMERASPACENORMAL:
         v[0] = N[0];
         v[1] = N[1];
         v[2] = N[2];
-        v[3] = 1.0;
+        v[3] = pad1;
         break;
     case TG_TCI_CAMERASPACEPOSITION:
         v[0] = P[0];
         v[1] = P[1];
         v[2] = P[2];
-        v[3] = 1.0;
+        v[3] = pad1;
         break;
     default: { /* REFLECTIONVECTOR, SPHEREMAP */
         oreal R[3];
@@ -450,31 +471,45 @@ static int oracle_d3d(const tg_state *st, const oracle_vertex *vx, double out[4]
             } else {
                 d3d_spheremap(st, R, v);
             }
+            /* (u, v) padded by the policy into a matrix, zeros without one */
+            v[2] *= pad1;
+            v[3] *= pad1;
+            supplied = 2u;
         } else {
             v[0] = R[0];
             v[1] = R[1];
             v[2] = R[2];
-            v[3] = 1.0;
+            v[3] = pad1;
         }
         break;
     }
     }
 
-    /* 4. texture transform */
-    if (count == 0u || (count == 1u && st->count1 == TG_COUNT1_NO_TRANSFORM)) {
-        round_out(v, out);
-        return 0;
-    }
-    dmat4 tex = load4(st->stage[0].texture);
+    /* 4. texture transform: components from ncomp on are 0 */
     oreal t[4];
-    vmul4(v, &tex, t);
-    for (uint32_t c = count; c < 4u; c++)
-        t[c] = 0.0;
-    if (projected && st->projected == TG_PROJECTED_DIVIDE) {
-        oreal q = t[count - 1];
-        for (uint32_t c = 0; c + 1 < count; c++)
-            t[c] /= q;
-        t[count - 1] = 1.0;
+    if (ncomp) {
+        dmat4 tex = load4(ss->texture);
+        vmul4(v, &tex, t);
+        for (uint32_t c = ncomp; c < 4u; c++)
+            t[c] = 0.0;
+    } else {
+        memcpy(t, v, sizeof t);
+    }
+    /* 5. PROJECTED: the divisor is the last component computed (or supplied, without a
+     * matrix); KEEP copies it into w (Windows' vertex output: COUNT2/3|PROJECTED write it
+     * there), DIVIDE divides by it, a zero divisor giving 0 (Windows samples (0, 0)), and
+     * sets it and w to 1 */
+    const uint32_t q = ncomp ? ncomp : supplied;
+    if (projected && q > 0u) {
+        if (st->projected == TG_PROJECTED_KEEP) {
+            t[3] = t[q - 1];
+        } else {
+            oreal d = t[q - 1];
+            for (uint32_t c = 0; c + 1 < q; c++)
+                t[c] = d == 0.0 ? 0.0 : t[c] / d;
+            t[q - 1] = 1.0;
+            t[3] = 1.0;
+        }
     }
     round_out(t, out);
     return 0;
@@ -501,18 +536,20 @@ static int valid_gl_mode(uint32_t m, int coord)
     }
 }
 
-static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
+static int oracle_gl(const tg_state *st, unsigned stage, const oracle_vertex *vx,
+                     double out[4])
 {
+    const tg_stage_state *ss = &st->stage[stage];
     if (!valid_policies(st))
         return -1;
     for (int c = 0; c < 4; c++)
-        if (valid_gl_mode(st->stage[0].gl_texgen[c], c) != 1)
+        if (valid_gl_mode(ss->gl_texgen[c], c) != 1)
             return -1;
-    if (!finite_floats(st->modelview, 16) || !finite_floats(st->stage[0].texture, 16))
+    if (!finite_floats(st->modelview, 16) || !finite_floats(ss->texture, 16))
         return -1;
     for (int c = 0; c < 4; c++)
-        if (!finite_floats(st->stage[0].eye_plane[c], 4) ||
-            !finite_floats(st->stage[0].object_plane[c], 4))
+        if (!finite_floats(ss->eye_plane[c], 4) ||
+            !finite_floats(ss->object_plane[c], 4))
             return -1;
 
     const oreal p[4] = {vx->x, vx->y, vx->z, 1.0};
@@ -562,21 +599,21 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
 
     oreal s[4];
     for (int c = 0; c < 4; c++) {
-        switch (st->stage[0].gl_texgen[c]) {
+        switch (ss->gl_texgen[c]) {
         case TG_GL_NONE:
             s[c] = tin[c];
             break;
         case TG_GL_OBJECT_LINEAR: {
             oreal acc = 0.0;
             for (int j = 0; j < 4; j++)
-                acc += (oreal)st->stage[0].object_plane[c][j] * p[j];
+                acc += (oreal)ss->object_plane[c][j] * p[j];
             s[c] = acc;
             break;
         }
         case TG_GL_EYE_LINEAR: {
             oreal acc = 0.0;
             for (int j = 0; j < 4; j++)
-                acc += (oreal)st->stage[0].eye_plane[c][j] * P[j];
+                acc += (oreal)ss->eye_plane[c][j] * P[j];
             s[c] = acc;
             break;
         }
@@ -598,23 +635,32 @@ static int oracle_gl(const tg_state *st, const oracle_vertex *vx, double out[4])
             break;
         }
     }
-    dmat4 tex = load4(st->stage[0].texture);
+    dmat4 tex = load4(ss->texture);
     oreal t[4];
     vmul4(s, &tex, t);
     round_out(t, out);
     return 0;
 }
 
-int oracle_eval(const tg_state *st, const oracle_vertex *v, double out[4])
+int oracle_eval_stage(const tg_state *st, unsigned stage, const oracle_vertex *v, double out[4])
 {
     if (!st || !v || !out)
         return -1;
+    /* stage_count is 1..TG_MAX_STAGES, and only stages 0 .. stage_count-1 run */
+    if (st->stage_count < 1u || st->stage_count > (uint32_t)TG_MAX_STAGES ||
+        stage >= st->stage_count)
+        return -1;
     switch (st->api) {
     case TG_API_D3D:
-        return oracle_d3d(st, v, out);
+        return oracle_d3d(st, stage, v, out);
     case TG_API_GL:
-        return oracle_gl(st, v, out);
+        return oracle_gl(st, stage, v, out);
     default:
         return -1;
     }
+}
+
+int oracle_eval(const tg_state *st, const oracle_vertex *v, double out[4])
+{
+    return oracle_eval_stage(st, 0, v, out);
 }

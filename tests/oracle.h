@@ -22,6 +22,17 @@ typedef struct oracle_vertex {
  * reject (so a test can cross-check the error). */
 int oracle_eval(const tg_state *st, const oracle_vertex *v, double out[4]);
 
+/* The same for texture stage (GL: unit) `stage` of the state: its texcoord_index (the TCI
+ * source in the high word) / ttff / texture (D3D) or gl_texgen / planes / texture (GL), with the
+ * device-wide state shared by all stages. v->tex / v->tex_count hold THAT stage's input texcoord
+ * set, which the caller picks (D3D: TG_TCI_SET(texcoord_index); GL: set `stage`; tex_count 0
+ * for a set the vertex does not have, including a D3D set index >= TG_MAX_SETS). Returns -1 for
+ * a state the library must reject because of the device-wide state or this stage's fields, or
+ * when stage_count is outside 1..TG_MAX_STAGES or stage >= stage_count; the other stages are
+ * not looked at (a state is valid when every stage below stage_count is). oracle_eval is
+ * oracle_eval_stage(st, 0, v, out). */
+int oracle_eval_stage(const tg_state *st, unsigned stage, const oracle_vertex *v, double out[4]);
+
 /* For condition estimates only: until called again with NULLs, world i's world*view product
  * (D3D) has its entry k multiplied by (1 + wv[16 i + k]), the normal matrix of world i (GL:
  * i = 0) computed as an inverse-transpose its entry (r, c) by (1 + nm[9 i + 3r + c]), and the
@@ -35,6 +46,8 @@ void oracle_set_jitter(const double wv[64], const double nm[36], const double *w
  * output rounded to double once. Its own jitter (oracle_set_jitter_ld), independent of the
  * double oracle's. */
 int oracle_eval_ld(const tg_state *st, const oracle_vertex *v, double out[4]);
+int oracle_eval_stage_ld(const tg_state *st, unsigned stage, const oracle_vertex *v,
+                         double out[4]);
 void oracle_set_jitter_ld(const double wv[64], const double nm[36], const double *wlast);
 
 #endif

@@ -397,27 +397,29 @@ static void test_plan_bad_tci(void **state)
     }
 }
 
-static void test_plan_bad_ttff(void **state)
+/* Every TEXTURETRANSFORMFLAGS value is accepted, as the Direct3D runtime accepts it (what
+ * each gives: test_policies.c, test_windows_texture_transform); with several stages, a stage
+ * past stage_count is not read at all. */
+static void test_plan_any_ttff(void **state)
 {
     (void)state;
-    const uint32_t bad_enum[] = {5, 6, 7, 8, 0xFF, 0x105, 0x200, 0x201, 0x80000002u, 0xFFFFFFFFu};
-    for (size_t i = 0; i < sizeof bad_enum / sizeof bad_enum[0]; i++) {
-        tg_state st;
-        tg_state_init_d3d(&st);
-        st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
-        st.stage[0].ttff = bad_enum[i];
-        expect_plan_error(&st, TG_ERR_ENUM, "ttff");
-    }
-    /* valid flags in an invalid combination */
-    const uint32_t bad_state[] = {TG_TTFF_COUNT1 | TG_TTFF_PROJECTED, TG_TTFF_PROJECTED};
-    for (size_t i = 0; i < sizeof bad_state / sizeof bad_state[0]; i++)
+    const uint32_t any[] = {5,     6,     7,     8,           0xFF,       0x105,
+                            0x200, 0x201, 0x100, 0x80000002u, 0xFFFFFFFFu, 0xFFFFFF03u,
+                            TG_TTFF_COUNT1 | TG_TTFF_PROJECTED};
+    for (size_t i = 0; i < sizeof any / sizeof any[0]; i++)
         for (int c1 = 0; c1 < 2; c1++) {
             tg_state st;
             tg_state_init_d3d(&st);
             st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
             st.count1 = c1 ? TG_COUNT1_TRANSFORM : TG_COUNT1_NO_TRANSFORM;
-            st.stage[0].ttff = bad_state[i];
-            expect_plan_error(&st, TG_ERR_STATE, "ttff combination");
+            st.stage[0].ttff = any[i];
+            char why[256];
+            assert_int_equal(tg_state_check(&st, why, sizeof why), TG_OK);
+            assert_string_equal(why, "");
+            tg_plan *p = NULL;
+            assert_int_equal(tg_plan_create(&st, &p), TG_OK);
+            assert_non_null(p);
+            tg_plan_destroy(p);
         }
 }
 
@@ -1965,13 +1967,7 @@ static void test_state_check_reasons(void **state)
          "stage[0].texcoord_index: TCI 0x50000 is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. "
          "0x40000) or an SDK mapping "
          "(0x7f010000, 0x7f020000)"},
-        {D3D, 10, 0x205, TG_ERR_ENUM,
-         "stage[0].ttff: 0x205 is not DISABLE or COUNT1..COUNT4, optionally |PROJECTED"},
         {D3D, 11, 4, TG_ERR_ENUM, "vertex_blend: 4 is not DISABLE or 1..3 WEIGHTS (0..3)"},
-        {D3D, 10, TG_TTFF_COUNT1 | TG_TTFF_PROJECTED, TG_ERR_STATE,
-         "stage[0].ttff: PROJECTED needs COUNT2..COUNT4, got COUNT1|PROJECTED"},
-        {D3D, 10, TG_TTFF_PROJECTED, TG_ERR_STATE,
-         "stage[0].ttff: PROJECTED needs COUNT2..COUNT4, got PROJECTED"},
         {D3D, 12, 2, TG_ERR_STATE,
          "vertex_blend: stage[0]'s TCI SDK_SPHEREMAP takes no vertex blending, got 2 weights"},
         {D3D, 13, TG_TTFF_COUNT3 | TG_TTFF_PROJECTED, TG_ERR_STATE,
@@ -2087,7 +2083,8 @@ static void test_state_check_reasons(void **state)
 
     /* a short buffer holds the start of the reason, terminated; NULL or 0 bytes: status only */
     tg_state_init_d3d(&st);
-    st.stage[0].ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
+    st.stage[0].texcoord_index = TG_TCI_SDK_SPHEREMAP;
+    st.stage[0].ttff = TG_TTFF_COUNT2;
     memset(why, 'x', sizeof why);
     assert_int_equal(tg_state_check(&st, why, 9), TG_ERR_STATE);
     assert_string_equal(why, "stage[0]");
@@ -2163,7 +2160,7 @@ int main(void)
         cmocka_unit_test(test_plan_nomem),
         cmocka_unit_test(test_plan_bad_api),
         cmocka_unit_test(test_plan_bad_tci),
-        cmocka_unit_test(test_plan_bad_ttff),
+        cmocka_unit_test(test_plan_any_ttff),
         cmocka_unit_test(test_plan_bad_vertex_blend),
         cmocka_unit_test(test_plan_bad_policies),
         cmocka_unit_test(test_plan_bad_gl_modes),

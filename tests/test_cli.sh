@@ -134,16 +134,17 @@ done
 
 I16=1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1
 
-# CAMERASPACENORMAL with identity World and View: N = n (not normalized by default), w = 1.
-eval_is "d3d normal" "0.6 0.8 0 1
-0 0 2 1" "0 0 0  0.6 0.8 0
+# CAMERASPACENORMAL with identity World and View: N = n (not normalized by default); w = 0,
+# as Windows writes it without a texture matrix (the 1 is only a texture matrix's input).
+eval_is "d3d normal" "0.6 0.8 0 0
+0 0 2 0" "0 0 0  0.6 0.8 0
 1 2 3  0 0 2" --tci normal
 # NORMALIZENORMALS: (0,0,2) -> (0,0,1).
-eval_is "d3d normal normalized" "0 0 1 1" "1 2 3 0 0 2" --tci normal --normalizenormals 1
+eval_is "d3d normal normalized" "0 0 1 0" "1 2 3 0 0 2" --tci normal --normalizenormals 1
 
 # World then View (WV = World * View): translate by (1,0,0), then scale by 2 -> P = (2,0,0);
 # the other order would give (1,0,0).
-eval_is "d3d world*view order" "2 0 0 1" "0 0 0 0 0 1" --tci position \
+eval_is "d3d world*view order" "2 0 0 0" "0 0 0 0 0 1" --tci position \
     --world 1,0,0,0,0,1,0,0,0,0,1,0,1,0,0,1 --view 2,0,0,0,0,2,0,0,0,0,2,0,0,0,0,1
 
 # SDK mapping, identity WV: tu = 0.5(1 + nx) = 0.5, tv = 0.5(1 - ny) = 0.5 for n = (0,0,-1);
@@ -160,28 +161,31 @@ eval_is "d3d legacy loop keeps stale texcoords" "0.125 0.75
 eval_is "d3d legacy loop without texcoords" "0 0" "0 0 0 0 0 1" --legacy-sdk-loop
 
 # Reflection, non-local viewer, N = (0,0,-1) facing the camera:
-#   minus-z (default): R = (-2NzNx, -2NzNy, 1 - 2Nz^2) = (0,0,-1); doc: R = 2NzN - I = (0,0,1).
-eval_is "d3d reflection non-local minus-z" "0 0 -1 1" "0 0 5 0 0 -1" --tci reflection \
+#   minus-z (default): R = (-2NzNx, -2NzNy, 1 - 2Nz^2) = (0,0,-1); doc: R = 2NzN - I = (0,0,1)
+#   (x, y are 2*(-1)*0 = -0, printed as such).
+eval_is "d3d reflection non-local minus-z" "0 0 -1 0" "0 0 5 0 0 -1" --tci reflection \
     --localviewer 0
-eval_is "d3d reflection non-local doc" "0 0 1 1" "0 0 5 0 0 -1" --tci reflection \
+eval_is "d3d reflection non-local doc" "-0 -0 1 0" "0 0 5 0 0 -1" --tci reflection \
     --localviewer 0 --nonlocal doc
 # Local viewer: vertex (3,0,4), I = (0.6,0,0.8), N = (0,0,-1): N.I = -0.8,
 # R = I - 2(N.I)N = (0.6, 0, 0.8 - 1.6) = (0.6, 0, -0.8).
-eval_is "d3d reflection local" "0.6 0 -0.8 1" "3 0 4 0 0 -1" --tci reflection
+eval_is "d3d reflection local" "0.6 0 -0.8 0" "3 0 4 0 0 -1" --tci reflection
 
 # SPHEREMAP, vertex (0,0,5) so I = (0,0,1), N = (0.6,0,-0.8): N.I = -0.8,
 #   R = I - 2(N.I)N = (0,0,1) + 1.6 N = (0.96, 0, -0.28).
 #   lh-mirror: R' = normalize(Rx, Ry, Rz - 1) = (0.96, 0, -1.28)/1.6 = (0.6, 0, -0.8),
-#     u = 0.5 R'x + 0.5 = 0.8, v = 0.5, output (u, v, 1, 0).
+#     u = 0.5 R'x + 0.5 = 0.8, v = 0.5, the vector (u, v, 1, 0).
 #   gl-verbatim: m = 2|R + (0,0,1)| = 2|(0.96, 0, 0.72)| = 2.4, u = 0.96/2.4 + 0.5 = 0.9,
-#     v = 0.5, output (u, v, 0, 1).
+#     v = 0.5, the vector (u, v, 0, 1).
+#   Without a texture matrix components 2 and 3 are 0 (Windows); the policy's padding is what
+#   a matrix would read.
 #   N = (0,0,-1) gives R = (0,0,-1): fine for lh-mirror (centre, 0.5 0.5) and gl-verbatim's
 #   singular point (m = 0), which texgen defines as (0.5, 0.5).
-eval_is "d3d spheremap lh-mirror" "0.8 0.5 1 0
-0.5 0.5 1 0" "0 0 5 0.6 0 -0.8
+eval_is "d3d spheremap lh-mirror" "0.8 0.5 0 0
+0.5 0.5 0 0" "0 0 5 0.6 0 -0.8
 0 0 5 0 0 -1" --tci spheremap
-eval_is "d3d spheremap gl-verbatim" "0.9 0.5 0 1
-0.5 0.5 0 1" "0 0 5 0.6 0 -0.8
+eval_is "d3d spheremap gl-verbatim" "0.9 0.5 0 0
+0.5 0.5 0 0" "0 0 5 0.6 0 -0.8
 0 0 5 0 0 -1" --tci spheremap --spheremap gl-verbatim
 
 # COUNT2 translation. A 2D passthrough texcoord is padded (s,t,1,0), so the translation is
@@ -195,12 +199,19 @@ eval_is "d3d count2 normal translation" "0.5 0.25 0 0" "0 0 0 0 0 1" --tci norma
 # n = (0.6,0.8,0) -> (0.8, 0.1), as the SDK mapping.
 eval_is "d3d count2 S3 matrix" "0.8 0.1 0 0" "0 0 0 0.6 0.8 0" --tci normal --ttff count2 \
     --texture-matrix 0.5,0,0,0,0,-0.5,0,0,0,0,0,0,0.5,0.5,0,1
-# COUNT3|PROJECTED divides by the third component: (2,4,2) -> (1,2,1), component 3 = 0.
-eval_is "d3d count3 projected" "1 2 1 0" "2 4 2 0 0 1" --tci position --ttff count3 --projected
+# COUNT3|PROJECTED divides by the third component: (2,4,2) -> (1,2,1), component 3 = 1 (the
+# divisor, which Windows writes into w, divided by itself).
+eval_is "d3d count3 projected" "1 2 1 1" "2 4 2 0 0 1" --tci position --ttff count3 --projected
+
+# Every TEXTURETRANSFORMFLAGS value is accepted, as Windows accepts it: COUNT1|PROJECTED applies
+# no matrix (COUNT1 as DISABLE) and divides by the last component the mode supplies, z = 8:
+# (2,4,8) -> (0.25, 0.5, 1), w = 1.
+eval_is "d3d count1 projected (Windows)" "0.25 0.5 1 1" "2 4 8 0 0 1" --tci position \
+    --ttff count1 --projected
 
 # Vertex blending, 1 weight: P = w0 (p World0) + (1 - w0)(p World1); World1 translates by
 # (4,0,0); w0 = 0.25 -> P = (0.75*4, 0, 0) + p = (4,1,0).
-eval_is "d3d vertex blend 1 weight" "4 1 0 1" "1 1 0 0 0 1 0.25" --tci position \
+eval_is "d3d vertex blend 1 weight" "4 1 0 0" "1 1 0 0 0 1 0.25" --tci position \
     --vertex-blend 1 --world1 1,0,0,0,0,1,0,0,0,0,1,0,4,0,0,1
 
 # --------------------------------------------------------------------------------------------
@@ -231,7 +242,7 @@ eval_is "gl object-linear" "3.5 1 0 0" "1 1 1 0 0 1" --api gl --texgen object-li
 
 # Comments, blank lines, CRLF, hex floats, explicit --input.
 printf '# header\n\n   # indented comment\n0 0 0 0x1.8p-1 0.8 0\r\n' >"$tmp/in.txt"
-eval_is "comments, CRLF, hex" "0.75 0.8 0 1" "" --tci normal --input "$tmp/in.txt"
+eval_is "comments, CRLF, hex" "0.75 0.8 0 0" "" --tci normal --input "$tmp/in.txt"
 
 # More vertices than one chunk (4096): every line must equal the single-vertex answer.
 checks=$((checks + 1))
@@ -294,7 +305,7 @@ done
 # check is on the text).
 checks=$((checks + 1))
 got=$(printf '1e-21 0 1e16 1e20 0 0\n' | "$T" eval --tci reflection --tier precise 2>&1)
-[ "$got" = "-2000 0 1 1" ] || fail "precise: mixed-scale reflection gave '$got', want '-2000 0 1 1'"
+[ "$got" = "-2000 0 1 0" ] || fail "precise: mixed-scale reflection gave '$got', want '-2000 0 1 0'"
 
 # --isa on this CPU: an ISA it lacks is refused with status 1 before any input is read (here: an
 # input file that does not exist, and no output file is created).
@@ -335,7 +346,6 @@ eval_fails "missing option value" '' 'needs a value' --tci
 eval_fails "bad enum value" '' 'tci' --tci sideways
 eval_fails "option of the other API" '' 'OpenGL' --texgen sphere
 eval_fails "tex-count out of range" '' 'tex-count' --tex-count 5
-eval_fails "COUNT1|PROJECTED rejected" '' 'invalid state' --ttff count1 --projected
 eval_fails "missing input file" '' "$tmp/none" --input "$tmp/none"
 eval_fails "unknown ISA" '0 0 0 0 0 1\n' "^texgen eval: --isa: unknown ISA 'avx3' \\(expected scalar\\|sse2\\|avx2\\|avx512\\)" \
     --isa avx3
@@ -1032,8 +1042,8 @@ expect_exit "info: extra argument" 2 "Try 'texgen info --help'" "$T" info extra
 # A state the library rejects (TG_ERR_STATE / _ENUM / _MATRIX / _COMPONENTS) is bad input too;
 # the message names the field and its value (tg_state_check).
 expect_exit "eval: invalid state" 2 \
-    "^texgen: invalid state: stage\[0\]\.ttff: PROJECTED needs COUNT2\.\.COUNT4, got COUNT1\|PROJECTED$" \
-    "$T" eval --ttff count1 --projected
+    "^texgen: invalid state: vertex_blend: stage\[0\]'s TCI SDK_SPHEREMAP takes no vertex blending, got 1 weight$" \
+    "$T" eval --tci sdk-spheremap --vertex-blend 1
 expect_exit "eval: invalid GL state" 2 \
     "^texgen: invalid state: stage\[0\]\.gl_texgen\[2\] \(R\): SPHERE_MAP is only valid for S and T$" \
     "$T" eval --api gl --texgen-r sphere
@@ -1192,7 +1202,7 @@ fi
 # /dev/fd name is written directly, never replaced.
 
 V1='0 0 0 0.6 0.8 0' # --tci normal: "0.600000024 0.800000012 0 1"
-V1_OUT='0.600000024 0.800000012 0 1'
+V1_OUT='0.600000024 0.800000012 0 0'
 mkdir "$tmp/o"
 # out_is NAME FILE: FILE holds exactly V1's output line.
 out_is() {
@@ -1480,9 +1490,9 @@ eval_fails "overflow" '0 0 0 0 0 1e39\n' "'1e39' is out of float range \(overflo
 checks=$((checks + 1))
 printf '0 0 1e-40 0 0 1\n0x1.8p-150 -0 0e5 0 0 1\n0.000e-99999 0x0p-9999 -0.0 0 0 1\n' |
     "$T" eval --tci position >"$tmp/got" 2>"$tmp/err" || fail "subnormals and zeros: $(cat "$tmp/err")"
-[ "$(cat "$tmp/got")" = "0 0 9.9999461e-41 1
-1.40129846e-45 0 0 1
-0 0 0 1" ] || fail "subnormals and zeros: got '$(tr '\n' '|' <"$tmp/got")'"
+[ "$(cat "$tmp/got")" = "0 0 9.9999461e-41 0
+1.40129846e-45 0 0 0
+0 0 0 0" ] || fail "subnormals and zeros: got '$(tr '\n' '|' <"$tmp/got")'"
 
 # --------------------------------------------------------------------------------------------
 # TEXGEN_ISA: any case is the ISA (the library's cap); an unknown value is ignored with one

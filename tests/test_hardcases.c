@@ -380,7 +380,8 @@ static void expect_center(const tg_state *st, const sing_case *c, size_t nc, flo
     for (size_t i = 0; i < nc; i++) {
         double want[4];
         oracle4(st, &v[i], 0, want);
-        /* hand-worked: the singular point maps to the centre; D3D fills (.., 1, 0) / (.., 0, 1) */
+        /* hand-worked: the singular point maps to the centre; D3D without a texture matrix
+         * writes 0 into components 2 and 3 */
         if (!(out[i][0] == 0.5f && out[i][1] == 0.5f && want[0] == 0.5 && want[1] == 0.5)) {
             print_error("%s (%s): got (%.9g, %.9g), oracle (%.9g, %.9g), want (0.5, 0.5)\n",
                         c[i].what, conv_name[conv_of(st)], (double)out[i][0], (double)out[i][1],
@@ -456,14 +457,14 @@ static void test_sphere_singular_d3d_lh(void **state)
     for (int norm = 0; norm < 2; norm++) {
         tg_state st;
         st_d3d_sphere(&st, TG_SPHEREMAP_LH_MIRROR, 1, norm);
-        expect_center(&st, local, sizeof local / sizeof local[0], 1, 0);
+        expect_center(&st, local, sizeof local / sizeof local[0], 0, 0);
         st.local_viewer = 0;
         st.nonlocal = TG_NONLOCAL_AS_LOCAL;
-        expect_center(&st, local, sizeof local / sizeof local[0], 1, 0);
+        expect_center(&st, local, sizeof local / sizeof local[0], 0, 0);
         st.nonlocal = TG_NONLOCAL_VIEWER_MINUS_Z;
-        expect_center(&st, minus_z, sizeof minus_z / sizeof minus_z[0], 1, 0);
+        expect_center(&st, minus_z, sizeof minus_z / sizeof minus_z[0], 0, 0);
         st.nonlocal = TG_NONLOCAL_DOC_FORMULA;
-        expect_center(&st, doc, sizeof doc / sizeof doc[0], 1, 0);
+        expect_center(&st, doc, sizeof doc / sizeof doc[0], 0, 0);
     }
 }
 
@@ -493,12 +494,12 @@ static void test_sphere_singular_d3d_verbatim(void **state)
         st_d3d_sphere(&st, TG_SPHEREMAP_GL_VERBATIM, 1, norm);
         size_t nl = sizeof local / sizeof local[0];
         /* the non-unit normal is singular only once normalized */
-        expect_center(&st, local, norm ? nl : nl - 1, 0, 1);
+        expect_center(&st, local, norm ? nl : nl - 1, 0, 0);
         st.local_viewer = 0;
         st.nonlocal = TG_NONLOCAL_VIEWER_MINUS_Z;
-        expect_center(&st, minus_z, sizeof minus_z / sizeof minus_z[0], 0, 1);
+        expect_center(&st, minus_z, sizeof minus_z / sizeof minus_z[0], 0, 0);
         st.nonlocal = TG_NONLOCAL_DOC_FORMULA;
-        expect_center(&st, doc, sizeof doc / sizeof doc[0], 0, 1);
+        expect_center(&st, doc, sizeof doc / sizeof doc[0], 0, 0);
     }
 }
 
@@ -1102,14 +1103,15 @@ static void test_zero_normal(void **state)
             tg_state st;
             float out[4];
             double want[4];
-            /* D3D CAMERASPACENORMAL: exactly (0, 0, 0, 1), any matrices */
+            /* D3D CAMERASPACENORMAL: exactly (0, 0, 0, 0) (no texture matrix: w = 0), any
+             * matrices */
             init_d3d(&st);
             if (cam)
                 tu_random_affine(&r, st.world[0], 0.5, 2.0, 0.5, 1);
             st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
             st.normalize_normals = norm;
             eval1(&st, &v, 0, out);
-            const double zero_n[4] = {0, 0, 0, 1};
+            const double zero_n[4] = {0, 0, 0, 0};
             expect_vec(out, zero_n, 4, 0.0, "D3D zero normal");
             oracle4(&st, &v, 0, want);
             expect_vec(out, want, 4, 0.0, "D3D zero normal vs oracle");
@@ -1144,15 +1146,15 @@ static void test_zero_normal(void **state)
                 assert_true(fabs(l - 1.0) <= 8 * UT());
             } else {
                 eval1(&st, &v, 0, out);
-                const double i_vec[4] = {0.6, 0, 0.8, 1};
+                const double i_vec[4] = {0.6, 0, 0.8, 0};
                 expect_vec(out, i_vec, 4, 2 * UT(), "D3D zero-normal reflection = I");
                 st.local_viewer = 0;
                 eval1(&st, &v, 0, out);
-                const double ez[4] = {0, 0, 1, 1};
+                const double ez[4] = {0, 0, 1, 0};
                 expect_vec(out, ez, 4, 0.0, "D3D zero-normal reflection, viewer at -z");
                 st.nonlocal = TG_NONLOCAL_DOC_FORMULA;
                 eval1(&st, &v, 0, out);
-                const double mez[4] = {0, 0, -1, 1};
+                const double mez[4] = {0, 0, -1, 0};
                 expect_vec(out, mez, 4, 0.0, "D3D zero-normal reflection, doc formula");
                 st.nonlocal = TG_NONLOCAL_AS_LOCAL;
                 eval1(&st, &v, 0, out);
@@ -1211,13 +1213,13 @@ static void test_vertex_at_eye(void **state)
             st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
             eval_lib(&st, v, nv, 0, out);
             for (size_t i = 0; i < nv; i++) {
-                const double zero_p[4] = {0, 0, 0, 1};
+                const double zero_p[4] = {0, 0, 0, 0};
                 expect_vec(out[i], zero_p, 4, 0.0, "D3D position at the eye");
             }
             st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
             eval_lib(&st, v, nv, 0, out);
             for (size_t i = 0; i < nv; i++) {
-                const double zero_r[4] = {0, 0, 0, 1};
+                const double zero_r[4] = {0, 0, 0, 0};
                 expect_vec(out[i], zero_r, 4, 0.0, "D3D reflection at the eye");
                 double want[4];
                 oracle4(&st, &v[i], 0, want);
@@ -1226,7 +1228,7 @@ static void test_vertex_at_eye(void **state)
             st.position = TG_POSITION_DIVIDE_W;
             eval_lib(&st, v, nv, 0, out);
             for (size_t i = 0; i < nv; i++) {
-                const double zero_r[4] = {0, 0, 0, 1};
+                const double zero_r[4] = {0, 0, 0, 0};
                 expect_vec(out[i], zero_r, 4, 0.0, "D3D reflection at the eye, divide w");
             }
             /* GL reflection map: r = 0 */
@@ -1295,7 +1297,7 @@ static void test_nonunit_normals(void **state)
             eval1(&st, &v, 0, out);
             double l = sqrt(d3d[i].raw[0] * d3d[i].raw[0] + d3d[i].raw[1] * d3d[i].raw[1] +
                             d3d[i].raw[2] * d3d[i].raw[2]);
-            double want[4] = {d3d[i].raw[0], d3d[i].raw[1], d3d[i].raw[2], 1};
+            double want[4] = {d3d[i].raw[0], d3d[i].raw[1], d3d[i].raw[2], 0};
             if (norm)
                 for (int k = 0; k < 3; k++)
                     want[k] /= l;
@@ -1410,7 +1412,7 @@ static void test_singular_worldview(void **state)
                         hv v =
                             mkv(1, 2, 3, (double)ns[ni][0], (double)ns[ni][1], (double)ns[ni][2]);
                         /* hand-worked: N_c = sum_r n_r M[r][c] (plain) or n (identity) */
-                        double want[4] = {0, 0, 0, api == 0 ? 1.0 : 0.0};
+                        double want[4] = {0, 0, 0, 0}; /* D3D w = 0: no texture matrix */
                         for (int c = 0; c < 3; c++) {
                             if (pol == TG_SINGULAR_PLAIN_3X3)
                                 for (int r = 0; r < 3; r++)
@@ -2254,7 +2256,7 @@ static void test_mixed_scale_reproductions(void **state)
     init_d3d(&st);
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     eval1(&st, &v, 0, out);
-    const double r1[4] = {-2000.0, 0.0, 1.0, 1.0};
+    const double r1[4] = {-2000.0, 0.0, 1.0, 0.0};
     for (int k = 0; k < 4; k++)
         mix_expect(out[k], r1[k], tol * fmax(1.0, fabs(r1[k])), "D3D reflection, P.x 1e-37 of P.z", k);
     /* GL: the same with z = -1e16, R = (-2e3, 0, -1) */

@@ -242,7 +242,9 @@ static int d3d_vertex_ok(const tg_state *st, const oracle_vertex *v)
         if (len3(q) < 0.25 * fmax(1.0, lr))
             return 0;
     }
-    if (st->stage[0].ttff & TG_TTFF_PROJECTED) {
+    /* (PASSTHRU of a set the vertex does not have reads zeros: every divisor is 0, and the
+     * result the constant (0, 1, 0, 1) or zeros, which need no condition) */
+    if ((st->stage[0].ttff & TG_TTFF_PROJECTED) && !(tci == TG_TCI_PASSTHRU && v->tex_count == 0)) {
         uint32_t cnt = st->stage[0].ttff & 7u;
         double src[4];
         src_vector(st, v, src);

@@ -159,41 +159,43 @@ static void test_spheremap_policy(void **state)
     /* Vertex on the view axis, P = (0,0,5): I = (0,0,1). N = (0,0.6,-0.8) (unit).
      * N.I = -0.8, R = I - 2(N.I)N = (0,0,1) + 1.6*(0,0.6,-0.8) = (0, 0.96, -0.28).
      * LH_MIRROR: R - (0,0,1) = (0,0.96,-1.28), length 1.6, R' = (0,0.6,-0.8):
-     *   u = 0.5*0 + 0.5 = 0.5, v = 0.5*0.6 + 0.5 = 0.8; output (0.5, 0.8, 1, 0).
+     *   u = 0.5*0 + 0.5 = 0.5, v = 0.5*0.6 + 0.5 = 0.8; the vector (0.5, 0.8, 1, 0).
      * GL_VERBATIM: R + (0,0,1) = (0,0.96,0.72), length 1.2, m = 2.4:
-     *   u = 0/2.4 + 0.5 = 0.5, v = 0.96/2.4 + 0.5 = 0.9; output (0.5, 0.9, 0, 1). */
+     *   u = 0/2.4 + 0.5 = 0.5, v = 0.96/2.4 + 0.5 = 0.9; the vector (0.5, 0.9, 0, 1).
+     * Without a texture matrix components 2 and 3 are 0 in the output (Windows: a mode's
+     * unwritten components are 0; the policy's padding is the input of a texture matrix). */
     vtx v = {{0, 0, 5}, {0, 0.6f, -0.8f}, {0}, {0}, 0};
     st.spheremap = TG_SPHEREMAP_LH_MIRROR;
-    check_case("spheremap LH_MIRROR", &st, &v, (double[4]){0.5, 0.8, 1, 0}, 4, 1e-7);
+    check_case("spheremap LH_MIRROR", &st, &v, (double[4]){0.5, 0.8, 0, 0}, 4, 1e-7);
     st.spheremap = TG_SPHEREMAP_GL_VERBATIM;
-    check_case("spheremap GL_VERBATIM", &st, &v, (double[4]){0.5, 0.9, 0, 1}, 4, 1e-7);
+    check_case("spheremap GL_VERBATIM", &st, &v, (double[4]){0.5, 0.9, 0, 0}, 4, 1e-7);
 
     /* The same with N = (0.6,0,-0.8): the mapping is symmetric in x and y.
-     * LH (0.8, 0.5, 1, 0), GL (0.9, 0.5, 0, 1). */
+     * LH (0.8, 0.5), GL (0.9, 0.5), components 2, 3 = 0. */
     vtx vx = {{0, 0, 5}, {0.6f, 0, -0.8f}, {0}, {0}, 0};
     st.spheremap = TG_SPHEREMAP_LH_MIRROR;
-    check_case("spheremap LH_MIRROR x", &st, &vx, (double[4]){0.8, 0.5, 1, 0}, 4, 1e-7);
+    check_case("spheremap LH_MIRROR x", &st, &vx, (double[4]){0.8, 0.5, 0, 0}, 4, 1e-7);
     st.spheremap = TG_SPHEREMAP_GL_VERBATIM;
-    check_case("spheremap GL_VERBATIM x", &st, &vx, (double[4]){0.9, 0.5, 0, 1}, 4, 1e-7);
+    check_case("spheremap GL_VERBATIM x", &st, &vx, (double[4]){0.9, 0.5, 0, 0}, 4, 1e-7);
 
     /* Head-on N = (0,0,-1): R = (0,0,1) + 2*(0,0,-1) = (0,0,-1).
-     * LH: R - (0,0,1) = (0,0,-2), R' = (0,0,-1): (0.5, 0.5, 1, 0), the centre of the map.
-     * GL: R + (0,0,1) = 0, m = 0: the singular point, (0.5, 0.5, 0, 1) by definition. */
+     * LH: R - (0,0,1) = (0,0,-2), R' = (0,0,-1): (0.5, 0.5), the centre of the map.
+     * GL: R + (0,0,1) = 0, m = 0: the singular point, (0.5, 0.5) by definition. */
     vtx h = {{0, 0, 5}, {0, 0, -1}, {0}, {0}, 0};
     st.spheremap = TG_SPHEREMAP_LH_MIRROR;
-    check_case("spheremap LH_MIRROR head-on", &st, &h, (double[4]){0.5, 0.5, 1, 0}, 4, 1e-12);
+    check_case("spheremap LH_MIRROR head-on", &st, &h, (double[4]){0.5, 0.5, 0, 0}, 4, 1e-12);
     st.spheremap = TG_SPHEREMAP_GL_VERBATIM;
-    check_case("spheremap GL_VERBATIM head-on (singular)", &st, &h, (double[4]){0.5, 0.5, 0, 1}, 4,
+    check_case("spheremap GL_VERBATIM head-on (singular)", &st, &h, (double[4]){0.5, 0.5, 0, 0}, 4,
                1e-12);
 
     /* Grazing N = (1,0,0): N.I = 0, R = I = (0,0,1).
-     * LH: R - (0,0,1) = 0: singular, (0.5, 0.5, 1, 0). GL: m = 2*2 = 4, (0.5, 0.5, 0, 1). */
+     * LH: R - (0,0,1) = 0: singular, (0.5, 0.5). GL: m = 2*2 = 4, (0.5, 0.5). */
     vtx g = {{0, 0, 5}, {1, 0, 0}, {0}, {0}, 0};
     st.spheremap = TG_SPHEREMAP_LH_MIRROR;
-    check_case("spheremap LH_MIRROR grazing (singular)", &st, &g, (double[4]){0.5, 0.5, 1, 0}, 4,
+    check_case("spheremap LH_MIRROR grazing (singular)", &st, &g, (double[4]){0.5, 0.5, 0, 0}, 4,
                1e-12);
     st.spheremap = TG_SPHEREMAP_GL_VERBATIM;
-    check_case("spheremap GL_VERBATIM grazing", &st, &g, (double[4]){0.5, 0.5, 0, 1}, 4, 1e-12);
+    check_case("spheremap GL_VERBATIM grazing", &st, &g, (double[4]){0.5, 0.5, 0, 0}, 4, 1e-12);
 
     /* The output layout decides which texture-matrix row translates a 2D lookup (COUNT2):
      * texture = identity with _31 = 0.25, _41 = 0.125. For the first vertex:
@@ -225,19 +227,20 @@ static void test_nonlocal_policy(void **state)
      * DOC_FORMULA: R = 2NzN - (0,0,1) = (0, -0.96, 0.28).
      * AS_LOCAL: N.I = -0.64, R = I - 2(N.I)N = (0.6, 0, 0.8) + 1.28*(0, 0.6, -0.8)
      *         = (0.6, 0.768, -0.224). */
+    /* (no texture matrix: w is 0, Windows) */
     vtx v = {{3, 0, 4}, {0, 0.6f, -0.8f}, {0}, {0}, 0};
     st.nonlocal = TG_NONLOCAL_VIEWER_MINUS_Z;
-    check_case("nonlocal VIEWER_MINUS_Z", &st, &v, (double[4]){0, 0.96, -0.28, 1}, 4, 1e-7);
+    check_case("nonlocal VIEWER_MINUS_Z", &st, &v, (double[4]){0, 0.96, -0.28, 0}, 4, 1e-7);
     st.nonlocal = TG_NONLOCAL_DOC_FORMULA;
-    check_case("nonlocal DOC_FORMULA", &st, &v, (double[4]){0, -0.96, 0.28, 1}, 4, 1e-7);
+    check_case("nonlocal DOC_FORMULA", &st, &v, (double[4]){0, -0.96, 0.28, 0}, 4, 1e-7);
     st.nonlocal = TG_NONLOCAL_AS_LOCAL;
-    check_case("nonlocal AS_LOCAL", &st, &v, (double[4]){0.6, 0.768, -0.224, 1}, 4, 1e-7);
+    check_case("nonlocal AS_LOCAL", &st, &v, (double[4]){0.6, 0.768, -0.224, 0}, 4, 1e-7);
 
     /* With LOCALVIEWER TRUE the policy does not matter: always the local formula. */
     st.local_viewer = 1;
     for (int p = 0; p <= 2; p++) {
         st.nonlocal = (tg_nonlocal_policy)p;
-        check_case("local viewer ignores nonlocal", &st, &v, (double[4]){0.6, 0.768, -0.224, 1}, 4,
+        check_case("local viewer ignores nonlocal", &st, &v, (double[4]){0.6, 0.768, -0.224, 0}, 4,
                    1e-7);
     }
 
@@ -246,18 +249,18 @@ static void test_nonlocal_policy(void **state)
     vtx h = {{0, 0, 5}, {0, 0, -1}, {0}, {0}, 0};
     st.local_viewer = 0;
     st.nonlocal = TG_NONLOCAL_VIEWER_MINUS_Z;
-    check_case("nonlocal MINUS_Z head-on", &st, &h, (double[4]){0, 0, -1, 1}, 4, 1e-12);
+    check_case("nonlocal MINUS_Z head-on", &st, &h, (double[4]){0, 0, -1, 0}, 4, 1e-12);
     st.nonlocal = TG_NONLOCAL_DOC_FORMULA;
-    check_case("nonlocal DOC head-on", &st, &h, (double[4]){0, 0, 1, 1}, 4, 1e-12);
+    check_case("nonlocal DOC head-on", &st, &h, (double[4]){0, 0, 1, 0}, 4, 1e-12);
 
     /* The non-local reflection feeds SPHEREMAP too: MINUS_Z, LH, first vertex: R as above
-     * (0,0.96,-0.28) -> (0.5, 0.8, 1, 0) (worked in test_spheremap_policy). DOC:
+     * (0,0.96,-0.28) -> (0.5, 0.8, 0, 0) (worked in test_spheremap_policy). DOC:
      * R = (0,-0.96,0.28), R - (0,0,1) = (0,-0.96,-0.72), length 1.2, R'y = -0.8, v = 0.1. */
     st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
     st.nonlocal = TG_NONLOCAL_VIEWER_MINUS_Z;
-    check_case("nonlocal MINUS_Z spheremap", &st, &v, (double[4]){0.5, 0.8, 1, 0}, 4, 1e-7);
+    check_case("nonlocal MINUS_Z spheremap", &st, &v, (double[4]){0.5, 0.8, 0, 0}, 4, 1e-7);
     st.nonlocal = TG_NONLOCAL_DOC_FORMULA;
-    check_case("nonlocal DOC spheremap", &st, &v, (double[4]){0.5, 0.1, 1, 0}, 4, 1e-7);
+    check_case("nonlocal DOC spheremap", &st, &v, (double[4]){0.5, 0.1, 0, 0}, 4, 1e-7);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -271,17 +274,18 @@ static void test_count1_policy(void **state)
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     st.stage[0].ttff = TG_TTFF_COUNT1;
     /* texture: identity with _11 = 2, _21 = 3, _41 = 0.25. N = (0.5, 0.25, -1), v = (N, 1).
-     * NO_TRANSFORM: like DISABLE: (0.5, 0.25, -1, 1).
-     * TRANSFORM: t0 = 0.5*2 + 0.25*3 + (-1)*0 + 1*0.25 = 2; components 1..3 set to 0. */
+     * NO_TRANSFORM (NVIDIA, Windows today): like DISABLE: (0.5, 0.25, -1, 0), w = 0.
+     * TRANSFORM (AMD: "behaves like COUNT2", Wine's d3d9 texture_transform_flags_test):
+     *   t0 = 0.5*2 + 0.25*3 + (-1)*0 + 1*0.25 = 2, t1 = 0.25*1 = 0.25 (_22 = 1); 2, 3 = 0. */
     tu_identity(st.stage[0].texture);
     st.stage[0].texture[0] = 2.0f;
     st.stage[0].texture[4] = 3.0f;
     st.stage[0].texture[12] = 0.25f;
     vtx v = {{0, 0, 5}, {0.5f, 0.25f, -1}, {0}, {0}, 0};
     st.count1 = TG_COUNT1_NO_TRANSFORM;
-    check_case("count1 NO_TRANSFORM", &st, &v, (double[4]){0.5, 0.25, -1, 1}, 4, 1e-12);
+    check_case("count1 NO_TRANSFORM", &st, &v, (double[4]){0.5, 0.25, -1, 0}, 4, 1e-12);
     st.count1 = TG_COUNT1_TRANSFORM;
-    check_case("count1 TRANSFORM", &st, &v, (double[4]){2, 0, 0, 0}, 4, 1e-12);
+    check_case("count1 TRANSFORM", &st, &v, (double[4]){2, 0.25, 0, 0}, 4, 1e-12);
     /* COUNT2 is unaffected by the policy: t0 = 2 (as above), t1 = 0.25*1 = 0.25 (_22 = 1). */
     st.stage[0].ttff = TG_TTFF_COUNT2;
     for (int p = 0; p <= 1; p++) {
@@ -308,14 +312,14 @@ static void test_blend_normal_policy(void **state)
     set_diag(st.world[0], 2, 1, 1);
     vtx v = {{1, 1, 1}, {1, 1, 0}, {0.25f, 0, 0}, {0}, 0};
     st.blend_normal = TG_BLEND_NORMAL_INVERSE_TRANSPOSE;
-    check_case("blend_normal INVERSE_TRANSPOSE", &st, &v, (double[4]){0.875, 1, 0, 1}, 4, 1e-12);
+    check_case("blend_normal INVERSE_TRANSPOSE", &st, &v, (double[4]){0.875, 1, 0, 0}, 4, 1e-12);
     st.blend_normal = TG_BLEND_NORMAL_PLAIN_3X3;
-    check_case("blend_normal PLAIN_3X3", &st, &v, (double[4]){1.25, 1, 0, 1}, 4, 1e-12);
+    check_case("blend_normal PLAIN_3X3", &st, &v, (double[4]){1.25, 1, 0, 0}, 4, 1e-12);
 
     /* The positions blend with the plain matrices either way: p = (1,1,1):
      * 0.25*(2,1,1) + 0.75*(1,1,1) = (1.25, 1, 1). */
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
-    check_case("blended position", &st, &v, (double[4]){1.25, 1, 1, 1}, 4, 1e-12);
+    check_case("blended position", &st, &v, (double[4]){1.25, 1, 1, 0}, 4, 1e-12);
 
     /* With NORMALIZENORMALS the blend sum is normalized afterwards:
      * (0.875,1,0)/sqrt(0.765625+1) = (0.875, 1, 0)/1.3287682 = (0.6585046, 0.7525767, 0). */
@@ -323,7 +327,7 @@ static void test_blend_normal_policy(void **state)
     st.normalize_normals = 1;
     st.blend_normal = TG_BLEND_NORMAL_INVERSE_TRANSPOSE;
     double l = sqrt(0.875 * 0.875 + 1.0);
-    check_case("blend then normalize", &st, &v, (double[4]){0.875 / l, 1 / l, 0, 1}, 4, 1e-12);
+    check_case("blend then normalize", &st, &v, (double[4]){0.875 / l, 1 / l, 0, 0}, 4, 1e-12);
     st.normalize_normals = 0;
 
     /* Three weights: world[i] = diag(1,1,s_i) with s = 2, 4, 8, 0.5 (last implicit);
@@ -337,9 +341,9 @@ static void test_blend_normal_policy(void **state)
     set_diag(st.world[3], 1, 1, 0.5f);
     vtx v3 = {{0, 0, 0}, {0, 0, 1}, {0.125f, 0.25f, 0.5f}, {0}, 0};
     st.blend_normal = TG_BLEND_NORMAL_INVERSE_TRANSPOSE;
-    check_case("3 weights INVERSE_TRANSPOSE", &st, &v3, (double[4]){0, 0, 0.4375, 1}, 4, 1e-12);
+    check_case("3 weights INVERSE_TRANSPOSE", &st, &v3, (double[4]){0, 0, 0.4375, 0}, 4, 1e-12);
     st.blend_normal = TG_BLEND_NORMAL_PLAIN_3X3;
-    check_case("3 weights PLAIN_3X3", &st, &v3, (double[4]){0, 0, 5.3125, 1}, 4, 1e-12);
+    check_case("3 weights PLAIN_3X3", &st, &v3, (double[4]){0, 0, 5.3125, 0}, 4, 1e-12);
 
     /* Without blending the inverse-transpose is always used: world[0] = diag(2,1,1),
      * n = (1,1,0) -> (0.5, 1, 0) under both policies. */
@@ -347,7 +351,7 @@ static void test_blend_normal_policy(void **state)
     set_diag(st.world[0], 2, 1, 1);
     for (int p = 0; p <= 1; p++) {
         st.blend_normal = (tg_blend_normal_policy)p;
-        check_case("no blend ignores blend_normal", &st, &v, (double[4]){0.5, 1, 0, 1}, 4, 1e-12);
+        check_case("no blend ignores blend_normal", &st, &v, (double[4]){0.5, 1, 0, 0}, 4, 1e-12);
     }
 }
 
@@ -372,19 +376,19 @@ static void test_singular_policy(void **state)
     tg_state_init_d3d(&st);
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     memcpy(st.world[0], sing, sizeof sing);
-    check_case("D3D default singular (PLAIN_3X3)", &st, &v, (double[4]){3, 6, 3, 1}, 4, 1e-12);
+    check_case("D3D default singular (PLAIN_3X3)", &st, &v, (double[4]){3, 6, 3, 0}, 4, 1e-12);
     st.singular = TG_SINGULAR_PLAIN_3X3;
-    check_case("D3D singular PLAIN_3X3", &st, &v, (double[4]){3, 6, 3, 1}, 4, 1e-12);
+    check_case("D3D singular PLAIN_3X3", &st, &v, (double[4]){3, 6, 3, 0}, 4, 1e-12);
     st.singular = TG_SINGULAR_IDENTITY;
-    check_case("D3D singular IDENTITY", &st, &v, (double[4]){1, 2, 3, 1}, 4, 1e-12);
+    check_case("D3D singular IDENTITY", &st, &v, (double[4]){1, 2, 3, 0}, 4, 1e-12);
 
     /* Singular through the view instead: world = I, view = diag(1,0,1): PLAIN (1,0,3). */
     tg_state_init_d3d(&st);
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     set_diag(st.view, 1, 0, 1);
-    check_case("D3D singular view PLAIN_3X3", &st, &v, (double[4]){1, 0, 3, 1}, 4, 1e-12);
+    check_case("D3D singular view PLAIN_3X3", &st, &v, (double[4]){1, 0, 3, 0}, 4, 1e-12);
     st.singular = TG_SINGULAR_IDENTITY;
-    check_case("D3D singular view IDENTITY", &st, &v, (double[4]){1, 2, 3, 1}, 4, 1e-12);
+    check_case("D3D singular view IDENTITY", &st, &v, (double[4]){1, 2, 3, 0}, 4, 1e-12);
 
     /* det != 0 but the inverse is not finite in float: diag(1, 1e-39, 1) (a denormal scale;
      * 1/1e-39 = 1e39 > FLT_MAX). PLAIN: (1, 2*1e-39, 3) ~ (1, 2e-39, 3). IDENTITY: (1,2,3). */
@@ -392,16 +396,16 @@ static void test_singular_policy(void **state)
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     set_diag(st.world[0], 1, 1e-39f, 1);
     check_case("D3D inverse not finite, PLAIN_3X3", &st, &v,
-               (double[4]){1, 2.0 * (double)1e-39f, 3, 1}, 4, 1e-12);
+               (double[4]){1, 2.0 * (double)1e-39f, 3, 0}, 4, 1e-12);
     st.singular = TG_SINGULAR_IDENTITY;
-    check_case("D3D inverse not finite, IDENTITY", &st, &v, (double[4]){1, 2, 3, 1}, 4, 1e-12);
+    check_case("D3D inverse not finite, IDENTITY", &st, &v, (double[4]){1, 2, 3, 0}, 4, 1e-12);
 
     /* An invertible matrix is not affected by the policy: diag(2,4,0.5):
      * n*inverse-transpose = (1/2, 2/4, 3/0.5) = (0.5, 0.5, 6). */
     set_diag(st.world[0], 2, 4, 0.5f);
     for (int p = 0; p <= 1; p++) {
         st.singular = (tg_singular_policy)p;
-        check_case("D3D invertible ignores singular", &st, &v, (double[4]){0.5, 0.5, 6, 1}, 4,
+        check_case("D3D invertible ignores singular", &st, &v, (double[4]){0.5, 0.5, 6, 0}, 4,
                    1e-12);
     }
 
@@ -431,9 +435,9 @@ static void test_position_policy(void **state)
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     vtx v = {{3, 0, 4}, {0, 0, -1}, {0}, {0}, 0};
     st.position = TG_POSITION_RAW;
-    check_case("position RAW", &st, &v, (double[4]){3, 0, 4, 1}, 4, 1e-12);
+    check_case("position RAW", &st, &v, (double[4]){3, 0, 4, 0}, 4, 1e-12);
     st.position = TG_POSITION_DIVIDE_W;
-    check_case("position DIVIDE_W", &st, &v, (double[4]){-1.5, 0, -2, 1}, 4, 1e-12);
+    check_case("position DIVIDE_W", &st, &v, (double[4]){-1.5, 0, -2, 0}, 4, 1e-12);
 
     /* The eye vector follows: N = (0,0,-1), local viewer.
      * RAW: I = (0.6,0,0.8), N.I = -0.8, R = I - 2(N.I)N = (0.6,0,0.8) + 1.6*(0,0,-1)
@@ -442,9 +446,9 @@ static void test_position_policy(void **state)
      *   R = (-0.6,0,-0.8) - 1.6*(0,0,-1) = (-0.6, 0, 0.8). */
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     st.position = TG_POSITION_RAW;
-    check_case("position RAW reflection", &st, &v, (double[4]){0.6, 0, -0.8, 1}, 4, 1e-12);
+    check_case("position RAW reflection", &st, &v, (double[4]){0.6, 0, -0.8, 0}, 4, 1e-12);
     st.position = TG_POSITION_DIVIDE_W;
-    check_case("position DIVIDE_W reflection", &st, &v, (double[4]){-0.6, 0, 0.8, 1}, 4, 1e-12);
+    check_case("position DIVIDE_W reflection", &st, &v, (double[4]){-0.6, 0, 0.8, 0}, 4, 1e-12);
 
     /* w = 1 (affine): the policy changes nothing. p = (1,2,3) -> (1,2,3,1) both ways. */
     st.world[0][15] = 1.0f;
@@ -452,7 +456,7 @@ static void test_position_policy(void **state)
     vtx a = {{1, 2, 3}, {0, 0, -1}, {0}, {0}, 0};
     for (int p = 0; p <= 1; p++) {
         st.position = (tg_position_policy)p;
-        check_case("position w=1", &st, &a, (double[4]){1, 2, 3, 1}, 4, 1e-12);
+        check_case("position w=1", &st, &a, (double[4]){1, 2, 3, 0}, 4, 1e-12);
     }
 }
 
@@ -467,19 +471,22 @@ static void test_projected_policy(void **state)
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACEPOSITION;
     vtx v = {{2, 4, 8}, {0, 0, -1}, {0}, {0}, 0};
     /* texture = identity, v = (2,4,8,1).
-     * COUNT3|PROJECTED: t = (2,4,8,0) (component 3 zeroed).
-     *   DIVIDE: (2/8, 4/8, 1, 0) = (0.25, 0.5, 1, 0). KEEP: (2, 4, 8, 0). */
+     * COUNT3|PROJECTED: t = (2,4,8,0) (component 3 zeroed), divisor t2 = 8, which Windows
+     * also writes into w (Wine's d3d9 test_texture_transform_flags: texcoords[3] =
+     * texcoords[2]).
+     *   DIVIDE: (2/8, 4/8, 1, 1) = (0.25, 0.5, 1, 1). KEEP: (2, 4, 8, 8). */
     st.stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
     st.projected = TG_PROJECTED_DIVIDE;
-    check_case("COUNT3|PROJECTED DIVIDE", &st, &v, (double[4]){0.25, 0.5, 1, 0}, 4, 1e-12);
+    check_case("COUNT3|PROJECTED DIVIDE", &st, &v, (double[4]){0.25, 0.5, 1, 1}, 4, 1e-12);
     st.projected = TG_PROJECTED_KEEP;
-    check_case("COUNT3|PROJECTED KEEP", &st, &v, (double[4]){2, 4, 8, 0}, 4, 1e-12);
-    /* COUNT2|PROJECTED: t = (2,4,0,0): DIVIDE (0.5, 1, 0, 0); KEEP (2, 4, 0, 0). */
+    check_case("COUNT3|PROJECTED KEEP", &st, &v, (double[4]){2, 4, 8, 8}, 4, 1e-12);
+    /* COUNT2|PROJECTED: t = (2,4,0,0), divisor t1 = 4 (into w): DIVIDE (0.5, 1, 0, 1);
+     * KEEP (2, 4, 0, 4). */
     st.stage[0].ttff = TG_TTFF_COUNT2 | TG_TTFF_PROJECTED;
     st.projected = TG_PROJECTED_DIVIDE;
-    check_case("COUNT2|PROJECTED DIVIDE", &st, &v, (double[4]){0.5, 1, 0, 0}, 4, 1e-12);
+    check_case("COUNT2|PROJECTED DIVIDE", &st, &v, (double[4]){0.5, 1, 0, 1}, 4, 1e-12);
     st.projected = TG_PROJECTED_KEEP;
-    check_case("COUNT2|PROJECTED KEEP", &st, &v, (double[4]){2, 4, 0, 0}, 4, 1e-12);
+    check_case("COUNT2|PROJECTED KEEP", &st, &v, (double[4]){2, 4, 0, 4}, 4, 1e-12);
     /* COUNT4|PROJECTED with _44 = 4: t = (2,4,8,4): DIVIDE (0.5, 1, 2, 1); KEEP (2,4,8,4). */
     st.stage[0].ttff = TG_TTFF_COUNT4 | TG_TTFF_PROJECTED;
     st.stage[0].texture[15] = 4.0f;
@@ -495,14 +502,141 @@ static void test_projected_policy(void **state)
     }
     /* The divisor is the transformed component: texture maps z to component 2 as z/2 + 1:
      * _33 = 0.5, _43 = 1: t = (2, 4, 8*0.5 + 1 = 5, 0); COUNT3|PROJECTED DIVIDE:
-     * (0.4, 0.8, 1, 0). */
+     * (0.4, 0.8, 1, 1). */
     tu_identity(st.stage[0].texture);
     st.stage[0].texture[10] = 0.5f;
     st.stage[0].texture[14] = 1.0f;
     st.stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
     st.projected = TG_PROJECTED_DIVIDE;
-    check_case("COUNT3|PROJECTED DIVIDE transformed", &st, &v, (double[4]){0.4, 0.8, 1, 0}, 4,
+    check_case("COUNT3|PROJECTED DIVIDE transformed", &st, &v, (double[4]){0.4, 0.8, 1, 1}, 4,
                1e-12);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Windows' results, the D3D default. Source of every fact: Wine's d3d9 visual tests, which
+ * pass on native Windows (dlls/d3d9/tests/visual.c: test_texture_transform_flags, a table of
+ * flags x texcoord sizes 1..4 read back raw with "mov oC0, t0"; the older
+ * texture_transform_flags_test and projected_textures_test).
+ */
+static void test_windows_texture_transform(void **state)
+{
+    (void)state;
+    tg_state st;
+    tg_state_init_d3d(&st);
+    /* The texcoord (0.8, 0.2), a 2-component set; texture = the identity with _31 = 0.5 and
+     * _32 = 0.25 (the row the padding 1 of a 2D texcoord meets). */
+    vtx t2 = {{0, 0, 5}, {0, 0, -1}, {0}, {0.8f, 0.2f, 0, 0}, 2};
+    tu_identity(st.stage[0].texture);
+    st.stage[0].texture[8] = 0.5f;
+    st.stage[0].texture[9] = 0.25f;
+
+    /* "Construct a pseudo attribute with 1 in the first unused component, which is then
+     * transformed by the texture matrix": COUNT2: (0.8 + 1*0.5, 0.2 + 1*0.25) = (1.3, 0.45);
+     * the components from the count on are 0 ("memset(&texcoords, 0, ...)"). */
+    st.stage[0].ttff = TG_TTFF_COUNT2;
+    check_case("windows: the padding 1 is the matrix input", &st, &t2,
+               (double[4]){1.3, 0.45, 0, 0}, 4, 1e-7);
+    /* DISABLE: the raw texcoord, "For some reason this does *not* fill the W component with
+     * 1": (0.8, 0.2, 0, 0). COUNT1 (NVIDIA, and the current test): the same. */
+    st.stage[0].ttff = TG_TTFF_DISABLE;
+    check_case("windows: DISABLE writes no padding", &st, &t2, (double[4]){0.8, 0.2, 0, 0}, 4,
+               1e-7);
+    st.stage[0].ttff = TG_TTFF_COUNT1;
+    check_case("windows: COUNT1 as DISABLE (NVIDIA)", &st, &t2, (double[4]){0.8, 0.2, 0, 0}, 4,
+               1e-7);
+    /* COUNT1 on ATI "behaves like COUNT2 because normal textures require 2 coords"
+     * (texture_transform_flags_test): the matrix applied, two components kept. */
+    st.count1 = TG_COUNT1_TRANSFORM;
+    check_case("windows: COUNT1 as COUNT2 (AMD policy)", &st, &t2, (double[4]){1.3, 0.45, 0, 0},
+               4, 1e-7);
+    st.count1 = TG_COUNT1_NO_TRANSFORM;
+    /* Flags outside COUNT2..COUNT4 by their whole value (the test's
+     * (flags & ~PROJECTED) >= COUNT2 && <= COUNT4): 5, 0xff and 0xffffff03 apply no matrix. */
+    static const uint32_t raw[] = {5u, 0xFFu, 0xFFFFFEFFu};
+    for (size_t i = 0; i < sizeof raw / sizeof raw[0]; i++) {
+        st.stage[0].ttff = raw[i];
+        check_case("windows: out-of-range flags apply no matrix", &st, &t2,
+                   (double[4]){0.8, 0.2, 0, 0}, 4, 1e-7);
+    }
+    /* PROJECTED without a matrix (DISABLE|PROJECTED, COUNT1|PROJECTED, PROJECTED alone,
+     * 0xffffff03, 0xffffffff): "texcoords[3] = quad[0].texcoord[attrib_count - 1]", the raw
+     * texcoord with w = its last component, 0.2; sampled at (0.8/0.2, 0.2/0.2). KEEP writes
+     * the first, DIVIDE (texgen's default) the second: (4, 1, 0, 1). */
+    static const uint32_t proj[] = {TG_TTFF_DISABLE | TG_TTFF_PROJECTED,
+                                    TG_TTFF_COUNT1 | TG_TTFF_PROJECTED, 0xFFFFFF03u, 0xFFFFFFFFu};
+    for (size_t i = 0; i < sizeof proj / sizeof proj[0]; i++) {
+        st.stage[0].ttff = proj[i];
+        st.projected = TG_PROJECTED_KEEP;
+        check_case("windows: PROJECTED without a matrix, KEEP", &st, &t2,
+                   (double[4]){0.8, 0.2, 0, 0.2}, 4, 1e-7);
+        st.projected = TG_PROJECTED_DIVIDE;
+        check_case("windows: PROJECTED without a matrix, DIVIDE", &st, &t2,
+                   (double[4]){4, 1, 0, 1}, 4, 1e-6);
+    }
+    /* A 3-component set under DISABLE|PROJECTED divides by its third: (0.8, 0.2, 0.4) ->
+     * KEEP (0.8, 0.2, 0.4, 0.4), DIVIDE (2, 0.5, 1, 1). */
+    vtx t3 = {{0, 0, 5}, {0, 0, -1}, {0}, {0.8f, 0.2f, 0.4f, 0}, 3};
+    st.stage[0].ttff = TG_TTFF_PROJECTED;
+    st.projected = TG_PROJECTED_KEEP;
+    check_case("windows: PROJECTED alone, 3 components, KEEP", &st, &t3,
+               (double[4]){0.8, 0.2, 0.4, 0.4}, 4, 1e-7);
+    st.projected = TG_PROJECTED_DIVIDE;
+    check_case("windows: PROJECTED alone, 3 components, DIVIDE", &st, &t3,
+               (double[4]){2, 0.5, 1, 1}, 4, 1e-6);
+    /* COUNT2|PROJECTED "texcoords[3] = texcoords[1]", COUNT3|PROJECTED "texcoords[3] =
+     * texcoords[2]": the divisor copied into w. COUNT3 of (0.8, 0.2) padded (0.8, 0.2, 1, 0):
+     * identity except _31/_32: (1.3, 0.45, 1), w = 1. */
+    st.stage[0].ttff = TG_TTFF_COUNT3 | TG_TTFF_PROJECTED;
+    st.projected = TG_PROJECTED_KEEP;
+    check_case("windows: COUNT3|PROJECTED writes the divisor into w", &st, &t2,
+               (double[4]){1.3, 0.45, 1, 1}, 4, 1e-7);
+    st.stage[0].ttff = TG_TTFF_COUNT2 | TG_TTFF_PROJECTED;
+    check_case("windows: COUNT2|PROJECTED writes the divisor into w", &st, &t2,
+               (double[4]){1.3, 0.45, 0, 0.45}, 4, 1e-7);
+    /* A zero divisor: "if (texcoords[3]) ... else expect = (0, 0)", Windows samples (0, 0).
+     * A 1-component set (0.8), padded (0.8, 1, 0, 0), with COUNT2|PROJECTED and the identity
+     * but _22 = 0: t = (0.8, 0), divisor 0 -> KEEP (0.8, 0, 0, 0), DIVIDE (0, 1, 0, 1): the
+     * lookup (0, 0), not 0.8/0 = inf. */
+    vtx t1 = {{0, 0, 5}, {0, 0, -1}, {0}, {0.8f, 0, 0, 0}, 1};
+    tu_identity(st.stage[0].texture);
+    st.stage[0].texture[5] = 0.0f;
+    st.projected = TG_PROJECTED_KEEP;
+    check_case("windows: zero divisor, KEEP", &st, &t1, (double[4]){0.8, 0, 0, 0}, 4, 1e-7);
+    st.projected = TG_PROJECTED_DIVIDE;
+    check_case("windows: zero divisor samples (0, 0)", &st, &t1, (double[4]){0, 1, 0, 1}, 4,
+               0.0);
+    /* A stage whose texcoord set the vertex does not have: "None passed", FVF XYZ, identity
+     * COUNT3: black, (0, 0, 0) (texture_transform_flags_test); not (0, 0, 1). */
+    vtx none = {{0, 0, 5}, {0, 0, -1}, {0}, {0.8f, 0.2f, 0, 0}, 0};
+    tu_identity(st.stage[0].texture);
+    st.stage[0].ttff = TG_TTFF_COUNT3;
+    check_case("windows: a missing set reads zeros", &st, &none, (double[4]){0, 0, 0, 0}, 4,
+               0.0);
+    /* The camera-space vectors: VS_MODE_FFP_NORMAL feeds (nx, ny, nz, 1) to the matrix, and
+     * without one writes w = 0 (the same "does not fill W" branch). View = identity, normal
+     * (0, 0.6, -0.8). */
+    vtx nv = {{0, 0, 5}, {0, 0.6f, -0.8f}, {0}, {0}, 0};
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+    st.stage[0].ttff = TG_TTFF_DISABLE;
+    check_case("windows: camera-space normal w = 0", &st, &nv, (double[4]){0, 0.6, -0.8, 0}, 4,
+               1e-7);
+    /* ... and into a matrix the 1 is there: COUNT4 with _44 = 2: w = 1*2 = 2. */
+    st.stage[0].ttff = TG_TTFF_COUNT4;
+    st.stage[0].texture[15] = 2.0f;
+    check_case("windows: camera-space normal into a matrix has w = 1", &st, &nv,
+               (double[4]){0, 0.6, -0.8, 2}, 4, 1e-7);
+    /* The sphere map's third component (and fourth) are 0 without a matrix (both
+     * policies): on the view axis, N = (0, 0.6, -0.8) -> LH (0.5, 0.8), GL (0.5, 0.9)
+     * (test_spheremap_policy). */
+    st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
+    st.stage[0].ttff = TG_TTFF_DISABLE;
+    st.normalize_normals = 1;
+    st.spheremap = TG_SPHEREMAP_LH_MIRROR;
+    check_case("windows: sphere map components 2, 3 are 0 (LH)", &st, &nv,
+               (double[4]){0.5, 0.8, 0, 0}, 4, 1e-7);
+    st.spheremap = TG_SPHEREMAP_GL_VERBATIM;
+    check_case("windows: sphere map components 2, 3 are 0 (GL verbatim)", &st, &nv,
+               (double[4]){0.5, 0.9, 0, 0}, 4, 1e-7);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -514,10 +648,26 @@ static void test_documented_formulas(void **state)
     (void)state;
     tg_state st;
     tg_state_init_d3d(&st);
-    /* D3D PASSTHRU padding: k components, a 1 in slot k, zeros after. */
+    /* D3D PASSTHRU without a texture matrix: the k components given, zeros after (Windows
+     * writes no 1: Wine's d3d9 test_texture_transform_flags, "does *not* fill the W
+     * component with 1"); a set the vertex does not have reads as zeros. */
     vtx v = {{0, 0, 0}, {0, 0, 1}, {0}, {0.25f, 0.75f, 0.5f, 2}, 0};
     v.tex_count = 0;
-    check_case("D3D pad 0 -> (0,0,1,0)", &st, &v, (double[4]){0, 0, 1, 0}, 4, 1e-12);
+    check_case("D3D raw 0 -> (0,0,0,0)", &st, &v, (double[4]){0, 0, 0, 0}, 4, 1e-12);
+    v.tex_count = 1;
+    check_case("D3D raw 1 -> (s,0,0,0)", &st, &v, (double[4]){0.25, 0, 0, 0}, 4, 1e-12);
+    v.tex_count = 2;
+    check_case("D3D raw 2 -> (s,t,0,0)", &st, &v, (double[4]){0.25, 0.75, 0, 0}, 4, 1e-12);
+    v.tex_count = 3;
+    check_case("D3D raw 3 -> (s,t,r,0)", &st, &v, (double[4]){0.25, 0.75, 0.5, 0}, 4, 1e-12);
+    v.tex_count = 4;
+    check_case("D3D raw 4", &st, &v, (double[4]){0.25, 0.75, 0.5, 2}, 4, 1e-12);
+    /* Into a texture matrix the input is padded: k components, a 1 in slot k, zeros after
+     * (the same test's "pseudo attribute with 1 in the first unused component"); through the
+     * COUNT4 identity that vector is the output. A missing set stays zeros. */
+    st.stage[0].ttff = TG_TTFF_COUNT4;
+    v.tex_count = 0;
+    check_case("D3D pad 0 -> (0,0,0,0)", &st, &v, (double[4]){0, 0, 0, 0}, 4, 1e-12);
     v.tex_count = 1;
     check_case("D3D pad 1 -> (s,1,0,0)", &st, &v, (double[4]){0.25, 1, 0, 0}, 4, 1e-12);
     v.tex_count = 2;
@@ -549,11 +699,11 @@ static void test_documented_formulas(void **state)
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
     set_diag(st.world[0], 2, 2, 2);
     vtx n = {{0, 0, 0}, {0, 3, 4}, {0}, {0}, 0};
-    check_case("no NORMALIZENORMALS", &st, &n, (double[4]){0, 1.5, 2, 1}, 4, 1e-12);
+    check_case("no NORMALIZENORMALS", &st, &n, (double[4]){0, 1.5, 2, 0}, 4, 1e-12);
     st.normalize_normals = 1;
-    check_case("NORMALIZENORMALS", &st, &n, (double[4]){0, 0.6, 0.8, 1}, 4, 1e-7);
+    check_case("NORMALIZENORMALS", &st, &n, (double[4]){0, 0.6, 0.8, 0}, 4, 1e-7);
     vtx z = {{0, 0, 0}, {0, 0, 0}, {0}, {0}, 0};
-    check_case("NORMALIZENORMALS zero", &st, &z, (double[4]){0, 0, 0, 1}, 4, 0.0);
+    check_case("NORMALIZENORMALS zero", &st, &z, (double[4]){0, 0, 0, 0}, 4, 0.0);
 
     /* GL_NORMALIZE and GL_RESCALE_NORMAL, NORMAL_MAP. Modelview = uniform scale 2 (memory
      * diag(2,2,2,1)), n = (0,3,4): N = (MV^-1)^T n = (0, 1.5, 2).
@@ -619,9 +769,9 @@ static void test_documented_formulas(void **state)
     tg_state_init_d3d(&st);
     st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
     vtx e = {{0, 0, 0}, {0, 0.6f, -0.8f}, {0}, {0}, 0};
-    check_case("D3D reflection at the eye", &st, &e, (double[4]){0, 0, 0, 1}, 4, 0.0);
+    check_case("D3D reflection at the eye", &st, &e, (double[4]){0, 0, 0, 0}, 4, 0.0);
     st.stage[0].texcoord_index = TG_TCI_SPHEREMAP;
-    check_case("D3D LH sphere map at the eye", &st, &e, (double[4]){0.5, 0.5, 1, 0}, 4, 0.0);
+    check_case("D3D LH sphere map at the eye", &st, &e, (double[4]){0.5, 0.5, 0, 0}, 4, 0.0);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -744,9 +894,9 @@ static void test_defaults_d3d(void **state)
     assert_int_equal(st.position, TG_POSITION_RAW);
     assert_int_equal(st.projected, TG_PROJECTED_DIVIDE);
 
-    /* and it runs: PASSTHRU of (0.25, 0.75) -> (0.25, 0.75, 1, 0) */
+    /* and it runs: PASSTHRU of (0.25, 0.75) -> (0.25, 0.75, 0, 0) */
     vtx v = {{0, 0, 0}, {0, 0, 1}, {0}, {0.25f, 0.75f, 0, 0}, 2};
-    check_case("D3D defaults", &st, &v, (double[4]){0.25, 0.75, 1, 0}, 4, 1e-12);
+    check_case("D3D defaults", &st, &v, (double[4]){0.25, 0.75, 0, 0}, 4, 1e-12);
 }
 
 static void test_defaults_gl(void **state)
@@ -826,18 +976,18 @@ static void test_rejected_states(void **state)
     tg_state d, st;
     tg_state_init_d3d(&d);
 
-    st = d;
-    st.stage[0].ttff = TG_TTFF_COUNT1 | TG_TTFF_PROJECTED;
-    expect_reject("COUNT1|PROJECTED", &st, TG_ERR_STATE);
-    st.count1 = TG_COUNT1_TRANSFORM;
-    expect_reject("COUNT1|PROJECTED (TRANSFORM policy)", &st, TG_ERR_STATE);
-    st = d;
-    st.stage[0].ttff = TG_TTFF_PROJECTED;
-    expect_reject("PROJECTED without count", &st, TG_ERR_STATE);
-    st.stage[0].ttff = 5;
-    expect_reject("ttff 5", &st, TG_ERR_ENUM);
-    st.stage[0].ttff = TG_TTFF_COUNT2 | 0x200u;
-    expect_reject("ttff unknown bit", &st, TG_ERR_ENUM);
+    /* every TEXTURETRANSFORMFLAGS value is accepted, as the Direct3D runtime accepts them
+     * (what each gives: test_windows_texture_transform) */
+    static const uint32_t any_ttff[] = {TG_TTFF_COUNT1 | TG_TTFF_PROJECTED, TG_TTFF_PROJECTED,
+                                     5u, 0xFFu, TG_TTFF_COUNT2 | 0x200u, 0xFFFFFF03u,
+                                     0xFFFFFFFFu};
+    for (int k = 0; k < 2; k++)
+        for (size_t i = 0; i < sizeof any_ttff / sizeof any_ttff[0]; i++) {
+            st = d;
+            st.count1 = k ? TG_COUNT1_TRANSFORM : TG_COUNT1_NO_TRANSFORM;
+            st.stage[0].ttff = any_ttff[i];
+            expect_accept("any TTFF value", &st);
+        }
     st = d;
     st.stage[0].texcoord_index = 0x50000u;
     expect_reject("tci 0x50000", &st, TG_ERR_ENUM);
@@ -1033,6 +1183,7 @@ int main(void)
         cmocka_unit_test(test_projected_policy),    cmocka_unit_test(test_documented_formulas),
         cmocka_unit_test(test_nonfinite_spheremap), cmocka_unit_test(test_defaults_d3d),
         cmocka_unit_test(test_defaults_gl),         cmocka_unit_test(test_rejected_states),
+        cmocka_unit_test(test_windows_texture_transform),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

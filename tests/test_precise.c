@@ -1600,7 +1600,7 @@ static void test_zero_vectors(void **state)
     for (int cam = 0; cam < 2; cam++)
         for (int norm = 0; norm < 2; norm++) {
             tg_state st;
-            /* D3D normal: (0, 0, 0, 1) exactly for a zero normal */
+            /* D3D normal: (0, 0, 0, 0) exactly for a zero normal (w = 0: no texture matrix) */
             tg_state_init_d3d(&st);
             st.tier = TG_TIER_PRECISE;
             st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
@@ -1608,7 +1608,7 @@ static void test_zero_vectors(void **state)
             if (cam)
                 random_camera(&r, &st);
             bad += block_ok(&st, vd, 4, 0, 4, &w, &xr, "zero: D3D normal", out);
-            const float z4[4] = {0, 0, 0, 1};
+            const float z4[4] = {0, 0, 0, 0};
             expect_exact("zero: D3D normal", 0, out[0], z4, 4, &bad);
             /* reflection: local (zero normal: R = I; at the eye: R = 0), non-local
              * (zero normal: (0, 0, +-1) exactly) */
@@ -1618,11 +1618,11 @@ static void test_zero_vectors(void **state)
                 st.nonlocal = nl == 2 ? TG_NONLOCAL_DOC_FORMULA : TG_NONLOCAL_VIEWER_MINUS_Z;
                 bad += block_ok(&st, vd, 4, 0, 4, &w, &xr, "zero: D3D reflection", out);
                 if (nl) {
-                    const float ez[4] = {0, 0, nl == 1 ? 1.0f : -1.0f, 1};
+                    const float ez[4] = {0, 0, nl == 1 ? 1.0f : -1.0f, 0};
                     expect_exact("zero: D3D non-local reflection, zero normal", 0, out[0], ez, 4,
                                  &bad);
                 } else if (!cam) {
-                    const float z0[4] = {0, 0, 0, 1};
+                    const float z0[4] = {0, 0, 0, 0};
                     expect_exact("zero: D3D reflection at the eye", 1, out[1], z0, 4, &bad);
                     expect_exact("zero: D3D reflection at the eye", 2, out[2], z0, 4, &bad);
                 }
@@ -1701,10 +1701,10 @@ static void test_singular_point(void **state)
         float z2, z3;
     } cases[] = {
         {CONV_GL, 1, gl, sizeof gl / sizeof gl[0], 0, 0},
-        {CONV_LH, 1, lh, sizeof lh / sizeof lh[0], 1, 0},
-        {CONV_LH, 0, lh_nl, sizeof lh_nl / sizeof lh_nl[0], 1, 0},
-        {CONV_VERBATIM, 1, vb, sizeof vb / sizeof vb[0], 0, 1},
-        {CONV_VERBATIM, 0, vb_nl, sizeof vb_nl / sizeof vb_nl[0], 0, 1},
+        {CONV_LH, 1, lh, sizeof lh / sizeof lh[0], 0, 0},
+        {CONV_LH, 0, lh_nl, sizeof lh_nl / sizeof lh_nl[0], 0, 0},
+        {CONV_VERBATIM, 1, vb, sizeof vb / sizeof vb[0], 0, 0},
+        {CONV_VERBATIM, 0, vb_nl, sizeof vb_nl / sizeof vb_nl[0], 0, 0},
     };
     float out[16][4];
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++)

@@ -195,26 +195,38 @@ static inline __attribute__((always_inline)) void FN(vs_texmat)(const float *m, 
     }
 }
 
-/* o[0..k-2] /= o[k-1], o[k-1] = 1 (constant indices: o stays in registers) */
-static inline __attribute__((always_inline)) void FN(vs_project)(uint32_t k, tg_v o[4])
+/* c / q, 0 where q is +-0 (a zero divisor samples (0, 0) on Windows; NaN stays NaN) */
+static inline tg_v FN(div_or_zero)(tg_v c, tg_v q)
 {
+    return v_sel(v_lt(v_abs(q), v_set1(0x1p-149f)), v_set1(0.0f), v_div(c, q));
+}
+
+/* ref.c's st_project: KEEP copies o[k-1] into o[3]; else o[0..k-2] /= o[k-1] and o[k-1] = o[3]
+ * = 1 (constant indices: o stays in registers) */
+static inline __attribute__((always_inline)) void FN(vs_project)(uint32_t k, int keep, tg_v o[4])
+{
+    if (keep) {
+        o[3] = o[k - 1];
+        return;
+    }
     switch (k) {
     case 4:
-        o[0] = v_div(o[0], o[3]), o[1] = v_div(o[1], o[3]), o[2] = v_div(o[2], o[3]);
-        o[3] = v_set1(1.0f);
+        o[0] = FN(div_or_zero)(o[0], o[3]), o[1] = FN(div_or_zero)(o[1], o[3]);
+        o[2] = FN(div_or_zero)(o[2], o[3]);
         break;
     case 3:
-        o[0] = v_div(o[0], o[2]), o[1] = v_div(o[1], o[2]);
+        o[0] = FN(div_or_zero)(o[0], o[2]), o[1] = FN(div_or_zero)(o[1], o[2]);
         o[2] = v_set1(1.0f);
         break;
     case 2:
-        o[0] = v_div(o[0], o[1]);
+        o[0] = FN(div_or_zero)(o[0], o[1]);
         o[1] = v_set1(1.0f);
         break;
     default:
         o[0] = v_set1(1.0f);
         break;
     }
+    o[3] = v_set1(1.0f);
 }
 
 static void FN(st_position)(const tg_plan *p, tg_block *b, size_t n)
@@ -576,33 +588,30 @@ static void FN(st_src_tex)(const tg_plan *p, tg_block *b, size_t n)
         memcpy(b->o[c], b->t[c], FN(lanes)(n) * sizeof(float));
 }
 
-static inline void FN(src_vec)(tg_block *b, size_t n, const float *x, const float *y,
-                               const float *z)
+static inline void FN(src_vec)(const tg_plan *p, tg_block *b, size_t n, const float *x,
+                               const float *y, const float *z)
 {
     size_t bytes = FN(lanes)(n) * sizeof(float);
     memcpy(b->o[0], x, bytes);
     memcpy(b->o[1], y, bytes);
     memcpy(b->o[2], z, bytes);
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW)
-        v_store(b->o[3] + i, v_set1(1.0f));
+        v_store(b->o[3] + i, v_set1(p->src_w));
 }
 
 static void FN(st_src_normal)(const tg_plan *p, tg_block *b, size_t n)
 {
-    (void)p;
-    FN(src_vec)(b, n, b->cx, b->cy, b->cz);
+    FN(src_vec)(p, b, n, b->cx, b->cy, b->cz);
 }
 
 static void FN(st_src_position)(const tg_plan *p, tg_block *b, size_t n)
 {
-    (void)p;
-    FN(src_vec)(b, n, b->px, b->py, b->pz);
+    FN(src_vec)(p, b, n, b->px, b->py, b->pz);
 }
 
 static void FN(st_src_reflect)(const tg_plan *p, tg_block *b, size_t n)
 {
-    (void)p;
-    FN(src_vec)(b, n, b->rx, b->ry, b->rz);
+    FN(src_vec)(p, b, n, b->rx, b->ry, b->rz);
 }
 
 /* The SDK sample's tu = 0.5*(1 + (((nx*m11) + (ny*m21)) + (nz*m31))), tv likewise with 1 - .
@@ -725,10 +734,10 @@ static void FN(st_project)(const tg_plan *p, tg_block *b, size_t n)
     uint32_t k = p->project_count;
     for (size_t i = 0; i < FN(lanes)(n); i += TG_VW) {
         tg_v o[4];
-        for (uint32_t c = 0; c < k; c++)
+        for (uint32_t c = 0; c < 4; c++)
             o[c] = v_load(b->o[c] + i);
-        FN(vs_project)(k, o);
-        for (uint32_t c = 0; c < k; c++)
+        FN(vs_project)(k, p->project_keep, o);
+        for (uint32_t c = 0; c < 4; c++)
             v_store(b->o[c] + i, o[c]);
     }
 }
@@ -1052,6 +1061,8 @@ typedef struct FN(pipe_consts) {
     uint32_t tcount;   /* texcoord components read (TG_PIPE_TEX) */
     uint32_t nweights; /* blend weights read (BLEND_*) */
     uint32_t tex_outputs, project_count, gl_mode[4];
+    int project_keep;
+    float src_w;
 } FN(pipe_consts);
 
 static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_consts) *p,
@@ -1116,11 +1127,11 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
     if (TG_PIPE(TG_ST_SRC_TEX))
         o[0] = t[0], o[1] = t[1], o[2] = t[2], o[3] = t[3];
     else if (TG_PIPE(TG_ST_SRC_NORMAL))
-        o[0] = cx, o[1] = cy, o[2] = cz, o[3] = one;
+        o[0] = cx, o[1] = cy, o[2] = cz, o[3] = v_set1(p->src_w);
     else if (TG_PIPE(TG_ST_SRC_POSITION))
-        o[0] = px, o[1] = py, o[2] = pz, o[3] = one;
+        o[0] = px, o[1] = py, o[2] = pz, o[3] = v_set1(p->src_w);
     else if (TG_PIPE(TG_ST_SRC_REFLECT))
-        o[0] = rx, o[1] = ry, o[2] = rz, o[3] = one;
+        o[0] = rx, o[1] = ry, o[2] = rz, o[3] = v_set1(p->src_w);
     else if (TG_PIPE(TG_ST_SPHERE_GL) || TG_PIPE(TG_ST_SPHERE_LH)) { /* sphere_stage's vector */
         FN(sphere)(rx, ry, v_add(rz, v_set1(TG_PIPE(TG_ST_SPHERE_GL) ? 1.0f : -1.0f)),
                    FN(poison)(rx, ry, rz), &o[0], &o[1]);
@@ -1158,7 +1169,7 @@ static inline __attribute__((always_inline)) void FN(pipe_vec)(const FN(pipe_con
     if (TG_PIPE(TG_ST_TEXMAT))
         FN(vs_texmat)(p->tex, p->tex_outputs, o);
     if (TG_PIPE(TG_ST_PROJECT))
-        FN(vs_project)(p->project_count, o);
+        FN(vs_project)(p->project_count, p->project_keep, o);
     if (nh == TG_VW && stream) { /* aligned: pipe_loop peeled the head */
         for (uint32_t c = 0; c < cnt; c++)
             v_stream(dst[c] + i, o[c]);
@@ -1224,6 +1235,7 @@ static void FN(fused_pipe)(const tg_plan *p, const tg_soa_in *in, const tg_soa_o
     k.rescale = p->rescale;
     k.sphere_zw[0] = p->sphere_zw[0], k.sphere_zw[1] = p->sphere_zw[1];
     k.tex_outputs = p->tex_outputs, k.project_count = p->project_count;
+    k.project_keep = p->project_keep, k.src_w = p->src_w;
     if (f & (1u << TG_ST_GL_COORDS)) {
         memcpy(k.planes, p->planes, sizeof k.planes);
         memcpy(k.gl_mode, p->gl_mode, sizeof k.gl_mode);
