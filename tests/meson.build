@@ -21,6 +21,7 @@ unit_tests = {
   'fidelity' : 'test_fidelity.c',
   'precise' : 'test_precise.c',
   'vertex_format' : 'test_vertex_format.c',
+  'stages' : 'test_stages.c',
 }
 
 # Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x
