@@ -97,6 +97,7 @@ typedef enum tg_status {
         -9,             /* a component count is outside 1..4 (or outside 2..4 where 2 are needed) */
     TG_ERR_NOMEM = -10, /* allocation failed */
     TG_ERR_UNSUPPORTED = -11, /* the request is valid but this CPU or build cannot do it */
+    TG_ERR_INDEX = -12,       /* a vertex's blend index is past the state's palette */
 } tg_status;
 
 /* A static English message for a status, never NULL ("unknown status" for foreign values). */
@@ -142,13 +143,18 @@ enum {
     TG_TTFF_PROJECTED = 256,
 };
 
-/* D3DVERTEXBLENDFLAGS 0..3: number of weights per vertex; 1 more world matrix than weights is
- * used, the last weight being 1 - (sum of the others). */
+/* D3DVERTEXBLENDFLAGS: 1WEIGHTS..3WEIGHTS: number of weights per vertex; 1 more world matrix
+ * than weights is used, the last weight being 1 - (sum of the others). 0WEIGHTS: one matrix
+ * with the weight 1 (with indexed blending: the vertex's index 0; without: world[0], as
+ * DISABLE). TWEENING (vertex tweening, two positions per vertex) is refused with
+ * TG_ERR_UNSUPPORTED. */
 enum {
     TG_VBLEND_DISABLE = 0,
     TG_VBLEND_1WEIGHTS = 1,
     TG_VBLEND_2WEIGHTS = 2,
     TG_VBLEND_3WEIGHTS = 3,
+    TG_VBLEND_TWEENING = 255,
+    TG_VBLEND_0WEIGHTS = 256,
 };
 
 /* GL texgen modes (values from gl.h). */
@@ -335,6 +341,14 @@ typedef struct tg_state {
     float world[4][16];    /* D3DTS_WORLDMATRIX(0..3); world[0] alone without blending */
     float view[16];        /* D3DTS_VIEW */
     uint32_t vertex_blend; /* TG_VBLEND_* (number of weights in the blend-weight stream) */
+    /* D3DRS_INDEXEDVERTEXBLENDENABLE (default 0): world matrices come from `palette` by the
+     * vertex's blend indices (the first vertex_blend + 1 of its 4; one for 0WEIGHTS and
+     * DISABLE), not from world[]. palette holds palette_size (1..256) matrices,
+     * D3DTS_WORLDMATRIX(0 .. palette_size-1); it is read by tg_plan_create only (the plan
+     * keeps what it derives). A vertex index >= palette_size: TG_ERR_INDEX from tg_run_*. */
+    int indexed_vertex_blend;
+    const float (*palette)[16];
+    uint32_t palette_size;
     int normalize_normals; /* D3DRS_NORMALIZENORMALS (default 0) */
     int local_viewer;      /* D3DRS_LOCALVIEWER (default 1) */
 
@@ -390,6 +404,10 @@ TG_API void tg_article_texture_matrix(const float local_to_eye[16], float bias42
  *    GL EYE/OBJECT_LINEAR, SPHERE_MAP and REFLECTION_MAP.
  *  - nx, ny, nz: object-space normal. Every normal-based mode and the SDK mappings.
  *  - weight[0..vertex_blend-1]: blend weights (D3D vertex blending).
+ *  - blend_indices: indexed vertex blending's 4 bytes per vertex (vertex i at 4 i), in the
+ *    order blend_indices_type says (TG_VF_INDICES_UBYTE4: index k in byte k;
+ *    TG_VF_INDICES_D3DCOLOR: a D3DCOLOR read as (R, G, B, A), indices 0..3 in bytes 2, 1, 0,
+ *    3). No alignment needed.
  *  - texcoord[s][0..texcoord_size[s]-1]: input texcoord set s (TG_MAX_SETS sets of 1..4
  *    floats; size 0: the vertex does not have set s). Read by D3D PASSTHRU stages (the set in
  *    the low word of texcoord_index) and GL coordinates without texgen (unit i reads set i).
@@ -405,6 +423,8 @@ typedef struct tg_soa_in {
     const float *weight[3];
     const float *texcoord[TG_MAX_SETS][4];
     uint32_t texcoord_size[TG_MAX_SETS]; /* 0..4 */
+    const uint8_t *blend_indices;
+    uint32_t blend_indices_type; /* TG_VF_INDICES_UBYTE4 or TG_VF_INDICES_D3DCOLOR */
 } tg_soa_in;
 
 /* Output flags: where the destination lives and which kind of store to use.
@@ -452,6 +472,8 @@ typedef struct tg_aos_in {
     tg_aos_stream position, normal, weights;
     tg_aos_stream texcoord[TG_MAX_SETS]; /* set s: texcoord_size[s] floats (0..4) */
     uint32_t texcoord_size[TG_MAX_SETS];
+    tg_aos_stream blend_indices; /* 4 bytes, in the order of blend_indices_type */
+    uint32_t blend_indices_type; /* TG_VF_INDICES_UBYTE4 or TG_VF_INDICES_D3DCOLOR */
 } tg_aos_in;
 
 /* Interleaved output: `count` floats per vertex at base + offset + i*stride. The destination may
@@ -672,7 +694,8 @@ TG_API tg_status tg_decl_check(const tg_vertex_element *elems, size_t count, siz
                                char *why, size_t len);
 
 /* The input streams of an interleaved vertex buffer at `base` laid out as vf: position,
- * normal, blend weights and every texcoord set vf has (the others absent). Errors: TG_ERR_NULL,
+ * normal, blend weights, blend indices (and their type) and every texcoord set vf has (the
+ * others absent). Errors: TG_ERR_NULL,
  * TG_ERR_COMPONENTS (a format no decoder makes). On error *in is not written. */
 TG_API tg_status tg_aos_in_from_format(const tg_vertex_format *vf, const void *base,
                                        tg_aos_in *in);

@@ -32,6 +32,8 @@ const char *tg_status_str(tg_status s)
         return "out of memory";
     case TG_ERR_UNSUPPORTED:
         return "not supported by this CPU or build";
+    case TG_ERR_INDEX:
+        return "a blend index is past the palette";
     }
     return "unknown status";
 }
@@ -118,6 +120,40 @@ static void finish_gather(const tg_plan *p, tg_block *b, uint32_t k, size_t n)
         pad_tex(p, b, k, (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
 }
 
+/* Indexed blending: byte k of a vertex's 4 holds its index ix[k] (UBYTE4: k; D3DCOLOR, a
+ * DWORD 0xAARRGGBB read as (R, G, B, A): 2, 1, 0, 3). NULL for other types. */
+static const unsigned char *index_bytes(uint32_t type)
+{
+    static const unsigned char ubyte4[4] = {0, 1, 2, 3}, d3dcolor[4] = {2, 1, 0, 3};
+    return type == TG_VF_INDICES_UBYTE4 ? ubyte4 : type == TG_VF_INDICES_D3DCOLOR ? d3dcolor : NULL;
+}
+
+/* The indices of m vertices (4 bytes each, `stride` apart) into the block, in index order. */
+static void load_indices(tg_block *b, const unsigned char *src, size_t stride, uint32_t type,
+                         size_t m)
+{
+    const unsigned char *ix = index_bytes(type);
+    for (size_t i = 0; i < m; i++, src += stride)
+        for (int k = 0; k < 4; k++)
+            b->mi[i][k] = src[ix[k]];
+}
+
+/* Every index a plan reads of n vertices below its palette: TG_OK, TG_ERR_INDEX (checked
+ * before anything is written), TG_ERR_ENUM for an unknown index type. */
+static __attribute__((noinline)) tg_status check_indices(const tg_plan *p, const unsigned char *src,
+                                                         size_t stride, uint32_t type, size_t n)
+{
+    const unsigned char *ix = index_bytes(type);
+    if (!ix)
+        return TG_ERR_ENUM;
+    const uint32_t used = p->nweights + 1, size = p->palette_size;
+    for (size_t i = 0; i < n; i++, src += stride)
+        for (uint32_t k = 0; k < used; k++)
+            if (src[ix[k]] >= size)
+                return TG_ERR_INDEX;
+    return TG_OK;
+}
+
 /* Copy vertices [base, base + m) of the streams the plan reads into the block; SIMD stages run
  * over whole vectors, so the lanes past m are cleared (computed on, never stored). TG_BLOCK is
  * a multiple of every width. */
@@ -137,6 +173,8 @@ static void load_block(const tg_kernels *kern, const tg_plan *p, const tg_soa_in
     }
     for (uint32_t j = 0; j < p->nweights; j++)
         cp(b->w[j], in->weight[j] + base, m);
+    if (p->needs & TG_NEED_INDICES)
+        load_indices(b, in->blend_indices + 4 * base, 4, in->blend_indices_type, m);
     for (uint32_t j = 0; j < k; j++)
         cp(b->t[j], tg_in_tex(p, in, j) + base, m);
     if (p->needs & TG_NEED_TEX) /* only PASSTHRU and GL coordinates without texgen read t */
@@ -284,6 +322,27 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
     return TG_OK;
 }
 
+/* tg_run_soa's checks of the blend indices (indexed blending): present, of a known type, not
+ * overlapping an output, every index read within the palette. */
+static __attribute__((noinline)) tg_status
+validate_indices_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+{
+    if (!in->blend_indices)
+        return TG_ERR_MISSING_STREAM;
+    if (!index_bytes(in->blend_indices_type))
+        return TG_ERR_ENUM;
+    uintptr_t lo = (uintptr_t)in->blend_indices;
+    if (n > (UINTPTR_MAX - lo) / 4)
+        return TG_ERR_OVERFLOW;
+    range ri = {lo, lo + 4 * n};
+    for (uint32_t c = 0; c < out->count; c++) {
+        range ro = {(uintptr_t)out->c[c], (uintptr_t)out->c[c] + n * sizeof(float)};
+        if (ranges_overlap(ri, ro))
+            return TG_ERR_OVERLAP;
+    }
+    return check_indices(p, in->blend_indices, 4, in->blend_indices_type, n);
+}
+
 /* Several stages (p->nout > 1): the input pointers stage i reads, into q (at most
  * TG_MAX_SLOTS + 4); returns their number. */
 static uint32_t stage_inputs(const tg_plan *sub, const tg_soa_in *in, uintptr_t *q)
@@ -307,6 +366,8 @@ static tg_status validate_multi(const tg_plan *p, const tg_soa_in *in, const tg_
         return TG_ERR_NULL;
     for (uint32_t i = 0; i < p->nout; i++) {
         tg_status s = validate_soa(p->sub[i], in, &out[i], n);
+        if (s == TG_OK && (p->sub[i]->needs & TG_NEED_INDICES))
+            s = validate_indices_soa(p->sub[i], in, &out[i], n);
         if (s != TG_OK)
             return s;
     }
@@ -380,6 +441,8 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
     tg_status vs = validate_soa(p, in, out, n);
     if (vs != TG_OK)
         return vs;
+    if ((p->needs & TG_NEED_INDICES) && (vs = validate_indices_soa(p, in, out, n)) != TG_OK)
+        return vs;
     if (p->kvar[0])
         p = tg_plan_for_size(p, tg_in_tex_size(p, in));
     const uint32_t cnt = out->count;
@@ -429,6 +492,8 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
         return TG_ERR_UNSUPPORTED;
     tg_status vs = validate_soa(p, in, out, n);
     if (vs != TG_OK)
+        return vs;
+    if ((p->needs & TG_NEED_INDICES) && (vs = validate_indices_soa(p, in, out, n)) != TG_OK)
         return vs;
     if (!stage_ns)
         return TG_ERR_NULL;
@@ -581,11 +646,12 @@ static void gather(float *dst, const aos_field *f, size_t comp, size_t first, si
 
 /* One stage's interleaved streams, validated (aos_check). */
 typedef struct aos_io {
-    aos_field fo, fi[4];
-    range ro, ri[4];
+    aos_field fo, fi[5];
+    range ro, ri[5];
     unsigned nin;
-    const aos_field *fpos, *fnrm, *fw, *ftex; /* NULL: not read */
-    uint32_t k;                               /* texcoord components read from ftex */
+    const aos_field *fpos, *fnrm, *fw, *ftex, *fidx; /* NULL: not read */
+    uint32_t k;                                      /* texcoord components read from ftex */
+    uint32_t itype;                                  /* fidx's TG_VF_INDICES_* */
 } aos_io;
 
 /* tg_run_aos's checks of one stage's plan p: its output, the streams it reads, each against
@@ -606,8 +672,11 @@ static tg_status aos_check(const tg_plan *p, const tg_aos_in *in, const tg_aos_o
     static const tg_aos_stream none = {NULL, 0, 0};
     const tg_aos_stream *tex = p->tex_set < 0 ? &none : &in->texcoord[p->tex_set];
     io->nin = 0;
-    io->fpos = io->fnrm = io->fw = io->ftex = NULL;
+    io->fpos = io->fnrm = io->fw = io->ftex = io->fidx = NULL;
     io->k = 0;
+    io->itype = in->blend_indices_type;
+    if ((p->needs & TG_NEED_INDICES) && !index_bytes(in->blend_indices_type))
+        return TG_ERR_ENUM;
     tg_status s = aos_span(out->base, out->offset, out->stride, out->count * sizeof(float), n,
                            &io->fo, &io->ro);
     if (s != TG_OK)
@@ -616,13 +685,14 @@ static tg_status aos_check(const tg_plan *p, const tg_aos_in *in, const tg_aos_o
         uint32_t need;
         const tg_aos_stream *st;
         size_t size;
-    } want[4] = {
+    } want[5] = {
         {TG_NEED_POSITION, &in->position, 3 * sizeof(float)},
         {TG_NEED_NORMAL, &in->normal, 3 * sizeof(float)},
         {TG_NEED_WEIGHTS, &in->weights, p->nweights * sizeof(float)},
         {TG_NEED_TEX, tex, tsize * sizeof(float)},
+        {TG_NEED_INDICES, &in->blend_indices, 4},
     };
-    for (int j = 0; j < 4; j++) {
+    for (int j = 0; j < 5; j++) {
         if (!(p->needs & want[j].need) || want[j].size == 0)
             continue;
         if (!want[j].st->base)
@@ -641,9 +711,13 @@ static tg_status aos_check(const tg_plan *p, const tg_aos_in *in, const tg_aos_o
             io->fnrm = f;
         else if (j == 2)
             io->fw = f;
-        else
+        else if (j == 3)
             io->ftex = f, io->k = tsize;
+        else
+            io->fidx = f;
     }
+    if (io->fidx)
+        return check_indices(p, io->fidx->base, io->fidx->stride, io->itype, n);
     return TG_OK;
 }
 
@@ -680,6 +754,8 @@ static void gather_inputs(const tg_plan *p, tg_block *b, const aos_io *io, size_
     if (io->fw)
         for (uint32_t j = 0; j < p->nweights; j++)
             gather(b->w[j], io->fw, j, base, m);
+    if (io->fidx)
+        load_indices(b, io->fidx->base + base * io->fidx->stride, io->fidx->stride, io->itype, m);
     for (uint32_t j = 0; j < io->k; j++)
         gather(b->t[j], io->ftex, j, base, m);
 }
@@ -696,6 +772,8 @@ static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *ker
         shared.fpos = shared.fpos ? shared.fpos : io[i].fpos;
         shared.fnrm = shared.fnrm ? shared.fnrm : io[i].fnrm;
         shared.fw = shared.fw ? shared.fw : io[i].fw; /* every stage reads vertex_blend */
+        if (!shared.fidx && io[i].fidx)
+            shared.fidx = io[i].fidx, shared.itype = io[i].itype;
     }
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;

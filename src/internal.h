@@ -33,6 +33,7 @@ typedef struct tg_block {
     _Alignas(64) float rx[TG_BLOCK], ry[TG_BLOCK], rz[TG_BLOCK]; /* reflection vector R */
     _Alignas(64) float o[4][TG_BLOCK];                           /* output vector */
     _Alignas(64) unsigned char skip[TG_BLOCK]; /* legacy SDK loop: 1 = vertex left untouched */
+    unsigned char mi[TG_BLOCK][4];             /* indexed blending: the vertex's palette indices */
 } tg_block;
 
 /* Stage ids, in the order a plan may list them. */
@@ -97,6 +98,7 @@ enum {
     TG_NEED_NORMAL = 1u << 1,
     TG_NEED_WEIGHTS = 1u << 2,
     TG_NEED_TEX = 1u << 3,
+    TG_NEED_INDICES = 1u << 4, /* indexed vertex blending: blend_indices */
 };
 
 struct tg_plan {
@@ -155,6 +157,15 @@ struct tg_plan {
      * (0..4), NULL for every other plan (tg_plan_for_size). */
     struct tg_plan *kvar[5];
     uint8_t back[TG_MAX_STAGES];
+    /* Indexed vertex blending (D3DRS_INDEXEDVERTEXBLENDENABLE with per-vertex indices): the
+     * palette's camera and normal matrices, palette_size of each, in one allocation owned by
+     * the plan. Such plans run on the scalar tables (tg_kernels_for) over blocks. */
+    int indexed;
+    uint32_t palette_size;
+    float (*pal_wv)[16];
+    float (*pal_nm)[9];
+    double (*pal_dwv)[16];
+    double (*pal_dnm)[9];
 };
 
 /* The texcoord size and components a (one-stage) plan reads from a SoA input. */
@@ -251,7 +262,9 @@ extern _Atomic int tg_active_isa_published;
 static inline const tg_kernels *tg_kernels_for(const tg_plan *p)
 {
     int isa = p->forced_isa;
-    if (isa < 0) {
+    if (p->indexed) /* indexed blending: the scalar stages only (per-vertex matrices) */
+        isa = TG_ISA_SCALAR;
+    else if (isa < 0) {
         isa = atomic_load_explicit(&tg_active_isa_published, memory_order_acquire);
         if (isa < 0)
             isa = (int)tg_isa_active();

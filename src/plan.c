@@ -209,12 +209,34 @@ static int tci_is_sdk(uint32_t tci)
     return tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
 }
 
+/* Weights per vertex: VERTEXBLEND 1..3; 0 for DISABLE and 0WEIGHTS. */
+static uint32_t blend_weights(const tg_state *st)
+{
+    return st->vertex_blend <= TG_VBLEND_3WEIGHTS ? st->vertex_blend : 0u;
+}
+
+/* Indexed blending with per-vertex indices (VERTEXBLEND 1..3 or 0WEIGHTS; DISABLE blends
+ * nothing and takes the palette's matrix 0, the device's WORLD). */
+static int per_vertex_indices(const tg_state *st)
+{
+    return st->api == TG_API_D3D && st->indexed_vertex_blend &&
+           st->vertex_blend != TG_VBLEND_DISABLE;
+}
+
+/* World matrix i: world[i], or the palette's with indexed blending. */
+static const float *world_matrix(const tg_state *st, uint32_t i)
+{
+    return st->indexed_vertex_blend ? st->palette[i] : st->world[i];
+}
+
 static uint32_t d3d_matrix_count(const tg_state *st)
 {
     int all_sdk = 1;
     for (uint32_t i = 0; i < st->stage_count; i++)
         all_sdk &= tci_is_sdk(TG_TCI_SOURCE(st->stage[i].texcoord_index));
-    return all_sdk ? 1 : st->vertex_blend + 1;
+    if (all_sdk || per_vertex_indices(st) || st->indexed_vertex_blend)
+        return 1; /* (indexed: the palette's matrices, apart; DISABLE: its matrix 0) */
+    return blend_weights(st) + 1;
 }
 
 static int gl_mode_valid(uint32_t m)
@@ -268,10 +290,27 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
     tg_status s;
     char name[64];
     if (st->api == TG_API_D3D) {
-        if (st->vertex_blend > TG_VBLEND_3WEIGHTS)
+        if (st->vertex_blend == TG_VBLEND_TWEENING)
+            return tg_reject(TG_ERR_UNSUPPORTED, why, len,
+                             "vertex_blend: TWEENING (255): texgen does not tween vertices");
+        if (st->vertex_blend > TG_VBLEND_3WEIGHTS && st->vertex_blend != TG_VBLEND_0WEIGHTS)
             return tg_reject(TG_ERR_ENUM, why, len,
-                             "vertex_blend: %u is not DISABLE or 1..3 WEIGHTS (0..3)",
+                             "vertex_blend: %u is not DISABLE or 1..3 WEIGHTS (0..3) or "
+                             "0WEIGHTS (256)",
                              (unsigned)st->vertex_blend);
+        if (st->indexed_vertex_blend) {
+            if (!st->palette)
+                return tg_reject(TG_ERR_NULL, why, len,
+                                 "palette: NULL with indexed_vertex_blend set");
+            if (st->palette_size < 1 || st->palette_size > 256)
+                return tg_reject(TG_ERR_COMPONENTS, why, len, "palette_size: %u is not 1..256",
+                                 (unsigned)st->palette_size);
+            for (uint32_t i = 0; i < st->palette_size; i++) {
+                snprintf(name, sizeof name, "palette[%u]", (unsigned)i);
+                if ((s = check_d3d_matrix(name, st->palette[i], why, len)) != TG_OK)
+                    return s;
+            }
+        }
         for (uint32_t i = 0; i < st->stage_count; i++) {
             const tg_stage_state *ss = &st->stage[i];
             uint32_t tci = TG_TCI_SOURCE(ss->texcoord_index);
@@ -287,6 +326,11 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
             /* every TEXTURETRANSFORMFLAGS value is accepted, as the runtime does: values
              * outside COUNT2..COUNT4 (and COUNT1, by policy) apply no matrix (compile_d3d) */
             int sdk = tci_is_sdk(tci);
+            if (sdk && st->indexed_vertex_blend)
+                return tg_reject(TG_ERR_STATE, why, len,
+                                 "indexed_vertex_blend: stage[%u]'s TCI %s takes no vertex "
+                                 "blending",
+                                 (unsigned)i, tci_text(tci));
             if (sdk && st->vertex_blend != TG_VBLEND_DISABLE)
                 return tg_reject(TG_ERR_STATE, why, len,
                                  "vertex_blend: stage[%u]'s TCI %s takes no vertex blending, "
@@ -311,9 +355,18 @@ static tg_status check_state(const tg_state *st, float wv[4][16], char *why, siz
                 return s;
         }
         for (uint32_t i = 0; i < d3d_matrix_count(st); i++)
-            if (!tg_mat_mul(st->world[i], st->view, wv[i]))
+            if (!tg_mat_mul(world_matrix(st, i), st->view, wv[i]))
                 return tg_reject(TG_ERR_MATRIX, why, len,
-                                 "world[%u] * view: the product overflows float", (unsigned)i);
+                                 "%s[%u] * view: the product overflows float",
+                                 st->indexed_vertex_blend ? "palette" : "world", (unsigned)i);
+        if (per_vertex_indices(st))
+            for (uint32_t i = 0; i < st->palette_size; i++) {
+                float m[16];
+                if (!tg_mat_mul(st->palette[i], st->view, m))
+                    return tg_reject(TG_ERR_MATRIX, why, len,
+                                     "palette[%u] * view: the product overflows float",
+                                     (unsigned)i);
+            }
         return TG_OK;
     }
 
@@ -388,25 +441,60 @@ static void omit(tg_plan *p, const char *stage, const char *reason)
  * double world_i * view product (D3D) or the modelview (GL), rounded once. Returns 1 when it is
  * the inverse-transpose, 0 when it is the plain 3x3 or the policy's substitute; *row2 gets the
  * double length of the inverse-transpose's third row (GL_RESCALE_NORMAL), 1 otherwise. */
-static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, double *row2)
+static int normal_matrix_of(const tg_state *st, const float *a, const float wv[16],
+                            const double dwv[16], int plain, double *row2, float nm[9],
+                            double dnm[9])
 {
     *row2 = 1.0;
-    const float *a = st->api == TG_API_D3D ? st->world[i] : st->modelview;
     const float *b = st->api == TG_API_D3D ? st->view : NULL;
-    if (!plain && tg_normal_matrix(a, b, p->nm[i], row2, p->dnm[i]))
+    if (!plain && tg_normal_matrix(a, b, nm, row2, dnm))
         return 1;
     if (!plain && st->singular == TG_SINGULAR_IDENTITY) {
-        memset(p->nm[i], 0, sizeof p->nm[i]);
-        p->nm[i][0] = p->nm[i][4] = p->nm[i][8] = 1.0f;
+        memset(nm, 0, 9 * sizeof nm[0]);
+        nm[0] = nm[4] = nm[8] = 1.0f;
         for (int k = 0; k < 9; k++)
-            p->dnm[i][k] = k % 4 == 0 ? 1.0 : 0.0;
+            dnm[k] = k % 4 == 0 ? 1.0 : 0.0;
     } else {
-        tg_mat3(p->wv[i], p->nm[i]);
+        tg_mat3(wv, nm);
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++)
-                p->dnm[i][3 * r + c] = p->dwv[i][4 * r + c];
+                dnm[3 * r + c] = dwv[4 * r + c];
     }
     return 0;
+}
+
+static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, double *row2)
+{
+    const float *a = st->api == TG_API_D3D ? world_matrix(st, i) : st->modelview;
+    return normal_matrix_of(st, a, p->wv[i], p->dwv[i], plain, row2, p->nm[i], p->dnm[i]);
+}
+
+/* Indexed blending: the palette's camera and normal matrices (every entry: which ones the
+ * vertices index is known at run time only). TG_OK, or TG_ERR_NOMEM. */
+static tg_status build_palette(const tg_state *st, tg_plan *p)
+{
+    uint32_t n = st->palette_size;
+    size_t bytes = n * (sizeof p->pal_wv[0] + sizeof p->pal_nm[0] + sizeof p->pal_dwv[0] +
+                        sizeof p->pal_dnm[0]);
+    unsigned char *mem = malloc(bytes);
+    if (!mem)
+        return TG_ERR_NOMEM;
+    /* doubles first: every part stays aligned */
+    p->pal_dwv = (double(*)[16])(void *)mem;
+    p->pal_dnm = (double(*)[9])(void *)(mem + n * sizeof p->pal_dwv[0]);
+    p->pal_wv = (float(*)[16])(void *)(mem + n * (sizeof p->pal_dwv[0] + sizeof p->pal_dnm[0]));
+    p->pal_nm = (float(*)[9])(void *)((unsigned char *)p->pal_wv + n * sizeof p->pal_wv[0]);
+    p->indexed = 1;
+    p->palette_size = n;
+    int plain = st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
+    for (uint32_t i = 0; i < n; i++) {
+        (void)tg_mat_mul(st->palette[i], st->view, p->pal_wv[i]); /* finite: check_state */
+        tg_mat_mul_d(st->palette[i], st->view, p->pal_dwv[i]);
+        double row2;
+        normal_matrix_of(st, st->palette[i], p->pal_wv[i], p->pal_dwv[i], plain, &row2,
+                         p->pal_nm[i], p->pal_dnm[i]);
+    }
+    return TG_OK;
 }
 
 /* GL_RESCALE_NORMAL's factor f = 1 / |third row of the inverse modelview's 3x3|; in texgen's
@@ -442,7 +530,7 @@ static tg_status compile_d3d(const tg_state *st, const tg_stage_state *ss, tg_pl
     p->pad_zero = !transform;
     int sdk = tci_is_sdk(tci);
 
-    p->nweights = st->vertex_blend;
+    p->nweights = blend_weights(st);
     p->nmat = d3d_matrix_count(st);
 
     if (sdk) {
@@ -464,10 +552,15 @@ static tg_status compile_d3d(const tg_state *st, const tg_stage_state *ss, tg_pl
     int reflect = tci == TG_TCI_CAMERASPACEREFLECTIONVECTOR || tci == TG_TCI_SPHEREMAP;
     int need_pos = tci == TG_TCI_CAMERASPACEPOSITION || (reflect && local);
     int need_nrm = tci == TG_TCI_CAMERASPACENORMAL || reflect;
-    int blend = st->vertex_blend != TG_VBLEND_DISABLE;
+    /* indexed: per-vertex matrices from the palette (VERTEXBLEND 1..3, 0WEIGHTS) */
+    const int indexed = per_vertex_indices(st);
+    int blend = indexed || (!st->indexed_vertex_blend && blend_weights(st) > 0);
     const int general = p->general;
     if (!blend)
-        omit(p, "vertex-blend", "VERTEXBLEND is DISABLE: one world matrix");
+        omit(p, "vertex-blend",
+             st->vertex_blend == TG_VBLEND_0WEIGHTS
+                 ? "VERTEXBLEND is 0WEIGHTS: one world matrix, weight 1"
+                 : "VERTEXBLEND is DISABLE: one world matrix");
     else if (!need_pos && !need_nrm && !general)
         omit(p, "vertex-blend", "the mode reads neither the position nor the normal");
     if (!need_pos && !general)
@@ -488,10 +581,17 @@ static tg_status compile_d3d(const tg_state *st, const tg_stage_state *ss, tg_pl
         need_pos = need_nrm = 1;
 
     p->needs = (need_pos ? TG_NEED_POSITION : 0) | (need_nrm ? TG_NEED_NORMAL : 0) |
-               (blend && (need_pos || need_nrm) ? TG_NEED_WEIGHTS : 0) |
+               (blend && p->nweights && (need_pos || need_nrm) ? TG_NEED_WEIGHTS : 0) |
+               (indexed && (need_pos || need_nrm) ? TG_NEED_INDICES : 0) |
                (tci == TG_TCI_PASSTHRU ? TG_NEED_TEX : 0);
     if (!(p->needs & TG_NEED_WEIGHTS))
         p->nweights = 0;
+    if (p->needs & TG_NEED_INDICES) {
+        p->nweights = blend_weights(st); /* (0 for 0WEIGHTS: one index, weight 1) */
+        tg_status ps = build_palette(st, p);
+        if (ps != TG_OK)
+            return ps;
+    }
 
     if (need_pos) {
         add(p, blend ? TG_ST_BLEND_POSITION : TG_ST_POSITION);
@@ -840,8 +940,8 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
     /* the precise tier's camera matrices: the same products, never rounded (check_state has
      * checked that their float roundings are finite) */
     if (st->api == TG_API_D3D)
-        for (int k = 0; k < 4; k++)
-            tg_mat_mul_d(st->world[k], st->view, p->dwv[k]);
+        for (uint32_t k = 0; k < d3d_matrix_count(st); k++)
+            tg_mat_mul_d(world_matrix(st, k), st->view, p->dwv[k]);
     else
         tg_mat_mul_d(st->modelview, NULL, p->dwv[0]);
     p->drescale = 1.0;
@@ -856,10 +956,14 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
     tg_status s = st->api == TG_API_D3D ? compile_d3d(st, &st->stage[i], p)
                                         : compile_gl(st, &st->stage[i], p);
     if (s != TG_OK) {
-        free(p);
+        tg_plan_destroy(p);
         return s;
     }
-    if (p->tier == TG_TIER_PRECISE) {
+    if (p->indexed) {
+        omit(p, "fused kernels",
+             "indexed vertex blending: the scalar stages over blocks, "
+             "each vertex through its own palette matrices");
+    } else if (p->tier == TG_TIER_PRECISE) {
         /* the float tiers' fused kernels compute in float: SoA runs take the precise kernel
          * straight over caller memory (TG_FUSED_PIPE in the precise tables), interleaved runs
          * and the legacy loop its block form */
@@ -962,6 +1066,15 @@ static tg_status multi_plan(const tg_state *st, const float wv[4][16], int gener
     for (int r = 1; r <= 6; r++)
         if (have[r])
             p->stages[p->nstages++] = front[r];
+    for (uint32_t i = 0; i < p->nout; i++)
+        if (p->sub[i]->indexed && !p->indexed) {
+            p->needs |= TG_NEED_INDICES;
+            tg_status ps = build_palette(st, p);
+            if (ps != TG_OK) {
+                tg_plan_destroy(p);
+                return ps;
+            }
+        }
     /* describe: "shared: ... | stage 0: ... | stage 1: ..." */
     append(p->desc, sizeof p->desc, "shared:");
     for (uint32_t k = 0; k < p->nstages; k++) {
@@ -1032,6 +1145,7 @@ void tg_plan_destroy(tg_plan *plan)
         tg_plan_destroy(plan->sub[i]);
     for (int k = 0; k <= 4; k++)
         tg_plan_destroy(plan->kvar[k]);
+    free(plan->pal_dwv); /* the palette's one allocation */
     free(plan);
 }
 

@@ -224,16 +224,19 @@ static inline __attribute__((always_inline)) void PFN(sphere_local)(tg_d px, tg_
 /* sum_j w_j (v M_j) over the plan's k weights and k + 1 matrices (rows 4: positions through
  * dwv, rows 3: normals through dnm), the last weight 1 - w0 - w1 - ... in order. */
 static inline void PFN(blend)(const tg_plan *p, uint32_t k, int rows, tg_d x, tg_d y, tg_d z,
-                              const tg_d w[3], tg_d a[4])
+                              const tg_d w[3], const unsigned char *mi, tg_d a[4])
 {
     tg_d wl = d_set1(1.0);
     for (uint32_t j = 0; j < k; j++)
         wl = d_sub(wl, w[j]);
     for (uint32_t j = 0; j <= k; j++) {
         tg_d wj = j < k ? w[j] : wl;
+        /* indexed blending: the vertex's palette matrices (one lane: indexed plans run on
+         * the scalar tables only, tg_kernels_for) */
+        const double *m4 = mi ? p->pal_dwv[mi[j]] : p->dwv[j];
+        const double *m3 = mi ? p->pal_dnm[mi[j]] : p->dnm[j];
         for (int c = 0; c < rows; c++) {
-            tg_d q =
-                rows == 4 ? PFN(row4)(x, y, z, p->dwv[j], c) : PFN(row3)(x, y, z, p->dnm[j], c);
+            tg_d q = rows == 4 ? PFN(row4)(x, y, z, m4, c) : PFN(row3)(x, y, z, m3, c);
             a[c] = j == 0 ? d_mul(wj, q) : d_add(a[c], d_mul(wj, q));
         }
     }
@@ -255,9 +258,10 @@ static __attribute__((noinline)) void PFN(sphere_ool)(const tg_d *R, tg_d off, t
 }
 
 static __attribute__((noinline)) void PFN(blend_ool)(const tg_plan *p, uint32_t k, int rows,
-                                                     const tg_d *v, const tg_d w[3], tg_d a[4])
+                                                     const tg_d *v, const tg_d w[3],
+                                                     const unsigned char *mi, tg_d a[4])
 {
-    PFN(blend)(p, k, rows, v[0], v[1], v[2], w, a);
+    PFN(blend)(p, k, rows, v[0], v[1], v[2], w, mi, a);
 }
 
 /* What the kernel reads of a plan, in double, copied to its stack per call (the float
@@ -279,6 +283,7 @@ typedef struct PFN(io) {
     int stream; /* streaming stores (every dst aligned to a vector of TG_DW floats) */
     double tpad[4];
     unsigned char *skip;
+    const unsigned char (*mi)[4]; /* indexed blending (block only, one lane): the indices */
 } PFN(io);
 
 /* One vector at block offset i: the stages of f (the plan's stage bits) in the stage ids'
@@ -311,20 +316,21 @@ static inline __attribute__((always_inline)) void PFN(vec)(const tg_plan *p, con
     if (f & TG_PBIT(TG_ST_NORMAL))
         for (int c = 0; c < 3; c++)
             N[c] = PFN(row3)(nx, ny, nz, k->nm, c);
+    const unsigned char *mi = TG_DW == 1 && io->mi ? io->mi[i] : NULL;
     if (f & TG_PBIT(TG_ST_BLEND_POSITION)) {
         if (ool) {
             const tg_d v[3] = {x, y, z};
-            PFN(blend_ool)(p, k->nweights, 4, v, w, P);
+            PFN(blend_ool)(p, k->nweights, 4, v, w, mi, P);
         } else {
-            PFN(blend)(p, k->nweights, 4, x, y, z, w, P);
+            PFN(blend)(p, k->nweights, 4, x, y, z, w, mi, P);
         }
     }
     if (f & TG_PBIT(TG_ST_BLEND_NORMAL)) {
         if (ool) {
             const tg_d v[3] = {nx, ny, nz};
-            PFN(blend_ool)(p, k->nweights, 3, v, w, N);
+            PFN(blend_ool)(p, k->nweights, 3, v, w, mi, N);
         } else {
-            PFN(blend)(p, k->nweights, 3, nx, ny, nz, w, N);
+            PFN(blend)(p, k->nweights, 3, nx, ny, nz, w, mi, N);
         }
     }
     if (f & TG_PBIT(TG_ST_DIVIDE_W))
@@ -634,12 +640,14 @@ static void PFN(run)(const tg_plan *p, const PFN(io) *io, size_t end)
 #endif
 TG_PRECISE_STORAGE void PFN(precise)(const tg_plan *p, tg_block *b, size_t n)
 {
-    PFN(io) io = {.src = {b->x, b->y, b->z, b->nx, b->ny, b->nz, b->w[0], b->w[1], b->w[2],
-                          b->t[0], b->t[1], b->t[2], b->t[3]},
-                  .dst = {b->o[0], b->o[1], b->o[2], b->o[3]},
-                  .ntex = 4,
-                  .nout = 4,
-                  .skip = b->skip};
+    PFN(io)
+    io = {.src = {b->x, b->y, b->z, b->nx, b->ny, b->nz, b->w[0], b->w[1], b->w[2], b->t[0],
+                  b->t[1], b->t[2], b->t[3]},
+          .dst = {b->o[0], b->o[1], b->o[2], b->o[3]},
+          .ntex = 4,
+          .nout = 4,
+          .skip = b->skip,
+          .mi = p->indexed ? (const unsigned char(*)[4])b->mi : NULL};
     PFN(run)(p, &io, TG_DW == 1 ? n : (n + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
 }
 
@@ -658,7 +666,8 @@ TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
           .dst = {out->c[0], out->c[1], out->c[2], out->c[3]},
           .ntex = ntex,
           .nout = out->count,
-          .skip = NULL};
+          .skip = NULL,
+          .mi = NULL};
     for (uint32_t c = ntex; c < 4; c++)
         io.tpad[c] = tg_tex_pad(p, ntex, c);
     /* streaming stores where tg_run_soa asks for them and every output is aligned to a whole

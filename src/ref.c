@@ -144,7 +144,7 @@ static void st_blend_position(const tg_plan *p, tg_block *b, size_t n)
         float ax = 0.0f, ay = 0.0f, az = 0.0f, aw = 0.0f;
         float wl = tg_last_weight(b, k, i);
         for (uint32_t j = 0; j <= k; j++) {
-            const float *m = p->wv[j];
+            const float *m = p->indexed ? p->pal_wv[b->mi[i][j]] : p->wv[j];
             float wj = j < k ? b->w[j][i] : wl;
             float qx = tg_row4(x, y, z, m, 0);
             float qy = tg_row4(x, y, z, m, 1);
@@ -168,7 +168,7 @@ static void st_blend_normal(const tg_plan *p, tg_block *b, size_t n)
         float ax = 0.0f, ay = 0.0f, az = 0.0f;
         float wl = tg_last_weight(b, k, i);
         for (uint32_t j = 0; j <= k; j++) {
-            const float *m = p->nm[j];
+            const float *m = p->indexed ? p->pal_nm[b->mi[i][j]] : p->nm[j];
             float wj = j < k ? b->w[j][i] : wl;
             float qx = tg_row3(x, y, z, m, 0);
             float qy = tg_row3(x, y, z, m, 1);

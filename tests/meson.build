@@ -21,6 +21,7 @@ unit_tests = {
   'fidelity' : 'test_fidelity.c',
   'precise' : 'test_precise.c',
   'vertex_format' : 'test_vertex_format.c',
+  'indexed' : 'test_indexed.c',
   'stages' : 'test_stages.c',
 }
 

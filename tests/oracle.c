@@ -328,7 +328,12 @@ static int oracle_d3d(const tg_state *st, unsigned stage, const oracle_vertex *v
     const uint32_t ttff = ss->ttff;
     const uint32_t count = ttff & ~(uint32_t)TG_TTFF_PROJECTED;
     const int projected = (ttff & TG_TTFF_PROJECTED) != 0;
-    const uint32_t k = st->vertex_blend;
+    /* weights per vertex (0WEIGHTS: none, one matrix of weight 1); indexed blending with
+     * VERTEXBLEND other than DISABLE takes matrix i from the palette by the vertex's index i,
+     * with DISABLE the palette's matrix 0 (the device's WORLD) */
+    const uint32_t k = st->vertex_blend <= 3u ? st->vertex_blend : 0u;
+    const int indexed = st->indexed_vertex_blend != 0;
+    const int ind = indexed && st->vertex_blend != TG_VBLEND_DISABLE;
     const int sdk = tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
     /* Windows (Wine's d3d9 visual tests, test_texture_transform_flags): the texture matrix
      * applies for the whole flag value COUNT2..COUNT4 (PROJECTED aside; 0xffffff03 is not
@@ -342,14 +347,32 @@ static int oracle_d3d(const tg_state *st, unsigned stage, const oracle_vertex *v
     unsigned supplied = 3u; /* components the mode supplies (PROJECTED's divisor is the last) */
 
     /* validation: every TTFF value is valid (Windows accepts them all) */
-    if (!valid_tci(tci) || k > 3u || !valid_policies(st))
+    if (!valid_tci(tci) || !valid_policies(st))
         return -1;
-    if (sdk && (k != 0u || ttff != TG_TTFF_DISABLE))
+    if (st->vertex_blend > 3u && st->vertex_blend != TG_VBLEND_0WEIGHTS)
+        return -1;
+    if (sdk && (st->vertex_blend != 0u || indexed || ttff != TG_TTFF_DISABLE))
         return -1;
     /* "a non-finite matrix": every matrix of the API's state, used or not */
     for (uint32_t i = 0; i < 4u; i++)
         if (!finite_floats(st->world[i], 16))
             return -1;
+    if (indexed) {
+        if (!st->palette || st->palette_size < 1u || st->palette_size > 256u)
+            return -1;
+        for (uint32_t i = 0; i < st->palette_size; i++) {
+            if (!finite_floats(st->palette[i], 16))
+                return -1;
+            dmat4 pv = mul4(load4(st->palette[i]), load4(st->view));
+            for (int r = 0; r < 4; r++)
+                for (int c = 0; c < 4; c++)
+                    if (!(fabs(pv.m[r][c]) <= (oreal)FLT_MAX))
+                        return -1;
+        }
+        for (uint32_t i = 0; ind && i <= k; i++)
+            if (vx->idx[i] >= st->palette_size)
+                return -1; /* the library's TG_ERR_INDEX */
+    }
     if (!finite_floats(st->view, 16) || !finite_floats(ss->texture, 16))
         return -1;
 
@@ -358,8 +381,8 @@ static int oracle_d3d(const tg_state *st, unsigned stage, const oracle_vertex *v
     const dmat4 view = load4(st->view);
     oreal v[4];
     /* a World*View that overflows float cannot be used (finite inputs, infinite product) */
-    for (uint32_t i = 0; i <= (sdk ? 0u : k); i++) {
-        dmat4 wv = mul4(load4(st->world[i]), view);
+    for (uint32_t i = 0; i <= (sdk || indexed ? 0u : k); i++) {
+        dmat4 wv = mul4(load4(indexed ? st->palette[0] : st->world[i]), view);
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++)
                 if (!(fabs(wv.m[r][c]) <= (oreal)FLT_MAX))
@@ -398,9 +421,10 @@ static int oracle_d3d(const tg_state *st, unsigned stage, const oracle_vertex *v
         w[k] = g_jit_wl ? last * (1.0 + *g_jit_wl) : last;
     }
     for (uint32_t i = 0; i <= k; i++) {
-        dmat4 wv = mul4(load4(st->world[i]), view);
+        const float *world = ind ? st->palette[vx->idx[i]] : indexed ? st->palette[0] : st->world[i];
+        dmat4 wv = mul4(load4(world), view);
         jitter4(&wv, i);
-        int plain = k > 0 && st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
+        int plain = (k > 0 || ind) && st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
         dmat3 nm = normal_matrix(st, &wv, plain, i);
         oreal pi[4], ni[3];
         vmul4(p, &wv, pi);

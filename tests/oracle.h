@@ -15,6 +15,7 @@ typedef struct oracle_vertex {
     double tex[4];        /* input texcoord */
     unsigned tex_count;   /* 0..4 */
     double old_uv[2];     /* previous output of the legacy SDK loop (kept for skipped vertices) */
+    unsigned idx[4];      /* indexed vertex blending: the vertex's palette indices, in order */
 } oracle_vertex;
 
 /* The 4-component output vector of one vertex (components the state leaves meaningless are

@@ -268,7 +268,7 @@ static void expect_aos_at(const tg_state *st, const tg_aos_in *in, const tg_aos_
 static const tg_status all_status[] = {
     TG_OK,         TG_ERR_NULL,        TG_ERR_ENUM,    TG_ERR_STATE,          TG_ERR_MATRIX,
     TG_ERR_STRIDE, TG_ERR_OVERFLOW,    TG_ERR_OVERLAP, TG_ERR_MISSING_STREAM, TG_ERR_COMPONENTS,
-    TG_ERR_NOMEM,  TG_ERR_UNSUPPORTED,
+    TG_ERR_NOMEM,  TG_ERR_UNSUPPORTED, TG_ERR_INDEX,
 };
 #define N_STATUS (sizeof all_status / sizeof all_status[0])
 
@@ -289,7 +289,7 @@ static void test_status_str(void **state)
                             (int)all_status[j], msg[i]);
                 fail();
             }
-    const int foreign[] = {1, 2, -12, -100, 12345, INT32_MIN, INT32_MAX};
+    const int foreign[] = {1, 2, -13, -100, 12345, INT32_MIN, INT32_MAX};
     for (size_t i = 0; i < sizeof foreign / sizeof foreign[0]; i++) {
         const char *m = tg_status_str((tg_status)foreign[i]);
         assert_non_null(m);
@@ -349,7 +349,9 @@ static void test_plan_nomem(void **state)
                     in[5],
                     {in[6], in[7], in[8]},
                     {{in[9], in[10], in[11], in[12]}},
-                    {4}};
+                    {4},
+                    NULL,
+                    0};
     tg_soa_out so = {{out[0], out[1], out[2], out[3]}, 4, 0};
     alloc_calls = 0;
     alloc_fail = 1;
@@ -426,7 +428,7 @@ static void test_plan_any_ttff(void **state)
 static void test_plan_bad_vertex_blend(void **state)
 {
     (void)state;
-    const uint32_t bad[] = {4, 5, 255, 256, 0x80000000u, 0xFFFFFFFFu};
+    const uint32_t bad[] = {4, 5, 254, 257, 0x80000000u, 0xFFFFFFFFu};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         tg_state st;
         tg_state_init_d3d(&st);
@@ -434,6 +436,17 @@ static void test_plan_bad_vertex_blend(void **state)
         st.vertex_blend = bad[i];
         expect_plan_error(&st, TG_ERR_ENUM, "vertex_blend");
     }
+    /* D3DVBF_TWEENING is a valid D3D value texgen does not implement; 0WEIGHTS is one
+     * matrix of weight 1 */
+    tg_state st;
+    tg_state_init_d3d(&st);
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+    st.vertex_blend = TG_VBLEND_TWEENING;
+    expect_plan_error(&st, TG_ERR_UNSUPPORTED, "vertex_blend TWEENING");
+    st.vertex_blend = TG_VBLEND_0WEIGHTS;
+    tg_plan *p = NULL;
+    assert_int_equal(tg_plan_create(&st, &p), TG_OK);
+    tg_plan_destroy(p);
 }
 
 /* Each policy field and the tier, one past the last value and two far-out values. The D3D
@@ -1010,7 +1023,8 @@ static void test_out_flags(void **state)
                 for (int k = 0; k < NV * 16; k++)
                     vb[k] = (float)(0.03125 * (k % 29) - 0.3);
                 float ob[NV * 4];
-                tg_aos_in ai = {{vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {{vb, 36, 64}}, {4}};
+                tg_aos_in ai = {
+                    {vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {{vb, 36, 64}}, {4}, {NULL, 0, 0}, 0};
                 tg_aos_out ao = {ob, 0, 16, which == 0 ? 2u : 4u, cases[i].flags};
                 if (which < 2) {
                     expect_aos(&st, &ai, &ao, n, cases[i].want, ob, sizeof ob, NULL, what);
@@ -1967,7 +1981,7 @@ static void test_state_check_reasons(void **state)
          "stage[0].texcoord_index: TCI 0x50000 is not a D3DTSS_TCI_* mode (0x0, 0x10000 .. "
          "0x40000) or an SDK mapping "
          "(0x7f010000, 0x7f020000)"},
-        {D3D, 11, 4, TG_ERR_ENUM, "vertex_blend: 4 is not DISABLE or 1..3 WEIGHTS (0..3)"},
+        {D3D, 11, 4, TG_ERR_ENUM, "vertex_blend: 4 is not DISABLE or 1..3 WEIGHTS (0..3) or 0WEIGHTS (256)"},
         {D3D, 12, 2, TG_ERR_STATE,
          "vertex_blend: stage[0]'s TCI SDK_SPHEREMAP takes no vertex blending, got 2 weights"},
         {D3D, 13, TG_TTFF_COUNT3 | TG_TTFF_PROJECTED, TG_ERR_STATE,

@@ -752,10 +752,17 @@ static void test_zero_count_unreadable(void **state)
                         f + 5,
                         {f + 6, f + 7, f + 8},
                         {{f + 9, f + 10, f + 11, f + 12}},
-                        {modes[m].tex_count}};
+                        {modes[m].tex_count},
+                        NULL,
+                        0};
         tg_soa_out so = {{fo, fo + 1, fo + 2, fo + 3}, 4, 0};
-        tg_aos_in ai = {
-            {none, 3, 48}, {none, 17, 48}, {none, 29, 48}, {{none, 1, 16}}, {modes[m].tex_count}};
+        tg_aos_in ai = {{none, 3, 48},
+                        {none, 17, 48},
+                        {none, 29, 48},
+                        {{none, 1, 16}},
+                        {modes[m].tex_count},
+                        {NULL, 0, 0},
+                        0};
         tg_aos_out ao = {none + 1000, 5, 16, 4, 0};
         for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
             if (!tg_isa_supported((tg_isa)isa))
@@ -882,7 +889,9 @@ static void test_soa_overflow_limit(void **state)
                         in[5],
                         {in[6], in[7], in[8]},
                         {{in[9], in[10], in[11], in[12]}},
-                        {modes[m].tex_count}};
+                        {modes[m].tex_count},
+                        NULL,
+                        0};
         tg_soa_out so = {{out[0], out[1], out[2], out[3]}, 4, 0};
         char what[160];
         for (size_t b = 0; b < sizeof bad_n / sizeof bad_n[0]; b++) {
@@ -951,7 +960,13 @@ static void test_aos_overflow_limit(void **state)
         uint32_t count = md->ncomp;
         size_t e[5];
         elem_sizes(md, count, e);
-        tg_aos_in ai = {{vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {{vb, 36, 64}}, {md->tex_count}};
+        tg_aos_in ai = {{vb, 0, 64},
+                        {vb, 12, 64},
+                        {vb, 24, 64},
+                        {{vb, 36, 64}},
+                        {md->tex_count},
+                        {NULL, 0, 0},
+                        0};
         tg_aos_out ao = {ob, 0, 16, count, 0};
         /* the reference: one vertex, ordinary strides, scalar */
         tg_plan *p = NULL;

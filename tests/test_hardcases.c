@@ -160,9 +160,17 @@ static void eval_lib(const tg_state *st, const hv *v, size_t n, uint32_t tex_cou
         for (int k = 0; k < 4; k++)
             a[9 + k][i] = v[i].t[k];
     }
-    tg_soa_in in = {
-        a[0],       a[1], a[2], a[3], a[4], a[5], {a[6], a[7], a[8]}, {{a[9], a[10], a[11], a[12]}},
-        {tex_count}};
+    tg_soa_in in = {a[0],
+                    a[1],
+                    a[2],
+                    a[3],
+                    a[4],
+                    a[5],
+                    {a[6], a[7], a[8]},
+                    {{a[9], a[10], a[11], a[12]}},
+                    {tex_count},
+                    NULL,
+                    0};
     tg_soa_out so = {{o[0], o[1], o[2], o[3]}, 4, 0};
     tg_status s = tg_eval_soa(st, &in, &so, n);
     if (s != TG_OK) {
