@@ -669,7 +669,7 @@ TG_PRECISE_STORAGE void PFN(precise_soa)(const tg_plan *p, const tg_soa_in *in,
           .skip = NULL,
           .mi = NULL};
     for (uint32_t c = ntex; c < 4; c++)
-        io.tpad[c] = tg_tex_pad(p, ntex, c);
+        io.tpad[c] = (double)tg_tex_pad(p, ntex, c);
     /* streaming stores where tg_run_soa asks for them and every output is aligned to a whole
      * vector of floats (else normal stores: the bits are the same either way) */
     io.stream = stream;

@@ -100,10 +100,10 @@ static void oracle_of(const tg_state *st, const mesh *m, size_t i, double want[4
 {
     oracle_vertex v;
     memset(&v, 0, sizeof v);
-    v.x = m->x[i], v.y = m->y[i], v.z = m->z[i];
-    v.nx = m->nx[i], v.ny = m->ny[i], v.nz = m->nz[i];
+    v.x = (double)m->x[i], v.y = (double)m->y[i], v.z = (double)m->z[i];
+    v.nx = (double)m->nx[i], v.ny = (double)m->ny[i], v.nz = (double)m->nz[i];
     for (int j = 0; j < 3; j++)
-        v.w[j] = m->w[j][i];
+        v.w[j] = (double)m->w[j][i];
     for (int k = 0; k < 4; k++)
         v.idx[k] = m->logical[i][k];
     assert_int_equal(oracle_eval(st, &v, want), 0);
