@@ -61,6 +61,7 @@ texgen_dep = declare_dependency(link_with : libtexgen_static, include_directorie
 
 if get_option('tests')
   subdir('tests')
+  subdir('examples')
 endif
 
 subdir('bench')

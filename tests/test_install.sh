@@ -4,7 +4,9 @@
 # build trees made unreachable (a private mount namespace with an empty tmpfs over them, where
 # this machine allows one), and from a directory outside them the installed tool must find its
 # default scene and run it, run every installed scene, render its man page, and hold no path of
-# the source or build tree.
+# the source or build tree; and the drop-in examples (examples/*.c) must build against the
+# installed header and library alone (-I PREFIX/INCLUDEDIR -L PREFIX/LIBDIR -ltexgen, and the
+# static library where one is installed) and pass their self-checks.
 #
 # usage: test_install.sh MESON BUILD_DIR SOURCE_DIR
 # Every check runs; each failure is listed and the exit status is 1 if there was any.
@@ -49,14 +51,43 @@ if [ "$inside" = 0 ]; then
     eval "$(python3 -c '
 import json, sys, shlex
 d = {o["name"]: o["value"] for o in json.load(open(sys.argv[1]))}
-for k in ("prefix", "bindir", "datadir", "mandir"):
+for k in ("prefix", "bindir", "datadir", "mandir", "libdir", "includedir", "b_sanitize"):
     print("opt_%s=%s" % (k, shlex.quote(str(d[k]))))
 ' "$tmp/options.json")"
     # shellcheck disable=SC2154 # set by the eval above
-    case $opt_bindir$opt_datadir$opt_mandir in
-    /*) echo "SKIP test_install: bindir, datadir or mandir is absolute; this test needs them relative to the prefix"
+    case $opt_bindir$opt_datadir$opt_mandir$opt_libdir$opt_includedir in
+    /*) echo "SKIP test_install: bindir, datadir, mandir, libdir or includedir is absolute; this test needs them relative to the prefix"
         exit 77 ;;
     esac
+    # The C compiler the library was built with (its command in compile_commands.json, up to its
+    # first option), for the examples; the build's sanitizers too, which an instrumented library
+    # needs in the program that loads it.
+    ti_cc=$(python3 -c '
+import json, shlex, sys
+try:
+    cmds = json.load(open(sys.argv[1]))
+except OSError:
+    cmds = []
+for e in cmds:
+    if e["file"].endswith(".c"):
+        argv = e["arguments"] if "arguments" in e else shlex.split(e["command"])
+        cc = []
+        for a in argv:
+            if a.startswith("-"):
+                break
+            cc.append(a)
+        print(" ".join(cc))
+        break
+' "$BUILD/compile_commands.json")
+    [ -n "$ti_cc" ] || ti_cc=${CC:-cc}
+    ti_cflags=""
+    # shellcheck disable=SC2154 # set by the eval above
+    [ "$opt_b_sanitize" = none ] || ti_cflags="-fsanitize=$opt_b_sanitize"
+    # The examples, copied out of the source tree before it is hidden.
+    mkdir "$tmp/examples"
+    for f in "$SRC"/examples/*.c; do
+        if [ -f "$f" ]; then cp "$f" "$tmp/examples/"; fi
+    done
     st=0
     DESTDIR= "$MESON" install -C "$BUILD" --no-rebuild --quiet --destdir "$tmp/stage" \
         >"$tmp/install.log" 2>&1 || st=$?
@@ -73,7 +104,8 @@ for k in ("prefix", "bindir", "datadir", "mandir"):
     cp "$0" "$tmp/test_install.sh"
     prefix=$tmp/elsewhere/prefix
     export TI_PREFIX="$prefix" TI_BINDIR="$opt_bindir" TI_DATADIR="$opt_datadir" \
-        TI_MANDIR="$opt_mandir" TI_CONFIGURED="$opt_prefix/$opt_datadir/texgen" TI_TMP="$tmp"
+        TI_MANDIR="$opt_mandir" TI_CONFIGURED="$opt_prefix/$opt_datadir/texgen" TI_TMP="$tmp" \
+        TI_LIBDIR="$opt_libdir" TI_INCLUDEDIR="$opt_includedir" TI_CC="$ti_cc" TI_CFLAGS="$ti_cflags"
     # The checks, in a mount namespace with the source and build trees hidden where possible.
     hide=""
     if unshare -m true 2>/dev/null; then
@@ -258,6 +290,57 @@ if command -v man >/dev/null 2>&1 || command -v groff >/dev/null 2>&1; then
 else
     echo "SKIP the man page rendering: neither man nor groff is installed"
 fi
+
+# The drop-in examples (examples/*.c, README "Drop-in use") as a wrapper author builds them: the
+# installed header and library only, with the source and build trees out of reach; each must
+# pass its self-check (exit status 0, last line "NAME: all checks passed"), linked with the
+# shared library and, where one is installed, the static one.
+incdir=$prefix/$TI_INCLUDEDIR
+libdir=$prefix/$TI_LIBDIR
+warn="-std=c11 -pedantic -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wdouble-promotion -Werror"
+# run_example NAME EXE HOW: run it and check its verdict
+run_example() {
+    st=0
+    LD_LIBRARY_PATH=$libdir "$2" >"$tmp/ex.out" 2>"$tmp/ex.err" || st=$?
+    if [ "$st" -ne 0 ] || [ "$(tail -n 1 "$tmp/ex.out")" != "$1: all checks passed" ]; then
+        fail "example $1 ($3): status $st: $(tail -n 5 "$tmp/ex.out" | tr '\n' '|') $(head -c 500 "$tmp/ex.err")"
+    fi
+}
+nex=0
+for ex in "$tmp"/examples/*.c; do
+    [ -f "$ex" ] || continue
+    nex=$((nex + 1))
+    name=$(basename "$ex" .c)
+    checks=$((checks + 1))
+    # shellcheck disable=SC2086 # $TI_CC, $TI_CFLAGS and $warn are word lists
+    if $TI_CC $warn $TI_CFLAGS -I"$incdir" "$ex" -o "$tmp/ex_$name" -L"$libdir" -ltexgen -lm \
+        >"$tmp/ex_cc.log" 2>&1; then
+        run_example "$name" "$tmp/ex_$name" "-ltexgen"
+        # the program ran with the installed shared library, not another
+        if command -v ldd >/dev/null 2>&1; then
+            got=$(LD_LIBRARY_PATH=$libdir ldd "$tmp/ex_$name" | awk '$1 ~ /^libtexgen\.so/ {print $3}')
+            case $got in
+            "$libdir"/*) ;;
+            *) fail "example $name: libtexgen resolved to '$got', not under $libdir" ;;
+            esac
+        fi
+    else
+        fail "example $name: does not build against the installed header and -ltexgen: $(head -c 2000 "$tmp/ex_cc.log")"
+    fi
+    if [ -f "$libdir/libtexgen.a" ]; then
+        checks=$((checks + 1))
+        # shellcheck disable=SC2086
+        if $TI_CC $warn $TI_CFLAGS -I"$incdir" "$ex" -o "$tmp/ex_${name}_static" "$libdir/libtexgen.a" \
+            -lm >"$tmp/ex_cc.log" 2>&1; then
+            run_example "$name" "$tmp/ex_${name}_static" "libtexgen.a"
+        else
+            fail "example $name: does not build against the installed libtexgen.a: $(head -c 2000 "$tmp/ex_cc.log")"
+        fi
+    fi
+done
+checks=$((checks + 1))
+[ "$nex" -gt 0 ] || fail "no examples/*.c to build against the installed library"
+[ "$nex" -eq 0 ] || echo "test_install: $nex examples compiled against $incdir and $libdir alone, and run"
 
 echo "test_install: $checks checks, $fails failed"
 [ "$fails" -eq 0 ]
