@@ -114,20 +114,18 @@ static tg_status decode_fvf(const char *which, DWORD fvf, tg_vertex_format *vf)
 }
 
 /* The destination's layout. A ProcessVertices destination usually holds transformed vertices
- * (XYZRHW), which tg_fvf_decode refuses: there is no object-space position to transform. Only
- * the layout matters for a destination whose texcoord sets alone are written, and XYZRHW's
- * x, y, z, rhw take the 16 bytes XYZB1's x, y, z and one beta take, everything after them at the
- * same offsets: that FVF describes it. */
+ * (XYZRHW), which tg_fvf_decode refuses as an input (there is no object-space position to
+ * transform); tg_fvf_decode_dest describes it as the layout the texcoord sets are written
+ * into. */
 static tg_status decode_dst_fvf(DWORD fvf, tg_vertex_format *vf)
 {
-    if ((fvf & D3DFVF_POSITION_MASK) == D3DFVF_XYZRHW) {
-        if (fvf & (D3DFVF_LASTBETA_UBYTE4 | D3DFVF_LASTBETA_D3DCOLOR)) {
-            wrapper_log("destination fvf 0x%08x: a LASTBETA flag with XYZRHW", (unsigned)fvf);
-            return TG_ERR_STATE;
-        }
-        fvf = (fvf & ~D3DFVF_POSITION_MASK) | D3DFVF_XYZB1;
+    tg_status s = tg_fvf_decode_dest(fvf, vf);
+    if (s != TG_OK) {
+        char why[160];
+        tg_fvf_check_dest(fvf, why, sizeof why);
+        wrapper_log("destination %s", why);
     }
-    return decode_fvf("destination", fvf, vf);
+    return s;
 }
 
 /* Writes the texture coordinates of n vertices of src (laid out as src_fvf) into the texcoord

@@ -10,12 +10,12 @@
  * Usage:
  *     tg_state st;
  *     tg_state_init_d3d(&st);                 // D3D defaults: identity matrices, PASSTHRU
- *     st.tci = TG_TCI_CAMERASPACEREFLECTIONVECTOR;
- *     st.ttff = TG_TTFF_COUNT2;
- *     memcpy(st.texture, my_matrix, sizeof st.texture);
+ *     st.stage[0].texcoord_index = TG_TCI_CAMERASPACEREFLECTIONVECTOR; // D3DTSS_TEXCOORDINDEX
+ *     st.stage[0].ttff = TG_TTFF_COUNT2;      // D3DTSS_TEXTURETRANSFORMFLAGS
+ *     memcpy(st.stage[0].texture, my_matrix, sizeof st.stage[0].texture);
  *     tg_plan *plan;
  *     if (tg_plan_create(&st, &plan) != TG_OK) ...; // validates and precomputes once
- *     tg_run_soa(plan, &in, &out, n);                  // any number of times, any thread
+ *     tg_run_soa(plan, &in, out, n);   // out[stage_count]; any number of times, any thread
  *     tg_plan_destroy(plan);
  *
  * Conventions
@@ -85,7 +85,8 @@ typedef enum tg_status {
     TG_OK = 0,
     TG_ERR_NULL = -1,     /* a required pointer is NULL */
     TG_ERR_ENUM = -2,     /* an enum or flag value is not one texgen knows */
-    TG_ERR_STATE = -3,    /* a combination of valid values that is invalid (COUNT1|PROJECTED) */
+    TG_ERR_STATE = -3,    /* a combination of valid values that is invalid (an SDK mapping with
+                             blending) */
     TG_ERR_MATRIX = -4,   /* a matrix or plane holds NaN or Inf */
     TG_ERR_STRIDE = -5,   /* an AoS stride is smaller than its element, or a SoA pointer is
                              not aligned to float */
@@ -186,15 +187,18 @@ typedef enum tg_tier {
  */
 
 /* D3D9 SPHEREMAP formula. R is the camera-space reflection vector (tg_state.nonlocal and
- * local_viewer apply to it).
+ * local_viewer apply to it). Without a texture matrix components 2 and 3 of the output are 0
+ * (Windows writes what a mode computes and 0 for the rest); the vectors below are what a
+ * texture matrix reads.
  *  TG_SPHEREMAP_LH_MIRROR (default): the GL mapping mirrored for left-handed camera space,
- *      as SwiftShader's D3D9 pipeline does it: R' = normalize(Rx, Ry, Rz - 1),
- *      u = 0.5*R'x + 0.5, v = 0.5*R'y + 0.5, output (u, v, 1, 0) (a 2D texcoord, so a texture
- *      matrix takes its translation from _31/_32). Singular at R = (0,0,1): a reflection that
- *      points away from the viewer, the rim of the map, as in GL.
- *  TG_SPHEREMAP_GL_VERBATIM: the GL formula applied verbatim in D3D camera space, as Wine and
- *      DXVK do: m = 2|R + (0,0,1)|, u = Rx/m + 0.5, v = Ry/m + 0.5, output (u, v, 0, 1).
- *      Singular at R = (0,0,-1): the centre of a camera-facing surface. */
+ *      the formula Windows uses, as SwiftShader's D3D9 pipeline does it (and, as reported,
+ *      Wine from 11.1): R' = normalize(Rx, Ry, Rz - 1), u = 0.5*R'x + 0.5, v = 0.5*R'y + 0.5,
+ *      the vector (u, v, 1, 0) (a 2D texcoord, so a texture matrix takes its translation from
+ *      _31/_32). Singular at R = (0,0,1): a reflection that points away from the viewer, the
+ *      rim of the map, as in GL.
+ *  TG_SPHEREMAP_GL_VERBATIM: the GL formula applied verbatim in D3D camera space, as DXVK and
+ *      Wine before 11.1 do: m = 2|R + (0,0,1)|, u = Rx/m + 0.5, v = Ry/m + 0.5, the vector
+ *      (u, v, 0, 1). Singular at R = (0,0,-1): the centre of a camera-facing surface. */
 typedef enum tg_spheremap_policy {
     TG_SPHEREMAP_LH_MIRROR = 0,
     TG_SPHEREMAP_GL_VERBATIM = 1,
@@ -213,9 +217,12 @@ typedef enum tg_nonlocal_policy {
     TG_NONLOCAL_AS_LOCAL = 2,
 } tg_nonlocal_policy;
 
-/* D3DTTFF_COUNT1 (without PROJECTED, which is always TG_ERR_STATE).
- *  TG_COUNT1_NO_TRANSFORM (default): COUNT1 behaves like DISABLE (Wine, current DXVK, NVIDIA).
- *  TG_COUNT1_TRANSFORM: the matrix is applied and the first result passed on (AMD). */
+/* D3DTTFF_COUNT1 (with or without PROJECTED).
+ *  TG_COUNT1_NO_TRANSFORM (default): COUNT1 behaves like DISABLE (NVIDIA and Windows' current
+ *      drivers in Wine's d3d9 test_texture_transform_flags; Wine, DXVK).
+ *  TG_COUNT1_TRANSFORM: COUNT1 behaves like COUNT2: the matrix applied, two components kept
+ *      (ATI/AMD: "behaves like COUNT2 because normal textures require 2 coords", Wine's
+ *      texture_transform_flags_test). */
 typedef enum tg_count1_policy {
     TG_COUNT1_NO_TRANSFORM = 0,
     TG_COUNT1_TRANSFORM = 1,
@@ -248,12 +255,16 @@ typedef enum tg_position_policy {
     TG_POSITION_DIVIDE_W = 1,
 } tg_position_policy;
 
-/* D3DTTFF_PROJECTED with COUNTn.
- *  TG_PROJECTED_DIVIDE (default): components 0..n-2 are divided by component n-1 and component
- *      n-1 is written as 1: the per-vertex lookup coordinates (a rasterizer that divides again
+/* D3DTTFF_PROJECTED: the divisor is component d-1, d the matrix's count (or, without a
+ * matrix, the components the source supplies; "What is computed", step 5).
+ *  TG_PROJECTED_DIVIDE (default): components 0..d-2 are divided by component d-1 (0 where it
+ *      is +-0: Windows samples (0, 0) there, not 0/0), and components d-1 and 3 are written as
+ *      1: the per-vertex lookup coordinates Windows samples (a rasterizer that divides again
  *      sees the same values).
- *  TG_PROJECTED_KEEP: the undivided components are written, for a rasterizer that divides per
- *      pixel (perspective-correct projective texturing). */
+ *  TG_PROJECTED_KEEP: the undivided components, and the divisor copied into component 3, as
+ *      Windows' vertex pipeline writes them (COUNT2|PROJECTED and COUNT3|PROJECTED copy it into
+ *      w), for a rasterizer that divides per pixel (perspective-correct projective
+ *      texturing). */
 typedef enum tg_projected_policy {
     TG_PROJECTED_DIVIDE = 0,
     TG_PROJECTED_KEEP = 1,
@@ -262,27 +273,40 @@ typedef enum tg_projected_policy {
 /* ---------------------------------------------------------------------------------------------
  * What is computed, per vertex (object-space position p = (x,y,z,1), normal n).
  *
- * Direct3D:
+ * Direct3D (per stage i < stage_count; step 1 is shared by all stages):
  *  1. Camera space. Without blending: P = p * WV, N = n * NM with WV = world[0]*view and NM
  *     the inverse-transpose of WV's upper 3x3 (policy `singular` when that 3x3 is not
  *     invertible). With k = vertex_blend weights w0..w(k-1) and wk = 1 - w0 - ... - w(k-1)
  *     (subtracted in that order):
  *     P = sum_i wi * (p * WV_i), N = sum_i wi * (n * NM_i), with WV_i = world[i]*view and NM_i
- *     per `blend_normal`; the sum is accumulated from i = 0 upwards.
+ *     per `blend_normal`; the sum is accumulated from i = 0 upwards. With indexed blending
+ *     (indexed_vertex_blend, VERTEXBLEND 1..3 or 0WEIGHTS) WV_i = palette[index i]*view, the
+ *     vertex's indices; 0WEIGHTS is k = 0, one matrix of weight 1.
  *     `position` policy: with TG_POSITION_DIVIDE_W, P.xyz /= P.w.
  *  2. N = normalize(N) if normalize_normals.
- *  3. The source vector v (4 components) by tci:
- *     PASSTHRU: the input texcoord padded (k components: a 1 in slot k, zeros after).
- *     CAMERASPACENORMAL: (N, 1). CAMERASPACEPOSITION: (P.xyz, 1).
- *     CAMERASPACEREFLECTIONVECTOR: (R, 1) with, if local_viewer (or nonlocal == AS_LOCAL),
+ *  3. The texture matrix applies when the stage's ttff without PROJECTED is COUNT2..COUNT4
+ *     (the whole value: other bits mean no matrix), or COUNT1 under TG_COUNT1_TRANSFORM (as
+ *     COUNT2): n = the count. Every other value (DISABLE, COUNT1, 5, 0xff, ...) applies none.
+ *     The source vector v (4 components) by the TCI source of texcoord_index, with a = 1 when
+ *     a matrix applies and a = 0 when none does (Windows writes no padding 1):
+ *     PASSTHRU: input set TG_TCI_SET(texcoord_index) of k components: (t0..t(k-1), a, 0...)
+ *       (the a in slot k); a set the vertex does not have (k = 0, or a set index >= 8) reads
+ *       as (0, 0, 0, 0).
+ *     CAMERASPACENORMAL: (N, a). CAMERASPACEPOSITION: (P.xyz, a).
+ *     CAMERASPACEREFLECTIONVECTOR: (R, a) with, if local_viewer (or nonlocal == AS_LOCAL),
  *       I = normalize(P.xyz), R = I - 2 (N.I) N; else R per `nonlocal`.
- *     SPHEREMAP: from R as above, per `spheremap`.
- *  4. Texture transform by ttff: DISABLE (and COUNT1 under TG_COUNT1_NO_TRANSFORM): t = v.
- *     COUNTn: t = v * texture (row vector), components n..3 set to 0.
- *     PROJECTED with COUNTn (n >= 2): per `projected`.
- *  5. Store components 0..count-1 of t.
+ *     SPHEREMAP: (u, v) from R as above, per `spheremap`, then the policy's (z, w) times a.
+ *  4. With a matrix: t = v * texture (row vector), components n..3 set to 0. Without: t = v.
+ *  5. PROJECTED (the flag bit, with any count): the divisor q = t[d-1], d = n with a matrix,
+ *     else the components the source supplies (PASSTHRU k, SPHEREMAP 2, the others 3); none
+ *     for k = 0. Per `projected`: KEEP writes q into component 3 too (Windows' vertex output:
+ *     COUNT2|PROJECTED and COUNT3|PROJECTED copy the divisor into w); DIVIDE divides
+ *     components 0..d-2 by q (0 where q is +-0: Windows samples (0, 0) there) and sets
+ *     components d-1 and 3 to 1.
+ *  6. Store components 0..count-1 of t into output set i.
  *
- * OpenGL (column vectors; the same arithmetic on the same memory layout):
+ * OpenGL (per unit i < stage_count, step 1 shared; column vectors; the same arithmetic on
+ * the same memory layout):
  *  1. P = MV * p (4 components, w not divided out), N = (MV^-1)^T n (3x3), then
  *     N = normalize(N) if gl_normalize, else N *= f if gl_rescale_normal, where f = 1/length of
  *     the third row of MV^-1's 3x3 (the spec's rescale factor), computed in double and rounded
@@ -290,12 +314,13 @@ typedef enum tg_projected_policy {
  *     `singular`), or when f is not a finite float, f = 1 (N stays as the normal matrix makes
  *     it, so N is finite wherever n is and the normal matrix does not overflow it).
  *  2. u = normalize(P.xyz), r = u - 2 (N.u) N (only if a coordinate needs it).
- *  3. Per coordinate c in S,T,R,Q by gl_texgen[c]:
- *     NONE: the input texcoord component (missing components padded (0,0,0,1)).
+ *  3. Per coordinate c in S,T,R,Q by the unit's gl_texgen[c]:
+ *     NONE: component c of input texcoord set i (missing components padded (0,0,0,1)).
  *     OBJECT_LINEAR: object_plane[c] . p. EYE_LINEAR: eye_plane[c] . P.
  *     SPHERE_MAP (S, T): m = 2 sqrt(rx^2 + ry^2 + (rz+1)^2), s = rx/m + 0.5, t = ry/m + 0.5.
  *     REFLECTION_MAP (S, T, R): r.x, r.y, r.z. NORMAL_MAP (S, T, R): N.x, N.y, N.z.
- *  4. t = texture * (s,t,r,q) (always; identity is skipped); 5. store as above.
+ *  4. t = texture * (s,t,r,q) (the unit's; always; identity is skipped); 5. store into
+ *     output set i.
  *
  * Sphere maps at the singular point (m = 0 or |R'| = 0) give (0.5, 0.5).
  */
@@ -555,6 +580,8 @@ enum {
 /* tg_vertex_format.position: how the position is stored. */
 enum {
     TG_VF_POSITION_XYZ = 1, /* 3 floats, object space (w = 1): D3DFVF_XYZ(Bn), POSITION FLOAT3 */
+    TG_VF_POSITION_XYZRHW = 2, /* 4 floats, transformed (screen space): D3DFVF_XYZRHW, from
+                                  tg_fvf_decode_dest only (a destination's layout) */
 };
 
 /* tg_vertex_format.indices: how the 4 blend indices (indexed vertex blending) are stored. */
@@ -605,6 +632,13 @@ TG_API tg_status tg_fvf_decode(uint32_t fvf, tg_vertex_format *out);
  * and LASTBETA_D3DCOLOR together (the last beta has one type)"; "" for TG_OK. why may be NULL;
  * otherwise at most len bytes are written, NUL-terminated (truncated if need be). */
 TG_API tg_status tg_fvf_check(uint32_t fvf, char *why, size_t len);
+/* The layout of a destination vertex buffer (ProcessVertices), whose vertices are usually
+ * transformed: tg_fvf_decode that also accepts XYZRHW (16 bytes of position, position
+ * TG_VF_POSITION_XYZRHW), for tg_aos_out_from_format; tg_aos_in_from_format refuses such a
+ * format (TG_ERR_MISSING_STREAM: no object-space position to read). The same errors
+ * otherwise; tg_fvf_check_dest says why. */
+TG_API tg_status tg_fvf_decode_dest(uint32_t fvf, tg_vertex_format *out);
+TG_API tg_status tg_fvf_check_dest(uint32_t fvf, char *why, size_t len);
 
 /* One element of a D3D9 vertex declaration: the members, order, types and size (8 bytes) of
  * D3DVERTEXELEMENT9, so an array of those can be copied into an array of these with memcpy.
@@ -695,8 +729,9 @@ TG_API tg_status tg_decl_check(const tg_vertex_element *elems, size_t count, siz
 
 /* The input streams of an interleaved vertex buffer at `base` laid out as vf: position,
  * normal, blend weights, blend indices (and their type) and every texcoord set vf has (the
- * others absent). Errors: TG_ERR_NULL,
- * TG_ERR_COMPONENTS (a format no decoder makes). On error *in is not written. */
+ * others absent). Errors: TG_ERR_NULL, TG_ERR_MISSING_STREAM (an XYZRHW layout of
+ * tg_fvf_decode_dest), TG_ERR_COMPONENTS (a format no decoder makes). On error *in is not
+ * written. */
 TG_API tg_status tg_aos_in_from_format(const tg_vertex_format *vf, const void *base,
                                        tg_aos_in *in);
 /* The outputs of a destination vertex buffer at `base` laid out as vf (ProcessVertices): one
@@ -713,18 +748,22 @@ TG_API tg_status tg_aos_out_from_format(const tg_vertex_format *vf, void *base, 
 typedef struct tg_plan tg_plan;
 
 /* Validates `st` and precomputes everything that does not depend on the vertices (world-view
- * products, normal matrices, the list of stages). Errors: TG_ERR_NULL, TG_ERR_ENUM (unknown
- * api, tci, ttff, blend, GL mode, policy or tier), TG_ERR_STATE (COUNT1|PROJECTED, PROJECTED
- * without a count, GL SPHERE_MAP on R or Q, NORMAL/REFLECTION_MAP on Q, an SDK mapping with
- * blending or a texture transform), TG_ERR_MATRIX (a non-finite matrix or plane), TG_ERR_NOMEM.
+ * products, normal matrices, the list of stages). Every TEXTURETRANSFORMFLAGS value is valid
+ * (as Direct3D accepts them); stages from stage_count on are not read. Errors: TG_ERR_NULL (a
+ * NULL palette with indexed blending), TG_ERR_ENUM (unknown api, TCI source, blend, GL mode,
+ * policy or tier), TG_ERR_STATE (GL SPHERE_MAP on R or Q, NORMAL/REFLECTION_MAP on Q, an SDK
+ * mapping with blending or a texture transform), TG_ERR_COMPONENTS (stage_count outside 1..8,
+ * palette_size outside 1..256), TG_ERR_MATRIX (a non-finite matrix or plane),
+ * TG_ERR_UNSUPPORTED (VERTEXBLEND TWEENING), TG_ERR_NOMEM.
  * On error *plan is set to NULL. tg_state_check says which field is at fault. */
 TG_API tg_status tg_plan_create(const tg_state *st, tg_plan **plan);
 /* Runs tg_plan_create's checks of `st` (the same code) without making a plan: returns the status
  * tg_plan_create would return for it (TG_OK, TG_ERR_NULL for a NULL st, TG_ERR_ENUM,
- * TG_ERR_STATE or TG_ERR_MATRIX; never TG_ERR_NOMEM) and writes into why one line naming the
- * field at fault and its value, e.g. "ttff: PROJECTED needs COUNT2..COUNT4, got
- * COUNT1|PROJECTED", "gl_texgen[2] (R): SPHERE_MAP is only valid for S and T", "world[1]:
- * element 5 (_22) is NaN"; "" for TG_OK. why may be NULL; otherwise at most len bytes are
+ * TG_ERR_STATE, TG_ERR_COMPONENTS, TG_ERR_MATRIX or TG_ERR_UNSUPPORTED; never TG_ERR_NOMEM)
+ * and writes into why one line naming the field at fault and its value, e.g.
+ * "stage[1].ttff: TCI SDK_SPHEREMAP takes no texture transform (DISABLE), got COUNT2",
+ * "stage[0].gl_texgen[2] (R): SPHERE_MAP is only valid for S and T", "world[1]: element 5
+ * (_22) is NaN"; "" for TG_OK. why may be NULL; otherwise at most len bytes are
  * written, NUL-terminated (truncated if need be). Thread-safe; reads st only. */
 TG_API tg_status tg_state_check(const tg_state *st, char *why, size_t len);
 /* The same state as one general pipeline: every stage of the fixed-function pipeline computed,

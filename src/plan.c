@@ -931,7 +931,7 @@ static const char *const fused_names[TG_FUSED_COUNT_] = {
 
 /* The plan of stage i alone (the whole plan of a one-stage state; a sub-plan otherwise). */
 static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16], int general,
-                            int kproj, tg_plan **out)
+                            int kproj, int as_sub, tg_plan **out)
 {
     tg_plan *p = calloc(1, sizeof *p);
     if (!p)
@@ -959,7 +959,9 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
         tg_plan_destroy(p);
         return s;
     }
-    if (p->indexed) {
+    if (as_sub) {
+        /* a stage of several: its stages run after the shared ones on the block path */
+    } else if (p->indexed) {
         omit(p, "fused kernels",
              "indexed vertex blending: the scalar stages over blocks, "
              "each vertex through its own palette matrices");
@@ -985,7 +987,7 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
         (ss->ttff & TG_TTFF_PROJECTED)) {
         /* PASSTHRU projected by the texcoord's last component: a plan per size */
         for (int k = 0; k <= 4; k++) {
-            s = stage_plan(st, i, wv, general, k, &p->kvar[k]);
+            s = stage_plan(st, i, wv, general, k, as_sub, &p->kvar[k]);
             if (s != TG_OK) {
                 tg_plan_destroy(p);
                 return s;
@@ -1022,7 +1024,7 @@ static tg_status multi_plan(const tg_state *st, const float wv[4][16], int gener
         return TG_ERR_NOMEM;
     p->nout = st->stage_count;
     for (uint32_t i = 0; i < p->nout; i++) {
-        tg_status s = stage_plan(st, i, wv, general, -1, &p->sub[i]);
+        tg_status s = stage_plan(st, i, wv, general, -1, 1, &p->sub[i]);
         if (s != TG_OK) {
             tg_plan_destroy(p);
             return s;
@@ -1118,7 +1120,7 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     tg_status s = check_state(st, wv, NULL, 0);
     if (s != TG_OK)
         return s;
-    return st->stage_count == 1 ? stage_plan(st, 0, wv, general, -1, plan)
+    return st->stage_count == 1 ? stage_plan(st, 0, wv, general, -1, 0, plan)
                                 : multi_plan(st, wv, general, plan);
 }
 

@@ -50,7 +50,7 @@ static const char *fvf_position_name(uint32_t pos)
 
 /* tg_fvf_decode's and tg_fvf_check's code: decodes fvf into *f, or returns the error with its
  * reason in why. */
-static tg_status fvf_decode(uint32_t fvf, tg_vertex_format *f, char *why, size_t len)
+static tg_status fvf_decode(uint32_t fvf, int dest, tg_vertex_format *f, char *why, size_t len)
 {
     if (why && len)
         why[0] = '\0';
@@ -96,7 +96,7 @@ static tg_status fvf_decode(uint32_t fvf, tg_vertex_format *f, char *why, size_t
     if (pos == 0)
         return tg_reject(TG_ERR_MISSING_STREAM, why, len,
                          "fvf 0x%08x: no position (XYZ or XYZB1..XYZB5)", (unsigned)fvf);
-    if (pos == TG_FVF_XYZRHW)
+    if (pos == TG_FVF_XYZRHW && !dest)
         return tg_reject(
             TG_ERR_MISSING_STREAM, why, len,
             "fvf 0x%08x: XYZRHW vertices are already transformed (screen space); texgen "
@@ -112,9 +112,9 @@ static tg_status fvf_decode(uint32_t fvf, tg_vertex_format *f, char *why, size_t
     tg_vertex_format v;
     vf_empty(&v);
     size_t at = 0;
-    v.position = TG_VF_POSITION_XYZ;
+    v.position = pos == TG_FVF_XYZRHW ? TG_VF_POSITION_XYZRHW : TG_VF_POSITION_XYZ;
     v.position_offset = at;
-    at += 12;
+    at += pos == TG_FVF_XYZRHW ? 16 : 12;
     v.weight_count = lastbeta ? betas - 1 : betas;
     if (v.weight_count) {
         v.weight_offset = at;
@@ -160,12 +160,24 @@ tg_status tg_fvf_decode(uint32_t fvf, tg_vertex_format *out)
 {
     if (!out)
         return TG_ERR_NULL;
-    return fvf_decode(fvf, out, NULL, 0);
+    return fvf_decode(fvf, 0, out, NULL, 0);
 }
 
 tg_status tg_fvf_check(uint32_t fvf, char *why, size_t len)
 {
-    return fvf_decode(fvf, NULL, why, len);
+    return fvf_decode(fvf, 0, NULL, why, len);
+}
+
+tg_status tg_fvf_decode_dest(uint32_t fvf, tg_vertex_format *out)
+{
+    if (!out)
+        return TG_ERR_NULL;
+    return fvf_decode(fvf, 1, out, NULL, 0);
+}
+
+tg_status tg_fvf_check_dest(uint32_t fvf, char *why, size_t len)
+{
+    return fvf_decode(fvf, 1, NULL, why, len);
 }
 
 /* ---- vertex declarations ------------------------------------------------------------------ */
@@ -418,6 +430,8 @@ tg_status tg_aos_in_from_format(const tg_vertex_format *vf, const void *base, tg
         return TG_ERR_NULL;
     if (vf->tex_count > TG_VF_MAX_TEX || vf->weight_count > 5)
         return TG_ERR_COMPONENTS;
+    if (vf->position != TG_VF_POSITION_XYZ) /* XYZRHW: a destination layout, no input */
+        return TG_ERR_MISSING_STREAM;
     tg_aos_in r;
     memset(&r, 0, sizeof r);
     r.position = vf_stream(base, vf->position_offset, vf->stride);

@@ -632,6 +632,55 @@ static int decl_of_fvf(uint32_t fvf, tg_vertex_element el[16], size_t *stride)
 
 /* Every format of the table with a declaration decodes to the same struct both ways, with the
  * count given exactly, ended by D3DDECL_END, and with the elements in reverse order. */
+/* ProcessVertices destinations are usually transformed vertices: tg_fvf_decode_dest takes
+ * XYZRHW, hand-worked: D3DFVF_XYZRHW | DIFFUSE | SPECULAR | TEX2 with set 1 of 3 floats:
+ * position (4 floats) 0..15, diffuse at 16, specular at 20, set 0 (2 floats) at 24, set 1 (3
+ * floats) at 32, stride 44. As an input it is refused (no object-space position), and
+ * tg_aos_out_from_format gives exactly the two sets. The other errors are tg_fvf_decode's. */
+static void test_fvf_dest(void **state)
+{
+    (void)state;
+    tg_vertex_format vf;
+    const uint32_t fvf = TG_FVF_XYZRHW | TG_FVF_DIFFUSE | TG_FVF_SPECULAR | TG_FVF_TEX(2) |
+                         TG_FVF_TEXCOORDSIZE3(1);
+    assert_int_equal(tg_fvf_decode(fvf, &vf), TG_ERR_MISSING_STREAM);
+    assert_int_equal(tg_fvf_decode_dest(fvf, &vf), TG_OK);
+    assert_int_equal(vf.position, TG_VF_POSITION_XYZRHW);
+    assert_int_equal(vf.position_offset, 0);
+    assert_int_equal(vf.diffuse_offset, 16);
+    assert_int_equal(vf.specular_offset, 20);
+    assert_int_equal(vf.tex_count, 2);
+    assert_int_equal(vf.tex_offset[0], 24);
+    assert_int_equal(vf.tex_components[0], 2);
+    assert_int_equal(vf.tex_offset[1], 32);
+    assert_int_equal(vf.tex_components[1], 3);
+    assert_int_equal(vf.stride, 44);
+    assert_true(vf.normal_offset == TG_VF_ABSENT && vf.weight_offset == TG_VF_ABSENT);
+    char why[160];
+    assert_int_equal(tg_fvf_check_dest(fvf, why, sizeof why), TG_OK);
+    assert_string_equal(why, "");
+    unsigned char buf[44 * 3];
+    tg_aos_in in;
+    assert_int_equal(tg_aos_in_from_format(&vf, buf, &in), TG_ERR_MISSING_STREAM);
+    tg_aos_out out[TG_MAX_STAGES];
+    uint32_t n = 99;
+    assert_int_equal(tg_aos_out_from_format(&vf, buf, 0, out, &n), TG_OK);
+    assert_int_equal(n, 2);
+    assert_true(out[0].base == buf && out[0].offset == 24 && out[0].stride == 44 &&
+                out[0].count == 2);
+    assert_true(out[1].base == buf && out[1].offset == 32 && out[1].stride == 44 &&
+                out[1].count == 3);
+    /* an XYZ destination decodes as tg_fvf_decode does it */
+    tg_vertex_format a, b;
+    assert_int_equal(tg_fvf_decode(TG_FVF_XYZ | TG_FVF_NORMAL | TG_FVF_TEX(1), &a), TG_OK);
+    assert_int_equal(tg_fvf_decode_dest(TG_FVF_XYZ | TG_FVF_NORMAL | TG_FVF_TEX(1), &b), TG_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+    /* XYZW and a missing position stay errors; NULL out */
+    assert_int_equal(tg_fvf_decode_dest(TG_FVF_XYZW, &vf), TG_ERR_STATE);
+    assert_int_equal(tg_fvf_decode_dest(TG_FVF_TEX(1), &vf), TG_ERR_MISSING_STREAM);
+    assert_int_equal(tg_fvf_decode_dest(TG_FVF_XYZRHW, NULL), TG_ERR_NULL);
+}
+
 static void test_decl_equals_fvf(void **state)
 {
     (void)state;
@@ -1037,6 +1086,7 @@ int main(void)
         cmocka_unit_test(test_fvf_every_texcoordsize),
         cmocka_unit_test(test_fvf_every_low_word),
         cmocka_unit_test(test_fvf_errors),
+        cmocka_unit_test(test_fvf_dest),
         cmocka_unit_test(test_decl_equals_fvf),
         cmocka_unit_test(test_decl_windows_conversions),
         cmocka_unit_test(test_decl_layouts),
