@@ -343,9 +343,15 @@ typedef struct tg_stage_state {
     uint32_t ttff;           /* D3DTSS_TEXTURETRANSFORMFLAGS: TG_TTFF_COUNTn, | PROJECTED */
 
     /* --- OpenGL: unit i reads input texcoord set i --- */
-    uint32_t gl_texgen[4];    /* TG_GL_* for S, T, R, Q (TG_GL_NONE: GL_TEXTURE_GEN_x disabled).
-                                 SPHERE_MAP is valid for S and T only; NORMAL_MAP and
-                                 REFLECTION_MAP for S, T and R only. */
+    uint32_t gl_texgen[4];    /* GL_TEXTURE_GEN_MODE (TG_GL_*) for S, T, R, Q; TG_GL_NONE: no
+                                 texgen. SPHERE_MAP is valid for S and T only; NORMAL_MAP and
+                                 REFLECTION_MAP for S, T and R only (checked enabled or not,
+                                 as glTexGen checks them). */
+    uint32_t gl_texgen_enable; /* glEnable(GL_TEXTURE_GEN_S .. Q) as bits 0..3: coordinate c
+                                  is generated when bit c is set and gl_texgen[c] is not
+                                  TG_GL_NONE. The init functions set every bit, so setting a
+                                  mode alone enables it; a wrapper passing GL's state through
+                                  sets both (GL's defaults: EYE_LINEAR, all disabled). */
     float eye_plane[4][4];    /* per coordinate, in eye space (as GL stores it after multiplying
                                  by the inverse modelview in effect at glTexGen time; see
                                  tg_gl_eye_plane) */

@@ -30,6 +30,7 @@ static void init_common(tg_state *st)
         /* D3D: stage i reads texcoord set i (D3DTSS_TEXCOORDINDEX's default); GL's unit i
          * always reads set i */
         ss->texcoord_index = (uint32_t)i;
+        ss->gl_texgen_enable = 0xFu; /* (with every mode TG_GL_NONE: no texgen) */
         ss->eye_plane[0][0] = ss->object_plane[0][0] = 1.0f;
         ss->eye_plane[1][1] = ss->object_plane[1][1] = 1.0f;
     }
@@ -682,7 +683,8 @@ static tg_status compile_gl(const tg_state *st, const tg_stage_state *ss, tg_pla
     int need_r = 0; /* a coordinate reads R itself (REFLECTION_MAP) */
     /* check_state has validated st */
     for (int c = 0; c < 4; c++) {
-        uint32_t m = ss->gl_texgen[c];
+        /* GL_TEXTURE_GEN_x disabled: the coordinate comes from the texcoord */
+        uint32_t m = (ss->gl_texgen_enable >> c) & 1u ? ss->gl_texgen[c] : TG_GL_NONE;
         p->gl_mode[c] = m;
         switch (m) {
         case TG_GL_NONE:

@@ -623,7 +623,8 @@ static int oracle_gl(const tg_state *st, unsigned stage, const oracle_vertex *vx
 
     oreal s[4];
     for (int c = 0; c < 4; c++) {
-        switch (ss->gl_texgen[c]) {
+        /* GL_TEXTURE_GEN_x off: as TG_GL_NONE */
+        switch ((ss->gl_texgen_enable >> c) & 1u ? ss->gl_texgen[c] : (uint32_t)TG_GL_NONE) {
         case TG_GL_NONE:
             s[c] = tin[c];
             break;

@@ -970,6 +970,33 @@ static void expect_accept(const char *what, const tg_state *st)
     tg_plan_destroy(plan);
 }
 
+/* GL_TEXTURE_GEN_x enables (gl_texgen_enable, bits S..Q): GL's own defaults passed through
+ * (EYE_LINEAR everywhere, nothing enabled) generate nothing: the texcoord (0.25, 0.75, 0, 1)
+ * padded comes out. Enabling S alone with EYE_LINEAR and GL's default S plane (1,0,0,0) makes
+ * s the eye-space x: vertex (3, 2, 1) through an identity modelview -> s = 3, t r q from the
+ * texcoord. A mode on a disabled coordinate is still checked (glTexGen refuses SPHERE_MAP for
+ * R at the call). */
+static void test_gl_texgen_enable(void **state)
+{
+    (void)state;
+    tg_state st;
+    tg_state_init_gl(&st);
+    assert_int_equal(st.stage[0].gl_texgen_enable, 0xF);
+    for (int c = 0; c < 4; c++)
+        st.stage[0].gl_texgen[c] = TG_GL_EYE_LINEAR;
+    st.stage[0].gl_texgen_enable = 0;
+    vtx v = {{3, 2, 1}, {0, 0, 1}, {0}, {0.25f, 0.75f, 0, 0}, 2};
+    check_case("GL defaults passed through: no coordinate enabled", &st, &v,
+               (double[4]){0.25, 0.75, 0, 1}, 4, 1e-12);
+    st.stage[0].gl_texgen_enable = 1u; /* GL_TEXTURE_GEN_S */
+    check_case("GL_TEXTURE_GEN_S alone", &st, &v, (double[4]){3, 0.75, 0, 1}, 4, 1e-12);
+    st.stage[0].gl_texgen_enable = 0xFu; /* S, T: x, y; R, Q: GL's default planes are 0 */
+    check_case("every coordinate enabled", &st, &v, (double[4]){3, 2, 0, 0}, 4, 1e-12);
+    st.stage[0].gl_texgen_enable = 0;
+    st.stage[0].gl_texgen[2] = TG_GL_SPHERE_MAP;
+    expect_reject("SPHERE_MAP on a disabled R", &st, TG_ERR_STATE);
+}
+
 static void test_rejected_states(void **state)
 {
     (void)state;
@@ -1184,6 +1211,7 @@ int main(void)
         cmocka_unit_test(test_nonfinite_spheremap), cmocka_unit_test(test_defaults_d3d),
         cmocka_unit_test(test_defaults_gl),         cmocka_unit_test(test_rejected_states),
         cmocka_unit_test(test_windows_texture_transform),
+        cmocka_unit_test(test_gl_texgen_enable),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
