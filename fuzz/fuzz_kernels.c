@@ -177,6 +177,19 @@ typedef struct fcase {
     float *v[S_COUNT]; /* exactly n floats each */
 } fcase;
 
+/* The input texcoord set the case's stage reads (D3D: the low word of texcoord_index; GL:
+ * unit 0's, set 0); TG_MAX_SETS and above: a set no vertex has, which reads as missing. The
+ * case's texcoords go into that set. */
+static uint32_t case_set(const fcase *c)
+{
+    return c->st.api == TG_API_D3D ? TG_TCI_SET(c->st.stage[0].texcoord_index) : 0u;
+}
+
+static uint32_t case_tex_count(const fcase *c)
+{
+    return case_set(c) < TG_MAX_SETS ? c->tex_count : 0u;
+}
+
 /* Returns 0 when the input describes a case. */
 static int decode(const uint8_t *data, size_t size, fcase *c)
 {
@@ -324,9 +337,11 @@ static void run(const fcase *c, const tg_plan *plan, result *res, const char *wh
         in.nx = c->v[S_NX], in.ny = c->v[S_NY], in.nz = c->v[S_NZ];
         for (int k = 0; k < 3; k++)
             in.weight[k] = c->v[S_W0 + k];
-        for (int k = 0; k < 4; k++)
-            in.texcoord[0][k] = c->v[S_T0 + k];
-        in.texcoord_size[0] = c->tex_count;
+        const uint32_t set = case_set(c);
+        for (int k = 0; k < 4 && set < TG_MAX_SETS; k++)
+            in.texcoord[set][k] = c->v[S_T0 + k];
+        if (set < TG_MAX_SETS)
+            in.texcoord_size[set] = c->tex_count;
         res->status = tg_run_soa(plan, &in, &out, n);
         for (int k = 0; k < 4; k++) {
             size_t from = k < (int)c->count ? n : 0;
@@ -366,9 +381,12 @@ static void run(const fcase *c, const tg_plan *plan, result *res, const char *wh
     in.normal = (tg_aos_stream){ib, c->ioff + 12, istride};
     if (c->blend)
         in.weights = (tg_aos_stream){ib, c->ioff + 24, istride};
-    if (c->tex_count)
-        in.texcoord[0] = (tg_aos_stream){ib, c->ioff + 24 + 4 * (size_t)c->blend, istride};
-    in.texcoord_size[0] = c->tex_count;
+    in.weight_count = c->blend;
+    const uint32_t set = case_set(c);
+    if (c->tex_count && set < TG_MAX_SETS)
+        in.texcoord[set] = (tg_aos_stream){ib, c->ioff + 24 + 4 * (size_t)c->blend, istride};
+    if (set < TG_MAX_SETS)
+        in.texcoord_size[set] = c->tex_count;
 
     size_t ostride = 4 * (size_t)c->count + c->opad;
     size_t osize = c->ooff + n * ostride + 4 * CANARY_FLOATS;
@@ -454,7 +472,7 @@ static void oracle_in(const fcase *c, size_t i, oracle_vertex *v)
         v->w[k] = (double)c->v[S_W0 + k][i];
     for (int k = 0; k < 4; k++)
         v->tex[k] = (double)c->v[S_T0 + k][i];
-    v->tex_count = c->tex_count;
+    v->tex_count = case_tex_count(c);
     v->old_uv[0] = v->old_uv[1] = (double)PREFILL;
 }
 
@@ -854,7 +872,7 @@ static int oinputs_eval(const fcase *c, const oinputs *in, double o[4])
         v.w[k] = (double)in->v[S_W0 + k];
     for (int k = 0; k < 4; k++)
         v.tex[k] = (double)in->v[S_T0 + k];
-    v.tex_count = c->tex_count;
+    v.tex_count = case_tex_count(c);
     v.old_uv[0] = v.old_uv[1] = (double)PREFILL;
     return oracle_eval(&in->st, &v, o);
 }

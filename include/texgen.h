@@ -492,7 +492,8 @@ typedef struct tg_soa_out {
  * base + offset + i*stride (bytes). A stream with a NULL base is absent. Bases, offsets and
  * strides need no alignment (elements are copied bytewise); a stride must be at least the
  * element size. Position and normal are
- * 3 floats; weights `vertex_blend` floats; texcoord set s texcoord_size[s] floats. */
+ * 3 floats; weights `vertex_blend` floats of the weight_count the stream holds; texcoord set
+ * s texcoord_size[s] floats. */
 typedef struct tg_aos_stream {
     const void *base;
     size_t offset;
@@ -501,6 +502,9 @@ typedef struct tg_aos_stream {
 
 typedef struct tg_aos_in {
     tg_aos_stream position, normal, weights;
+    uint32_t weight_count; /* floats per vertex in `weights` (0..5): a plan that blends k
+                              weights reads k of them, TG_ERR_COMPONENTS if it holds fewer
+                              (VERTEXBLEND 3WEIGHTS over an XYZB1 vertex) */
     tg_aos_stream texcoord[TG_MAX_SETS]; /* set s: texcoord_size[s] floats (0..4) */
     uint32_t texcoord_size[TG_MAX_SETS];
     tg_aos_stream blend_indices; /* 4 bytes, in the order of blend_indices_type */

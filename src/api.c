@@ -669,6 +669,8 @@ static tg_status aos_check(const tg_plan *p, const tg_aos_in *in, const tg_aos_o
     uint32_t tsize = p->tex_set < 0 ? 0u : in->texcoord_size[p->tex_set];
     if (tsize > 4)
         return TG_ERR_COMPONENTS;
+    if ((p->needs & TG_NEED_WEIGHTS) && in->weight_count < p->nweights)
+        return TG_ERR_COMPONENTS; /* the vertex holds fewer weights than the blend reads */
     static const tg_aos_stream none = {NULL, 0, 0};
     const tg_aos_stream *tex = p->tex_set < 0 ? &none : &in->texcoord[p->tex_set];
     io->nin = 0;

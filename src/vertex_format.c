@@ -437,6 +437,7 @@ tg_status tg_aos_in_from_format(const tg_vertex_format *vf, const void *base, tg
     r.position = vf_stream(base, vf->position_offset, vf->stride);
     r.normal = vf_stream(base, vf->normal_offset, vf->stride);
     r.weights = vf_stream(base, vf->weight_offset, vf->stride);
+    r.weight_count = vf->weight_count;
     r.blend_indices = vf_stream(base, vf->indices_offset, vf->stride);
     r.blend_indices_type = vf->indices;
     for (uint32_t k = 0; k < vf->tex_count; k++) {

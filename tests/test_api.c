@@ -183,6 +183,7 @@ static void expect_plan_error_at(const tg_state *st, tg_status want, const char 
         .position = {vb, 0, 64},
         .normal = {vb, 12, 64},
         .weights = {vb, 24, 64},
+        .weight_count = 3,
         .texcoord = {{vb, 36, 64}},
         .texcoord_size = {4},
     };
@@ -1024,7 +1025,7 @@ static void test_out_flags(void **state)
                     vb[k] = (float)(0.03125 * (k % 29) - 0.3);
                 float ob[NV * 4];
                 tg_aos_in ai = {
-                    {vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, {{vb, 36, 64}}, {4}, {NULL, 0, 0}, 0};
+                    {vb, 0, 64}, {vb, 12, 64}, {vb, 24, 64}, 3, {{vb, 36, 64}}, {4}, {NULL, 0, 0}, 0};
                 tg_aos_out ao = {ob, 0, 16, which == 0 ? 2u : 4u, cases[i].flags};
                 if (which < 2) {
                     expect_aos(&st, &ai, &ao, n, cases[i].want, ob, sizeof ob, NULL, what);
@@ -1254,6 +1255,7 @@ static tg_aos_in aos_in_all(const void *base)
         .position = {base, 0, 64},
         .normal = {base, 12, 64},
         .weights = {base, 24, 64},
+        .weight_count = 3,
         .texcoord = {{base, 36, 64}},
         .texcoord_size = {4},
     };
@@ -1895,6 +1897,7 @@ static void test_aos_overlap_random(void **state)
         for (int s = 0; s < 4; s++)
             if (sz[s])
                 *sp[s] = (tg_aos_stream){vb, off[s], stride[s]};
+        in.weight_count = (uint32_t)(sz[2] / sizeof(float));
         in.texcoord_size[0] = tex_count;
         tg_aos_out out = {vb, off[4], stride[4], count, 0};
         int isa = (int)(tu_next(&r) % 4);

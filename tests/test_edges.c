@@ -437,6 +437,7 @@ static void aos_case(const mode *md, size_t n, int kind, int at_end, uint32_t co
         .position = {in[0].p, l.offset[0], l.stride[0]},
         .normal = {in[1].p, l.offset[1], l.stride[1]},
         .weights = {in[2].p, l.offset[2], l.stride[2]},
+        .weight_count = 3,
         .texcoord = {{in[3].p, l.offset[3], l.stride[3]}},
         .texcoord_size = {md->tex_count},
     };
@@ -688,6 +689,7 @@ static void test_eval_flush(void **state)
                         .position = {in[0].p, l.offset[0], l.stride[0]},
                         .normal = {in[1].p, l.offset[1], l.stride[1]},
                         .weights = {in[2].p, l.offset[2], l.stride[2]},
+                        .weight_count = 3,
                         .texcoord = {{in[3].p, l.offset[3], l.stride[3]}},
                         .texcoord_size = {md->tex_count},
                     };
@@ -758,7 +760,7 @@ static void test_zero_count_unreadable(void **state)
         tg_soa_out so = {{fo, fo + 1, fo + 2, fo + 3}, 4, 0};
         tg_aos_in ai = {{none, 3, 48},
                         {none, 17, 48},
-                        {none, 29, 48},
+                        {none, 29, 48}, 3,
                         {{none, 1, 16}},
                         {modes[m].tex_count},
                         {NULL, 0, 0},
@@ -962,7 +964,7 @@ static void test_aos_overflow_limit(void **state)
         elem_sizes(md, count, e);
         tg_aos_in ai = {{vb, 0, 64},
                         {vb, 12, 64},
-                        {vb, 24, 64},
+                        {vb, 24, 64}, 3,
                         {{vb, 36, 64}},
                         {md->tex_count},
                         {NULL, 0, 0},

@@ -722,6 +722,7 @@ static void aos_run(run_ctx *rc, tg_plan *plan, tg_plan *ref, size_t ci)
     in.position = (tg_aos_stream){ib, 0, AOS_IN * sizeof(float)};
     in.normal = (tg_aos_stream){ib, 3 * sizeof(float), AOS_IN * sizeof(float)};
     in.weights = (tg_aos_stream){ib, 6 * sizeof(float), AOS_IN * sizeof(float)};
+    in.weight_count = 3;
     in.texcoord[0] = (tg_aos_stream){ib, 9 * sizeof(float), AOS_IN * sizeof(float)};
     in.texcoord_size[0] = m->tex_count;
     size_t off = variant == 0 ? 1 : 0, can = variant == 0 ? 0 : m->ncomp;

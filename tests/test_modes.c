@@ -917,6 +917,7 @@ static void aos_vs_soa_isa(const tg_state *st, const batch *b, uint32_t count, i
         ain.weights.base = vb;
         ain.weights.offset = 12;
         ain.weights.stride = vsize;
+        ain.weight_count = 3;
     }
     ain.texcoord[0].base = vb;
     ain.texcoord[0].offset = skinned ? 36u : 24u;

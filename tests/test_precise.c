@@ -238,6 +238,7 @@ static void check_isa(const tg_state *st, const ic_data *d, uint32_t tex_count, 
     ai.position = (tg_aos_stream){ib, 0, 13 * sizeof(float)};
     ai.normal = (tg_aos_stream){ib, 3 * sizeof(float), 13 * sizeof(float)};
     ai.weights = (tg_aos_stream){ib, 6 * sizeof(float), 13 * sizeof(float)};
+    ai.weight_count = 3;
     ai.texcoord[0] = (tg_aos_stream){ib, 9 * sizeof(float), 13 * sizeof(float)};
     ai.texcoord_size[0] = tex_count;
     tg_aos_out ao = {ob, 0, os * sizeof(float), ncomp, 0};

@@ -312,7 +312,7 @@ static void run_case(job *j, const ic_mode *m, tg_tier tier, tg_isa isa)
     tg_soa_out so = {{j->out[0], j->out[1], j->out[2], j->out[3]}, m->ncomp, 0};
     tg_aos_in ai = {{j->vb, 0, 64},
                     {j->vb, 12, 64},
-                    {j->vb, 24, 64},
+                    {j->vb, 24, 64}, 3,
                     {{j->vb, 36, 64}},
                     {m->tex_count},
                     {NULL, 0, 0},
@@ -321,7 +321,7 @@ static void run_case(job *j, const ic_mode *m, tg_tier tier, tg_isa isa)
     int sdk = st.api == TG_API_D3D && (st.stage[0].texcoord_index == TG_TCI_SDK_SPHEREMAP ||
                                        st.stage[0].texcoord_index == TG_TCI_LEGACY_SDK_SPHEREMAP);
     tg_aos_in ai32 = {
-        {NULL, 0, 0}, {j->vb32, 12, 32}, {NULL, 0, 0}, {{NULL, 0, 0}}, {0}, {NULL, 0, 0}, 0};
+        {NULL, 0, 0}, {j->vb32, 12, 32}, {NULL, 0, 0}, 0, {{NULL, 0, 0}}, {0}, {NULL, 0, 0}, 0};
     tg_aos_out ao32 = {j->vb32, 24, 32, 2, 0};
     double ns[TG_MAX_PLAN_STAGES + 2];
     memset(ns, 0, sizeof ns);

@@ -279,6 +279,7 @@ static void aos_in_of(const vdata *d, unsigned char *buf, tg_aos_in *in)
     in->position = (tg_aos_stream){buf, 0, AIN_STRIDE};
     in->normal = (tg_aos_stream){buf, 12, AIN_STRIDE};
     in->weights = (tg_aos_stream){buf, 24, AIN_STRIDE};
+    in->weight_count = 3;
     for (int s = 0; s < TG_MAX_SETS; s++) {
         in->texcoord_size[s] = d->size[s];
         if (d->size[s])

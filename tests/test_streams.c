@@ -575,6 +575,7 @@ static void run_aos_case(const mode *md, size_t n, const size_t in_stride[4],
         .position = {buf[0], in_off[0], in_stride[0]},
         .normal = {buf[1], in_off[1], in_stride[1]},
         .weights = {buf[2], in_off[2], in_stride[2]},
+        .weight_count = 3,
         .texcoord = {{buf[3], in_off[3], in_stride[3]}},
         .texcoord_size = {md->tex_count},
     };
@@ -730,6 +731,7 @@ static void test_aos_misaligned(void **state)
                     .position = {tex_mode ? NULL : base[0], off[0], stride[0]},
                     .normal = {tex_mode ? NULL : base[1], off[1], stride[1]},
                     .weights = {tex_mode ? NULL : base[2], off[2], stride[2]},
+                    .weight_count = 3,
                     .texcoord = {{tex_mode ? base[3] : NULL, off[3], stride[3]}},
                     .texcoord_size = {tex_mode ? 2 : 0},
                 };

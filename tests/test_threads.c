@@ -185,6 +185,7 @@ static tg_aos_in aos_in_at(const verts *v, size_t first)
         .position = {b, 0, AOS_STRIDE},
         .normal = {b, 12, AOS_STRIDE},
         .weights = {b, 24, AOS_STRIDE},
+        .weight_count = 3,
     };
     return in;
 }

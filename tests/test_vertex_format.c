@@ -681,6 +681,35 @@ static void test_fvf_dest(void **state)
     assert_int_equal(tg_fvf_decode_dest(TG_FVF_XYZRHW, NULL), TG_ERR_NULL);
 }
 
+/* A vertex holds the weights its FVF declares: XYZB1 one. VERTEXBLEND 2WEIGHTS over it would
+ * read the normal's first float as the second weight; the run refuses it with
+ * TG_ERR_COMPONENTS and writes nothing, and 1WEIGHTS runs. */
+static void test_weights_of_format(void **state)
+{
+    (void)state;
+    tg_vertex_format vf;
+    assert_int_equal(tg_fvf_decode(TG_FVF_XYZB1 | TG_FVF_NORMAL, &vf), TG_OK);
+    assert_int_equal(vf.weight_count, 1);
+    float vb[2][7] = {{0, 0, 5, 0.5f, 0, 0, -1}, {1, 0, 5, 0.25f, 0, 1, 0}};
+    tg_aos_in in;
+    assert_int_equal(tg_aos_in_from_format(&vf, vb, &in), TG_OK);
+    assert_int_equal(in.weight_count, 1);
+    float o[2][4] = {{-7, -7, -7, -7}, {-7, -7, -7, -7}};
+    tg_aos_out out = {o, 0, 16, 4, 0};
+    tg_state st;
+    tg_state_init_d3d(&st);
+    st.stage[0].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+    st.vertex_blend = TG_VBLEND_2WEIGHTS;
+    assert_int_equal(tg_eval_aos(&st, &in, &out, 2), TG_ERR_COMPONENTS);
+    for (int i = 0; i < 2; i++)
+        for (int c = 0; c < 4; c++)
+            assert_true(o[i][c] == -7.0f);
+    st.vertex_blend = TG_VBLEND_1WEIGHTS; /* identity worlds: N = n */
+    assert_int_equal(tg_eval_aos(&st, &in, &out, 2), TG_OK);
+    assert_true(o[0][0] == 0.0f && o[0][1] == 0.0f && o[0][2] == -1.0f && o[0][3] == 0.0f);
+    assert_true(o[1][0] == 0.0f && o[1][1] == 1.0f && o[1][2] == 0.0f);
+}
+
 static void test_decl_equals_fvf(void **state)
 {
     (void)state;
@@ -1087,6 +1116,7 @@ int main(void)
         cmocka_unit_test(test_fvf_every_low_word),
         cmocka_unit_test(test_fvf_errors),
         cmocka_unit_test(test_fvf_dest),
+        cmocka_unit_test(test_weights_of_format),
         cmocka_unit_test(test_decl_equals_fvf),
         cmocka_unit_test(test_decl_windows_conversions),
         cmocka_unit_test(test_decl_layouts),
