@@ -38,7 +38,7 @@ endif
 m_dep = cc.find_library('m', required : false)
 
 inc = include_directories('include')
-install_headers('include/texgen.h')
+subdir('include')
 
 subdir('src')
 

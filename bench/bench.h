@@ -16,7 +16,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "texgen.h"
+#include "texgen_tools.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -61,7 +61,7 @@
 
 #include "fuzz_common.h"
 #include "oracle.h"
-#include "texgen.h"
+#include "texgen_tools.h"
 
 #define MAX_N 70
 #define KAPPA_MAX 4.0

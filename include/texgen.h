@@ -7,6 +7,10 @@
  * structure-of-arrays (SoA) or interleaved (AoS) vertex streams. It is a drop-in software
  * fallback for hardware without T&L and a reference that gives the same answers on every ISA.
  *
+ * This header holds what an application calls: the state, plans, runs, vertex formats, status
+ * codes and the ISA cap. texgen_tools.h adds what tools, tests and benchmarks use: forcing an
+ * ISA on a plan, per-stage profiling, general plans and the plan's explanations.
+ *
  * Usage:
  *     tg_state st;
  *     tg_state_init_d3d(&st);                 // D3D defaults: identity matrices, PASSTHRU
@@ -65,17 +69,26 @@
 extern "C" {
 #endif
 
-#if defined(_WIN32)
+/* Exported symbols: on Windows the DLL exports them (the build defines TG_BUILDING_DLL) and
+ * programs import them, unless they link the static library and define TG_STATIC; elsewhere
+ * they are the library's only symbols of default visibility. */
+#if defined(_WIN32) || defined(__CYGWIN__)
+#if defined(TG_BUILDING_DLL)
+#define TG_API __declspec(dllexport)
+#elif defined(TG_STATIC)
 #define TG_API
+#else
+#define TG_API __declspec(dllimport)
+#endif
 #elif defined(__GNUC__)
 #define TG_API __attribute__((visibility("default")))
 #else
 #define TG_API
 #endif
 
-#define TG_VERSION_MAJOR 0
-#define TG_VERSION_MINOR 1
-#define TG_VERSION_PATCH 0
+/* TG_VERSION_MAJOR, _MINOR, _PATCH and TG_VERSION_STRING, generated from the meson project's
+ * version (tg_version() returns the string). */
+#include "texgen_version.h"
 
 /* ---------------------------------------------------------------------------------------------
  * Status codes. Every public function that can fail returns one; on failure nothing is written
@@ -776,25 +789,7 @@ TG_API tg_status tg_plan_create(const tg_state *st, tg_plan **plan);
  * (_22) is NaN"; "" for TG_OK. why may be NULL; otherwise at most len bytes are
  * written, NUL-terminated (truncated if need be). Thread-safe; reads st only. */
 TG_API tg_status tg_state_check(const tg_state *st, char *why, size_t len);
-/* The same state as one general pipeline: every stage of the fixed-function pipeline computed,
- * nothing omitted and nothing fused (position and normal transforms, eye and reflection
- * vectors whatever the mode reads, the texture matrix even where it is the identity). The
- * reference that tg_plan_create's minimal plan is tested against: the same bits in the exact
- * tier, except where tg_plan_create skips an identity texture matrix (GL, and D3D with COUNT4)
- * and the multiply by it would change a value: a -0 component becomes +0 (-0*1 + 0), and an
- * infinite one makes the others NaN (inf*0). The minimal plan keeps such values as they are,
- * which is what an identity matrix means (and what Mesa, which skips it too, gives). Slower,
- * and it needs the position and normal streams for every mode. */
-TG_API tg_status tg_plan_create_general(const tg_state *st, tg_plan **plan);
 TG_API void tg_plan_destroy(tg_plan *plan);
-
-/* A short human-readable list of the plan's stages, e.g. "transform-normal normalize reflect
- * spheremap-lh store". Static storage owned by the plan. */
-TG_API const char *tg_plan_describe(const tg_plan *plan);
-/* Why the plan looks as it does: one line per fixed-function stage the plan omits or replaces,
- * "name: reason" (e.g. "eye-vector: non-local viewer: the eye vector is the constant (0,0,1)"),
- * and the fused kernel if one runs. "" for a general plan. Static storage owned by the plan. */
-TG_API const char *tg_plan_explain(const tg_plan *plan);
 
 /* The number of outputs a run of the plan writes: the state's stage_count (one output set per
  * texture stage / unit); 0 for NULL. */
@@ -859,28 +854,10 @@ TG_API tg_isa tg_isa_active(void);
  * progress finish on the ISA they started with. */
 TG_API tg_isa tg_isa_cap(void);
 TG_API tg_status tg_isa_set_cap(tg_isa cap);
-/* Make a plan run on exactly `isa`, whatever the cap (for tests and benchmarks). Refused with
- * TG_ERR_UNSUPPORTED, the plan unchanged, where the CPU lacks it; TG_ERR_ENUM for unknown
- * values. Call it before the plan is shared between threads. */
-TG_API tg_status tg_plan_set_isa(tg_plan *plan, tg_isa isa);
-/* The ISA a plan runs on now (its forced ISA, else tg_isa_active()). */
-TG_API tg_isa tg_plan_isa(const tg_plan *plan);
-/* Profiling. tg_run_soa_profile computes what tg_run_soa computes (same validation, same
- * results), but always through the stage-by-stage block path (never a fused kernel) and adds
- * the time spent in each step, in nanoseconds, to stage_ns[0 .. tg_plan_stage_count - 1]:
- * step 0 loads the inputs into the block, the last stores the outputs, the others are the
- * plan's stages in order (tg_plan_stage_name). For finding where time goes; the clock reads
- * cost about 20 ns per step and block of 128 vertices. */
-TG_API size_t tg_plan_stage_count(const tg_plan *plan);
-TG_API const char *tg_plan_stage_name(const tg_plan *plan, size_t i);
-TG_API tg_status tg_run_soa_profile(const tg_plan *plan, const tg_soa_in *in,
-                                    const tg_soa_out *out, size_t n, double *stage_ns);
-
-/* The plan's tier (from tg_state.tier). */
-TG_API tg_tier tg_plan_tier(const tg_plan *plan);
 /* "scalar", "sse2", "avx2", "avx512"; "unknown" for other values. */
 TG_API const char *tg_isa_name(tg_isa isa);
 
+/* TG_VERSION_STRING, the library's version ("0.1.0"). */
 TG_API const char *tg_version(void);
 
 #ifdef __cplusplus

@@ -40,7 +40,7 @@ const char *tg_status_str(tg_status s)
 
 const char *tg_version(void)
 {
-    return "0.1.0";
+    return TG_VERSION_STRING;
 }
 
 /* ----------------------------------------------------------------------------------------- */

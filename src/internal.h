@@ -14,7 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "texgen.h"
+#include "texgen_tools.h"
 
 /* Vertices per block: the block below (15.1 KiB) is the block path's stack frame
  * (README, "Concurrency"; tests/test_stack.c). 128 runs as fast as 256 did (bench sweeps of the

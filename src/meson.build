@@ -23,9 +23,11 @@ precise_scalar_lib = static_library('texgen_precise_scalar', 'precise_scalar.c',
   pic : true)
 isa_objects += precise_scalar_lib.extract_all_objects(recursive : false)
 
+# (on Windows the DLL exports TG_API symbols: TG_BUILDING_DLL; texgen.h)
 libtexgen = both_libraries('texgen', libtexgen_sources,
   objects : isa_objects,
   include_directories : inc,
+  c_args : host_machine.system() in ['windows', 'cygwin'] ? ['-DTG_BUILDING_DLL'] : [],
   dependencies : m_dep,
   version : meson.project_version(),
   install : true)

@@ -39,7 +39,7 @@
 
 #include "oracle.h"
 #include "testutil.h"
-#include "texgen.h"
+#include "texgen_tools.h"
 
 #define IC_MAX_MODES 160
 #define IC_NEAR_DIST 0.1   /* sphere maps: |R - singular direction| below this is "near" */

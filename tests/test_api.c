@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "texgen.h"
+#include "texgen_tools.h"
 #include "testutil.h"
 
 /* ---- allocation failure ------------------------------------------------------------------------

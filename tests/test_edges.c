@@ -40,7 +40,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
-#include "texgen.h"
+#include "texgen_tools.h"
 #include "testutil.h"
 
 #if !defined(MAP_ANONYMOUS) && defined(MAP_ANON)

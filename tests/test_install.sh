@@ -338,6 +338,36 @@ for ex in "$tmp"/examples/*.c; do
         fi
     fi
 done
+# The second installed header (texgen_tools.h: tools, tests) and the generated version header:
+# a program that uses both and checks the version string against the library's.
+checks=$((checks + 1))
+cat >"$tmp/tools_hdr.c" <<'EOC'
+#include <stdio.h>
+#include <string.h>
+#include <texgen_tools.h>
+
+int main(void)
+{
+    tg_state st;
+    tg_state_init_d3d(&st);
+    tg_plan *p = NULL;
+    if (tg_plan_create(&st, &p) != TG_OK || tg_plan_set_isa(p, TG_ISA_SCALAR) != TG_OK)
+        return 1;
+    int ok = strcmp(tg_version(), TG_VERSION_STRING) == 0 && TG_VERSION_MAJOR >= 0 &&
+             tg_plan_describe(p)[0] != '\0' && tg_plan_isa(p) == TG_ISA_SCALAR;
+    tg_plan_destroy(p);
+    printf("%s %s\n", ok ? "tools header: ok" : "tools header: WRONG", TG_VERSION_STRING);
+    return ok ? 0 : 1;
+}
+EOC
+# shellcheck disable=SC2086 # $TI_CC, $TI_CFLAGS and $warn are word lists
+if $TI_CC $warn $TI_CFLAGS -I"$incdir" "$tmp/tools_hdr.c" -o "$tmp/tools_hdr" -L"$libdir" -ltexgen \
+    >"$tmp/ex_cc.log" 2>&1; then
+    LD_LIBRARY_PATH=$libdir "$tmp/tools_hdr" >"$tmp/tools_hdr.out" 2>&1 ||
+        fail "texgen_tools.h program: $(cat "$tmp/tools_hdr.out")"
+else
+    fail "texgen_tools.h and texgen_version.h do not build from the install: $(head -c 2000 "$tmp/ex_cc.log")"
+fi
 checks=$((checks + 1))
 [ "$nex" -gt 0 ] || fail "no examples/*.c to build against the installed library"
 [ "$nex" -eq 0 ] || echo "test_install: $nex examples compiled against $incdir and $libdir alone, and run"

@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "texgen.h"
+#include "texgen_tools.h"
 #include "testutil.h"
 
 /* ---- modes ------------------------------------------------------------------------------------

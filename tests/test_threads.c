@@ -34,7 +34,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "texgen.h"
+#include "texgen_tools.h"
 #include "testutil.h"
 
 /* src/cpu.c: the published active ISA, -1 until the first call (checked in the child to prove

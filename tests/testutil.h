@@ -6,7 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "texgen.h"
+#include "texgen_tools.h"
 #include "oracle.h"
 
 /* The suite's seed: TEXGEN_SEED from the environment if set (decimal or 0x hex), else a fixed

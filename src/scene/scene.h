@@ -23,7 +23,7 @@
 #include "image.h"
 #include "mesh.h"
 #include "scenefile.h"
-#include "texgen.h"
+#include "texgen_tools.h"
 
 /* The view matrix of a camera in an API's convention: D3D a left-handed look-at (row vectors,
  * _11.._44, as D3DXMatrixLookAtLH), GL gluLookAt in glLoadMatrixf order. Computed in double. */
