@@ -1,6 +1,8 @@
 /* test_indexed.c - indexed vertex blending (D3DRS_INDEXEDVERTEXBLENDENABLE): a palette of up
  * to 256 world matrices, 0-3 weights and 4 indices per vertex in UBYTE4 or D3DCOLOR order.
  *
+ * And a whole draw over FVF vertex buffers whose every stream touches a guard page.
+ *
  * Oracle: tests/oracle.c (double precision, from the formulas of texgen.h: matrix i of a
  * vertex is palette[index i] * view). Tolerance: the library computes in float a blend of at
  * most four products of a few roundings each; |got - oracle| <= TOL * max(1, |components|)
@@ -446,6 +448,166 @@ static void test_indexed_two_stages(void **state)
     }
 }
 
+/* A whole draw over FVF vertex buffers, every stream of both buffers flush against a PROT_NONE
+ * page (at the end of the buffer, then at its start): source XYZB3 | LASTBETA_UBYTE4 | NORMAL
+ * | DIFFUSE | TEX8 with every TEXCOORDSIZE, indexed blending with two weights, eight stages
+ * (every source, set indices 0..7 and one past them) into an XYZRHW | SPECULAR | TEX8
+ * destination with its own sizes. Every ISA and tier; the interleaved run must give the bits
+ * of the same run over SoA copies of the streams, and no byte of the destination but its
+ * texcoord sets may change. A read or write outside either buffer faults. */
+static void test_fvf_draw_guarded(void **state)
+{
+    (void)state;
+    tu_rng r;
+    tu_rng_init(&r, tu_seed() ^ 0x1D3Fu);
+    make_palette(&r, 32);
+    const uint32_t sfvf = TG_FVF_XYZB3 | TG_FVF_LASTBETA_UBYTE4 | TG_FVF_NORMAL |
+                          TG_FVF_DIFFUSE | TG_FVF_TEX(8) | TG_FVF_TEXCOORDSIZE1(0) |
+                          TG_FVF_TEXCOORDSIZE3(2) | TG_FVF_TEXCOORDSIZE4(3) |
+                          TG_FVF_TEXCOORDSIZE1(5) | TG_FVF_TEXCOORDSIZE3(6) |
+                          TG_FVF_TEXCOORDSIZE4(7);
+    const uint32_t dfvf = TG_FVF_XYZRHW | TG_FVF_SPECULAR | TG_FVF_TEX(8) |
+                          TG_FVF_TEXCOORDSIZE4(0) | TG_FVF_TEXCOORDSIZE1(1) |
+                          TG_FVF_TEXCOORDSIZE3(2) | TG_FVF_TEXCOORDSIZE4(4) |
+                          TG_FVF_TEXCOORDSIZE3(5) | TG_FVF_TEXCOORDSIZE4(6) |
+                          TG_FVF_TEXCOORDSIZE1(7);
+    tg_vertex_format sv, dv;
+    assert_int_equal(tg_fvf_decode(sfvf, &sv), TG_OK);
+    assert_int_equal(tg_fvf_decode_dest(dfvf, &dv), TG_OK);
+    assert_int_equal(sv.weight_count, 2);
+    assert_int_equal(sv.indices, TG_VF_INDICES_UBYTE4);
+    static const uint32_t srcs[8] = {TG_TCI_PASSTHRU,
+                                     TG_TCI_CAMERASPACENORMAL,
+                                     TG_TCI_CAMERASPACEPOSITION,
+                                     TG_TCI_CAMERASPACEREFLECTIONVECTOR,
+                                     TG_TCI_SPHEREMAP,
+                                     TG_TCI_PASSTHRU,
+                                     TG_TCI_PASSTHRU,
+                                     TG_TCI_CAMERASPACENORMAL};
+    static const uint32_t sets[8] = {3, 0, 1, 2, 4, 7, 9, 6};
+    static const uint32_t ttffs[8] = {TG_TTFF_COUNT2, TG_TTFF_DISABLE,
+                                      TG_TTFF_COUNT3 | TG_TTFF_PROJECTED, TG_TTFF_COUNT3,
+                                      TG_TTFF_COUNT2, TG_TTFF_COUNT4 | TG_TTFF_PROJECTED,
+                                      TG_TTFF_COUNT3, TG_TTFF_PROJECTED};
+    static const size_t counts[] = {1, 17, 129};
+    unsigned runs = 0;
+    for (size_t ci = 0; ci < sizeof counts / sizeof counts[0]; ci++) {
+        const size_t n = counts[ci];
+        const size_t sfl = sv.stride / 4 * n, dfl = dv.stride / 4 * n;
+        for (int at_start = 0; at_start < 2; at_start++) {
+            float *src = at_start ? tu_guard_alloc_start(sfl) : tu_guard_alloc_end(sfl);
+            float *dst = at_start ? tu_guard_alloc_start(dfl) : tu_guard_alloc_end(dfl);
+            float *ref = malloc(dfl * sizeof(float));
+            assert_non_null(src);
+            assert_non_null(dst);
+            assert_non_null(ref);
+            unsigned char *sb = (unsigned char *)src;
+            for (size_t i = 0; i < n; i++) {
+                unsigned char *v = sb + i * sv.stride;
+                for (size_t b = 0; b < sv.stride; b += 4) {
+                    float f = (float)tu_uniform(&r, -1, 1);
+                    memcpy(v + b, &f, 4);
+                }
+                float p[3] = {(float)tu_uniform(&r, -1, 1), (float)tu_uniform(&r, -1, 1),
+                              (float)tu_uniform(&r, 4, 6)};
+                memcpy(v + sv.position_offset, p, sizeof p);
+                for (int k = 0; k < 4; k++)
+                    v[sv.indices_offset + (size_t)k] = (uint8_t)(tu_next(&r) % 32);
+                float w[2] = {(float)tu_uniform(&r, 0.1, 0.4), (float)tu_uniform(&r, 0.1, 0.4)};
+                memcpy(v + sv.weight_offset, w, sizeof w);
+            }
+            tg_aos_in in;
+            assert_int_equal(tg_aos_in_from_format(&sv, src, &in), TG_OK);
+            tg_aos_out out[TG_MAX_STAGES];
+            uint32_t nout = 0;
+            assert_int_equal(tg_aos_out_from_format(&dv, dst, 0, out, &nout), TG_OK);
+            assert_int_equal(nout, 8);
+            /* SoA copies of the source's streams, and the SoA outputs */
+            static float soa[13 + 32][129];
+            static uint8_t ix[129][4];
+            tg_soa_in si;
+            memset(&si, 0, sizeof si);
+            const float *const *fields[] = {&si.x, &si.y, &si.z, &si.nx, &si.ny, &si.nz,
+                                            &si.weight[0], &si.weight[1]};
+            for (size_t i = 0; i < n; i++) {
+                const unsigned char *v = sb + i * sv.stride;
+                for (int k = 0; k < 3; k++)
+                    memcpy(&soa[k][i], v + sv.position_offset + 4 * (size_t)k, 4);
+                for (int k = 0; k < 3; k++)
+                    memcpy(&soa[3 + k][i], v + sv.normal_offset + 4 * (size_t)k, 4);
+                for (int k = 0; k < 2; k++)
+                    memcpy(&soa[6 + k][i], v + sv.weight_offset + 4 * (size_t)k, 4);
+                memcpy(ix[i], v + sv.indices_offset, 4);
+                for (uint32_t t = 0; t < 8; t++)
+                    for (uint32_t c = 0; c < sv.tex_components[t]; c++)
+                        memcpy(&soa[13 + 4 * t + c][i], v + sv.tex_offset[t] + 4 * c, 4);
+            }
+            for (int k = 0; k < 8; k++)
+                *(const float **)fields[k] = soa[k];
+            for (uint32_t t = 0; t < 8; t++) {
+                si.texcoord_size[t] = sv.tex_components[t];
+                for (uint32_t c = 0; c < sv.tex_components[t]; c++)
+                    si.texcoord[t][c] = soa[13 + 4 * t + c];
+            }
+            si.blend_indices = &ix[0][0];
+            si.blend_indices_type = TG_VF_INDICES_UBYTE4;
+            for (int tier = 0; tier < 4; tier++) {
+                tg_state st;
+                state_for(&st, TG_TCI_PASSTHRU, TG_VBLEND_2WEIGHTS, 32);
+                st.tier = (tg_tier)tier;
+                st.stage_count = 8;
+                for (int k = 0; k < 8; k++) {
+                    st.stage[k].texcoord_index = srcs[k] | sets[k];
+                    st.stage[k].ttff = ttffs[k];
+                    tu_random_affine(&r, st.stage[k].texture, 0.5, 2.0, 1.0, 1);
+                }
+                for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++) {
+                    if (!tg_isa_supported((tg_isa)isa))
+                        continue;
+                    tg_plan *p = NULL;
+                    assert_int_equal(tg_plan_create(&st, &p), TG_OK);
+                    assert_int_equal(tg_plan_set_isa(p, (tg_isa)isa), TG_OK);
+                    /* the destination: a pattern, then the run */
+                    for (size_t b = 0; b < dfl * 4; b++)
+                        ((unsigned char *)dst)[b] = (unsigned char)(0xA5 ^ b);
+                    assert_int_equal(tg_run_aos(p, &in, out, n), TG_OK);
+                    static float so[8][4][129];
+                    tg_soa_out sout[8];
+                    for (int k = 0; k < 8; k++) {
+                        sout[k].count = dv.tex_components[k];
+                        sout[k].flags = 0;
+                        for (int c = 0; c < 4; c++)
+                            sout[k].c[c] = so[k][c];
+                    }
+                    assert_int_equal(tg_run_soa(p, &si, sout, n), TG_OK);
+                    tg_plan_destroy(p);
+                    runs++;
+                    /* the expected destination: the pattern with the SoA results in the sets */
+                    for (size_t b = 0; b < dfl * 4; b++)
+                        ((unsigned char *)ref)[b] = (unsigned char)(0xA5 ^ b);
+                    for (size_t i = 0; i < n; i++)
+                        for (int k = 0; k < 8; k++)
+                            for (uint32_t c = 0; c < dv.tex_components[k]; c++)
+                                memcpy((unsigned char *)ref + i * dv.stride + dv.tex_offset[k] +
+                                           4 * c,
+                                       &so[k][c][i], 4);
+                    if (memcmp(ref, dst, dfl * 4) != 0)
+                        fail_msg("n %zu %s guard, tier %d, isa %s: the interleaved draw differs "
+                                 "from the SoA one or wrote outside the texcoord sets",
+                                 n, at_start ? "start" : "end", tier,
+                                 tg_isa_name((tg_isa)isa));
+                }
+            }
+            tu_guard_free(src);
+            tu_guard_free(dst);
+            free(ref);
+        }
+    }
+    printf("FVF draws with guard pages: %u runs (8 stages, indexed blending, XYZRHW "
+           "destination), each interleaved run equal to its SoA run\n",
+           runs);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -455,6 +617,7 @@ int main(void)
         cmocka_unit_test(test_index_out_of_range),
         cmocka_unit_test(test_indexed_errors),
         cmocka_unit_test(test_indexed_two_stages),
+        cmocka_unit_test(test_fvf_draw_guarded),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
