@@ -42,10 +42,33 @@ void sc_mesh_free(sc_mesh *m)
     free(m->nx);
     free(m->ny);
     free(m->nz);
+    free(m->u);
+    free(m->v);
     for (int i = 0; i < 3; i++)
         free(m->w[i]);
     free(m->idx);
     memset(m, 0, sizeof *m);
+}
+
+void sc_mesh_cylindrical_uv(sc_mesh *m)
+{
+    if (!m || !m->u || !m->v || m->nverts == 0)
+        return;
+    double ylo = (double)m->y[0], yhi = ylo;
+    for (uint32_t i = 1; i < m->nverts; i++) {
+        double y = (double)m->y[i];
+        ylo = y < ylo ? y : ylo;
+        yhi = y > yhi ? y : yhi;
+    }
+    for (uint32_t i = 0; i < m->nverts; i++) {
+        double th = atan2(-(double)m->z[i], (double)m->x[i]); /* -pi..pi, 0 at +x */
+        double u = th / (2.0 * SC_PI);
+        if (u < 0.0)
+            u += 1.0;
+        float uf = (float)u;
+        m->u[i] = uf < 1.0f ? uf : 0.0f; /* u just below 1 may round to 1 */
+        m->v[i] = yhi > ylo ? (float)(((double)m->y[i] - ylo) / (yhi - ylo)) : 0.0f;
+    }
 }
 
 int sc_mesh_alloc(sc_mesh *m, uint64_t nverts, uint64_t ntris, uint32_t nweights,
@@ -84,8 +107,14 @@ int sc_mesh_alloc(sc_mesh *m, uint64_t nverts, uint64_t ntris, uint32_t nweights
     m->nx = sc_alloc64(fbytes);
     m->ny = sc_alloc64(fbytes);
     m->nz = sc_alloc64(fbytes);
+    m->u = sc_alloc64(fbytes);
+    m->v = sc_alloc64(fbytes);
     m->idx = sc_alloc64((size_t)ntris * 3u * sizeof(uint32_t));
-    int ok = m->x && m->y && m->z && m->nx && m->ny && m->nz && m->idx;
+    int ok = m->x && m->y && m->z && m->nx && m->ny && m->nz && m->u && m->v && m->idx;
+    if (ok) {
+        memset(m->u, 0, fbytes);
+        memset(m->v, 0, fbytes);
+    }
     for (uint32_t i = 0; i < nweights; i++) {
         m->w[i] = sc_alloc64(fbytes);
         ok = ok && m->w[i];
@@ -203,6 +232,8 @@ int sc_mesh_torus(sc_mesh *m, float major, float minor, int segments, int rings,
             m->nx[v] = (float)(cp * ct);
             m->ny[v] = (float)sp;
             m->nz[v] = (float)(-cp * st);
+            m->u[v] = (float)((double)i / (double)S);
+            m->v[v] = (float)((double)j / (double)N);
         }
     }
     /* (i, j) -> (i+1, j) follows d/dtheta, (i, j) -> (i, j+1) d/dphi; their cross product
@@ -244,6 +275,9 @@ int sc_mesh_sphere(sc_mesh *m, float radius, int segments, int rings, char *err,
     m->nx[north] = 0.0f; m->ny[north] = 1.0f; m->nz[north] = 0.0f;
     m->x[south] = 0.0f; m->y[south] = -radius; m->z[south] = 0.0f;
     m->nx[south] = 0.0f; m->ny[south] = -1.0f; m->nz[south] = 0.0f;
+    m->u[north] = m->u[south] = 0.5f;
+    m->v[north] = 1.0f;
+    m->v[south] = 0.0f;
     for (uint32_t k = 1; k < (uint32_t)N; k++) {
         double ph = SC_PI * (double)k / (double)N; /* from the north pole */
         double sp = sin(ph), cp = cos(ph);
@@ -257,6 +291,8 @@ int sc_mesh_sphere(sc_mesh *m, float radius, int segments, int rings, char *err,
             m->nx[v] = (float)(sp * ct);
             m->ny[v] = (float)cp;
             m->nz[v] = (float)(-sp * st);
+            m->u[v] = (float)((double)j / (double)S);
+            m->v[v] = (float)(1.0 - (double)k / (double)N);
         }
     }
     /* Ring k (k = 0: north pole, k = N: south pole), column j. Going down (k+1) follows
@@ -366,7 +402,12 @@ int sc_mesh_cylinder_skinned(sc_mesh *m, float radius, float height, int segment
             m->nx[v] = (float)ct;
             m->ny[v] = 0.0f;
             m->nz[v] = (float)(-st);
+            m->u[v] = (float)((double)j / (double)SS);
+            m->v[v] = (float)((double)k / (double)NN);
         }
+        /* the caps: the disc onto [0,1]^2 */
+        m->u[cap0 + j] = m->u[cap1 + j] = (float)(0.5 + 0.5 * ct);
+        m->v[cap0 + j] = m->v[cap1 + j] = (float)(0.5 + 0.5 * st);
         m->x[cap0 + j] = px; m->y[cap0 + j] = 0.0f; m->z[cap0 + j] = pz;
         m->nx[cap0 + j] = 0.0f; m->ny[cap0 + j] = -1.0f; m->nz[cap0 + j] = 0.0f;
         m->x[cap1 + j] = px; m->y[cap1 + j] = height; m->z[cap1 + j] = pz;
@@ -376,6 +417,7 @@ int sc_mesh_cylinder_skinned(sc_mesh *m, float radius, float height, int segment
     m->nx[c0] = 0.0f; m->ny[c0] = -1.0f; m->nz[c0] = 0.0f;
     m->x[c1] = 0.0f; m->y[c1] = height; m->z[c1] = 0.0f;
     m->nx[c1] = 0.0f; m->ny[c1] = 1.0f; m->nz[c1] = 0.0f;
+    m->u[c0] = m->v[c0] = m->u[c1] = m->v[c1] = 0.5f;
     for (uint32_t v = 0; v < (uint32_t)nv; v++) {
         float w[4];
         cylinder_weights((double)m->y[v], h, bones, w);

@@ -64,6 +64,18 @@
  *  the last bone's weight (0 when it has none), never negative.
  *
  * OBJ (sc_mesh_load_obj, obj.cc): see the function.
+ *
+ * Texture coordinates (u, v) of every vertex, for D3D PASSTHRU (scene files' passthru_source
+ * "uv"): the sphere and the torus their parametrization, u = theta / 2 pi around y (theta = 0
+ * at +x, growing towards -z: the segment index / segments), v on the sphere 1 at the north pole
+ * to 0 at the south pole (1 - ring / rings), on the torus the tube angle (ring / rings); the
+ * cylinder's side u as the sphere's and v = y / height, its caps the disc mapped onto
+ * [0,1]^2 (u = 0.5 + x / 2 radius, v = 0.5 - z / 2 radius); the teapot and OBJ meshes (whose
+ * file texture coordinates are ignored) the cylindrical projection about the y axis, u as the
+ * sphere's from atan2(-z, x), v = (y - ymin) / (ymax - ymin) over the mesh (0 when flat). No
+ * vertex is duplicated for them: where u wraps from near 1 back to 0 (the column of
+ * triangles next to theta = 0, at +x) a triangle interpolates back across the whole texture
+ * (a seam; the bundled scenes turn it away from the camera).
  */
 #ifndef SC_MESH_H
 #define SC_MESH_H
@@ -85,6 +97,7 @@ typedef struct sc_mesh {
     uint32_t nverts, ntris;
     float *x, *y, *z;     /* object-space positions, structure of arrays */
     float *nx, *ny, *nz;  /* unit normals (analytic where the surface has them) */
+    float *u, *v;         /* texture coordinates (above), each in [0, 1] */
     uint32_t nweights;    /* 0, or the number of stored blend weights (bones - 1), 1..3 */
     float *w[3];          /* D3D vertex blending: w[i][v] = weight of bone i for vertex v; the last
                              bone gets 1 - sum (D3D's implied last weight). NULL when unused. */
@@ -126,8 +139,8 @@ float sc_mesh_cylinder_bone_y(float height, int bones, int b);
 /* --- helpers shared by the mesh sources ---------------------------------------------------- */
 
 /* Zeroes *m, checks nverts <= SC_MESH_MAX_VERTS, 3 * ntris fits in uint32_t and nweights <= 3,
- * then allocates x..nz, w[0..nweights-1] and idx (contents uninitialized). 0, or -1 with a
- * message (prefixed by what) and *m zeroed. */
+ * then allocates x..nz, u, v, w[0..nweights-1] and idx (u and v zeroed, the other contents
+ * uninitialized). 0, or -1 with a message (prefixed by what) and *m zeroed. */
 int sc_mesh_alloc(sc_mesh *m, uint64_t nverts, uint64_t ntris, uint32_t nweights,
                   const char *what, char *err, size_t errlen);
 
@@ -135,6 +148,9 @@ int sc_mesh_alloc(sc_mesh *m, uint64_t nverts, uint64_t ntris, uint32_t nweights
  * (b - a) x (c - a) in double, normalized); a zero sum gives (0, 0, 1). The indices must be
  * valid. 0, or -1 when the scratch memory cannot be allocated (normals untouched). */
 int sc_mesh_compute_normals(sc_mesh *m);
+
+/* The cylindrical texture coordinates of the teapot and OBJ meshes (above) from the positions. */
+void sc_mesh_cylindrical_uv(sc_mesh *m);
 
 /* snprintf into err when err != NULL and errlen > 0. */
 void sc_mesh_errorf(char *err, size_t errlen, const char *fmt, ...)

@@ -575,6 +575,7 @@ int load(sc_mesh *m, const char *path, char *err, size_t errlen)
     std::memcpy(m->idx, tri_idx.data(), tri_idx.size() * sizeof(uint32_t));
     if (!file_normals && sc_mesh_compute_normals(m) != 0)
         return fail(m, err, errlen, p + ": out of memory computing normals");
+    sc_mesh_cylindrical_uv(m);
 
     const char *base = std::strrchr(path, '/');
     base = base ? base + 1 : path;

@@ -18,7 +18,16 @@
  * panel outlines the region of its object's triangles whose coordinates differ from another
  * object's. Below the panels: a legend strip (the environment map's directions, the heat
  * scale under each diff panel) and caption lines (the scene's caption, what the outlines
- * mark, how the frame was picked, the D3D SPHEREMAP convention). */
+ * mark, how the frame was picked, the D3D SPHEREMAP convention, how several texture stages
+ * combine).
+ *
+ * Texture stages: an object draws every one of its stages, each sampling its own image at its
+ * own coordinates (texgen's output set of that stage): the sphere map as above, or, for
+ * image = "checker", a repeating checkerboard (WRAP addressing). The fragment's colour is
+ * stage 0's texel modulated by each further stage's (D3DTOP_MODULATE / GL_MODULATE: the
+ * product per channel, over 255 per extra stage), as a fixed-function pipeline with
+ * COLOROP MODULATE on the stages after the first (and SELECTARG1 TEXTURE on the first)
+ * combines them. Diff and outline panels compare every stage the two objects both have. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -81,19 +90,20 @@ static int clip_positions(const sc_sim *sim, const sc_object *o, float aspect, f
     return 0;
 }
 
-/* The object's (u, v) in the sampling convention (t up), projective divide where GL's q or a
- * projected D3D coordinate asks for it. */
-static void object_uv(const sc_sim *sim, uint32_t oi, float *uv)
+/* Stage k of the object: its (u, v) in the sampling convention (t up), projective divide
+ * where GL's q or a projected D3D coordinate asks for it. */
+static void object_uv(const sc_sim *sim, uint32_t oi, uint32_t k, float *uv)
 {
     const sc_object *o = &sim->scene->objects[oi];
     const sc_simobj *so = &sim->obj[oi];
     const sc_mesh *m = &sim->meshes[o->mesh];
-    uint32_t count = so->plan.out_count;
+    const sc_stage *st = &o->stage[k];
+    uint32_t count = so->plan.stage[k].out_count;
     int gl = o->tg.api == TG_API_GL;
-    int proj = !gl && (o->tg.ttff & TG_TTFF_PROJECTED) && o->tg.projected == TG_PROJECTED_KEEP;
+    int proj = !gl && (st->ttff & TG_TTFF_PROJECTED) && o->tg.projected == TG_PROJECTED_KEEP;
     for (uint32_t i = 0; i < m->nverts; i++) {
-        float u = so->out[0][i], v = so->out[1][i];
-        float q = gl ? so->out[3][i] : proj ? so->out[count - 1][i] : 1.0f;
+        float u = so->out[k][0][i], v = so->out[k][1][i];
+        float q = gl ? so->out[k][3][i] : proj ? so->out[k][count - 1][i] : 1.0f;
         if (q != 1.0f && q != 0.0f)
             u /= q, v /= q;
         uv[2 * i] = u;
@@ -101,12 +111,13 @@ static void object_uv(const sc_sim *sim, uint32_t oi, float *uv)
     }
 }
 
-/* Tile layout of an object's texture matrix, if it has a tile operation. */
-static int object_tiles(const sc_object *o, uint32_t *cols, uint32_t *rows)
+/* Tile layout of stage k's texture matrix, if it has a tile operation. */
+static int object_tiles(const sc_object *o, uint32_t k, uint32_t *cols, uint32_t *rows)
 {
-    for (uint32_t k = 0; k < o->ntexops; k++)
-        if (o->texops[k].kind == SC_TEXOP_TILE) {
-            *cols = o->texops[k].tile.cols, *rows = o->texops[k].tile.rows;
+    const sc_stage *st = &o->stage[k];
+    for (uint32_t j = 0; j < st->ntexops; j++)
+        if (st->texops[j].kind == SC_TEXOP_TILE) {
+            *cols = st->texops[j].tile.cols, *rows = st->texops[j].tile.rows;
             return 1;
         }
     return 0;
@@ -240,77 +251,143 @@ static int panel_framings(const sc_sim *sim, const sc_picture *pic, float aspect
 
 /* --- textures ------------------------------------------------------------------------------ */
 
+/* Stage k samples the sphere map as D3D SPHEREMAP does (flipped). */
+static int stage_flipped(const sc_object *o, uint32_t k)
+{
+    return o->tg.api == TG_API_D3D && o->stage[k].tci == TG_TCI_SPHEREMAP &&
+           o->stage[k].image == SC_IMAGE_ENVMAP;
+}
+
+/* Some stage of the object samples the flipped map. */
 static int uses_flipped_map(const sc_object *o)
 {
-    return o->tg.api == TG_API_D3D && o->tg.tci == TG_TCI_SPHEREMAP;
+    int any = 0;
+    for (uint32_t k = 0; k < o->nstages; k++)
+        any |= stage_flipped(o, k);
+    return any;
+}
+
+/* The checkerboard a stage with image = "checker" samples: 8 x 8 squares over [0,1]^2 of
+ * SC_CHECKER_SIZE / 8 texels each, cream (240, 224, 192) where the square's column and row
+ * have the same parity (the square at u, v in [0, 1/8) is cream) and terracotta (184, 84, 52)
+ * elsewhere, sampled with WRAP so that the pattern repeats. */
+#define SC_CHECKER_SIZE 256
+static int make_checker(sc_image *im)
+{
+    if (sc_image_alloc(im, SC_CHECKER_SIZE, SC_CHECKER_SIZE) != 0)
+        return -1;
+    static const uint8_t cream[3] = {240, 224, 192}, terra[3] = {184, 84, 52};
+    int cell = SC_CHECKER_SIZE / 8;
+    for (int y = 0; y < im->h; y++)
+        for (int x = 0; x < im->w; x++) {
+            /* row y counts from the top; v = 0 is the bottom row */
+            int col = x / cell, row = (im->h - 1 - y) / cell;
+            memcpy(&im->rgb[3 * ((size_t)y * (size_t)im->w + (size_t)x)],
+                   (col + row) % 2 == 0 ? cream : terra, 3);
+        }
+    return 0;
 }
 
 typedef struct maps {
     const sc_image *env; /* the sphere map as GL samples it (t up) */
     sc_image flipped;    /* the same, rows in reverse order: as D3D SPHEREMAP objects sample it */
+    sc_image checker;    /* image = "checker" */
 } maps;
+
+static void maps_free(maps *mp)
+{
+    sc_image_free(&mp->flipped);
+    sc_image_free(&mp->checker);
+}
 
 static int maps_init(maps *mp, const sc_image *env)
 {
     mp->env = env;
     mp->flipped = (sc_image){0, 0, NULL};
-    if (sc_image_alloc(&mp->flipped, env->w, env->h) != 0)
+    mp->checker = (sc_image){0, 0, NULL};
+    if (sc_image_alloc(&mp->flipped, env->w, env->h) != 0 || make_checker(&mp->checker) != 0) {
+        maps_free(mp);
         return -1;
+    }
     size_t row = 3 * (size_t)env->w;
     for (int y = 0; y < env->h; y++)
         memcpy(mp->flipped.rgb + (size_t)y * row, env->rgb + (size_t)(env->h - 1 - y) * row, row);
     return 0;
 }
 
-/* Draw object oi into t with framing fr: textured (the sphere map, its flipped copy or an atlas
- * of either), or with tri_color where tri_mask marks a triangle. with_uv 0 draws without
- * texture coordinates (every triangle in tri_color: the diff panels, which draw triangles with
- * non-finite coordinates too); otherwise triangles with a non-finite coordinate are skipped,
- * as in a textured draw. */
+/* Draw object oi into t with framing fr: textured (each stage its image: the sphere map, its
+ * flipped copy or an atlas of either, or the checker; several stages modulated), or with
+ * tri_color where tri_mask marks a triangle. with_uv 0 draws without texture coordinates
+ * (every triangle in tri_color: the diff panels, which draw triangles with non-finite
+ * coordinates too); otherwise triangles with a non-finite coordinate (of any stage) are
+ * skipped, as in a textured draw. */
 static int draw_object(sc_target *t, const sc_sim *sim, uint32_t oi, const maps *mp,
                        const uint8_t *tri_color, const uint8_t *tri_mask, int with_uv,
                        float aspect, const framing *fr)
 {
     const sc_object *o = &sim->scene->objects[oi];
     const sc_mesh *m = &sim->meshes[o->mesh];
+    uint32_t ns = o->nstages;
     float *clip = malloc((size_t)m->nverts * 4 * sizeof(float) + 16);
-    float *uv = malloc((size_t)m->nverts * 2 * sizeof(float) + 16);
-    sc_image atlas = {0, 0, NULL};
+    float *uv[SC_MAX_STAGES] = {NULL};
+    sc_image atlas[SC_MAX_STAGES];
+    const sc_image *tex[SC_MAX_STAGES];
+    uint32_t wrap = 0;
     long rc = -1;
-    if (!clip || !uv)
+    int ok = clip != NULL;
+    for (uint32_t k = 0; k < SC_MAX_STAGES; k++)
+        atlas[k] = (sc_image){0, 0, NULL};
+    for (uint32_t k = 0; k < ns && with_uv; k++)
+        ok = ok && (uv[k] = malloc((size_t)m->nverts * 2 * sizeof(float) + 16)) != NULL;
+    if (!ok)
         goto done;
     clip_positions(sim, o, aspect, clip);
     apply_framing(clip, m->nverts, fr);
-    object_uv(sim, oi, uv);
-    uint32_t cols, rows;
-    const sc_image *tex = uses_flipped_map(o) ? &mp->flipped : mp->env;
     int all_flat = !with_uv; /* no triangle samples the texture: no atlas needed */
     if (with_uv && tri_mask) {
         all_flat = 1;
         for (uint32_t i = 0; all_flat && i < m->ntris; i++)
             all_flat = tri_mask[i] != 0;
     }
-    if (!all_flat && object_tiles(o, &cols, &rows)) {
-        if (make_atlas(tex, cols, rows, o->tg.api == TG_API_D3D, &atlas) != 0)
-            goto done;
-        tex = &atlas;
+    for (uint32_t k = 0; k < ns && with_uv; k++) {
+        object_uv(sim, oi, k, uv[k]);
+        uint32_t cols, rows;
+        if (o->stage[k].image == SC_IMAGE_CHECKER) {
+            tex[k] = &mp->checker;
+            wrap |= 1u << k;
+            continue;
+        }
+        tex[k] = stage_flipped(o, k) ? &mp->flipped : mp->env;
+        if (!all_flat && object_tiles(o, k, &cols, &rows)) {
+            if (make_atlas(tex[k], cols, rows, o->tg.api == TG_API_D3D, &atlas[k]) != 0)
+                goto done;
+            tex[k] = &atlas[k];
+        }
     }
     sc_draw d;
     memset(&d, 0, sizeof d);
     d.clip = clip;
-    d.uv = with_uv ? uv : NULL;
+    d.uv = with_uv ? uv[0] : NULL;
     d.nverts = m->nverts;
     d.idx = m->idx;
     d.ntris = m->ntris;
-    d.tex = tex;
+    d.tex = with_uv ? tex[0] : mp->env;
     d.tri_color = tri_color;
     d.tri_mask = tri_mask;
     d.cull = o->tg.api == TG_API_D3D ? SC_CULL_BACK_CW_FRONT : SC_CULL_BACK_CCW_FRONT;
+    if (with_uv) {
+        d.nmore = ns - 1;
+        for (uint32_t k = 1; k < ns; k++)
+            d.uv_more[k - 1] = uv[k], d.tex_more[k - 1] = tex[k];
+        d.wrap = wrap;
+    }
     rc = sc_raster_draw(t, &d);
 done:
-    sc_image_free(&atlas);
+    for (uint32_t k = 0; k < SC_MAX_STAGES; k++) {
+        sc_image_free(&atlas[k]);
+        free(uv[k]);
+    }
     free(clip);
-    free(uv);
     return rc < 0 ? -1 : 0;
 }
 
@@ -334,25 +411,33 @@ void sc_heat_color(double texels, uint8_t rgb[3])
         rgb[c] = (uint8_t)floor(stop[k][c] + (stop[k + 1][c] - stop[k][c]) * f + 0.5);
 }
 
-/* The size in texels of the texture object o samples: the sphere map, or its atlas. */
-static void texture_size(const sc_object *o, const sc_image *env, double *w, double *h)
+/* The size in texels of the texture stage k of object o samples: the sphere map, its atlas,
+ * or the checker. */
+static void texture_size(const sc_object *o, uint32_t k, const sc_image *env, double *w,
+                         double *h)
 {
+    if (o->stage[k].image == SC_IMAGE_CHECKER) {
+        *w = *h = (double)SC_CHECKER_SIZE;
+        return;
+    }
     uint32_t cols = 1, rows = 1;
-    object_tiles(o, &cols, &rows);
+    object_tiles(o, k, &cols, &rows);
     *w = (double)env->w * (double)cols, *h = (double)env->h * (double)rows;
 }
 
 
-/* For every triangle of a's mesh: whether any vertex's coordinates differ between a and b
- * (different bits in texgen's first two outputs or in the sampled (u, v)), and, if dist is not
- * NULL, the largest distance over its vertices between a's and b's sampled (u, v) in texels
- * of the texture a samples (+inf where either is not finite). *ndiff: the triangles that
- * differ; *max_texels: the largest distance over the mesh's vertices. 0, or -1 (memory). */
+/* For every triangle of a's mesh: whether any vertex's coordinates differ between a and b in
+ * a stage both have (different bits in texgen's first two outputs or in the sampled (u, v)),
+ * and, if dist is not NULL, the largest distance over its vertices and those stages between
+ * a's and b's sampled (u, v) in texels of the texture a's stage samples (+inf where either is
+ * not finite). *ndiff: the triangles that differ; *max_texels: the largest distance over the
+ * mesh's vertices. 0, or -1 (memory). */
 static int tri_differs(const sc_sim *sim, uint32_t a, uint32_t b, const sc_image *env,
                        uint8_t *tdiff, double *tdist, uint32_t *ndiff, double *max_texels)
 {
-    const sc_object *oa = &sim->scene->objects[a];
+    const sc_object *oa = &sim->scene->objects[a], *ob = &sim->scene->objects[b];
     const sc_mesh *m = &sim->meshes[oa->mesh];
+    uint32_t ns = oa->nstages < ob->nstages ? oa->nstages : ob->nstages;
     float *uva = malloc((size_t)m->nverts * 2 * sizeof(float) + 16);
     float *uvb = malloc((size_t)m->nverts * 2 * sizeof(float) + 16);
     double *dist = malloc((size_t)m->nverts * sizeof(double) + 16);
@@ -361,27 +446,33 @@ static int tri_differs(const sc_sim *sim, uint32_t a, uint32_t b, const sc_image
         free(uva), free(uvb), free(dist), free(differs);
         return -1;
     }
-    object_uv(sim, a, uva);
-    object_uv(sim, b, uvb);
-    double w, h;
-    texture_size(oa, env, &w, &h);
-    double mx = 0.0;
-    for (uint32_t i = 0; i < m->nverts; i++) {
-        const float *p = &uva[2 * i], *q = &uvb[2 * i];
-        int raw = 0;
-        for (int c = 0; c < 2; c++)
-            raw |= memcmp(&sim->obj[a].out[c][i], &sim->obj[b].out[c][i], sizeof(float));
-        differs[i] = raw || memcmp(p, q, 2 * sizeof(float)) != 0;
-        double d = 0.0;
-        if (differs[i]) {
-            d = hypot(((double)p[0] - (double)q[0]) * w, ((double)p[1] - (double)q[1]) * h);
+    memset(differs, 0, (size_t)m->nverts);
+    for (uint32_t i = 0; i < m->nverts; i++)
+        dist[i] = 0.0;
+    for (uint32_t k = 0; k < ns; k++) {
+        object_uv(sim, a, k, uva);
+        object_uv(sim, b, k, uvb);
+        double w, h;
+        texture_size(oa, k, env, &w, &h);
+        for (uint32_t i = 0; i < m->nverts; i++) {
+            const float *p = &uva[2 * i], *q = &uvb[2 * i];
+            int raw = 0;
+            for (int c = 0; c < 2; c++)
+                raw |= memcmp(&sim->obj[a].out[k][c][i], &sim->obj[b].out[k][c][i],
+                              sizeof(float));
+            if (!raw && memcmp(p, q, 2 * sizeof(float)) == 0)
+                continue;
+            differs[i] = 1;
+            double d = hypot(((double)p[0] - (double)q[0]) * w, ((double)p[1] - (double)q[1]) * h);
             if (!isfinite(d)) /* NaN or infinite coordinates */
                 d = HUGE_VAL;
+            if (d > dist[i])
+                dist[i] = d;
         }
-        dist[i] = d;
-        if (d > mx)
-            mx = d;
     }
+    double mx = 0.0;
+    for (uint32_t i = 0; i < m->nverts; i++)
+        mx = dist[i] > mx ? dist[i] : mx;
     uint32_t nd = 0;
     for (uint32_t t = 0; t < m->ntris; t++) {
         double d = 0.0;
@@ -597,6 +688,23 @@ static void caption_text(const sc_scene *s, const sc_picture *pic, uint32_t fram
             "program stores it: SPHEREMAP's v grows upward while D3D's v addresses rows "
             "downward, so up reflects up, as in GL.",
             len ? "\n" : "", nflip > 1 ? "s" : "", which);
+    /* how several texture stages combine */
+    char multi[80] = "";
+    size_t ml = 0;
+    uint32_t nmulti = 0;
+    for (uint32_t k = 0; k < pic->npanels && ml + 8 < sizeof multi; k++) {
+        int any = 0;
+        for (uint32_t j = 0; j < pic->panels[k].nobjects; j++)
+            any |= s->objects[pic->panels[k].objects[j]].nstages > 1;
+        if (any)
+            ml += (size_t)snprintf(multi + ml, sizeof multi - ml, "%s%u", nmulti++ ? ", " : "",
+                                   (unsigned)(k + 1));
+    }
+    if (nmulti)
+        ADD("%sObjects with several texture stages (panel%s %s) show stage 0's texture "
+            "modulated by each further stage's (D3DTOP_MODULATE, GL_MODULATE: the texels' "
+            "product, channel by channel).",
+            len ? "\n" : "", nmulti > 1 ? "s" : "", multi);
 #undef ADD
 }
 
@@ -879,7 +987,7 @@ int sc_render_picture_ex(const sc_sim *sim, const sc_picture *pic, const sc_imag
         text(out, (int)k * pw + 6 * sc, (L.title_h - 7 * ts) / 2, ts, title, text_rgb);
         if (pn->has_diff && rc == 0 && L.strip_h) {
             double tw, th;
-            texture_size(&s->objects[pn->diff[0]], env, &tw, &th);
+            texture_size(&s->objects[pn->diff[0]], 0, env, &tw, &th);
             draw_heat_legend(out, (int)k * pw, L.strip_y, pw, L.strip_h, sc, diff_n, diff_of, tw,
                              th, max_texels);
         }
@@ -904,7 +1012,7 @@ int sc_render_picture_ex(const sc_sim *sim, const sc_picture *pic, const sc_imag
     }
     sc_target_free(&t);
     sc_target_free(&ids);
-    sc_image_free(&mp.flipped);
+    maps_free(&mp);
     if (rc != 0) {
         sc_image_free(out);
         snprintf(err, errlen, "picture %s: drawing failed (out of memory)", pic->name);
@@ -936,7 +1044,7 @@ int sc_picture_score(const sc_sim *sim, const sc_picture *pic, const sc_image *e
         if (sc_target_init(&ids, L.pw, L.ph) == 0 && panel_framings(sim, pic, aspect, fr) == 0 &&
             tri_differs(sim, pair[0], pair[1], env, td, NULL, NULL, NULL) == 0)
             red = stale_pass(&ids, sim, &pic->panels[k], pair[0], td, &mp, aspect, &fr[k]);
-        sc_image_free(&mp.flipped);
+        maps_free(&mp);
     }
     sc_target_free(&ids);
     free(td);

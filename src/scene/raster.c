@@ -120,11 +120,46 @@ void sc_sample_bilinear(const sc_image *tex, float u, float v, float rgb[3])
     }
 }
 
+/* One coordinate for WRAP: its fractional part, in double (exact for a float). */
+static double wrap01(float c)
+{
+    if (!isfinite(c))
+        return 0.0;
+    double d = (double)c;
+    d -= floor(d);
+    return d < 1.0 ? d : 0.0;
+}
+
+void sc_sample_bilinear_wrap(const sc_image *tex, float u, float v, float rgb[3])
+{
+    if (!image_ok(tex)) {
+        rgb[0] = rgb[1] = rgb[2] = 0.0f;
+        return;
+    }
+    /* column x = u w - 1/2, row from the top y = (1 - v) h - 1/2, neighbours modulo the size */
+    double x = wrap01(u) * (double)tex->w - 0.5, y = (1.0 - wrap01(v)) * (double)tex->h - 0.5;
+    double fx0 = floor(x), fy0 = floor(y);
+    float fx = (float)(x - fx0), fy = (float)(y - fy0);
+    int x0 = ((int)fx0 % tex->w + tex->w) % tex->w, x1 = (x0 + 1) % tex->w;
+    int y0 = ((int)fy0 % tex->h + tex->h) % tex->h, y1 = (y0 + 1) % tex->h;
+    const uint8_t *p00 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x0);
+    const uint8_t *p10 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x1);
+    const uint8_t *p01 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x0);
+    const uint8_t *p11 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x1);
+    for (int c = 0; c < 3; c++) {
+        float top = (float)p00[c] + fx * ((float)p10[c] - (float)p00[c]);
+        float bot = (float)p01[c] + fx * ((float)p11[c] - (float)p01[c]);
+        rgb[c] = top + fy * (bot - top);
+    }
+}
+
 /* ---- clipping ---------------------------------------------------------------------------- */
 
+#define NT (2 * SC_RASTER_MAX_STAGES) /* texture coordinates per vertex: u, v of each stage */
+
 typedef struct cvert {
-    double c[4]; /* clip x, y, z, w */
-    double t[2]; /* u, v */
+    double c[4];  /* clip x, y, z, w */
+    double t[NT]; /* u, v of stage 0, of stage 1, ... */
 } cvert;
 
 /* Signed distance (up to a positive factor) of v to clip plane k; >= 0 is inside. */
@@ -150,7 +185,7 @@ static int vert_less(const cvert *a, const cvert *b)
     for (int i = 0; i < 4; i++)
         if (a->c[i] != b->c[i])
             return a->c[i] < b->c[i];
-    for (int i = 0; i < 2; i++)
+    for (int i = 0; i < NT; i++)
         if (a->t[i] != b->t[i])
             return a->t[i] < b->t[i];
     return 0;
@@ -168,7 +203,7 @@ static cvert intersect(const cvert *a, const cvert *b, int k)
     cvert r;
     for (int i = 0; i < 4; i++)
         r.c[i] = a->c[i] + s * (b->c[i] - a->c[i]);
-    for (int i = 0; i < 2; i++)
+    for (int i = 0; i < NT; i++)
         r.t[i] = a->t[i] + s * (b->t[i] - a->t[i]);
     /* Put the new vertex exactly on the plane. Interpolating from a far endpoint (say
      * x = -1e30) loses everything below that endpoint's magnitude times the rounding error,
@@ -227,12 +262,15 @@ typedef struct svert {
     long long x, y; /* snapped screen position, 1/SUBPIXEL pixel units */
     double z;       /* NDC depth */
     double iw;      /* 1/w */
-    double uw, vw;  /* u/w, v/w */
+    double tw[NT];  /* u/w, v/w of each stage */
 } svert;
 
 typedef struct rctx {
     sc_target *t;
     int textured;
+    int nstages;                               /* texture stages when textured: 1 + nmore */
+    const sc_image *texs[SC_RASTER_MAX_STAGES]; /* texs[0] = tex */
+    uint32_t wrap;
     const sc_image *tex;
     uint8_t color[3];
     sc_frag_fn fn;
@@ -312,12 +350,22 @@ static void raster_tri(rctx *r, const svert *a, const svert *b, const svert *c, 
                     uint8_t *dst = t->color.rgb + 3 * i;
                     if (r->textured) {
                         double iw = l0 * a->iw + l1 * b->iw + l2 * c->iw;
-                        double uw = l0 * a->uw + l1 * b->uw + l2 * c->uw;
-                        double vw = l0 * a->vw + l1 * b->vw + l2 * c->vw;
-                        u = (float)(uw / iw);
-                        v = (float)(vw / iw);
                         float rgb[3];
-                        sc_sample_bilinear(r->tex, u, v, rgb);
+                        for (int k = 0; k < r->nstages; k++) {
+                            double uw = l0 * a->tw[2 * k] + l1 * b->tw[2 * k] + l2 * c->tw[2 * k];
+                            double vw = l0 * a->tw[2 * k + 1] + l1 * b->tw[2 * k + 1] +
+                                        l2 * c->tw[2 * k + 1];
+                            float su = (float)(uw / iw), sv = (float)(vw / iw), s3[3];
+                            if (k == 0)
+                                u = su, v = sv;
+                            if (r->wrap >> k & 1u)
+                                sc_sample_bilinear_wrap(r->texs[k], su, sv, k ? s3 : rgb);
+                            else
+                                sc_sample_bilinear(r->texs[k], su, sv, k ? s3 : rgb);
+                            if (k) /* MODULATE */
+                                for (int q = 0; q < 3; q++)
+                                    rgb[q] = rgb[q] * s3[q] / 255.0f;
+                        }
                         for (int k = 0; k < 3; k++) {
                             float q = rgb[k] + 0.5f;
                             dst[k] = (uint8_t)(q >= 255.0f ? 255.0f : q <= 0.0f ? 0.0f : q);
@@ -364,11 +412,21 @@ long sc_raster_draw_cb(sc_target *t, const sc_draw *d, sc_frag_fn fn, void *user
     if (d->cull != SC_CULL_NONE && d->cull != SC_CULL_BACK_CCW_FRONT &&
         d->cull != SC_CULL_BACK_CW_FRONT)
         return -1;
+    if (d->nmore > SC_RASTER_MAX_STAGES - 1 || (d->nmore && !d->uv))
+        return -1;
+    for (uint32_t k = 0; k < d->nmore; k++)
+        if (!d->uv_more[k] || !image_ok(d->tex_more[k]))
+            return -1;
     for (size_t i = 0; i < 3 * (size_t)d->ntris; i++)
         if (d->idx[i] >= d->nverts)
             return -1;
 
     rctx r = {.t = t, .tex = d->tex, .fn = fn, .user = user};
+    r.nstages = 1 + (int)d->nmore;
+    r.texs[0] = d->tex;
+    for (uint32_t k = 0; k < d->nmore; k++)
+        r.texs[k + 1] = d->tex_more[k];
+    r.wrap = d->wrap;
     const double W = (double)t->w, H = (double)t->h;
 
     for (uint32_t tri = 0; tri < d->ntris; tri++) {
@@ -383,16 +441,19 @@ long sc_raster_draw_cb(sc_target *t, const sc_draw *d, sc_frag_fn fn, void *user
             }
             for (int j = 0; j < 4; j++)
                 buf0[k].c[j] = (double)c[j];
+            for (int j = 0; j < NT; j++)
+                buf0[k].t[j] = 0.0;
             if (d->uv) {
-                const float *uv = d->uv + 2 * (size_t)ix[k];
-                if (!finite4(uv, 2)) {
-                    ok = 0;
-                    break;
+                for (uint32_t st = 0; st <= d->nmore && ok; st++) {
+                    const float *uvs = st ? d->uv_more[st - 1] : d->uv;
+                    const float *uv = uvs + 2 * (size_t)ix[k];
+                    if (!finite4(uv, 2)) {
+                        ok = 0;
+                        break;
+                    }
+                    buf0[k].t[2 * st] = (double)uv[0];
+                    buf0[k].t[2 * st + 1] = (double)uv[1];
                 }
-                buf0[k].t[0] = (double)uv[0];
-                buf0[k].t[1] = (double)uv[1];
-            } else {
-                buf0[k].t[0] = buf0[k].t[1] = 0.0;
             }
         }
         if (!ok)
@@ -423,8 +484,8 @@ long sc_raster_draw_cb(sc_target *t, const sc_draw *d, sc_frag_fn fn, void *user
             sv[k].y = llround(ys * SUBPIXEL);
             sv[k].z = v->c[2] * iw;
             sv[k].iw = iw;
-            sv[k].uw = v->t[0] * iw;
-            sv[k].vw = v->t[1] * iw;
+            for (int j = 0; j < NT; j++)
+                sv[k].tw[j] = v->t[j] * iw;
         }
 
         /* Winding of the whole (convex) polygon in the y-down pixel frame; the NDC frame has y

@@ -30,7 +30,12 @@
  *    (a fragment is written iff z < depth[pixel]); sc_target_clear sets depth to +inf. Depth is
  *    written with the colour.
  *  - Texture coordinates are interpolated perspective-correctly (u/w, v/w and 1/w linearly in
- *    screen space) and sampled with sc_sample_bilinear (v = 0 is the bottom row, v up).
+ *    screen space) and sampled with sc_sample_bilinear (v = 0 is the bottom row, v up), or
+ *    sc_sample_bilinear_wrap for a stage whose `wrap` bit is set.
+ *  - Multitexture: a draw may have up to SC_RASTER_MAX_STAGES texture stages, each with its own
+ *    coordinates and texture; a fragment's colour is stage 0's texel modulated by every further
+ *    stage's (D3DTOP_MODULATE, GL_MODULATE): c = c0 * c1 / 255 * ... per channel in float,
+ *    rounded to 8 bits once at the end.
  */
 #ifndef SC_RASTER_H
 #define SC_RASTER_H
@@ -38,6 +43,9 @@
 #include <stdint.h>
 
 #include "image.h"
+
+/* Texture stages of one draw: uv / tex and the uv_more / tex_more of sc_draw. */
+#define SC_RASTER_MAX_STAGES 8
 
 /* A colour buffer and a depth buffer of the same size (depth row-major like color). */
 typedef struct sc_target {
@@ -71,18 +79,28 @@ typedef struct sc_draw {
     const uint8_t *tri_mask;  /* optional: 1 byte per triangle; requires tri_color */
     uint8_t flat[3];          /* colour of the untextured triangles */
     sc_cull cull;
+    /* more texture stages (needs uv): stage k = 1..nmore samples tex_more[k-1] at
+     * uv_more[k-1] (2 floats per vertex, perspective-correct as uv) and modulates */
+    uint32_t nmore;           /* 0..SC_RASTER_MAX_STAGES-1 */
+    const float *uv_more[SC_RASTER_MAX_STAGES - 1];
+    const sc_image *tex_more[SC_RASTER_MAX_STAGES - 1];
+    uint32_t wrap;            /* bit k: stage k (0: tex) repeats its texture (WRAP) instead of
+                                 clamping at the edges */
 } sc_draw;
 /* The colour of triangle t:
  *   - tri_color[3t..3t+2] if tri_color != NULL and (tri_mask != NULL ? tri_mask[t] != 0
  *     : uv == NULL), i.e. without a mask tri_color colours every triangle of an untextured draw;
  *   - else the texture at the interpolated (u, v) if uv != NULL;
  *   - else flat.
- * Triangles with a non-finite clip coordinate or texture coordinate are skipped. */
+ * Triangles with a non-finite clip coordinate or texture coordinate (of any stage) are
+ * skipped. */
 
 /* Draw d into t. Returns the number of pixels written (fragments that passed the depth test),
  * or -1 on bad input, in which case nothing is drawn: t or d NULL, t not allocated or
  * inconsistent, clip NULL, idx NULL with ntris > 0, an index >= nverts, uv != NULL without a
- * valid tex, tri_mask without tri_color, an invalid cull value. */
+ * valid tex, tri_mask without tri_color, an invalid cull value, nmore above
+ * SC_RASTER_MAX_STAGES - 1 or without uv, a stage k <= nmore without its uv_more or a valid
+ * tex_more. */
 long sc_raster_draw(sc_target *t, const sc_draw *d);
 
 /* Per-fragment hook for tests and debugging: called for every fragment written, after the
@@ -96,5 +114,9 @@ long sc_raster_draw_cb(sc_target *t, const sc_draw *d, sc_frag_fn fn, void *user
  * bottom edge, v up); coordinates outside are clamped to the edge texels. Channels in [0, 255]
  * as floats. NaN coordinates are taken as 0. rgb = 0 if tex is not a valid image. */
 void sc_sample_bilinear(const sc_image *tex, float u, float v, float rgb[3]);
+/* The same with the texture repeated (D3DTADDRESS_WRAP, GL_REPEAT): (u, v) and (u + i, v + j)
+ * sample alike for integers i, j, and the bilinear neighbours of an edge texel are on the
+ * opposite edge. Non-finite coordinates are taken as 0. */
+void sc_sample_bilinear_wrap(const sc_image *tex, float u, float v, float rgb[3]);
 
 #endif

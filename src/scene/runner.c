@@ -43,8 +43,9 @@ void sc_sim_free(sc_sim *sim)
             sc_mesh_free(&sim->meshes[i]);
     if (sim->obj && sim->scene)
         for (uint32_t i = 0; i < sim->scene->nobjects; i++)
-            for (int c = 0; c < 4; c++)
-                free(sim->obj[i].out[c]);
+            for (uint32_t k = 0; k < SC_MAX_STAGES; k++)
+                for (int c = 0; c < 4; c++)
+                    free(sim->obj[i].out[k][c]);
     free(sim->meshes);
     free(sim->obj);
     memset(sim, 0, sizeof *sim);
@@ -85,19 +86,53 @@ int sc_sim_init(sc_sim *sim, const sc_scene *s, int isa, int tier, char *err, si
         so->plan = plans[i];
         const sc_mesh *m = &sim->meshes[s->objects[i].mesh];
         size_t bytes = ((size_t)m->nverts * sizeof(float) + 63) & ~(size_t)63;
-        for (int c = 0; c < 4; c++) {
-            so->out[c] = aligned_alloc(64, bytes ? bytes : 64);
-            if (!so->out[c]) {
-                free(plans);
-                snprintf(err, errlen, "out of memory");
-                sc_sim_free(sim);
-                return -1;
+        for (uint32_t k = 0; k < s->objects[i].nstages && k < SC_MAX_STAGES; k++)
+            for (int c = 0; c < 4; c++) {
+                so->out[k][c] = aligned_alloc(64, bytes ? bytes : 64);
+                if (!so->out[k][c]) {
+                    free(plans);
+                    snprintf(err, errlen, "out of memory");
+                    sc_sim_free(sim);
+                    return -1;
+                }
+                memset(so->out[k][c], 0, bytes ? bytes : 64);
             }
-            memset(so->out[c], 0, bytes ? bytes : 64);
-        }
     }
     free(plans);
     return 0;
+}
+
+void sc_object_inputs(const sc_object *o, const sc_mesh *m, tg_soa_in *in)
+{
+    memset(in, 0, sizeof *in);
+    in->x = m->x, in->y = m->y, in->z = m->z;
+    in->nx = m->nx, in->ny = m->ny, in->nz = m->nz;
+    for (uint32_t j = 0; j < m->nweights && j < 3; j++)
+        in->weight[j] = m->w[j];
+    if (o->tg.api != TG_API_D3D)
+        return;
+    for (uint32_t k = 0; k < o->nstages && k < SC_MAX_STAGES; k++) {
+        if (o->stage[k].tci != TG_TCI_PASSTHRU)
+            continue;
+        if (o->stage[k].passthru == SC_PASSTHRU_NORMAL) {
+            in->texcoord[k][0] = m->nx, in->texcoord[k][1] = m->ny, in->texcoord[k][2] = m->nz;
+            in->texcoord_size[k] = 3;
+        } else {
+            in->texcoord[k][0] = m->u, in->texcoord[k][1] = m->v;
+            in->texcoord_size[k] = 2;
+        }
+    }
+}
+
+void sc_simobj_outputs(const sc_simobj *so, tg_soa_out out[SC_MAX_STAGES])
+{
+    memset(out, 0, SC_MAX_STAGES * sizeof *out);
+    for (uint32_t k = 0; k < so->plan.nstages && k < SC_MAX_STAGES; k++) {
+        for (int c = 0; c < 4; c++)
+            out[k].c[c] = so->out[k][c];
+        out[k].count = so->plan.stage[k].out_count;
+        out[k].flags = so->plan.out_flags;
+    }
 }
 
 /* The SDK loop reading normals back from video memory: every line of the normal streams is
@@ -149,13 +184,11 @@ int sc_sim_frame(sc_sim *sim, uint32_t frame, double *frame_ns, char *err, size_
             flush_lines(m->nz, m->nverts);
         }
         double t2 = now_ns();
-        tg_soa_in in = {.x = m->x, .y = m->y, .z = m->z, .nx = m->nx, .ny = m->ny, .nz = m->nz};
-        for (uint32_t j = 0; j < m->nweights && j < 3; j++)
-            in.weight[j] = m->w[j];
-        tg_soa_out out = {.c = {so->out[0], so->out[1], so->out[2], so->out[3]},
-                          .count = so->plan.out_count,
-                          .flags = so->plan.out_flags};
-        ts = tg_run_soa(p, &in, &out, m->nverts);
+        tg_soa_in in;
+        tg_soa_out out[SC_MAX_STAGES];
+        sc_object_inputs(o, m, &in);
+        sc_simobj_outputs(so, out);
+        ts = tg_run_soa(p, &in, out, m->nverts);
         double t3 = now_ns();
         tg_plan_destroy(p);
         if (ts != TG_OK) {

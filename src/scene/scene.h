@@ -12,7 +12,8 @@
  * effects the placements call for.
  *
  * Pictures (pictures.c): a picture's panels rasterized with the texture coordinates of its
- * frame, sampling the procedural sphere map (envmap.c), PNG through libpng.
+ * frame, sampling the procedural sphere map (envmap.c) or a checkerboard per texture stage,
+ * several stages modulated, PNG through libpng.
  */
 #ifndef SC_SCENE_H
 #define SC_SCENE_H
@@ -33,28 +34,52 @@ void sc_view_matrix(tg_api api, const float eye[3], const float target[3], const
 /* c = a * b in texgen's convention (row vectors, apply a first), in double, rounded once. */
 void sc_mat_mul(const float a[16], const float b[16], float c[16]);
 
-/* The complete tg_state of object o at a frame: sc_object_state's texgen fields, world (or the
- * blended bone worlds) and view for D3D, the modelview for GL, and the texture matrix with the
- * frame's World*View where an `article` operation asks for it. */
+/* The complete tg_state of object o at a frame: sc_object_state_at's texgen fields (every
+ * texture stage, each texture matrix at the frame, with the frame's World*View where an
+ * `article` operation asks for it), world (or the blended bone worlds) and view for D3D, the
+ * modelview for GL. */
 void sc_frame_state(const sc_scene *s, const sc_object *o, uint32_t frame, tg_state *st);
 
-/* Output components an object's run writes (2 for sphere maps and the SDK mappings, the TTFF
- * count for D3D texture transforms, 4 for GL). */
+/* Output components stage k of an object writes (2 for sphere maps and the SDK mappings, the
+ * TTFF count for D3D texture transforms, 4 for GL). sc_out_count: stage 0's. */
+uint32_t sc_stage_out_count(const sc_object *o, uint32_t k);
 uint32_t sc_out_count(const sc_object *o);
+
+/* The input streams of object o on mesh m (what the runner passes to tg_run_soa): position,
+ * normal, the blend weights the mesh has, and for each D3D stage k with tci passthru the
+ * texcoord set k of its passthru source (the mesh's (u, v), 2 floats; or the object-space
+ * normal, 3 floats); the other sets absent. GL objects get no texcoord set. */
+void sc_object_inputs(const sc_object *o, const sc_mesh *m, tg_soa_in *in);
 
 /* One object's plan and the reasons for it. */
 typedef struct sc_objplan {
-    char stages[256];      /* tg_plan_describe */
-    char why[2048];        /* tg_plan_explain, then the scene-level decisions */
-    uint32_t out_count;    /* sc_out_count */
-    uint32_t out_flags;    /* TG_OUT_WRITE_COMBINED for write-combined and video placements */
-    int readback;          /* video placement read by the legacy loop: simulate the read-back */
-    int skip_unchanged;    /* static geometry: a frame with an unchanged state is not rerun */
+    char stages[1024];  /* tg_plan_describe of the whole plan */
+    char why[4096];     /* every reason line, as sc_plan_print prints them, in order:
+                           tg_plan_explain's, then the scene-level decisions */
+    uint32_t out_count; /* sc_out_count (stage 0) */
+    uint32_t out_flags; /* TG_OUT_WRITE_COMBINED for write-combined and video placements */
+    int readback;       /* video placement read by the legacy loop: simulate the read-back */
+    int skip_unchanged; /* static geometry: a frame with an unchanged state is not rerun */
+    /* per texture stage (nstages = the object's) */
+    uint32_t nstages;
+    char shared[256]; /* several stages: the camera-space stages run once for all of them
+                         (tg_plan_describe's "shared:" part, "none" if none); "" for one */
+    struct {
+        char stages[512];    /* the stage's own stages, ending with store (the whole plan's
+                                for an object of one stage) */
+        char why[2048];      /* the stage's reasons (tg_plan_explain of the stage alone) */
+        uint32_t out_count;  /* sc_stage_out_count */
+    } stage[SC_MAX_STAGES];
+    char common[2048]; /* several stages: the reasons of no single stage (the rest of
+                          tg_plan_explain), then the scene-level decisions; one stage: the
+                          scene-level decisions */
 } sc_objplan;
 
 /* Plan every object of s at frame (plans: s->nobjects entries). 0, or -1 with a message. */
 int sc_plan_scene(const sc_scene *s, uint32_t frame, sc_objplan *plans, char *err, size_t errlen);
-/* Print the plans: each object's stages and, indented, why each omitted stage is omitted. */
+/* Print the plans: each object's stages and, indented, why each omitted stage is omitted. An
+ * object of several texture stages prints the shared camera-space stages once ("shared: "),
+ * then each stage's own with its reasons, then the reasons common to all ("every stage:"). */
 void sc_plan_print(FILE *f, const sc_scene *s, const sc_objplan *plans);
 
 /* --- simulation (runner.c) ------------------------------------------------------------------ */
@@ -67,7 +92,8 @@ typedef struct sc_objstats {
 
 typedef struct sc_simobj {
     sc_objplan plan;
-    float *out[4];     /* texgen outputs, one array per component (mesh vertices each) */
+    float *out[SC_MAX_STAGES][4]; /* texgen outputs: stage k's set, one array per component
+                                     (mesh vertices each); NULL past the object's stages */
     tg_state last;     /* the state of the last frame run */
     int have_last;
     sc_objstats stats;
@@ -85,6 +111,9 @@ typedef struct sc_sim {
 /* Build the meshes and the output buffers (zeroed: what a fresh vertex buffer holds). 0; -2 when
  * a mesh cannot be built (a bad OBJ file: the user's input); -1 for other failures. */
 int sc_sim_init(sc_sim *sim, const sc_scene *s, int isa, int tier, char *err, size_t errlen);
+/* The outputs of a simulated object for tg_run_soa: one per stage, stage k's arrays with its
+ * out_count and the placement's flags. */
+void sc_simobj_outputs(const sc_simobj *so, tg_soa_out out[SC_MAX_STAGES]);
 /* Run every object for one frame. frame_ns (may be NULL) gets the frame's time. 0 or -1. */
 int sc_sim_frame(sc_sim *sim, uint32_t frame, double *frame_ns, char *err, size_t errlen);
 void sc_sim_free(sc_sim *sim);
@@ -97,8 +126,9 @@ void sc_sim_free(sc_sim *sim);
  *    longest run of panels without a diff: a thumbnail of the sphere map and what its colours
  *    are) or a diff (the heat scale under each diff panel);
  *  - the caption (caption_text): the scene's caption, "Outlined in yellow in panel N: ..." per
- *    outline panel, how a largest_difference frame was picked, and the D3D SPHEREMAP note when
- *    a panel draws such an object, word-wrapped to the picture's width at the text scale,
+ *    outline panel, how a largest_difference frame was picked, the D3D SPHEREMAP note when
+ *    a panel draws such an object, and how several texture stages combine when a panel draws
+ *    an object of several, word-wrapped to the picture's width at the text scale,
  *    10 scale a line plus 8 scale;
  *  - ph = height - title row - strip - caption; when that leaves the panels fewer than 64 rows
  *    the caption is left out, then the strip. */
@@ -148,6 +178,10 @@ typedef struct sc_pick_info {
  * `scale` pixels, a pixel where they are not: the boundary of the visible differing region, on
  * the differing triangles only.
  * D3D SPHEREMAP objects sample the sphere map flipped vertically (the caption says why).
+ * Each texture stage of an object samples its image (sc_stage.image: the sphere map, or the
+ * checkerboard, repeated) at its own output set, and the stages combine as D3DTOP_MODULATE:
+ * stage 0's texel times each further stage's / 255, per channel (raster.h); diff and outline
+ * panels compare every stage both objects have.
  * sc_render_picture_ex: pick (may be NULL) goes into a largest_difference picture's caption. */
 int sc_render_picture(const sc_sim *sim, const sc_picture *pic, const sc_image *env,
                       sc_image *out, char *err, size_t errlen);

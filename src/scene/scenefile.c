@@ -65,8 +65,12 @@ static const name_value texop_names[] = {
     {"tile", SC_TEXOP_TILE},
     {"ellipse", SC_TEXOP_ELLIPSE},
     {"matrix", SC_TEXOP_MATRIX},
+    {"scroll", SC_TEXOP_SCROLL},
     {NULL, 0},
 };
+
+static const name_value image_names[] = {
+    {"envmap", SC_IMAGE_ENVMAP}, {"checker", SC_IMAGE_CHECKER}, {NULL, 0}};
 
 static const name_value placement_names[] = {
     {"system", SC_PLACEMENT_SYSTEM},
@@ -127,6 +131,11 @@ const char *sc_mesh_kind_name(sc_mesh_kind k)
 const char *sc_texop_name(sc_texop_kind k)
 {
     return name_of(texop_names, (uint32_t)k);
+}
+
+const char *sc_image_name(sc_image_kind k)
+{
+    return name_of(image_names, (uint32_t)k);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -1142,7 +1151,82 @@ static int is_sdk(uint32_t tci)
     return tci == TG_TCI_SDK_SPHEREMAP || tci == TG_TCI_LEGACY_SDK_SPHEREMAP;
 }
 
-static int parse_d3d(ctx *c, const config_setting_t *g, sc_object *o, const char *what)
+/* The keys of a texture stage, as they are written in a d3d or gl group (the single-stage form)
+ * or in an element of `stages`. */
+static const char *const d3d_stage_keys[] = {"tci", "ttff", "projected", "passthru_source", NULL};
+static const char *const gl_stage_keys[] = {"s", "t", "r", "q", "planes", NULL};
+
+static int is_key(const char *const *keys, const char *name)
+{
+    for (const char *const *k = keys; *k; k++)
+        if (name && strcmp(name, *k) == 0)
+            return 1;
+    return 0;
+}
+
+/* With `stages`, a per-stage key in the object's d3d or gl group (or `texture`) is an error:
+ * it would say nothing of the stage it belongs to. */
+static int no_stage_keys(ctx *c, const config_setting_t *g, const char *const *keys,
+                         const char *what, const char *group)
+{
+    int n = config_setting_length(g);
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
+        if (is_key(keys, config_setting_name(m)))
+            return fail(c, m,
+                        "%s: '%s' is a per-stage setting: with 'stages', give it in each stage "
+                        "(not in '%s')",
+                        what, config_setting_name(m), group);
+    }
+    return 0;
+}
+
+/* The D3D keys of one stage in g: tci, ttff, projected, passthru_source. */
+static int parse_d3d_stage(ctx *c, const config_setting_t *g, sc_stage *st)
+{
+    if (get_enum(c, g, "tci", "tci", tci_names, &st->tci))
+        return -1;
+    const config_setting_t *ttff = config_setting_get_member(g, "ttff");
+    if (ttff) {
+        if (config_setting_type(ttff) == CONFIG_TYPE_STRING) {
+            if (strcmp(config_setting_get_string(ttff), "disable") != 0)
+                return fail(c, ttff, "unknown ttff '%s' (expected 1..4 or \"disable\")",
+                            config_setting_get_string(ttff));
+            st->ttff = TG_TTFF_DISABLE;
+        } else if (int_of(c, ttff, "ttff", 1, 4, &st->ttff)) {
+            return -1;
+        }
+    }
+    int projected = 0;
+    if (get_bool(c, g, "projected", &projected))
+        return -1;
+    if (projected) {
+        if (st->ttff < 2)
+            return fail(c, config_setting_get_member(g, "projected"),
+                        "projected needs ttff 2..4 (ttff is %s)",
+                        st->ttff == TG_TTFF_DISABLE ? "\"disable\"" : "1");
+        st->ttff |= TG_TTFF_PROJECTED;
+    }
+    if (is_sdk(st->tci) && st->ttff != TG_TTFF_DISABLE)
+        return fail(c, ttff ? ttff : g,
+                    "tci %s ignores the texture transform: ttff must be \"disable\"",
+                    sc_tci_name(st->tci));
+    const config_setting_t *ps = config_setting_get_member(g, "passthru_source");
+    if (ps) {
+        uint32_t v;
+        if (enum_of(c, ps, "passthru_source", passthru_names, &v))
+            return -1;
+        if (st->tci != TG_TCI_PASSTHRU)
+            return fail(c, ps, "passthru_source needs tci passthru (tci is %s)",
+                        sc_tci_name(st->tci));
+        st->passthru = (sc_passthru_source)v;
+    }
+    return 0;
+}
+
+/* The object's d3d group: the device keys, and with one_stage the keys of stage 0. */
+static int parse_d3d(ctx *c, const config_setting_t *g, sc_object *o, const char *what,
+                     int one_stage)
 {
     static const char *const keys[] = {"tci",  "local_viewer",    "normalize_normals",
                                        "ttff", "projected",       "blend",
@@ -1151,36 +1235,13 @@ static int parse_d3d(ctx *c, const config_setting_t *g, sc_object *o, const char
     const sc_mesh_desc *mesh = &c->s->meshes[o->mesh];
     char where[SC_NAME_MAX + 48];
     snprintf(where, sizeof where, "the d3d settings of %s", what);
-    if (check_keys(c, g, keys, where) || get_enum(c, g, "tci", "tci", tci_names, &t->tci) ||
+    if (check_keys(c, g, keys, where) ||
+        (!one_stage && no_stage_keys(c, g, d3d_stage_keys, what, "d3d")) ||
+        (one_stage && get_enum(c, g, "tci", "tci", tci_names, &o->stage[0].tci)) ||
         get_bool(c, g, "local_viewer", &t->local_viewer) ||
-        get_bool(c, g, "normalize_normals", &t->normalize_normals))
+        get_bool(c, g, "normalize_normals", &t->normalize_normals) ||
+        (one_stage && parse_d3d_stage(c, g, &o->stage[0])))
         return -1;
-
-    const config_setting_t *ttff = config_setting_get_member(g, "ttff");
-    if (ttff) {
-        if (config_setting_type(ttff) == CONFIG_TYPE_STRING) {
-            if (strcmp(config_setting_get_string(ttff), "disable") != 0)
-                return fail(c, ttff, "unknown ttff '%s' (expected 1..4 or \"disable\")",
-                            config_setting_get_string(ttff));
-            t->ttff = TG_TTFF_DISABLE;
-        } else if (int_of(c, ttff, "ttff", 1, 4, &t->ttff)) {
-            return -1;
-        }
-    }
-    int projected = 0;
-    if (get_bool(c, g, "projected", &projected))
-        return -1;
-    if (projected) {
-        if (t->ttff < 2)
-            return fail(c, config_setting_get_member(g, "projected"),
-                        "projected needs ttff 2..4 (ttff is %s)",
-                        t->ttff == TG_TTFF_DISABLE ? "\"disable\"" : "1");
-        t->ttff |= TG_TTFF_PROJECTED;
-    }
-    if (is_sdk(t->tci) && t->ttff != TG_TTFF_DISABLE)
-        return fail(c, ttff ? ttff : g,
-                    "tci %s ignores the texture transform: ttff must be \"disable\"",
-                    sc_tci_name(t->tci));
 
     const config_setting_t *blend = config_setting_get_member(g, "blend");
     if (blend) {
@@ -1193,9 +1254,9 @@ static int parse_d3d(ctx *c, const config_setting_t *g, sc_object *o, const char
             if (mesh->bones < t->vertex_blend + 1)
                 return fail(c, blend, "blend = %u needs %u bones; mesh '%s' has %u",
                             t->vertex_blend, t->vertex_blend + 1, mesh->name, mesh->bones);
-            if (is_sdk(t->tci))
+            if (one_stage && is_sdk(o->stage[0].tci))
                 return fail(c, blend, "tci %s ignores vertex blending: blend must be 0",
-                            sc_tci_name(t->tci));
+                            sc_tci_name(o->stage[0].tci));
         }
     }
     int bad;
@@ -1213,43 +1274,26 @@ static int parse_d3d(ctx *c, const config_setting_t *g, sc_object *o, const char
             get_uint(c, bend, "period", 1, 1000000, &t->bend_period))
             return -1;
     }
-    const config_setting_t *ps = config_setting_get_member(g, "passthru_source");
-    if (ps) {
-        uint32_t v;
-        if (enum_of(c, ps, "passthru_source", passthru_names, &v))
-            return -1;
-        if (t->tci != TG_TCI_PASSTHRU)
-            return fail(c, ps, "passthru_source needs tci passthru (tci is %s)",
-                        sc_tci_name(t->tci));
-        t->passthru = (sc_passthru_source)v;
-    }
     return 0;
 }
 
-static int parse_gl(ctx *c, const config_setting_t *g, sc_object *o, const char *what)
+/* The GL keys of one stage in g: s, t, r, q, planes. */
+static int parse_gl_stage(ctx *c, const config_setting_t *g, sc_stage *st, const char *what)
 {
-    static const char *const keys[] = {"s", "t", "r", "q", "planes", "normalize", "rescale_normal",
-                                       NULL};
     static const char *const coord[4] = {"s", "t", "r", "q"};
     static const char *const pkeys[] = {"s", "t", "r", "q", NULL};
-    sc_texgen *t = &o->tg;
-    char where[SC_NAME_MAX + 48];
-    snprintf(where, sizeof where, "the gl settings of %s", what);
-    if (check_keys(c, g, keys, where) || get_bool(c, g, "normalize", &t->gl_normalize) ||
-        get_bool(c, g, "rescale_normal", &t->gl_rescale_normal))
-        return -1;
     for (int i = 0; i < 4; i++) {
         const config_setting_t *m = config_setting_get_member(g, coord[i]);
         if (!m)
             continue;
-        if (enum_of(c, m, "gl texgen mode", gl_mode_names, &t->gl_texgen[i]))
+        if (enum_of(c, m, "gl texgen mode", gl_mode_names, &st->gl_texgen[i]))
             return -1;
-        if (t->gl_texgen[i] == TG_GL_SPHERE_MAP && i >= 2)
+        if (st->gl_texgen[i] == TG_GL_SPHERE_MAP && i >= 2)
             return fail(c, m, "sphere_map is only valid for s and t, not %s", coord[i]);
-        if ((t->gl_texgen[i] == TG_GL_NORMAL_MAP || t->gl_texgen[i] == TG_GL_REFLECTION_MAP) &&
+        if ((st->gl_texgen[i] == TG_GL_NORMAL_MAP || st->gl_texgen[i] == TG_GL_REFLECTION_MAP) &&
             i == 3)
             return fail(c, m, "%s is only valid for s, t and r, not q",
-                        sc_gl_mode_name(t->gl_texgen[i]));
+                        sc_gl_mode_name(st->gl_texgen[i]));
     }
     int bad;
     const config_setting_t *planes = group_member(c, g, "planes", what, &bad);
@@ -1262,16 +1306,33 @@ static int parse_gl(ctx *c, const config_setting_t *g, sc_object *o, const char 
             const config_setting_t *m = config_setting_get_member(planes, coord[i]);
             if (!m)
                 continue;
-            if (t->gl_texgen[i] != TG_GL_EYE_LINEAR && t->gl_texgen[i] != TG_GL_OBJECT_LINEAR)
+            if (st->gl_texgen[i] != TG_GL_EYE_LINEAR && st->gl_texgen[i] != TG_GL_OBJECT_LINEAR)
                 return fail(c, m,
                             "plane for %s has no effect: %s is %s, not eye_linear or "
                             "object_linear",
-                            coord[i], coord[i], sc_gl_mode_name(t->gl_texgen[i]));
-            if (vec_of(c, m, coord[i], 4, ANY, t->plane[i]))
+                            coord[i], coord[i], sc_gl_mode_name(st->gl_texgen[i]));
+            if (vec_of(c, m, coord[i], 4, ANY, st->plane[i]))
                 return -1;
         }
     }
     return 0;
+}
+
+/* The object's gl group: the device keys, and with one_stage the keys of stage 0. */
+static int parse_gl(ctx *c, const config_setting_t *g, sc_object *o, const char *what,
+                    int one_stage)
+{
+    static const char *const keys[] = {"s", "t", "r", "q", "planes", "normalize", "rescale_normal",
+                                       NULL};
+    sc_texgen *t = &o->tg;
+    char where[SC_NAME_MAX + 48];
+    snprintf(where, sizeof where, "the gl settings of %s", what);
+    if (check_keys(c, g, keys, where) ||
+        (!one_stage && no_stage_keys(c, g, gl_stage_keys, what, "gl")) ||
+        get_bool(c, g, "normalize", &t->gl_normalize) ||
+        get_bool(c, g, "rescale_normal", &t->gl_rescale_normal))
+        return -1;
+    return one_stage ? parse_gl_stage(c, g, &o->stage[0], what) : 0;
 }
 
 static int parse_policies(ctx *c, const config_setting_t *g, sc_object *o)
@@ -1317,6 +1378,7 @@ static int parse_texop(ctx *c, const config_setting_t *e, sc_texop *op)
     static const char *const tile_keys[] = {"op", "cols", "rows", "index", NULL};
     static const char *const ellipse_keys[] = {"op", "sx", "sy", NULL};
     static const char *const matrix_keys[] = {"op", "m", NULL};
+    static const char *const scroll_keys[] = {"op", "du", "dv", NULL};
     static const char *const bare_keys[] = {"op", NULL};
     uint32_t kind;
     op->line = config_setting_source_line(e);
@@ -1351,8 +1413,15 @@ static int parse_texop(ctx *c, const config_setting_t *e, sc_texop *op)
             return -1;
         const config_setting_t *m = config_setting_get_member(e, "local_to_eye");
         if (m && config_setting_type(m) == CONFIG_TYPE_STRING) {
-            if (strcmp(config_setting_get_string(m), "world_view") != 0)
-                return fail(c, m, "local_to_eye: expected \"world_view\" or 16 numbers");
+            if (strcmp(config_setting_get_string(m), "identity") == 0) {
+                /* a normal already in camera space (tci cameraspacenormal) */
+                op->article.world_view = 0;
+                for (int k = 0; k < 16; k++)
+                    op->article.local_to_eye[k] = (k % 5 == 0) ? 1.0f : 0.0f;
+            } else if (strcmp(config_setting_get_string(m), "world_view") != 0) {
+                return fail(c, m,
+                            "local_to_eye: expected \"world_view\", \"identity\" or 16 numbers");
+            }
         } else if (m) {
             if (vec_of(c, m, "local_to_eye", 16, ANY, op->article.local_to_eye))
                 return -1;
@@ -1389,6 +1458,14 @@ static int parse_texop(ctx *c, const config_setting_t *e, sc_texop *op)
             get_vec(c, e, "m", 16, ANY, op->matrix.m))
             return -1;
         return 0;
+    case SC_TEXOP_SCROLL: {
+        const range per_frame = {-1.0, 1.0, 0, 0};
+        if (check_keys(c, e, scroll_keys, "scroll op") ||
+            get_float(c, e, "du", per_frame, &op->scroll.du) ||
+            get_float(c, e, "dv", per_frame, &op->scroll.dv))
+            return -1;
+        return 0;
+    }
     }
     return 0;
 }
@@ -1397,31 +1474,120 @@ static void texgen_defaults(sc_texgen *t, tg_api api, tg_tier tier)
 {
     memset(t, 0, sizeof *t);
     t->api = api;
-    t->tci = TG_TCI_PASSTHRU;
     t->local_viewer = 1;
-    t->ttff = TG_TTFF_DISABLE;
-    t->plane[0][0] = 1.0f; /* GL initial planes: S = (1,0,0,0), T = (0,1,0,0), R = Q = 0 */
-    t->plane[1][1] = 1.0f;
     t->singular = api == TG_API_GL ? TG_SINGULAR_IDENTITY : TG_SINGULAR_PLAIN_3X3;
     t->tier = tier;
 }
 
-static uint32_t one_row_of(const sc_texgen *t)
+static void stage_defaults(sc_stage *st, uint32_t line)
+{
+    memset(st, 0, sizeof *st);
+    st->line = line;
+    st->tci = TG_TCI_PASSTHRU;
+    st->ttff = TG_TTFF_DISABLE;
+    st->plane[0][0] = 1.0f; /* GL initial planes: S = (1,0,0,0), T = (0,1,0,0), R = Q = 0 */
+    st->plane[1][1] = 1.0f;
+    st->image = SC_IMAGE_ENVMAP;
+}
+
+static uint32_t one_row_of(const sc_texgen *t, const sc_stage *st)
 {
     if (t->api != TG_API_D3D)
         return 3;
-    if (t->tci == TG_TCI_PASSTHRU && t->passthru == SC_PASSTHRU_UV)
+    if (st->tci == TG_TCI_PASSTHRU && st->passthru == SC_PASSTHRU_UV)
         return 2;
-    if (t->tci == TG_TCI_SPHEREMAP && t->spheremap == TG_SPHEREMAP_LH_MIRROR)
+    if (st->tci == TG_TCI_SPHEREMAP && t->spheremap == TG_SPHEREMAP_LH_MIRROR)
         return 2;
     return 3;
+}
+
+/* A stage's `texture` list (in g: the object, or the stage's group). in_stage: the stage form's
+ * wording of the ttff hint. */
+static int parse_texture(ctx *c, const config_setting_t *g, const sc_object *o, sc_stage *st,
+                         const char *what, int in_stage)
+{
+    const config_setting_t *tex;
+    if (list_member(c, g, "texture", SC_MAX_TEXOPS, "texture ops", &tex))
+        return -1;
+    if (!tex)
+        return 0;
+    st->texture_line = config_setting_source_line(tex);
+    int n = config_setting_length(tex);
+    for (int i = 0; i < n; i++)
+        if (parse_texop(c, config_setting_get_elem(tex, (unsigned)i), &st->texops[i]))
+            return -1;
+    st->ntexops = (uint32_t)n;
+    if (n > 0 && o->tg.api == TG_API_D3D && st->ttff == TG_TTFF_DISABLE)
+        return fail(c, tex,
+                    "%s: the texture matrix is not applied with ttff \"disable\" "
+                    "(set %s = 2)%s",
+                    what, in_stage ? "the stage's ttff" : "d3d.ttff",
+                    is_sdk(st->tci) ? "; sdk spheremaps never apply it" : "");
+    return 0;
+}
+
+/* Element k of `stages`: a group of the per-stage keys of the object's API, `texture` and
+ * `image`. */
+static int parse_stage(ctx *c, const config_setting_t *g, sc_object *o, uint32_t k,
+                       const char *objwhat)
+{
+    static const char *const d3d_keys[] = {"tci",     "ttff",  "projected", "passthru_source",
+                                           "texture", "image", NULL};
+    static const char *const gl_keys[] = {"s",       "t",     "r", "q", "planes",
+                                          "texture", "image", NULL};
+    /* device keys, said to belong to the object's d3d / gl group */
+    static const char *const d3d_device[] = {"local_viewer", "normalize_normals", "blend", "bend",
+                                             NULL};
+    static const char *const gl_device[] = {"normalize", "rescale_normal", NULL};
+    static const char *const object_keys[] = {"policies", "tier", "placement", "geometry",
+                                              "d3d",      "gl",   "stages",    NULL};
+    sc_stage *st = &o->stage[k];
+    int d3d = o->tg.api == TG_API_D3D;
+    if (config_setting_type(g) != CONFIG_TYPE_GROUP)
+        return fail(c, g, "%s: a stage must be a group { %s; ... }", objwhat,
+                    d3d ? "tci = ...; ttff = ..." : "s = ...; t = ...");
+    stage_defaults(st, config_setting_source_line(g));
+    char what[SC_NAME_MAX + 40];
+    snprintf(what, sizeof what, "stage %u of %s", (unsigned)k, objwhat);
+    int n = config_setting_length(g);
+    for (int i = 0; i < n; i++) {
+        const config_setting_t *m = config_setting_get_elem(g, (unsigned)i);
+        const char *name = config_setting_name(m);
+        if (is_key(d3d ? d3d_device : gl_device, name))
+            return fail(c, m, "%s: '%s' is not a per-stage setting: give it in the object's %s "
+                        "group", what, name, d3d ? "d3d" : "gl");
+        if (is_key(object_keys, name))
+            return fail(c, m, "%s: '%s' is not a per-stage setting: give it in the object",
+                        what, name);
+        if (is_key(d3d ? gl_stage_keys : d3d_stage_keys, name))
+            return fail(c, m, "%s: '%s' is a %s setting; the object's api is %s", what, name,
+                        d3d ? "gl" : "d3d", d3d ? "d3d" : "gl");
+    }
+    if (check_keys(c, g, d3d ? d3d_keys : gl_keys, what))
+        return -1;
+    if (d3d) {
+        if (parse_d3d_stage(c, g, st))
+            return -1;
+        if (is_sdk(st->tci) && o->tg.vertex_blend > 0)
+            return fail(c, config_setting_get_member(g, "tci"),
+                        "%s: tci %s ignores vertex blending: the object's blend must be 0", what,
+                        sc_tci_name(st->tci));
+    } else if (parse_gl_stage(c, g, st, what)) {
+        return -1;
+    }
+    uint32_t image = SC_IMAGE_ENVMAP;
+    if (get_enum(c, g, "image", "image", image_names, &image))
+        return -1;
+    st->image = (sc_image_kind)image;
+    return parse_texture(c, g, o, st, what, 1);
 }
 
 static int parse_object(ctx *c, const config_setting_t *g, sc_object *o, uint32_t index)
 {
     static const char *const keys[] = {
-        "name", "mesh",     "api",  "translate", "rotate",    "scale",    "spin",   "d3d",
-        "gl",   "policies", "tier", "texture",   "placement", "geometry", "hidden", NULL};
+        "name",    "mesh",      "api",      "translate", "rotate", "scale",
+        "spin",    "d3d",       "gl",       "policies",  "tier",   "texture",
+        "stages",  "placement", "geometry", "hidden",    NULL};
     sc_scene *s = c->s;
     if (config_setting_type(g) != CONFIG_TYPE_GROUP)
         return fail(c, g, "an object must be a group { name = ...; mesh = ...; api = ...; }");
@@ -1454,9 +1620,26 @@ static int parse_object(ctx *c, const config_setting_t *g, sc_object *o, uint32_
         get_enum(c, g, "tier", "tier", tier_names, &tier))
         return -1;
     texgen_defaults(&o->tg, (tg_api)api, (tg_tier)tier);
+    o->nstages = 1;
+    stage_defaults(&o->stage[0], o->line);
 
     if (parse_transform(c, g, o))
         return -1;
+
+    const config_setting_t *stages;
+    if (list_member(c, g, "stages", SC_MAX_STAGES, "texture stages", &stages))
+        return -1;
+    o->has_stages = stages != NULL;
+    if (stages && config_setting_length(stages) == 0)
+        return fail(c, stages, "%s: 'stages' needs at least one stage", what);
+    if (stages) {
+        const config_setting_t *tex = config_setting_get_member(g, "texture");
+        if (tex)
+            return fail(c, tex,
+                        "%s: 'texture' is a per-stage setting: with 'stages', give it in each "
+                        "stage",
+                        what);
+    }
 
     int bad;
     const config_setting_t *pol = group_member(c, g, "policies", what, &bad);
@@ -1471,32 +1654,27 @@ static int parse_object(ctx *c, const config_setting_t *g, sc_object *o, uint32_
     if (api == TG_API_D3D) {
         if (gl)
             return fail(c, gl, "%s: 'gl' settings on a d3d object", what);
-        if (d3d && parse_d3d(c, d3d, o, what))
+        if (d3d && parse_d3d(c, d3d, o, what, !stages))
             return -1;
     } else {
         if (d3d)
             return fail(c, d3d, "%s: 'd3d' settings on a gl object", what);
-        if (gl && parse_gl(c, gl, o, what))
+        if (gl && parse_gl(c, gl, o, what, !stages))
             return -1;
     }
 
-    const config_setting_t *tex;
-    if (list_member(c, g, "texture", SC_MAX_TEXOPS, "texture ops", &tex))
-        return -1;
-    if (tex) {
-        o->texture_line = config_setting_source_line(tex);
-        int n = config_setting_length(tex);
-        for (int i = 0; i < n; i++)
-            if (parse_texop(c, config_setting_get_elem(tex, (unsigned)i), &o->texops[i]))
+    if (stages) {
+        int n = config_setting_length(stages);
+        for (int k = 0; k < n; k++)
+            if (parse_stage(c, config_setting_get_elem(stages, (unsigned)k), o, (uint32_t)k,
+                            what))
                 return -1;
-        o->ntexops = (uint32_t)n;
-        if (n > 0 && api == TG_API_D3D && o->tg.ttff == TG_TTFF_DISABLE)
-            return fail(c, tex,
-                        "%s: the texture matrix is not applied with ttff \"disable\" "
-                        "(set d3d.ttff = 2)%s",
-                        what, is_sdk(o->tg.tci) ? "; sdk spheremaps never apply it" : "");
+        o->nstages = (uint32_t)n;
+    } else if (parse_texture(c, g, o, &o->stage[0], what, 0)) {
+        return -1;
     }
-    o->tg.texmat_one_row = one_row_of(&o->tg);
+    for (uint32_t k = 0; k < o->nstages; k++)
+        o->stage[k].texmat_one_row = one_row_of(&o->tg, &o->stage[k]);
 
     uint32_t v = 0;
     if (get_enum(c, g, "placement", "placement", placement_names, &v))
@@ -2192,8 +2370,8 @@ static void d_affine2(double a, double b, double tu, double tv, uint32_t one_row
     m[4 * one_row + 1] = tv;
 }
 
-void sc_texmat_compose_ex(const sc_texop *ops, uint32_t n, uint32_t one_row, const float *wv,
-                          float m[16])
+void sc_texmat_compose_at(const sc_texop *ops, uint32_t n, uint32_t one_row, const float *wv,
+                          uint32_t frame, float m[16])
 {
     double acc[16], x[16];
     d_identity(acc);
@@ -2236,6 +2414,12 @@ void sc_texmat_compose_ex(const sc_texop *ops, uint32_t n, uint32_t one_row, con
             for (int k = 0; k < 16; k++)
                 x[k] = (double)op->matrix.m[k];
             break;
+        case SC_TEXOP_SCROLL:
+            /* a whole period of a repeating texture is taken off: the same image, and the
+             * translation stays small whatever the frame */
+            d_affine2(1.0, 1.0, fmod((double)op->scroll.du * (double)frame, 1.0),
+                      fmod((double)op->scroll.dv * (double)frame, 1.0), one_row, x);
+            break;
         default:
             d_identity(x);
             break;
@@ -2248,39 +2432,60 @@ void sc_texmat_compose_ex(const sc_texop *ops, uint32_t n, uint32_t one_row, con
     d_to_float(acc, m);
 }
 
+void sc_texmat_compose_ex(const sc_texop *ops, uint32_t n, uint32_t one_row, const float *wv,
+                          float m[16])
+{
+    sc_texmat_compose_at(ops, n, one_row, wv, 0, m);
+}
+
 void sc_texmat_compose(const sc_texop *ops, uint32_t n, float m[16])
 {
     sc_texmat_compose_ex(ops, n, 3, NULL, m);
 }
 
-void sc_object_texmat(const sc_object *o, const float *wv, float m[16])
+void sc_stage_texmat(const sc_object *o, uint32_t k, const float *wv, uint32_t frame,
+                     float m[16])
 {
-    sc_texmat_compose_ex(o->texops, o->ntexops, o->tg.texmat_one_row, wv, m);
+    const sc_stage *st = &o->stage[k < SC_MAX_STAGES ? k : 0];
+    sc_texmat_compose_at(st->texops, st->ntexops, st->texmat_one_row, wv, frame, m);
 }
 
-void sc_object_state(const sc_object *o, const float *wv, tg_state *st)
+void sc_object_texmat(const sc_object *o, const float *wv, float m[16])
+{
+    sc_stage_texmat(o, 0, wv, 0, m);
+}
+
+void sc_object_state_at(const sc_object *o, const float *wv, uint32_t frame, tg_state *st)
 {
     const sc_texgen *t = &o->tg;
+    uint32_t n = o->nstages >= 1 && o->nstages <= SC_MAX_STAGES ? o->nstages : 1;
     if (t->api == TG_API_GL) {
         tg_state_init_gl(st);
-        for (int c = 0; c < 4; c++) {
-            st->stage[0].gl_texgen[c] = t->gl_texgen[c];
-            if (t->gl_texgen[c] == TG_GL_EYE_LINEAR)
-                memcpy(st->stage[0].eye_plane[c], t->plane[c], sizeof st->stage[0].eye_plane[c]);
-            else if (t->gl_texgen[c] == TG_GL_OBJECT_LINEAR)
-                memcpy(st->stage[0].object_plane[c], t->plane[c],
-                       sizeof st->stage[0].object_plane[c]);
+        for (uint32_t k = 0; k < n; k++) {
+            const sc_stage *sg = &o->stage[k];
+            tg_stage_state *ss = &st->stage[k];
+            for (int c = 0; c < 4; c++) {
+                ss->gl_texgen[c] = sg->gl_texgen[c];
+                if (sg->gl_texgen[c] == TG_GL_EYE_LINEAR)
+                    memcpy(ss->eye_plane[c], sg->plane[c], sizeof ss->eye_plane[c]);
+                else if (sg->gl_texgen[c] == TG_GL_OBJECT_LINEAR)
+                    memcpy(ss->object_plane[c], sg->plane[c], sizeof ss->object_plane[c]);
+            }
         }
         st->gl_normalize = t->gl_normalize;
         st->gl_rescale_normal = t->gl_rescale_normal;
     } else {
         tg_state_init_d3d(st);
-        st->stage[0].texcoord_index = t->tci;
+        for (uint32_t k = 0; k < n; k++) {
+            /* stage k reads set k: the runner fills it from the stage's passthru source */
+            st->stage[k].texcoord_index = o->stage[k].tci | k;
+            st->stage[k].ttff = o->stage[k].ttff;
+        }
         st->local_viewer = t->local_viewer;
         st->normalize_normals = t->normalize_normals;
-        st->stage[0].ttff = t->ttff;
         st->vertex_blend = t->vertex_blend;
     }
+    st->stage_count = n;
     st->spheremap = t->spheremap;
     st->nonlocal = t->nonlocal;
     st->count1 = t->count1;
@@ -2289,5 +2494,11 @@ void sc_object_state(const sc_object *o, const float *wv, tg_state *st)
     st->position = t->position;
     st->projected = t->projected;
     st->tier = t->tier;
-    sc_object_texmat(o, wv, st->stage[0].texture);
+    for (uint32_t k = 0; k < n; k++)
+        sc_stage_texmat(o, k, wv, frame, st->stage[k].texture);
+}
+
+void sc_object_state(const sc_object *o, const float *wv, tg_state *st)
+{
+    sc_object_state_at(o, wv, 0, st);
 }

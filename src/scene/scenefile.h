@@ -1,5 +1,6 @@
 /* scenefile.h - scene files (libconfig syntax): meshes, camera, objects with their texgen state
- * and texture-matrix operations, pictures. The parser produces a description only; it builds no
+ * (device state, and one to eight texture stages with their texture-matrix operations),
+ * pictures. The parser produces a description only; it builds no
  * mesh and runs nothing. The format is documented in docs/scene-format.md.
  *
  * Conventions
@@ -33,7 +34,8 @@ extern "C" {
 #define SC_MAX_PICTURES 32
 #define SC_MAX_PANELS 16        /* per picture */
 #define SC_MAX_PANEL_OBJECTS 16 /* per panel */
-#define SC_MAX_TEXOPS 32        /* per object */
+#define SC_MAX_TEXOPS 32        /* per texture stage */
+#define SC_MAX_STAGES TG_MAX_STAGES /* texture stages per object (8) */
 #define SC_MAX_ROTATIONS 8      /* rotation steps per object */
 #define SC_MAX_KEYS 256         /* camera keyframes */
 #define SC_NAME_MAX 64          /* names, including the terminating NUL */
@@ -114,6 +116,7 @@ typedef enum sc_texop_kind {
     SC_TEXOP_TILE = 3,    /* map [0,1]^2 into tile `index` of a cols x rows atlas */
     SC_TEXOP_ELLIPSE = 4, /* scale (u,v) about (0.5, 0.5) by (sx, sy) */
     SC_TEXOP_MATRIX = 5,  /* 16 floats as given */
+    SC_TEXOP_SCROLL = 6,  /* translate (u,v) by (du f, dv f) at frame f, each taken mod 1 */
 } sc_texop_kind;
 
 typedef struct sc_texop {
@@ -132,6 +135,9 @@ typedef struct sc_texop {
         struct {
             float m[16];
         } matrix;
+        struct {
+            float du, dv; /* per frame, -1..1 */
+        } scroll;
         struct {
             int world_view;         /* 1: local_to_eye is the object's World*View at the frame,
                                        supplied by the caller (sc_object_texmat's wv) */
@@ -162,29 +168,62 @@ typedef enum sc_geometry {
 } sc_geometry;
 
 typedef enum sc_passthru_source {
-    SC_PASSTHRU_UV = 0,     /* the mesh's 2-component texcoords: padded (u, v, 1, 0) */
+    SC_PASSTHRU_UV = 0,     /* the mesh's 2-component texcoords (sc_mesh u, v): padded
+                               (u, v, 1, 0) */
     SC_PASSTHRU_NORMAL = 1, /* the object-space normal copied into a 3-component texcoord,
                                padded (nx, ny, nz, 1): the article's texture-matrix trick */
 } sc_passthru_source;
 
-/* The texgen state of one object, as TG_* values (copy into a tg_state with sc_object_state). */
-typedef struct sc_texgen {
-    tg_api api;
+/* The image a texture stage samples in pictures (pictures.c). */
+typedef enum sc_image_kind {
+    SC_IMAGE_ENVMAP = 0,  /* the procedural sphere map (envmap.h), clamped at its edges */
+    SC_IMAGE_CHECKER = 1, /* a checkerboard of 8 x 8 squares over [0,1]^2, repeated (WRAP) */
+} sc_image_kind;
+
+/* One texture stage (D3D) / texture unit (GL) of an object: stage k writes output set k. D3D
+ * stage k reads input texcoord set k (texcoord_index = tci | k), which the runner fills with
+ * the stage's passthru source; GL units read no input texcoords (a coordinate without texgen
+ * is (0, 0, 0, 1)). An object written without `stages` has one, stage 0, from its d3d / gl
+ * group and its `texture` list. */
+typedef struct sc_stage {
+    uint32_t line; /* the stage's group in `stages`; the object's line without `stages` */
 
     /* D3D */
-    uint32_t tci;          /* TG_TCI_* */
-    int local_viewer;      /* default 1 */
-    int normalize_normals; /* default 0 */
-    uint32_t ttff;         /* TG_TTFF_DISABLE or TG_TTFF_COUNTn, | TG_TTFF_PROJECTED */
-    uint32_t vertex_blend; /* TG_VBLEND_* (0..3 weights; blend + 1 bone matrices) */
-    float bend_amplitude;  /* degrees: the top bone's angle is amplitude * sin(2 pi f / period) */
-    uint32_t bend_period;  /* frames, >= 1 (0 when there is no bend) */
+    uint32_t tci;                /* TG_TCI_* (the high word of D3DTSS_TEXCOORDINDEX) */
+    uint32_t ttff;               /* TG_TTFF_DISABLE or TG_TTFF_COUNTn, | TG_TTFF_PROJECTED */
     sc_passthru_source passthru; /* tci passthru only */
 
     /* GL */
     uint32_t gl_texgen[4]; /* TG_GL_* for s, t, r, q */
     float plane[4][4];     /* per coordinate: the eye plane (eye_linear, in eye space) or the
                               object plane (object_linear); GL initial values by default */
+
+    /* both */
+    sc_texop texops[SC_MAX_TEXOPS]; /* the texture matrix, composed in order */
+    uint32_t ntexops;
+    uint32_t texture_line; /* line of the `texture` setting (0 if absent) */
+    sc_image_kind image;   /* what the stage samples in pictures */
+
+    /* Where the homogeneous 1 of the vector entering the texture matrix sits, derived from the
+     * state: 2 for (u, v, 1, 0) (D3D 2D texcoords: PASSTHRU of mesh UVs, SPHEREMAP with the
+     * lh_mirror policy), 3 for (.., .., .., 1) (everything else, GL included). The 2D
+     * operations put their translation in that row (_31/_32 or _41/_42). */
+    uint32_t texmat_one_row;
+} sc_stage;
+
+/* The device state of one object, as TG_* values (copy into a tg_state with sc_object_state;
+ * the texture stages are sc_object.stage). */
+typedef struct sc_texgen {
+    tg_api api;
+
+    /* D3D */
+    int local_viewer;      /* default 1 */
+    int normalize_normals; /* default 0 */
+    uint32_t vertex_blend; /* TG_VBLEND_* (0..3 weights; blend + 1 bone matrices) */
+    float bend_amplitude;  /* degrees: the top bone's angle is amplitude * sin(2 pi f / period) */
+    uint32_t bend_period;  /* frames, >= 1 (0 when there is no bend) */
+
+    /* GL */
     int gl_normalize;      /* GL_NORMALIZE */
     int gl_rescale_normal; /* GL_RESCALE_NORMAL */
 
@@ -197,12 +236,6 @@ typedef struct sc_texgen {
     tg_position_policy position;
     tg_projected_policy projected;
     tg_tier tier;
-
-    /* Where the homogeneous 1 of the vector entering the texture matrix sits, derived from the
-     * state: 2 for (u, v, 1, 0) (D3D 2D texcoords: PASSTHRU of mesh UVs, SPHEREMAP with the
-     * lh_mirror policy), 3 for (.., .., .., 1) (everything else, GL included). The 2D
-     * operations put their translation in that row (_31/_32 or _41/_42). */
-    uint32_t texmat_one_row;
 } sc_texgen;
 
 typedef struct sc_object {
@@ -220,9 +253,9 @@ typedef struct sc_object {
     float spin_degrees; /* per frame */
 
     sc_texgen tg;
-    sc_texop texops[SC_MAX_TEXOPS]; /* composed in order */
-    uint32_t ntexops;
-    uint32_t texture_line; /* line of the `texture` setting (0 if absent) */
+    sc_stage stage[SC_MAX_STAGES]; /* stages 0 .. nstages-1 */
+    uint32_t nstages;              /* 1..SC_MAX_STAGES */
+    int has_stages;                /* 1: written with a `stages` list */
 
     sc_placement placement;
     sc_geometry geometry;
@@ -318,20 +351,31 @@ void sc_scene_world(const sc_scene *s, const sc_object *o, uint32_t frame, float
 void sc_scene_bones(const sc_scene *s, const sc_object *o, uint32_t frame, float m[4][16]);
 void sc_scene_blend_worlds(const sc_scene *s, const sc_object *o, uint32_t frame, float m[4][16]);
 
-/* Compose texture operations in order into one matrix, the 2D operations (trim, tile, ellipse)
- * taking their translation from row 3 (_41, _42: the vector (u, v, 0, 1) or any with w = 1).
- * Article operations with world_view use the identity here. */
+/* Compose texture operations in order into one matrix, the 2D operations (trim, tile, ellipse,
+ * scroll) taking their translation from row 3 (_41, _42: the vector (u, v, 0, 1) or any with
+ * w = 1). Article operations with world_view use the identity here; scroll operations are at
+ * frame 0 (the identity). */
 void sc_texmat_compose(const sc_texop *ops, uint32_t n, float m[16]);
 /* The same with the homogeneous row chosen (one_row: 2 for _31/_32, 3 for _41/_42) and wv
- * (may be NULL: identity) substituted for article operations with world_view. */
+ * (may be NULL: identity) substituted for article operations with world_view (frame 0). */
 void sc_texmat_compose_ex(const sc_texop *ops, uint32_t n, uint32_t one_row, const float *wv,
                           float m[16]);
-/* An object's texture matrix: sc_texmat_compose_ex with its texmat_one_row; wv = its
- * World*View at the frame (D3D memory order), or NULL. */
+/* ... and at a frame: a scroll operation translates by (fmod(du f, 1), fmod(dv f, 1)),
+ * computed in double. */
+void sc_texmat_compose_at(const sc_texop *ops, uint32_t n, uint32_t one_row, const float *wv,
+                          uint32_t frame, float m[16]);
+/* Stage k's texture matrix at a frame: sc_texmat_compose_at with its texmat_one_row; wv = the
+ * object's World*View at the frame (D3D memory order), or NULL. */
+void sc_stage_texmat(const sc_object *o, uint32_t k, const float *wv, uint32_t frame,
+                     float m[16]);
+/* Stage 0's texture matrix at frame 0 (sc_stage_texmat(o, 0, wv, 0, m)). */
 void sc_object_texmat(const sc_object *o, const float *wv, float m[16]);
-/* A tg_state for an object: tg_state_init_d3d/gl, then every texgen field, policy and tier of
- * o->tg, the GL planes, and texture = sc_object_texmat(o, wv). World, view and modelview are
- * left identity (the runner fills them per frame). */
+/* A tg_state for an object at a frame: tg_state_init_d3d/gl, then every device field, policy
+ * and tier of o->tg, stage_count = o->nstages and each stage's fields: D3D texcoord_index =
+ * tci | k (stage k reads set k), ttff; GL modes and planes; texture = sc_stage_texmat(o, k,
+ * wv, frame). World, view and modelview are left identity (the runner fills them per frame).
+ * sc_object_state is the same at frame 0. */
+void sc_object_state_at(const sc_object *o, const float *wv, uint32_t frame, tg_state *st);
 void sc_object_state(const sc_object *o, const float *wv, tg_state *st);
 
 /* The height in pixels of what a picture of that width draws besides its panels: the title
@@ -349,6 +393,7 @@ const char *sc_tci_name(uint32_t tci);
 const char *sc_gl_mode_name(uint32_t mode);
 const char *sc_mesh_kind_name(sc_mesh_kind k);
 const char *sc_texop_name(sc_texop_kind k);
+const char *sc_image_name(sc_image_kind k);
 
 #ifdef __cplusplus
 }

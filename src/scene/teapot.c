@@ -475,6 +475,7 @@ int sc_mesh_teapot(sc_mesh *m, int level, char *err, size_t errlen)
     m->ntris = nt;
     free(w.slot);
     free(grid);
+    sc_mesh_cylindrical_uv(m);
     snprintf(m->name, sizeof m->name, "teapot");
     return 0;
 }

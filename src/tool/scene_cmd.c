@@ -33,6 +33,8 @@ static const char plan_help[] =
     "the stages of its minimal texgen plan at frame N (default 0) and why each stage of the\n"
     "full fixed-function pipeline that the plan omits is omitted, with the memory effect\n"
     "simulated for its vertex-buffer placement and whether unchanged frames are skipped.\n"
+    "An object of several texture stages prints the camera-space stages they share once\n"
+    "(\"shared:\"), then each stage's own with its reasons, then the reasons common to all.\n"
     "Scene format: docs/scene-format.md (installed: PREFIX/share/doc/texgen/). Exit status 2\n"
     "for a bad file (file:line: reason).\n"
     "\n"
@@ -107,6 +109,20 @@ static void json_scene(tj *w, const sc_scene *s)
     tj_end(w);
 }
 
+/* "mode" and "gl_texgen" of stage k of o. */
+static void json_mode(tj *w, const sc_object *o, uint32_t k)
+{
+    tj_str(w, "mode", o->tg.api == TG_API_D3D ? sc_tci_name(o->stage[k].tci) : "texgen");
+    if (o->tg.api == TG_API_GL) {
+        tj_array(w, "gl_texgen");
+        for (int c = 0; c < 4; c++)
+            tj_str(w, NULL, sc_gl_mode_name(o->stage[k].gl_texgen[c]));
+        tj_end(w);
+    } else {
+        tj_null(w, "gl_texgen");
+    }
+}
+
 /* key: one entry per object, what sc_plan_print prints. */
 static void json_plans(tj *w, const char *key, const sc_scene *s, const sc_objplan *plans)
 {
@@ -118,19 +134,38 @@ static void json_plans(tj *w, const char *key, const sc_scene *s, const sc_objpl
         tj_str(w, "name", o->name);
         tj_str(w, "api", o->tg.api == TG_API_D3D ? "d3d" : "gl");
         tj_str(w, "mesh", s->meshes[o->mesh].name);
-        tj_str(w, "mode", o->tg.api == TG_API_D3D ? sc_tci_name(o->tg.tci) : "texgen");
-        if (o->tg.api == TG_API_GL) {
-            tj_array(w, "gl_texgen");
-            for (int c = 0; c < 4; c++)
-                tj_str(w, NULL, sc_gl_mode_name(o->tg.gl_texgen[c]));
-            tj_end(w);
-        } else {
-            tj_null(w, "gl_texgen");
-        }
+        json_mode(w, o, 0);
         tj_str(w, "tier", tier_name(o->tg.tier));
         tj_split(w, "stages", p->stages, ' ');
         tj_split(w, "reasons", p->why, '\n');
         tj_uint(w, "out_count", p->out_count);
+        /* the texture stages (docs/json.md): what the shared camera-space stages are (null
+         * for one stage), then each stage's own */
+        if (p->nstages > 1 && p->shared[0]) {
+            if (strcmp(p->shared, "none") == 0) {
+                tj_array(w, "shared_stages");
+                tj_end(w);
+            } else {
+                tj_split(w, "shared_stages", p->shared, ' ');
+            }
+        } else {
+            tj_null(w, "shared_stages");
+        }
+        tj_array(w, "texture_stages");
+        for (uint32_t k = 0; k < p->nstages; k++) {
+            tj_object(w, NULL);
+            tj_uint(w, "index", k);
+            json_mode(w, o, k);
+            tj_str(w, "image", sc_image_name(o->stage[k].image));
+            tj_uint(w, "out_count", p->stage[k].out_count);
+            if (p->stage[k].stages[0])
+                tj_split(w, "stages", p->stage[k].stages, ' ');
+            else
+                tj_null(w, "stages");
+            tj_split(w, "reasons", p->stage[k].why, '\n');
+            tj_end(w);
+        }
+        tj_end(w);
         tj_str(w, "placement", (unsigned)o->placement < 3 ? placement_names[o->placement] : "?");
         tj_str(w, "geometry", (unsigned)o->geometry < 2 ? geometry_names[o->geometry] : "?");
         tj_bool(w, "write_combined", (p->out_flags & TG_OUT_WRITE_COMBINED) != 0);
@@ -438,19 +473,19 @@ static int profile_object(const sc_scene *s, sc_sim *ps, uint32_t i, uint32_t f,
         return -1;
     if (isa >= 0)
         tg_plan_set_isa(p, (tg_isa)isa);
-    tg_soa_in in = {.x = m->x, .y = m->y, .z = m->z, .nx = m->nx, .ny = m->ny, .nz = m->nz};
-    for (uint32_t j = 0; j < m->nweights && j < 3; j++)
-        in.weight[j] = m->w[j];
-    sc_simobj *so = &ps->obj[i];
-    tg_soa_out out = {.c = {so->out[0], so->out[1], so->out[2], so->out[3]},
-                      .count = so->plan.out_count};
+    tg_soa_in in;
+    tg_soa_out out[SC_MAX_STAGES];
+    sc_object_inputs(o, m, &in);
+    sc_simobj_outputs(&ps->obj[i], out);
+    for (uint32_t k = 0; k < SC_MAX_STAGES; k++)
+        out[k].flags = 0;
     double warm[TG_PROFILE_MAX] = {0};
     size_t n = tg_plan_stage_count(p);
     for (size_t k = 0; k < TG_PROFILE_MAX; k++)
         ns[k] = 0.0;
     /* one untimed pass first: caches warm, as in the frames */
-    if (n > TG_PROFILE_MAX || tg_run_soa_profile(p, &in, &out, m->nverts, warm) != TG_OK ||
-        tg_run_soa_profile(p, &in, &out, m->nverts, ns) != TG_OK) {
+    if (n > TG_PROFILE_MAX || tg_run_soa_profile(p, &in, out, m->nverts, warm) != TG_OK ||
+        tg_run_soa_profile(p, &in, out, m->nverts, ns) != TG_OK) {
         tg_plan_destroy(p);
         return -1;
     }
@@ -654,8 +689,13 @@ int tool_run(int argc, char **argv)
                 tg_plan *p;
                 double ns[TG_PROFILE_MAX];
                 size_t n;
-                if (profile_object(&s, &ps, i, nframes - 1, isa, &p, ns, &n) != 0)
+                if (profile_object(&s, &ps, i, nframes - 1, isa, &p, ns, &n) != 0) {
+                    if (!w && s.objects[i].nstages > 1)
+                        printf("  %-18s (%u texture stages: tg_run_soa_profile does not time "
+                               "several stages)\n",
+                               s.objects[i].name, (unsigned)s.objects[i].nstages);
                     continue;
+                }
                 if (w) {
                     tj_object(w, NULL);
                     tj_str(w, "name", s.objects[i].name);

@@ -80,6 +80,15 @@ static void check_common(const sc_mesh *m)
     assert_non_null(m->ny);
     assert_non_null(m->nz);
     assert_non_null(m->idx);
+    assert_non_null(m->u);
+    assert_non_null(m->v);
+    assert_true(aligned64(m->u) && aligned64(m->v));
+    for (uint32_t v = 0; v < m->nverts; v++)
+        if (!(m->u[v] >= 0.0f && m->u[v] <= 1.0f && m->v[v] >= 0.0f && m->v[v] <= 1.0f)) {
+            print_error("%s: vertex %u (u, v) = (%g, %g) outside [0, 1]\n", m->name, v,
+                        (double)m->u[v], (double)m->v[v]);
+            fail();
+        }
     assert_true(aligned64(m->x) && aligned64(m->y) && aligned64(m->z));
     assert_true(aligned64(m->nx) && aligned64(m->ny) && aligned64(m->nz));
     assert_true(aligned64(m->idx));
@@ -964,10 +973,64 @@ static void test_free_twice(void **state)
     assert_true(is_zero_mesh(&m));
 }
 
+/* Texture coordinates (mesh.h), by hand: the sphere's parametrization (u = j / segments from
+ * +x, v = 1 - ring / rings, poles (0.5, 1) and (0.5, 0)); the torus's (i / segments, j /
+ * rings); the cylinder's side (j / segments, y / height) and caps (the disc onto [0,1]^2);
+ * the cylindrical projection of the teapot and OBJ meshes (u from atan2(-z, x), v over the
+ * height). */
+static void test_uv(void **state)
+{
+    (void)state;
+    sc_mesh m;
+    /* sphere 8 x 4: vertex 1 + (k - 1) 8 + j at ring k, column j */
+    assert_int_equal(sc_mesh_sphere(&m, 2.0f, 8, 4, NULL, 0), 0);
+    assert_true(m.u[0] == 0.5f && m.v[0] == 1.0f);                       /* north pole */
+    assert_true(m.u[m.nverts - 1] == 0.5f && m.v[m.nverts - 1] == 0.0f); /* south pole */
+    assert_true(m.u[1] == 0.0f && m.v[1] == 0.75f);                      /* k 1, j 0: +x side */
+    assert_true(m.u[1 + 8 + 2] == 0.25f && m.v[1 + 8 + 2] == 0.5f);      /* k 2, j 2 */
+    /* j 2 is theta = 90 degrees: towards -z (x = r sin phi cos theta, z = -r sin phi sin theta) */
+    assert_true(fabsf(m.z[1 + 8 + 2] + 2.0f) < 1e-6f && fabsf(m.x[1 + 8 + 2]) < 1e-6f);
+    sc_mesh_free(&m);
+    /* torus 8 x 4: vertex i 4 + j */
+    assert_int_equal(sc_mesh_torus(&m, 1.0f, 0.25f, 8, 4, NULL, 0), 0);
+    assert_true(m.u[3 * 4 + 1] == 0.375f && m.v[3 * 4 + 1] == 0.25f);
+    sc_mesh_free(&m);
+    /* cylinder 8 segments, 2 rings, height 2: side vertex k 8 + j; caps from (2 + 1) 8 */
+    assert_int_equal(sc_mesh_cylinder_skinned(&m, 0.5f, 2.0f, 8, 2, 2, NULL, 0), 0);
+    assert_true(m.u[1 * 8 + 6] == 0.75f && m.v[1 * 8 + 6] == 0.5f); /* y = 1 of 2 */
+    assert_true(m.u[2 * 8 + 0] == 0.0f && m.v[2 * 8 + 0] == 1.0f);
+    uint32_t cap0 = 3 * 8;
+    assert_true(m.u[cap0 + 0] == 1.0f && m.v[cap0 + 0] == 0.5f);         /* (+r, 0, 0) */
+    assert_true(fabsf(m.u[cap0 + 2] - 0.5f) < 1e-6f && m.v[cap0 + 2] == 1.0f); /* (0, 0, -r) */
+    assert_true(m.u[m.nverts - 1] == 0.5f && m.v[m.nverts - 1] == 0.5f); /* a cap centre */
+    sc_mesh_free(&m);
+    /* quad.obj: z = 0.5 everywhere, x 0..4, y 0..2: u = atan2(-0.5, x) / 2 pi + 1 (below 0),
+     * v = y / 2 */
+    load_ok(&m, "quad.obj");
+    for (uint32_t i = 0; i < m.nverts; i++) {
+        double u = atan2(-0.5, (double)m.x[i]) / (2.0 * 3.14159265358979323846) + 1.0;
+        assert_true(fabs((double)m.u[i] - u) < 1e-6);
+        assert_true(fabs((double)m.v[i] - (double)m.y[i] / 2.0) < 1e-6);
+    }
+    sc_mesh_free(&m);
+    /* teapot: v 0 at the bottom (y = 0), 1 at the knob's top (y = 3.15); the spout tip (+x,
+     * z = 0) at u = 0 */
+    assert_int_equal(sc_mesh_teapot(&m, 4, NULL, 0), 0);
+    uint32_t top = 0, tip = 0;
+    for (uint32_t i = 1; i < m.nverts; i++) {
+        top = m.y[i] > m.y[top] ? i : top;
+        tip = m.x[i] > m.x[tip] ? i : tip;
+    }
+    assert_true(m.v[top] == 1.0f);
+    assert_true(fabsf(m.z[tip]) < 1e-6f && m.u[tip] == 0.0f);
+    sc_mesh_free(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sphere),
+        cmocka_unit_test(test_uv),
         cmocka_unit_test(test_torus),
         cmocka_unit_test(test_cylinder),
         cmocka_unit_test(test_teapot_counts),

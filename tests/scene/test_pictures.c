@@ -28,7 +28,12 @@
  *    with the longest scene caption lays out and draws every line of its caption;
  *  - D3D SPHEREMAP objects read upright: on trim_atlas.scene's full sphere the sky (bluer than
  *    red) is in the upper half and the ground (redder than blue) in the lower half;
- *  - a run that stops before a picture's frame marks it skipped. */
+ *  - a run that stops before a picture's frame marks it skipped;
+ *  - several texture stages modulate: two_stage.scene's third panel (one object, stage 0 the
+ *    checkerboard, stage 1 the sphere map) is, pixel by pixel, the product over 255 of the
+ *    first two panels (each stage alone on the same sphere, the same framing), to within the
+ *    rounding of the two 8-bit panels (1.5 levels); the checkerboard's two colours both show,
+ *    and the scroll moves it between frames 0 and 20. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -47,7 +52,7 @@
 
 static const char *const bundled[] = {"teapot.scene",  "normal_vs_reflection.scene",
                                       "local_vs_nonlocal.scene", "trim_atlas.scene",
-                                      "skinned.scene", "gl_sphere.scene"};
+                                      "skinned.scene", "gl_sphere.scene", "two_stage.scene"};
 
 static void load_or_fail(const char *path, sc_scene *s)
 {
@@ -214,8 +219,8 @@ static void test_diff_two_texels(void **state)
     assert_int_equal(sc_envmap_sphere(&env, (int)s.envmap_size), 0);
     const sc_mesh *m = &sim.meshes[s.objects[a].mesh];
     for (uint32_t i = 0; i < m->nverts; i++) {
-        sim.obj[b].out[0][i] = (float)((double)sim.obj[a].out[0][i] + 2.0 / (double)env.w);
-        sim.obj[b].out[1][i] = sim.obj[a].out[1][i];
+        sim.obj[b].out[0][0][i] = (float)((double)sim.obj[a].out[0][0][i] + 2.0 / (double)env.w);
+        sim.obj[b].out[0][1][i] = sim.obj[a].out[0][1][i];
     }
     assert_int_equal(sc_render_picture(&sim, pic, &env, &img, err, sizeof err), 0);
     sc_layout L;
@@ -454,12 +459,12 @@ static void check_outline(const sc_scene *s, sc_sim *sim, const sc_picture *pic,
     for (int c = 0; c < 2; c++) {
         keep[c] = malloc(m->nverts * sizeof(float));
         assert_non_null(keep[c]);
-        memcpy(keep[c], sim->obj[b].out[c], m->nverts * sizeof(float));
-        memcpy(sim->obj[b].out[c], sim->obj[a].out[c], m->nverts * sizeof(float));
+        memcpy(keep[c], sim->obj[b].out[0][c], m->nverts * sizeof(float));
+        memcpy(sim->obj[b].out[0][c], sim->obj[a].out[0][c], m->nverts * sizeof(float));
     }
     assert_int_equal(sc_render_picture(sim, pic, env, &without, err, sizeof err), 0);
     for (int c = 0; c < 2; c++) {
-        memcpy(sim->obj[b].out[c], keep[c], m->nverts * sizeof(float));
+        memcpy(sim->obj[b].out[0][c], keep[c], m->nverts * sizeof(float));
         free(keep[c]);
     }
     sc_layout L;
@@ -517,7 +522,7 @@ static void test_outline(void **state)
     uint32_t a = pic.panels[0].outline[0], b = pic.panels[0].outline[1];
     const sc_mesh *m = &sim.meshes[s.objects[a].mesh];
     for (int c = 0; c < 2; c++)
-        memcpy(sim.obj[b].out[c], sim.obj[a].out[c], m->nverts * sizeof(float));
+        memcpy(sim.obj[b].out[0][c], sim.obj[a].out[0][c], m->nverts * sizeof(float));
     check_outline(&s, &sim, &pic, &env, &n);
     assert_int_equal(n, 0);
     sc_image img;
@@ -645,7 +650,7 @@ static void test_d3d_spheremap_upright(void **state)
     sc_scene s;
     load_or_fail(SCENE("trim_atlas.scene"), &s);
     const sc_picture *pic = &s.pictures[0];
-    assert_int_equal(s.objects[pic->panels[0].objects[0]].tg.tci, TG_TCI_SPHEREMAP);
+    assert_int_equal(s.objects[pic->panels[0].objects[0]].stage[0].tci, TG_TCI_SPHEREMAP);
     sc_image env, img;
     assert_int_equal(sc_envmap_sphere(&env, (int)s.envmap_size), 0);
     sc_sim sim;
@@ -698,6 +703,74 @@ static void test_skipped_picture(void **state)
     sc_scene_free(&s);
 }
 
+/* two_stage.scene, picture two_stage (frame 20): panel 3 (both stages) = panel 1 (stage 0
+ * alone) x panel 2 (stage 1 alone) / 255 per channel. The unrounded product of two colours
+ * each known to within 0.5 is known to within 0.5 (a + b) / 255 + 0.5 <= 1.5 after rounding. */
+static void test_two_stages_modulate(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_or_fail(SCENE("two_stage.scene"), &s);
+    sc_image env;
+    assert_int_equal(sc_envmap_sphere(&env, (int)s.envmap_size), 0);
+    sc_shot shots[SC_MAX_PICTURES];
+    run_shots(&s, &env, s.camera.frames, shots);
+    assert_int_equal(s.npictures, 2);
+    const sc_picture *pic = &s.pictures[0];
+    assert_string_equal(pic->name, "two_stage");
+    assert_int_equal(shots[0].state, SC_SHOT_DRAWN);
+    const sc_image *img = &shots[0].img;
+    sc_layout L;
+    layout_of(&s, pic, &L);
+    long drawn = 0, cream = 0, terra = 0;
+    double worst = 0.0;
+    for (int y = L.title_h; y < L.title_h + L.ph; y++)
+        for (int x = 0; x < L.pw; x++) {
+            const uint8_t *a = pixel(img, x, y), *b = pixel(img, x + L.pw, y),
+                          *c = pixel(img, x + 2 * L.pw, y);
+            int bga = is_bg(a), bgb = is_bg(b), bgc = is_bg(c);
+            if (bga || bgb || bgc) { /* the same silhouette in the three panels */
+                if (!(bga && bgb && bgc))
+                    fail_msg("(%d, %d): background in some panels only (%d %d %d)", x, y, bga,
+                             bgb, bgc);
+                continue;
+            }
+            drawn++;
+            cream += is_rgb(a, 240, 224, 192);
+            terra += is_rgb(a, 184, 84, 52);
+            for (int k = 0; k < 3; k++) {
+                double want = (double)a[k] * (double)b[k] / 255.0;
+                double d = fabs((double)c[k] - want);
+                worst = d > worst ? d : worst;
+                if (d > 1.5)
+                    fail_msg("(%d, %d) channel %d: both %u, stage 0 %u x stage 1 %u / 255 = %.2f",
+                             x, y, k, c[k], a[k], b[k], want);
+            }
+        }
+    print_message("two stages: %ld pixels, panel 3 = panel 1 x panel 2 / 255 to within %.2f; "
+                  "stage 0 cream %ld, terracotta %ld\n", drawn, worst, cream, terra);
+    assert_true(drawn > 100000);
+    assert_true(cream > drawn / 5 && terra > drawn / 5); /* the checkerboard's two colours */
+    /* the scroll: stage 0's panel at frame 0 (picture 2, panel 1) differs from frame 20's */
+    assert_string_equal(s.pictures[1].name, "two_stage_frame0");
+    assert_int_equal(shots[1].frame, 0);
+    const sc_image *img0 = &shots[1].img;
+    sc_layout L0;
+    layout_of(&s, &s.pictures[1], &L0);
+    assert_int_equal(L0.pw, L.pw);
+    assert_int_equal(L0.ph, L.ph);
+    long moved = 0;
+    for (int y = 0; y < L.ph; y++)
+        for (int x = 0; x < L.pw; x++)
+            moved += memcmp(pixel(img, x, L.title_h + y), pixel(img0, x, L0.title_h + y), 3) != 0;
+    print_message("two stages: %ld pixels of stage 0's panel change between frames 0 and 20\n",
+                  moved);
+    assert_true(moved > drawn / 10);
+    sc_shots_free(shots, s.npictures);
+    sc_image_free(&env);
+    sc_scene_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -712,6 +785,7 @@ int main(void)
         cmocka_unit_test(test_caption_many_panels),
         cmocka_unit_test(test_d3d_spheremap_upright),
         cmocka_unit_test(test_skipped_picture),
+        cmocka_unit_test(test_two_stages_modulate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

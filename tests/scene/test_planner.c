@@ -7,6 +7,7 @@
  *  - memory simulation only where the placement calls for it; frames skipped only for static
  *    geometry whose state did not change, and a skipped frame's output equals a rerun's;
  *  - the default scene's picture is drawn and the SDK loop's artifact is in it. */
+#include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -29,7 +30,11 @@
  *    no position, the constant-eye reflection, then the sphere map.
  *  - GL: sphere_map S,T -> the fused stage and gl-coords; eye_linear needs only the position;
  *    reflection_map needs I and R on their own; the texture matrix only where not identity.
- *  - blended objects: blend stages instead of the plain transforms. */
+ *  - blended objects: blend stages instead of the plain transforms.
+ *  - PASSTHRU reads only its texcoord set; a texture matrix that is not the identity is applied.
+ *    With several texture stages the camera-space stages some stage needs (two_stage.scene's
+ *    "both": its stage 1's normal transform and normalization) are shared, run once, and
+ *    each stage lists its own after them. */
 static const struct {
     const char *scene, *object, *stages;
 } expected[] = {
@@ -56,11 +61,17 @@ static const struct {
     {"gl_sphere.scene", "gl_reflection_map",
      "transform-position transform-normal normalize eye-vector reflect-local gl-coords "
      "texture-matrix store"},
+    {"two_stage.scene", "base", "passthru texture-matrix store"},
+    {"two_stage.scene", "reflection", "transform-normal normalize camera-normal texture-matrix store"},
+    {"two_stage.scene", "both",
+     "shared: transform-normal normalize | stage 0: passthru texture-matrix store | "
+     "stage 1: camera-normal texture-matrix store"},
 };
 
-static const char *const bundled[] = {"teapot.scene",    "normal_vs_reflection.scene",
+static const char *const bundled[] = {"teapot.scene",     "normal_vs_reflection.scene",
                                       "local_vs_nonlocal.scene", "skinned.scene",
-                                      "trim_atlas.scene", "gl_sphere.scene"};
+                                      "trim_atlas.scene", "gl_sphere.scene",
+                                      "two_stage.scene"};
 
 static void load_or_fail(const char *name, sc_scene *s)
 {
@@ -133,9 +144,10 @@ static void test_explanations(void **state)
 }
 
 /* Run object o of a built simulation at frame f through `general` or the minimal plan into
- * out[4] (prefilled with the same pattern, so the legacy loop's untouched lanes compare). */
+ * out[k][4] for each stage k (prefilled with the same pattern, so the legacy loop's untouched
+ * lanes compare), with the runner's inputs (sc_object_inputs: the texcoord sets of PASSTHRU). */
 static void run_one(const sc_sim *sim, uint32_t oi, uint32_t frame, int general, int isa,
-                    float *out[4])
+                    float *out[SC_MAX_STAGES][4])
 {
     const sc_scene *s = sim->scene;
     const sc_object *o = &s->objects[oi];
@@ -149,17 +161,38 @@ static void run_one(const sc_sim *sim, uint32_t oi, uint32_t frame, int general,
         fail_msg("%s: plan: %s", o->name, tg_status_str(ts));
     if (isa >= 0 && tg_plan_set_isa(p, (tg_isa)isa) != TG_OK)
         fail_msg("%s: isa %d", o->name, isa);
-    for (int c = 0; c < 4; c++)
-        for (uint32_t i = 0; i < m->nverts; i++)
-            out[c][i] = (float)(i % 7) * 0.125f - (float)c;
-    tg_soa_in in = {.x = m->x, .y = m->y, .z = m->z, .nx = m->nx, .ny = m->ny, .nz = m->nz};
-    for (uint32_t j = 0; j < m->nweights && j < 3; j++)
-        in.weight[j] = m->w[j];
-    tg_soa_out so = {.c = {out[0], out[1], out[2], out[3]}, .count = sc_out_count(o), .flags = 0};
-    ts = tg_run_soa(p, &in, &so, m->nverts);
+    tg_soa_out so[SC_MAX_STAGES];
+    memset(so, 0, sizeof so);
+    for (uint32_t k = 0; k < o->nstages; k++) {
+        for (int c = 0; c < 4; c++) {
+            for (uint32_t i = 0; i < m->nverts; i++)
+                out[k][c][i] = (float)(i % 7) * 0.125f - (float)c - 8.0f * (float)k;
+            so[k].c[c] = out[k][c];
+        }
+        so[k].count = sc_stage_out_count(o, k);
+    }
+    tg_soa_in in;
+    sc_object_inputs(o, m, &in);
+    ts = tg_run_soa(p, &in, so, m->nverts);
     if (ts != TG_OK)
         fail_msg("%s: run: %s", o->name, tg_status_str(ts));
     tg_plan_destroy(p);
+}
+
+/* out[k][c] arrays of n floats for the object's stages (the rest NULL). */
+static void alloc_out(float *out[SC_MAX_STAGES][4], uint32_t nstages, uint32_t n)
+{
+    memset(out, 0, SC_MAX_STAGES * sizeof *out);
+    for (uint32_t k = 0; k < nstages; k++)
+        for (int c = 0; c < 4; c++)
+            out[k][c] = malloc(n * sizeof(float) + 4);
+}
+
+static void free_out(float *out[SC_MAX_STAGES][4])
+{
+    for (uint32_t k = 0; k < SC_MAX_STAGES; k++)
+        for (int c = 0; c < 4; c++)
+            free(out[k][c]);
 }
 
 static void test_planned_equals_general(void **state)
@@ -175,28 +208,32 @@ static void test_planned_equals_general(void **state)
             fail_msg("%s", err);
         uint32_t frames[3] = {0, s.camera.frames / 2, s.camera.frames - 1};
         for (uint32_t oi = 0; oi < s.nobjects; oi++) {
-            const sc_mesh *m = &sim.meshes[s.objects[oi].mesh];
-            float *a[4], *b[4];
-            for (int c = 0; c < 4; c++)
-                a[c] = malloc(m->nverts * sizeof(float) + 4), b[c] = malloc(m->nverts * sizeof(float) + 4);
+            const sc_object *o = &s.objects[oi];
+            const sc_mesh *m = &sim.meshes[o->mesh];
+            float *a[SC_MAX_STAGES][4], *b[SC_MAX_STAGES][4];
+            alloc_out(a, o->nstages, m->nverts);
+            alloc_out(b, o->nstages, m->nverts);
             for (int fi = 0; fi < 3; fi++) {
                 /* the minimal plan on the best ISA (fused kernels) against the general one
                  * on the scalar reference (every stage, another implementation) */
                 run_one(&sim, oi, frames[fi], 0, -1, a);
                 run_one(&sim, oi, frames[fi], 1, TG_ISA_SCALAR, b);
-                uint32_t cnt = sc_out_count(&s.objects[oi]);
-                for (uint32_t c = 0; c < cnt; c++)
-                    for (uint32_t i = 0; i < m->nverts; i++) {
-                        if (memcmp(&a[c][i], &b[c][i], sizeof(float)) != 0)
-                            fail_msg("%s %s frame %u: vertex %u component %u: planned %.9g, "
-                                     "general %.9g",
-                                     bundled[k], s.objects[oi].name, (unsigned)frames[fi],
-                                     (unsigned)i, (unsigned)c, (double)a[c][i], (double)b[c][i]);
-                        compared++;
-                    }
+                for (uint32_t st = 0; st < o->nstages; st++) {
+                    uint32_t cnt = sc_stage_out_count(o, st);
+                    for (uint32_t c = 0; c < cnt; c++)
+                        for (uint32_t i = 0; i < m->nverts; i++) {
+                            if (memcmp(&a[st][c][i], &b[st][c][i], sizeof(float)) != 0)
+                                fail_msg("%s %s frame %u: stage %u vertex %u component %u: "
+                                         "planned %.9g, general %.9g",
+                                         bundled[k], o->name, (unsigned)frames[fi], (unsigned)st,
+                                         (unsigned)i, (unsigned)c, (double)a[st][c][i],
+                                         (double)b[st][c][i]);
+                            compared++;
+                        }
+                }
             }
-            for (int c = 0; c < 4; c++)
-                free(a[c]), free(b[c]);
+            free_out(a);
+            free_out(b);
         }
         sc_sim_free(&sim);
         sc_scene_free(&s);
@@ -224,14 +261,12 @@ static void test_skip_unchanged(void **state)
     assert_int_equal(sc_sim_frame(&sim, 4, NULL, err, sizeof err), 0); /* the same state again */
     assert_int_equal(sim.obj[fx].stats.skipped, 1);
     const sc_mesh *m = &sim.meshes[s.objects[fx].mesh];
-    float *fresh[4];
-    for (int c = 0; c < 4; c++)
-        fresh[c] = malloc(m->nverts * sizeof(float) + 4);
+    float *fresh[SC_MAX_STAGES][4];
+    alloc_out(fresh, 1, m->nverts);
     run_one(&sim, (uint32_t)fx, 4, 0, -1, fresh);
     for (int c = 0; c < 2; c++)
-        assert_memory_equal(fresh[c], sim.obj[fx].out[c], m->nverts * sizeof(float));
-    for (int c = 0; c < 4; c++)
-        free(fresh[c]);
+        assert_memory_equal(fresh[0][c], sim.obj[fx].out[0][c], m->nverts * sizeof(float));
+    free_out(fresh);
     sc_sim_free(&sim);
 
     /* dynamic geometry: rerun even when nothing changed */
@@ -321,14 +356,25 @@ static void test_profile_same_results(void **state)
             sc_frame_state(&s, o, 1, &st);
             tg_plan *p;
             assert_int_equal(tg_plan_create(&st, &p), TG_OK);
+            if (o->nstages > 1) {
+                /* the library does not time several stages (texgen run says so) */
+                tg_soa_in in;
+                tg_soa_out out[SC_MAX_STAGES];
+                sc_object_inputs(o, m, &in);
+                sc_simobj_outputs(&sim.obj[oi], out);
+                double ns[32] = {0};
+                assert_int_equal(tg_run_soa_profile(p, &in, out, m->nverts, ns),
+                                 TG_ERR_UNSUPPORTED);
+                tg_plan_destroy(p);
+                continue;
+            }
             float *a[4], *b[4];
             for (int c = 0; c < 4; c++) {
                 a[c] = calloc(m->nverts + 1, sizeof(float));
                 b[c] = calloc(m->nverts + 1, sizeof(float));
             }
-            tg_soa_in in = {.x = m->x, .y = m->y, .z = m->z, .nx = m->nx, .ny = m->ny, .nz = m->nz};
-            for (uint32_t j = 0; j < m->nweights && j < 3; j++)
-                in.weight[j] = m->w[j];
+            tg_soa_in in;
+            sc_object_inputs(o, m, &in);
             uint32_t cnt = sc_out_count(o);
             tg_soa_out oa = {.c = {a[0], a[1], a[2], a[3]}, .count = cnt};
             tg_soa_out ob = {.c = {b[0], b[1], b[2], b[3]}, .count = cnt};
@@ -363,6 +409,72 @@ static void test_profile_same_results(void **state)
     }
 }
 
+/* two_stage.scene: "both" (two stages) against "base" and "reflection" (one stage each, the
+ * same mesh, world and stage states): the plan split as sc_plan_print prints it, the runner's
+ * inputs (set 0 the mesh's (u, v), no set 1: stage 1 is not PASSTHRU), and each of its output
+ * sets equal to the one-stage object's output bit for bit at every frame run. */
+static void test_two_stage_run(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_or_fail("two_stage.scene", &s);
+    int bo = sc_scene_find_object(&s, "both"), ba = sc_scene_find_object(&s, "base"),
+        re = sc_scene_find_object(&s, "reflection");
+    assert_true(bo >= 0 && ba >= 0 && re >= 0);
+    sc_objplan *plans = calloc(s.nobjects, sizeof *plans);
+    char err[512];
+    assert_int_equal(sc_plan_scene(&s, 0, plans, err, sizeof err), 0);
+    const sc_objplan *p = &plans[bo];
+    assert_int_equal(p->nstages, 2);
+    assert_string_equal(p->shared, "transform-normal normalize");
+    assert_string_equal(p->stage[0].stages, "passthru texture-matrix store");
+    assert_string_equal(p->stage[1].stages, "camera-normal texture-matrix store");
+    assert_int_equal(p->stage[0].out_count, 2);
+    assert_int_equal(p->stage[1].out_count, 2);
+    /* each stage's reasons are its own; the scene's decisions are common */
+    assert_non_null(strstr(p->stage[0].why, "transform-normal: PASSTHRU reads only"));
+    assert_null(strstr(p->stage[1].why, "PASSTHRU"));
+    assert_null(strstr(p->stage[0].why, "frames:"));
+    assert_non_null(strstr(p->common, "fused kernels: several stages run on the block path"));
+    assert_non_null(strstr(p->common, "frames: static geometry"));
+    /* a one-stage object: its stage 0 is the whole plan, no shared part */
+    assert_int_equal(plans[ba].nstages, 1);
+    assert_string_equal(plans[ba].shared, "");
+    assert_string_equal(plans[ba].stage[0].stages, plans[ba].stages);
+    free(plans);
+
+    sc_sim sim;
+    assert_int_equal(sc_sim_init(&sim, &s, -1, -1, err, sizeof err), 0);
+    const sc_mesh *m = &sim.meshes[s.objects[bo].mesh];
+    tg_soa_in in;
+    sc_object_inputs(&s.objects[bo], m, &in);
+    assert_int_equal(in.texcoord_size[0], 2);
+    assert_ptr_equal(in.texcoord[0][0], m->u);
+    assert_ptr_equal(in.texcoord[0][1], m->v);
+    assert_int_equal(in.texcoord_size[1], 0);
+    assert_null(in.texcoord[1][0]);
+    uint32_t frames[3] = {0, 20, s.camera.frames - 1};
+    uint32_t f = 0;
+    for (int fi = 0; fi < 3; fi++) {
+        for (; f <= frames[fi]; f++)
+            assert_int_equal(sc_sim_frame(&sim, f, NULL, err, sizeof err), 0);
+        for (int c = 0; c < 2; c++) {
+            assert_memory_equal(sim.obj[bo].out[0][c], sim.obj[ba].out[0][c],
+                                m->nverts * sizeof(float));
+            assert_memory_equal(sim.obj[bo].out[1][c], sim.obj[re].out[0][c],
+                                m->nverts * sizeof(float));
+        }
+    }
+    /* the scroll moved stage 0 between frames: at the last frame (39) u is 2 u_mesh +
+     * fmod(0.005 * 39, 1) = 2 u_mesh + 0.195, to a float's rounding */
+    for (uint32_t i = 0; i < m->nverts; i += 97)
+        if (!(fabsf(sim.obj[bo].out[0][0][i] - (2.0f * m->u[i] + 0.195f)) <= 1e-5f))
+            fail_msg("vertex %u: u %.9g, want %.9g", (unsigned)i,
+                     (double)sim.obj[bo].out[0][0][i], (double)(2.0f * m->u[i] + 0.195f));
+    sc_sim_free(&sim);
+    sc_scene_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -372,6 +484,7 @@ int main(void)
         cmocka_unit_test(test_skip_unchanged),
         cmocka_unit_test(test_teapot_picture),
         cmocka_unit_test(test_profile_same_results),
+        cmocka_unit_test(test_two_stage_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

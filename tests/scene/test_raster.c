@@ -1278,6 +1278,114 @@ static void test_tri_colors(void **state)
     sc_target_free(&t);
 }
 
+/* WRAP: the same 2x2 texture as test_bilinear, repeated. Texel centres as there; (u, v) and
+ * (u + i, v + j) alike; the neighbour of an edge texel is on the opposite edge, so the corner
+ * (0, 1) mixes all four texels and the left edge mixes TL with TR (their mean, 32). */
+static void test_bilinear_wrap(void **state)
+{
+    (void)state;
+    sc_image tex;
+    assert_int_equal(sc_image_alloc(&tex, 2, 2), 0);
+    const uint8_t texels[12] = {0, 10, 20, 64, 30, 40, 128, 50, 60, 255, 70, 80};
+    memcpy(tex.rgb, texels, 12);
+    struct {
+        float u, v, want0;
+    } cases[] = {
+        {0.25f, 0.75f, 0.0f},    /* TL centre */
+        {1.25f, 0.75f, 0.0f},    /* one period right */
+        {-0.75f, -0.25f, 0.0f},  /* one period left and down */
+        {0.75f, 0.25f, 255.0f},  /* BR centre */
+        {0.75f, 3.25f, 255.0f},  /* three periods up */
+        {0.0f, 0.75f, 32.0f},    /* the left edge of the top row: TL and (wrapped) TR */
+        {1.0f, 0.75f, 32.0f},    /* the right edge: the same place */
+        {0.25f, 0.0f, 64.0f},    /* the bottom edge of the left column: BL and (wrapped) TL */
+        {0.0f, 0.0f, (0 + 64 + 128 + 255) / 4.0f}, /* a corner: all four */
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        float rgb[3];
+        sc_sample_bilinear_wrap(&tex, cases[i].u, cases[i].v, rgb);
+        if (fabsf(rgb[0] - cases[i].want0) > 1e-4f)
+            fail_msg("case %zu (u %g, v %g): got %g, want %g", i, (double)cases[i].u,
+                     (double)cases[i].v, (double)rgb[0], (double)cases[i].want0);
+    }
+    float rgb[3];
+    sc_sample_bilinear_wrap(&tex, NAN, INFINITY, rgb); /* both taken as 0: the corner */
+    assert_true(fabsf(rgb[0] - (0 + 64 + 128 + 255) / 4.0f) <= 1e-4f);
+    sc_sample_bilinear(&tex, 0.0f, 0.75f, rgb); /* clamped, for contrast: TL alone */
+    assert_true(rgb[0] == 0.0f);
+    sc_image_free(&tex);
+}
+
+/* Multitexture: stage 0's texel modulated by stage 1's (and stage 2's), per channel, rounded
+ * once: (200, 100, 50) x (128, 255, 0) / 255 = (100.39, 100, 0) -> (100, 100, 0); times
+ * (255, 51, 255) / 255 more: (100.39, 20, 0) -> (100, 20, 0). Stage 1 WRAPs: its coordinates
+ * far outside [0, 1] sample the same 1x1 texel. */
+static void test_multitexture(void **state)
+{
+    (void)state;
+    const int W = 8, H = 8;
+    sc_target t;
+    assert_int_equal(sc_target_init(&t, W, H), 0);
+    sc_image t0, t1, t2;
+    assert_int_equal(sc_image_alloc(&t0, 1, 1), 0);
+    assert_int_equal(sc_image_alloc(&t1, 1, 1), 0);
+    assert_int_equal(sc_image_alloc(&t2, 1, 1), 0);
+    sc_image_fill(&t0, 200, 100, 50);
+    sc_image_fill(&t1, 128, 255, 0);
+    sc_image_fill(&t2, 255, 51, 255);
+    const float clip[] = {-1, -1, 0, 1, 1, -1, 0, 1, 1, 1, 0, 1, -1, 1, 0, 1};
+    const float uv[] = {0, 0, 1, 0, 1, 1, 0, 1};
+    const float far_uv[] = {-7, 3, 9, 3, 9, 12, -7, 12};
+    const uint32_t idx[] = {0, 1, 2, 0, 2, 3};
+    sc_draw d = {.clip = clip, .uv = uv, .nverts = 4, .idx = idx, .ntris = 2, .tex = &t0};
+    d.nmore = 1;
+    d.uv_more[0] = far_uv;
+    d.tex_more[0] = &t1;
+    d.wrap = 1u << 1;
+    assert_int_equal(sc_raster_draw(&t, &d), W * H);
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const uint8_t *p = px(&t.color, x, y);
+            if (p[0] != 100 || p[1] != 100 || p[2] != 0)
+                fail_msg("(%d, %d): %u %u %u, want 100 100 0", x, y, p[0], p[1], p[2]);
+        }
+    d.nmore = 2;
+    d.uv_more[1] = uv;
+    d.tex_more[1] = &t2;
+    sc_target_clear(&t, 0, 0, 0);
+    assert_int_equal(sc_raster_draw(&t, &d), W * H);
+    assert_int_equal(px(&t.color, 3, 4)[0], 100);
+    assert_int_equal(px(&t.color, 3, 4)[1], 20);
+    assert_int_equal(px(&t.color, 3, 4)[2], 0);
+    /* a non-finite coordinate in stage 2 skips its triangle (vertex 1: the lower right) */
+    float bad_uv[8];
+    memcpy(bad_uv, uv, sizeof bad_uv);
+    bad_uv[2] = NAN;
+    d.uv_more[1] = bad_uv;
+    sc_target_clear(&t, 0, 0, 0);
+    assert_int_equal(sc_raster_draw(&t, &d), W * H / 2 - W / 2);
+    assert_int_equal(px(&t.color, 7, 7)[0], 0); /* lower right: not drawn */
+    assert_int_equal(px(&t.color, 0, 0)[0], 100);
+    /* refused: more stages without uv, a stage without its coordinates or texture, too many */
+    d.uv_more[1] = uv;
+    sc_draw e = d;
+    e.uv = NULL;
+    assert_int_equal(sc_raster_draw(&t, &e), -1);
+    e = d;
+    e.uv_more[1] = NULL;
+    assert_int_equal(sc_raster_draw(&t, &e), -1);
+    e = d;
+    e.tex_more[0] = NULL;
+    assert_int_equal(sc_raster_draw(&t, &e), -1);
+    e = d;
+    e.nmore = SC_RASTER_MAX_STAGES;
+    assert_int_equal(sc_raster_draw(&t, &e), -1);
+    sc_image_free(&t0);
+    sc_image_free(&t1);
+    sc_image_free(&t2);
+    sc_target_free(&t);
+}
+
 /* ---- bad input ---------------------------------------------------------------------------- */
 
 static void test_bad_input(void **state)
@@ -1499,6 +1607,8 @@ int main(void)
         cmocka_unit_test(test_culling),
         cmocka_unit_test(test_tri_colors),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_bilinear_wrap),
+        cmocka_unit_test(test_multitexture),
         cmocka_unit_test(test_envmap),
     };
     return cmocka_run_group_tests(tests, setup_tmpdir, teardown_tmpdir);

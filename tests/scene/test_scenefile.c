@@ -35,6 +35,7 @@ static const char *const bundled[] = {
     "trim_atlas.scene",
     "skinned.scene",
     "gl_sphere.scene",
+    "two_stage.scene",
 };
 
 static void load_ok(const char *name, sc_scene *s)
@@ -139,12 +140,12 @@ static void test_teapot_fields(void **state)
     assert_int_equal(sc_scene_find_object(&s, "teapot"), -1);
     const sc_object *o = &s.objects[a], *f = &s.objects[b];
     assert_int_equal(o->tg.api, TG_API_D3D);
-    assert_int_equal(o->tg.tci, TG_TCI_LEGACY_SDK_SPHEREMAP);
+    assert_int_equal(o->stage[0].tci, TG_TCI_LEGACY_SDK_SPHEREMAP);
     assert_int_equal(o->placement, SC_PLACEMENT_VIDEO);
     assert_int_equal(o->geometry, SC_GEOMETRY_STATIC);
     assert_int_equal(o->hidden, 0);
-    assert_int_equal(o->tg.ttff, TG_TTFF_DISABLE);
-    assert_int_equal(f->tg.tci, TG_TCI_SDK_SPHEREMAP);
+    assert_int_equal(o->stage[0].ttff, TG_TTFF_DISABLE);
+    assert_int_equal(f->stage[0].tci, TG_TCI_SDK_SPHEREMAP);
     assert_int_equal(f->placement, SC_PLACEMENT_SYSTEM);
     assert_int_equal(f->hidden, 1);
     assert_int_equal(o->mesh, f->mesh);
@@ -386,19 +387,19 @@ static void test_texmat_scene(void **state)
     load_ok("trim_atlas.scene", &s);
     float m[16];
     const sc_object *o = &s.objects[sc_scene_find_object(&s, "trimmed")];
-    assert_int_equal(o->ntexops, 1);
-    assert_int_equal(o->texops[0].kind, SC_TEXOP_TRIM);
-    assert_true(o->texops[0].trim.factor == 0.8f);
-    assert_int_equal(o->tg.ttff, TG_TTFF_COUNT2);
-    assert_int_equal(o->tg.texmat_one_row, 2); /* D3D SPHEREMAP lh_mirror: (u, v, 1, 0) */
+    assert_int_equal(o->stage[0].ntexops, 1);
+    assert_int_equal(o->stage[0].texops[0].kind, SC_TEXOP_TRIM);
+    assert_true(o->stage[0].texops[0].trim.factor == 0.8f);
+    assert_int_equal(o->stage[0].ttff, TG_TTFF_COUNT2);
+    assert_int_equal(o->stage[0].texmat_one_row, 2); /* D3D SPHEREMAP lh_mirror: (u, v, 1, 0) */
     sc_object_texmat(o, NULL, m);
     assert_uv(m, 2, 0.0, 0.0, 0.1, 0.1);
     assert_uv(m, 2, 1.0, 1.0, 0.9, 0.9);
 
     o = &s.objects[sc_scene_find_object(&s, "tile3")];
     assert_int_equal(o->tg.api, TG_API_GL);
-    assert_int_equal(o->tg.texmat_one_row, 3); /* GL: (s, t, 0, 1) */
-    assert_int_equal(o->ntexops, 2);
+    assert_int_equal(o->stage[0].texmat_one_row, 3); /* GL: (s, t, 0, 1) */
+    assert_int_equal(o->stage[0].ntexops, 2);
     sc_object_texmat(o, NULL, m);
     /* trim 0.9 (u' = 0.9u + 0.05), then tile 3: (0,0) -> 0.525, (1,1) -> 0.975 */
     assert_uv(m, 3, 0.0, 0.0, 0.525, 0.525);
@@ -810,6 +811,220 @@ static void test_free_zeroed(void **state)
     assert_true(all_zero(&s, sizeof s));
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* Texture stages. */
+
+/* Values read by hand from scenes/two_stage.scene: object "both" has two stages, and its state
+ * at frame 20 is each stage's. */
+static void test_two_stage_fields(void **state)
+{
+    (void)state;
+    sc_scene s;
+    load_ok("two_stage.scene", &s);
+    int bi = sc_scene_find_object(&s, "both"), ri = sc_scene_find_object(&s, "reflection");
+    assert_true(bi >= 0 && ri >= 0);
+    const sc_object *o = &s.objects[bi];
+    assert_int_equal(o->nstages, 2);
+    assert_true(o->has_stages);
+    assert_int_equal(o->tg.api, TG_API_D3D);
+    assert_int_equal(o->tg.normalize_normals, 1);
+    /* stage 0: passthru uv, ttff 2, checker, matrix (u doubled) then scroll du = 0.005 */
+    const sc_stage *a = &o->stage[0], *b = &o->stage[1];
+    assert_int_equal(a->tci, TG_TCI_PASSTHRU);
+    assert_int_equal(a->passthru, SC_PASSTHRU_UV);
+    assert_int_equal(a->ttff, TG_TTFF_COUNT2);
+    assert_int_equal(a->image, SC_IMAGE_CHECKER);
+    assert_int_equal(a->ntexops, 2);
+    assert_int_equal(a->texops[0].kind, SC_TEXOP_MATRIX);
+    assert_true(a->texops[0].matrix.m[0] == 2.0f && a->texops[0].matrix.m[5] == 1.0f);
+    assert_int_equal(a->texops[1].kind, SC_TEXOP_SCROLL);
+    assert_true(a->texops[1].scroll.du == 0.005f && a->texops[1].scroll.dv == 0.0f);
+    assert_int_equal(a->texmat_one_row, 2); /* a 2D passthru texcoord: (u, v, 1, 0) */
+    /* stage 1: cameraspacenormal, ttff 2, the sphere map, article with an identity matrix */
+    assert_int_equal(b->tci, TG_TCI_CAMERASPACENORMAL);
+    assert_int_equal(b->ttff, TG_TTFF_COUNT2);
+    assert_int_equal(b->image, SC_IMAGE_ENVMAP);
+    assert_int_equal(b->ntexops, 1);
+    assert_int_equal(b->texops[0].kind, SC_TEXOP_ARTICLE);
+    assert_int_equal(b->texops[0].article.world_view, 0);
+    for (int k = 0; k < 16; k++)
+        assert_true(b->texops[0].article.local_to_eye[k] == ((k % 5 == 0) ? 1.0f : 0.0f));
+    assert_true(b->texops[0].article.bias42 == 0.5f);
+    assert_int_equal(b->texmat_one_row, 3); /* (N, 1) */
+
+    /* the state at frame 20: stage k reads set k; stage 0's matrix maps (u, v, 1, 0) to
+     * (2u + fmod(0.005 * 20, 1), v) = (2u + 0.1, v): (0.25, 0.5) -> (0.6, 0.5), the
+     * translation in _31 (m[8]); stage 1's is the article's with L = I: u = 0.5 nx + 0.5,
+     * v = -0.5 ny + 0.5 */
+    tg_state st;
+    sc_object_state_at(o, NULL, 20, &st);
+    assert_int_equal(st.stage_count, 2);
+    assert_int_equal(st.stage[0].texcoord_index, TG_TCI_PASSTHRU | 0u);
+    assert_int_equal(st.stage[1].texcoord_index, TG_TCI_CAMERASPACENORMAL | 1u);
+    assert_int_equal(st.stage[0].ttff, TG_TTFF_COUNT2);
+    assert_int_equal(st.stage[1].ttff, TG_TTFF_COUNT2);
+    assert_uv(st.stage[0].texture, 2, 0.25, 0.5, 0.6, 0.5);
+    assert_near(st.stage[0].texture[8], 0.1, 1e-7);
+    assert_true(st.stage[0].texture[12] == 0.0f && st.stage[0].texture[13] == 0.0f);
+    const float *m1 = st.stage[1].texture;
+    assert_true(m1[0] == 0.5f && m1[5] == -0.5f && m1[12] == 0.5f && m1[13] == 0.5f);
+    assert_true(m1[4] == 0.0f && m1[1] == 0.0f);
+    /* at frame 0 the scroll is the identity */
+    sc_object_state_at(o, NULL, 0, &st);
+    assert_uv(st.stage[0].texture, 2, 0.25, 0.5, 0.5, 0.5);
+    /* the one-stage objects: a state of one stage */
+    sc_object_state(&s.objects[ri], NULL, &st);
+    assert_int_equal(st.stage_count, 1);
+    assert_int_equal(st.stage[0].texcoord_index, TG_TCI_CAMERASPACENORMAL);
+    sc_scene_free(&s);
+}
+
+/* scroll: the translation (fmod(du f, 1), fmod(dv f, 1)) in the chosen row; -0.25 a frame at
+ * frame 3 is -0.75 (fmod keeps the sign), 0.3 at frame 5 is 1.5 -> 0.5. */
+static void test_texmat_scroll(void **state)
+{
+    (void)state;
+    sc_texop op;
+    memset(&op, 0, sizeof op);
+    op.kind = SC_TEXOP_SCROLL;
+    op.scroll.du = 0.3f;
+    op.scroll.dv = -0.25f;
+    float m[16];
+    sc_texmat_compose_at(&op, 1, 3, NULL, 5, m);
+    /* 0.3f is 0.30000001192..., times 5: 1.50000006 -> 0.50000006 */
+    assert_near(m[12], 0.5, 1e-6);
+    assert_near(m[13], fmod(-1.25, 1.0), 1e-6); /* -0.25 */
+    assert_true(m[0] == 1.0f && m[5] == 1.0f && m[8] == 0.0f && m[9] == 0.0f);
+    sc_texmat_compose_at(&op, 1, 2, NULL, 3, m);
+    assert_near(m[8], 0.9, 1e-6);   /* 0.3 * 3 */
+    assert_near(m[9], -0.75, 1e-6); /* -0.25 * 3 */
+    assert_true(m[12] == 0.0f && m[13] == 0.0f);
+    /* frame 0, and sc_texmat_compose / _ex: the identity */
+    sc_texmat_compose(&op, 1, m);
+    for (int k = 0; k < 16; k++)
+        assert_true(m[k] == ((k % 5 == 0) ? 1.0f : 0.0f));
+}
+
+/* A file of three objects: a D3D object of three stages, a GL object of two units, and the
+ * same one-stage object written both ways. */
+static const char stages_scene[] =
+    "name = \"st\";\n"
+    "camera = { frames = 10; orbit = { target = [0.0, 0.0, 0.0]; radius = 5.0; }; };\n"
+    "meshes = ( { name = \"m\"; kind = \"sphere\"; segments = 8; rings = 4; } );\n"
+    "objects = (\n"
+    "  { name = \"d\"; mesh = \"m\"; api = \"d3d\";\n"
+    "    d3d = { local_viewer = false; normalize_normals = true; };\n"
+    "    policies = { spheremap = \"gl_verbatim\"; };\n"
+    "    stages = (\n"
+    "      { tci = \"passthru\"; passthru_source = \"normal\"; ttff = 2;\n"
+    "        texture = ( \"article\" ); },\n"
+    "      { tci = \"spheremap\"; ttff = 3; projected = true; image = \"checker\"; },\n"
+    "      { tci = \"legacy_sdk_spheremap\"; }\n"
+    "    ); },\n"
+    "  { name = \"g\"; mesh = \"m\"; api = \"gl\"; gl = { normalize = true; };\n"
+    "    stages = (\n"
+    "      { s = \"sphere_map\"; t = \"sphere_map\"; },\n"
+    "      { s = \"eye_linear\"; q = \"eye_linear\";\n"
+    "        planes = { s = [0.5, 0.0, 0.0, 0.25]; q = [0.0, 0.0, 0.0, 1.0]; };\n"
+    "        texture = ( { op = \"trim\"; factor = 0.5; } ); image = \"checker\"; }\n"
+    "    ); },\n"
+    "  { name = \"old\"; mesh = \"m\"; api = \"d3d\";\n"
+    "    d3d = { tci = \"spheremap\"; ttff = 2; normalize_normals = true; };\n"
+    "    texture = ( { op = \"trim\"; factor = 0.8; } ); },\n"
+    "  { name = \"new\"; mesh = \"m\"; api = \"d3d\"; d3d = { normalize_normals = true; };\n"
+    "    stages = ( { tci = \"spheremap\"; ttff = 2;\n"
+    "                 texture = ( { op = \"trim\"; factor = 0.8; } ); } ); }\n"
+    ");\n";
+
+static void test_stages_list(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/test_scenefile_stages_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    close(fd);
+    write_file(path, stages_scene);
+    sc_scene s;
+    char err[1024];
+    int rc = sc_scene_load(path, &s, err, sizeof err);
+    unlink(path);
+    if (rc != 0)
+        fail_msg("%s", err);
+    assert_int_equal(s.nobjects, 4);
+
+    /* D3D, three stages (lines 9, 11, 12 of the text) */
+    const sc_object *d = &s.objects[0];
+    assert_int_equal(d->nstages, 3);
+    assert_int_equal(d->tg.local_viewer, 0);
+    assert_int_equal(d->tg.normalize_normals, 1);
+    assert_int_equal(d->stage[0].line, 9);
+    assert_int_equal(d->stage[1].line, 11);
+    assert_int_equal(d->stage[2].line, 12);
+    assert_int_equal(d->stage[0].tci, TG_TCI_PASSTHRU);
+    assert_int_equal(d->stage[0].passthru, SC_PASSTHRU_NORMAL);
+    assert_int_equal(d->stage[0].texops[0].kind, SC_TEXOP_ARTICLE);
+    assert_int_equal(d->stage[0].texops[0].article.world_view, 1);
+    assert_int_equal(d->stage[0].texmat_one_row, 3); /* (nx, ny, nz, 1) */
+    assert_int_equal(d->stage[0].image, SC_IMAGE_ENVMAP);
+    assert_int_equal(d->stage[1].tci, TG_TCI_SPHEREMAP);
+    assert_int_equal(d->stage[1].ttff, TG_TTFF_COUNT3 | TG_TTFF_PROJECTED);
+    assert_int_equal(d->stage[1].image, SC_IMAGE_CHECKER);
+    assert_int_equal(d->stage[1].texmat_one_row, 3); /* gl_verbatim: (u, v, 0, 1) */
+    assert_int_equal(d->stage[2].tci, TG_TCI_LEGACY_SDK_SPHEREMAP);
+    assert_int_equal(d->stage[2].ttff, TG_TTFF_DISABLE);
+    tg_state st;
+    sc_object_state(d, NULL, &st);
+    assert_int_equal(st.stage_count, 3);
+    assert_int_equal(st.stage[0].texcoord_index, TG_TCI_PASSTHRU | 0u);
+    assert_int_equal(st.stage[1].texcoord_index, TG_TCI_SPHEREMAP | 1u);
+    assert_int_equal(st.stage[2].texcoord_index, TG_TCI_LEGACY_SDK_SPHEREMAP | 2u);
+    assert_int_equal(st.stage[1].ttff, TG_TTFF_COUNT3 | TG_TTFF_PROJECTED);
+    assert_int_equal(st.spheremap, TG_SPHEREMAP_GL_VERBATIM);
+    /* the article's matrix with L = I (no world-view given): _11 = 0.5, _22 = -0.5 */
+    assert_true(st.stage[0].texture[0] == 0.5f && st.stage[0].texture[5] == -0.5f);
+    tg_plan *plan = NULL;
+    assert_int_equal(tg_plan_create(&st, &plan), TG_OK);
+    assert_int_equal(tg_plan_output_count(plan), 3);
+    tg_plan_destroy(plan);
+
+    /* GL, two units: unit 1's planes go to its eye planes, its matrix is the trim's */
+    const sc_object *g = &s.objects[1];
+    assert_int_equal(g->nstages, 2);
+    assert_int_equal(g->tg.gl_normalize, 1);
+    assert_int_equal(g->stage[0].gl_texgen[0], TG_GL_SPHERE_MAP);
+    assert_int_equal(g->stage[0].gl_texgen[2], TG_GL_NONE);
+    assert_int_equal(g->stage[1].gl_texgen[0], TG_GL_EYE_LINEAR);
+    assert_int_equal(g->stage[1].gl_texgen[1], TG_GL_NONE);
+    assert_int_equal(g->stage[1].gl_texgen[3], TG_GL_EYE_LINEAR);
+    sc_object_state(g, NULL, &st);
+    assert_int_equal(st.stage_count, 2);
+    assert_true(st.stage[1].eye_plane[0][0] == 0.5f && st.stage[1].eye_plane[0][3] == 0.25f);
+    assert_true(st.stage[1].eye_plane[3][3] == 1.0f);
+    assert_true(st.stage[0].eye_plane[0][0] == 1.0f); /* unit 0 keeps GL's initial planes */
+    /* trim 0.5 with (s, t, 0, 1): s' = 0.5 s + 0.25 */
+    assert_uv(st.stage[1].texture, 3, 0.0, 1.0, 0.25, 0.75);
+    assert_uv(st.stage[0].texture, 3, 0.3, 0.7, 0.3, 0.7); /* identity */
+    assert_int_equal(tg_plan_create(&st, &plan), TG_OK);
+    assert_int_equal(tg_plan_output_count(plan), 2);
+    tg_plan_destroy(plan);
+
+    /* one stage written either way: the same state, bit for bit */
+    const sc_object *o = &s.objects[2], *n = &s.objects[3];
+    assert_false(o->has_stages);
+    assert_true(n->has_stages);
+    assert_int_equal(o->nstages, 1);
+    assert_int_equal(n->nstages, 1);
+    tg_state a, b;
+    memset(&a, 0x5A, sizeof a);
+    memset(&b, 0xA5, sizeof b);
+    sc_object_state_at(o, NULL, 7, &a);
+    sc_object_state_at(n, NULL, 7, &b);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_int_equal(o->stage[0].texmat_one_row, n->stage[0].texmat_one_row);
+    assert_int_equal(o->stage[0].line, o->line); /* no stage group: the object's line */
+    sc_scene_free(&s);
+}
+
 /* Defaults fill what a file leaves out, and names map both ways. */
 static void test_defaults_and_names(void **state)
 {
@@ -818,9 +1033,9 @@ static void test_defaults_and_names(void **state)
     load_ok("gl_sphere.scene", &s);
     const sc_object *o = &s.objects[sc_scene_find_object(&s, "gl_eye_linear")];
     assert_int_equal(o->tg.api, TG_API_GL);
-    assert_int_equal(o->tg.gl_texgen[0], TG_GL_EYE_LINEAR);
-    assert_int_equal(o->tg.gl_texgen[2], TG_GL_NONE);
-    assert_true(o->tg.plane[0][0] == 0.15f && o->tg.plane[0][3] == 0.5f);
+    assert_int_equal(o->stage[0].gl_texgen[0], TG_GL_EYE_LINEAR);
+    assert_int_equal(o->stage[0].gl_texgen[2], TG_GL_NONE);
+    assert_true(o->stage[0].plane[0][0] == 0.15f && o->stage[0].plane[0][3] == 0.5f);
     assert_int_equal(o->tg.singular, TG_SINGULAR_IDENTITY);
     assert_int_equal(o->tg.tier, TG_TIER_EXACT);
     assert_int_equal(o->placement, SC_PLACEMENT_SYSTEM);
@@ -829,15 +1044,18 @@ static void test_defaults_and_names(void **state)
     sc_object_state(o, NULL, &st);
     assert_true(st.stage[0].eye_plane[1][1] == 0.15f && st.stage[0].eye_plane[1][3] == 0.5f);
     o = &s.objects[sc_scene_find_object(&s, "gl_reflection_map")];
-    assert_int_equal(o->tg.gl_texgen[2], TG_GL_REFLECTION_MAP);
-    assert_int_equal(o->ntexops, 1);
-    assert_int_equal(o->texops[0].kind, SC_TEXOP_MATRIX);
-    assert_true(o->texops[0].matrix.m[12] == 0.5f);
+    assert_int_equal(o->stage[0].gl_texgen[2], TG_GL_REFLECTION_MAP);
+    assert_int_equal(o->stage[0].ntexops, 1);
+    assert_int_equal(o->stage[0].texops[0].kind, SC_TEXOP_MATRIX);
+    assert_true(o->stage[0].texops[0].matrix.m[12] == 0.5f);
     assert_string_equal(s.meshes[0].name, "teapot");
     assert_string_equal(sc_tci_name(TG_TCI_LEGACY_SDK_SPHEREMAP), "legacy_sdk_spheremap");
     assert_string_equal(sc_gl_mode_name(TG_GL_SPHERE_MAP), "sphere_map");
     assert_string_equal(sc_mesh_kind_name(SC_MESH_CYLINDER), "cylinder");
     assert_string_equal(sc_texop_name(SC_TEXOP_TILE), "tile");
+    assert_string_equal(sc_texop_name(SC_TEXOP_SCROLL), "scroll");
+    assert_string_equal(sc_image_name(SC_IMAGE_CHECKER), "checker");
+    assert_string_equal(sc_image_name(SC_IMAGE_ENVMAP), "envmap");
     assert_string_equal(sc_tci_name(12345), "?");
     sc_scene_free(&s);
 }
@@ -873,11 +1091,14 @@ static void test_doc_example(void **state)
     unlink(path);
     if (rc != 0)
         fail_msg("docs/scene-format.md example: %s", err);
-    assert_int_equal(s.nobjects, 3);
-    assert_int_equal(s.objects[0].tg.tci, TG_TCI_LEGACY_SDK_SPHEREMAP);
+    assert_int_equal(s.nobjects, 4);
+    assert_int_equal(s.objects[0].stage[0].tci, TG_TCI_LEGACY_SDK_SPHEREMAP);
+    assert_int_equal(s.objects[3].nstages, 2);
+    assert_int_equal(s.objects[3].stage[1].tci, TG_TCI_CAMERASPACENORMAL);
+    assert_int_equal(s.objects[3].stage[0].texops[0].kind, SC_TEXOP_SCROLL);
     assert_int_equal(s.objects[1].tg.vertex_blend, 2);
-    assert_int_equal(s.objects[2].tg.gl_texgen[3], TG_GL_EYE_LINEAR);
-    assert_int_equal(s.objects[2].ntexops, 3);
+    assert_int_equal(s.objects[2].stage[0].gl_texgen[3], TG_GL_EYE_LINEAR);
+    assert_int_equal(s.objects[2].stage[0].ntexops, 3);
     for (uint32_t k = 0; k < s.nobjects; k++) {
         tg_state st;
         tg_plan *plan = NULL;
@@ -900,6 +1121,8 @@ int main(void)
         cmocka_unit_test(test_free_zeroed),  cmocka_unit_test(test_defaults_and_names),
         cmocka_unit_test(test_doc_example),  cmocka_unit_test(test_integers_as_written),
         cmocka_unit_test(test_unreadable_paths),
+        cmocka_unit_test(test_two_stage_fields), cmocka_unit_test(test_texmat_scroll),
+        cmocka_unit_test(test_stages_list),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
