@@ -762,21 +762,72 @@ static void gather_inputs(const tg_plan *p, tg_block *b, const aos_io *io, size_
         gather(b->t[j], io->ftex, j, base, m);
 }
 
-/* Several stages over interleaved streams, as run_multi_blocks: io[i] is stage i's. */
+/* What several stages' interleaved run reads, once checked: the shared streams (position,
+ * normal, weights, indices: every stage reads the same ones) and each stage's texcoord set.
+ * Compact, so that beside the block it stays within the stack bound (README, "Concurrency"). */
+typedef struct aos_multi {
+    aos_field pos, nrm, w, idx, tex[TG_MAX_STAGES];
+    uint8_t has_pos, has_nrm, has_w, has_idx;
+    uint32_t itype, k[TG_MAX_STAGES];
+} aos_multi;
+
+/* run_aos_multi's checks (each stage's, then every output against the other stages' outputs
+ * and inputs), out of line: the per-stage records live in this frame only. */
+static __attribute__((noinline)) tg_status check_aos_multi(const tg_plan *p, const tg_aos_in *in,
+                                                           const tg_aos_out *out, size_t n,
+                                                           aos_multi *mu)
+{
+    aos_field fo[TG_MAX_STAGES], fin[TG_MAX_STAGES * 5];
+    range ro[TG_MAX_STAGES], rin[TG_MAX_STAGES * 5];
+    unsigned nin = 0;
+    memset(mu, 0, sizeof *mu);
+    for (uint32_t i = 0; i < p->nout; i++) {
+        aos_io io;
+        tg_status s = aos_check(p->sub[i], in, &out[i], n, &io);
+        if (s != TG_OK)
+            return s;
+        fo[i] = io.fo, ro[i] = io.ro;
+        for (unsigned k = 0; k < io.nin; k++)
+            fin[nin] = io.fi[k], rin[nin++] = io.ri[k];
+        if (io.fpos && !mu->has_pos)
+            mu->pos = *io.fpos, mu->has_pos = 1;
+        if (io.fnrm && !mu->has_nrm)
+            mu->nrm = *io.fnrm, mu->has_nrm = 1;
+        if (io.fw && !mu->has_w) /* every stage that blends reads vertex_blend weights */
+            mu->w = *io.fw, mu->has_w = 1;
+        if (io.fidx && !mu->has_idx)
+            mu->idx = *io.fidx, mu->has_idx = 1, mu->itype = io.itype;
+        mu->k[i] = io.k;
+        if (io.ftex)
+            mu->tex[i] = *io.ftex;
+    }
+    /* every output against the other outputs and every stream any stage reads (its own
+     * streams again: aos_check found them apart) */
+    for (uint32_t i = 0; i < p->nout; i++) {
+        for (uint32_t j = i + 1; j < p->nout; j++)
+            if (aos_overlap(&fo[i], ro[i], &fo[j], ro[j]))
+                return TG_ERR_OVERLAP;
+        for (unsigned k = 0; k < nin; k++)
+            if (aos_overlap(&fin[k], rin[k], &fo[i], ro[i]))
+                return TG_ERR_OVERLAP;
+    }
+    return TG_OK;
+}
+
+/* Several stages over interleaved streams, as run_multi_blocks. */
 static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *kern, const tg_plan *p,
-                                                           const aos_io *io, const tg_aos_out *out,
-                                                           size_t n)
+                                                           const aos_multi *mu,
+                                                           const tg_aos_out *out, size_t n)
 {
     tg_block b;
-    /* the union of the stages' position, normal and weight streams (the same streams) */
-    aos_io shared = {0};
-    for (uint32_t i = 0; i < p->nout; i++) {
-        shared.fpos = shared.fpos ? shared.fpos : io[i].fpos;
-        shared.fnrm = shared.fnrm ? shared.fnrm : io[i].fnrm;
-        shared.fw = shared.fw ? shared.fw : io[i].fw; /* every stage reads vertex_blend */
-        if (!shared.fidx && io[i].fidx)
-            shared.fidx = io[i].fidx, shared.itype = io[i].itype;
-    }
+    aos_io shared;
+    shared.fpos = mu->has_pos ? &mu->pos : NULL;
+    shared.fnrm = mu->has_nrm ? &mu->nrm : NULL;
+    shared.fw = mu->has_w ? &mu->w : NULL;
+    shared.fidx = mu->has_idx ? &mu->idx : NULL;
+    shared.ftex = NULL;
+    shared.k = 0;
+    shared.itype = mu->itype;
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         gather_inputs(p, &b, &shared, base, m);
@@ -784,13 +835,13 @@ static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *ker
         for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
             kern->stage[p->stages[s]](p, &b, m);
         for (uint32_t i = 0; i < p->nout; i++) {
-            const tg_plan *q = tg_plan_for_size(p->sub[i], io[i].k);
+            const tg_plan *q = tg_plan_for_size(p->sub[i], mu->k[i]);
             if (q->needs & TG_NEED_TEX) {
-                for (uint32_t j = 0; j < io[i].k; j++)
-                    gather(b.t[j], io[i].ftex, j, base, m);
-                for (uint32_t j = 0; j < io[i].k && m % TG_LANES; j++)
+                for (uint32_t j = 0; j < mu->k[i]; j++)
+                    gather(b.t[j], &mu->tex[i], j, base, m);
+                for (uint32_t j = 0; j < mu->k[i] && m % TG_LANES; j++)
                     zero_tail(b.t[j], m);
-                pad_tex(q, &b, io[i].k, (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
+                pad_tex(q, &b, mu->k[i], (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
             }
             if (kern->whole)
                 kern->whole(q, &b, m);
@@ -804,26 +855,11 @@ static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *ker
 static __attribute__((noinline)) tg_status run_aos_multi(const tg_plan *p, const tg_aos_in *in,
                                                          const tg_aos_out *out, size_t n)
 {
-    aos_io io[TG_MAX_STAGES];
-    for (uint32_t i = 0; i < p->nout; i++) {
-        tg_status s = aos_check(p->sub[i], in, &out[i], n, &io[i]);
-        if (s != TG_OK)
-            return s;
-    }
-    /* every output against the other stages' outputs and inputs */
-    for (uint32_t i = 0; i < p->nout; i++)
-        for (uint32_t j = 0; j < p->nout; j++) {
-            if (j == i)
-                continue;
-            if (j > i && aos_overlap(&io[i].fo, io[i].ro, &io[j].fo, io[j].ro))
-                return TG_ERR_OVERLAP;
-            for (unsigned k = 0; k < io[j].nin; k++)
-                if (aos_overlap(&io[j].fi[k], io[j].ri[k], &io[i].fo, io[i].ro))
-                    return TG_ERR_OVERLAP;
-        }
-    if (n == 0)
-        return TG_OK;
-    run_aos_multi_blocks(tg_kernels_for(p), p, io, out, n);
+    aos_multi mu;
+    tg_status s = check_aos_multi(p, in, out, n, &mu);
+    if (s != TG_OK || n == 0)
+        return s;
+    run_aos_multi_blocks(tg_kernels_for(p), p, &mu, out, n);
     return TG_OK;
 }
 

@@ -16,7 +16,7 @@
 
 #include "texgen_tools.h"
 
-/* Vertices per block: the block below (15.1 KiB) is the block path's stack frame
+/* Vertices per block: the block below (15.6 KiB) is the block path's stack frame
  * (README, "Concurrency"; tests/test_stack.c). 128 runs as fast as 256 did (bench sweeps of the
  * interleaved and scalar modes) with half the stack. A multiple of TG_LANES. */
 #define TG_BLOCK 128

@@ -95,7 +95,9 @@
 #define MAP_ANONYMOUS MAP_ANON
 #endif
 
-/* The bounds README.md and include/texgen.h state, in bytes (measured: 16.3 KiB and 8.1 KiB with
+/* The bounds README.md and include/texgen.h state, in bytes (measured with the multi-stage cases
+ * and the block's blend indices: 16.8 KiB, 8.3 KiB and 20.6 KiB precise with gcc 12; before
+ * them: 16.3 KiB and 8.1 KiB with
  * gcc 12, 16.4 KiB and 3.4 KiB with clang 14, x86-64 release builds). */
 #define STATED_ALL (18 * 1024)
 #define STATED_REGISTER (9 * 1024)
@@ -273,7 +275,7 @@ typedef struct job {
     ic_data d;
     unsigned char *vb;   /* 64-byte vertices: position @0, normal @12, weights @24, tex @36 */
     unsigned char *vb32; /* 32-byte vertices: position @0, normal @12, (tu, tv) @24 */
-    unsigned char *ob;   /* interleaved output, 16-byte stride */
+    unsigned char *ob;   /* interleaved output, 16-byte stride (64 for several stages) */
     float *out[4];
     worst w[P_COUNT];
     size_t runs;
@@ -388,6 +390,125 @@ static void run_case(job *j, const ic_mode *m, tg_tier tier, tg_isa isa)
     tg_plan_destroy(g);
 }
 
+/* Several stages (the multi-stage block path: the block, per-stage streams; SoA, interleaved
+ * and one-shot): an 8-stage D3D state with every source and indexed blending off and on (two
+ * weights, a palette of 4), and a 4-unit GL state. The outputs: stage i's into out[i % 4]
+ * with count 1 (disjoint single arrays), interleaved into ob at offset 4 i. */
+static void run_multi_case(job *j, tg_tier tier, tg_isa isa)
+{
+    static const float palette[4][16] = {
+        {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1},
+        {0.5f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 2, 0, 1, 2, 3, 1},
+        {0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1},
+        {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 1, 1}};
+    static const uint32_t srcs[8] = {TG_TCI_PASSTHRU,
+                                     TG_TCI_CAMERASPACENORMAL,
+                                     TG_TCI_CAMERASPACEPOSITION,
+                                     TG_TCI_CAMERASPACEREFLECTIONVECTOR,
+                                     TG_TCI_SPHEREMAP,
+                                     TG_TCI_PASSTHRU,
+                                     TG_TCI_SDK_SPHEREMAP,
+                                     TG_TCI_CAMERASPACEREFLECTIONVECTOR};
+    static uint8_t idx[NMAX][4];
+    for (size_t i = 0; i < NMAX; i++)
+        for (int k = 0; k < 4; k++)
+            idx[i][k] = (uint8_t)((i + (size_t)k) % 4);
+    for (int variant = 0; variant < 3; variant++) {
+        tg_state st;
+        if (variant < 2) {
+            tg_state_init_d3d(&st);
+            st.stage_count = 8;
+            for (int k = 0; k < 8; k++) {
+                /* (the SDK mapping takes no blending: indexed variants replace it) */
+                uint32_t src = variant == 1 && k == 6 ? TG_TCI_CAMERASPACENORMAL : srcs[k];
+                st.stage[k].texcoord_index = src | (uint32_t)(k % 2);
+                st.stage[k].ttff = src == TG_TCI_SDK_SPHEREMAP ? 0u : (uint32_t)(k % 4 + 1);
+            }
+            if (variant == 1) {
+                st.indexed_vertex_blend = 1;
+                st.vertex_blend = TG_VBLEND_2WEIGHTS;
+                st.palette = palette;
+                st.palette_size = 4;
+            }
+        } else {
+            tg_state_init_gl(&st);
+            st.stage_count = 4;
+            st.stage[1].gl_texgen[0] = st.stage[1].gl_texgen[1] = TG_GL_SPHERE_MAP;
+            for (int c = 0; c < 3; c++) {
+                st.stage[2].gl_texgen[c] = TG_GL_REFLECTION_MAP;
+                st.stage[3].gl_texgen[c] = TG_GL_NORMAL_MAP;
+            }
+            st.stage[3].gl_texgen[3] = TG_GL_EYE_LINEAR;
+        }
+        st.tier = tier;
+        tg_plan *p = NULL;
+        if (tg_plan_create(&st, &p) != TG_OK || tg_plan_set_isa(p, isa) != TG_OK) {
+            fprintf(stderr, "multi-stage variant %d: plan creation failed\n", variant);
+            j->failed = 1;
+            tg_plan_destroy(p);
+            return;
+        }
+        tg_soa_in si;
+        ic_soa_in(&j->modes.m[0], &j->d, 0, &si);
+        si.texcoord_size[0] = 2;
+        for (int k = 0; k < 3; k++)
+            si.texcoord[1][k] = si.texcoord[0][k + 1];
+        si.texcoord_size[1] = 3;
+        si.blend_indices = &idx[0][0];
+        si.blend_indices_type = TG_VF_INDICES_UBYTE4;
+        tg_soa_out so[8];
+        tg_aos_out ao[8];
+        static float o8[8][NMAX];
+        for (uint32_t i = 0; i < st.stage_count; i++) {
+            so[i] = (tg_soa_out){{o8[i]}, 1, 0};
+            /* (the SDK mapping writes 2 components) */
+            so[i].count = variant == 0 && i == 6 ? 0 : 1;
+            ao[i] = (tg_aos_out){j->ob, 8 * (size_t)i, 64, 1, 0};
+        }
+        if (variant == 0) { /* stage 6 (SDK) needs 2: stage 6 and 7 share o8[6], o8[7] apart */
+            so[6] = (tg_soa_out){{o8[6], o8[7]}, 2, 0};
+            so[7] = (tg_soa_out){{j->out[0]}, 1, 0};
+            ao[6].count = 2;
+        }
+        tg_aos_in ai = {{j->vb, 0, 64},
+                        {j->vb, 12, 64},
+                        {j->vb, 24, 64}, 3,
+                        {{j->vb, 36, 64}, {j->vb, 40, 64}},
+                        {2, 3},
+                        {j->vb, 60, 64},
+                        TG_VF_INDICES_UBYTE4};
+        for (size_t i = 0; i < NMAX; i++)
+            memcpy(j->vb + 64 * i + 60, idx[i], 4);
+        static const enum entry es[] = {E_SOA, E_AOS, E_EVAL_SOA, E_EVAL_AOS};
+        tg_isa cap = tg_isa_cap();
+        for (size_t ci = 0; ci < N_COUNTS; ci++)
+            for (size_t e = 0; e < sizeof es / sizeof es[0]; e++) {
+                call c = {es[e], &st, p, &si, so, &ai, ao, counts[ci], NULL};
+                enum path path = es[e] == E_SOA || es[e] == E_AOS ? P_BLOCK : P_EVAL;
+                if (tier == TG_TIER_PRECISE)
+                    path = P_PRECISE;
+                snprintf(g_case, sizeof g_case,
+                         "%s, %s stages, tier %d, isa %s, n = %zu", entry_names[es[e]],
+                         variant == 0   ? "8 D3D"
+                         : variant == 1 ? "8 D3D indexed"
+                                        : "4 GL",
+                         (int)tier, tg_isa_name(isa), counts[ci]);
+                if (es[e] == E_EVAL_SOA || es[e] == E_EVAL_AOS)
+                    tg_isa_set_cap(isa);
+                tg_status s = TG_OK;
+                size_t bytes = 0;
+                if (j->warm)
+                    s = g_do_call(&c);
+                else
+                    bytes = measure(&c, &s);
+                if (es[e] == E_EVAL_SOA || es[e] == E_EVAL_AOS)
+                    tg_isa_set_cap(cap);
+                record(j, path, bytes, s, g_case);
+            }
+        tg_plan_destroy(p);
+    }
+}
+
 static void all_cases(job *j)
 {
     for (size_t m = 0; m < j->modes.count; m++)
@@ -395,6 +516,10 @@ static void all_cases(job *j)
             for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++)
                 if (tg_isa_supported((tg_isa)isa))
                     run_case(j, &j->modes.m[m], (tg_tier)tier, (tg_isa)isa);
+    for (int tier = TG_TIER_EXACT; tier <= TG_TIER_PRECISE; tier++)
+        for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++)
+            if (tg_isa_supported((tg_isa)isa))
+                run_multi_case(j, (tg_tier)tier, (tg_isa)isa);
 }
 
 static void *stack_main(void *arg)
@@ -462,7 +587,7 @@ static void test_stack_bound(void **state)
     }
     j.vb = calloc(NMAX, 64);
     j.vb32 = calloc(NMAX, 32);
-    j.ob = calloc(NMAX, 16);
+    j.ob = calloc(NMAX, 64); /* (the multi-stage cases: 64-byte output records) */
     assert_non_null(j.vb);
     assert_non_null(j.vb32);
     assert_non_null(j.ob);
