@@ -25,7 +25,8 @@ fail() {
 
 # same NAME WANT_FILE GOT_FILE: every line of WANT (blank-separated numbers) must match the same
 # line of GOT field by field within 1e-6 relative; GOT may have more fields per line (compared
-# only as far as WANT goes) but exactly as many lines, and every field must be a plain number.
+# only as far as WANT goes) but exactly as many lines, and every field must be a plain number
+# or the stage separator "|", which must stand exactly where WANT has one.
 same() {
     awk -v tol=1e-6 '
         function abs(x) { return x < 0 ? -x : x }
@@ -35,9 +36,11 @@ same() {
             n = split(want[FNR], w, " ")
             if (NF < n) { bad = 1; next }
             for (i = 1; i <= NF; i++)
-                if ($i !~ /^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/) bad = 1
-            for (i = 1; i <= n; i++)
+                if ($i != "|" && $i !~ /^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$/) bad = 1
+            for (i = 1; i <= n; i++) {
+                if (w[i] == "|" || $i == "|") { if (w[i] != $i) bad = 1; continue }
                 if (abs($i - w[i]) > tol * (1 + abs(w[i]))) bad = 1
+            }
         }
         END { exit (bad || ng != nw) ? 1 : 0 }' "$2" "$3"
 }
@@ -238,6 +241,59 @@ eval_is "gl object-linear" "3.5 1 0 0" "1 1 1 0 0 1" --api gl --texgen object-li
     --object-plane-s 1,2,0,0.5 --modelview 2,0,0,0,0,2,0,0,0,0,2,0,0,0,0,1
 
 # --------------------------------------------------------------------------------------------
+# eval: several texture stages (--stage N; --tex-sets; one line per vertex, the stages' 4
+# components separated by " | ").
+
+# The issue's example: stage 0 PASSTHRU of set 0, stage 1 reflection through a COUNT3 matrix.
+#   stage 0: set 0 = (0.25, 0.5), no texture matrix: (0.25, 0.5, 0, 0).
+#   stage 1: vertex (3,0,4), N = (0,0,-1), local viewer: I = (0.6,0,0.8), N.I = -0.8,
+#     R = I - 2(N.I)N = (0.6, 0, -0.8); (R, 1) * M with M = diag(2,1,1,1) and _43 = 0.5:
+#     (0.6*2, 0, -0.8 + 0.5) = (1.2, 0, -0.3), component 3 set to 0 by COUNT3.
+eval_is "stages: passthru + reflection count3" "0.25 0.5 0 0 | 1.2 0 -0.3 0" \
+    "3 0 4 0 0 -1 0.25 0.5" --tex-count 2 --tci passthru \
+    --stage 1 --tci reflection --ttff count3 --texture-matrix 2,0,0,0,0,1,0,0,0,0,1,0,0,0,0.5,1
+# Two input sets (--tex-sets 2:3: set 0 two numbers, set 1 three, in that order after the
+# normal), and options before any --stage are stage 0's: stage 0 reads set 1 (--tex-set 1),
+# (1,2,3) padded (1,2,3,1), COUNT3 with the translation _41,_42 = (0.5, 0.25): (1.5, 2.25, 3),
+# component 3 = 0; stage 1 CAMERASPACENORMAL with identity matrices: (0.6, 0.8, 0, 0).
+eval_is "stages: tex-sets 2:3, tex-set 1" "1.5 2.25 3 0 | 0.6 0.8 0 0" \
+    "0 0 0 0.6 0.8 0 0.25 0.5 1 2 3" --tex-sets 2:3 --tex-set 1 --ttff count3 \
+    --texture-matrix 1,0,0,0,0,1,0,0,0,0,1,0,0.5,0.25,0,1 --stage 1 --tci normal
+# A stage named but given no option keeps the defaults: stage 1 PASSTHRU of its own set 1,
+# which the vertex does not have (zeros); stage 0's --tci came before any --stage.
+eval_is "stages: stage 1 defaults" "0.6 0.8 0 0 | 0 0 0 0" "0 0 0 0.6 0.8 0" --tci normal \
+    --stage 1
+# --stage may go back: stage 1 is set first, then stage 0; stage_count is 1 + the highest.
+#   stage 0 CAMERASPACEPOSITION (identity WV): P = (2,4,8), w = 0 without a matrix.
+eval_is "stages: back to stage 0" "2 4 8 0 | 0.6 0.8 0 0" "2 4 8 0.6 0.8 0" --stage 1 \
+    --tci normal --stage 0 --tci position
+# GL units: unit 0 sphere map at the centre (0.5, 0.5; r, q from set 0, absent: 0, 1); unit 1
+# GL_NORMAL_MAP on S,T,R: N = (0,0,1), q from set 1, absent: 1.
+eval_is "stages: gl sphere + normal map" "0.5 0.5 0 1 | 0 0 1 1" "0 0 -1 0 0 1" --api gl \
+    --texgen sphere --stage 1 --texgen normal
+# GL unit i reads set i: set 0 has no numbers (0,0,0,1), set 1 (0.25, 0.75) padded GL's way.
+eval_is "stages: gl unit 1 reads set 1" "0 0 0 1 | 0.25 0.75 0 1" "0 0 0 0 0 1 0.25 0.75" \
+    --api gl --tex-sets 0:2 --stage 1
+# Each stage's output is prefilled with the set it reads: the legacy SDK loop in stage 1 skips
+# the vertex with nz' = nz = 1 > 0 and leaves set 1's (0.3, 0.4) there (0 in components 2, 3);
+# the vertex with nz = -1 gets tu = 0.5(1 + nx) = 0.5, tv = 0.5(1 - ny) = 0.5, (tu, tv, 0, 1).
+# Stage 0 is PASSTHRU of set 0 either way.
+eval_is "stages: legacy loop keeps its own set" "0.1 0.2 0 0 | 0.3 0.4 0 0
+0.1 0.2 0 0 | 0.5 0.5 0 1" "0 0 0 0 0 1 0.1 0.2 0.3 0.4
+0 0 0 0 0 -1 0.1 0.2 0.3 0.4" --tex-sets 2:2 --stage 1 --legacy-sdk-loop
+# One stage prints exactly as before: --stage 0 named changes no byte.
+checks=$((checks + 1))
+a=$(printf '0 0 0 0.6 0.8 0\n' | "$T" eval --tci normal)
+b=$(printf '0 0 0 0.6 0.8 0\n' | "$T" eval --stage 0 --tci normal)
+[ "$a" = "0.600000024 0.800000012 0 0" ] && [ "$a" = "$b" ] ||
+    fail "one stage: '$a' / with --stage 0 '$b', want '0.600000024 0.800000012 0 0' twice"
+# The separator is " | " exactly (and nothing after the last stage).
+checks=$((checks + 1))
+got=$(printf '2 4 8 0.6 0.8 0\n' | "$T" eval --tci position --stage 1 --tci normal)
+[ "$got" = "2 4 8 0 | 0.600000024 0.800000012 0 0" ] ||
+    fail "stages: line '$got', want '2 4 8 0 | 0.600000024 0.800000012 0 0'"
+
+# --------------------------------------------------------------------------------------------
 # eval: input format and chunking.
 
 # Comments, blank lines, CRLF, hex floats, explicit --input.
@@ -256,6 +312,16 @@ for n in 1 4096 4097 8193 9000; do
     cmp -s "$tmp/one.out" "$tmp/many.line" || fail "chunking: line $n differs from its single-vertex result"
 done
 [ "$(wc -l <"$tmp/many.out")" -eq 9000 ] || fail "chunking: $(wc -l <"$tmp/many.out") lines, want 9000"
+# ... and with two stages (one plan, out[] of two sets per chunk).
+checks=$((checks + 1))
+"$T" eval --tci reflection --stage 1 --tci normal --input "$tmp/many.txt" >"$tmp/many2.out"
+for n in 1 4097 9000; do
+    sed -n "${n}p" "$tmp/many.txt" | "$T" eval --tci reflection --stage 1 --tci normal >"$tmp/one.out"
+    sed -n "${n}p" "$tmp/many2.out" >"$tmp/many.line"
+    cmp -s "$tmp/one.out" "$tmp/many.line" ||
+        fail "chunking, two stages: line $n differs from its single-vertex result"
+done
+[ "$(wc -l <"$tmp/many2.out")" -eq 9000 ] || fail "chunking, two stages: want 9000 lines"
 
 # The exact tier is bit-identical on every ISA: the output under TEXGEN_ISA=scalar (the
 # library's ISA cap) must equal the native one byte for byte.
@@ -346,6 +412,32 @@ eval_fails "missing option value" '' 'needs a value' --tci
 eval_fails "bad enum value" '' 'tci' --tci sideways
 eval_fails "option of the other API" '' 'OpenGL' --texgen sphere
 eval_fails "tex-count out of range" '' 'tex-count' --tex-count 5
+# Texture stages and input sets.
+eval_fails "stage 8" '0 0 0 0 0 1\n' "^texgen eval: --stage: '8' is outside 0\\.\\.7" --stage 8
+eval_fails "stage not a number" '' "^texgen eval: --stage: 'one' is not a whole number" --stage one
+eval_fails "tex-sets 5" '0 0 0 0 0 1\n' "^texgen eval: --tex-sets: set 0: '5' is outside 0\\.\\.4" \
+    --tex-sets 5
+eval_fails "tex-sets 2:5" '' "^texgen eval: --tex-sets: set 1: '5' is outside 0\\.\\.4" --tex-sets 2:5
+eval_fails "tex-sets trailing colon" '' "^texgen eval: --tex-sets: '2:' is not a list of set sizes" \
+    --tex-sets 2:
+eval_fails "tex-sets leading colon" '' "--tex-sets: ':3' is not a list of set sizes" --tex-sets :3
+eval_fails "tex-sets empty" '' "--tex-sets: '' is not a list of set sizes" --tex-sets=
+eval_fails "tex-sets commas" '' "--tex-sets: set 0: '2,3' is not a whole number" --tex-sets 2,3
+eval_fails "tex-sets nine sets" '' "--tex-sets: '1:1:1:1:1:1:1:1:1' gives more than 8 sets" \
+    --tex-sets 1:1:1:1:1:1:1:1:1
+eval_fails "tex-set 8" '' "^texgen eval: --tex-set: '8' is outside 0\\.\\.7" --tex-set 8
+eval_fails "tex-set is Direct3D's" '' "--tex-set is a Direct3D option" --api gl --tex-set 1
+# the line's count follows the sets: 6 + 2 + 3 = 11 numbers
+eval_fails "tex-sets: too few numbers" '0 0 0 0 0 1 0.5 0.5\n' \
+    '<stdin>:1: expected 11 numbers \(x y z nx ny nz, texcoord sets 2:3\), got 8' --tex-sets 2:3
+# per-stage checks name the stage: the legacy loop's conflict, a state the library rejects
+eval_fails "stage 1 legacy conflict" '' "stage 1: --legacy-sdk-loop conflicts with --tci normal" \
+    --stage 1 --legacy-sdk-loop --tci normal
+eval_fails "stage 1 invalid state" '0 0 0 0 0 1\n' "invalid state: stage\\[1\\]\\.ttff" \
+    --stage 1 --tci sdk-spheremap --ttff count2
+# a stage option before any --stage is stage 0's: here its error is stage 0's, not stage 1's
+eval_fails "option before --stage is stage 0's" '0 0 0 0 0 1\n' "invalid state: stage\\[0\\]\\.ttff" \
+    --tci sdk-spheremap --ttff count2 --stage 1 --tci normal
 eval_fails "missing input file" '' "$tmp/none" --input "$tmp/none"
 eval_fails "unknown ISA" '0 0 0 0 0 1\n' "^texgen eval: --isa: unknown ISA 'avx3' \\(expected scalar\\|sse2\\|avx2\\|avx512\\)" \
     --isa avx3
@@ -369,7 +461,8 @@ checks=$((checks + 1))
 "$T" eval --help >"$tmp/help"
 for want in 'x y z nx ny nz' '--tex-count' '--vertex-blend' '--legacy-sdk-loop' '--ttff' \
     '--projected-policy' '--eye-plane-s' '--object-plane-q' '--texgen' \
-    '--isa scalar|sse2|avx2|avx512'; do
+    '--isa scalar|sse2|avx2|avx512' '--stage N' '--tex-sets K0:K1' '--tex-set S' \
+    '"s0 t0 r0 q0 | s1 t1 r1 q1"'; do
     grep -q -- "$want" "$tmp/help" || fail "eval --help does not mention '$want'"
 done
 checks=$((checks + 1))
@@ -574,6 +667,56 @@ grep -q "stages: LEGACY-sdk-spheremap-zcheck store" "$tmp/p.out" ||
     fail "plan of the default scene: the legacy loop's plan is missing"
 grep -q "eye-vector, reflect, texture-matrix: the SDK mapping reads only" "$tmp/p.out" ||
     fail "plan of the default scene: no reason for the omitted stages"
+# An object of two texture stages (scenes/two_stage.scene, "both"): stage 0 PASSTHRU of the
+# mesh's (u, v) through a scrolling matrix, stage 1 CAMERASPACENORMAL (NORMALIZENORMALS) through
+# the article's matrix. By hand: only stage 1 reads the normal, so the shared camera-space
+# stages are its transform and normalization, printed once; stage 0's own are the passthru and
+# its matrix, stage 1's the camera-normal vector and its matrix; the scene's decisions (memory,
+# frames) concern every stage.
+checks=$((checks + 1))
+st=0
+"$T" plan "$(dirname "$0")/../scenes/two_stage.scene" >"$tmp/p2.out" 2>"$tmp/p2.err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "plan two_stage.scene: exit status $st: $(cat "$tmp/p2.err")"
+else
+    sed -n '/^both /,$p' "$tmp/p2.out" | grep -v '^    - ' >"$tmp/p2.both"
+    cat >"$tmp/p2.want" <<'EOF2'
+both (d3d, mesh ball, 2 stages, tier exact):
+  shared: transform-normal normalize
+  stage 0 (passthru, checker): passthru texture-matrix store
+  stage 1 (cameraspacenormal, envmap): camera-normal texture-matrix store
+  every stage:
+EOF2
+    cmp -s "$tmp/p2.want" "$tmp/p2.both" ||
+        fail "plan two_stage.scene: 'both' reads '$(tr '\n' '|' <"$tmp/p2.both")'"
+    # each stage's reasons under it; the frames decision once, under every stage
+    sed -n '/^  stage 0 /,/^  stage 1 /p' "$tmp/p2.out" |
+        grep -q '^    - transform-normal: PASSTHRU reads only the input texcoord$' ||
+        fail "plan two_stage.scene: stage 0's reasons are not under it"
+    [ "$(sed -n '/^both /,$p' "$tmp/p2.out" | grep -c '^    - frames: ')" -eq 1 ] &&
+        sed -n '/^  every stage:/,$p' "$tmp/p2.out" | grep -q '^    - frames: static geometry' ||
+        fail "plan two_stage.scene: the frames decision is not once under 'every stage'"
+    # the one-stage objects print as before: "stages:" and their reasons
+    grep -q '^base (d3d, mesh ball, passthru, tier exact):$' "$tmp/p2.out" &&
+        grep -q '^  stages: passthru texture-matrix store$' "$tmp/p2.out" ||
+        fail "plan two_stage.scene: the one-stage object 'base' is not printed as before"
+fi
+# run: both pictures drawn, and the two-stage object said to be left out of the per-stage
+# profile (the library does not time several stages)
+checks=$((checks + 1))
+st=0
+"$T" run "$(dirname "$0")/../scenes/two_stage.scene" --out "$tmp/two" --quiet --no-isa-table \
+    >"$tmp/r2.out" 2>"$tmp/r2.err" || st=$?
+if [ "$st" -ne 0 ]; then
+    fail "run two_stage.scene: exit status $st: $(cat "$tmp/r2.err")"
+else
+    for pic in two_stage two_stage_frame0; do
+        head -c 8 "$tmp/two/$pic.png" 2>/dev/null | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" ||
+            fail "run two_stage.scene: $pic.png is not a PNG"
+    done
+    grep -q "^  both  *(2 texture stages: tg_run_soa_profile does not time several stages)$" \
+        "$tmp/r2.out" || fail "run two_stage.scene: no profile note for 'both'"
+fi
 checks=$((checks + 1))
 st=0
 "$T" run --frames 3 --out "$tmp/pics" --quiet >"$tmp/r.out" 2>"$tmp/r.err" || st=$?
@@ -780,6 +923,35 @@ plan_text.same(d["objects"], plan_text.parse(open(sys.argv[2]).read()))
 gl = [o for o in d["objects"] if o["api"] == "gl"]
 assert gl and all(o["mode"] == "texgen" and len(o["gl_texgen"]) == 4 for o in gl), gl
 assert all(m in ("none", "eye_linear", "object_linear", "sphere_map", "normal_map", "reflection_map") for o in gl for m in o["gl_texgen"])
+PY
+# plan --json of an object of two texture stages (the text checked above, in "$tmp/p2.out"):
+# the shared stages and each stage's own, as the text prints them.
+"$T" plan "$SRCROOT/scenes/two_stage.scene" --json >"$tmp/p2.json" 2>"$tmp/err" ||
+    fail "plan two_stage.scene --json: $(cat "$tmp/err")"
+py "plan --json of two texture stages" "$tmp/p2.json" "$tmp/p2.out" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+text = open(sys.argv[2]).read()
+o = {x["name"]: x for x in d["objects"]}
+b, base = o["both"], o["base"]
+assert b["shared_stages"] == ["transform-normal", "normalize"], b["shared_stages"]
+ts = b["texture_stages"]
+assert [t["index"] for t in ts] == [0, 1], ts
+assert [t["mode"] for t in ts] == ["passthru", "cameraspacenormal"], ts
+assert [t["image"] for t in ts] == ["checker", "envmap"], ts
+assert ts[0]["stages"] == ["passthru", "texture-matrix", "store"], ts[0]
+assert ts[1]["stages"] == ["camera-normal", "texture-matrix", "store"], ts[1]
+assert [t["out_count"] for t in ts] == [2, 2] and b["out_count"] == 2, ts
+assert "transform-normal: PASSTHRU reads only the input texcoord" in ts[0]["reasons"], ts[0]
+# mode and gl_texgen are stage 0's; stages is the library's whole description
+assert b["mode"] == "passthru" and b["gl_texgen"] is None, b
+assert " ".join(b["stages"]).startswith("shared: transform-normal normalize | stage 0: "), b["stages"]
+# reasons: every "- " line of the object's block, in order
+block = text[text.index("\nboth ") + 1:]
+assert b["reasons"] == [l[6:] for l in block.splitlines() if l.startswith("    - ")], b["reasons"]
+# an object of one stage: shared_stages null, one texture stage with the whole plan
+assert base["shared_stages"] is None and len(base["texture_stages"]) == 1, base
+assert base["texture_stages"][0]["stages"] == base["stages"], base
 PY
 # Strings are escaped: a scene name with a quote, a backslash, a byte that is not UTF-8 (U+FFFD)
 # and an e-acute; a description with a tab, a newline and a control character; an object name

@@ -1,7 +1,8 @@
 /* eval.c - `texgen eval`: texture coordinates for vertices read as text.
  *
  * Reads one vertex per line, evaluates the vertices in chunks through one plan (tg_plan_create
- * once, tg_run_soa per chunk), and writes one line "s t r q" per vertex. Output goes to a staging
+ * once, tg_run_soa per chunk), and writes one line per vertex: "s t r q" for each texture stage,
+ * the stages separated by " | ". Output goes to a staging
  * file first and reaches stdout (or --output: renamed onto a regular file, copied into a FIFO or
  * device) only after the whole input has been read and evaluated, so bad input never leaves half
  * an answer behind, while memory stays bounded. */
@@ -26,8 +27,9 @@ static const char eval_help[] =
     "Computes fixed-function texture coordinates for vertices read as text.\n"
     "\n"
     "Input (stdin or --input FILE), one vertex per line, numbers separated by blanks:\n"
-    "    x y z nx ny nz [w0 .. w(B-1)] [t0 .. t(K-1)]\n"
-    "  B = --vertex-blend (0..3) blend weights, then K = --tex-count (0..4) input texcoords.\n"
+    "    x y z nx ny nz [w0 .. w(B-1)] [set 0: t0 .. t(K0-1)] [set 1: ...] ...\n"
+    "  B = --vertex-blend (0..3) blend weights, then the input texcoord sets in set order, set\n"
+    "  s with Ks numbers (--tex-sets K0:K1:..., or --tex-count K for one set of K).\n"
     "  Blank lines and lines whose first non-blank character is '#' are skipped. Numbers are\n"
     "  read with strtof (decimal or hex float) and rounded to float; NaN, Inf, numbers too\n"
     "  large for a float (1e39) and nonzero numbers too small for one (1e-46, which would\n"
@@ -35,11 +37,29 @@ static const char eval_help[] =
     "  in the subnormal range that round to a nonzero float (1e-40) are that float; 0, -0 and\n"
     "  0e5 are zeros.\n"
     "\n"
-    "Output, one line per vertex: the 4-component result \"s t r q\" (printf %.9g). Components a\n"
-    "mode leaves meaningless hold texgen's padding: the SDK mappings (sdk-spheremap, and the\n"
-    "legacy SDK loop for the vertices it does not skip) write (tu, tv, 0, 1). Before each run\n"
-    "the output is prefilled with the vertex's input texcoords (0 where there are fewer than\n"
-    "4), so a vertex the legacy SDK loop skips (nz' > 0) prints its input texcoords.\n"
+    "Output, one line per vertex: the 4-component result \"s t r q\" (printf %.9g) of each\n"
+    "texture stage in stage order, the stages separated by \" | \": \"s t r q\" with one stage,\n"
+    "\"s0 t0 r0 q0 | s1 t1 r1 q1\" with two. Components a mode leaves meaningless hold texgen's\n"
+    "padding: the SDK mappings (sdk-spheremap, and the legacy SDK loop for the vertices it does\n"
+    "not skip) write (tu, tv, 0, 1). Before each run every stage's output is prefilled with the\n"
+    "input texcoord set the stage reads (D3D: its --tex-set, by default its own number; GL:\n"
+    "unit N reads set N), 0 where the set has fewer than 4 numbers or is not given, so a vertex\n"
+    "the legacy SDK loop skips (nz' > 0) prints those input texcoords.\n"
+    "\n"
+    "Texture stages (D3D texture stages, GL texture units):\n"
+    "  --stage N                the stage, 0..7, that the per-stage options after it set, until\n"
+    "                           the next --stage; options before any --stage set stage 0. The\n"
+    "                           state has 1 + the highest N given stages (stage_count); a stage\n"
+    "                           given no options keeps the defaults (D3D: PASSTHRU of set N,\n"
+    "                           TTFF DISABLE, identity matrix; GL: no texgen, reading set N).\n"
+    "                           Per-stage options: --tci, --legacy-sdk-loop, --ttff,\n"
+    "                           --projected, --tex-set, --texture-matrix; GL --texgen,\n"
+    "                           --texgen-s..q, --eye-plane-s..q, --object-plane-s..q. Every\n"
+    "                           other option is the device's, whichever stage is current.\n"
+    "                           Example: --tci passthru --stage 1 --tci reflection --ttff count3\n"
+    "                           --texture-matrix M\n"
+    "  --tex-sets K0:K1:...     input texcoord sets per vertex: set s has Ks numbers (0..4); at\n"
+    "                           most 8 sets (default: none)\n"
     "\n"
     "Common options:\n"
     "  --api d3d|gl             conventions (default d3d)\n"
@@ -49,8 +69,8 @@ static const char eval_help[] =
     "                           symbolic link leads to) is replaced atomically, by rename, and\n"
     "                           keeps its permissions; a FIFO, a device or /dev/stdout is\n"
     "                           written directly\n"
-    "  --tex-count K            input texcoords per vertex, 0..4 (default 0)\n"
-    "  --texture-matrix M       texture matrix (D3DTS_TEXTUREn / GL_TEXTURE)\n"
+    "  --tex-count K            one input texcoord set of K numbers, 0..4 (= --tex-sets K)\n"
+    "  --texture-matrix M       the stage's texture matrix (D3DTS_TEXTUREn / GL_TEXTURE)\n"
     "  --tier T                 precision tier: exact (default), fast, approx, precise\n"
     "  --isa scalar|sse2|avx2|avx512\n"
     "                           run exactly this ISA (tg_plan_set_isa), whatever TEXGEN_ISA\n"
@@ -82,6 +102,8 @@ static const char eval_help[] =
     "  --normalizenormals 0|1   D3DRS_NORMALIZENORMALS (default 0)\n"
     "  --ttff disable|count1|count2|count3|count4   D3DTSS_TEXTURETRANSFORMFLAGS count\n"
     "  --projected              add D3DTTFF_PROJECTED\n"
+    "  --tex-set S              the input texcoord set (0..7) the stage's PASSTHRU reads: the\n"
+    "                           low word of D3DTSS_TEXCOORDINDEX (default: the stage's number)\n"
     "\n"
     "OpenGL options (--api gl):\n"
     "  --texgen MODE            enable texgen as a typical application does:\n"
@@ -99,14 +121,18 @@ static const char eval_help[] =
     "  --eye-plane-s P, --eye-plane-t P, --eye-plane-r P, --eye-plane-q P\n"
     "                           GL_EYE_PLANE as stored (eye space). Defaults: S (1,0,0,0),\n"
     "                           T (0,1,0,0), R and Q (0,0,0,0), as in GL\n"
-    "  --eye-plane-modelview M  treat the given eye planes as passed to glTexGen while M was\n"
-    "                           the modelview: stored = P * M^-1 (tg_gl_eye_plane)\n"
+    "  --eye-plane-modelview M  treat the given eye planes (of every stage) as passed to\n"
+    "                           glTexGen while M was the modelview: stored = P * M^-1\n"
+    "                           (tg_gl_eye_plane)\n"
     "  --object-plane-s P, --object-plane-t P, --object-plane-r P, --object-plane-q P\n"
     "                           GL_OBJECT_PLANE (defaults as for the eye planes)\n"
     "\n"
     "M is 16 comma-separated numbers in memory order: _11,_12,...,_44 for D3D (row vectors),\n"
     "glLoadMatrixf order for GL (column-major). P is 4 comma-separated numbers. Matrices\n"
     "default to the identity. A value can be attached: --world=1,0,...\n"
+    "\n"
+    "The per-stage options above (--tci .. --tex-set, --texgen .. --object-plane-q) apply to\n"
+    "the current --stage.\n"
     "\n"
     "Exit status: 0 success; 1 library or I/O failure, or an --isa this CPU lacks; 2 bad options\n"
     "(an unknown --isa name too), bad input or a state the library rejects (message\n"
@@ -119,6 +145,8 @@ enum {
     O_INPUT,
     O_OUTPUT,
     O_TEX_COUNT,
+    O_TEX_SETS,
+    O_STAGE,
     O_TEXTURE,
     O_TIER,
     O_ISA,
@@ -132,6 +160,7 @@ enum {
     O_NORMALIZENORMALS,
     O_TTFF,
     O_PROJECTED,
+    O_TEX_SET,
     O_TEXGEN,
     O_TEXGEN_C, /* O_TEXGEN_C + c for S, T, R, Q */
     O_MODELVIEW = O_TEXGEN_C + 4,
@@ -149,6 +178,8 @@ static const tool_opt eval_opts[] = {
     {"input", 1, O_INPUT},
     {"output", 1, O_OUTPUT},
     {"tex-count", 1, O_TEX_COUNT},
+    {"tex-sets", 1, O_TEX_SETS},
+    {"stage", 1, O_STAGE},
     {"texture-matrix", 1, O_TEXTURE},
     {"tier", 1, O_TIER},
     {"isa", 1, O_ISA},
@@ -171,6 +202,7 @@ static const tool_opt eval_opts[] = {
     {"normalizenormals", 1, O_NORMALIZENORMALS},
     {"ttff", 1, O_TTFF},
     {"projected", 0, O_PROJECTED},
+    {"tex-set", 1, O_TEX_SET},
     {"texgen", 1, O_TEXGEN},
     {"texgen-s", 1, O_TEXGEN_C + 0},
     {"texgen-t", 1, O_TEXGEN_C + 1},
@@ -194,34 +226,87 @@ static const tool_opt eval_opts[] = {
 /* Which API an option belongs to: -1 both. */
 static int opt_api(int id)
 {
-    if (id >= O_TCI && id <= O_PROJECTED)
+    if (id >= O_TCI && id <= O_TEX_SET)
         return TG_API_D3D;
     if (id >= O_TEXGEN && id < O_COUNT)
         return TG_API_GL;
     return -1;
 }
 
-typedef struct eval_cfg {
-    tg_state st;
-    unsigned blend;     /* weights per line */
-    unsigned tex_count; /* texcoords per line */
-    const char *input;  /* NULL: stdin */
-    const char *output; /* NULL: stdout */
-    int isa_given;      /* --isa: run exactly `isa` */
-    tg_isa isa;
+/* What the command line says of one texture stage beyond the tg_stage_state fields it sets
+ * directly (texture matrix, GL modes and planes): the parts of the D3D words, combined once
+ * every option is read. */
+typedef struct eval_stage {
+    uint32_t tci; /* TG_TCI_* (the high word of texcoord_index) */
     int tci_given;
+    uint32_t set; /* the low word: the input set PASSTHRU reads */
     int legacy;
     uint32_t ttff_count;
     int projected;
     int eye_given[4];
+} eval_stage;
+
+typedef struct eval_cfg {
+    tg_state st;
+    unsigned blend;                  /* weights per line */
+    unsigned nsets;                  /* input texcoord sets per line (0..TG_MAX_SETS) */
+    unsigned set_size[TG_MAX_SETS];  /* numbers of each set (0..4) */
+    unsigned stage;                  /* the current --stage */
+    unsigned nstages;                /* 1 + the highest stage given */
+    const char *input;  /* NULL: stdin */
+    const char *output; /* NULL: stdout */
+    int isa_given;      /* --isa: run exactly `isa` */
+    tg_isa isa;
+    eval_stage stg[TG_MAX_STAGES];
     int eye_mv_given;
     float eye_mv[16];
 } eval_cfg;
+
+/* --tex-sets K0:K1:...: 1..TG_MAX_SETS sizes, each 0..4. 0, or -1 with a reason in err. */
+static int parse_sets(const char *arg, unsigned *nsets, unsigned size[TG_MAX_SETS], char *err,
+                      size_t errlen)
+{
+    char q[TOOL_QUOTE_MAX];
+    unsigned n = 0, v[TG_MAX_SETS];
+    const char *p = arg;
+    tool_quote(arg, strlen(arg), q, sizeof q);
+    for (;;) {
+        size_t len = strcspn(p, ":");
+        if (len == 0 || len > 8) {
+            snprintf(err, errlen,
+                     "'%s' is not a list of set sizes (expected K or K0:K1:..., each K 0..4)", q);
+            return -1;
+        }
+        if (n == TG_MAX_SETS) {
+            snprintf(err, errlen, "'%s' gives more than %d sets", q, TG_MAX_SETS);
+            return -1;
+        }
+        char one[9];
+        memcpy(one, p, len);
+        one[len] = '\0';
+        unsigned long k;
+        char why[200];
+        if (tool_parse_uint(one, 0, 4, &k, why, sizeof why) != 0) {
+            snprintf(err, errlen, "set %u: %s (a set has 0..4 numbers)", n, why);
+            return -1;
+        }
+        v[n++] = (unsigned)k;
+        if (p[len] == '\0')
+            break;
+        p += len + 1;
+    }
+    *nsets = n;
+    memset(size, 0, TG_MAX_SETS * sizeof *size);
+    memcpy(size, v, n * sizeof *v);
+    return 0;
+}
 
 /* Applies one option (the API is already known). Returns 0 or TOOL_EXIT_USAGE. */
 static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg)
 {
     tg_state *st = &cfg->st;
+    tg_stage_state *ss = &st->stage[cfg->stage];
+    eval_stage *es = &cfg->stg[cfg->stage];
     char err[320];
     char list[160];
     uint32_t v;
@@ -253,18 +338,17 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
             return tool_usage_error("eval", "--%s: unknown mode '%s' (expected %s)", name, arg,
                                     list);
         }
-        st->stage[0].gl_texgen[id - O_TEXGEN_C] = v;
+        ss->gl_texgen[id - O_TEXGEN_C] = v;
         return 0;
     }
     if (id >= O_EYE_PLANE && id < O_EYE_PLANE + 4) {
-        if (tool_parse_list(arg, st->stage[0].eye_plane[id - O_EYE_PLANE], 4, err, sizeof err) != 0)
+        if (tool_parse_list(arg, ss->eye_plane[id - O_EYE_PLANE], 4, err, sizeof err) != 0)
             return tool_usage_error("eval", "--%s: %s", name, err);
-        cfg->eye_given[id - O_EYE_PLANE] = 1;
+        es->eye_given[id - O_EYE_PLANE] = 1;
         return 0;
     }
     if (id >= O_OBJECT_PLANE && id < O_OBJECT_PLANE + 4) {
-        if (tool_parse_list(arg, st->stage[0].object_plane[id - O_OBJECT_PLANE], 4, err,
-                            sizeof err) != 0)
+        if (tool_parse_list(arg, ss->object_plane[id - O_OBJECT_PLANE], 4, err, sizeof err) != 0)
             return tool_usage_error("eval", "--%s: %s", name, err);
         return 0;
     }
@@ -281,7 +365,27 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
     case O_TEX_COUNT:
         if (tool_parse_uint(arg, 0, 4, &u, err, sizeof err) != 0)
             return tool_usage_error("eval", "--%s: %s", name, err);
-        cfg->tex_count = (unsigned)u;
+        memset(cfg->set_size, 0, sizeof cfg->set_size);
+        cfg->nsets = 1;
+        cfg->set_size[0] = (unsigned)u;
+        return 0;
+    case O_TEX_SETS:
+        if (parse_sets(arg, &cfg->nsets, cfg->set_size, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s", name, err);
+        return 0;
+    case O_STAGE:
+        if (tool_parse_uint(arg, 0, TG_MAX_STAGES - 1, &u, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s (the texture stages are 0..%d)", name, err,
+                                    TG_MAX_STAGES - 1);
+        cfg->stage = (unsigned)u;
+        if (cfg->stage + 1 > cfg->nstages)
+            cfg->nstages = cfg->stage + 1;
+        return 0;
+    case O_TEX_SET:
+        if (tool_parse_uint(arg, 0, TG_MAX_SETS - 1, &u, err, sizeof err) != 0)
+            return tool_usage_error("eval", "--%s: %s (the input sets are 0..%d)", name, err,
+                                    TG_MAX_SETS - 1);
+        es->set = (uint32_t)u;
         return 0;
     case O_BLEND:
         if (tool_parse_uint(arg, 0, 3, &u, err, sizeof err) != 0)
@@ -290,7 +394,7 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
         st->vertex_blend = (uint32_t)u;
         return 0;
     case O_TEXTURE:
-        if (tool_parse_list(arg, st->stage[0].texture, 16, err, sizeof err) != 0)
+        if (tool_parse_list(arg, ss->texture, 16, err, sizeof err) != 0)
             return tool_usage_error("eval", "--%s: %s", name, err);
         return 0;
     case O_VIEW:
@@ -323,11 +427,11 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
             tool_name_list(tool_tci_names, list, sizeof list);
             return tool_usage_error("eval", "--tci: unknown mode '%s' (expected %s)", arg, list);
         }
-        st->stage[0].texcoord_index = v;
-        cfg->tci_given = 1;
+        es->tci = v;
+        es->tci_given = 1;
         return 0;
     case O_LEGACY:
-        cfg->legacy = 1;
+        es->legacy = 1;
         return 0;
     case O_LOCALVIEWER:
     case O_NORMALIZENORMALS:
@@ -343,10 +447,10 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
             tool_name_list(tool_ttff_names, list, sizeof list);
             return tool_usage_error("eval", "--ttff: unknown value '%s' (expected %s)", arg, list);
         }
-        cfg->ttff_count = v;
+        es->ttff_count = v;
         return 0;
     case O_PROJECTED:
-        cfg->projected = 1;
+        es->projected = 1;
         return 0;
     case O_TEXGEN:
         if (tool_lookup(tool_gl_names, arg, &v) != 0) {
@@ -356,17 +460,17 @@ static int apply_option(eval_cfg *cfg, const char *name, int id, const char *arg
         /* What a typical application enables for each mode (documented in --help). */
         switch (v) {
         case TG_GL_SPHERE_MAP:
-            st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = v;
-            st->stage[0].gl_texgen[2] = st->stage[0].gl_texgen[3] = TG_GL_NONE;
+            ss->gl_texgen[0] = ss->gl_texgen[1] = v;
+            ss->gl_texgen[2] = ss->gl_texgen[3] = TG_GL_NONE;
             break;
         case TG_GL_NORMAL_MAP:
         case TG_GL_REFLECTION_MAP:
-            st->stage[0].gl_texgen[0] = st->stage[0].gl_texgen[1] = st->stage[0].gl_texgen[2] = v;
-            st->stage[0].gl_texgen[3] = TG_GL_NONE;
+            ss->gl_texgen[0] = ss->gl_texgen[1] = ss->gl_texgen[2] = v;
+            ss->gl_texgen[3] = TG_GL_NONE;
             break;
         default: /* none, eye-linear, object-linear: all four */
             for (int c = 0; c < 4; c++)
-                st->stage[0].gl_texgen[c] = v;
+                ss->gl_texgen[c] = v;
             break;
         }
         return 0;
@@ -409,7 +513,13 @@ static int parse_args(eval_cfg *cfg, int argc, char **argv)
         tg_state_init_gl(&cfg->st);
     else
         tg_state_init_d3d(&cfg->st);
-    cfg->ttff_count = cfg->st.stage[0].ttff;
+    cfg->nstages = 1;
+    for (unsigned i = 0; i < TG_MAX_STAGES; i++) {
+        const tg_stage_state *ss = &cfg->st.stage[i];
+        cfg->stg[i].tci = TG_TCI_SOURCE(ss->texcoord_index);
+        cfg->stg[i].set = TG_TCI_SET(ss->texcoord_index);
+        cfg->stg[i].ttff_count = ss->ttff;
+    }
 
     /* Pass 2: apply in command-line order, so a later option overrides an earlier one. */
     for (int i = 1; i < argc;) {
@@ -420,28 +530,40 @@ static int parse_args(eval_cfg *cfg, int argc, char **argv)
     }
 
     tg_state *st = &cfg->st;
-    if (cfg->legacy) {
-        if (cfg->tci_given && st->stage[0].texcoord_index != TG_TCI_SDK_SPHEREMAP &&
-            st->stage[0].texcoord_index != TG_TCI_LEGACY_SDK_SPHEREMAP)
-            return tool_usage_error("eval", "--legacy-sdk-loop conflicts with --tci %s",
-                                    tool_name_of(tool_tci_names, st->stage[0].texcoord_index));
-        st->stage[0].texcoord_index = TG_TCI_LEGACY_SDK_SPHEREMAP;
+    st->stage_count = cfg->nstages;
+    for (unsigned i = 0; i < cfg->nstages; i++) {
+        eval_stage *es = &cfg->stg[i];
+        tg_stage_state *ss = &st->stage[i];
+        if (es->legacy) {
+            if (es->tci_given && es->tci != TG_TCI_SDK_SPHEREMAP &&
+                es->tci != TG_TCI_LEGACY_SDK_SPHEREMAP) {
+                if (cfg->nstages > 1)
+                    return tool_usage_error("eval", "stage %u: --legacy-sdk-loop conflicts with "
+                                            "--tci %s", i, tool_name_of(tool_tci_names, es->tci));
+                return tool_usage_error("eval", "--legacy-sdk-loop conflicts with --tci %s",
+                                        tool_name_of(tool_tci_names, es->tci));
+            }
+            es->tci = TG_TCI_LEGACY_SDK_SPHEREMAP;
+        }
+        if (api == TG_API_D3D) {
+            ss->texcoord_index = es->tci | es->set;
+            ss->ttff = es->ttff_count | (es->projected ? (uint32_t)TG_TTFF_PROJECTED : 0u);
+        }
     }
-    if (api == TG_API_D3D)
-        st->stage[0].ttff = cfg->ttff_count | (cfg->projected ? (uint32_t)TG_TTFF_PROJECTED : 0u);
 
     if (cfg->eye_mv_given) {
-        for (int c = 0; c < 4; c++) {
-            if (!cfg->eye_given[c])
-                continue;
-            float plane[4];
-            memcpy(plane, st->stage[0].eye_plane[c], sizeof plane);
-            tg_status s = tg_gl_eye_plane(plane, cfg->eye_mv, st->stage[0].eye_plane[c]);
-            if (s != TG_OK) {
-                tool_error("--eye-plane-modelview: %s", tg_status_str(s));
-                return TOOL_EXIT_USAGE;
+        for (unsigned i = 0; i < cfg->nstages; i++)
+            for (int c = 0; c < 4; c++) {
+                if (!cfg->stg[i].eye_given[c])
+                    continue;
+                float plane[4];
+                memcpy(plane, st->stage[i].eye_plane[c], sizeof plane);
+                tg_status s = tg_gl_eye_plane(plane, cfg->eye_mv, st->stage[i].eye_plane[c]);
+                if (s != TG_OK) {
+                    tool_error("--eye-plane-modelview: %s", tg_status_str(s));
+                    return TOOL_EXIT_USAGE;
+                }
             }
-        }
     }
     /* An ISA this CPU lacks is refused here, before any input is opened or read. */
     if (cfg->isa_given && tool_require_isa(cfg->isa) != 0)
@@ -454,32 +576,52 @@ static int parse_args(eval_cfg *cfg, int argc, char **argv)
 
 typedef struct chunk {
     float *store;
-    float *pos[3], *nrm[3], *w[3], *tex[4], *out[4];
+    float *pos[3], *nrm[3], *w[3];
+    float *tex[TG_MAX_SETS][4];     /* set s, component k (k < its size) */
+    float *out[TG_MAX_STAGES][4];   /* stage i, component k */
     size_t n;
 } chunk;
 
-static int chunk_alloc(chunk *c)
+/* Arrays for what cfg reads and writes only: position, normal, its weights, its sets'
+ * components and 4 components per stage. */
+static int chunk_alloc(chunk *c, const eval_cfg *cfg)
 {
-    float **arrays[] = {&c->pos[0], &c->pos[1], &c->pos[2], &c->nrm[0], &c->nrm[1], &c->nrm[2],
-                        &c->w[0],   &c->w[1],   &c->w[2],   &c->tex[0], &c->tex[1], &c->tex[2],
-                        &c->tex[3], &c->out[0], &c->out[1], &c->out[2], &c->out[3]};
-    size_t na = sizeof arrays / sizeof arrays[0];
+    memset(c, 0, sizeof *c);
+    size_t na = 6 + cfg->blend + 4 * (size_t)cfg->nstages;
+    for (unsigned s = 0; s < cfg->nsets; s++)
+        na += cfg->set_size[s];
     c->store = malloc(na * CHUNK * sizeof(float));
     if (!c->store)
         return -1;
-    for (size_t k = 0; k < na; k++)
-        *arrays[k] = c->store + k * CHUNK;
-    c->n = 0;
+    float *p = c->store;
+    for (int k = 0; k < 3; k++) {
+        c->pos[k] = p, p += CHUNK;
+        c->nrm[k] = p, p += CHUNK;
+    }
+    for (unsigned k = 0; k < cfg->blend; k++)
+        c->w[k] = p, p += CHUNK;
+    for (unsigned s = 0; s < cfg->nsets; s++)
+        for (unsigned k = 0; k < cfg->set_size[s]; k++)
+            c->tex[s][k] = p, p += CHUNK;
+    for (unsigned i = 0; i < cfg->nstages; i++)
+        for (int k = 0; k < 4; k++)
+            c->out[i][k] = p, p += CHUNK;
     return 0;
+}
+
+/* The input set stage i reads: D3D its texcoord index's set, GL unit i set i. */
+static unsigned stage_set(const eval_cfg *cfg, unsigned i)
+{
+    return cfg->st.api == TG_API_D3D ? TG_TCI_SET(cfg->st.stage[i].texcoord_index) : i;
 }
 
 /* Runs the plan over the chunk and appends its lines to `stage`. Returns 0 or an exit status. */
 static int run_chunk(const tg_plan *plan, chunk *c, const eval_cfg *cfg, FILE *stage)
 {
     tg_soa_in in;
-    tg_soa_out out;
+    tg_soa_out out[TG_MAX_STAGES];
     memset(&in, 0, sizeof in);
-    memset(&out, 0, sizeof out);
+    memset(out, 0, sizeof out);
     in.x = c->pos[0];
     in.y = c->pos[1];
     in.z = c->pos[2];
@@ -488,28 +630,39 @@ static int run_chunk(const tg_plan *plan, chunk *c, const eval_cfg *cfg, FILE *s
     in.nz = c->nrm[2];
     for (unsigned k = 0; k < cfg->blend; k++)
         in.weight[k] = c->w[k];
-    for (unsigned k = 0; k < cfg->tex_count; k++)
-        in.texcoord[0][k] = c->tex[k];
-    in.texcoord_size[0] = cfg->tex_count;
-    out.count = 4;
-
-    /* Prefill: what a component holds if the mode does not write it (see --help). */
-    for (unsigned k = 0; k < 4; k++) {
-        out.c[k] = c->out[k];
-        if (k < cfg->tex_count)
-            memcpy(c->out[k], c->tex[k], c->n * sizeof(float));
-        else
-            memset(c->out[k], 0, c->n * sizeof(float));
+    for (unsigned s = 0; s < cfg->nsets; s++) {
+        for (unsigned k = 0; k < cfg->set_size[s]; k++)
+            in.texcoord[s][k] = c->tex[s][k];
+        in.texcoord_size[s] = cfg->set_size[s];
     }
 
-    tg_status s = tg_run_soa(plan, &in, &out, c->n);
+    /* Prefill: what a component holds if the mode does not write it (see --help): the input
+     * set the stage reads. */
+    for (unsigned i = 0; i < cfg->nstages; i++) {
+        unsigned set = stage_set(cfg, i);
+        unsigned size = set < cfg->nsets ? cfg->set_size[set] : 0;
+        out[i].count = 4;
+        for (unsigned k = 0; k < 4; k++) {
+            out[i].c[k] = c->out[i][k];
+            if (k < size)
+                memcpy(c->out[i][k], c->tex[set][k], c->n * sizeof(float));
+            else
+                memset(c->out[i][k], 0, c->n * sizeof(float));
+        }
+    }
+
+    tg_status s = tg_run_soa(plan, &in, out, c->n);
     if (s != TG_OK) {
         tool_error("evaluation failed: %s", tg_status_str(s));
         return TOOL_EXIT_FAIL;
     }
-    for (size_t i = 0; i < c->n; i++) {
-        if (fprintf(stage, "%.9g %.9g %.9g %.9g\n", (double)c->out[0][i], (double)c->out[1][i],
-                    (double)c->out[2][i], (double)c->out[3][i]) < 0) {
+    for (size_t v = 0; v < c->n; v++) {
+        int bad = 0;
+        for (unsigned i = 0; i < cfg->nstages && !bad; i++)
+            bad = fprintf(stage, "%s%.9g %.9g %.9g %.9g", i ? " | " : "",
+                          (double)c->out[i][0][v], (double)c->out[i][1][v],
+                          (double)c->out[i][2][v], (double)c->out[i][3][v]) < 0;
+        if (bad || putc('\n', stage) == EOF) {
             tool_error("cannot write the staged output: %s", strerror(errno));
             return TOOL_EXIT_FAIL;
         }
@@ -631,9 +784,10 @@ int tool_eval(int argc, char **argv)
     chunk c;
     stage sg = {NULL, NULL, {NULL, -1, NULL, NULL}, 0};
     c.store = NULL;
-    if (!r || chunk_alloc(&c) != 0) {
+    if (!r || chunk_alloc(&c, &cfg) != 0) {
         tool_error("out of memory");
         free(r);
+        free(c.store);
         tg_plan_destroy(plan);
         return TOOL_EXIT_FAIL;
     }
@@ -655,15 +809,26 @@ int tool_eval(int argc, char **argv)
         goto done;
     }
 
-    char layout[96];
+    /* what a line holds, for messages: "x y z nx ny nz, 2 blend weights, 2 texcoords" with
+     * one set, "..., texcoord sets 2:3" with several */
+    char layout[160];
+    unsigned ntex = 0;
+    for (unsigned t = 0; t < cfg.nsets; t++)
+        ntex += cfg.set_size[t];
     int lw = snprintf(layout, sizeof layout, "x y z nx ny nz");
     if (cfg.blend)
         lw += snprintf(layout + lw, sizeof layout - (size_t)lw, ", %u blend weight%s", cfg.blend,
                        cfg.blend > 1 ? "s" : "");
-    if (cfg.tex_count)
-        snprintf(layout + lw, sizeof layout - (size_t)lw, ", %u texcoord%s", cfg.tex_count,
-                 cfg.tex_count > 1 ? "s" : "");
-    size_t want = 6 + cfg.blend + cfg.tex_count;
+    if (cfg.nsets == 1 && ntex) {
+        snprintf(layout + lw, sizeof layout - (size_t)lw, ", %u texcoord%s", ntex,
+                 ntex > 1 ? "s" : "");
+    } else if (cfg.nsets > 1) {
+        lw += snprintf(layout + lw, sizeof layout - (size_t)lw, ", texcoord sets ");
+        for (unsigned t = 0; t < cfg.nsets; t++)
+            lw += snprintf(layout + lw, sizeof layout - (size_t)lw, "%s%u", t ? ":" : "",
+                           cfg.set_size[t]);
+    }
+    size_t want = 6 + cfg.blend + ntex;
 
     rc = 0;
     for (;;) {
@@ -682,8 +847,10 @@ int tool_eval(int argc, char **argv)
         }
         for (unsigned k = 0; k < cfg.blend; k++)
             c.w[k][i] = vals[6 + k];
-        for (unsigned k = 0; k < cfg.tex_count; k++)
-            c.tex[k][i] = vals[6 + cfg.blend + k];
+        size_t at = 6 + cfg.blend;
+        for (unsigned t = 0; t < cfg.nsets; t++)
+            for (unsigned k = 0; k < cfg.set_size[t]; k++)
+                c.tex[t][k][i] = vals[at++];
         if (c.n == CHUNK && (rc = run_chunk(plan, &c, &cfg, sg.f)) != 0)
             break;
     }

@@ -9,7 +9,7 @@
 
 enum {
     EVAL_LINE_MAX_LEN = 4096, /* longest accepted data line (comment lines may be longer) */
-    EVAL_MAX_VALUES = 6 + 3 + 4 /* x y z nx ny nz, 3 blend weights, 4 texcoords */
+    EVAL_MAX_VALUES = 6 + 3 + 8 * 4 /* x y z nx ny nz, 3 blend weights, 8 texcoord sets of 4 */
 };
 
 typedef struct eval_reader {
