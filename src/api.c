@@ -393,6 +393,26 @@ static tg_status validate_multi(const tg_plan *p, const tg_soa_in *in, const tg_
     return TG_OK;
 }
 
+/* Several stages, per block: the shared camera-space stages (p's own), then stage q's from
+ * back on (the precise tier: q's whole kernel, which computes its camera-space vectors from
+ * the block's inputs itself). */
+static inline void run_shared(const tg_kernels *kern, const tg_plan *p, tg_block *b, size_t m)
+{
+    for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
+        kern->stage[p->stages[s]](p, b, m);
+}
+
+static inline void run_stage_tail(const tg_kernels *kern, const tg_plan *q, uint32_t back,
+                                  tg_block *b, size_t m)
+{
+    if (kern->whole) {
+        kern->whole(q, b, m);
+        return;
+    }
+    for (uint32_t s = back; s < q->nstages; s++)
+        kern->stage[q->stages[s]](q, b, m);
+}
+
 /* Several stages over SoA blocks: the shared inputs loaded and the shared camera-space stages
  * run once per block, then per stage its texcoord set, its own stages and its store. The
  * precise tier keeps its camera-space vectors in double registers, not in the block: there
@@ -405,8 +425,7 @@ static __attribute__((noinline)) void run_multi_blocks(const tg_kernels *kern, c
     for (size_t base = 0; base < n; base += TG_BLOCK) {
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         load_block(kern, p, in, &b, 0, base, m);
-        for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
-            kern->stage[p->stages[s]](p, &b, m);
+        run_shared(kern, p, &b, m);
         for (uint32_t i = 0; i < p->nout; i++) {
             const tg_plan *q = tg_plan_for_size(p->sub[i], tg_in_tex_size(p->sub[i], in));
             if (q->needs & TG_NEED_TEX) {
@@ -415,10 +434,7 @@ static __attribute__((noinline)) void run_multi_blocks(const tg_kernels *kern, c
                     kern->copy_in(b.t[j], tg_in_tex(q, in, j) + base, m);
                 pad_tex(q, &b, k, (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
             }
-            if (kern->whole)
-                kern->whole(q, &b, m);
-            for (uint32_t s = p->back[i]; s < q->nstages && !kern->whole; s++)
-                kern->stage[q->stages[s]](q, &b, m);
+            run_stage_tail(kern, q, p->back[i], &b, m);
             store_block(kern, q, &b, &out[i], base, m);
         }
     }
@@ -832,8 +848,7 @@ static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *ker
         size_t m = n - base < TG_BLOCK ? n - base : TG_BLOCK;
         gather_inputs(p, &b, &shared, base, m);
         finish_gather(p, &b, 0, m);
-        for (uint32_t s = 0; s < p->nstages && !kern->whole; s++)
-            kern->stage[p->stages[s]](p, &b, m);
+        run_shared(kern, p, &b, m);
         for (uint32_t i = 0; i < p->nout; i++) {
             const tg_plan *q = tg_plan_for_size(p->sub[i], mu->k[i]);
             if (q->needs & TG_NEED_TEX) {
@@ -843,10 +858,7 @@ static __attribute__((noinline)) void run_aos_multi_blocks(const tg_kernels *ker
                     zero_tail(b.t[j], m);
                 pad_tex(q, &b, mu->k[i], (m + TG_LANES - 1) & ~(size_t)(TG_LANES - 1));
             }
-            if (kern->whole)
-                kern->whole(q, &b, m);
-            for (uint32_t s = p->back[i]; s < q->nstages && !kern->whole; s++)
-                kern->stage[q->stages[s]](q, &b, m);
+            run_stage_tail(kern, q, p->back[i], &b, m);
             scatter(q, &b, &out[i], base, m);
         }
     }
