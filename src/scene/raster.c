@@ -72,6 +72,21 @@ static int image_ok(const sc_image *im)
            im->h <= SC_IMAGE_MAX_DIM;
 }
 
+/* The bilinear mix of texels (x0, y0), (x1, y0), (x0, y1), (x1, y1) at fractions fx, fy. */
+static void bilinear4(const sc_image *tex, int x0, int x1, int y0, int y1, float fx, float fy,
+                      float rgb[3])
+{
+    const uint8_t *p00 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x0);
+    const uint8_t *p10 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x1);
+    const uint8_t *p01 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x0);
+    const uint8_t *p11 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x1);
+    for (int c = 0; c < 3; c++) {
+        float top = (float)p00[c] + fx * ((float)p10[c] - (float)p00[c]);
+        float bot = (float)p01[c] + fx * ((float)p11[c] - (float)p01[c]);
+        rgb[c] = top + fy * (bot - top);
+    }
+}
+
 /* Texel coordinate -> lower index and fraction, clamped to [0, n-1]. */
 static void texel_split(float c, int n, int *i0, int *i1, float *f)
 {
@@ -109,15 +124,7 @@ void sc_sample_bilinear(const sc_image *tex, float u, float v, float rgb[3])
     float fx, fy;
     texel_split(x, tex->w, &x0, &x1, &fx);
     texel_split(y, tex->h, &y0, &y1, &fy);
-    const uint8_t *p00 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x0);
-    const uint8_t *p10 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x1);
-    const uint8_t *p01 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x0);
-    const uint8_t *p11 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x1);
-    for (int c = 0; c < 3; c++) {
-        float top = (float)p00[c] + fx * ((float)p10[c] - (float)p00[c]);
-        float bot = (float)p01[c] + fx * ((float)p11[c] - (float)p01[c]);
-        rgb[c] = top + fy * (bot - top);
-    }
+    bilinear4(tex, x0, x1, y0, y1, fx, fy, rgb);
 }
 
 /* One coordinate for WRAP: its fractional part, in double (exact for a float). */
@@ -142,15 +149,7 @@ void sc_sample_bilinear_wrap(const sc_image *tex, float u, float v, float rgb[3]
     float fx = (float)(x - fx0), fy = (float)(y - fy0);
     int x0 = ((int)fx0 % tex->w + tex->w) % tex->w, x1 = (x0 + 1) % tex->w;
     int y0 = ((int)fy0 % tex->h + tex->h) % tex->h, y1 = (y0 + 1) % tex->h;
-    const uint8_t *p00 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x0);
-    const uint8_t *p10 = tex->rgb + 3 * ((size_t)y0 * (size_t)tex->w + (size_t)x1);
-    const uint8_t *p01 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x0);
-    const uint8_t *p11 = tex->rgb + 3 * ((size_t)y1 * (size_t)tex->w + (size_t)x1);
-    for (int c = 0; c < 3; c++) {
-        float top = (float)p00[c] + fx * ((float)p10[c] - (float)p00[c]);
-        float bot = (float)p01[c] + fx * ((float)p11[c] - (float)p01[c]);
-        rgb[c] = top + fy * (bot - top);
-    }
+    bilinear4(tex, x0, x1, y0, y1, fx, fy, rgb);
 }
 
 /* ---- clipping ---------------------------------------------------------------------------- */
