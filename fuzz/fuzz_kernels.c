@@ -532,6 +532,22 @@ static int applies_texture(const tg_state *st)
     return cnt >= TG_TTFF_COUNT2 && cnt <= TG_TTFF_COUNT4;
 }
 
+/* PROJECTED's divisor (texgen.h, "What is computed", step 5): component d-1 with d the
+ * matrix's count, or without a matrix the components the source supplies (PASSTHRU: the
+ * texcoord's size); -1 for none (a PASSTHRU of a missing set). */
+static int divisor_index(const fcase *c)
+{
+    const tg_state *st = &c->st;
+    uint32_t cnt = st->stage[0].ttff & ~(uint32_t)TG_TTFF_PROJECTED;
+    if (cnt >= TG_TTFF_COUNT2 && cnt <= TG_TTFF_COUNT4)
+        return (int)cnt - 1;
+    if (cnt == TG_TTFF_COUNT1 && st->count1 == TG_COUNT1_TRANSFORM)
+        return 1;
+    uint32_t tci = TG_TCI_SOURCE(st->stage[0].texcoord_index);
+    uint32_t d = tci == TG_TCI_PASSTHRU ? case_tex_count(c) : tci == TG_TCI_SPHEREMAP ? 2u : 3u;
+    return (int)d - 1;
+}
+
 /* Does the state's output depend on the camera-space reflection vector (D3D camera-space
  * reflection and SPHEREMAP, GL REFLECTION_MAP and SPHERE_MAP on any coordinate)? */
 static int reads_reflection(const tg_state *st)
@@ -602,9 +618,10 @@ static int well_conditioned(const fcase *c, size_t i, const double *scalar, doub
         tg_state keep = c->st;
         keep.projected = TG_PROJECTED_KEEP;
         double k4[4];
-        uint32_t q = (c->st.stage[0].ttff & 7u) - 1;
-        if (q > 3 || oracle_eval(&keep, &v0, k4) != 0)
+        int qi = divisor_index(c);
+        if (qi < 0 || oracle_eval(&keep, &v0, k4) != 0)
             return 0;
+        uint32_t q = (uint32_t)qi;
         double mag = 1.0;
         for (uint32_t k = 0; k <= q; k++)
             if (fabs(k4[k]) > mag)
@@ -1276,7 +1293,7 @@ static void check_oracle(const fcase *c, const result *want)
             c->st.projected == TG_PROJECTED_DIVIDE) {
             oinputs kin = in;
             kin.st.projected = TG_PROJECTED_KEEP;
-            ok = linear_regime(c, &kin, 1 + (int)((c->st.stage[0].ttff & 7u) - 1), &seed);
+            ok = divisor_index(c) >= 0 && linear_regime(c, &kin, 1 + divisor_index(c), &seed);
         }
         if (!ok)
             continue;
