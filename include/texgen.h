@@ -456,8 +456,8 @@ TG_API void tg_article_texture_matrix(const float local_to_eye[16], float bias42
  *    floats; size 0: the vertex does not have set s). Read by D3D PASSTHRU stages (the set in
  *    the low word of texcoord_index) and GL coordinates without texgen (unit i reads set i).
  *    Missing components are padded the D3D way (k components: a 1 in slot k, zeros after) or
- *    the GL way (0,0,0,1). A set the vertex does not have reads as (0,0) padded in D3D and
- *    (0,0,0,1) in GL.
+ *    the GL way (0,0,0,1). A set the vertex does not have reads as (0,0,0,0) in D3D (no
+ *    padding 1 either) and (0,0,0,1) in GL.
  * Unneeded pointers may be NULL. Pointers must be aligned to float (4 bytes; TG_ERR_STRIDE
  * otherwise); no further alignment is required.
  */
@@ -797,8 +797,10 @@ TG_API uint32_t tg_plan_output_count(const tg_plan *plan);
 
 /* Run a plan over n vertices. `out` points to tg_plan_output_count(plan) outputs: out[i]
  * receives the output set of stage i (each with its own count and flags). No output may
- * overlap another or an input any stage reads. Errors (nothing is written): TG_ERR_NULL,
- * TG_ERR_MISSING_STREAM, TG_ERR_COMPONENTS, TG_ERR_STRIDE, TG_ERR_OVERFLOW, TG_ERR_OVERLAP.
+ * overlap another or an input any stage reads (blend indices included). Errors (nothing is
+ * written): TG_ERR_NULL, TG_ERR_MISSING_STREAM, TG_ERR_COMPONENTS, TG_ERR_STRIDE,
+ * TG_ERR_OVERFLOW, TG_ERR_OVERLAP, TG_ERR_INDEX (a blend index past the palette), TG_ERR_ENUM
+ * (unknown output flags or blend-index type), TG_ERR_STATE (conflicting output flags).
  * n = 0 is valid and writes nothing. */
 TG_API tg_status tg_run_soa(const tg_plan *plan, const tg_soa_in *in, const tg_soa_out *out,
                             size_t n);

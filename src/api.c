@@ -366,8 +366,10 @@ static tg_status validate_multi(const tg_plan *p, const tg_soa_in *in, const tg_
         return TG_ERR_NULL;
     for (uint32_t i = 0; i < p->nout; i++) {
         tg_status s = validate_soa(p->sub[i], in, &out[i], n);
-        if (s == TG_OK && (p->sub[i]->needs & TG_NEED_INDICES))
-            s = validate_indices_soa(p->sub[i], in, &out[i], n);
+        /* the shared stages read the blend indices for every stage: each output against
+         * them, whether or not its own stage reads them */
+        if (s == TG_OK && (p->needs & TG_NEED_INDICES))
+            s = validate_indices_soa(p, in, &out[i], n);
         if (s != TG_OK)
             return s;
     }

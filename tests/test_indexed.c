@@ -608,6 +608,48 @@ static void test_fvf_draw_guarded(void **state)
            runs);
 }
 
+/* Several stages over indexed blending: the shared stages read the blend indices for every
+ * stage, so an output of a stage that itself reads none (PASSTHRU) may not overlap them
+ * either (it would overwrite the indices of later blocks after they were checked): SoA and
+ * interleaved, TG_ERR_OVERLAP and nothing written. Found by review: the SoA run returned
+ * TG_OK and then read past the palette. */
+static void test_indexed_multi_overlap(void **state)
+{
+    (void)state;
+    static float pal[1][16] = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}};
+    tg_state st;
+    tg_state_init_d3d(&st);
+    st.indexed_vertex_blend = 1;
+    st.palette = (const float (*)[16])pal;
+    st.palette_size = 1;
+    st.vertex_blend = TG_VBLEND_0WEIGHTS;
+    st.stage_count = 2;
+    st.stage[0].texcoord_index = 0; /* PASSTHRU of set 0: reads no index */
+    st.stage[1].texcoord_index = TG_TCI_CAMERASPACENORMAL;
+    enum { NN = 512 };
+    float *buf = calloc(NN + 1024, sizeof(float)); /* the indices, and room past them */
+    static float x[NN], y[NN], z[NN], nx[NN], ny[NN], nz[NN], u[NN], o1[4][NN];
+    assert_non_null(buf);
+    for (size_t i = 0; i < NN; i++)
+        z[i] = 5.0f, nz[i] = -1.0f, u[i] = 0.5f;
+    tg_soa_in in;
+    memset(&in, 0, sizeof in);
+    in.x = x, in.y = y, in.z = z, in.nx = nx, in.ny = ny, in.nz = nz;
+    in.texcoord[0][0] = u;
+    in.texcoord_size[0] = 1;
+    in.blend_indices = (const uint8_t *)buf; /* every index 0 */
+    in.blend_indices_type = TG_VF_INDICES_UBYTE4;
+    tg_soa_out out[2] = {{{buf + 200}, 1, 0}, {{o1[0], o1[1], o1[2]}, 3, 0}};
+    assert_int_equal(tg_eval_soa(&st, &in, out, NN), TG_ERR_OVERLAP);
+    for (size_t i = 0; i < NN + 1024; i++)
+        assert_true(buf[i] == 0.0f);
+    /* apart from the indices: runs */
+    out[0].c[0] = buf + NN;
+    assert_int_equal(tg_eval_soa(&st, &in, out, NN), TG_OK);
+    assert_true(buf[NN] == 0.5f && o1[2][0] == -1.0f);
+    free(buf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -618,6 +660,7 @@ int main(void)
         cmocka_unit_test(test_indexed_errors),
         cmocka_unit_test(test_indexed_two_stages),
         cmocka_unit_test(test_fvf_draw_guarded),
+        cmocka_unit_test(test_indexed_multi_overlap),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
