@@ -158,9 +158,13 @@ struct tg_plan {
     struct tg_plan *kvar[5];
     uint8_t back[TG_MAX_STAGES];
     /* Indexed vertex blending (D3DRS_INDEXEDVERTEXBLENDENABLE with per-vertex indices): the
-     * palette's camera and normal matrices, palette_size of each, in one allocation owned by
-     * the plan. Such plans run on the scalar tables (tg_kernels_for) over blocks. */
+     * palette's camera and normal matrices, palette_size of each, in one allocation: owned
+     * by the plan that made it (pal_owned), borrowed by the sub-plans and size variants of the
+     * same state, which share it (pal_holder: at creation, the plan that holds it). Such
+     * plans run on the scalar tables (tg_kernels_for) over blocks. */
     int indexed;
+    int pal_owned;
+    struct tg_plan *pal_holder;
     uint32_t palette_size;
     float (*pal_wv)[16];
     float (*pal_nm)[9];

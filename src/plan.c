@@ -475,6 +475,21 @@ static int normal_matrix(const tg_state *st, tg_plan *p, uint32_t i, int plain, 
 static tg_status build_palette(const tg_state *st, tg_plan *p)
 {
     uint32_t n = st->palette_size;
+    tg_plan *h = p->pal_holder;
+    if (h && h != p) { /* one palette for every plan of the state: made once, by its holder */
+        if (!h->pal_dwv) {
+            h->pal_holder = NULL;
+            tg_status s = build_palette(st, h);
+            if (s != TG_OK)
+                return s;
+            h->indexed = 0; /* (the holder's own runs decide that for themselves) */
+        }
+        p->pal_wv = h->pal_wv, p->pal_nm = h->pal_nm;
+        p->pal_dwv = h->pal_dwv, p->pal_dnm = h->pal_dnm;
+        p->indexed = 1;
+        p->palette_size = n;
+        return TG_OK;
+    }
     size_t bytes = n * (sizeof p->pal_wv[0] + sizeof p->pal_nm[0] + sizeof p->pal_dwv[0] +
                         sizeof p->pal_dnm[0]);
     unsigned char *mem = malloc(bytes);
@@ -486,6 +501,7 @@ static tg_status build_palette(const tg_state *st, tg_plan *p)
     p->pal_wv = (float(*)[16])(void *)(mem + n * (sizeof p->pal_dwv[0] + sizeof p->pal_dnm[0]));
     p->pal_nm = (float(*)[9])(void *)((unsigned char *)p->pal_wv + n * sizeof p->pal_wv[0]);
     p->indexed = 1;
+    p->pal_owned = 1;
     p->palette_size = n;
     int plain = st->blend_normal == TG_BLEND_NORMAL_PLAIN_3X3;
     for (uint32_t i = 0; i < n; i++) {
@@ -933,11 +949,12 @@ static const char *const fused_names[TG_FUSED_COUNT_] = {
 
 /* The plan of stage i alone (the whole plan of a one-stage state; a sub-plan otherwise). */
 static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16], int general,
-                            int kproj, int as_sub, tg_plan **out)
+                            int kproj, int as_sub, tg_plan *pal_holder, tg_plan **out)
 {
     tg_plan *p = calloc(1, sizeof *p);
     if (!p)
         return TG_ERR_NOMEM;
+    p->pal_holder = pal_holder; /* (NULL: the plan makes its own palette, if it needs one) */
     memcpy(p->wv, wv, sizeof p->wv);
     /* the precise tier's camera matrices: the same products, never rounded (check_state has
      * checked that their float roundings are finite) */
@@ -989,7 +1006,8 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
         (ss->ttff & TG_TTFF_PROJECTED)) {
         /* PASSTHRU projected by the texcoord's last component: a plan per size */
         for (int k = 0; k <= 4; k++) {
-            s = stage_plan(st, i, wv, general, k, as_sub, &p->kvar[k]);
+            s = stage_plan(st, i, wv, general, k, as_sub, pal_holder ? pal_holder : p,
+                           &p->kvar[k]);
             if (s != TG_OK) {
                 tg_plan_destroy(p);
                 return s;
@@ -1026,7 +1044,7 @@ static tg_status multi_plan(const tg_state *st, const float wv[4][16], int gener
         return TG_ERR_NOMEM;
     p->nout = st->stage_count;
     for (uint32_t i = 0; i < p->nout; i++) {
-        tg_status s = stage_plan(st, i, wv, general, -1, 1, &p->sub[i]);
+        tg_status s = stage_plan(st, i, wv, general, -1, 1, p, &p->sub[i]);
         if (s != TG_OK) {
             tg_plan_destroy(p);
             return s;
@@ -1070,14 +1088,12 @@ static tg_status multi_plan(const tg_state *st, const float wv[4][16], int gener
     for (int r = 1; r <= 6; r++)
         if (have[r])
             p->stages[p->nstages++] = front[r];
+    /* (the sub-plans made the palette here, in this plan, and borrowed it) */
     for (uint32_t i = 0; i < p->nout; i++)
-        if (p->sub[i]->indexed && !p->indexed) {
+        if (p->sub[i]->indexed) {
             p->needs |= TG_NEED_INDICES;
-            tg_status ps = build_palette(st, p);
-            if (ps != TG_OK) {
-                tg_plan_destroy(p);
-                return ps;
-            }
+            p->indexed = 1;
+            p->palette_size = p->sub[i]->palette_size;
         }
     /* describe: "shared: ... | stage 0: ... | stage 1: ..." */
     append(p->desc, sizeof p->desc, "shared:");
@@ -1122,7 +1138,7 @@ static tg_status plan_create(const tg_state *st, tg_plan **plan, int general)
     tg_status s = check_state(st, wv, NULL, 0);
     if (s != TG_OK)
         return s;
-    return st->stage_count == 1 ? stage_plan(st, 0, wv, general, -1, 0, plan)
+    return st->stage_count == 1 ? stage_plan(st, 0, wv, general, -1, 0, NULL, plan)
                                 : multi_plan(st, wv, general, plan);
 }
 
@@ -1149,7 +1165,8 @@ void tg_plan_destroy(tg_plan *plan)
         tg_plan_destroy(plan->sub[i]);
     for (int k = 0; k <= 4; k++)
         tg_plan_destroy(plan->kvar[k]);
-    free(plan->pal_dwv); /* the palette's one allocation */
+    if (plan->pal_owned)
+        free(plan->pal_dwv); /* the palette's one allocation */
     free(plan);
 }
 
