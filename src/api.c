@@ -323,9 +323,12 @@ static inline tg_status validate_soa(const tg_plan *p, const tg_soa_in *in, cons
 }
 
 /* tg_run_soa's checks of the blend indices (indexed blending): present, of a known type, not
- * overlapping an output, every index read within the palette. */
-static __attribute__((noinline)) tg_status
-validate_indices_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out, size_t n)
+ * overlapping any of the nout outputs, every index read within the palette (the n vertices'
+ * indices scanned once, however many outputs). */
+static __attribute__((noinline)) tg_status validate_indices_soa(const tg_plan *p,
+                                                                const tg_soa_in *in,
+                                                                const tg_soa_out *out,
+                                                                uint32_t nout, size_t n)
 {
     if (!in->blend_indices)
         return TG_ERR_MISSING_STREAM;
@@ -335,11 +338,12 @@ validate_indices_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
     if (n > (UINTPTR_MAX - lo) / 4)
         return TG_ERR_OVERFLOW;
     range ri = {lo, lo + 4 * n};
-    for (uint32_t c = 0; c < out->count; c++) {
-        range ro = {(uintptr_t)out->c[c], (uintptr_t)out->c[c] + n * sizeof(float)};
-        if (ranges_overlap(ri, ro))
-            return TG_ERR_OVERLAP;
-    }
+    for (uint32_t i = 0; i < nout; i++)
+        for (uint32_t c = 0; c < out[i].count; c++) {
+            range ro = {(uintptr_t)out[i].c[c], (uintptr_t)out[i].c[c] + n * sizeof(float)};
+            if (ranges_overlap(ri, ro))
+                return TG_ERR_OVERLAP;
+        }
     return check_indices(p, in->blend_indices, 4, in->blend_indices_type, n);
 }
 
@@ -366,10 +370,13 @@ static tg_status validate_multi(const tg_plan *p, const tg_soa_in *in, const tg_
         return TG_ERR_NULL;
     for (uint32_t i = 0; i < p->nout; i++) {
         tg_status s = validate_soa(p->sub[i], in, &out[i], n);
-        /* the shared stages read the blend indices for every stage: each output against
-         * them, whether or not its own stage reads them */
-        if (s == TG_OK && (p->needs & TG_NEED_INDICES))
-            s = validate_indices_soa(p, in, &out[i], n);
+        if (s != TG_OK)
+            return s;
+    }
+    /* the shared stages read the blend indices for every stage: every output against them,
+     * whether or not its own stage reads them */
+    if (p->needs & TG_NEED_INDICES) {
+        tg_status s = validate_indices_soa(p, in, out, p->nout, n);
         if (s != TG_OK)
             return s;
     }
@@ -459,7 +466,7 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
     tg_status vs = validate_soa(p, in, out, n);
     if (vs != TG_OK)
         return vs;
-    if ((p->needs & TG_NEED_INDICES) && (vs = validate_indices_soa(p, in, out, n)) != TG_OK)
+    if ((p->needs & TG_NEED_INDICES) && (vs = validate_indices_soa(p, in, out, 1, n)) != TG_OK)
         return vs;
     if (p->kvar[0])
         p = tg_plan_for_size(p, tg_in_tex_size(p, in));
@@ -511,7 +518,7 @@ tg_status tg_run_soa_profile(const tg_plan *p, const tg_soa_in *in, const tg_soa
     tg_status vs = validate_soa(p, in, out, n);
     if (vs != TG_OK)
         return vs;
-    if ((p->needs & TG_NEED_INDICES) && (vs = validate_indices_soa(p, in, out, n)) != TG_OK)
+    if ((p->needs & TG_NEED_INDICES) && (vs = validate_indices_soa(p, in, out, 1, n)) != TG_OK)
         return vs;
     if (!stage_ns)
         return TG_ERR_NULL;
@@ -673,7 +680,7 @@ typedef struct aos_io {
 } aos_io;
 
 /* tg_run_aos's checks of one stage's plan p: its output, the streams it reads, each against
- * the output. */
+ * the output (the blend indices' values: the caller's check_indices, once per run). */
 static tg_status aos_check(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *out, size_t n,
                            aos_io *io)
 {
@@ -736,8 +743,6 @@ static tg_status aos_check(const tg_plan *p, const tg_aos_in *in, const tg_aos_o
         else
             io->fidx = f;
     }
-    if (io->fidx)
-        return check_indices(p, io->fidx->base, io->fidx->stride, io->itype, n);
     return TG_OK;
 }
 
@@ -829,7 +834,8 @@ static __attribute__((noinline)) tg_status check_aos_multi(const tg_plan *p, con
             if (aos_overlap(&fin[k], rin[k], &fo[i], ro[i]))
                 return TG_ERR_OVERLAP;
     }
-    return TG_OK;
+    /* every index any stage's blend reads (the shared stages read them for all), once */
+    return mu->has_idx ? check_indices(p, mu->idx.base, mu->idx.stride, mu->itype, n) : TG_OK;
 }
 
 /* Several stages over interleaved streams, as run_multi_blocks. */
@@ -902,6 +908,8 @@ tg_status tg_run_aos(const tg_plan *p, const tg_aos_in *in, const tg_aos_out *ou
         return run_aos_multi(p, in, out, n);
     aos_io io;
     tg_status s = aos_check(p, in, out, n, &io);
+    if (s == TG_OK && io.fidx)
+        s = check_indices(p, io.fidx->base, io.fidx->stride, io.itype, n);
     if (s != TG_OK)
         return s;
     if (n == 0) /* nothing to do; and base + offset need not point into any object */

@@ -598,6 +598,22 @@ static void test_fvf_draw_guarded(void **state)
                                  tg_isa_name((tg_isa)isa));
                 }
             }
+            /* an index past the palette in the last vertex: TG_ERR_INDEX, nothing written
+             * (the indices are checked once for all stages, before any of them runs) */
+            unsigned char *last = sb + (n - 1) * sv.stride + sv.indices_offset;
+            unsigned char saved = last[1];
+            last[1] = 32; /* index 1, read with two weights */
+            for (size_t b = 0; b < dfl * 4; b++)
+                ((unsigned char *)dst)[b] = (unsigned char)(0x5A ^ b);
+            tg_state bad;
+            state_for(&bad, TG_TCI_CAMERASPACENORMAL, TG_VBLEND_2WEIGHTS, 32);
+            bad.stage_count = 2;
+            bad.stage[1].texcoord_index = TG_TCI_PASSTHRU | 3;
+            assert_int_equal(tg_eval_aos(&bad, &in, out, n), TG_ERR_INDEX);
+            for (size_t b = 0; b < dfl * 4; b++)
+                assert_int_equal(((unsigned char *)dst)[b], (unsigned char)(0x5A ^ b));
+            last[1] = saved;
+            assert_int_equal(tg_eval_aos(&bad, &in, out, n), TG_OK);
             tu_guard_free(src);
             tu_guard_free(dst);
             free(ref);
