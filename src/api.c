@@ -93,6 +93,16 @@ static int use_stream(uint32_t f, size_t out_bytes)
     return !(f & TG_OUT_CACHED) && out_bytes >= TG_STREAM_MIN_BYTES;
 }
 
+/* The engine's store kind: the flags' choice, else streaming from TG_STREAM_MIN_BYTES of
+ * output on (all outputs of the call). */
+static inline int stream_for(const tg_soa_out *out, uint32_t nout, size_t n)
+{
+    uint32_t flags = 0, cnt = 0;
+    for (uint32_t i = 0; i < nout; i++)
+        flags |= out[i].flags, cnt += out[i].count;
+    return flags ? use_stream(flags, 0) : n * cnt >= TG_STREAM_MIN_BYTES / sizeof(float);
+}
+
 /* After a gather of m vertices (the interleaved path): clear the lanes past m up to TG_LANES,
  * as copy_in does, and pad the texcoords. */
 static void zero_tail(float *a, size_t n)
@@ -455,7 +465,22 @@ static __attribute__((noinline)) tg_status run_soa_multi(const tg_plan *p, const
     tg_status vs = validate_multi(p, in, out, n);
     if (vs != TG_OK)
         return vs;
-    run_multi_blocks(tg_kernels_for(p), p, in, out, n);
+    const tg_kernels *kern = tg_kernels_for(p);
+    if (kern->engine && p->front) {
+        /* the shared stages' program, then each stage's tail for its texcoord size */
+        const tg_prog *progs[TG_MAX_STAGES + 1];
+        int oi[TG_MAX_STAGES + 1];
+        progs[0] = p->front, oi[0] = -1;
+        for (uint32_t i = 0; i < p->nout; i++) {
+            const tg_plan *q = p->sub[i];
+            uint32_t k = tg_in_tex_size(q, in);
+            q = tg_plan_for_size(q, k);
+            progs[i + 1] = q->prog[k <= 4 ? k : 0], oi[i + 1] = (int)i;
+        }
+        kern->engine(p, progs, oi, p->nout + 1, in, out, n, stream_for(out, p->nout, n));
+        return TG_OK;
+    }
+    run_multi_blocks(kern, p, in, out, n);
     return TG_OK;
 }
 
@@ -472,6 +497,13 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
         p = tg_plan_for_size(p, tg_in_tex_size(p, in));
     const uint32_t cnt = out->count;
     const tg_kernels *kern = tg_kernels_for(p);
+    if (kern->engine && p->prog[0]) {
+        uint32_t k = tg_in_tex_size(p, in);
+        const tg_prog *g = p->prog[k <= 4 ? k : 0];
+        static const int oi0 = 0;
+        kern->engine(p, &g, &oi0, 1, in, out, n, stream_for(out, 1, n));
+        return TG_OK;
+    }
     tg_fused fu = p->fused;
     /* GL sphere maps take R and Q from the texcoord: the sphere kernel only while they are
      * padding, the register pipeline otherwise (tg_plan.pipe is set for such plans) */

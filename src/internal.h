@@ -101,6 +101,8 @@ enum {
     TG_NEED_INDICES = 1u << 4, /* indexed vertex blending: blend_indices */
 };
 
+typedef struct tg_prog tg_prog;
+
 struct tg_plan {
     tg_api api;
     uint32_t needs;           /* TG_NEED_* */
@@ -157,6 +159,11 @@ struct tg_plan {
      * (0..4), NULL for every other plan (tg_plan_for_size). */
     struct tg_plan *kvar[5];
     uint8_t back[TG_MAX_STAGES];
+    /* Programs (tg_prog_compile): prog[k] for texcoord size k (one-stage plans, sub-plans:
+     * their tail), front (several stages: the shared stages). NULL where the engine does not
+     * run the plan (scalar-only plans, the precise tier, general plans). */
+    tg_prog *prog[5];
+    tg_prog *front;
     /* Indexed vertex blending (D3DRS_INDEXEDVERTEXBLENDENABLE with per-vertex indices): the
      * palette's camera and normal matrices, palette_size of each, in one allocation: owned
      * by the plan that made it (pal_owned), borrowed by the sub-plans and size variants of the
@@ -171,6 +178,88 @@ struct tg_plan {
     double (*pal_dwv)[16];
     double (*pal_dnm)[9];
 };
+
+/* ----------------------------------------------------------------------------------------- */
+/* Programs (src/program.c) and the engine that runs them (src/x86/engine_body.h).
+ *
+ * tg_plan_create compiles each plan into programs: the per-vector operations in order, every
+ * decision taken there (what is computed, which value goes to which output, which components
+ * are constants, what folds into one matrix). A program's operations read and write value
+ * slots: the caller's input streams, the current stage's texcoord set and outputs (caller
+ * memory, indexed by the vertex), or scratch arrays of TG_CHUNK floats (indexed within the
+ * chunk). The engine runs the operations chunk by chunk over [0, n), or, when no operation
+ * reads a scratch slot, each operation over the whole range. The stage list stays the
+ * program's meaning: the scalar reference runs it, and in the exact tier every program gives
+ * its bits. */
+#define TG_CHUNK 128
+enum {
+    TG_SL_X, TG_SL_Y, TG_SL_Z, TG_SL_NX, TG_SL_NY, TG_SL_NZ, TG_SL_W0, TG_SL_W1, TG_SL_W2,
+    TG_SL_T0, TG_SL_T1, TG_SL_T2, TG_SL_T3,         /* the stage's texcoord set */
+    TG_SL_OUT0, TG_SL_OUT1, TG_SL_OUT2, TG_SL_OUT3, /* the stage's outputs (NULL: not written) */
+    TG_SL_SCRATCH, /* scratch from here: P (4), N (3), R (3) of the shared stages, then temps */
+    TG_SL_PX = TG_SL_SCRATCH, TG_SL_PY, TG_SL_PZ, TG_SL_PW, TG_SL_CX, TG_SL_CY, TG_SL_CZ,
+    TG_SL_RX, TG_SL_RY, TG_SL_RZ,
+    TG_SL_TMP,
+    TG_SL_COUNT = TG_SL_TMP + 14
+};
+#define TG_NSCRATCH (TG_SL_COUNT - TG_SL_SCRATCH)
+
+/* Operations. src[] / dst[] are slots; m is a matrix in the plan's layout (out_c = sum_r
+ * in_r m[w*r + c], w = 4, or 3 for NRM). */
+typedef enum tg_opk {
+    TG_OP_POS,      /* dst = (x, y, z, 1) * m (3 or 4 columns; flag DIVW: xyz / w) */
+    TG_OP_BLENDPOS, /* the same, blended: src x, y, z, w0..w(k-1); mats = tg_plan.wv */
+    TG_OP_NRM,      /* dst = n * m (3x3); flag NORMALIZE, or RESCALE by f */
+    TG_OP_BLENDNRM, /* blended: src nx, ny, nz, w0..; mats = tg_plan.nm; the same flags */
+    TG_OP_REFL,     /* src P(3), N(3): dst R = I - 2 (N.I) N, I = normalize(P) */
+    TG_OP_REFLMZ,   /* src N: R = (0,0,1) - 2 nz N; flag DOC: 2 nz N - (0,0,1) */
+    TG_OP_SPHERE,   /* src R: dst (u, v) of R + f (0,0,1) */
+    TG_OP_SPHLOCAL, /* src P, N: dst (u, v), the local-viewer sphere map, sign f */
+    TG_OP_AFFINE,   /* src k slots then 4 - k constants: dst column c =
+                       ((v0 m0c + v1 m1c) + (v2 m2c + v3 m3c)), constant leaves folded */
+    TG_OP_PROJECT,  /* src k slots: dst c < k - 1 = src_c / src_(k-1) (0 for a zero divisor) */
+    TG_OP_COPY,     /* dst[j] = src[j] */
+    TG_OP_FILL,     /* dst[j] = c[j] */
+    TG_OP_SDK,      /* src N: dst (tu, tv) (tg_plan.sdk_half) */
+    TG_OP_SDK_LEGACY, /* src N: dst (tu, tv, 0, 1) where the z-check passes (tg_plan.wv[0]) */
+    TG_OP_FUSED,    /* the whole program is one fused kernel (k: tg_fused) over the streams */
+    TG_OP_COUNT_
+} tg_opk;
+
+enum { TG_OPF_DIVW = 1, TG_OPF_NORMALIZE = 2, TG_OPF_RESCALE = 4, TG_OPF_DOC = 8 };
+
+typedef struct tg_op {
+    uint8_t kind, nsrc, ndst, flags;
+    uint8_t k;          /* AFFINE: stream inputs; PROJECT: divisor index + 1; BLEND: weights */
+    uint8_t slot[13];   /* src [0, nsrc), then dst [nsrc, nsrc + ndst) */
+    float f;            /* RESCALE factor, SPHERE / SPHLOCAL sign */
+    float m[16];        /* POS, NRM, AFFINE (rows r < k) */
+    float clo[4], chi[4]; /* AFFINE: constant parts of column c (k = 1: lo = v0 m0 + clo;
+                             k <= 3: hi = v2 m2 + chi (k = 3), chi (k < 3)); FILL: values */
+    const float *mats;  /* BLEND*, SDK*: the plan's matrices */
+} tg_op;
+
+struct tg_prog {
+    int set;        /* the texcoord set bound to T0..T3, -1 none */
+    int scratch;    /* some operation reads a scratch slot: run chunk by chunk */
+    uint32_t nops;
+    tg_op ops[];
+};
+
+/* The engine of one ISA and tier: runs progs[0..np) over [0, n); prog j binds T and OUT to
+ * set progs[j]->set and outputs out[oi[j]] (oi[j] < 0: none, the shared stages). */
+typedef void (*tg_engine_fn)(const tg_plan *p, const tg_prog *const *progs, const int *oi,
+                             uint32_t np, const tg_soa_in *in, const tg_soa_out *out, size_t n,
+                             int stream);
+
+/* Compiles the programs of a plan (plan.c calls it last): one-stage plans get prog[k] for
+ * each texcoord size k they may read (the same program for every k when they read none);
+ * several stages: the plan's front program and each sub-plan's tail (from back[i] on).
+ * Returns TG_ERR_NOMEM or TG_OK; plans the engine does not run get none. */
+tg_status tg_prog_compile(tg_plan *p);
+void tg_prog_free(tg_plan *p);
+/* The program's text for tg_plan_explain / describe (one line). */
+void tg_prog_text(const tg_prog *g, char *buf, size_t cap);
 
 /* The texcoord size and components a (one-stage) plan reads from a SoA input. */
 static inline uint32_t tg_in_tex_size(const struct tg_plan *p, const tg_soa_in *in)
@@ -238,6 +327,7 @@ typedef struct tg_kernels {
      * are the exact tier's, so that every entry stays non-NULL) and no fused kernel. */
     tg_stage_fn whole;
     tg_fused_fn fused[TG_FUSED_COUNT_];
+    tg_engine_fn engine; /* the SIMD float tiers' program engine; NULL elsewhere */
     tg_fused_aos_fn fused_aos[TG_FUSED_COUNT_];
 } tg_kernels;
 

@@ -3,6 +3,7 @@ libtexgen_sources = files(
   'cpu.c',
   'mat.c',
   'plan.c',
+  'program.c',
   'ref.c',
   'vertex_format.c',
 )

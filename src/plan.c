@@ -1014,6 +1014,10 @@ static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16
             }
         }
     }
+    if (!as_sub && (s = tg_prog_compile(p)) != TG_OK) {
+        tg_plan_destroy(p);
+        return s;
+    }
     *out = p;
     return TG_OK;
 }
@@ -1125,6 +1129,11 @@ static tg_status multi_plan(const tg_state *st, const float wv[4][16], int gener
                "fused kernels: several stages run on the block path, the camera-space vectors "
                "computed once per block for all of them\n");
     list_slots(p);
+    tg_status cs = tg_prog_compile(p);
+    if (cs != TG_OK) {
+        tg_plan_destroy(p);
+        return cs;
+    }
     *out = p;
     return TG_OK;
 }
@@ -1167,6 +1176,7 @@ void tg_plan_destroy(tg_plan *plan)
         tg_plan_destroy(plan->kvar[k]);
     if (plan->pal_owned)
         free(plan->pal_dwv); /* the palette's one allocation */
+    tg_prog_free(plan);
     free(plan);
 }
 

@@ -253,6 +253,14 @@ __attribute__((noinline)) static size_t measure(const call *c, tg_status *status
 static enum path soa_path(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *out)
 {
     const tg_kernels *k = tg_kernels_for(p);
+    if (k->engine && p->prog[0]) { /* the engine: a scratch of its own when chunked */
+        uint32_t ks = tg_in_tex_size(p, in);
+        const tg_prog *g = p->prog[ks <= 4 ? ks : 0];
+        (void)out;
+        return g->scratch ? P_BLOCK : P_REGISTER;
+    }
+    if (k->engine && p->front)
+        return P_BLOCK;
     tg_fused fu = p->fused;
     if (p->sphere_fused_gl_tex && out->count > 2 && in->texcoord_size[0] > 2)
         fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;

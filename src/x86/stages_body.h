@@ -1478,9 +1478,12 @@ static void FN(fused_aos_sdk_legacy)(const tg_plan *p, const tg_aos_io *io, size
                 [TG_ST_PROJECT] = FN(st_project),                                                  \
             }
 
+#include "engine_body.h"
+
 #define TG_KERNELS_INIT                                                                            \
     {                                                                                              \
         TG_KERNELS_STAGES,                                                                         \
+        .engine = FN(engine),                                                                      \
         .fused = {                                                                                 \
             [TG_FUSED_SDK] = FN(fused_sdk),                                                        \
             [TG_FUSED_SDK_LEGACY] = FN(fused_sdk_legacy),                                          \

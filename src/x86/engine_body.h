@@ -1,0 +1,401 @@
+/* engine_body.h - the program engine (internal.h, "Programs") of one ISA and tier.
+ *
+ * Included at the end of stages_body.h, once per float tier, after the per-vector bodies
+ * (vs_*, normalize3, sphere, sphere_local_vec, sdk_uv_half, ...): every operation is a loop
+ * over those bodies, so it computes the bits the block stages and the scalar reference compute.
+ * An operation runs over m vertices of its slots' pointers: whole vectors, then one partial
+ * vector through load_part / store_part (which touch nothing past m). A NULL destination (an
+ * output past the call's count) is not written. Bit j of sm: destination j takes streaming
+ * stores (caller outputs, aligned by the engine's head chunk; never a tail).
+ */
+
+/* The operation and its pointers, copied to the loop's frame: the vector stores (which may
+ * alias anything) cannot reach a frame whose address nothing else has, so the coefficients
+ * and pointers stay in registers across the loop. */
+#define TG_OPV(name)                                                                               \
+    static inline __attribute__((always_inline)) void FN(opv_##name)(                             \
+        const tg_op *o, float *const *s, float *const *d, size_t j, unsigned nh, unsigned sm)
+#define TG_OP_DRIVER(name)                                                                         \
+    static void FN(op_##name)(const tg_op *op, float *const *s, size_t m, unsigned sm)            \
+    {                                                                                              \
+        const tg_op o = *op;                                                                       \
+        float *ls[9], *ld[4];                                                                      \
+        FN(split)(&o, s, ls, ld);                                                                  \
+        size_t j = 0;                                                                              \
+        for (; j + TG_VW <= m; j += TG_VW)                                                         \
+            FN(opv_##name)(&o, ls, ld, j, TG_VW, sm);                                              \
+        if (j < m)                                                                                 \
+            FN(opv_##name)(&o, ls, ld, j, (unsigned)(m - j), 0);                                   \
+    }
+#define LD(c) FN(load_part)(s[c] + j, nh)
+#define PUT(c, v) FN(put)(d[c], j, (v), nh, (sm >> (c)) & 1u)
+
+/* The operation's sources and destinations into separate arrays, each indexed by constants
+ * only, so that the compiler keeps them in registers. */
+static inline __attribute__((always_inline)) void FN(split)(const tg_op *o, float *const *s,
+                                                            float **ls, float **ld)
+{
+    for (uint32_t j = 0; j < 9; j++)
+        ls[j] = j < o->nsrc ? s[j] : NULL;
+    for (uint32_t j = 0; j < 4; j++)
+        ld[j] = j < o->ndst ? s[o->nsrc + j] : NULL;
+}
+
+static inline __attribute__((always_inline)) void FN(put)(float *d, size_t j, tg_v a, unsigned nh,
+                                                          unsigned stream)
+{
+    if (!d)
+        return;
+    if (nh != TG_VW)
+        FN(store_part)(d + j, a, nh);
+    else if (stream)
+        v_stream(d + j, a);
+    else
+        v_storeu(d + j, a);
+}
+
+TG_OPV(pos)
+{
+    (void)sm;
+    tg_v x = LD(0), y = LD(1), z = LD(2), px, py, pz, pw;
+    if (o->ndst == 4 || (o->flags & TG_OPF_DIVW))
+        FN(vs_position)(o->m, x, y, z, &px, &py, &pz, &pw);
+    else
+        FN(vs_position3)(o->m, x, y, z, &px, &py, &pz), pw = px;
+    if (o->flags & TG_OPF_DIVW)
+        FN(vs_divide_w)(&px, &py, &pz, pw);
+    PUT(0, px), PUT(1, py), PUT(2, pz);
+    if (o->ndst == 4)
+        PUT(3, pw);
+}
+TG_OP_DRIVER(pos)
+
+/* N's normalization or rescale (flags), as the NORMALIZE and RESCALE stages. */
+static inline __attribute__((always_inline)) void FN(op_norm)(const tg_op *o, tg_v *x, tg_v *y,
+                                                              tg_v *z)
+{
+    if (o->flags & TG_OPF_NORMALIZE)
+        FN(normalize3)(x, y, z);
+    else if (o->flags & TG_OPF_RESCALE)
+        FN(vs_rescale)(o->f, x, y, z);
+}
+
+TG_OPV(nrm)
+{
+    (void)sm;
+    tg_v cx, cy, cz;
+    FN(vs_normal)(o->m, LD(0), LD(1), LD(2), &cx, &cy, &cz);
+    FN(op_norm)(o, &cx, &cy, &cz);
+    PUT(0, cx), PUT(1, cy), PUT(2, cz);
+}
+TG_OP_DRIVER(nrm)
+
+/* Blending: the matrices copied to the frame as well (k + 1 of them). */
+static void FN(op_blendpos)(const tg_op *op, float *const *s0, size_t m, unsigned sm)
+{
+    const tg_op oc = *op;
+    const tg_op *o = &oc;
+    float *s[9], *d[4];
+    FN(split)(o, s0, s, d);
+    float mats[4][16];
+    memcpy(mats, op->mats, (size_t)(o->k + 1) * sizeof mats[0]);
+    for (size_t j = 0; j < m; j += TG_VW) {
+        unsigned nh = m - j < TG_VW ? (unsigned)(m - j) : TG_VW;
+        if (nh != TG_VW)
+            sm = 0;
+        tg_v w[3] = {v_set1(0.0f), v_set1(0.0f), v_set1(0.0f)}, a[4];
+        for (uint32_t q = 0; q < o->k; q++)
+            w[q] = LD(3 + q);
+        FN(vs_blend)(mats, 4, o->k, LD(0), LD(1), LD(2), w, a);
+        if (o->flags & TG_OPF_DIVW)
+            FN(vs_divide_w)(&a[0], &a[1], &a[2], a[3]);
+        PUT(0, a[0]), PUT(1, a[1]), PUT(2, a[2]), PUT(3, a[3]);
+    }
+}
+
+static void FN(op_blendnrm)(const tg_op *op, float *const *s0, size_t m, unsigned sm)
+{
+    const tg_op oc = *op;
+    const tg_op *o = &oc;
+    float *s[9], *d[4];
+    FN(split)(o, s0, s, d);
+    float mats[4][9];
+    memcpy(mats, op->mats, (size_t)(o->k + 1) * sizeof mats[0]);
+    for (size_t j = 0; j < m; j += TG_VW) {
+        unsigned nh = m - j < TG_VW ? (unsigned)(m - j) : TG_VW;
+        if (nh != TG_VW)
+            sm = 0;
+        tg_v w[3] = {v_set1(0.0f), v_set1(0.0f), v_set1(0.0f)}, a[3];
+        for (uint32_t q = 0; q < o->k; q++)
+            w[q] = LD(3 + q);
+        FN(vs_blend)(mats, 3, o->k, LD(0), LD(1), LD(2), w, a);
+        FN(op_norm)(o, &a[0], &a[1], &a[2]);
+        PUT(0, a[0]), PUT(1, a[1]), PUT(2, a[2]);
+    }
+}
+
+TG_OPV(refl)
+{
+    (void)sm, (void)o;
+    tg_v ix = LD(0), iy = LD(1), iz = LD(2), rx, ry, rz;
+    FN(normalize3)(&ix, &iy, &iz);
+    FN(vs_reflect)(LD(3), LD(4), LD(5), ix, iy, iz, &rx, &ry, &rz);
+    PUT(0, rx), PUT(1, ry), PUT(2, rz);
+}
+TG_OP_DRIVER(refl)
+
+TG_OPV(reflmz)
+{
+    (void)sm;
+    tg_v rx, ry, rz;
+    if (o->flags & TG_OPF_DOC)
+        FN(vs_reflect_doc)(LD(0), LD(1), LD(2), &rx, &ry, &rz);
+    else
+        FN(vs_reflect_minus_z)(LD(0), LD(1), LD(2), &rx, &ry, &rz);
+    PUT(0, rx), PUT(1, ry), PUT(2, rz);
+}
+TG_OP_DRIVER(reflmz)
+
+TG_OPV(sphere)
+{
+    (void)sm;
+    tg_v rx = LD(0), ry = LD(1), rz = LD(2), u, v;
+    FN(sphere)(rx, ry, v_add(rz, v_set1(o->f)), FN(poison)(rx, ry, rz), &u, &v);
+    PUT(0, u), PUT(1, v);
+}
+TG_OP_DRIVER(sphere)
+
+TG_OPV(sphlocal)
+{
+    (void)sm;
+    tg_v u, v;
+    FN(sphere_local_vec)(LD(0), LD(1), LD(2), LD(3), LD(4), LD(5), v_set1(o->f), nh, &u, &v);
+    PUT(0, u), PUT(1, v);
+}
+TG_OP_DRIVER(sphlocal)
+
+/* ((v0 m0 + v1 m1) + (v2 m2 + v3 m3)) per column (vs_texmat's order), the inputs past k
+ * constants folded into clo / chi by the program compiler. K is a constant in each copy. */
+static inline __attribute__((always_inline)) void FN(affine_k)(const tg_op *o, float *const *s,
+                                                               float *const *d, size_t j,
+                                                               unsigned nh, unsigned sm,
+                                                               const uint32_t K)
+{
+    tg_v v[4];
+    for (uint32_t r = 0; r < K; r++)
+        v[r] = LD(r);
+    for (uint32_t c = 0; c < o->ndst; c++) {
+        if (!d[c])
+            continue;
+        tg_v lo, hi;
+        if (K >= 2)
+            lo = FN(mad)(v[0], v_set1(o->m[c]), v_mul(v[1], v_set1(o->m[4 + c])));
+        else
+            lo = FN(mad)(v[0], v_set1(o->m[c]), v_set1(o->clo[c]));
+        if (K == 4)
+            hi = FN(mad)(v[2], v_set1(o->m[8 + c]), v_mul(v[3], v_set1(o->m[12 + c])));
+        else if (K == 3)
+            hi = FN(mad)(v[2], v_set1(o->m[8 + c]), v_set1(o->chi[c]));
+        else
+            hi = v_set1(o->chi[c]);
+        PUT(c, v_add(lo, hi));
+    }
+}
+
+static void FN(op_affine)(const tg_op *op, float *const *s0, size_t m, unsigned sm)
+{
+    const tg_op o = *op;
+    float *s[9], *d[4];
+    FN(split)(&o, s0, s, d);
+    size_t j = 0;
+#define TG_AFF(K)                                                                                  \
+    for (; j + TG_VW <= m; j += TG_VW)                                                             \
+        FN(affine_k)(&o, s, d, j, TG_VW, sm, K);                                                   \
+    if (j < m)                                                                                     \
+        FN(affine_k)(&o, s, d, j, (unsigned)(m - j), 0, K);                                        \
+    break;
+    switch (o.k) {
+    case 1: TG_AFF(1)
+    case 2: TG_AFF(2)
+    case 3: TG_AFF(3)
+    default: TG_AFF(4)
+    }
+#undef TG_AFF
+}
+
+TG_OPV(project)
+{
+    (void)sm;
+    tg_v q = LD(o->k - 1u);
+    for (uint32_t c = 0; c + 1u < o->k; c++)
+        PUT(c, FN(div_or_zero)(LD(c), q));
+}
+TG_OP_DRIVER(project)
+
+TG_OPV(copy)
+{
+    for (uint32_t c = 0; c < o->ndst; c++)
+        PUT(c, LD(c));
+}
+TG_OP_DRIVER(copy)
+
+TG_OPV(fill)
+{
+    (void)s;
+    for (uint32_t c = 0; c < o->ndst; c++)
+        PUT(c, v_set1(o->chi[c]));
+}
+TG_OP_DRIVER(fill)
+
+TG_OPV(sdk)
+{
+    (void)sm;
+    tg_v tu, tv;
+    FN(sdk_uv_half)(o->m, LD(0), LD(1), LD(2), &tu, &tv);
+    PUT(0, tu), PUT(1, tv);
+}
+TG_OP_DRIVER(sdk)
+
+/* The legacy loop's z-check: the vertices it skips keep their outputs (loaded and blended
+ * back: the block path's store_block does the same per vertex). */
+TG_OPV(sdk_legacy)
+{
+    (void)sm;
+    tg_v nx = LD(0), ny = LD(1), nz = LD(2), res[4];
+    tg_m skip = v_gt(FN(sdk_z)(o->m, nx, ny, nz), v_set1(0.0f));
+    FN(sdk_uv)(o->m, nx, ny, nz, &res[0], &res[1]);
+    res[2] = v_set1(0.0f), res[3] = v_set1(1.0f);
+    for (uint32_t c = 0; c < o->ndst; c++)
+        if (d[c])
+            FN(store_part)(d[c] + j, v_sel(skip, FN(load_part)(d[c] + j, nh), res[c]), nh);
+}
+TG_OP_DRIVER(sdk_legacy)
+
+/* One operation over vertices [i, i + m) of the bound slots. */
+static inline void FN(run_op)(const tg_op *op, float *const *base, size_t i, size_t m, int stream)
+{
+    float *s[13] = {NULL};
+    unsigned sm = 0;
+    const uint32_t ns = (uint32_t)op->nsrc + op->ndst;
+    for (uint32_t j = 0; j < ns; j++) {
+        uint32_t sl = op->slot[j];
+        float *b = sl < TG_SL_COUNT ? base[sl] : NULL;
+        s[j] = b && sl < TG_SL_SCRATCH ? b + i : b;
+        if (stream && j >= op->nsrc && sl >= TG_SL_OUT0 && sl <= TG_SL_OUT3)
+            sm |= 1u << (j - op->nsrc);
+    }
+    switch ((tg_opk)op->kind) {
+    case TG_OP_POS: FN(op_pos)(op, s, m, sm); break;
+    case TG_OP_BLENDPOS: FN(op_blendpos)(op, s, m, sm); break;
+    case TG_OP_NRM: FN(op_nrm)(op, s, m, sm); break;
+    case TG_OP_BLENDNRM: FN(op_blendnrm)(op, s, m, sm); break;
+    case TG_OP_REFL: FN(op_refl)(op, s, m, sm); break;
+    case TG_OP_REFLMZ: FN(op_reflmz)(op, s, m, sm); break;
+    case TG_OP_SPHERE: FN(op_sphere)(op, s, m, sm); break;
+    case TG_OP_SPHLOCAL: FN(op_sphlocal)(op, s, m, sm); break;
+    case TG_OP_AFFINE: FN(op_affine)(op, s, m, sm); break;
+    case TG_OP_PROJECT: FN(op_project)(op, s, m, sm); break;
+    case TG_OP_COPY: FN(op_copy)(op, s, m, sm); break;
+    case TG_OP_FILL: FN(op_fill)(op, s, m, sm); break;
+    case TG_OP_SDK: FN(op_sdk)(op, s, m, sm); break;
+    case TG_OP_SDK_LEGACY: FN(op_sdk_legacy)(op, s, m, 0); break;
+    default: break; /* TG_OP_FUSED: the engine calls the kernel itself */
+    }
+}
+
+/* Binds prog g's texcoord set and outputs (the other slots are the same for every program). */
+static inline void FN(bind)(float **b, const tg_prog *pr, int oi, const tg_soa_in *in,
+                            const tg_soa_out *out)
+{
+    for (uint32_t c = 0; c < 4; c++) {
+        b[TG_SL_T0 + c] = pr->set >= 0 ? (float *)in->texcoord[pr->set][c] : NULL;
+        b[TG_SL_OUT0 + c] = oi >= 0 && c < out[oi].count ? out[oi].c[c] : NULL;
+    }
+}
+
+/* Programs with intermediates in scratch: chunk by chunk, every program over each chunk
+ * (kept out of line: its scratch frame is only set up for them). */
+static __attribute__((noinline)) void FN(engine_chunks)(const tg_prog *const *progs,
+                                                        const int *oi, uint32_t np,
+                                                        const tg_soa_in *in,
+                                                        const tg_soa_out *out, float **b,
+                                                        size_t n, size_t head, int stream)
+{
+    _Alignas(64) float scr[TG_NSCRATCH][TG_CHUNK];
+    for (uint32_t q = 0; q < TG_NSCRATCH; q++)
+        b[TG_SL_SCRATCH + q] = scr[q];
+    for (size_t i = 0; i < n;) {
+        size_t m = i == 0 && head ? head : n - i < TG_CHUNK ? n - i : TG_CHUNK;
+        int st = stream && (i > 0 || !head);
+        for (uint32_t g = 0; g < np; g++) {
+            if (np > 1 || i == 0)
+                FN(bind)(b, progs[g], oi[g], in, out);
+            for (uint32_t k = 0; k < progs[g]->nops; k++)
+                FN(run_op)(&progs[g]->ops[k], b, i, m, st);
+        }
+        i += m;
+    }
+}
+
+/* The engine (tg_engine_fn). */
+static void FN(engine)(const tg_plan *p, const tg_prog *const *progs, const int *oi, uint32_t np,
+                       const tg_soa_in *in, const tg_soa_out *out, size_t n, int stream)
+{
+    if (!n)
+        return;
+    if (np == 1 && progs[0]->nops == 1 && progs[0]->ops[0].kind == TG_OP_FUSED) {
+        switch ((tg_fused)progs[0]->ops[0].k) {
+        case TG_FUSED_SDK: FN(fused_sdk)(p, in, out, n, stream); break;
+        case TG_FUSED_SDK_LEGACY: FN(fused_sdk_legacy)(p, in, out, n, stream); break;
+        default: FN(fused_sphere)(p, in, out, n, stream); break;
+        }
+        return;
+    }
+    /* streaming stores: every output with the same misalignment, two vectors or more */
+    uintptr_t mis = 0;
+    int first = 1, scratch = 0;
+    for (uint32_t g = 0; g < np; g++) {
+        scratch |= progs[g]->scratch;
+        if (oi[g] < 0)
+            continue;
+        const tg_soa_out *ot = &out[oi[g]];
+        for (uint32_t c = 0; c < ot->count; c++) {
+            uintptr_t mc = (uintptr_t)ot->c[c] % (TG_VW * sizeof(float));
+            if (first)
+                mis = mc, first = 0;
+            else if (mc != mis)
+                stream = 0;
+        }
+    }
+    if (n < 2 * TG_VW)
+        stream = 0;
+    size_t head = stream && mis ? (TG_VW * sizeof(float) - mis) / sizeof(float) : 0;
+    float *b[TG_SL_COUNT];
+    b[TG_SL_X] = (float *)in->x, b[TG_SL_Y] = (float *)in->y, b[TG_SL_Z] = (float *)in->z;
+    b[TG_SL_NX] = (float *)in->nx, b[TG_SL_NY] = (float *)in->ny, b[TG_SL_NZ] = (float *)in->nz;
+    for (uint32_t q = 0; q < 3; q++)
+        b[TG_SL_W0 + q] = (float *)in->weight[q];
+    if (scratch) {
+        FN(engine_chunks)(progs, oi, np, in, out, b, n, head, stream);
+    } else {
+        /* no operation reads a scratch slot: each runs over the whole range in turn */
+        for (uint32_t q = 0; q < TG_NSCRATCH; q++)
+            b[TG_SL_SCRATCH + q] = NULL;
+        for (uint32_t g = 0; g < np; g++) {
+            FN(bind)(b, progs[g], oi[g], in, out);
+            for (uint32_t k = 0; k < progs[g]->nops; k++) {
+                if (head)
+                    FN(run_op)(&progs[g]->ops[k], b, 0, head, 0);
+                FN(run_op)(&progs[g]->ops[k], b, head, n - head, stream);
+            }
+        }
+    }
+    if (stream)
+        _mm_sfence();
+    v_zeroupper();
+}
+
+#undef LD
+#undef PUT
+#undef TG_OPV
+#undef TG_OP_DRIVER
