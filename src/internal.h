@@ -222,11 +222,22 @@ typedef enum tg_opk {
     TG_OP_FILL,     /* dst[j] = c[j] */
     TG_OP_SDK,      /* src N: dst (tu, tv) (tg_plan.sdk_half) */
     TG_OP_SDK_LEGACY, /* src N: dst (tu, tv, 0, 1) where the z-check passes (tg_plan.wv[0]) */
+    TG_OP_CAMREFL,  /* src p, n: POS (m), NRM (m2, flags), REFL in registers: dst R */
     TG_OP_FUSED,    /* the whole program is one fused kernel (k: tg_fused) over the streams */
     TG_OP_COUNT_
 } tg_opk;
 
-enum { TG_OPF_DIVW = 1, TG_OPF_NORMALIZE = 2, TG_OPF_RESCALE = 4, TG_OPF_DOC = 8 };
+/* TG_OPF_REFLMZ: NRM / BLENDNRM go on to REFLMZ's reflection (DOC its variant) in registers;
+ * TG_OPF_POST: the 3-vector result goes through an AFFINE of k = 3 (pm, pclo, pchi, pcols
+ * columns) before it is stored, as the AFFINE that read it would. */
+enum {
+    TG_OPF_DIVW = 1,
+    TG_OPF_NORMALIZE = 2,
+    TG_OPF_RESCALE = 4,
+    TG_OPF_DOC = 8,
+    TG_OPF_REFLMZ = 16,
+    TG_OPF_POST = 32
+};
 
 typedef struct tg_op {
     uint8_t kind, nsrc, ndst, flags;
@@ -236,7 +247,10 @@ typedef struct tg_op {
     float m[16];        /* POS, NRM, AFFINE (rows r < k) */
     float clo[4], chi[4]; /* AFFINE: constant parts of column c (k = 1: lo = v0 m0 + clo;
                              k <= 3: hi = v2 m2 + chi (k = 3), chi (k < 3)); FILL: values */
-    const float *mats;  /* BLEND*, SDK*: the plan's matrices */
+    const float *mats;  /* BLEND*: the plan's matrices */
+    float m2[9];        /* CAMREFL: the normal matrix */
+    uint8_t pcols;      /* TG_OPF_POST: the epilogue's columns */
+    float pm[16], pchi[4];
 } tg_op;
 
 struct tg_prog {

@@ -222,6 +222,25 @@ static void materialize(cc *x, ref *r, uint32_t cnt)
         }
 }
 
+/* P or N as the transform stage left it (fast and approx: its linear form) into its fixed
+ * slots, by the transform's own operation. */
+static void materialize_pn(cc *x, int pn)
+{
+    ref *r = pn ? x->N : x->P;
+    if (r[0].kind != RF_LIN)
+        return;
+    tg_op *o = emit(x, pn ? TG_OP_NRM : TG_OP_POS);
+    if (pn)
+        memcpy(o->m, x->p->nm[0], 9 * sizeof(float));
+    else
+        memcpy(o->m, x->p->wv[0], sizeof o->m);
+    int first = pn ? TG_SL_NX : TG_SL_X, fixed = pn ? TG_SL_CX : TG_SL_PX;
+    for (int c = 0; c < 3; c++)
+        src(o, first + c);
+    for (int c = 0; c < (pn ? 3 : 4); c++)
+        dst(o, fixed + c), r[c] = slot_ref(fixed + c);
+}
+
 /* The stage after s in the list, or TG_ST_COUNT_. */
 static tg_stage next_stage(const tg_plan *p, uint32_t s)
 {
@@ -397,7 +416,7 @@ static void gl_coords(cc *x)
         }
     }
     if (neye) { /* ((px p0 + py p1) + (pz p2 + pw p3)) */
-        materialize(x, x->P, 4);
+        materialize_pn(x, 0);
         tg_op *op = emit(x, TG_OP_AFFINE);
         op->k = 4;
         for (int r = 0; r < 4; r++)
@@ -485,8 +504,7 @@ static void compile_stages(cc *x, uint32_t s0)
                 x->err = 1;
             break;
         case TG_ST_REFLECT:
-            materialize(x, x->P, 3);
-            materialize(x, x->N, 3);
+            materialize_pn(x, 0), materialize_pn(x, 1);
             o = emit(x, TG_OP_REFL);
             for (int c = 0; c < 3; c++)
                 src(o, x->P[c].slot);
@@ -497,7 +515,7 @@ static void compile_stages(cc *x, uint32_t s0)
             break;
         case TG_ST_REFLECT_MINUS_Z:
         case TG_ST_REFLECT_DOC:
-            materialize(x, x->N, 3);
+            materialize_pn(x, 1);
             o = emit(x, TG_OP_REFLMZ);
             o->flags = st == TG_ST_REFLECT_DOC ? TG_OPF_DOC : 0;
             for (int c = 0; c < 3; c++)
@@ -511,8 +529,7 @@ static void compile_stages(cc *x, uint32_t s0)
         case TG_ST_SPHERE_LH_LOCAL: {
             int local = st == TG_ST_SPHERE_GL_LOCAL || st == TG_ST_SPHERE_LH_LOCAL;
             if (local) {
-                materialize(x, x->P, 3);
-                materialize(x, x->N, 3);
+                materialize_pn(x, 0), materialize_pn(x, 1);
             } else {
                 materialize(x, x->R, 3);
             }
@@ -670,10 +687,105 @@ static void store_outputs(cc *x, int retarget)
     }
 }
 
+/* Operations that read slot s. */
+static int reads(const cc *x, int s)
+{
+    int n = 0;
+    for (uint32_t i = 0; i < x->nops; i++)
+        for (uint32_t j = 0; j < x->ops[i].nsrc; j++)
+            n += x->ops[i].slot[j] == s;
+    return n;
+}
+
+static void drop_op(cc *x, uint32_t i)
+{
+    memmove(&x->ops[i], &x->ops[i + 1], (x->nops - i - 1) * sizeof(tg_op));
+    x->nops--;
+}
+
+static int dst_of(const tg_op *o, uint32_t j)
+{
+    return o->slot[o->nsrc + j];
+}
+
+/* Does op a write slots s[0..n) as its first n destinations, read by no one else than one
+ * operation? */
+static int private_dsts(const cc *x, const tg_op *a, const uint8_t *s, uint32_t n)
+{
+    if (a->ndst < n)
+        return 0;
+    for (uint32_t j = 0; j < n; j++)
+        if (dst_of(a, j) != s[j] || s[j] < TG_SL_SCRATCH || s[j] >= TG_SL_COUNT ||
+            reads(x, s[j]) != 1)
+            return 0;
+    return 1;
+}
+
+/* Chains that keep their values in registers: POS + NRM + REFL into CAMREFL, NRM + REFLMZ
+ * into NRM, and a 3-vector result read only by an AFFINE of k = 3 into that result's
+ * epilogue. The same per-vector bodies in the same order: the same bits. */
+static void fuse(cc *x, int front)
+{
+    for (uint32_t i = 0; !front && i + 2 < x->nops; i++) {
+        tg_op *a = &x->ops[i], *b = &x->ops[i + 1], *c = &x->ops[i + 2];
+        if (a->kind != TG_OP_POS || a->flags || b->kind != TG_OP_NRM ||
+            (b->flags & ~(TG_OPF_NORMALIZE | TG_OPF_RESCALE)) || c->kind != TG_OP_REFL ||
+            !private_dsts(x, a, c->slot, 3) || !private_dsts(x, b, c->slot + 3, 3) ||
+            (a->ndst == 4 && reads(x, dst_of(a, 3))))
+            continue;
+        tg_op m = *c;
+        m.kind = TG_OP_CAMREFL;
+        memcpy(m.m, a->m, sizeof m.m);
+        memcpy(m.m2, b->m, sizeof m.m2);
+        m.flags = b->flags, m.f = b->f;
+        memcpy(m.slot, a->slot, 3), memcpy(m.slot + 3, b->slot, 3);
+        m.nsrc = 6;
+        for (uint32_t j = 0; j < c->ndst; j++)
+            m.slot[6 + j] = c->slot[c->nsrc + j];
+        *a = m;
+        drop_op(x, i + 1), drop_op(x, i + 1);
+    }
+    for (uint32_t i = 0; !front && i + 1 < x->nops; i++) {
+        tg_op *a = &x->ops[i], *b = &x->ops[i + 1];
+        if ((a->kind != TG_OP_NRM && a->kind != TG_OP_BLENDNRM) || b->kind != TG_OP_REFLMZ ||
+            (a->flags & ~(TG_OPF_NORMALIZE | TG_OPF_RESCALE)) || !private_dsts(x, a, b->slot, 3))
+            continue;
+        a->flags |= TG_OPF_REFLMZ | (b->flags & TG_OPF_DOC);
+        a->ndst = b->ndst;
+        for (uint32_t j = 0; j < b->ndst; j++)
+            a->slot[a->nsrc + j] = b->slot[b->nsrc + j];
+        drop_op(x, i + 1);
+    }
+    for (uint32_t i = 0; !front && i < x->nops; i++) {
+        tg_op *a = &x->ops[i];
+        int three = (a->kind == TG_OP_POS && a->ndst == 3 && !a->flags) ||
+                    a->kind == TG_OP_NRM || a->kind == TG_OP_BLENDNRM ||
+                    a->kind == TG_OP_REFL || a->kind == TG_OP_REFLMZ ||
+                    a->kind == TG_OP_CAMREFL;
+        if (!three || (a->flags & TG_OPF_POST))
+            continue;
+        for (uint32_t k = i + 1; k < x->nops; k++) {
+            tg_op *b = &x->ops[k];
+            if (b->kind != TG_OP_AFFINE || b->k != 3 || !private_dsts(x, a, b->slot, 3))
+                continue;
+            a->flags |= TG_OPF_POST;
+            a->pcols = b->ndst;
+            memcpy(a->pm, b->m, sizeof a->pm);
+            memcpy(a->pchi, b->chi, sizeof a->pchi);
+            a->ndst = b->ndst;
+            for (uint32_t j = 0; j < b->ndst; j++)
+                a->slot[a->nsrc + j] = b->slot[b->nsrc + j];
+            drop_op(x, k);
+            break;
+        }
+    }
+}
+
 static tg_prog *finish(cc *x, int set, int front)
 {
     if (x->err)
         return NULL;
+    fuse(x, front);
     tg_prog *g = malloc(sizeof *g + x->nops * sizeof(tg_op));
     if (!g)
         return NULL;
@@ -806,7 +918,7 @@ tg_status tg_prog_compile(tg_plan *p)
 
 static const char *const op_names[TG_OP_COUNT_] = {
     "pos", "blend-pos", "nrm", "blend-nrm", "reflect", "reflect-z", "sphere", "sphere-local",
-    "affine", "project", "copy", "fill", "sdk", "sdk-legacy", "fused"};
+    "affine", "project", "copy", "fill", "sdk", "sdk-legacy", "camera-reflect", "fused"};
 
 void tg_prog_text(const tg_prog *g, char *buf, size_t cap)
 {

@@ -54,19 +54,38 @@ static inline __attribute__((always_inline)) void FN(put)(float *d, size_t j, tg
         v_storeu(d + j, a);
 }
 
+/* A 3-vector result: stored, or through the epilogue's columns (affine_k's K = 3 order). */
+static inline __attribute__((always_inline)) void FN(out3)(const tg_op *o, float *const *d,
+                                                           size_t j, unsigned nh, unsigned sm,
+                                                           tg_v a, tg_v b, tg_v c)
+{
+    if (!(o->flags & TG_OPF_POST)) {
+        PUT(0, a), PUT(1, b), PUT(2, c);
+        return;
+    }
+    for (uint32_t q = 0; q < o->pcols; q++) {
+        if (!d[q])
+            continue;
+        tg_v lo = FN(mad)(a, v_set1(o->pm[q]), v_mul(b, v_set1(o->pm[4 + q])));
+        tg_v hi = FN(mad)(c, v_set1(o->pm[8 + q]), v_set1(o->pchi[q]));
+        PUT(q, v_add(lo, hi));
+    }
+}
+
 TG_OPV(pos)
 {
     (void)sm;
     tg_v x = LD(0), y = LD(1), z = LD(2), px, py, pz, pw;
-    if (o->ndst == 4 || (o->flags & TG_OPF_DIVW))
+    if ((o->ndst == 4 && !(o->flags & TG_OPF_POST)) || (o->flags & TG_OPF_DIVW))
         FN(vs_position)(o->m, x, y, z, &px, &py, &pz, &pw);
     else
         FN(vs_position3)(o->m, x, y, z, &px, &py, &pz), pw = px;
     if (o->flags & TG_OPF_DIVW)
         FN(vs_divide_w)(&px, &py, &pz, pw);
-    PUT(0, px), PUT(1, py), PUT(2, pz);
-    if (o->ndst == 4)
-        PUT(3, pw);
+    if (o->ndst == 4 && !(o->flags & TG_OPF_POST))
+        PUT(0, px), PUT(1, py), PUT(2, pz), PUT(3, pw);
+    else
+        FN(out3)(o, d, j, nh, sm, px, py, pz);
 }
 TG_OP_DRIVER(pos)
 
@@ -80,13 +99,28 @@ static inline __attribute__((always_inline)) void FN(op_norm)(const tg_op *o, tg
         FN(vs_rescale)(o->f, x, y, z);
 }
 
+/* N's normalization or rescale, the reflection of REFLMZ when fused in, and the store. */
+static inline __attribute__((always_inline)) void FN(nrm_out)(const tg_op *o, float *const *d,
+                                                              size_t j, unsigned nh, unsigned sm,
+                                                              tg_v cx, tg_v cy, tg_v cz)
+{
+    FN(op_norm)(o, &cx, &cy, &cz);
+    if (o->flags & TG_OPF_REFLMZ) {
+        tg_v nx = cx, ny = cy, nz = cz;
+        if (o->flags & TG_OPF_DOC)
+            FN(vs_reflect_doc)(nx, ny, nz, &cx, &cy, &cz);
+        else
+            FN(vs_reflect_minus_z)(nx, ny, nz, &cx, &cy, &cz);
+    }
+    FN(out3)(o, d, j, nh, sm, cx, cy, cz);
+}
+
 TG_OPV(nrm)
 {
     (void)sm;
     tg_v cx, cy, cz;
     FN(vs_normal)(o->m, LD(0), LD(1), LD(2), &cx, &cy, &cz);
-    FN(op_norm)(o, &cx, &cy, &cz);
-    PUT(0, cx), PUT(1, cy), PUT(2, cz);
+    FN(nrm_out)(o, d, j, nh, sm, cx, cy, cz);
 }
 TG_OP_DRIVER(nrm)
 
@@ -129,8 +163,7 @@ static void FN(op_blendnrm)(const tg_op *op, float *const *s0, size_t m, unsigne
         for (uint32_t q = 0; q < o->k; q++)
             w[q] = LD(3 + q);
         FN(vs_blend)(mats, 3, o->k, LD(0), LD(1), LD(2), w, a);
-        FN(op_norm)(o, &a[0], &a[1], &a[2]);
-        PUT(0, a[0]), PUT(1, a[1]), PUT(2, a[2]);
+        FN(nrm_out)(o, d, j, nh, sm, a[0], a[1], a[2]);
     }
 }
 
@@ -140,7 +173,7 @@ TG_OPV(refl)
     tg_v ix = LD(0), iy = LD(1), iz = LD(2), rx, ry, rz;
     FN(normalize3)(&ix, &iy, &iz);
     FN(vs_reflect)(LD(3), LD(4), LD(5), ix, iy, iz, &rx, &ry, &rz);
-    PUT(0, rx), PUT(1, ry), PUT(2, rz);
+    FN(out3)(o, d, j, nh, sm, rx, ry, rz);
 }
 TG_OP_DRIVER(refl)
 
@@ -152,7 +185,7 @@ TG_OPV(reflmz)
         FN(vs_reflect_doc)(LD(0), LD(1), LD(2), &rx, &ry, &rz);
     else
         FN(vs_reflect_minus_z)(LD(0), LD(1), LD(2), &rx, &ry, &rz);
-    PUT(0, rx), PUT(1, ry), PUT(2, rz);
+    FN(out3)(o, d, j, nh, sm, rx, ry, rz);
 }
 TG_OP_DRIVER(reflmz)
 
@@ -222,6 +255,20 @@ static void FN(op_affine)(const tg_op *op, float *const *s0, size_t m, unsigned 
     }
 #undef TG_AFF
 }
+
+/* The camera-space reflection from the object-space position and normal, every value in
+ * registers: the POS, NRM and REFL operations' bodies in turn. */
+TG_OPV(camrefl)
+{
+    tg_v px, py, pz, cx, cy, cz, rx, ry, rz;
+    FN(vs_position3)(o->m, LD(0), LD(1), LD(2), &px, &py, &pz);
+    FN(vs_normal)(o->m2, LD(3), LD(4), LD(5), &cx, &cy, &cz);
+    FN(op_norm)(o, &cx, &cy, &cz);
+    FN(normalize3)(&px, &py, &pz);
+    FN(vs_reflect)(cx, cy, cz, px, py, pz, &rx, &ry, &rz);
+    FN(out3)(o, d, j, nh, sm, rx, ry, rz);
+}
+TG_OP_DRIVER(camrefl)
 
 TG_OPV(project)
 {
@@ -299,6 +346,7 @@ static inline void FN(run_op)(const tg_op *op, float *const *base, size_t i, siz
     case TG_OP_FILL: FN(op_fill)(op, s, m, sm); break;
     case TG_OP_SDK: FN(op_sdk)(op, s, m, sm); break;
     case TG_OP_SDK_LEGACY: FN(op_sdk_legacy)(op, s, m, 0); break;
+    case TG_OP_CAMREFL: FN(op_camrefl)(op, s, m, sm); break;
     default: break; /* TG_OP_FUSED: the engine calls the kernel itself */
     }
 }
@@ -349,6 +397,7 @@ static void FN(engine)(const tg_plan *p, const tg_prog *const *progs, const int 
         case TG_FUSED_SDK_LEGACY: FN(fused_sdk_legacy)(p, in, out, n, stream); break;
         default: FN(fused_sphere)(p, in, out, n, stream); break;
         }
+        v_zeroupper();
         return;
     }
     /* streaming stores: every output with the same misalignment, two vectors or more */
