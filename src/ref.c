@@ -81,9 +81,27 @@ static inline float tg_rlen(float x, float y, float z)
     return l2 > 0.0f ? r : 0.0f;
 }
 
+/* The lean range of a squared length: neither it nor any square in it overflows, and it is
+ * far enough from the subnormals for 1/sqrt of it to be a normal float. Inside it every
+ * normalization takes the plain formula (v * (1/sqrt(v.v)), one rounding less than through
+ * the prescale); outside it (tiny, huge, zero, non-finite: the comparison fails for NaN) the
+ * prescaled one. The SIMD kernels take the same choice lane by lane, from the same l2. */
+static inline int tg_lean(float l2)
+{
+    return l2 > 0x1p-100f && l2 < 0x1p100f;
+}
+
 /* v = normalize(v); 0 stays 0; non-finite components give NaN. */
 static inline void tg_normalize3(float *x, float *y, float *z)
 {
+    float l2 = tg_dot3(*x, *y, *z, *x, *y, *z);
+    if (tg_lean(l2)) {
+        float r = 1.0f / sqrtf(l2);
+        *x = *x * r;
+        *y = *y * r;
+        *z = *z * r;
+        return;
+    }
     float k = tg_prescale(*x, *y, *z);
     float sx = *x * k, sy = *y * k, sz = *z * k;
     float r = tg_rlen(sx, sy, sz);
@@ -265,6 +283,13 @@ static void st_reflect_doc(const tg_plan *p, tg_block *b, size_t n)
  * |R + (0,0,1)|^2 = 2(1 + rz) (valid only for unit R) loses every bit to cancellation. */
 static inline void tg_sphere(float a, float b, float c, float poison, float *u, float *v)
 {
+    float l2 = tg_dot3(a, b, c, a, b, c);
+    if (tg_lean(l2)) {
+        float r = 1.0f / sqrtf(l2);
+        *u = tg_clamp01((0.5f * (a * r)) + 0.5f) + poison;
+        *v = tg_clamp01((0.5f * (b * r)) + 0.5f) + poison;
+        return;
+    }
     float k = tg_prescale(a, b, c);
     float sa = a * k, sb = b * k, sc = c * k;
     float r = tg_rlen(sa, sb, sc);

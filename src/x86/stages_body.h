@@ -52,31 +52,59 @@ static inline tg_v FN(prescale)(tg_v x, tg_v y, tg_v z)
     return v_exp_scale(s);
 }
 
+/* 1/sqrt(l2) for l2 > 0: IEEE (exact), one Newton-Raphson step on the estimate (fast),
+ * the estimate (approx). */
+static inline tg_v FN(rsqrt_pos)(tg_v l2)
+{
+#if TG_TIER == 0
+    return v_div(v_set1(1.0f), v_sqrt(l2));
+#elif TG_TIER == 1
+    /* r = e * (1.5 - 0.5 * l2 * e * e) */
+    tg_v e = v_rsqrt_est(l2);
+    tg_v h = v_mul(v_mul(v_set1(0.5f), l2), e);
+    return v_mul(e, FN(nmad)(h, e, v_set1(1.5f)));
+#else
+    return v_rsqrt_est(l2);
+#endif
+}
+
 /* 1/|v| of a prescaled v; 0 for the zero vector. */
 static inline tg_v FN(rlen)(tg_v x, tg_v y, tg_v z)
 {
     tg_v l2 = FN(dot3)(x, y, z, x, y, z);
-#if TG_TIER == 0
-    tg_v r = v_div(v_set1(1.0f), v_sqrt(l2));
-#elif TG_TIER == 1
-    /* r = e * (1.5 - 0.5 * l2 * e * e), one Newton-Raphson step */
-    tg_v e = v_rsqrt_est(l2);
-    tg_v h = v_mul(v_mul(v_set1(0.5f), l2), e);
-    tg_v r = v_mul(e, FN(nmad)(h, e, v_set1(1.5f)));
-#else
-    tg_v r = v_rsqrt_est(l2);
-#endif
-    return v_sel(v_gt(l2, v_set1(0.0f)), r, v_set1(0.0f));
+    return v_sel(v_gt(l2, v_set1(0.0f)), FN(rsqrt_pos)(l2), v_set1(0.0f));
 }
 
+/* l < x < h, lane by lane (false for NaN) */
+static inline tg_m FN(within)(tg_v x, float l, float h)
+{
+    return v_mand(v_gt(x, v_set1(l)), v_lt(x, v_set1(h)));
+}
+
+/* ref.c's tg_lean, lane by lane; all lanes: the vector takes the lean formula alone. */
+static inline tg_m FN(lean)(tg_v l2)
+{
+    return FN(within)(l2, 0x1p-100f, 0x1p100f);
+}
+#define TG_ALL_LANES ((1u << TG_VW) - 1u)
+
+/* ref.c's tg_normalize3: the lean formula where |v|^2 is in the lean range, the prescaled one
+ * in the other lanes (computed only when there are any). */
 static inline void FN(normalize3)(tg_v *x, tg_v *y, tg_v *z)
 {
-    tg_v k = FN(prescale)(*x, *y, *z);
-    tg_v sx = v_mul(*x, k), sy = v_mul(*y, k), sz = v_mul(*z, k);
-    tg_v r = FN(rlen)(sx, sy, sz);
-    *x = v_mul(sx, r);
-    *y = v_mul(sy, r);
-    *z = v_mul(sz, r);
+    tg_v l2 = FN(dot3)(*x, *y, *z, *x, *y, *z);
+    tg_m ok = FN(lean)(l2);
+    tg_v r = FN(rsqrt_pos)(l2);
+    tg_v lx = v_mul(*x, r), ly = v_mul(*y, r), lz = v_mul(*z, r);
+    if (v_mask_bits(ok) != TG_ALL_LANES) {
+        tg_v k = FN(prescale)(*x, *y, *z);
+        tg_v sx = v_mul(*x, k), sy = v_mul(*y, k), sz = v_mul(*z, k);
+        tg_v rr = FN(rlen)(sx, sy, sz);
+        lx = v_sel(ok, lx, v_mul(sx, rr));
+        ly = v_sel(ok, ly, v_mul(sy, rr));
+        lz = v_sel(ok, lz, v_mul(sz, rr));
+    }
+    *x = lx, *y = ly, *z = lz;
 }
 
 /* Lane count of a block stage: n rounded up to the vector width. */
@@ -403,11 +431,20 @@ static void FN(st_reflect_doc)(const tg_plan *p, tg_block *b, size_t n)
 static inline void FN(sphere)(tg_v a, tg_v bb, tg_v c, tg_v poison, tg_v *u, tg_v *v)
 {
     tg_v half = v_set1(0.5f), zero = v_set1(0.0f), one = v_set1(1.0f);
-    tg_v k = FN(prescale)(a, bb, c);
-    tg_v sa = v_mul(a, k), sb = v_mul(bb, k), sc = v_mul(c, k);
-    tg_v r = FN(rlen)(sa, sb, sc);
-    *u = v_add(v_min(one, v_max(zero, FN(mad)(half, v_mul(sa, r), half))), poison);
-    *v = v_add(v_min(one, v_max(zero, FN(mad)(half, v_mul(sb, r), half))), poison);
+    /* lean lanes: (a, b) * (1/sqrt(l2)); the others prescaled (ref.c's tg_sphere) */
+    tg_v l2 = FN(dot3)(a, bb, c, a, bb, c);
+    tg_m ok = FN(lean)(l2);
+    tg_v r = FN(rsqrt_pos)(l2);
+    tg_v ua = v_mul(a, r), ub = v_mul(bb, r);
+    if (v_mask_bits(ok) != TG_ALL_LANES) {
+        tg_v k = FN(prescale)(a, bb, c);
+        tg_v sa = v_mul(a, k), sb = v_mul(bb, k), sc = v_mul(c, k);
+        tg_v rr = FN(rlen)(sa, sb, sc);
+        ua = v_sel(ok, ua, v_mul(sa, rr));
+        ub = v_sel(ok, ub, v_mul(sb, rr));
+    }
+    *u = v_add(v_min(one, v_max(zero, FN(mad)(half, ua, half))), poison);
+    *v = v_add(v_min(one, v_max(zero, FN(mad)(half, ub, half))), poison);
 }
 
 /* ((a - a) + (b - b)) + (c - c): 0 for finite lanes, NaN otherwise */
@@ -461,12 +498,6 @@ static inline void FN(sphere_local_robust)(tg_v px, tg_v py, tg_v pz, tg_v nx, t
     tg_v rx = FN(nmad)(d2, nx, x), ry = FN(nmad)(d2, ny, y), rz = FN(nmad)(d2, nz, z);
     tg_v c = v_add(rz, v_mul(sg, len)); /* rz + (sgn * len) */
     FN(sphere)(rx, ry, c, FN(poison)(rx, ry, c), u, v);
-}
-
-/* l < x < h, lane by lane (false for NaN) */
-static inline tg_m FN(within)(tg_v x, float l, float h)
-{
-    return v_mand(v_gt(x, v_set1(l)), v_lt(x, v_set1(h)));
 }
 
 /* ref.c's tg_sphere_lean_uv: the sphere map of (rx, ry, c) with q = |(rx, ry, c)|^2 > 0. The
