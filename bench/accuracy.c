@@ -1,6 +1,8 @@
 /* accuracy.c - max error of each (mode, ISA, tier: exact, fast, approx, precise) and of the
  * naive loops (gcc's from the spec, and the two in Mesa's float order) against the
- * double-precision oracle of the tests (tests/oracle.c, compiled into the harness).
+ * double-precision oracle of the tests (tests/oracle.c, compiled into the harness); and each
+ * naive loop against texgen's exact tier (bench_naive_check), so that a wrong loop is never
+ * timed.
  *
  * Over the first BENCH_ACC_N vertices of the pool (the sweep's inputs). Excluded, as in
  * tests/isa_cases.h: sphere-map vertices whose reflection vector lies within 0.1 of the map's
@@ -13,8 +15,8 @@
 #include "bench.h"
 #include "oracle.h"
 
-static bench_acc cache[16][4][4];
-static bench_acc cache_naive[BENCH_NAIVE_COUNT];
+static bench_acc cache[BENCH_MAX_MODES][4][4];
+static bench_acc cache_naive[BENCH_NAIVE_MAX];
 
 static int excluded(const bench_mode *m, const oracle_vertex *v)
 {
@@ -60,13 +62,16 @@ static void load_vertex(const bench_mode *m, const bench_pool *p, size_t i, orac
         v->tex[0] = v->nx, v->tex[1] = v->ny, v->tex[2] = v->nz;
     } else {
         v->tex[0] = (double)p->s[BP_T0][i], v->tex[1] = (double)p->s[BP_T1][i];
+        v->tex[2] = (double)p->s[BP_T2][i];
     }
     v->tex_count = m->tex_count;
     v->old_uv[0] = v->old_uv[1] = 0.0; /* outputs are pre-filled with 0 */
 }
 
-/* errors of out[c][i] (c < m->ncheck) against the oracle */
-static bench_acc measure(const bench_mode *m, const bench_pool *p, float *const out[4], size_t n)
+/* errors of the outputs against the oracle: out[c][i] for c < m->ncheck (one stage), or every
+ * stage's outputs, stage after stage (a mix; each stage reads texcoord set 0, the only set the
+ * mixes have) */
+static bench_acc measure(const bench_mode *m, const bench_pool *p, float *const *out, size_t n)
 {
     bench_acc a;
     memset(&a, 0, sizeof a);
@@ -77,17 +82,22 @@ static bench_acc measure(const bench_mode *m, const bench_pool *p, float *const 
             a.excluded++;
             continue;
         }
-        double want[4];
-        if (oracle_eval(&m->st, &v, want) != 0)
-            return a; /* invalid */
         double mag = 1.0, e = 0.0;
-        for (uint32_t c = 0; c < m->ncheck; c++) {
-            double g = (double)out[c][i];
-            double d = isnan(g) || isnan(want[c]) ? (double)INFINITY : fabs(g - want[c]);
-            if (d > e)
-                e = d;
-            if (fabs(want[c]) > mag)
-                mag = fabs(want[c]);
+        uint32_t k = 0;
+        for (uint32_t s = 0; s < m->stages; s++) {
+            double want[4];
+            if (oracle_eval_stage(&m->st, s, &v, want) != 0)
+                return a; /* invalid */
+            uint32_t nc = m->stages > 1 ? m->counts[s] : m->ncheck;
+            for (uint32_t c = 0; c < nc; c++) {
+                double g = (double)out[k + c][i];
+                double d = isnan(g) || isnan(want[c]) ? (double)INFINITY : fabs(g - want[c]);
+                if (d > e)
+                    e = d;
+                if (fabs(want[c]) > mag)
+                    mag = fabs(want[c]);
+            }
+            k += m->counts[s];
         }
         if (e > a.max_abs)
             a.max_abs = e;
@@ -99,26 +109,54 @@ static bench_acc measure(const bench_mode *m, const bench_pool *p, float *const 
     return a;
 }
 
-static float *outs[4];
+/* two sets of output arrays: texgen's and a naive loop's */
+static float *outs[BENCH_MAX_OUT], *outs2[BENCH_MAX_OUT];
 
 static void alloc_outs(void)
 {
     if (!outs[0])
-        for (int c = 0; c < 4; c++)
+        for (int c = 0; c < BENCH_MAX_OUT; c++) {
             outs[c] = malloc(BENCH_ACC_N * sizeof(float));
+            outs2[c] = malloc(BENCH_ACC_N * sizeof(float));
+            if (!outs[c] || !outs2[c])
+                abort();
+        }
 }
 
-static void clear_outs(void)
+static void clear_outs(float *const *o)
 {
-    for (int c = 0; c < 4; c++)
-        memset(outs[c], 0, BENCH_ACC_N * sizeof(float));
+    for (int c = 0; c < BENCH_MAX_OUT; c++)
+        memset(o[c], 0, BENCH_ACC_N * sizeof(float));
+}
+
+/* texgen on (mode, isa, tier) over the first BENCH_ACC_N vertices into o (cleared first) */
+static int run_texgen(const bench_mode *m, const bench_pool *p, tg_isa isa, tg_tier tier,
+                      float *const *o)
+{
+    tg_state st = m->st;
+    st.tier = tier;
+    tg_plan *plan;
+    if (tg_plan_create(&st, &plan) != TG_OK)
+        return -1;
+    if (tg_plan_set_isa(plan, isa) != TG_OK) {
+        tg_plan_destroy(plan);
+        return -1;
+    }
+    clear_outs(o);
+    tg_soa_in in;
+    bench_mode_soa_in(m, p, &in);
+    tg_soa_out so[TG_MAX_STAGES];
+    bench_mode_soa_out(m, o, so);
+    tg_status s = tg_run_soa(plan, &in, so, BENCH_ACC_N);
+    tg_plan_destroy(plan);
+    return s == TG_OK ? 0 : -1;
 }
 
 bench_acc bench_accuracy(int mode, tg_isa isa, tg_tier tier)
 {
     bench_acc none;
     memset(&none, 0, sizeof none);
-    if (mode < 0 || mode >= 16 || (unsigned)isa > 3u || (unsigned)tier > 3u)
+    if (mode < 0 || mode >= BENCH_MAX_MODES || (unsigned)isa > 3u || (unsigned)tier > 3u)
         return none;
     bench_acc *slot = &cache[mode][isa][tier];
     if (slot->valid)
@@ -127,73 +165,81 @@ bench_acc bench_accuracy(int mode, tg_isa isa, tg_tier tier)
     bench_modes(&modes);
     const bench_mode *m = &modes[mode];
     const bench_pool *p = bench_pool_get(BENCH_ACC_N);
-    tg_state st = m->st;
-    st.tier = tier;
-    tg_plan *plan;
-    if (tg_plan_create(&st, &plan) != TG_OK)
-        return none;
-    if (tg_plan_set_isa(plan, isa) != TG_OK) {
-        tg_plan_destroy(plan);
-        return none;
-    }
     alloc_outs();
-    clear_outs();
-    tg_soa_in in;
-    bench_mode_soa_in(m, p, &in);
-    tg_soa_out o;
-    memset(&o, 0, sizeof o);
-    o.count = m->count;
-    for (uint32_t c = 0; c < m->count; c++)
-        o.c[c] = outs[c];
-    tg_status s = tg_run_soa(plan, &in, &o, BENCH_ACC_N);
-    tg_plan_destroy(plan);
-    if (s != TG_OK)
+    if (run_texgen(m, p, isa, tier, outs) != 0)
         return none;
     *slot = measure(m, p, outs, BENCH_ACC_N);
     return *slot;
+}
+
+/* the naive loop `which` over the first BENCH_ACC_N vertices into o (cleared first) */
+static const bench_mode *run_naive(int which, const bench_pool *p, float *const *o)
+{
+    const bench_mode *modes;
+    bench_modes(&modes);
+    int mi = bench_mode_find(bench_naive_mode(which));
+    if (mi < 0)
+        return NULL;
+    const bench_mode *m = &modes[mi];
+    bench_naive_args a;
+    bench_naive_setup(m, p, o, &a);
+    clear_outs(o);
+    bench_naive_loop(which)(&a, BENCH_ACC_N);
+    return m;
 }
 
 bench_acc bench_accuracy_naive(int which)
 {
     bench_acc none;
     memset(&none, 0, sizeof none);
-    if (which < 0 || which >= BENCH_NAIVE_COUNT)
+    if (which < 0 || which >= bench_naive_count())
         return none;
     if (cache_naive[which].valid)
         return cache_naive[which];
-    const bench_mode *modes;
-    bench_modes(&modes);
-    int mi = bench_mode_find(bench_naive_mode(which));
-    const bench_mode *m = &modes[mi];
     const bench_pool *p = bench_pool_get(BENCH_ACC_N);
     alloc_outs();
-    clear_outs();
-    if (which < 2) {
-        float wv[16];
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++) {
-                double s = 0.0;
-                for (int k = 0; k < 4; k++)
-                    s += (double)m->st.world[0][4 * i + k] * (double)m->st.view[4 * k + j];
-                wv[4 * i + j] = (float)s;
-            }
-        (which == 0 ? naive_sdk : naive_sdk_legacy)(wv, p->s[BP_NX], p->s[BP_NY], p->s[BP_NZ],
-                                                    outs[0], outs[1], BENCH_ACC_N);
-    } else {
-        float nm[9];
-        bench_normal_matrix(m->st.modelview, nm);
-        const float *const *s = (const float *const *)p->s;
-        if (which == BENCH_NAIVE_GL_SPHERE)
-            naive_gl_sphere(m->st.modelview, nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY],
-                            s[BP_NZ], outs[0], outs[1], BENCH_ACC_N);
-        else if (which == BENCH_NAIVE_GL_SPHERE_MESA)
-            naive_gl_sphere_mesa(m->st.modelview, nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX],
-                                 s[BP_NY], s[BP_NZ], outs[0], outs[1], BENCH_ACC_N);
-        else
-            naive_gl_reflection_mesa(m->st.modelview, nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX],
-                                     s[BP_NY], s[BP_NZ], outs[0], outs[1], outs[2],
-                                     BENCH_ACC_N);
-    }
+    const bench_mode *m = run_naive(which, p, outs);
+    if (!m)
+        return none;
     cache_naive[which] = measure(m, p, outs, BENCH_ACC_N);
     return cache_naive[which];
+}
+
+static bench_naive_diff cache_check[BENCH_NAIVE_MAX][4];
+
+bench_naive_diff bench_naive_check(int which, tg_isa isa)
+{
+    bench_naive_diff r;
+    memset(&r, 0, sizeof r);
+    if (which < 0 || which >= bench_naive_count() || (unsigned)isa > 3u)
+        return r;
+    bench_naive_diff *slot = &cache_check[which][isa];
+    if (slot->valid)
+        return *slot;
+    const bench_pool *p = bench_pool_get(BENCH_ACC_N);
+    alloc_outs();
+    const bench_mode *m = run_naive(which, p, outs2);
+    if (!m || run_texgen(m, p, isa, TG_TIER_EXACT, outs) != 0)
+        return r; /* not valid, not ok */
+    for (size_t i = 0; i < BENCH_ACC_N; i++) {
+        oracle_vertex v;
+        load_vertex(m, p, i, &v);
+        if (excluded(m, &v)) {
+            r.excluded++;
+            continue;
+        }
+        for (uint32_t k = 0; k < m->outs; k++) {
+            double g = (double)outs2[k][i], w = (double)outs[k][i];
+            double d = isnan(g) && isnan(w) ? 0.0
+                       : isnan(g) || isnan(w) ? (double)INFINITY
+                                              : fabs(g - w) / fmax(1.0, fabs(w));
+            if (d > r.max_rel)
+                r.max_rel = d, r.vertex = i, r.output = k, r.naive = g, r.texgen = w;
+        }
+        r.compared++;
+    }
+    r.valid = 1;
+    r.ok = r.compared > 0 && r.max_rel <= BENCH_NAIVE_TOL;
+    *slot = r;
+    return r;
 }

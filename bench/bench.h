@@ -15,6 +15,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "texgen_tools.h"
 
@@ -72,6 +73,11 @@ typedef struct bench_case {
  * patterns and sizes). */
 size_t bench_cases(int full, const bench_case **out);
 
+/* Every naive loop against texgen's exact tier (bench_naive_check) on the scalar path and
+ * the best ISA, one line each to out; returns the number that differ by more than
+ * BENCH_NAIVE_TOL (texgen_bench --check-naive). */
+int bench_check_naive_loops(FILE *out);
+
 /* Adds or accumulates a counter. */
 void bench_counter_set(bench_ctx *ctx, const char *name, double value, int kind);
 void bench_counter_add(bench_ctx *ctx, const char *name, double value);
@@ -100,11 +106,15 @@ void bench_rng_dir(bench_rng *r, double v[3]); /* uniform unit vector */
 void *bench_alloc(size_t bytes);
 void bench_free(void *p, size_t bytes);
 
-/* SoA streams of the pool */
+/* The most output streams a case writes (the four-stage mix: 2 + 2 + 3 + 4). */
+#define BENCH_MAX_OUT 12
+
+/* SoA streams of the pool: position, normal, three texcoord components (set 0), then
+ * BENCH_MAX_OUT outputs */
 enum {
-    BP_X, BP_Y, BP_Z, BP_NX, BP_NY, BP_NZ, BP_T0, BP_T1,
+    BP_X, BP_Y, BP_Z, BP_NX, BP_NY, BP_NZ, BP_T0, BP_T1, BP_T2,
     BP_O0, BP_O1, BP_O2, BP_O3,
-    BP_STREAMS
+    BP_STREAMS = BP_O0 + BENCH_MAX_OUT
 };
 typedef struct bench_pool {
     size_t cap;
@@ -122,34 +132,67 @@ void bench_pool_reset_vb(size_t n);
 /* ---------------------------------------------------------------------------------------------
  * Modes (modes.c): the sweep's states.
  */
+#define BENCH_MAX_MODES 32
+
 typedef struct bench_mode {
     const char *name;
     tg_state st;      /* tier set per case */
-    uint32_t count;   /* SoA output components */
-    uint32_t ncheck;  /* components compared with the oracle */
+    uint32_t count;   /* SoA output components (of stage 0) */
+    uint32_t ncheck;  /* components compared with the oracle (of stage 0) */
     uint32_t tex_count;
     int tex_is_normal; /* the input texcoord is the normal (the article's texture-matrix path) */
     int reads_pos, reads_nrm;
     int unit;         /* unit-range output (sphere maps, SDK): errors also in texels */
     int legacy;       /* skipped vertices keep their old output */
     int sphere;       /* 0, or the z of the singular reflection direction (+1 / -1) */
+    uint32_t stages;  /* texture stages (st.stage_count): 1, or a stage mix */
+    uint32_t counts[TG_MAX_STAGES]; /* SoA output components of each stage (counts[0] = count) */
+    uint32_t outs;    /* output streams in all: the sum of counts[] */
+    int naive;        /* the mode's own naive loop (bench_naive_*), -1 for none */
 } bench_mode;
 size_t bench_modes(const bench_mode **out);
 int bench_mode_find(const char *name);
 /* Fills a tg_soa_in / tg_aos_in for mode m over the pool (AoS: from the vertex buffer, in place). */
 void bench_mode_soa_in(const bench_mode *m, const bench_pool *p, tg_soa_in *in);
 void bench_mode_aos_in(const bench_mode *m, const bench_pool *p, tg_aos_in *in);
+/* The mode's SoA outputs, stage after stage, over the arrays out[0 .. m->outs - 1]
+ * (o[0 .. m->stages - 1]; flags 0). */
+void bench_mode_soa_out(const bench_mode *m, float *const *out, tg_soa_out *o);
 /* input streams the mode reads (floats per vertex) */
 uint32_t bench_mode_reads(const bench_mode *m);
+/* The state of stage s of mode m alone: the same device state, stage_count 1, stage[0] the
+ * mode's stage s (one call per stage, as separate one-stage plans). */
+tg_state bench_mode_stage_state(const bench_mode *m, uint32_t s);
 
-/* The naive loops (naive.c), as the naive cases' variant: their case names
- * (naive/<name>/native/<n>) and the sweep mode each one computes. */
+/* ---------------------------------------------------------------------------------------------
+ * The naive loops (naive.c): what a user would write for each mode, from the formulas of
+ * texgen.h. Every loop takes the same arguments: */
+typedef struct bench_naive_args {
+    const float *x, *y, *z, *nx, *ny, *nz; /* object-space position and normal */
+    const float *t[3];                     /* texcoord set 0's components */
+    float *out[BENCH_MAX_OUT];             /* the outputs, stage after stage */
+    float m[16];   /* D3D World*View, GL the modelview (texgen's memory order) */
+    float nm[9];   /* the normal matrix: the inverse-transpose of m's 3x3 (bench_normal_matrix) */
+    float tex[TG_MAX_STAGES][16]; /* each stage's texture matrix */
+    float plane[4][4];            /* GL linear texgen: stage 0's planes for S, T, R, Q */
+} bench_naive_args;
+typedef void (*bench_naive_fn)(const bench_naive_args *a, size_t n);
+
+/* The naive loops as the naive cases' variant (naive/<name>/native/<n>): the first five
+ * existed before the per-mode loops (the SDK loop, its z-check, the GL sphere map from the
+ * spec and the two in Mesa's float order); then one loop per sweep mode that has none of
+ * them. bench_mode.naive is the index of a mode's own loop (from the spec). */
 enum {
     BENCH_NAIVE_SDK, BENCH_NAIVE_LEGACY, BENCH_NAIVE_GL_SPHERE, BENCH_NAIVE_GL_SPHERE_MESA,
-    BENCH_NAIVE_GL_REFLECTION_MESA, BENCH_NAIVE_COUNT
+    BENCH_NAIVE_GL_REFLECTION_MESA, BENCH_NAIVE_MAX = 40
 };
+int bench_naive_count(void);
 const char *bench_naive_name(int which); /* sdk legacy-sdk gl-sphere gl-sphere-mesa ... */
-const char *bench_naive_mode(int which); /* sdk legacy-sdk gl-sphere gl-sphere gl-reflection */
+const char *bench_naive_mode(int which); /* the sweep mode the loop computes */
+bench_naive_fn bench_naive_loop(int which);
+/* The arguments of mode m's loops over the pool's inputs, writing out[0 .. m->outs - 1]. */
+void bench_naive_setup(const bench_mode *m, const bench_pool *p, float *const *out,
+                       bench_naive_args *a);
 
 /* ---------------------------------------------------------------------------------------------
  * Accuracy (accuracy.c): max error against the double oracle (tests/oracle.c).
@@ -166,13 +209,34 @@ bench_acc bench_accuracy(int mode, tg_isa isa, tg_tier tier);
 bench_acc bench_accuracy_naive(int which);
 #define BENCH_ACC_N 16384
 
+/* The naive loop `which` against texgen's exact tier on `isa`, over the first BENCH_ACC_N
+ * vertices of the pool (the vertices the accuracy measure excludes are skipped here too):
+ * the largest |naive - texgen| / max(1, |texgen|) over every output component of every stage
+ * (infinity for a NaN on one side only), where it is, and whether it is within
+ * BENCH_NAIVE_TOL. Cached per (loop, isa). */
+#define BENCH_NAIVE_TOL 1e-4
+typedef struct bench_naive_diff {
+    double max_rel;
+    size_t vertex, compared, excluded;
+    uint32_t output; /* the output stream (stage after stage) */
+    double naive, texgen;
+    int ok;          /* max_rel <= BENCH_NAIVE_TOL */
+    int valid;       /* 0: the texgen run failed (the check fails too) */
+} bench_naive_diff;
+bench_naive_diff bench_naive_check(int which, tg_isa isa);
+
 /* ---------------------------------------------------------------------------------------------
  * Memory floor (floor_<isa>.c): copies with a kernel's access pattern.
- * r input streams, w output streams (r in {2,3,6}, w in {2,3}); o_k = sum of inputs k, k+w, ...
- * (r loads and w stores per vertex, one add per extra input). stream: non-temporal stores.
+ * r input streams, w output streams ((r, w): (2,2), (3,2), (3,3), (6,2), (6,3), (3,4), (8,5),
+ * (8,11)); o_k = the sum of inputs k, k+w, ... (k < r), input k mod r (k >= r): r loads and w
+ * stores per vertex, one add per extra input. stream: non-temporal stores.
  */
 typedef void (*bench_floor_fn)(const float *const *in, int r, float *const *out, int w,
                                size_t n, int stream);
+/* The largest copy: 8 reads (position, normal, a 2-component texcoord), 11 writes (the
+ * four-stage mix's outputs). The pairs (r, w) copied: */
+#define BENCH_FLOOR_MAX_R 8
+#define BENCH_FLOOR_MAX_W 11
 void bench_floor_sse2(const float *const *in, int r, float *const *out, int w, size_t n,
                       int stream);
 void bench_floor_avx2(const float *const *in, int r, float *const *out, int w, size_t n,
@@ -220,6 +284,29 @@ void naive_gl_reflection_mesa(const float *mv, const float *nm, const float *x, 
 void naive_gl_sphere_mesa(const float *mv, const float *nm, const float *x, const float *y,
                           const float *z, const float *nx, const float *ny, const float *nz,
                           float *s, float *t, size_t n);
+/* One loop per sweep mode (bench_naive_args; the outputs in the mode's stage order). */
+void naive_args_sdk(const bench_naive_args *a, size_t n);
+void naive_args_sdk_legacy(const bench_naive_args *a, size_t n);
+void naive_args_gl_sphere(const bench_naive_args *a, size_t n);
+void naive_args_gl_sphere_mesa(const bench_naive_args *a, size_t n);
+void naive_args_gl_reflection_mesa(const bench_naive_args *a, size_t n);
+void naive_d3d_passthru(const bench_naive_args *a, size_t n);
+void naive_d3d_normal(const bench_naive_args *a, size_t n);
+void naive_d3d_position(const bench_naive_args *a, size_t n);
+void naive_d3d_reflect_local(const bench_naive_args *a, size_t n);
+void naive_d3d_reflect_nonlocal(const bench_naive_args *a, size_t n);
+void naive_d3d_sphere_lh(const bench_naive_args *a, size_t n);
+void naive_d3d_sphere_glv(const bench_naive_args *a, size_t n);
+void naive_d3d_texmat_sdk(const bench_naive_args *a, size_t n);
+void naive_gl_reflection(const bench_naive_args *a, size_t n);
+void naive_gl_normal(const bench_naive_args *a, size_t n);
+void naive_d3d_passthru_tm2(const bench_naive_args *a, size_t n);
+void naive_d3d_passthru_tm3(const bench_naive_args *a, size_t n);
+void naive_d3d_reflect_tm3(const bench_naive_args *a, size_t n);
+void naive_gl_object_linear(const bench_naive_args *a, size_t n);
+void naive_gl_eye_linear(const bench_naive_args *a, size_t n);
+void naive_mix2(const bench_naive_args *a, size_t n);
+void naive_mix4(const bench_naive_args *a, size_t n);
 /* The 3x3 of (A^-1)^T for the 3x3 of a (row-vector form N_c = sum_r n_r nm[3r+c]), in double. */
 void bench_normal_matrix(const float a[16], float nm[9]);
 

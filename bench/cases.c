@@ -10,12 +10,16 @@
  *   wc/texgen-aos/<isa>/<default|cached|stream|wc>/<n>   texgen into a separate vertex buffer
  *   readback/<variant>/<n>                          uncached read-back and the article's fix
  *   branch/<kernel>/<pattern>/<n>                   z-check mispredictions (fresh patterns)
- *   naive/<sdk|legacy-sdk|gl-sphere|gl-sphere-mesa|gl-reflection-mesa>/native/<n>
- *                                                   gcc -O3 -march=native loops (the *-mesa
- *                                                   ones in Mesa's float order, no FMA)
- *   call/<mode>/<isa>/<n>                           per-call overhead, 1..64 vertices
+ *   naive/<loop>/native/<n>                         gcc -O3 -march=native loops: one per mode
+ *                                                   (named after it), and gl-sphere-mesa,
+ *                                                   gl-reflection-mesa in Mesa's float order
+ *   call/<mode>/<isa>/<n>                           per-call overhead, 0 and 1..64 vertices
  *   pair/direct-vs-call-<mode>/<n>                  the plan's kernel called directly against
  *                                                   tg_run_soa: validation and dispatch alone
+ *   pair/naive-vs-<exact|fast>-<mode>/<n>           the mode's naive loop against texgen
+ *   pair/scalar-vs-<isa>-<mode>/1024                texgen's scalar path against an ISA
+ *   pair/perstage-vs-<exact|fast>-<mix>/<n>         a mix's stages, one call each (separate
+ *                                                   one-stage plans), against one call
  *   clock/dep-add/na/na/<n>                         the core clock (dependent adds)
  *   pair/<goal>/<n>                                 two cases alternated, for the goal ratios
  *   pair/exact-vs-precise-<mode>/<n>                the exact tier against the precise one
@@ -100,11 +104,12 @@ static tg_plan *make_plan(bench_ctx *ctx, tg_state st, int isa, int tier)
 typedef struct run_priv {
     tg_plan *plan;
     tg_soa_in in;
-    tg_soa_out out;
+    tg_soa_out out[TG_MAX_STAGES]; /* one per stage */
     tg_aos_in ain;
     tg_aos_out aout;
     int aos;
-    tg_fused_fn direct; /* setup_call_direct: the kernel tg_run_soa dispatches to */
+    tg_fused_fn direct;        /* setup_call_direct: the kernel tg_run_soa dispatches to */
+    const tg_plan *direct_plan; /* ... and the plan it passes it */
 } run_priv;
 
 static uint32_t flags_of(int v)
@@ -123,7 +128,7 @@ static void run_texgen(bench_ctx *ctx)
     if (r->aos)
         tg_run_aos(r->plan, &r->ain, &r->aout, ctx->n);
     else
-        tg_run_soa(r->plan, &r->in, &r->out, ctx->n);
+        tg_run_soa(r->plan, &r->in, r->out, ctx->n);
 }
 
 static void teardown_texgen(bench_ctx *ctx)
@@ -158,13 +163,15 @@ static int setup_texgen(bench_ctx *ctx, int dest, uint32_t flags)
     uint32_t reads = bench_mode_reads(m);
     if (dest == 0) {
         bench_mode_soa_in(m, p, &r->in);
-        r->out.count = m->count;
-        r->out.flags = flags;
-        for (uint32_t k = 0; k < m->count; k++)
-            r->out.c[k] = p->s[BP_O0 + k];
-        ctx->bytes_per_vertex = 4.0 * (reads + m->count);
+        bench_mode_soa_out(m, p->s + BP_O0, r->out);
+        for (uint32_t k = 0; k < m->stages; k++)
+            r->out[k].flags = flags;
+        ctx->bytes_per_vertex = 4.0 * (reads + m->outs);
         bench_counter_set(ctx, "streams_in", reads, BC_VALUE);
-        bench_counter_set(ctx, "streams_out", m->count, BC_VALUE);
+        bench_counter_set(ctx, "streams_out", m->outs, BC_VALUE);
+    } else if (m->stages > 1) {
+        ctx->error = "several stages: SoA outputs only in the harness";
+        return -1;
     } else {
         r->aos = 1;
         if (dest == 1) {
@@ -179,7 +186,7 @@ static int setup_texgen(bench_ctx *ctx, int dest, uint32_t flags)
         ctx->bytes_per_vertex = 4.0 * reads + 8.0;
     }
     tg_status s = r->aos ? tg_run_aos(r->plan, &r->ain, &r->aout, ctx->n)
-                         : tg_run_soa(r->plan, &r->in, &r->out, ctx->n);
+                         : tg_run_soa(r->plan, &r->in, r->out, ctx->n);
     if (s != TG_OK) {
         ctx->error = tg_status_str(s);
         return -1;
@@ -222,27 +229,101 @@ static int setup_call(bench_ctx *ctx)
     return rc;
 }
 
-/* The same call without tg_run_soa: the fused kernel it would dispatch to (api.c's choice for
- * these plans and calls: no texcoord input, no output flags, too small to stream), called
- * directly, so that a pair against setup_call measures validation and dispatch alone. */
+/* The same call without tg_run_soa: the fused kernel it would dispatch to, called directly,
+ * so that a pair against setup_call measures validation and dispatch alone. api.c's choice
+ * for these calls (one stage, no output flags, too small to stream): the plan for the run's
+ * texcoord size, its fused kernel, the register pipeline instead of the sphere kernel where a
+ * GL sphere map's R and Q come from a texcoord. Plans of several stages and plans on the
+ * block path have no single kernel: the case fails (the report then bounds the cost from the
+ * call/ cases instead). */
 static int setup_call_direct(bench_ctx *ctx)
 {
     if (setup_texgen(ctx, 0, 0) != 0)
         return -1;
     run_priv *r = ctx->priv;
-    const tg_kernels *k = tg_kernels_for(r->plan);
-    if (r->plan->fused == TG_FUSED_NONE || !k->fused[r->plan->fused] || r->in.texcoord_size[0]) {
+    const tg_plan *p = r->plan;
+    if (p->nout > 1) {
+        ctx->error = "several stages: no single kernel to call directly";
+        return -1;
+    }
+    uint32_t k = tg_in_tex_size(p, &r->in);
+    if (p->kvar[0])
+        p = tg_plan_for_size(p, k);
+    tg_fused fu = p->fused;
+    if (p->sphere_fused_gl_tex && r->out[0].count > 2 && k > 2)
+        fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;
+    const tg_kernels *kern = tg_kernels_for(p);
+    if (fu == TG_FUSED_NONE || !kern->fused[fu]) {
         ctx->error = "the plan runs on the block path: no single kernel to call directly";
         return -1;
     }
-    r->direct = k->fused[r->plan->fused];
+    r->direct = kern->fused[fu];
+    r->direct_plan = p;
     return 0;
 }
 
 static void run_call_direct(bench_ctx *ctx)
 {
     run_priv *r = ctx->priv;
-    r->direct(r->plan, &r->in, &r->out, ctx->n, 0);
+    r->direct(r->direct_plan, &r->in, r->out, ctx->n, 0);
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * one call per stage: a mix's stages as separate one-stage plans, called one after the other
+ * over the same inputs into the same outputs (what a wrapper without several-stage plans does)
+ */
+typedef struct perstage_priv {
+    tg_plan *plan[TG_MAX_STAGES];
+    uint32_t nplans;
+    tg_soa_in in;
+    tg_soa_out out[TG_MAX_STAGES];
+} perstage_priv;
+
+static void teardown_perstage(bench_ctx *ctx)
+{
+    perstage_priv *q = ctx->priv;
+    if (q) {
+        for (uint32_t s = 0; s < q->nplans; s++)
+            tg_plan_destroy(q->plan[s]);
+        free(q);
+    }
+    ctx->priv = NULL;
+}
+
+static int setup_perstage(bench_ctx *ctx)
+{
+    const bench_case *c = ctx->c;
+    const bench_mode *m = mode_of(c);
+    const bench_pool *p = bench_pool_get(c->size);
+    perstage_priv *q = calloc(1, sizeof *q);
+    if (!q) {
+        ctx->error = "out of memory";
+        return -1;
+    }
+    ctx->priv = q;
+    bench_mode_soa_in(m, p, &q->in);
+    bench_mode_soa_out(m, p->s + BP_O0, q->out);
+    for (uint32_t s = 0; s < m->stages; s++) {
+        q->plan[s] = make_plan(ctx, bench_mode_stage_state(m, s), c->isa, c->tier);
+        if (!q->plan[s])
+            return -1;
+        q->nplans = s + 1;
+        tg_status st = tg_run_soa(q->plan[s], &q->in, &q->out[s], c->size);
+        if (st != TG_OK) {
+            ctx->error = tg_status_str(st);
+            return -1;
+        }
+    }
+    ctx->n = c->size;
+    ctx->bytes_per_vertex = 4.0 * (bench_mode_reads(m) + m->outs);
+    return 0;
+}
+
+static void run_perstage(bench_ctx *ctx)
+{
+    perstage_priv *q = ctx->priv;
+    for (uint32_t s = 0; s < q->nplans; s++)
+        tg_run_soa(q->plan[s], &q->in, &q->out[s], ctx->n);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -250,8 +331,8 @@ static void run_call_direct(bench_ctx *ctx)
  */
 typedef struct floor_priv {
     bench_floor_fn fn;
-    const float *in[6];
-    float *out[3];
+    const float *in[BENCH_FLOOR_MAX_R];
+    float *out[BENCH_FLOOR_MAX_W];
     int r, w, stream;
 } floor_priv;
 
@@ -263,7 +344,7 @@ static bench_floor_fn floor_fn(int isa)
                                                                        : bench_floor_avx512;
 }
 
-/* variant: r * 100 + w * 10 + stream */
+/* variant: r * 1000 + w * 10 + stream */
 static int setup_floor(bench_ctx *ctx)
 {
     const bench_case *c = ctx->c;
@@ -273,11 +354,12 @@ static int setup_floor(bench_ctx *ctx)
     }
     const bench_pool *p = bench_pool_get(c->size);
     floor_priv *f = &floor_state;
-    f->r = c->variant / 100, f->w = (c->variant / 10) % 10, f->stream = c->variant % 10;
+    f->r = c->variant / 1000, f->w = (c->variant / 10) % 100, f->stream = c->variant % 10;
     f->fn = floor_fn(c->isa);
     static const int r2[] = {BP_NX, BP_NY}, r3[] = {BP_NX, BP_NY, BP_NZ},
-                     r6[] = {BP_X, BP_Y, BP_Z, BP_NX, BP_NY, BP_NZ};
-    const int *src = f->r == 2 ? r2 : f->r == 3 ? r3 : r6;
+                     r6[] = {BP_X, BP_Y, BP_Z, BP_NX, BP_NY, BP_NZ},
+                     r8[] = {BP_X, BP_Y, BP_Z, BP_NX, BP_NY, BP_NZ, BP_T0, BP_T1};
+    const int *src = f->r == 2 ? r2 : f->r == 3 ? r3 : f->r == 6 ? r6 : r8;
     for (int k = 0; k < f->r; k++)
         f->in[k] = p->s[src[k]];
     for (int k = 0; k < f->w; k++)
@@ -487,32 +569,73 @@ static void teardown_branch(bench_ctx *ctx)
  * naive loops (variant: BENCH_NAIVE_*)
  */
 typedef struct naive_priv {
-    float wv[16], nm[9];
-    const bench_pool *p;
+    bench_naive_args a;
+    bench_naive_fn fn;
 } naive_priv;
 
 static naive_priv naive_state;
+
+/* The loop against texgen's exact tier on the scalar path and on the best ISA
+ * (bench_naive_check), once per loop: NULL when it computes texgen's results within
+ * BENCH_NAIVE_TOL, else the reason its cases fail with (said once on standard error too, with
+ * the vertex and output where it differs most), so that a wrong loop is never timed. */
+static const char *naive_verify(int which)
+{
+    static int done[BENCH_NAIVE_MAX];
+    static char msg[BENCH_NAIVE_MAX][160];
+    if (done[which])
+        return msg[which][0] ? msg[which] : NULL;
+    done[which] = 1;
+    const tg_isa isas[2] = {TG_ISA_SCALAR, best_isa()};
+    for (int k = 0; k < 2; k++) {
+        bench_naive_diff d = bench_naive_check(which, isas[k]);
+        if (d.ok)
+            continue;
+        snprintf(msg[which], sizeof msg[which],
+                 "naive loop differs from texgen's exact tier (%s): max relative difference "
+                 "%.3g > %g", tg_isa_name(isas[k]), d.max_rel, BENCH_NAIVE_TOL);
+        fprintf(stderr,
+                "texgen_bench: naive/%s: %s%s at vertex %zu, output %u: naive %.9g, texgen "
+                "%.9g (%zu vertices compared, %zu excluded)\n",
+                bench_naive_name(which), msg[which], d.valid ? "" : " (texgen's run failed)",
+                d.vertex, d.output, d.naive, d.texgen, d.compared, d.excluded);
+        return msg[which];
+    }
+    return NULL;
+}
+
+int bench_check_naive_loops(FILE *out)
+{
+    int bad = 0;
+    const tg_isa isas[2] = {TG_ISA_SCALAR, best_isa()};
+    for (int w = 0; w < bench_naive_count(); w++)
+        for (int k = 0; k < 2; k++) {
+            if (k == 1 && isas[1] == TG_ISA_SCALAR)
+                break;
+            bench_naive_diff d = bench_naive_check(w, isas[k]);
+            fprintf(out, "%-22s %-6s %s: max relative difference %.3g (vertex %zu, output %u: "
+                         "naive %.9g, texgen %.9g; %zu compared, %zu excluded)\n",
+                    bench_naive_name(w), tg_isa_name(isas[k]), d.ok ? "ok  " : "FAIL",
+                    d.max_rel, d.vertex, d.output, d.naive, d.texgen, d.compared, d.excluded);
+            bad += !d.ok;
+        }
+    return bad;
+}
 
 static int setup_naive(bench_ctx *ctx)
 {
     const bench_case *c = ctx->c;
     const bench_mode *m = mode_of(c);
     naive_priv *q = &naive_state;
-    q->p = bench_pool_get(c->size);
-    if (c->variant < 2) {
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++) {
-                double s = 0.0;
-                for (int k = 0; k < 4; k++)
-                    s += (double)m->st.world[0][4 * i + k] * (double)m->st.view[4 * k + j];
-                q->wv[4 * i + j] = (float)s;
-            }
-        ctx->bytes_per_vertex = 20.0;
-    } else {
-        memcpy(q->wv, m->st.modelview, sizeof q->wv);
-        bench_normal_matrix(m->st.modelview, q->nm);
-        ctx->bytes_per_vertex = 4.0 * (6 + m->count); /* position, normal; the outputs */
+    const bench_pool *p = bench_pool_get(c->size);
+    const char *bad = naive_verify(c->variant);
+    if (bad) {
+        ctx->error = bad;
+        return -1;
     }
+    bench_naive_setup(m, p, p->s + BP_O0, &q->a);
+    q->fn = bench_naive_loop(c->variant);
+    ctx->bytes_per_vertex = 4.0 * (bench_mode_reads(m) + m->outs);
     ctx->priv = q;
     ctx->n = c->size;
     if (c->size == 1024) {
@@ -530,28 +653,7 @@ static int setup_naive(bench_ctx *ctx)
 static void run_naive(bench_ctx *ctx)
 {
     naive_priv *q = ctx->priv;
-    const bench_pool *p = q->p;
-    const float *const *s = (const float *const *)p->s;
-    switch (ctx->c->variant) {
-    case 0:
-        naive_sdk(q->wv, s[BP_NX], s[BP_NY], s[BP_NZ], p->s[BP_O0], p->s[BP_O1], ctx->n);
-        break;
-    case 1:
-        naive_sdk_legacy(q->wv, s[BP_NX], s[BP_NY], s[BP_NZ], p->s[BP_O0], p->s[BP_O1], ctx->n);
-        break;
-    case BENCH_NAIVE_GL_SPHERE:
-        naive_gl_sphere(q->wv, q->nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY], s[BP_NZ],
-                        p->s[BP_O0], p->s[BP_O1], ctx->n);
-        break;
-    case BENCH_NAIVE_GL_SPHERE_MESA:
-        naive_gl_sphere_mesa(q->wv, q->nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY],
-                             s[BP_NZ], p->s[BP_O0], p->s[BP_O1], ctx->n);
-        break;
-    default:
-        naive_gl_reflection_mesa(q->wv, q->nm, s[BP_X], s[BP_Y], s[BP_Z], s[BP_NX], s[BP_NY],
-                                 s[BP_NZ], p->s[BP_O0], p->s[BP_O1], p->s[BP_O2], ctx->n);
-        break;
-    }
+    q->fn(&q->a, ctx->n);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -754,15 +856,19 @@ static bench_case row(const char *group, int mode, int isa, int tier, int layout
 enum {
     PG_COPY_SDK, PG_COPYSTREAM_SDK, PG_NAIVE_SDK, PG_SCALAR_SDK, PG_NAIVE_GL_FAST,
     PG_NAIVE_GL_EXACT, PG_AOSCOPY_SDK, PG_AOSCOPY_GL, PG_CACHED_DEFAULT, PG_STREAM_DEFAULT,
-    PG_NULL, PG_COPY_SDK_FAST, PG_NAIVE_SDK_FAST, PG_DIRECT_SDK, PG_DIRECT_GL, PG_DIRECT_NORMAL,
-    PG_EXACT_PRECISE, PG_COUNT
+    PG_NULL, PG_COPY_SDK_FAST, PG_NAIVE_SDK_FAST, PG_DIRECT, PG_EXACT_PRECISE,
+    PG_NAIVE_MODE, PG_SCALAR_ISA, PG_PERSTAGE, PG_COUNT
 };
+/* the pairs' names; those of a mode take its name (and the tier or ISA) after them */
 static const char *const pair_names[PG_COUNT] = {
     "copy-vs-sdk", "copystream-vs-sdk", "naive-vs-sdk", "scalar-vs-sdk", "naive-vs-gl-fast",
     "naive-vs-gl-exact", "aoscopy-vs-sdk-aos", "aoscopy-vs-gl-aos", "cached-vs-default",
     "stream-vs-default", "null-sdk-vs-sdk", "copy-vs-sdk-fast", "naive-vs-sdk-fast",
-    "direct-vs-call-sdk", "direct-vs-call-gl-sphere", "direct-vs-call-d3d-normal",
-    "exact-vs-precise", /* + "-<mode>": the case's mode */
+    "direct-vs-call",   /* -<mode> */
+    "exact-vs-precise", /* -<mode> */
+    "naive-vs",         /* -<tier>-<mode>: the mode's naive loop against texgen, best ISA */
+    "scalar-vs",        /* -<isa>-<mode>: texgen's scalar path against an ISA, exact tier */
+    "perstage-vs",      /* -<tier>-<mix>: one call per stage against one call, best ISA */
 };
 
 /* the modes of the precise tier's speed goals: the sphere maps and the reflections */
@@ -792,20 +898,35 @@ static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
         *b = row("sweep", c->mode, best, TG_TIER_PRECISE, BL_SOA, n, 0, setup_sweep,
                  run_texgen, teardown_texgen);
         break;
-    case PG_DIRECT_SDK:
-    case PG_DIRECT_GL:
-    case PG_DIRECT_NORMAL: {
-        int m = bench_mode_find(c->variant == PG_DIRECT_SDK  ? "sdk"
-                                : c->variant == PG_DIRECT_GL ? "gl-sphere"
-                                                             : "d3d-normal");
-        *a = row("call", m, best, TG_TIER_EXACT, BL_SOA, n, 2, setup_call_direct,
+    case PG_DIRECT: /* the case's mode: its kernel called directly against tg_run_soa */
+        *a = row("call", c->mode, best, TG_TIER_EXACT, BL_SOA, n, 2, setup_call_direct,
                  run_call_direct, teardown_texgen);
-        *b = row("call", m, best, TG_TIER_EXACT, BL_SOA, n, 0, setup_call, run_texgen,
+        *b = row("call", c->mode, best, TG_TIER_EXACT, BL_SOA, n, 0, setup_call, run_texgen,
+                 teardown_texgen);
+        break;
+    case PG_NAIVE_MODE: { /* the mode's naive loop against texgen at the case's tier */
+        const bench_mode *modes;
+        bench_modes(&modes);
+        *a = row("naive", c->mode, -1, -1, BL_SOA, n, modes[c->mode].naive, setup_naive,
+                 run_naive, teardown_none);
+        *b = row("sweep", c->mode, best, c->tier, BL_SOA, n, 0, setup_sweep, run_texgen,
                  teardown_texgen);
         break;
     }
+    case PG_SCALAR_ISA: /* the scalar path against the case's ISA, exact tier */
+        *a = row("sweep", c->mode, TG_ISA_SCALAR, TG_TIER_EXACT, BL_SOA, n, 0, setup_sweep,
+                 run_texgen, teardown_texgen);
+        *b = row("sweep", c->mode, c->isa, TG_TIER_EXACT, BL_SOA, n, 0, setup_sweep, run_texgen,
+                 teardown_texgen);
+        break;
+    case PG_PERSTAGE: /* a mix: one call per stage against one call */
+        *a = row("perstage", c->mode, best, c->tier, BL_SOA, n, 0, setup_perstage, run_perstage,
+                 teardown_perstage);
+        *b = row("sweep", c->mode, best, c->tier, BL_SOA, n, 0, setup_sweep, run_texgen,
+                 teardown_texgen);
+        break;
     case PG_COPY_SDK_FAST:
-        *a = row("floor", -1, fisa, -1, BL_SOA, n, 320, setup_floor, run_floor, teardown_none);
+        *a = row("floor", -1, fisa, -1, BL_SOA, n, 3020, setup_floor, run_floor, teardown_none);
         *b = sdk_fast;
         break;
     case PG_NAIVE_SDK_FAST:
@@ -814,7 +935,7 @@ static void pair_parts(const bench_case *c, bench_case *a, bench_case *b)
         break;
     case PG_COPY_SDK:
     case PG_COPYSTREAM_SDK:
-        *a = row("floor", -1, fisa, -1, BL_SOA, n, 320 + (c->variant == PG_COPYSTREAM_SDK),
+        *a = row("floor", -1, fisa, -1, BL_SOA, n, 3020 + (c->variant == PG_COPYSTREAM_SDK),
                  setup_floor, run_floor, teardown_none);
         *b = sdk_b;
         break;
@@ -877,11 +998,12 @@ size_t bench_cases(int full, const bench_case **out)
     for (size_t si = 0; si < nsizes; si++) {
         size_t n = sizes[si];
         /* memory floor */
-        static const int rw[][2] = {{3, 2}, {2, 2}, {3, 3}, {6, 2}, {6, 3}};
+        static const int rw[][2] = {{3, 2}, {2, 2}, {3, 3}, {6, 2}, {6, 3}, {3, 4}, {8, 5},
+                                    {8, 11}};
         for (size_t k = 0; k < sizeof rw / sizeof rw[0]; k++)
             for (int isa = TG_ISA_SSE2; isa <= TG_ISA_AVX512; isa++)
                 for (int st = 0; st < 2; st++) {
-                    c = add("floor", -1, isa, -1, BL_SOA, n, rw[k][0] * 100 + rw[k][1] * 10 + st,
+                    c = add("floor", -1, isa, -1, BL_SOA, n, rw[k][0] * 1000 + rw[k][1] * 10 + st,
                             setup_floor, run_floor, teardown_none);
                     snprintf(c->name, sizeof c->name, "floor/copy%dx%d/%s/%s/%zu", rw[k][0],
                              rw[k][1], isa_str(isa), st ? "stream" : "cached", n);
@@ -892,9 +1014,10 @@ size_t bench_cases(int full, const bench_case **out)
             snprintf(c->name, sizeof c->name, "floor/aos-inplace/%s/cached/%zu", isa_str(isa), n);
         }
         /* the sweep: scalar computes the exact tier for every float tier, so it runs exact
-         * and precise */
+         * and precise; the mixes of several stages SoA only (one output per stage) */
         for (size_t mi = 0; mi < nm; mi++)
-            for (int layout = BL_SOA; layout <= BL_AOS; layout++)
+            for (int layout = BL_SOA; layout <= (modes[mi].stages > 1 ? BL_SOA : BL_AOS);
+                 layout++)
                 for (int isa = TG_ISA_SCALAR; isa <= TG_ISA_AVX512; isa++)
                     for (int tier = 0; tier <= TG_TIER_PRECISE; tier++) {
                         if (isa == TG_ISA_SCALAR && tier != TG_TIER_EXACT &&
@@ -932,7 +1055,7 @@ size_t bench_cases(int full, const bench_case **out)
                      flags_name(v), n);
         }
         /* naive loops */
-        for (int v = 0; v < BENCH_NAIVE_COUNT; v++) {
+        for (int v = 0; v < bench_naive_count(); v++) {
             c = add("naive", bench_mode_find(bench_naive_mode(v)), -1, -1, BL_SOA, n, v,
                     setup_naive, run_naive, teardown_none);
             snprintf(c->name, sizeof c->name, "naive/%s/native/%zu", bench_naive_name(v), n);
@@ -973,16 +1096,65 @@ size_t bench_cases(int full, const bench_case **out)
 
     /* pairs for the speed goals */
     for (int v = 0; v < PG_COUNT; v++) {
-        if (v == PG_DIRECT_SDK || v == PG_DIRECT_GL || v == PG_DIRECT_NORMAL) {
-            /* the per-call sizes: one process, kernel and tg_run_soa alternated */
-            for (size_t n = 1; n <= 64; n *= 2) {
-                c = add("pair", -1, (int)best, TG_TIER_EXACT, BL_SOA, n, v, setup_pair,
-                        run_pair, teardown_pair);
-                c->prepare = prepare_pair;
-                c->finish = finish_pair;
-                c->iterations = 200;
-                snprintf(c->name, sizeof c->name, "pair/%s/%zu", pair_names[v], n);
+        if (v == PG_DIRECT) {
+            /* the per-call sizes: one process, kernel and tg_run_soa alternated; every mode
+             * of one stage (the quick sweep: n = 1, 8 and 64 but for the first three modes,
+             * whose rows predate the others; the full sweep every n) */
+            static const char *const first[] = {"sdk", "gl-sphere", "d3d-normal"};
+            for (size_t k = 0; k < nm + 3; k++) {
+                int mi = k < 3 ? bench_mode_find(first[k]) : (int)(k - 3);
+                if (k >= 3 && (strcmp(modes[mi].name, first[0]) == 0 ||
+                               strcmp(modes[mi].name, first[1]) == 0 ||
+                               strcmp(modes[mi].name, first[2]) == 0))
+                    continue;
+                if (modes[mi].stages > 1)
+                    continue;
+                for (size_t n = 1; n <= 64; n *= 2) {
+                    if (!full && k >= 3 && n != 1 && n != 8 && n != 64)
+                        continue;
+                    c = add("pair", mi, (int)best, TG_TIER_EXACT, BL_SOA, n, v, setup_pair,
+                            run_pair, teardown_pair);
+                    c->prepare = prepare_pair;
+                    c->finish = finish_pair;
+                    c->iterations = 200;
+                    snprintf(c->name, sizeof c->name, "pair/%s-%s/%zu", pair_names[v],
+                             modes[mi].name, n);
+                }
             }
+            continue;
+        }
+        if (v == PG_NAIVE_MODE || v == PG_PERSTAGE) {
+            /* every mode against its naive loop; the mixes' stages as one call each; exact
+             * and fast tiers, every size */
+            for (size_t mi = 0; mi < nm; mi++) {
+                if (v == PG_NAIVE_MODE ? modes[mi].naive < 0 : modes[mi].stages < 2)
+                    continue;
+                for (int tier = TG_TIER_EXACT; tier <= TG_TIER_FAST; tier++)
+                    for (size_t si = 0; si < nsizes; si++) {
+                        size_t n = sizes[si];
+                        c = add("pair", (int)mi, (int)best, tier, BL_SOA, n, v, setup_pair,
+                                run_pair, teardown_pair);
+                        c->prepare = prepare_pair;
+                        c->finish = finish_pair;
+                        c->iterations = n <= 16384 ? 200 : n <= 262144 ? 40 : 8;
+                        snprintf(c->name, sizeof c->name, "pair/%s-%s-%s/%zu", pair_names[v],
+                                 tier_name(tier), modes[mi].name, n);
+                    }
+            }
+            continue;
+        }
+        if (v == PG_SCALAR_ISA) {
+            /* every mode on every SIMD ISA against the scalar path, L1 */
+            for (size_t mi = 0; mi < nm; mi++)
+                for (int isa = TG_ISA_SSE2; isa <= TG_ISA_AVX512; isa++) {
+                    c = add("pair", (int)mi, isa, TG_TIER_EXACT, BL_SOA, 1024, v, setup_pair,
+                            run_pair, teardown_pair);
+                    c->prepare = prepare_pair;
+                    c->finish = finish_pair;
+                    c->iterations = 100;
+                    snprintf(c->name, sizeof c->name, "pair/%s-%s-%s/1024", pair_names[v],
+                             isa_str(isa), modes[mi].name);
+                }
             continue;
         }
         if (v == PG_EXACT_PRECISE) {
@@ -1018,16 +1190,21 @@ size_t bench_cases(int full, const bench_case **out)
         }
     }
 
-    /* per-call overhead */
+    /* per-call overhead, every mode (the first three first, as before) */
     static const char *const call_modes[] = {"sdk", "gl-sphere", "d3d-normal"};
-    for (size_t k = 0; k < 3; k++) {
-        c = add("call", bench_mode_find(call_modes[k]), best, TG_TIER_EXACT, BL_SOA, 64, 1,
-                setup_call, run_texgen, teardown_texgen);
-        snprintf(c->name, sizeof c->name, "call/%s/%s/0", call_modes[k], isa_str(best));
+    for (size_t k = 0; k < nm + 3; k++) {
+        int mi = k < 3 ? bench_mode_find(call_modes[k]) : (int)(k - 3);
+        if (k >= 3 && (strcmp(modes[mi].name, call_modes[0]) == 0 ||
+                       strcmp(modes[mi].name, call_modes[1]) == 0 ||
+                       strcmp(modes[mi].name, call_modes[2]) == 0))
+            continue;
+        c = add("call", mi, best, TG_TIER_EXACT, BL_SOA, 64, 1, setup_call, run_texgen,
+                teardown_texgen);
+        snprintf(c->name, sizeof c->name, "call/%s/%s/0", modes[mi].name, isa_str(best));
         for (size_t n = 1; n <= 64; n *= 2) {
-            c = add("call", bench_mode_find(call_modes[k]), best, TG_TIER_EXACT, BL_SOA, n, 0,
-                    setup_call, run_texgen, teardown_texgen);
-            snprintf(c->name, sizeof c->name, "call/%s/%s/%zu", call_modes[k], isa_str(best), n);
+            c = add("call", mi, best, TG_TIER_EXACT, BL_SOA, n, 0, setup_call, run_texgen,
+                    teardown_texgen);
+            snprintf(c->name, sizeof c->name, "call/%s/%s/%zu", modes[mi].name, isa_str(best), n);
         }
     }
 

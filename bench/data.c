@@ -73,8 +73,10 @@ void bench_pool_reserve(size_t n)
 
 static void fill(bench_pool *p)
 {
-    bench_rng r;
+    bench_rng r, r2;
     bench_rng_init(&r, 0x7E47E11u);
+    bench_rng_init(&r2, 0x7E47E12u); /* the third texcoord component: its own sequence, so that
+                                        the other streams keep their values */
     for (size_t i = 0; i < p->cap; i++) {
         double d[3];
         bench_rng_dir(&r, d);
@@ -86,6 +88,7 @@ static void fill(bench_pool *p)
         p->s[BP_NZ][i] = (float)d[2];
         p->s[BP_T0][i] = (float)bench_rng_unit(&r);
         p->s[BP_T1][i] = (float)bench_rng_unit(&r);
+        p->s[BP_T2][i] = (float)bench_rng_unit(&r2);
         for (int k = 0; k < 3; k++)
             p->nrm12[3 * i + (size_t)k] = (float)d[k];
     }

@@ -97,4 +97,10 @@ if get_option('tests')
   else
     message('python3 not found: the benchmark tools\' tests (suite tools) are left out')
   endif
+  # every naive loop against texgen's exact tier on the bench's data (a wrong loop would make a
+  # naive-vs-texgen ratio meaningless); no python needed
+  if bench_ok
+    test('bench_naive_check', texgen_bench, args : ['--check-naive'], suite : 'tools',
+      timeout : 120)
+  endif
 endif

@@ -10,6 +10,8 @@
 // Extra flags (removed before Google Benchmark sees the command line; --help lists them):
 //   --full           also register the full-sweep cases (16M vertices, more sizes)
 //   --list           print the case names and exit
+//   --check-naive    check every naive loop against texgen's exact tier and exit (status 1
+//                    when one differs by more than BENCH_NAIVE_TOL)
 //   --progress[=FD]  report progress on file descriptor FD (default 2, standard error): on a
 //                    terminal one line updated in place (cases done of total, elapsed seconds),
 //                    otherwise a line as each group of cases starts and one as it finishes
@@ -313,6 +315,8 @@ void help()
         "  --full           register the full sweep: also 16M vertices (DRAM), more sizes\n"
         "  --progress[=FD]  report progress on file descriptor FD (default 2): on a terminal one\n"
         "                   line updated in place, otherwise a line per group of cases\n"
+        "  --check-naive    compare every naive loop with texgen's exact tier (relative\n"
+        "                   difference at most 1e-4) and exit: status 1 if one differs\n"
         "\n"
         "Google Benchmark flags:\n");
     std::fflush(stdout);
@@ -393,13 +397,15 @@ void run_case(benchmark::State &state, const bench_case *c)
 
 int main(int argc, char **argv)
 {
-    int full = 0, list = 0, progress_fd = -1;
+    int full = 0, list = 0, check_naive = 0, progress_fd = -1;
     std::vector<char *> args;
     for (int i = 0; i < argc; i++) {
         if (i > 0 && std::strcmp(argv[i], "--full") == 0)
             full = 1;
         else if (i > 0 && std::strcmp(argv[i], "--list") == 0)
             list = 1;
+        else if (i > 0 && std::strcmp(argv[i], "--check-naive") == 0)
+            check_naive = 1;
         else if (i > 0 && std::strcmp(argv[i], "--progress") == 0)
             progress_fd = 2;
         else if (i > 0 && std::strncmp(argv[i], "--progress=", 11) == 0) {
@@ -418,6 +424,13 @@ int main(int argc, char **argv)
     const benchmark::ConsoleReporter::OutputOptions console_opts = console_options(args, &format);
     int nargs = static_cast<int>(args.size());
     args.push_back(nullptr);
+
+    if (check_naive) {
+        int bad = bench_check_naive_loops(stdout);
+        std::printf("%s\n", bad ? "naive loops: some differ from texgen's exact tier"
+                                 : "naive loops: all within 1e-4 of texgen's exact tier");
+        return bad ? 1 : 0;
+    }
 
     const bench_case *cases;
     size_t ncases = bench_cases(full, &cases);
