@@ -108,9 +108,10 @@ def test_report(src):
         got = decide(m, op, target)
         check(got == want, "decide(%s %s %s): %s, want %s" % (
             m and (m.v, m.lo, m.hi), op, target, got, want))
-    # the summary of a hand-written JSON
+    # the summary of a hand-written JSON (with the library's `size` output)
+    size = os.path.join(src, "bench", "testdata", "size.txt")
     with tempfile.TemporaryDirectory() as tmp:
-        rc, out, err = run([sys.executable, script, data, "-o", tmp, "--no-plots"])
+        rc, out, err = run([sys.executable, script, data, "-o", tmp, "--no-plots", "--size", size])
         check(rc == 0, "report: exit status %d (stderr: %s)" % (rc, err.strip()))
         for f in ("summary.md", "report.md"):
             check(os.path.isfile(os.path.join(tmp, f)), "report: %s not written" % f)
@@ -188,6 +189,70 @@ def test_report(src):
               "report: the accuracy table lacks the Mesa-order loop")
         check("| PASS |" in md and "MISS (this machine's limit)" in md and "within noise" in md,
               "report: summary.md lacks the verdicts")
+        # issue 14. Every mode against its naive loop, worst of (tier, size) against its target:
+        # d3d-normal's loop takes 0.2 ns, 2x its floor copy (copy3x3, 0.1 ns): compute-bound, so
+        # the fast tier's goal is 1.2. Exact: B/A 0.8 -> 1.25 (1.25/1.0); fast: B/A 0.9 (0.88-0.92)
+        # -> 1.111 (1.087-1.136; 1.111/1.2 = 0.93, the worst), widened 1.035-1.193, under 1.2: MISS
+        r = row("Every mode, d3d-normal: gcc's loop / texgen")  # (worst: fast 1k) on the next line
+        check(re.search(r"1\.11\s+1\.04-1\.19\s+>= 1\.2\s+MISS \(not met\)$", r) and
+              r in lines and "(worst: fast 1k)" in lines[lines.index(r) + 1],
+              "report: naive d3d-normal row: %r" % r)
+        # gl-normal's loop: 0.12 ns, 1.2x its copy: not compute-bound, every goal 1.0; exact B/A
+        # 0.95 (0.93-0.97) -> 1.053 (1.031-1.075), widened 0.982-1.129: within noise (fast: 2.0)
+        r = row("gl-normal: gcc's loop / texgen (worst: exact 1k)")
+        check(re.search(r"1\.05\s+0\.982-1\.13\s+>= 1\s+within noise$", r),
+              "report: naive gl-normal row: %r" % r)
+        # every ISA against scalar, the worst mode: SSE2 gl-normal B/A 2.0 (1.9-2.1) -> 0.5
+        # (0.476-0.526), widened 0.454-0.553: MISS; AVX2 gl-normal 1.0 (0.98-1.02), widened
+        # 0.934-1.071: within noise; no AVX-512 pair: n/a
+        r = row("Every mode on every ISA vs scalar, sse2")  # (worst: gl-normal) on the next line
+        check(re.search(r"0\.5\s+0\.454-0\.553\s+>= 1\s+MISS \(not met\)$", r), "report: sse2 row: %r" % r)
+        r = row("avx2: scalar / avx2, 1k (worst: gl-normal)")
+        check(re.search(r"\s1\s+0\.934-1\.07\s+>= 1\s+within noise$", r), "report: avx2 row: %r" % r)
+        r = row("avx512: scalar / avx512, 1k (worst: -)")
+        check(r.endswith("n/a"), "report: avx512 row without pairs: %r" % r)
+        # the two-stage mix: a call per stage / one call, exact 1k B/A 0.7 -> 1.43, fast 16k B/A
+        # 0.8 (0.78-0.82) -> 1.25 (the worst; 1.22-1.28), widened 1.16-1.35: within noise of 1.3;
+        # its naive loop B/A 1.5 (1.45-1.55) -> 0.667, widened 0.614-0.724: MISS; the four-stage
+        # mix has no pairs: n/a
+        r = row("Mix (a), 2 stages: one call / a call per stage")
+        check(re.search(r"1\.25\s+1\.16-1\.35\s+>= 1\.3\s+within noise$", r), "report: mix (a) row: %r" % r)
+        hits = [l for l in lines if "the same: gcc's loop doing all stages / one call" in l]
+        check(len(hits) == 2 and re.search(r"0\.667\s+0\.614-0\.724\s+>= 1\s+MISS \(not met\)$",
+                                           hits[0]) and hits[1].endswith("n/a"),
+              "report: the mixes' naive rows: %r" % hits)
+        r = row("Mix (b), 4 stages: one call / a call per stage")
+        check(r.endswith("n/a"), "report: mix (b) row without pairs: %r" % r)
+        # per call, every mode with a kernel to call directly: SDK 5 (3-7), gl-normal at n = 8
+        # 7 (6.5-7.5) widened by 15% of its call's 16 ns: 4.1-9.9, the worst: PASS
+        r = row("Per-call checks and dispatch, every mode (worst:")
+        check(re.search(r"\s7\s+4\.1-9\.9\s+< 10 ns\s+PASS$", r), "report: per-call every mode: %r" % r)
+        # the mixes, bounded by their calls of 0 and 1 vertex: mix2 12 and 80 ns, 11.4 (12/1.05)
+        # to 84, over 10 from its lower bound: MISS; mix4 6 and 50: between its bounds
+        r = row("the same, mix2: bounds (ns)")
+        check(re.search(r"\s12\s+11\.4-84\s+< 10 ns\s+MISS \(not met\)$", r), "report: mix2 bounds: %r" % r)
+        r = row("the same, mix4: bounds (ns)")
+        check(re.search(r"\s6\s+5\.71-52\.5\s+< 10 ns\s+between bounds$", r), "report: mix4 bounds: %r" % r)
+        check(any(re.match(r"\s*37: between bounds: the goal lies between", l) for l in lines),
+              "report: the row between its bounds has no note")
+        # the library's code: text 250000 bytes (size.txt) = 250 KB, under 300
+        r = row("Shared library's code (text, KB of 1000 bytes)")
+        check(re.search(r"250\.0 KB\s+250\.0-250\.0\s+< 300 KB\s+PASS$", r), "report: code size row: %r" % r)
+        check("| Issue 14: the shared library's code, `size` text of libtexgen.so, KB (1000 bytes) | "
+              "250.0 KB |" in md and "text 250000, data 5000, bss 12 bytes" in md,
+              "report: summary.md lacks the code-size row")
+        check("| d3d-normal | 1k | 0.2 | 0.1 | 2 | yes | 0.16 | 1.25 | 0.18 | 1.11 |" in rep,
+              "report: report.md lacks the naive-loop table's d3d-normal row")
+        check("| mix2 (bounds: 0 and 1 vertex) | 12-80 |" in rep,
+              "report: report.md lacks the mixes' per-call bounds")
+    # without --size the code-size row is n/a; a file that is no `size` output: exit status 1
+    with tempfile.TemporaryDirectory() as tmp:
+        rc, out, err = run([sys.executable, script, data, "-o", tmp, "--no-plots"])
+        hit = [l for l in out.splitlines() if "Shared library's code" in l]
+        check(rc == 0 and len(hit) == 1 and hit[0].endswith("n/a"),
+              "report without --size: exit %d, row %r" % (rc, hit))
+        rc, out, err = run([sys.executable, script, data, "-o", tmp, "--no-plots", "--size", data])
+        check(rc == 1 and "no `size` line" in err, "report --size JSON: exit %d, stderr %r" % (rc, err))
 
 
 def test_help(exe):

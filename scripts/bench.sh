@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The benchmark command: install what is missing, build, run the quick sweep (about a minute on
 # two cores), write Google Benchmark JSON, Markdown tables and PNG plots to out/bench/ and print
-# a short plain-text summary of the speed goals (the full Markdown is out/bench/summary.md).
+# a short plain-text summary of the speed goals (the full Markdown is out/bench/summary.md); the
+# shared library's `size` goes to out/bench/size.txt for the code-size row.
 #
 #   scripts/bench.sh            quick sweep: 1k, 16k, 256k vertices (L1, L2, L3)
 #   scripts/bench.sh --full     full sweep: also 16M vertices (DRAM), longer runs; ~15-30 min
@@ -82,4 +83,12 @@ for cand in python3 /usr/bin/python3; do
         break
     fi
 done
-"$py" scripts/bench_report.py "$json" -o "$out"
+# the shared library's code size (a summary row): binutils' size, Berkeley format (text data bss)
+size_args=()
+if command -v size >/dev/null && [ -e "$dir/src/libtexgen.so" ] &&
+    size "$dir/src/libtexgen.so" >"$out/size.txt"; then
+    size_args=(--size "$out/size.txt")
+else
+    echo "bench: no size(1) or no $dir/src/libtexgen.so: the code-size row is n/a" >&2
+fi
+"$py" scripts/bench_report.py "$json" -o "$out" ${size_args[@]+"${size_args[@]}"}

@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """bench_report.py - turn texgen_bench's Google Benchmark JSON into Markdown tables and PNGs.
 
-    scripts/bench_report.py BENCH.json [-o out/bench] [--no-plots] [--quiet]
+    scripts/bench_report.py BENCH.json [-o out/bench] [--no-plots] [--quiet] [--size FILE]
 
 Writes OUT/report.md (every table), OUT/summary.md (the speed goals, PASS/MISS, with the case
 names) and OUT/*.png, and prints a short plain-text summary (at most 100 columns, in words).
 All times are medians over the repetitions of one run (Google Benchmark's `median` aggregate;
 the per-pass median for the hand-timed cases), and every ratio compares cases of the same run.
-Automatically timed cases use process CPU time. Exit status 0, or 1 when the JSON cannot be read.
+Automatically timed cases use process CPU time. --size FILE: binutils `size` output for the shared
+library (scripts/bench.sh writes it), for the code-size row. Exit status 0, or 1 when the JSON or
+the size file cannot be read.
 
 Case names are '/'-separated fields (see bench/cases.c). Ratios:
   fraction of the floor = floor ns / kernel ns, the floor being the fastest copy (any width,
@@ -40,6 +42,18 @@ def clean(name):
     return name
 
 
+def read_size(path):
+    """binutils `size` output (Berkeley format: text data bss dec hex filename) -> dict of the
+    first file's text, data, bss (bytes) and file name; ValueError if it has none"""
+    with open(path) as f:
+        for line in f:
+            p = line.split()
+            if len(p) >= 6 and p[0].isdigit() and p[1].isdigit() and p[2].isdigit():
+                return {"text": int(p[0]), "data": int(p[1]), "bss": int(p[2]),
+                        "file": os.path.basename(p[5])}
+    raise ValueError("%s: no `size` line (text data bss dec hex filename)" % path)
+
+
 def load(path):
     with open(path) as f:
         d = json.load(f)
@@ -68,8 +82,9 @@ def load(path):
 
 
 class Data:
-    def __init__(self, ctx, runs, errors, rep_runs=None):
+    def __init__(self, ctx, runs, errors, rep_runs=None, code_size=None):
         self.ctx, self.runs, self.errors = ctx, runs, errors
+        self.code_size = code_size  # read_size's dict, or None
         self.rep_runs = rep_runs or {}  # name -> the repetitions' runs (when the JSON has them)
         self.by = {}
         for name in runs:
@@ -197,9 +212,16 @@ def floor_for(d, key):
         return floor_aos(d, n)
     if not r or "streams_in" not in r:
         return None
-    ri, wo = int(r["streams_in"]), int(r["streams_out"])
-    ri = 2 if ri <= 2 else 3 if ri <= 3 else 6
-    return floor_soa(d, ri, wo, n)
+    return floor_match(d, int(r["streams_in"]), int(r["streams_out"]), n)
+
+
+def floor_match(d, ri, wo, n):
+    """the floor of a kernel reading ri streams and writing wo at size n: the copy with wo writes
+    and the fewest reads not below ri (copy3x2 for 3 reads and 2 writes, copy6x2 for 4 to 6
+    reads, copy8x5 for the two-stage mix's 8 and 5); None without one"""
+    rs = sorted({int(m.group(1)) for m in (re.match(r"copy(\d+)x(\d+)$", k[0]) for k in d.keys("floor"))
+                 if m and int(m.group(2)) == wo and int(m.group(1)) >= ri})
+    return floor_soa(d, rs[0], wo, n) if rs else None
 
 
 # ------------------------------------------------------------------------------------------
@@ -393,11 +415,20 @@ def pareto(points):
 
 
 # the naive loops (bench/naive.c): case name -> (the sweep mode it computes, its label: "naive gcc"
-# for the loops written from the spec, "naive mesa-order" for Mesa's float order, no FMA)
+# for the loops written from the spec, "naive mesa-order" for Mesa's float order, no FMA). Every
+# other loop is named after its mode (one per sweep mode, from the spec).
 NAIVE = {"sdk": ("sdk", "naive gcc"), "legacy-sdk": ("legacy-sdk", "naive gcc"),
          "gl-sphere": ("gl-sphere", "naive gcc"),
          "gl-sphere-mesa": ("gl-sphere", "naive mesa-order"),
          "gl-reflection-mesa": ("gl-reflection", "naive mesa-order")}
+
+
+def naive_loops(d):
+    """(case name, mode, label) of every naive loop in the run, the known ones first"""
+    names = sorted({k[0] for k in d.keys("naive")})
+    out = [(w, m, lab) for w, (m, lab) in NAIVE.items() if w in names]
+    out += [(w, w, "naive gcc") for w in names if w not in NAIVE]
+    return out
 
 
 def accuracy_points(d):
@@ -411,7 +442,7 @@ def accuracy_points(d):
         if "err_abs" not in r:
             continue
         res.setdefault(m, []).append(("%s %s" % (isa, tier), d.ns("sweep", k), r["err_abs"], r.get("err_texels")))
-    for w, (m, lab) in NAIVE.items():
+    for w, m, lab in naive_loops(d):
         r = d.get("naive", (w, "native", "1024"))
         if r and "err_abs" in r and m in res:
             res[m].append((lab, d.ns("naive", (w, "native", "1024")), r["err_abs"], r.get("err_texels")))
@@ -466,11 +497,12 @@ def sec_accuracy(d, out):
 def sec_naive(d, out):
     isa = best_isa(d)
     rows = []
+    known = {"sdk": ["exact"], "legacy-sdk": ["exact"],
+             "gl-sphere": ["exact", "fast", "approx", "precise"],
+             "gl-sphere-mesa": ["exact", "precise"], "gl-reflection-mesa": ["exact", "precise"]}
+    loops = [(w, mode, known.get(w, ["exact", "fast"])) for w, mode, _ in naive_loops(d)]
     for n in d.sizes("naive"):
-        for w, mode, tiers in (("sdk", "sdk", ["exact"]), ("legacy-sdk", "legacy-sdk", ["exact"]),
-                               ("gl-sphere", "gl-sphere", ["exact", "fast", "approx", "precise"]),
-                               ("gl-sphere-mesa", "gl-sphere", ["exact", "precise"]),
-                               ("gl-reflection-mesa", "gl-reflection", ["exact", "precise"])):
+        for w, mode, tiers in loops:
             nv = d.ns("naive", (w, "native", n))
             if nv is None:
                 continue
@@ -636,13 +668,16 @@ class Goal:
     that no spread can change (cond_ok False: MISS whatever the speed, cond_text says what)"""
 
     def __init__(self, words, md, m, op, target, why, unit="", note="", cond_ok=None,
-                 cond_text="", info=False, na=""):
+                 cond_text="", info=False, na="", bounds=False):
         self.words, self.md, self.m, self.op, self.target = words, md, m, op, target
         self.why, self.unit, self.note, self.info, self.na = why, unit, note, info, na
         self.cond_ok, self.cond_text = cond_ok, cond_text
         v = decide(m, op, target)
         if cond_ok is False and v != "n/a":
             v = "MISS"
+        if bounds and v == "within noise":
+            # m's spread is a lower and an upper bound, not noise: the goal lies between them
+            v = "between bounds"
         self.verdict = v
 
     def goal_text(self):
@@ -816,6 +851,9 @@ def goals(d):
                         na="" if added else "the plan has no single kernel to call directly here"))
     # G6: what accuracy costs in time
     res += precise_goals(d, gp)
+    # issue 14: every mode and stage mix against its naive loop, every ISA against scalar, the
+    # mixes' one call, every mode's per-call cost, the library's size
+    res += issue14_goals(d, gp, rel)
     return res
 
 
@@ -919,6 +957,258 @@ def precise_goals(d, gp):
                             m, "<=", target, why, note=note,
                             na="" if r else "no pair of the exact and precise tiers for this mode"))
     return res
+
+
+# ------------------------------------------------------------------------------------------
+# issue 14: one engine, every mode and stage mix at least as fast as the loop a user would write
+
+COMPUTE_BOUND = 1.5  # a naive loop over 1.5x its floor copy is compute-bound (fast tier: 1.2x)
+MIXES = [("mix2", "Mix (a), 2 stages"), ("mix4", "Mix (b), 4 stages")]
+SIMD_ISAS = ["sse2", "avx2", "avx512"]
+CODE_SIZE_KB = 300  # the shared library's text, KB of 1000 bytes
+
+
+def pair_modes(d, prefix):
+    """the modes of the pairs named <prefix><mode>, in the run's order"""
+    out = []
+    for k in d.keys("pair"):
+        if k[0].startswith(prefix) and k[0][len(prefix):] not in out:
+            out.append(k[0][len(prefix):])
+    return out
+
+
+def naive_floor(d, mode, n):
+    """(naive ns, floor ns, naive / floor) of mode at size n: the naive loop's time in its
+    exact-tier pair and the floor copy of the mode's streams (the sweep case's counters)"""
+    r = d.get("pair", ("naive-vs-exact-" + mode, n))
+    a = float(r["a_ns_per_vertex"]) if r and r.get("a_ns_per_vertex") else None
+    fl = None
+    for isa in [best_isa(d)] + ISAS:
+        sw = d.get("sweep", (mode, isa, "exact", "soa", n))
+        if sw and "streams_in" in sw:
+            fl = floor_match(d, int(sw["streams_in"]), int(sw["streams_out"]), n)
+            break
+    return a, fl, ratio(a, fl)
+
+
+def naive_cells(d, gp, mode):
+    """per (tier, size): (M naive / texgen, target, compute-bound or None) for mode"""
+    out = []
+    for tier in ("exact", "fast"):
+        for n in d.sizes("pair"):
+            if not d.get("pair", ("naive-vs-%s-%s" % (tier, mode), n)):
+                continue
+            m = gp("naive-vs-%s-%s" % (tier, mode), n, True)
+            nv, fl, nf = naive_floor(d, mode, n)
+            bound = None if nf is None else nf > COMPUTE_BOUND
+            target = 1.2 if tier == "fast" and bound else 1.0
+            out.append((tier, n, m, target, bound))
+    return out
+
+
+def worst_cell(cells):
+    """the cell whose median is lowest against its target"""
+    cells = [c for c in cells if c[2] is not None]
+    return min(cells, key=lambda c: c[2].v / c[3]) if cells else None
+
+
+def call_bounds(d, mode):
+    """(lower, upper) ns of mode's validation and dispatch without a kernel to call directly:
+    a call of 0 vertices (the checks but the overlap tests, which need vertices) and a call of
+    1 vertex (the checks, the dispatch and one vertex's work)"""
+    z = one = None
+    for k in d.keys("call"):
+        if k[0] == mode and int(k[2]) == 0:
+            z = float(d.get("call", k)["cpu_time"])
+        if k[0] == mode and int(k[2]) == 1:
+            one = float(d.get("call", k)["cpu_time"])
+    return z, one
+
+
+def direct_added(d, mode, rel):
+    """[(n, M)] of the paired tg_run_soa - kernel differences of mode, widened as the G5 rows"""
+    added = []
+    for k in d.keys("pair"):
+        if k[0] == "direct-vs-call-" + mode and 1 <= int(k[1]) <= 64:
+            m = measure(d, "pair", k, "added_ns_per_call", "added_ns_p25", "added_ns_p75")
+            if m:
+                e = max(rel, PERCALL_MARGIN_FLOOR) * float(d.get("pair", k).get("b_ns_per_vertex", 0.0)) * int(k[1])
+                added.append((int(k[1]), M(m.v, m.lo - e, m.hi + e)))
+    return sorted(added, key=lambda x: x[0])
+
+
+def issue14_goals(d, gp, rel):
+    res = []
+    isa = best_isa(d)
+    modes = [m for m in pair_modes(d, "naive-vs-exact-") if m not in dict(MIXES)]
+    # every mode against its naive loop, exact and fast, every size
+    for i, mode in enumerate(modes):
+        cells = naive_cells(d, gp, mode)
+        w = worst_cell(cells)
+        note = ", ".join("%s %s: %s%s" % (t, sz(n), fmt(m.v) if m else "-",
+                                          " (compute-bound: goal 1.2)" if t == "fast" and b else "")
+                         for t, n, m, _, b in cells)
+        fl = [naive_floor(d, mode, n)[2] for n in d.sizes("pair")]
+        note += "; naive loop / its floor copy: " + ", ".join(fmt(x) for x in fl if x is not None)
+        words = "%s: gcc's loop / texgen (worst: %s %s)" % (mode, w[0], sz(w[1])) if w else mode
+        res.append(Goal(("Every mode, %s" % words) if i == 0 else "  " + words,
+                        "Issue 14, %s: naive loop / texgen %s (exact and fast, every size; the worst "
+                        "against its target)" % (mode, isa),
+                        w[2] if w else None, ">=", w[3] if w else 1.0,
+                        (NOT_MET, "texgen is slower than the loop a user would write for the mode "
+                         "(or, where that loop is compute-bound, its fast tier is not 1.2x faster)"),
+                        note=note, na="" if w else "no naive-vs-texgen pair for this mode"))
+    # every SIMD ISA against texgen's scalar path, every mode, 1k, exact tier
+    allm = []
+    for i_ in SIMD_ISAS:
+        allm += [m for m in pair_modes(d, "scalar-vs-%s-" % i_) if m not in allm]
+    for j, i_ in enumerate(SIMD_ISAS):
+        ms = [(mode, gp("scalar-vs-%s-%s" % (i_, mode), 1024, True)) for mode in allm]
+        ms = [(mode, m) for mode, m in ms if m]
+        w = min(ms, key=lambda x: x[1].v) if ms else None
+        slow = ["%s %s" % (mode, fmt(m.v)) for mode, m in ms if m.v < 1.0]
+        words = "%s: scalar / %s, 1k (worst: %s)" % (i_, i_, w[0] if w else "-")
+        res.append(Goal(("Every mode on every ISA vs scalar, " + words) if j == 0 else "  " + words,
+                        "Issue 14: every mode on %s at least as fast as texgen's scalar path, 1k, "
+                        "exact (worst mode)" % i_, w[1] if w else None, ">=", 1.0,
+                        (NOT_MET, "texgen's SIMD path for the mode is slower than its scalar path"),
+                        note=("worst %s; below 1: %s" % (w[0], ", ".join(slow) or "none")) if w else "",
+                        na="" if w else "no scalar-vs-%s pair (ISA unsupported here?)" % i_))
+    # the mixes: one call against a call per stage and against one naive loop doing all stages
+    for mix, name in MIXES:
+        for kind, pre, target, why in (
+                ("one call / a call per stage", "perstage-vs-", 1.3,
+                 "one call of several stages is not 1.3x faster than one call per stage (separate "
+                 "one-stage plans)"),
+                ("gcc's loop doing all stages / one call", "naive-vs-", 1.0,
+                 "one call of several stages is slower than one loop a user would write for them")):
+            cells = [(t, n, gp("%s%s-%s" % (pre, t, mix), n, True))
+                     for t in ("exact", "fast") for n in d.sizes("pair")
+                     if d.get("pair", ("%s%s-%s" % (pre, t, mix), n))]
+            cells = [c for c in cells if c[2]]
+            w = min(cells, key=lambda c: c[2].v) if cells else None
+            res.append(Goal("%s: %s (worst: %s)" % (name, kind, "%s %s" % (w[0], sz(w[1])) if w else "-")
+                            if pre == "perstage-vs-" else "  the same: %s" % kind,
+                            "Issue 14, %s (%s): %s, exact and fast, every size (worst)" % (name, mix, kind),
+                            w[2] if w else None, ">=", target, (NOT_MET, why),
+                            note=", ".join("%s %s: %s" % (t, sz(n), fmt(m.v)) for t, n, m in cells),
+                            na="" if w else "no %s pair for %s" % (pre.rstrip("-"), mix)))
+    # per-call validation and dispatch, every mode: paired against the kernel where one is called
+    # directly; bounded by the calls of 0 and 1 vertex where none is (the mixes)
+    direct, bounded = [], []
+    for mode in sorted({k[0] for k in d.keys("call")} | set(pair_modes(d, "direct-vs-call-"))):
+        a = direct_added(d, mode, rel)
+        if a:
+            direct.append((mode,) + max(a, key=lambda x: x[1].v))
+        else:
+            bounded.append(mode)
+    w = max(direct, key=lambda x: x[2].v) if direct else None
+    over = ["%s %s (n=%d)" % (mode, fmt(m.v), n) for mode, n, m in direct if m.v >= 10.0]
+    res.append(Goal("Per-call checks and dispatch, every mode (worst: %s, n=%s) (ns)" % (
+                        w[0] if w else "-", w[1] if w else "-"),
+                    "Issue 14: per-call overhead (validation and dispatch), every mode with a single "
+                    "kernel: tg_run_soa minus the kernel called directly, worst mode and n of 1..64",
+                    w[2] if w else None, "<", 10, (NOT_MET, "the call's checks and dispatch take 10 ns "
+                                                   "or more for some mode"), unit=" ns",
+                    note="modes at 10 ns or more: %s; %d modes measured" % (", ".join(over) or "none",
+                                                                           len(direct)),
+                    na="" if w else "no direct-vs-call pair in this run"))
+    for mode in bounded:
+        lo, hi = call_bounds(d, mode)
+        m = M(lo, lo / (1.0 + rel), hi * (1.0 + rel)) if lo is not None and hi is not None else None
+        res.append(Goal("  the same, %s: bounds (ns)" % mode,
+                        "Issue 14: per-call overhead, %s (no single kernel to call directly): between a "
+                        "call of 0 vertices and a call of 1 vertex" % mode, m, "<", 10,
+                        (NOT_MET, "a call of no vertices already takes 10 ns or more"), unit=" ns",
+                        bounds=True,
+                        note="0 vertices: %s ns (the checks without the overlap tests), 1 vertex: %s "
+                        "ns (the checks, the dispatch and one vertex's work)" % (fmt(lo), fmt(hi)),
+                        na="" if m else "no call/%s cases" % mode))
+    # the shared library's code
+    cs = d.code_size
+    m = M(cs["text"] / 1000.0) if cs else None
+    res.append(Goal("Shared library's code (text, KB of 1000 bytes)",
+                    "Issue 14: the shared library's code, `size` text of %s, KB (1000 bytes)" % (
+                        cs["file"] if cs else "libtexgen.so"), m, "<", CODE_SIZE_KB,
+                    (NOT_MET, "the library's code is over 300 KB"), unit=" KB",
+                    note="text %s, data %s, bss %s bytes" % (cs["text"], cs["data"], cs["bss"]) if cs else "",
+                    na="" if cs else "no size given (scripts/bench.sh passes the library's `size` "
+                    "output with --size)"))
+    return res
+
+
+def sec_issue14(d, out):
+    """issue 14's tables: every mode against its naive loop, every ISA against scalar, the mixes,
+    the per-call differences of every mode (pairs; medians of the per-sample ratios)"""
+    isa = best_isa(d)
+
+    def pr(key, n):
+        r = d.get("pair", (key, n))
+        return (r.get("a_ns_per_vertex"), r.get("b_ns_per_vertex"), r.get("ratio_median")) if r else (None,) * 3
+    rows = []
+    for mode in pair_modes(d, "naive-vs-exact-"):
+        for n in d.sizes("pair"):
+            a, be, re_ = pr("naive-vs-exact-" + mode, n)
+            _, bf, rf = pr("naive-vs-fast-" + mode, n)
+            if a is None:
+                continue
+            nv, fl, nf = naive_floor(d, mode, n)
+            rows.append([mode, sz(n), fmt(a), fmt(fl), fmt(nf),
+                         "yes" if nf and nf > COMPUTE_BOUND else "no" if nf else "-",
+                         fmt(be), fmt(1.0 / re_ if re_ else None), fmt(bf), fmt(1.0 / rf if rf else None)])
+    if rows:
+        out.append("### Every mode against its naive loop (%s; pairs: naive / texgen, the median of the "
+                   "per-sample ratios)\n\n" % isa)
+        out.append(table(["mode", "n", "naive ns/v", "floor copy ns/v", "naive / floor", "compute-bound",
+                          "exact ns/v", "naive / exact", "fast ns/v", "naive / fast"], rows) + "\n")
+        out.append("The naive loop is compute-bound where it takes more than %gx the floor copy of its "
+                   "streams (the fastest copy with the same writes and at least its reads); there the "
+                   "fast tier's goal is 1.2, elsewhere 1.0.\n\n" % COMPUTE_BOUND)
+    rows = []
+    allm = []
+    for i_ in SIMD_ISAS:
+        allm += [m for m in pair_modes(d, "scalar-vs-%s-" % i_) if m not in allm]
+    for mode in allm:
+        a = next((x for x in (pr("scalar-vs-%s-%s" % (i_, mode), 1024)[0] for i_ in SIMD_ISAS)
+                  if x is not None), None)
+        cells = []
+        for i_ in SIMD_ISAS:
+            _, b, r = pr("scalar-vs-%s-%s" % (i_, mode), 1024)
+            cells += [fmt(b), fmt(1.0 / r if r else None)]
+        rows.append([mode, fmt(a)] + cells)
+    if rows:
+        out.append("### Every ISA against texgen's scalar path, 1k, exact tier (pairs: scalar / ISA)\n\n")
+        out.append(table(["mode", "scalar ns/v"] + [c for i_ in SIMD_ISAS for c in ("%s ns/v" % i_,
+                                                                                   "scalar / %s" % i_)],
+                         rows) + "\n")
+    rows = []
+    for mix, name in MIXES:
+        for t in ("exact", "fast"):
+            for n in d.sizes("pair"):
+                a, b, r = pr("perstage-vs-%s-%s" % (t, mix), n)
+                na_, _, rn = pr("naive-vs-%s-%s" % (t, mix), n)
+                if a is None and na_ is None:
+                    continue
+                rows.append([name, t, sz(n), fmt(a), fmt(b), fmt(na_), fmt(1.0 / r if r else None),
+                             fmt(1.0 / rn if rn else None)])
+    if rows:
+        out.append("### Stage mixes (%s): one call against one call per stage and one naive loop\n\n" % isa)
+        out.append(table(["mix", "tier", "n", "a call per stage ns/v", "one call ns/v", "naive loop ns/v",
+                          "per stage / one call", "naive / one call"], rows) + "\n")
+    rows = []
+    ns = sorted({int(k[1]) for k in d.keys("pair") if k[0].startswith("direct-vs-call-")})
+    for mode in pair_modes(d, "direct-vs-call-"):
+        by = dict(direct_added(d, mode, 0.0))
+        rows.append([mode] + [fmt(by[n].v) if n in by else "-" for n in ns])
+    for mode in sorted({k[0] for k in d.keys("call")}):
+        if mode not in pair_modes(d, "direct-vs-call-"):
+            lo, hi = call_bounds(d, mode)
+            rows.append([mode + " (bounds: 0 and 1 vertex)", "%s-%s" % (fmt(lo), fmt(hi))] +
+                        [""] * (len(ns) - 1))
+    if rows:
+        out.append("### Per-call validation and dispatch: tg_run_soa minus the kernel it dispatches to, "
+                   "ns per call (median of the paired samples)\n\n")
+        out.append(table(["mode"] + ["n=%d" % n for n in ns], rows) + "\n")
 
 
 def calibration(d):
@@ -1063,6 +1353,9 @@ def text_summary(d, gs, outdir):
             notes.append((i, g.why))
         elif g.verdict == "n/a" and g.na:
             notes.append((i, ("n/a", g.na)))
+        elif g.verdict == "between bounds":
+            notes.append((i, ("between bounds", "the goal lies between the lower and the upper "
+                              "bound: " + g.note)))
     c = calibration(d)
     if c:
         out.append("%-3s%-*s %*s %-*s %s" % ("", dw, "calibration: a loop timed against itself", vw,
@@ -1350,18 +1643,26 @@ def main():
     ap.add_argument("-o", "--out", default="out/bench")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--quiet", action="store_true", help="do not print the summary")
+    ap.add_argument("--size", metavar="FILE",
+                    help="binutils `size` output for the shared library (the code-size row)")
     args = ap.parse_args()
     try:
         d = Data(*load(args.json))
     except (OSError, ValueError, KeyError, TypeError) as e:
         print("bench_report: cannot read %s: %s" % (args.json, e), file=sys.stderr)
         return 1
+    if args.size:
+        try:
+            d.code_size = read_size(args.size)
+        except (OSError, ValueError) as e:
+            print("bench_report: cannot read %s: %s" % (args.size, e), file=sys.stderr)
+            return 1
     os.makedirs(args.out, exist_ok=True)
     gs = goals(d)
     summ = summary(d, gs)
     rep = [summ, "\n## Tables\n\n"]
-    for f in (sec_pairs, sec_floor, sec_sweep, sec_stores, sec_wc, sec_readback, sec_branch, sec_accuracy,
-              sec_naive, sec_call):
+    for f in (sec_pairs, sec_issue14, sec_floor, sec_sweep, sec_stores, sec_wc, sec_readback, sec_branch,
+              sec_accuracy, sec_naive, sec_call):
         f(d, rep)
     made = [] if args.no_plots else plots(d, args.out)
     if made:
