@@ -1557,19 +1557,21 @@ def plots(d, outdir):
     # per-call cost
     cm = sorted({k[0] for k in d.keys("call")})
     if cm:
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        # every mode: measured points and its fit in one colour, one legend entry per mode
+        fig, ax = plt.subplots(figsize=(10, 6) if len(cm) > 4 else (7, 4.5))
+        cmap = plt.get_cmap("tab20")
         for i, mode in enumerate(cm):
             pts, a, b = call_fit(d, mode)
-            col = "C%d" % i
-            ax.plot([x for x, _ in pts], [y for _, y in pts], "o", color=col, label="%s: measured" % mode)
+            col = cmap(i % 20)
+            ax.plot([x for x, _ in pts], [y for _, y in pts], "o", color=col, ms=4,
+                    label="%s%s" % (mode, ": fit %s + %s n ns" % (fmt(a), fmt(b)) if a is not None else ""))
             if a is not None:
-                ax.plot([1, 64], [a + b, a + 64 * b], "-", color=col, alpha=0.7,
-                        label="%s: fit %s + %s n ns" % (mode, fmt(a), fmt(b)))
+                ax.plot([1, 64], [a + b, a + 64 * b], "-", color=col, alpha=0.7)
         ax.axhline(10, color="k", ls=":", lw=1, label="10 ns")
         ax.set_xlabel("vertices per call (n)")
         ax.set_ylabel("ns per call")
         ax.set_title("per-call cost of tg_run_soa, data in L1 (fit: a + b n)")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8 if len(cm) <= 4 else 6, ncol=1 if len(cm) <= 4 else 2)
         ax.grid(True, alpha=0.3)
         fig.tight_layout()
         p = os.path.join(outdir, "percall.png")
