@@ -108,8 +108,13 @@ typedef struct run_priv {
     tg_aos_in ain;
     tg_aos_out aout;
     int aos;
-    tg_fused_fn direct;        /* setup_call_direct: the kernel tg_run_soa dispatches to */
-    const tg_plan *direct_plan; /* ... and the plan it passes it */
+    /* setup_call_direct: the engine tg_run_soa dispatches to, the plan and programs it
+     * passes it (the shared stages' and each stage's for several stages) */
+    tg_engine_fn engine;
+    const tg_plan *direct_plan;
+    const tg_prog *progs[TG_MAX_STAGES + 1];
+    int oi[TG_MAX_STAGES + 1];
+    uint32_t np;
 } run_priv;
 
 static uint32_t flags_of(int v)
@@ -229,43 +234,46 @@ static int setup_call(bench_ctx *ctx)
     return rc;
 }
 
-/* The same call without tg_run_soa: the fused kernel it would dispatch to, called directly,
- * so that a pair against setup_call measures validation and dispatch alone. api.c's choice
- * for these calls (one stage, no output flags, too small to stream): the plan for the run's
- * texcoord size, its fused kernel, the register pipeline instead of the sphere kernel where a
- * GL sphere map's R and Q come from a texcoord. Plans of several stages and plans on the
- * block path have no single kernel: the case fails (the report then bounds the cost from the
- * call/ cases instead). */
+/* The same call without tg_run_soa: the engine it dispatches to, called directly with the
+ * programs it would pass (api.c's choice for these calls: no output flags, too small to
+ * stream: the plan for the run's texcoord size, its program for that size; several stages:
+ * the shared stages' program, then each stage's), so that a pair against setup_call measures
+ * validation and dispatch alone. Plans the engine does not run (the scalar ISA's, which run
+ * the reference over blocks) fail the case. */
 static int setup_call_direct(bench_ctx *ctx)
 {
     if (setup_texgen(ctx, 0, 0) != 0)
         return -1;
     run_priv *r = ctx->priv;
     const tg_plan *p = r->plan;
-    if (p->nout > 1) {
-        ctx->error = "several stages: no single kernel to call directly";
+    const tg_kernels *kern = tg_kernels_for(p);
+    if (!kern->engine || (!p->prog[0] && !p->front)) {
+        ctx->error = "the plan runs on the block path: no engine to call directly";
         return -1;
+    }
+    r->engine = kern->engine;
+    r->direct_plan = p;
+    if (p->nout > 1) {
+        r->progs[0] = p->front, r->oi[0] = -1;
+        for (uint32_t i = 0; i < p->nout; i++) {
+            uint32_t k = tg_in_tex_size(p->sub[i], &r->in);
+            const tg_plan *q = tg_plan_for_size(p->sub[i], k);
+            r->progs[i + 1] = q->prog[k <= 4 ? k : 0], r->oi[i + 1] = (int)i;
+        }
+        r->np = p->nout + 1;
+        return 0;
     }
     uint32_t k = tg_in_tex_size(p, &r->in);
-    if (p->kvar[0])
-        p = tg_plan_for_size(p, k);
-    tg_fused fu = p->fused;
-    if (p->sphere_fused_gl_tex && r->out[0].count > 2 && k > 2)
-        fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;
-    const tg_kernels *kern = tg_kernels_for(p);
-    if (fu == TG_FUSED_NONE || !kern->fused[fu]) {
-        ctx->error = "the plan runs on the block path: no single kernel to call directly";
-        return -1;
-    }
-    r->direct = kern->fused[fu];
+    p = tg_plan_for_size(p, k);
     r->direct_plan = p;
+    r->progs[0] = p->prog[k <= 4 ? k : 0], r->oi[0] = 0, r->np = 1;
     return 0;
 }
 
 static void run_call_direct(bench_ctx *ctx)
 {
     run_priv *r = ctx->priv;
-    r->direct(r->direct_plan, &r->in, r->out, ctx->n, 0);
+    r->engine(r->direct_plan, r->progs, r->oi, r->np, &r->in, r->out, ctx->n, 0);
 }
 
 /* ---------------------------------------------------------------------------------------------

@@ -200,7 +200,8 @@ enum {
     TG_SL_PX = TG_SL_SCRATCH, TG_SL_PY, TG_SL_PZ, TG_SL_PW, TG_SL_CX, TG_SL_CY, TG_SL_CZ,
     TG_SL_RX, TG_SL_RY, TG_SL_RZ,
     TG_SL_TMP,
-    TG_SL_COUNT = TG_SL_TMP + 14
+    TG_SL_COUNT = TG_SL_TMP + 14,
+    TG_SL_NONE = TG_SL_COUNT /* a destination nobody reads: not written */
 };
 #define TG_NSCRATCH (TG_SL_COUNT - TG_SL_SCRATCH)
 

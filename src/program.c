@@ -22,7 +22,6 @@
 
 #include "internal.h"
 
-#define TG_SL_NONE 255
 #define MAX_OPS 32
 
 enum { RF_NONE, RF_SLOT, RF_CONST, RF_LIN };

@@ -14,37 +14,50 @@
  * and pointers stay in registers across the loop. */
 #define TG_OPV(name)                                                                               \
     static inline __attribute__((always_inline)) void FN(opv_##name)(                             \
-        const tg_op *o, float *const *s, float *const *d, size_t j, unsigned nh, unsigned sm)
+        const tg_op *o, float *const *s, float *const *d, size_t j, unsigned nh, unsigned sm,     \
+        const int A, const int S)
 #define TG_OP_DRIVER(name)                                                                         \
     static void FN(op_##name)(const tg_op *op, float *const *s, size_t m, unsigned sm)            \
     {                                                                                              \
         const tg_op o = *op;                                                                       \
         float *ls[9], *ld[4];                                                                      \
-        FN(split)(&o, s, ls, ld);                                                                  \
         size_t j = 0;                                                                              \
-        for (; j + TG_VW <= m; j += TG_VW)                                                         \
-            FN(opv_##name)(&o, ls, ld, j, TG_VW, sm);                                              \
+        const unsigned all = FN(split)(&o, s, ls, ld);                                             \
+        if (all && sm == 0) /* every destination present, normal stores: no test in the loop */ \
+            for (; j + TG_VW <= m; j += TG_VW)                                                     \
+                FN(opv_##name)(&o, ls, ld, j, TG_VW, 0, 1, 0);                                     \
+        else if (all && sm == (1u << o.ndst) - 1u)                                                 \
+            for (; j + TG_VW <= m; j += TG_VW)                                                     \
+                FN(opv_##name)(&o, ls, ld, j, TG_VW, sm, 1, 1);                                    \
+        else                                                                                       \
+            for (; j + TG_VW <= m; j += TG_VW)                                                     \
+                FN(opv_##name)(&o, ls, ld, j, TG_VW, sm, 0, 2);                                    \
         if (j < m)                                                                                 \
-            FN(opv_##name)(&o, ls, ld, j, (unsigned)(m - j), 0);                                   \
+            FN(opv_##name)(&o, ls, ld, j, (unsigned)(m - j), 0, 0, 0);                             \
     }
 #define LD(c) FN(load_part)(s[c] + j, nh)
-#define PUT(c, v) FN(put)(d[c], j, (v), nh, (sm >> (c)) & 1u)
+#define PUT(c, v) FN(put)(d[c], j, (v), nh, S == 2 ? (sm >> (c)) & 1u : (unsigned)S, A)
 
 /* The operation's sources and destinations into separate arrays, each indexed by constants
  * only, so that the compiler keeps them in registers. */
-static inline __attribute__((always_inline)) void FN(split)(const tg_op *o, float *const *s,
-                                                            float **ls, float **ld)
+static inline __attribute__((always_inline)) unsigned FN(split)(const tg_op *o,
+                                                                float *const *s, float **ls,
+                                                                float **ld)
 {
+    unsigned all = 1;
     for (uint32_t j = 0; j < 9; j++)
         ls[j] = j < o->nsrc ? s[j] : NULL;
-    for (uint32_t j = 0; j < 4; j++)
+    for (uint32_t j = 0; j < 4; j++) {
         ld[j] = j < o->ndst ? s[o->nsrc + j] : NULL;
+        all &= j >= o->ndst || ld[j] != NULL;
+    }
+    return all;
 }
 
 static inline __attribute__((always_inline)) void FN(put)(float *d, size_t j, tg_v a, unsigned nh,
-                                                          unsigned stream)
+                                                          unsigned stream, const int all)
 {
-    if (!d)
+    if (!all && !d)
         return;
     if (nh != TG_VW)
         FN(store_part)(d + j, a, nh);
@@ -57,14 +70,15 @@ static inline __attribute__((always_inline)) void FN(put)(float *d, size_t j, tg
 /* A 3-vector result: stored, or through the epilogue's columns (affine_k's K = 3 order). */
 static inline __attribute__((always_inline)) void FN(out3)(const tg_op *o, float *const *d,
                                                            size_t j, unsigned nh, unsigned sm,
-                                                           tg_v a, tg_v b, tg_v c)
+                                                           const int A, const int S, tg_v a,
+                                                           tg_v b, tg_v c)
 {
     if (!(o->flags & TG_OPF_POST)) {
         PUT(0, a), PUT(1, b), PUT(2, c);
         return;
     }
     for (uint32_t q = 0; q < o->pcols; q++) {
-        if (!d[q])
+        if (!A && !d[q])
             continue;
         tg_v lo = FN(mad)(a, v_set1(o->pm[q]), v_mul(b, v_set1(o->pm[4 + q])));
         tg_v hi = FN(mad)(c, v_set1(o->pm[8 + q]), v_set1(o->pchi[q]));
@@ -85,7 +99,7 @@ TG_OPV(pos)
     if (o->ndst == 4 && !(o->flags & TG_OPF_POST))
         PUT(0, px), PUT(1, py), PUT(2, pz), PUT(3, pw);
     else
-        FN(out3)(o, d, j, nh, sm, px, py, pz);
+        FN(out3)(o, d, j, nh, sm, A, S, px, py, pz);
 }
 TG_OP_DRIVER(pos)
 
@@ -102,7 +116,8 @@ static inline __attribute__((always_inline)) void FN(op_norm)(const tg_op *o, tg
 /* N's normalization or rescale, the reflection of REFLMZ when fused in, and the store. */
 static inline __attribute__((always_inline)) void FN(nrm_out)(const tg_op *o, float *const *d,
                                                               size_t j, unsigned nh, unsigned sm,
-                                                              tg_v cx, tg_v cy, tg_v cz)
+                                                              const int A, const int S, tg_v cx,
+                                                              tg_v cy, tg_v cz)
 {
     FN(op_norm)(o, &cx, &cy, &cz);
     if (o->flags & TG_OPF_REFLMZ) {
@@ -112,7 +127,7 @@ static inline __attribute__((always_inline)) void FN(nrm_out)(const tg_op *o, fl
         else
             FN(vs_reflect_minus_z)(nx, ny, nz, &cx, &cy, &cz);
     }
-    FN(out3)(o, d, j, nh, sm, cx, cy, cz);
+    FN(out3)(o, d, j, nh, sm, A, S, cx, cy, cz);
 }
 
 TG_OPV(nrm)
@@ -120,7 +135,7 @@ TG_OPV(nrm)
     (void)sm;
     tg_v cx, cy, cz;
     FN(vs_normal)(o->m, LD(0), LD(1), LD(2), &cx, &cy, &cz);
-    FN(nrm_out)(o, d, j, nh, sm, cx, cy, cz);
+    FN(nrm_out)(o, d, j, nh, sm, A, S, cx, cy, cz);
 }
 TG_OP_DRIVER(nrm)
 
@@ -137,6 +152,7 @@ static void FN(op_blendpos)(const tg_op *op, float *const *s0, size_t m, unsigne
         unsigned nh = m - j < TG_VW ? (unsigned)(m - j) : TG_VW;
         if (nh != TG_VW)
             sm = 0;
+        const int A = 0, S = 2;
         tg_v w[3] = {v_set1(0.0f), v_set1(0.0f), v_set1(0.0f)}, a[4];
         for (uint32_t q = 0; q < o->k; q++)
             w[q] = LD(3 + q);
@@ -159,11 +175,12 @@ static void FN(op_blendnrm)(const tg_op *op, float *const *s0, size_t m, unsigne
         unsigned nh = m - j < TG_VW ? (unsigned)(m - j) : TG_VW;
         if (nh != TG_VW)
             sm = 0;
+        const int A = 0, S = 2;
         tg_v w[3] = {v_set1(0.0f), v_set1(0.0f), v_set1(0.0f)}, a[3];
         for (uint32_t q = 0; q < o->k; q++)
             w[q] = LD(3 + q);
         FN(vs_blend)(mats, 3, o->k, LD(0), LD(1), LD(2), w, a);
-        FN(nrm_out)(o, d, j, nh, sm, a[0], a[1], a[2]);
+        FN(nrm_out)(o, d, j, nh, sm, A, S, a[0], a[1], a[2]);
     }
 }
 
@@ -173,7 +190,7 @@ TG_OPV(refl)
     tg_v ix = LD(0), iy = LD(1), iz = LD(2), rx, ry, rz;
     FN(normalize3)(&ix, &iy, &iz);
     FN(vs_reflect)(LD(3), LD(4), LD(5), ix, iy, iz, &rx, &ry, &rz);
-    FN(out3)(o, d, j, nh, sm, rx, ry, rz);
+    FN(out3)(o, d, j, nh, sm, A, S, rx, ry, rz);
 }
 TG_OP_DRIVER(refl)
 
@@ -185,7 +202,7 @@ TG_OPV(reflmz)
         FN(vs_reflect_doc)(LD(0), LD(1), LD(2), &rx, &ry, &rz);
     else
         FN(vs_reflect_minus_z)(LD(0), LD(1), LD(2), &rx, &ry, &rz);
-    FN(out3)(o, d, j, nh, sm, rx, ry, rz);
+    FN(out3)(o, d, j, nh, sm, A, S, rx, ry, rz);
 }
 TG_OP_DRIVER(reflmz)
 
@@ -207,53 +224,130 @@ TG_OPV(sphlocal)
 }
 TG_OP_DRIVER(sphlocal)
 
-/* ((v0 m0 + v1 m1) + (v2 m2 + v3 m3)) per column (vs_texmat's order), the inputs past k
+/* Column by column: one output column over the inputs of up to TG_COLS vertices, then the
+ * next (the inputs stay in L1 between columns), each a loop with its coefficients in
+ * registers and no test in it. */
+#define TG_COLS 1024
+
+/* Column c = ((v0 m0c + v1 m1c) + (v2 m2c + v3 m3c)) (vs_texmat's order), the inputs past k
  * constants folded into clo / chi by the program compiler. K is a constant in each copy. */
-static inline __attribute__((always_inline)) void FN(affine_k)(const tg_op *o, float *const *s,
-                                                               float *const *d, size_t j,
-                                                               unsigned nh, unsigned sm,
-                                                               const uint32_t K)
+static inline __attribute__((always_inline)) void FN(affine_col)(const float *const *s, float *d,
+                                                                 const float *mc, float clo,
+                                                                 float chi, size_t m,
+                                                                 int stream, const uint32_t K)
 {
-    tg_v v[4];
-    for (uint32_t r = 0; r < K; r++)
-        v[r] = LD(r);
-    for (uint32_t c = 0; c < o->ndst; c++) {
-        if (!d[c])
-            continue;
-        tg_v lo, hi;
-        if (K >= 2)
-            lo = FN(mad)(v[0], v_set1(o->m[c]), v_mul(v[1], v_set1(o->m[4 + c])));
-        else
-            lo = FN(mad)(v[0], v_set1(o->m[c]), v_set1(o->clo[c]));
-        if (K == 4)
-            hi = FN(mad)(v[2], v_set1(o->m[8 + c]), v_mul(v[3], v_set1(o->m[12 + c])));
-        else if (K == 3)
-            hi = FN(mad)(v[2], v_set1(o->m[8 + c]), v_set1(o->chi[c]));
-        else
-            hi = v_set1(o->chi[c]);
-        PUT(c, v_add(lo, hi));
+    const tg_v m0 = v_set1(mc[0]), m1 = v_set1(mc[4]), m2 = v_set1(mc[8]), m3 = v_set1(mc[12]);
+    const tg_v vlo = v_set1(clo), vhi = v_set1(chi);
+    const float *s0 = s[0], *s1 = s[K > 1 ? 1 : 0], *s2 = s[K > 2 ? 2 : 0], *s3 = s[K > 3 ? 3 : 0];
+    size_t j = 0;
+#if TG_TIER == 0
+#define TG_AFFV(nh)                                                                                \
+    tg_v v0 = FN(load_part)(s0 + j, nh), lo, hi;                                                   \
+    if (K >= 2)                                                                                    \
+        lo = FN(mad)(v0, m0, v_mul(FN(load_part)(s1 + j, nh), m1));                               \
+    else                                                                                           \
+        lo = FN(mad)(v0, m0, vlo);                                                                 \
+    if (K == 4)                                                                                    \
+        hi = FN(mad)(FN(load_part)(s2 + j, nh), m2, v_mul(FN(load_part)(s3 + j, nh), m3));        \
+    else if (K == 3)                                                                               \
+        hi = FN(mad)(FN(load_part)(s2 + j, nh), m2, vhi);                                          \
+    else                                                                                           \
+        hi = vhi;
+#define TG_AFFR v_add(lo, hi)
+#else
+    /* fast and approx: one chain of fused multiply-adds from the constant (K of them) */
+    const tg_v vc = v_set1(K == 1 ? clo + chi : chi);
+#define TG_AFFV(nh)                                                                                \
+    tg_v acc = K == 4 ? v_mul(FN(load_part)(s0 + j, nh), m0)                                       \
+                      : FN(mad)(FN(load_part)(s0 + j, nh), m0, vc);                                \
+    if (K >= 2)                                                                                    \
+        acc = FN(mad)(FN(load_part)(s1 + j, nh), m1, acc);                                         \
+    if (K >= 3)                                                                                    \
+        acc = FN(mad)(FN(load_part)(s2 + j, nh), m2, acc);                                         \
+    if (K == 4)                                                                                    \
+        acc = FN(mad)(FN(load_part)(s3 + j, nh), m3, acc);
+#define TG_AFFR acc
+    (void)vlo, (void)vhi;
+#endif
+    if (stream)
+        for (; j + TG_VW <= m; j += TG_VW) {
+            TG_AFFV(TG_VW)
+            v_stream(d + j, TG_AFFR);
+        }
+    else
+        for (; j + TG_VW <= m; j += TG_VW) {
+            TG_AFFV(TG_VW)
+            v_storeu(d + j, TG_AFFR);
+        }
+    if (j < m) {
+        unsigned nh = (unsigned)(m - j);
+        TG_AFFV(nh)
+        FN(store_part)(d + j, TG_AFFR, nh);
+    }
+#undef TG_AFFV
+#undef TG_AFFR
+}
+
+static void FN(op_affine)(const tg_op *op, float *const *s, size_t m, unsigned sm)
+{
+    const tg_op o = *op;
+    for (size_t b = 0; b < m; b += TG_COLS) {
+        size_t l = m - b < TG_COLS ? m - b : TG_COLS;
+        const float *in[4] = {NULL, NULL, NULL, NULL};
+        for (uint32_t r = 0; r < o.k && r < 4; r++)
+            in[r] = s[r] + b;
+        for (uint32_t c = 0; c < o.ndst; c++) {
+            float *d = s[o.nsrc + c];
+            if (!d)
+                continue;
+            int st = (sm >> c) & 1u;
+            switch (o.k) {
+            case 1: FN(affine_col)(in, d + b, o.m + c, o.clo[c], o.chi[c], l, st, 1); break;
+            case 2: FN(affine_col)(in, d + b, o.m + c, o.clo[c], o.chi[c], l, st, 2); break;
+            case 3: FN(affine_col)(in, d + b, o.m + c, o.clo[c], o.chi[c], l, st, 3); break;
+            default: FN(affine_col)(in, d + b, o.m + c, o.clo[c], o.chi[c], l, st, 4); break;
+            }
+        }
     }
 }
 
-static void FN(op_affine)(const tg_op *op, float *const *s0, size_t m, unsigned sm)
+/* COPY and FILL: a column at a time. */
+static void FN(op_copy)(const tg_op *op, float *const *s, size_t m, unsigned sm)
 {
-    const tg_op o = *op;
-    float *s[9], *d[4];
-    FN(split)(&o, s0, s, d);
-    size_t j = 0;
-#define TG_AFF(K)                                                                                  \
-    for (; j + TG_VW <= m; j += TG_VW)                                                             \
-        FN(affine_k)(&o, s, d, j, TG_VW, sm, K);                                                   \
-    if (j < m)                                                                                     \
-        FN(affine_k)(&o, s, d, j, (unsigned)(m - j), 0, K);                                        \
-    break;
-    switch (o.k) {
-    case 1: TG_AFF(1)
-    case 2: TG_AFF(2)
-    case 3: TG_AFF(3)
-    default: TG_AFF(4)
+    for (uint32_t c = 0; c < op->ndst; c++) {
+        float *d = s[op->nsrc + c];
+        const float *a = s[c];
+        if (!d)
+            continue;
+        size_t j = 0;
+        if ((sm >> c) & 1u)
+            for (; j + TG_VW <= m; j += TG_VW)
+                v_stream(d + j, v_loadu(a + j));
+        else
+            for (; j + TG_VW <= m; j += TG_VW)
+                v_storeu(d + j, v_loadu(a + j));
+        if (j < m)
+            FN(store_part)(d + j, FN(load_part)(a + j, (unsigned)(m - j)), (unsigned)(m - j));
     }
-#undef TG_AFF
+}
+
+static void FN(op_fill)(const tg_op *op, float *const *s, size_t m, unsigned sm)
+{
+    for (uint32_t c = 0; c < op->ndst; c++) {
+        float *d = s[op->nsrc + c];
+        if (!d)
+            continue;
+        const tg_v v = v_set1(op->chi[c]);
+        size_t j = 0;
+        if ((sm >> c) & 1u)
+            for (; j + TG_VW <= m; j += TG_VW)
+                v_stream(d + j, v);
+        else
+            for (; j + TG_VW <= m; j += TG_VW)
+                v_storeu(d + j, v);
+        if (j < m)
+            FN(store_part)(d + j, v, (unsigned)(m - j));
+    }
 }
 
 /* The camera-space reflection from the object-space position and normal, every value in
@@ -266,7 +360,7 @@ TG_OPV(camrefl)
     FN(op_norm)(o, &cx, &cy, &cz);
     FN(normalize3)(&px, &py, &pz);
     FN(vs_reflect)(cx, cy, cz, px, py, pz, &rx, &ry, &rz);
-    FN(out3)(o, d, j, nh, sm, rx, ry, rz);
+    FN(out3)(o, d, j, nh, sm, A, S, rx, ry, rz);
 }
 TG_OP_DRIVER(camrefl)
 
@@ -278,21 +372,6 @@ TG_OPV(project)
         PUT(c, FN(div_or_zero)(LD(c), q));
 }
 TG_OP_DRIVER(project)
-
-TG_OPV(copy)
-{
-    for (uint32_t c = 0; c < o->ndst; c++)
-        PUT(c, LD(c));
-}
-TG_OP_DRIVER(copy)
-
-TG_OPV(fill)
-{
-    (void)s;
-    for (uint32_t c = 0; c < o->ndst; c++)
-        PUT(c, v_set1(o->chi[c]));
-}
-TG_OP_DRIVER(fill)
 
 TG_OPV(sdk)
 {
@@ -307,7 +386,7 @@ TG_OP_DRIVER(sdk)
  * back: the block path's store_block does the same per vertex). */
 TG_OPV(sdk_legacy)
 {
-    (void)sm;
+    (void)sm, (void)A, (void)S;
     tg_v nx = LD(0), ny = LD(1), nz = LD(2), res[4];
     tg_m skip = v_gt(FN(sdk_z)(o->m, nx, ny, nz), v_set1(0.0f));
     FN(sdk_uv)(o->m, nx, ny, nz, &res[0], &res[1]);
@@ -318,19 +397,28 @@ TG_OPV(sdk_legacy)
 }
 TG_OP_DRIVER(sdk_legacy)
 
-/* One operation over vertices [i, i + m) of the bound slots. */
-static inline void FN(run_op)(const tg_op *op, float *const *base, size_t i, size_t m, int stream)
+/* One operation over vertices [i, i + m) of the bound slots (b[TG_SL_NONE] is NULL: a
+ * destination nobody reads). Caller slots are indexed by the vertex, scratch by the chunk. */
+static inline __attribute__((always_inline)) void FN(run_op)(const tg_op *op, float *const *b,
+                                                             size_t i, size_t m, int stream)
 {
-    float *s[13] = {NULL};
-    unsigned sm = 0;
-    const uint32_t ns = (uint32_t)op->nsrc + op->ndst;
+    float *s[13];
+    unsigned sm = 0, any = 0;
+    const uint32_t ns = op->nsrc, nd = op->ndst;
     for (uint32_t j = 0; j < ns; j++) {
         uint32_t sl = op->slot[j];
-        float *b = sl < TG_SL_COUNT ? base[sl] : NULL;
-        s[j] = b && sl < TG_SL_SCRATCH ? b + i : b;
-        if (stream && j >= op->nsrc && sl >= TG_SL_OUT0 && sl <= TG_SL_OUT3)
-            sm |= 1u << (j - op->nsrc);
+        s[j] = sl < TG_SL_SCRATCH ? b[sl] + i : b[sl];
     }
+    for (uint32_t j = 0; j < nd; j++) {
+        uint32_t sl = op->slot[ns + j];
+        float *p = b[sl];
+        any |= p != NULL;
+        s[ns + j] = p && sl < TG_SL_SCRATCH ? p + i : p;
+        if (stream && sl >= TG_SL_OUT0 && sl <= TG_SL_OUT3)
+            sm |= 1u << j;
+    }
+    if (!any) /* (every destination an output past the call's count) */
+        return;
     switch ((tg_opk)op->kind) {
     case TG_OP_POS: FN(op_pos)(op, s, m, sm); break;
     case TG_OP_BLENDPOS: FN(op_blendpos)(op, s, m, sm); break;
@@ -400,42 +488,51 @@ static void FN(engine)(const tg_plan *p, const tg_prog *const *progs, const int 
         v_zeroupper();
         return;
     }
-    /* streaming stores: every output with the same misalignment, two vectors or more */
-    uintptr_t mis = 0;
-    int first = 1, scratch = 0;
-    for (uint32_t g = 0; g < np; g++) {
+    int scratch = 0;
+    for (uint32_t g = 0; g < np; g++)
         scratch |= progs[g]->scratch;
-        if (oi[g] < 0)
-            continue;
-        const tg_soa_out *ot = &out[oi[g]];
-        for (uint32_t c = 0; c < ot->count; c++) {
-            uintptr_t mc = (uintptr_t)ot->c[c] % (TG_VW * sizeof(float));
-            if (first)
-                mis = mc, first = 0;
-            else if (mc != mis)
-                stream = 0;
+    /* streaming stores: every output with the same misalignment, two vectors or more */
+    size_t head = 0;
+    if (stream) {
+        uintptr_t mis = 0;
+        int first = 1;
+        for (uint32_t g = 0; g < np; g++) {
+            if (oi[g] < 0)
+                continue;
+            const tg_soa_out *ot = &out[oi[g]];
+            for (uint32_t c = 0; c < ot->count; c++) {
+                uintptr_t mc = (uintptr_t)ot->c[c] % (TG_VW * sizeof(float));
+                if (first)
+                    mis = mc, first = 0;
+                else if (mc != mis)
+                    stream = 0;
+            }
         }
+        if (n < 2 * TG_VW)
+            stream = 0;
+        head = stream && mis ? (TG_VW * sizeof(float) - mis) / sizeof(float) : 0;
     }
-    if (n < 2 * TG_VW)
-        stream = 0;
-    size_t head = stream && mis ? (TG_VW * sizeof(float) - mis) / sizeof(float) : 0;
-    float *b[TG_SL_COUNT];
+    float *b[TG_SL_COUNT + 1];
     b[TG_SL_X] = (float *)in->x, b[TG_SL_Y] = (float *)in->y, b[TG_SL_Z] = (float *)in->z;
     b[TG_SL_NX] = (float *)in->nx, b[TG_SL_NY] = (float *)in->ny, b[TG_SL_NZ] = (float *)in->nz;
     for (uint32_t q = 0; q < 3; q++)
         b[TG_SL_W0 + q] = (float *)in->weight[q];
+    b[TG_SL_NONE] = NULL;
     if (scratch) {
         FN(engine_chunks)(progs, oi, np, in, out, b, n, head, stream);
     } else {
-        /* no operation reads a scratch slot: each runs over the whole range in turn */
-        for (uint32_t q = 0; q < TG_NSCRATCH; q++)
-            b[TG_SL_SCRATCH + q] = NULL;
+        /* no operation reads a scratch slot (nor writes one): each runs over the whole range
+         * in turn */
         for (uint32_t g = 0; g < np; g++) {
             FN(bind)(b, progs[g], oi[g], in, out);
-            for (uint32_t k = 0; k < progs[g]->nops; k++) {
-                if (head)
-                    FN(run_op)(&progs[g]->ops[k], b, 0, head, 0);
-                FN(run_op)(&progs[g]->ops[k], b, head, n - head, stream);
+            const tg_op *op = progs[g]->ops;
+            for (uint32_t k = 0; k < progs[g]->nops; k++, op++) {
+                if (!head) {
+                    FN(run_op)(op, b, 0, n, stream);
+                    continue;
+                }
+                FN(run_op)(op, b, 0, head, 0);
+                FN(run_op)(op, b, head, n - head, stream);
             }
         }
     }

@@ -121,15 +121,15 @@ static inline tg_v FN(plane4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float 
 }
 
 /* A position row (w = 1). Exact tier, ref.c's tg_row4 (Mesa's order):
- * (((x*m0) + (y*m1)) + (z*m2)) + m3; the others ((x*m0) + (y*m1)) + ((z*m2) + m3), two
- * fused chains side by side. */
+ * (((x*m0) + (y*m1)) + (z*m2)) + m3; the others one chain of three fused multiply-adds from
+ * m3 (three operations instead of four: the loops are throughput-bound). */
 static inline tg_v FN(row4)(tg_v x, tg_v y, tg_v z, float m0, float m1, float m2, float m3)
 {
 #if TG_TIER == 0
     return v_add(v_add(v_add(v_mul(x, v_set1(m0)), v_mul(y, v_set1(m1))), v_mul(z, v_set1(m2))),
                  v_set1(m3));
 #else
-    return FN(plane4)(x, y, z, m0, m1, m2, m3);
+    return FN(mad)(z, v_set1(m2), FN(mad)(y, v_set1(m1), FN(mad)(x, v_set1(m0), v_set1(m3))));
 #endif
 }
 
