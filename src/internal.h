@@ -191,7 +191,12 @@ struct tg_plan {
  * reads a scratch slot, each operation over the whole range. The stage list stays the
  * program's meaning: the scalar reference runs it, and in the exact tier every program gives
  * its bits. */
-#define TG_CHUNK 128
+/* The engine's scratch: TG_SCRATCH floats, cut into as many arrays as the programs use at
+ * once (tg_prog.nphys), each of chunk = TG_SCRATCH / nphys vertices (a multiple of TG_LANES,
+ * at most TG_CHUNK_MAX): programs with few intermediates take long chunks, so that the cost of
+ * starting an operation (its loop's set-up and exit) is spread over many vertices. */
+#define TG_SCRATCH 3584
+#define TG_CHUNK_MAX 1024
 enum {
     TG_SL_X, TG_SL_Y, TG_SL_Z, TG_SL_NX, TG_SL_NY, TG_SL_NZ, TG_SL_W0, TG_SL_W1, TG_SL_W2,
     TG_SL_T0, TG_SL_T1, TG_SL_T2, TG_SL_T3,         /* the stage's texcoord set */
@@ -229,8 +234,9 @@ typedef enum tg_opk {
 } tg_opk;
 
 /* TG_OPF_REFLMZ: NRM / BLENDNRM go on to REFLMZ's reflection (DOC its variant) in registers;
- * TG_OPF_POST: the 3-vector result goes through an AFFINE of k = 3 (pm, pclo, pchi, pcols
- * columns) before it is stored, as the AFFINE that read it would. */
+ * TG_OPF_POST: the 3-vector result (POS with 4 destinations: the 4-vector) goes through an
+ * AFFINE of k = 3 (4) (pm, pchi, pcols columns) before it is stored, as the AFFINE that read
+ * it would. */
 enum {
     TG_OPF_DIVW = 1,
     TG_OPF_NORMALIZE = 2,
@@ -257,6 +263,7 @@ typedef struct tg_op {
 struct tg_prog {
     int set;        /* the texcoord set bound to T0..T3, -1 none */
     int scratch;    /* some operation reads a scratch slot: run chunk by chunk */
+    uint32_t nphys; /* scratch arrays its slots are mapped to (with the shared program's) */
     uint32_t nops;
     tg_op ops[];
 };

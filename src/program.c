@@ -46,6 +46,8 @@ typedef struct cc {
     int tmp;     /* next free temporary slot */
     int err;
     int done;    /* the outputs are written (the legacy loop) */
+    unsigned skip; /* V_*: camera-space values not computed here (the shared stages' or,
+                      for the shared stages, the ones only one stage reads) */
     ref P[4], N[3], R[3], o[4];
 } cc;
 
@@ -238,6 +240,8 @@ static void materialize_pn(cc *x, int pn)
         src(o, first + c);
     for (int c = 0; c < (pn ? 3 : 4); c++)
         dst(o, fixed + c), r[c] = slot_ref(fixed + c);
+    if (!pn)
+        o->k = 4;
 }
 
 /* The stage after s in the list, or TG_ST_COUNT_. */
@@ -256,6 +260,9 @@ static int plan_has(const tg_plan *p, tg_stage st)
 
 static int reads_pw(const tg_plan *p)
 {
+    for (uint32_t i = 0; p->nout > 1 && i < p->nout; i++)
+        if (reads_pw(p->sub[i]))
+            return 1;
     if (plan_has(p, TG_ST_GL_COORDS))
         for (int c = 0; c < 4; c++)
             if (p->gl_mode[c] == TG_GL_EYE_LINEAR)
@@ -436,12 +443,35 @@ static void gl_coords(cc *x)
     (void)prev;
 }
 
-/* The stages s0.. of p into x (P, N, R as the front left them when s0 > 0). */
-static void compile_stages(cc *x, uint32_t s0)
+/* The camera-space values: P, N and R, and the stages that compute each. */
+enum { V_P = 1, V_N = 2, V_R = 4 };
+static unsigned value_of(tg_stage st)
+{
+    switch (st) {
+    case TG_ST_POSITION:
+    case TG_ST_BLEND_POSITION:
+    case TG_ST_DIVIDE_W: return V_P;
+    case TG_ST_NORMAL:
+    case TG_ST_BLEND_NORMAL:
+    case TG_ST_NORMALIZE:
+    case TG_ST_RESCALE: return V_N;
+    case TG_ST_EYE:
+    case TG_ST_REFLECT:
+    case TG_ST_REFLECT_MINUS_Z:
+    case TG_ST_REFLECT_DOC: return V_R;
+    default: return 0;
+    }
+}
+
+/* The stages of p into x; those of a value in x->skip are not compiled (another program
+ * leaves that value in its fixed slots). */
+static void compile_stages(cc *x)
 {
     const tg_plan *p = x->p;
-    for (uint32_t s = s0; s < p->nstages && !x->err; s++) {
+    for (uint32_t s = 0; s < p->nstages && !x->err; s++) {
         tg_stage st = p->stages[s];
+        if (value_of(st) & x->skip)
+            continue;
         tg_stage nx = next_stage(p, s);
         tg_op *o;
         switch (st) {
@@ -457,10 +487,11 @@ static void compile_stages(cc *x, uint32_t s0)
             src(o, TG_SL_X), src(o, TG_SL_Y), src(o, TG_SL_Z);
             for (int c = 0; c < 4; c++)
                 dst(o, TG_SL_PX + c), x->P[c] = slot_ref(TG_SL_PX + c);
+            o->k = 4;
             if (nx == TG_ST_DIVIDE_W)
                 o->flags |= TG_OPF_DIVW, s++;
-            else if (!reads_pw(p) && p->nout <= 1)
-                o->ndst = 3, x->P[3] = slot_ref(TG_SL_PW); /* (w is read by nothing) */
+            else if (!reads_pw(p))
+                o->ndst = 3, o->k = 3, x->P[3] = slot_ref(TG_SL_PW); /* (w is read by nothing) */
             break;
         case TG_ST_BLEND_POSITION:
             o = emit(x, TG_OP_BLENDPOS);
@@ -726,6 +757,11 @@ static int private_dsts(const cc *x, const tg_op *a, const uint8_t *s, uint32_t 
 static void fuse(cc *x, int front)
 {
     for (uint32_t i = 0; !front && i + 2 < x->nops; i++) {
+        if (x->ops[i].kind == TG_OP_NRM && x->ops[i + 1].kind == TG_OP_POS) {
+            /* (the fast tier evaluates P where REFL reads it: after N) */
+            tg_op t = x->ops[i];
+            x->ops[i] = x->ops[i + 1], x->ops[i + 1] = t;
+        }
         tg_op *a = &x->ops[i], *b = &x->ops[i + 1], *c = &x->ops[i + 2];
         if (a->kind != TG_OP_POS || a->flags || b->kind != TG_OP_NRM ||
             (b->flags & ~(TG_OPF_NORMALIZE | TG_OPF_RESCALE)) || c->kind != TG_OP_REFL ||
@@ -757,7 +793,21 @@ static void fuse(cc *x, int front)
     }
     for (uint32_t i = 0; !front && i < x->nops; i++) {
         tg_op *a = &x->ops[i];
-        int three = (a->kind == TG_OP_POS && a->ndst == 3 && !a->flags) ||
+        if (a->kind == TG_OP_POS && a->k == 4 && !a->flags && !(a->flags & TG_OPF_POST))
+            for (uint32_t k = i + 1; k < x->nops; k++) {
+                tg_op *b = &x->ops[k];
+                if (b->kind != TG_OP_AFFINE || b->k != 4 || !private_dsts(x, a, b->slot, 4))
+                    continue;
+                a->flags |= TG_OPF_POST;
+                a->pcols = b->ndst;
+                memcpy(a->pm, b->m, sizeof a->pm);
+                a->ndst = b->ndst;
+                for (uint32_t j = 0; j < b->ndst; j++)
+                    a->slot[a->nsrc + j] = b->slot[b->nsrc + j];
+                drop_op(x, k);
+                break;
+            }
+        int three = (a->kind == TG_OP_POS && a->k == 3 && !a->flags) ||
                     a->kind == TG_OP_NRM || a->kind == TG_OP_BLENDNRM ||
                     a->kind == TG_OP_REFL || a->kind == TG_OP_REFLMZ ||
                     a->kind == TG_OP_CAMREFL;
@@ -821,24 +871,40 @@ static void cc_init(cc *x, const tg_plan *p, uint32_t k)
         x->N[c] = slot_ref(TG_SL_CX + c), x->R[c] = slot_ref(TG_SL_RX + c);
 }
 
-/* The program of p's stages from s0 on, for texcoord size k; front: the shared stages of
- * several (values left in their fixed slots, no output). */
-static tg_prog *compile_one(const tg_plan *p, uint32_t s0, uint32_t k, int front, int *nomem)
+static tg_prog *compile_into(cc *xp, const tg_plan *p, unsigned skip, uint32_t k, int front,
+                             int *nomem);
+
+/* The program of p's stages but those of the values in skip, for texcoord size k; front:
+ * the shared stages of several (values left in their fixed slots, no output). */
+static tg_prog *compile_one(const tg_plan *p, unsigned skip, uint32_t k, int front, int *nomem)
 {
-    cc x;
+    cc *xp = malloc(sizeof *xp); /* (8 KiB: off the stack of tg_plan_create) */
+    if (!xp) {
+        *nomem = 1;
+        return NULL;
+    }
+    tg_prog *g = compile_into(xp, p, skip, k, front, nomem);
+    free(xp);
+    return g;
+}
+
+static tg_prog *compile_into(cc *xp, const tg_plan *p, unsigned skip, uint32_t k, int front,
+                             int *nomem)
+{
+#define x (*xp)
     cc_init(&x, p, k);
+    x.skip = skip;
     if (front)
         x.exact = 1; /* P, N, R in their slots for every stage's tail */
-    if (!front && s0 == 0 && p->fused != TG_FUSED_NONE && p->fused != TG_FUSED_PIPE &&
+    if (!front && !skip && p->fused != TG_FUSED_NONE && p->fused != TG_FUSED_PIPE &&
         !(p->sphere_fused_gl_tex && k > 2)) {
         tg_op *o = emit(&x, TG_OP_FUSED);
         o->k = (uint8_t)p->fused;
         return finish(&x, p->tex_set, 0);
     }
-    compile_stages(&x, s0);
+    compile_stages(&x);
     if (front) {
-        materialize(&x, x.P, 4);
-        materialize(&x, x.N, 3);
+        /* (exact: the values are in their slots already) */
     } else {
         store_outputs(&x, 1);
     }
@@ -848,6 +914,7 @@ static tg_prog *compile_one(const tg_plan *p, uint32_t s0, uint32_t k, int front
     if (!g)
         *nomem = 1;
     return g;
+#undef x
 }
 
 void tg_prog_free(tg_plan *p)
@@ -864,17 +931,17 @@ void tg_prog_free(tg_plan *p)
     p->front = NULL;
 }
 
-/* prog[0..4] of a plan, its stages from s0 on. */
-static tg_status compile_sizes(tg_plan *p, uint32_t s0)
+/* prog[0..4] of a plan, the stages of the values in skip left out. */
+static tg_status compile_sizes(tg_plan *p, unsigned skip)
 {
     int nomem = 0;
     if (!(p->needs & TG_NEED_TEX)) {
-        tg_prog *g = compile_one(p, s0, 0, 0, &nomem);
+        tg_prog *g = compile_one(p, skip, 0, 0, &nomem);
         for (int k = 0; k < 5; k++)
             p->prog[k] = g;
     } else {
         for (uint32_t k = 0; k < 5; k++)
-            p->prog[k] = compile_one(p, s0, k, 0, &nomem);
+            p->prog[k] = compile_one(p, skip, k, 0, &nomem);
     }
     for (int k = 0; k < 5; k++)
         if (!p->prog[k]) { /* every size or none */
@@ -889,19 +956,158 @@ static int engine_runs(const tg_plan *p)
     return !p->general && !p->indexed && p->tier != TG_TIER_PRECISE;
 }
 
+/* Maps the scratch slots of g onto physical arrays TG_SL_SCRATCH + [0, nphys), by liveness:
+ * a slot takes the lowest array free from its first write on and keeps it up to the
+ * operation after its last read (an operation never writes an array it reads: no operation
+ * works in place). The arrays in `reserved` (the shared program's results, which every
+ * stage's program reads) stay taken; in[] maps those slots to their arrays. Returns the
+ * arrays used, reserved ones included. */
+static uint32_t alloc_scratch(tg_prog *g, uint32_t reserved, uint8_t *map, int liveout)
+{
+    int last[TG_SL_COUNT];
+    for (int v = 0; v < TG_SL_COUNT; v++)
+        last[v] = -1;
+    for (uint32_t i = 0; i < g->nops; i++) {
+        const tg_op *o = &g->ops[i];
+        for (uint32_t j = 0; j < o->nsrc; j++)
+            last[o->slot[j]] = (int)i;
+        for (uint32_t j = o->nsrc; liveout && j < (uint32_t)o->nsrc + o->ndst; j++)
+            if (o->slot[j] < TG_SL_COUNT)
+                last[o->slot[j]] = (int)g->nops; /* (the shared results: read after it) */
+    }
+    uint32_t busy = reserved, used = reserved;
+    uint8_t holder[32];
+    memset(holder, 0xff, sizeof holder);
+    for (uint32_t i = 0; i < g->nops; i++) {
+        tg_op *o = &g->ops[i];
+        /* arrays whose last read was before this operation are free again */
+        for (uint32_t a = 0; a < 32; a++)
+            if (holder[a] != 0xff && last[holder[a]] < (int)i && !((reserved >> a) & 1u))
+                busy &= ~(1u << a), holder[a] = 0xff;
+        for (uint32_t j = 0; j < o->nsrc; j++)
+            if (o->slot[j] >= TG_SL_SCRATCH && o->slot[j] < TG_SL_COUNT)
+                o->slot[j] = (uint8_t)(TG_SL_SCRATCH + map[o->slot[j]]);
+        for (uint32_t j = o->nsrc; j < (uint32_t)o->nsrc + o->ndst; j++) {
+            uint32_t v = o->slot[j];
+            if (v < TG_SL_SCRATCH || v >= TG_SL_COUNT)
+                continue;
+            if (map[v] == 0xff) {
+                uint32_t a = 0;
+                while ((busy >> a) & 1u)
+                    a++;
+                map[v] = (uint8_t)a, busy |= 1u << a, used |= 1u << a;
+                holder[a] = (uint8_t)v;
+            }
+            o->slot[j] = (uint8_t)(TG_SL_SCRATCH + map[v]);
+        }
+    }
+    uint32_t n = 0;
+    while (used >> n)
+        n++;
+    return n;
+}
+
+/* The scratch of a plan's programs: one-stage plans each program on its own; several stages
+ * the shared program's results first, reserved, then each stage's temporaries above them. */
+static void alloc_plan(tg_plan *p)
+{
+    if (p->nout <= 1) {
+        for (int k = 0; k < 5; k++) {
+            int dup = 0;
+            for (int j = 0; j < k; j++)
+                dup |= p->prog[j] == p->prog[k];
+            if (p->prog[k] && !dup) {
+                uint8_t map[TG_SL_COUNT];
+                memset(map, 0xff, sizeof map);
+                p->prog[k]->nphys = alloc_scratch(p->prog[k], 0, map, 0);
+            }
+        }
+        return;
+    }
+    uint8_t fmap[TG_SL_COUNT];
+    memset(fmap, 0xff, sizeof fmap);
+    uint32_t nf = alloc_scratch(p->front, 0, fmap, 1);
+    uint32_t reserved = nf ? (1u << nf) - 1u : 0u;
+    p->front->nphys = nf;
+    for (uint32_t i = 0; i < p->nout; i++) {
+        tg_plan *qs[6] = {p->sub[i]};
+        uint32_t nq = 1;
+        for (int v = 0; v < 5 && p->sub[i]->kvar[0]; v++)
+            qs[nq++] = p->sub[i]->kvar[v];
+        for (uint32_t t = 0; t < nq; t++)
+            for (int k = 0; k < 5; k++) {
+                tg_prog *g = qs[t]->prog[k];
+                int dup = 0;
+                for (int j = 0; j < k; j++)
+                    dup |= qs[t]->prog[j] == g;
+                if (!g || dup)
+                    continue;
+                uint8_t map[TG_SL_COUNT];
+                memcpy(map, fmap, sizeof map); /* the shared results where the front put them */
+                g->nphys = alloc_scratch(g, reserved, map, 0);
+            }
+    }
+}
+
+static void explain_prog(tg_plan *p, const char *head, const tg_prog *g)
+{
+    char text[1024];
+    tg_prog_text(g, text, sizeof text);
+    size_t l = strlen(p->why);
+    snprintf(p->why + l, sizeof p->why - l, "%s%s\n", head, g->nops ? text : "nothing");
+}
+
+static tg_status compile_multi(tg_plan *p);
+
 tg_status tg_prog_compile(tg_plan *p)
 {
     if (!engine_runs(p))
         return TG_OK;
-    if (p->nout <= 1)
-        return compile_sizes(p, 0);
+    tg_status s = p->nout <= 1 ? compile_sizes(p, 0) : compile_multi(p);
+    if (s != TG_OK)
+        return s;
+    if ((p->nout <= 1 && p->prog[0]) || p->front)
+        alloc_plan(p);
+    /* the programs of SIMD runs, in the explanation (SoA runs; texcoord size 2 where it
+     * matters) */
+    if (p->nout <= 1 && p->prog[0]) {
+        explain_prog(p, "program (SIMD SoA runs): ", p->prog[p->needs & TG_NEED_TEX ? 2 : 0]);
+    } else if (p->front) {
+        explain_prog(p, "program (SIMD SoA runs), shared: ", p->front);
+        for (uint32_t i = 0; i < p->nout; i++) {
+            char head[64];
+            const tg_plan *q = p->sub[i]->kvar[0] ? p->sub[i]->kvar[2] : p->sub[i];
+            snprintf(head, sizeof head, "program, stage %u: ", (unsigned)i);
+            explain_prog(p, head, q->prog[q->needs & TG_NEED_TEX ? 2 : 0]);
+        }
+    }
+    return TG_OK;
+}
+
+static tg_status compile_multi(tg_plan *p)
+{
+    /* Several stages: the values two stages or more read are computed once, by the shared
+     * program, into their fixed slots (R with the P and N it is made of); every stage's own
+     * program computes the rest itself (the chains then stay in registers). */
+    unsigned count[8] = {0};
+    for (uint32_t i = 0; i < p->nout; i++) {
+        unsigned v = 0;
+        for (uint32_t s = 0; s < p->sub[i]->nstages; s++)
+            v |= value_of(p->sub[i]->stages[s]);
+        for (unsigned b = 1; b <= V_R; b <<= 1)
+            count[b] += (v & b) != 0;
+    }
+    unsigned shared = (count[V_P] > 1 ? V_P : 0u) | (count[V_N] > 1 ? V_N : 0u) |
+                      (count[V_R] > 1 ? V_R | V_N : 0u);
+    if ((shared & V_R) && plan_has(p, TG_ST_REFLECT))
+        shared |= V_P; /* (the local viewer's reflection reads P) */
     int nomem = 0;
-    p->front = compile_one(p, 0, 0, 1, &nomem);
+    p->front = compile_one(p, ~shared & (V_P | V_N | V_R), 0, 1, &nomem);
     for (uint32_t i = 0; i < p->nout && p->front; i++) {
         tg_plan *q = p->sub[i];
-        tg_status s = compile_sizes(q, p->back[i]);
+        tg_status s = compile_sizes(q, shared);
         for (int v = 0; v < 5 && s == TG_OK && q->kvar[0]; v++)
-            s = compile_sizes(q->kvar[v], p->back[i]);
+            s = compile_sizes(q->kvar[v], shared);
         if (s != TG_OK)
             return s;
         int ok = q->prog[0] != NULL;
@@ -919,22 +1125,47 @@ static const char *const op_names[TG_OP_COUNT_] = {
     "pos", "blend-pos", "nrm", "blend-nrm", "reflect", "reflect-z", "sphere", "sphere-local",
     "affine", "project", "copy", "fill", "sdk", "sdk-legacy", "camera-reflect", "fused"};
 
+static const char *slot_name(int sl, char *buf, size_t cap)
+{
+    static const char *const names[TG_SL_SCRATCH] = {
+        "x", "y", "z", "nx", "ny", "nz", "w0", "w1", "w2", "t0", "t1", "t2", "t3",
+        "out0", "out1", "out2", "out3"};
+    if (sl < TG_SL_SCRATCH)
+        return names[sl];
+    if (sl >= TG_SL_NONE)
+        return "-";
+    snprintf(buf, cap, "s%d", sl - TG_SL_SCRATCH); /* (the scratch array after allocation) */
+    return buf;
+}
+
+/* "name(src,... -> dst,...)" per operation, space-separated. */
 void tg_prog_text(const tg_prog *g, char *buf, size_t cap)
 {
     size_t len = 0;
-    if (cap)
-        buf[0] = '\0';
-    for (uint32_t i = 0; g && i < g->nops && len + 1 < cap; i++) {
+    if (!cap)
+        return;
+    buf[0] = '\0';
+    for (uint32_t i = 0; g && i < g->nops; i++) {
         const tg_op *o = &g->ops[i];
-        int w = snprintf(buf + len, cap - len, "%s%s", i ? " " : "", op_names[o->kind]);
-        if (w < 0)
+        char part[160], nb[16];
+        size_t l = 0;
+        l += (size_t)snprintf(part + l, sizeof part - l, "%s%s", i ? " " : "", op_names[o->kind]);
+        if (o->kind == TG_OP_AFFINE)
+            l += (size_t)snprintf(part + l, sizeof part - l, "/%u", (unsigned)o->k);
+        if (o->flags & TG_OPF_POST)
+            l += (size_t)snprintf(part + l, sizeof part - l, "+affine");
+        if (o->flags & TG_OPF_REFLMZ)
+            l += (size_t)snprintf(part + l, sizeof part - l, "+reflect-z");
+        l += (size_t)snprintf(part + l, sizeof part - l, "(");
+        for (uint32_t j = 0; j < (uint32_t)o->nsrc + o->ndst && l < sizeof part - 1; j++)
+            l += (size_t)snprintf(part + l, sizeof part - l, "%s%s",
+                                  j == o->nsrc ? (j ? " -> " : "-> ") : j ? "," : "",
+                                  slot_name(o->slot[j], nb, sizeof nb));
+        snprintf(part + (l < sizeof part - 1 ? l : sizeof part - 2), 2, ")");
+        size_t k = strlen(part);
+        if (len + k + 1 > cap)
             break;
-        len += (size_t)w;
-        if (o->kind == TG_OP_AFFINE && len + 1 < cap) {
-            w = snprintf(buf + len, cap - len, "/%u", (unsigned)o->k);
-            len += w > 0 ? (size_t)w : 0;
-        }
+        memcpy(buf + len, part, k + 1);
+        len += k;
     }
-    if (len >= cap && cap)
-        buf[cap - 1] = '\0';
 }

@@ -86,20 +86,31 @@ static inline __attribute__((always_inline)) void FN(out3)(const tg_op *o, float
     }
 }
 
+/* POS: flag k (the operation's k) 4: the 4-vector P, into its 4 destinations or through the
+ * epilogue of k = 4 (ref.c's eye-linear order, ((v0 m0 + v1 m1) + (v2 m2 + v3 m3))). */
 TG_OPV(pos)
 {
     (void)sm;
     tg_v x = LD(0), y = LD(1), z = LD(2), px, py, pz, pw;
-    if ((o->ndst == 4 && !(o->flags & TG_OPF_POST)) || (o->flags & TG_OPF_DIVW))
+    if (o->k == 4 || (o->flags & TG_OPF_DIVW))
         FN(vs_position)(o->m, x, y, z, &px, &py, &pz, &pw);
     else
         FN(vs_position3)(o->m, x, y, z, &px, &py, &pz), pw = px;
     if (o->flags & TG_OPF_DIVW)
         FN(vs_divide_w)(&px, &py, &pz, pw);
-    if (o->ndst == 4 && !(o->flags & TG_OPF_POST))
-        PUT(0, px), PUT(1, py), PUT(2, pz), PUT(3, pw);
-    else
+    if (o->k != 4) {
         FN(out3)(o, d, j, nh, sm, A, S, px, py, pz);
+    } else if (!(o->flags & TG_OPF_POST)) {
+        PUT(0, px), PUT(1, py), PUT(2, pz), PUT(3, pw);
+    } else {
+        for (uint32_t q = 0; q < o->pcols; q++) {
+            if (!A && !d[q])
+                continue;
+            tg_v lo = FN(mad)(px, v_set1(o->pm[q]), v_mul(py, v_set1(o->pm[4 + q])));
+            tg_v hi = FN(mad)(pz, v_set1(o->pm[8 + q]), v_mul(pw, v_set1(o->pm[12 + q])));
+            PUT(q, v_add(lo, hi));
+        }
+    }
 }
 TG_OP_DRIVER(pos)
 
@@ -457,11 +468,16 @@ static __attribute__((noinline)) void FN(engine_chunks)(const tg_prog *const *pr
                                                         const tg_soa_out *out, float **b,
                                                         size_t n, size_t head, int stream)
 {
-    _Alignas(64) float scr[TG_NSCRATCH][TG_CHUNK];
-    for (uint32_t q = 0; q < TG_NSCRATCH; q++)
-        b[TG_SL_SCRATCH + q] = scr[q];
+    _Alignas(64) float scr[TG_SCRATCH];
+    uint32_t nphys = 1;
+    for (uint32_t g = 0; g < np; g++)
+        nphys = progs[g]->nphys > nphys ? progs[g]->nphys : nphys;
+    size_t chunk = (TG_SCRATCH / nphys) & ~(size_t)(TG_LANES - 1);
+    chunk = chunk > TG_CHUNK_MAX ? TG_CHUNK_MAX : chunk;
+    for (uint32_t q = 0; q < nphys && q < TG_NSCRATCH; q++)
+        b[TG_SL_SCRATCH + q] = scr + q * chunk;
     for (size_t i = 0; i < n;) {
-        size_t m = i == 0 && head ? head : n - i < TG_CHUNK ? n - i : TG_CHUNK;
+        size_t m = i == 0 && head ? head : n - i < chunk ? n - i : chunk;
         int st = stream && (i > 0 || !head);
         for (uint32_t g = 0; g < np; g++) {
             if (np > 1 || i == 0)
