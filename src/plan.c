@@ -945,7 +945,7 @@ static const char *const fused_names[TG_FUSED_COUNT_] = {
     "", "SoA and interleaved runs take the fused SDK-mapping kernel",
     "SoA and interleaved runs take the fused legacy SDK-loop kernel",
     "SoA runs take the fused sphere-map kernel (GL: unless R or Q come from a texcoord)",
-    "SIMD SoA runs keep each vector in registers through the stages (register pipeline)"};
+    "SIMD SoA runs execute the plan's program (below)"};
 
 /* The plan of stage i alone (the whole plan of a one-stage state; a sub-plan otherwise). */
 static tg_status stage_plan(const tg_state *st, uint32_t i, const float wv[4][16], int general,

@@ -26,9 +26,6 @@
         if (all && sm == 0) /* every destination present, normal stores: no test in the loop */ \
             for (; j + TG_VW <= m; j += TG_VW)                                                     \
                 FN(opv_##name)(&o, ls, ld, j, TG_VW, 0, 1, 0);                                     \
-        else if (all && sm == (1u << o.ndst) - 1u)                                                 \
-            for (; j + TG_VW <= m; j += TG_VW)                                                     \
-                FN(opv_##name)(&o, ls, ld, j, TG_VW, sm, 1, 1);                                    \
         else                                                                                       \
             for (; j + TG_VW <= m; j += TG_VW)                                                     \
                 FN(opv_##name)(&o, ls, ld, j, TG_VW, sm, 0, 2);                                    \
@@ -331,6 +328,10 @@ static void FN(op_copy)(const tg_op *op, float *const *s, size_t m, unsigned sm)
         if (!d)
             continue;
         size_t j = 0;
+        if (!((sm >> c) & 1u)) { /* (the C library's copy is as fast as any loop here) */
+            memcpy(d, a, m * sizeof(float));
+            continue;
+        }
         if ((sm >> c) & 1u)
             for (; j + TG_VW <= m; j += TG_VW)
                 v_stream(d + j, v_loadu(a + j));

@@ -90,21 +90,30 @@ static inline tg_m FN(lean)(tg_v l2)
 
 /* ref.c's tg_normalize3: the lean formula where |v|^2 is in the lean range, the prescaled one
  * in the other lanes (computed only when there are any). */
+/* The prescaled formula blended into the lanes outside the lean range (out of line: rare, and
+ * every loop that normalizes would otherwise carry a copy). v[0..2] in: the vector, l[0..2]
+ * in and out: the lean results. */
+static __attribute__((noinline)) void FN(normalize3_robust)(const tg_v *v, tg_v *l, tg_m ok)
+{
+    tg_v k = FN(prescale)(v[0], v[1], v[2]);
+    tg_v sx = v_mul(v[0], k), sy = v_mul(v[1], k), sz = v_mul(v[2], k);
+    tg_v rr = FN(rlen)(sx, sy, sz);
+    l[0] = v_sel(ok, l[0], v_mul(sx, rr));
+    l[1] = v_sel(ok, l[1], v_mul(sy, rr));
+    l[2] = v_sel(ok, l[2], v_mul(sz, rr));
+}
+
 static inline void FN(normalize3)(tg_v *x, tg_v *y, tg_v *z)
 {
     tg_v l2 = FN(dot3)(*x, *y, *z, *x, *y, *z);
     tg_m ok = FN(lean)(l2);
     tg_v r = FN(rsqrt_pos)(l2);
-    tg_v lx = v_mul(*x, r), ly = v_mul(*y, r), lz = v_mul(*z, r);
-    if (v_mask_bits(ok) != TG_ALL_LANES) {
-        tg_v k = FN(prescale)(*x, *y, *z);
-        tg_v sx = v_mul(*x, k), sy = v_mul(*y, k), sz = v_mul(*z, k);
-        tg_v rr = FN(rlen)(sx, sy, sz);
-        lx = v_sel(ok, lx, v_mul(sx, rr));
-        ly = v_sel(ok, ly, v_mul(sy, rr));
-        lz = v_sel(ok, lz, v_mul(sz, rr));
+    tg_v l[3] = {v_mul(*x, r), v_mul(*y, r), v_mul(*z, r)};
+    if (__builtin_expect(v_mask_bits(ok) != TG_ALL_LANES, 0)) {
+        const tg_v v[3] = {*x, *y, *z};
+        FN(normalize3_robust)(v, l, ok);
     }
-    *x = lx, *y = ly, *z = lz;
+    *x = l[0], *y = l[1], *z = l[2];
 }
 
 /* Lane count of a block stage: n rounded up to the vector width. */
@@ -435,16 +444,13 @@ static inline void FN(sphere)(tg_v a, tg_v bb, tg_v c, tg_v poison, tg_v *u, tg_
     tg_v l2 = FN(dot3)(a, bb, c, a, bb, c);
     tg_m ok = FN(lean)(l2);
     tg_v r = FN(rsqrt_pos)(l2);
-    tg_v ua = v_mul(a, r), ub = v_mul(bb, r);
-    if (v_mask_bits(ok) != TG_ALL_LANES) {
-        tg_v k = FN(prescale)(a, bb, c);
-        tg_v sa = v_mul(a, k), sb = v_mul(bb, k), sc = v_mul(c, k);
-        tg_v rr = FN(rlen)(sa, sb, sc);
-        ua = v_sel(ok, ua, v_mul(sa, rr));
-        ub = v_sel(ok, ub, v_mul(sb, rr));
+    tg_v l[3] = {v_mul(a, r), v_mul(bb, r), v_set1(0.0f)};
+    if (__builtin_expect(v_mask_bits(ok) != TG_ALL_LANES, 0)) {
+        const tg_v vv[3] = {a, bb, c};
+        FN(normalize3_robust)(vv, l, ok); /* (its third result is not read) */
     }
-    *u = v_add(v_min(one, v_max(zero, FN(mad)(half, ua, half))), poison);
-    *v = v_add(v_min(one, v_max(zero, FN(mad)(half, ub, half))), poison);
+    *u = v_add(v_min(one, v_max(zero, FN(mad)(half, l[0], half))), poison);
+    *v = v_add(v_min(one, v_max(zero, FN(mad)(half, l[1], half))), poison);
 }
 
 /* ((a - a) + (b - b)) + (c - c): 0 for finite lanes, NaN otherwise */
