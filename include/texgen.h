@@ -52,8 +52,9 @@
  * plan concurrently on disjoint outputs. tg_state is plain data owned by the caller.
  *
  * Stack: a call uses at most 18 KiB of its thread's stack (runs on the block path: a 15.6 KiB
- * scratch block of 128 vertices; the fused kernels and the register pipeline at most 9 KiB;
- * tg_plan_create about 3 KiB; x86-64 release builds with gcc or clang, tests/test_stack.c);
+ * scratch block of 128 vertices; SIMD SoA runs of programs with intermediates: a 14 KiB
+ * scratch; the fused kernels and programs without intermediates at most 9 KiB;
+ * tg_plan_create about 4 KiB; x86-64 release builds with gcc or clang, tests/test_stack.c);
  * in the precise tier, interleaved runs, profiling and one-shot calls at most 22 KiB,
  * and a run allocates nothing. The first call of a process into a lazily bound libc function
  * (memcpy, sqrtf, ...) adds the dynamic linker's frame, about 3 KiB with AVX-512 register
