@@ -23,6 +23,7 @@ unit_tests = {
   'vertex_format' : 'test_vertex_format.c',
   'indexed' : 'test_indexed.c',
   'stages' : 'test_stages.c',
+  'programs' : 'test_programs.c',
 }
 
 # Per-test timeouts (seconds) where 120 is not enough: test_isa runs every mode x tier x ISA x
