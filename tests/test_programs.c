@@ -415,7 +415,9 @@ static void describe(const tcase *tc, char *buf, size_t len)
 typedef struct fam {
     const char *name;
     unsigned long states, accepted, refused, refused_runs;
-    unsigned long runs[4][4]; /* [isa][tier], each a checked tg_run_* call */
+    unsigned long runs[4][4];  /* [isa][tier], each a checked tg_run_* call */
+    unsigned long cases[4][4]; /* [isa][tier], states run there */
+    unsigned long aos_soa_diff[4]; /* [tier] fast/approx: components where AoS != SoA (info) */
     unsigned long skipped[4]; /* [isa] runs not made: the CPU lacks the ISA */
     unsigned long n_hist[NNS];
     unsigned long stages_hist[TG_MAX_STAGES + 1];
@@ -1222,10 +1224,12 @@ static void cmp_oracle(where *w, const tcase *tc, const res *r)
         }
 }
 
-/* bitwise over the stored components (two NaNs equal: texgen.h leaves their bits open);
- * zero_ok: stages where a zero's sign may differ (counted in *zeros) */
+/* bitwise over the stored components (two NaNs equal: texgen.h leaves their bits open).
+ * zero_ok: stages where a's +0 may be b's -0 (the general plan's multiply by an identity the
+ * planned plan skips: -0*1 + 0 = +0); zero_any: stages where a zero's sign may differ either
+ * way (that zero then divided by PROJECTED's divisor). Counted in *zeros. */
 static int cmp_bits(where *w, const char *what, const tcase *tc, const res *a, const res *b,
-                    unsigned zero_ok, unsigned long *zeros)
+                    unsigned zero_ok, unsigned zero_any, unsigned long *zeros)
 {
     const size_t n = g_ns[tc->ni];
     int bad = 0;
@@ -1235,7 +1239,8 @@ static int cmp_bits(where *w, const char *what, const tcase *tc, const res *a, c
                 const float x = a->v[s][c][i], y = b->v[s][c][i];
                 if (fbits(x) == fbits(y) || (isnan(x) && isnan(y)))
                     continue;
-                if (((zero_ok >> s) & 1u) && x == 0.0f && y == 0.0f) {
+                if (x == 0.0f && y == 0.0f &&
+                    ((((zero_ok >> s) & 1u) && fbits(x) == 0u) || ((zero_any >> s) & 1u))) {
                     if (zeros)
                         (*zeros)++;
                     continue;
@@ -1252,17 +1257,33 @@ static int cmp_bits(where *w, const char *what, const tcase *tc, const res *a, c
     return bad;
 }
 
+static unsigned long count_diff(const tcase *tc, const res *a, const res *b)
+{
+    unsigned long d = 0;
+    for (unsigned s = 0; s < tc->st.stage_count; s++)
+        for (uint32_t c = 0; c < tc->cnt[s]; c++)
+            for (size_t i = 0; i < g_ns[tc->ni]; i++)
+                d += fbits(a->v[s][c][i]) != fbits(b->v[s][c][i]);
+    return d;
+}
+
 /* stages whose identity texture matrix tg_plan_create skips (texgen_tools.h: GL, D3D COUNT4):
- * there the general plan's multiply may change a zero's sign */
-static unsigned identity_skip_stages(const tg_state *st)
+ * there the general plan's multiply makes a -0 component +0; *divided: those of them that
+ * PROJECTED then divides (the zero's sign passes through the division) */
+static unsigned identity_skip_stages(const tg_state *st, unsigned *divided)
 {
     unsigned m = 0;
+    *divided = 0;
     for (unsigned s = 0; s < st->stage_count; s++) {
         const tg_stage_state *ss = &st->stage[s];
         if (!mat_is_identity(ss->texture))
             continue;
-        if (st->api == TG_API_GL || (ss->ttff & ~(uint32_t)TG_TTFF_PROJECTED) == TG_TTFF_COUNT4)
+        if (st->api == TG_API_GL || (ss->ttff & ~(uint32_t)TG_TTFF_PROJECTED) == TG_TTFF_COUNT4) {
             m |= 1u << s;
+            if (st->api == TG_API_D3D && (ss->ttff & TG_TTFF_PROJECTED) &&
+                st->projected == TG_PROJECTED_DIVIDE)
+                *divided |= 1u << s;
+        }
     }
     return m;
 }
@@ -1346,7 +1367,8 @@ static void run_case(fam *f, tcase *tc)
             for (size_t i = 0; i < n; i++)
                 f->loose += g_exp.loose[s][i];
     }
-    const unsigned zero_ok = identity_skip_stages(&tc->st);
+    unsigned zero_any;
+    const unsigned zero_ok = identity_skip_stages(&tc->st, &zero_any);
     memset(g_ref_ok, 0, sizeof g_ref_ok);
     unsigned rot = tc->rot;
     for (int t = 0; t < 4; t++) {
@@ -1383,15 +1405,21 @@ static void run_case(fam *f, tcase *tc)
                 if (ok_a)
                     cmp_oracle(&w, tc, &g_run_aos);
                 f->runs[ik][t] += 2;
+                f->cases[ik][t] += !general;
                 if (want_rc != TG_OK)
                     f->refused_runs += 2;
-                if (bitwise < 0)
+                if (bitwise < 0) {
+                    /* fast and approx: no contract makes the two paths' bits equal; each is
+                     * held to the oracle above. How often they differ, for information. */
+                    if (ok_s && ok_a)
+                        f->aos_soa_diff[t] += count_diff(tc, &g_run_aos, &g_run_soa);
                     continue;
+                }
                 /* exact and precise: bit-identical across ISAs and paths */
                 if (ok_s && ok_a) {
                     w.path = "aos vs soa";
                     cmp_bits(&w, "tg_run_aos differs from tg_run_soa (same plan, same ISA)", tc,
-                             &g_run_aos, &g_run_soa, 0, NULL);
+                             &g_run_aos, &g_run_soa, 0, 0, NULL);
                 }
                 if (!ok_s)
                     continue;
@@ -1401,12 +1429,12 @@ static void run_case(fam *f, tcase *tc)
                     if (general && bitwise == 0 && g_ref_ok[0][0]) {
                         w.path = "general vs planned";
                         cmp_bits(&w, "the general plan differs from the planned one", tc,
-                                 &g_run_soa, &g_ref[0][0], zero_ok, &f->zero_sign);
+                                 &g_run_soa, &g_ref[0][0], zero_ok, zero_any, &f->zero_sign);
                     }
                 } else if (g_ref_ok[bitwise][general]) {
                     w.path = "soa vs scalar";
                     cmp_bits(&w, "differs from the scalar ISA (same plan kind and tier)", tc,
-                             &g_run_soa, &g_ref[bitwise][general], 0, NULL);
+                             &g_run_soa, &g_ref[bitwise][general], 0, 0, NULL);
                 }
             }
             tg_plan_destroy(p);
@@ -1443,7 +1471,8 @@ static void fam_end(fam *f)
             if (f->stages_hist[k])
                 fprintf(stderr, " %d x%lu", k, f->stages_hist[k]);
     }
-    fprintf(stderr, "\n[%s] runs (tg_run_soa + tg_run_aos, planned + general plan) per isa:",
+    fprintf(stderr, "\n[%s] cases / runs (tg_run_soa + tg_run_aos of the planned and the general"
+                    " plan) per isa and tier:",
             f->name);
     for (int k = 0; k < 4; k++) {
         if (!tg_isa_supported(g_isas[k])) {
@@ -1453,7 +1482,8 @@ static void fam_end(fam *f)
         }
         fprintf(stderr, " %s", tg_isa_name(g_isas[k]));
         for (int t = 0; t < 4; t++)
-            fprintf(stderr, "%s%s %lu", t ? ", " : " [", ic_tier_name(g_tiers[t]), f->runs[k][t]);
+            fprintf(stderr, "%s%s %lu/%lu", t ? ", " : " [", ic_tier_name(g_tiers[t]),
+                    f->cases[k][t], f->runs[k][t]);
         fprintf(stderr, "]");
     }
     fprintf(stderr,
@@ -1462,6 +1492,10 @@ static void fam_end(fam *f)
             "zero-sign differences general vs planned (allowed: identity texture matrix "
             "skipped)\n",
             f->name, f->vertices, f->loose, f->consts, f->copies, f->refused_runs, f->zero_sign);
+    fprintf(stderr,
+            "[%s] for information (no contract): AoS and SoA differ in %lu fast and %lu approx "
+            "components\n",
+            f->name, f->aos_soa_diff[1], f->aos_soa_diff[2]);
     for (int t = 0; t < 4; t++)
         if (f->max_ratio[t] > 0.0) {
             fprintf(stderr, "[%s] tier %s: largest error / bound %.3f\n", f->name,
