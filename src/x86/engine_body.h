@@ -237,68 +237,123 @@ TG_OP_DRIVER(sphlocal)
  * registers and no test in it. */
 #define TG_COLS 1024
 
+/* One column of one vector from its inputs v[0..K): affine_col's expression. mc: the
+ * column's coefficients (mc[4r]), lo / hi / c its constants as broadcasts. */
+static inline __attribute__((always_inline)) tg_v FN(aff_vec)(const tg_v *v, const tg_v *mc,
+                                                             tg_v vlo, tg_v vhi, tg_v vc,
+                                                             const uint32_t K)
+{
+#if TG_TIER == 0
+    (void)vc;
+    tg_v lo = K >= 2 ? FN(mad)(v[0], mc[0], v_mul(v[1], mc[1])) : FN(mad)(v[0], mc[0], vlo);
+    tg_v hi = K == 4   ? FN(mad)(v[2], mc[2], v_mul(v[3], mc[3]))
+              : K == 3 ? FN(mad)(v[2], mc[2], vhi)
+                       : vhi;
+    return v_add(lo, hi);
+#else
+    (void)vlo, (void)vhi;
+    tg_v acc = K == 4 ? v_mul(v[0], mc[0]) : FN(mad)(v[0], mc[0], vc);
+    if (K >= 2)
+        acc = FN(mad)(v[1], mc[1], acc);
+    if (K >= 3)
+        acc = FN(mad)(v[2], mc[2], acc);
+    if (K == 4)
+        acc = FN(mad)(v[3], mc[3], acc);
+    return acc;
+#endif
+}
+
+/* Every column of a vector at once, the inputs loaded once (ND columns, all present, normal
+ * stores: the common case of texture matrices and folded transforms). */
+static inline __attribute__((always_inline)) void FN(affine_rows)(const tg_op *o,
+                                                                  float *const *s, size_t m,
+                                                                  const uint32_t K,
+                                                                  const uint32_t ND)
+{
+    tg_v mc[4][4], lo[4], hi[4], cc[4];
+    const float *in[4];
+    float *d[4];
+    for (uint32_t c = 0; c < ND; c++) {
+        for (uint32_t r = 0; r < K; r++)
+            mc[c][r] = v_set1(o->m[4 * r + c]);
+        lo[c] = v_set1(o->clo[c]), hi[c] = v_set1(o->chi[c]);
+        cc[c] = v_set1(K == 1 ? o->clo[c] + o->chi[c] : o->chi[c]);
+        d[c] = s[o->nsrc + c];
+    }
+    for (uint32_t r = 0; r < K; r++)
+        in[r] = s[r];
+    size_t j = 0;
+    for (; j + TG_VW <= m; j += TG_VW) {
+        tg_v v[4];
+        for (uint32_t r = 0; r < K; r++)
+            v[r] = v_loadu(in[r] + j);
+        for (uint32_t c = 0; c < ND; c++)
+            v_storeu(d[c] + j, FN(aff_vec)(v, mc[c], lo[c], hi[c], cc[c], K));
+    }
+    if (j < m) {
+        unsigned nh = (unsigned)(m - j);
+        tg_v v[4];
+        for (uint32_t r = 0; r < K; r++)
+            v[r] = FN(load_part)(in[r] + j, nh);
+        for (uint32_t c = 0; c < ND; c++)
+            FN(store_part)(d[c] + j, FN(aff_vec)(v, mc[c], lo[c], hi[c], cc[c], K), nh);
+    }
+}
+
 /* Column c = ((v0 m0c + v1 m1c) + (v2 m2c + v3 m3c)) (vs_texmat's order), the inputs past k
- * constants folded into clo / chi by the program compiler. K is a constant in each copy. */
+ * constants folded into clo / chi by the program compiler (fast and approx: one chain of
+ * fused multiply-adds from the constant). K is a constant in each copy. */
 static inline __attribute__((always_inline)) void FN(affine_col)(const float *const *s, float *d,
-                                                                 const float *mc, float clo,
+                                                                 const float *m4, float clo,
                                                                  float chi, size_t m,
                                                                  int stream, const uint32_t K)
 {
-    const tg_v m0 = v_set1(mc[0]), m1 = v_set1(mc[4]), m2 = v_set1(mc[8]), m3 = v_set1(mc[12]);
-    const tg_v vlo = v_set1(clo), vhi = v_set1(chi);
-    const float *s0 = s[0], *s1 = s[K > 1 ? 1 : 0], *s2 = s[K > 2 ? 2 : 0], *s3 = s[K > 3 ? 3 : 0];
+    tg_v mc[4];
+    for (uint32_t r = 0; r < K; r++)
+        mc[r] = v_set1(m4[4 * r]);
+    const tg_v vlo = v_set1(clo), vhi = v_set1(chi), vc = v_set1(K == 1 ? clo + chi : chi);
     size_t j = 0;
-#if TG_TIER == 0
-#define TG_AFFV(nh)                                                                                \
-    tg_v v0 = FN(load_part)(s0 + j, nh), lo, hi;                                                   \
-    if (K >= 2)                                                                                    \
-        lo = FN(mad)(v0, m0, v_mul(FN(load_part)(s1 + j, nh), m1));                               \
-    else                                                                                           \
-        lo = FN(mad)(v0, m0, vlo);                                                                 \
-    if (K == 4)                                                                                    \
-        hi = FN(mad)(FN(load_part)(s2 + j, nh), m2, v_mul(FN(load_part)(s3 + j, nh), m3));        \
-    else if (K == 3)                                                                               \
-        hi = FN(mad)(FN(load_part)(s2 + j, nh), m2, vhi);                                          \
-    else                                                                                           \
-        hi = vhi;
-#define TG_AFFR v_add(lo, hi)
-#else
-    /* fast and approx: one chain of fused multiply-adds from the constant (K of them) */
-    const tg_v vc = v_set1(K == 1 ? clo + chi : chi);
-#define TG_AFFV(nh)                                                                                \
-    tg_v acc = K == 4 ? v_mul(FN(load_part)(s0 + j, nh), m0)                                       \
-                      : FN(mad)(FN(load_part)(s0 + j, nh), m0, vc);                                \
-    if (K >= 2)                                                                                    \
-        acc = FN(mad)(FN(load_part)(s1 + j, nh), m1, acc);                                         \
-    if (K >= 3)                                                                                    \
-        acc = FN(mad)(FN(load_part)(s2 + j, nh), m2, acc);                                         \
-    if (K == 4)                                                                                    \
-        acc = FN(mad)(FN(load_part)(s3 + j, nh), m3, acc);
-#define TG_AFFR acc
-    (void)vlo, (void)vhi;
-#endif
-    if (stream)
-        for (; j + TG_VW <= m; j += TG_VW) {
-            TG_AFFV(TG_VW)
-            v_stream(d + j, TG_AFFR);
-        }
-    else
-        for (; j + TG_VW <= m; j += TG_VW) {
-            TG_AFFV(TG_VW)
-            v_storeu(d + j, TG_AFFR);
-        }
+    for (; j + TG_VW <= m; j += TG_VW) {
+        tg_v v[4];
+        for (uint32_t r = 0; r < K; r++)
+            v[r] = v_loadu(s[r] + j);
+        tg_v y = FN(aff_vec)(v, mc, vlo, vhi, vc, K);
+        if (stream)
+            v_stream(d + j, y);
+        else
+            v_storeu(d + j, y);
+    }
     if (j < m) {
         unsigned nh = (unsigned)(m - j);
-        TG_AFFV(nh)
-        FN(store_part)(d + j, TG_AFFR, nh);
+        tg_v v[4];
+        for (uint32_t r = 0; r < K; r++)
+            v[r] = FN(load_part)(s[r] + j, nh);
+        FN(store_part)(d + j, FN(aff_vec)(v, mc, vlo, vhi, vc, K), nh);
     }
-#undef TG_AFFV
-#undef TG_AFFR
 }
 
 static void FN(op_affine)(const tg_op *op, float *const *s, size_t m, unsigned sm)
 {
     const tg_op o = *op;
+    int all = o.ndst >= 2 && !sm;
+    for (uint32_t c = 0; c < o.ndst; c++)
+        all &= s[o.nsrc + c] != NULL;
+    if (all) {
+        float *ls[8];
+        memcpy(ls, s, sizeof ls);
+        switch (o.k * 8u + o.ndst) {
+#define TG_ROWS(K, ND)                                                                             \
+    case K * 8u + ND:                                                                              \
+        FN(affine_rows)(&o, ls, m, K, ND);                                                         \
+        return;
+            TG_ROWS(1, 2) TG_ROWS(1, 3) TG_ROWS(1, 4)
+            TG_ROWS(2, 2) TG_ROWS(2, 3) TG_ROWS(2, 4)
+            TG_ROWS(3, 2) TG_ROWS(3, 3) TG_ROWS(3, 4)
+            TG_ROWS(4, 2) TG_ROWS(4, 3) TG_ROWS(4, 4)
+#undef TG_ROWS
+        default: break;
+        }
+    }
     for (size_t b = 0; b < m; b += TG_COLS) {
         size_t l = m - b < TG_COLS ? m - b : TG_COLS;
         const float *in[4] = {NULL, NULL, NULL, NULL};
