@@ -510,9 +510,13 @@ static inline __attribute__((always_inline)) void FN(run_op)(const tg_op *op, fl
 static inline void FN(bind)(float **b, const tg_prog *pr, int oi, const tg_soa_in *in,
                             const tg_soa_out *out)
 {
+    static const float *const none[4] = {NULL, NULL, NULL, NULL};
+    const float *const *t = pr->set >= 0 ? in->texcoord[pr->set] : none;
+    const uint32_t cnt = oi >= 0 ? out[oi].count : 0u;
+    float *const *o = oi >= 0 ? out[oi].c : (float *const *)none;
     for (uint32_t c = 0; c < 4; c++) {
-        b[TG_SL_T0 + c] = pr->set >= 0 ? (float *)in->texcoord[pr->set][c] : NULL;
-        b[TG_SL_OUT0 + c] = oi >= 0 && c < out[oi].count ? out[oi].c[c] : NULL;
+        b[TG_SL_T0 + c] = (float *)t[c];
+        b[TG_SL_OUT0 + c] = c < cnt ? o[c] : NULL;
     }
 }
 
@@ -557,6 +561,22 @@ static void FN(engine)(const tg_plan *p, const tg_prog *const *progs, const int 
         case TG_FUSED_SDK_LEGACY: FN(fused_sdk_legacy)(p, in, out, n, stream); break;
         default: FN(fused_sphere)(p, in, out, n, stream); break;
         }
+        v_zeroupper();
+        return;
+    }
+    if (np == 1 && !progs[0]->scratch && !stream) {
+        /* the common call: one stage, nothing in scratch, normal stores */
+        const tg_prog *g = progs[0];
+        float *b[TG_SL_COUNT + 1];
+        b[TG_SL_X] = (float *)in->x, b[TG_SL_Y] = (float *)in->y, b[TG_SL_Z] = (float *)in->z;
+        b[TG_SL_NX] = (float *)in->nx, b[TG_SL_NY] = (float *)in->ny;
+        b[TG_SL_NZ] = (float *)in->nz;
+        b[TG_SL_W0] = (float *)in->weight[0], b[TG_SL_W1] = (float *)in->weight[1];
+        b[TG_SL_W2] = (float *)in->weight[2];
+        b[TG_SL_NONE] = NULL;
+        FN(bind)(b, g, oi[0], in, out);
+        for (uint32_t k = 0; k < g->nops; k++)
+            FN(run_op)(&g->ops[k], b, 0, n, 0);
         v_zeroupper();
         return;
     }
