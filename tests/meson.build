@@ -31,6 +31,7 @@ unit_tests = {
 unit_timeouts = {
   'isa' : 600,
   'stack' : 300,
+  'programs' : 300, # about 20 s natively; 4.5 min under qemu -cpu Nehalem, 7.5 under Haswell
 }
 
 # Extra dependencies of single tests: test_threads and test_stack run pthreads.

@@ -51,9 +51,12 @@
  *     and paths (texgen.h: bit-identical on every ISA);
  *  2. every tier against the oracle: |got - want| <= B * mag per component, with
  *       mag = max(1, |want|, cond): cond is the component's condition under rounding of its
- *       inputs: without a texture matrix V = max(1, max_r m_r), m_r = |v_r|, or for GL's
- *       linear planes the sum of |plane_j * p_j| (cancellation); with one V * sum_r |T_rc|;
- *       after PROJECTED's division by q: (cond_c + |t_c / q| cond_q) / |q|;
+ *       inputs: without a texture matrix V = max(1, max_r m_r), m_r = |v_r| of the source
+ *       vector v, or for GL's linear planes the sum of |plane_j * p_j| (cancellation); with a
+ *       matrix V * sum_r |T_rc|; after PROJECTED DIVIDE's division by q, the perturbation
+ *       bound (cond_c + |t_c / q| cond_q) / (|q| - dq) with dq the divisor's possible error
+ *       (0 for a copied texcoord, float rounding 6e-6 cond_q where no estimate touches it, else
+ *       B cond_q); where dq >= |q| / 2 the quotient has no bound (counted and printed);
  *     B from README's tier table ("enforced bound (scaled)"): exact and fast 6e-6 (every
  *     ISA; the scalar ISA computes exact in every float tier), approx 4e-3 (sse2, avx2:
  *     rsqrtps) and 1e-3 (avx512: vrsqrt14ps), precise 1.2e-7 (tests/test_precise.c's bound;
@@ -74,11 +77,24 @@
  *     canary float before and after every vertex's slots and 64 bytes before and after the
  *     buffer, every other float is prefilled: nothing outside [0, n) x count may change, and a
  *     refused run changes nothing.
- * Each family prints its state count (accepted, refused), the runs per ISA and tier, the
- * largest error / bound per tier, the documented exceptions it met and its time. Failures
- * print the state, ISA, tier, plan, path, n, vertex, component, expected and got (the first
- * 12 per family; TEXGEN_REPORTS=N for more). Deterministic: tu_seed() (TEXGEN_SEED).
- * TEXGEN_VERBOSE=1 adds where each largest error occurred. */
+ * Each family prints its state count (accepted, refused), the cases and runs per ISA and tier,
+ * the largest error / bound per tier, the documented exceptions it met and its time. Failures
+ * print the state, ISA, tier, plan, path, n, vertex (and its inputs), component, expected and
+ * got (the first 12 per family; TEXGEN_REPORTS=N for more); a fault (a read past an input's
+ * guard page) prints the case running before cmocka fails the test. Deterministic: tu_seed()
+ * (TEXGEN_SEED; passes on other seeds too). TEXGEN_VERBOSE=1 adds where each largest error
+ * occurred.
+ *
+ * The suite was checked to fail, each time in the families concerned, on 17 mutations of the
+ * library made in a scratch copy: COUNT3|PROJECTED's 1 missing (SIMD), a zero-divisor
+ * threshold of 1e-3 (SIMD), a tail store one lane short, Q of GL NONE forced to 1 (SIMD), the
+ * documented non-local formula's sign (scalar reference), the general plan skipping GL's
+ * texture matrix, interleaved count-3 outputs writing a 4th float, the camera-space normal's w
+ * as 1 without a matrix (SIMD), an identity COUNT3 matrix folded away, the streaming head of
+ * one vertex skipped, several stages blending with stage 0's weight count, FMA in the exact
+ * tier, fast without its Newton step, a 1-ulp change of the block path's padding 1, a 2^-25
+ * change of the precise tier's SIMD stores, the legacy loop's skipped vertices written by
+ * interleaved runs, a tail loading a whole vector (faults on the guard page). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -88,10 +104,12 @@
 
 #include <float.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "isa_cases.h"
 
@@ -424,6 +442,7 @@ typedef struct fam {
     unsigned long failures;
     unsigned long zero_sign; /* general vs planned: a zero's sign, where texgen_tools.h allows */
     unsigned long loose, consts, copies, vertices;
+    unsigned long unbounded_div; /* components divided by a q within the tier's error of 0 */
     double max_ratio[4];
     char max_where[4][1400];
     double t0;
@@ -457,6 +476,62 @@ static void report(where *w, const char *fmt, ...)
     fprintf(stderr, "[%s] FAIL case %lu isa=%s tier=%s plan=%s path=%s: %s\n    state: %s\n",
             f->name, w->tc->id, tg_isa_name(w->isa), ic_tier_name(w->tier),
             w->plan ? w->plan : "-", w->path ? w->path : "-", msg, w->state);
+}
+
+/* A fault (a read past an input's guard page, a write past an output) names the case that was
+ * running, then goes to cmocka's handler, which fails the test. */
+static const where *g_cur;
+static struct sigaction g_old_act[3];
+static const int g_sigs[3] = {SIGSEGV, SIGBUS, SIGILL};
+static int g_faults_on;
+
+static void faults_restore(void)
+{
+    if (!g_faults_on)
+        return;
+    for (int k = 0; k < 3; k++)
+        sigaction(g_sigs[k], &g_old_act[k], NULL);
+    g_faults_on = 0;
+}
+
+static void fault_handler(int sig)
+{
+    /* (not async-signal-safe formatting: the process is going down anyway) */
+    char msg[1700];
+    const where *w = g_cur;
+    int l = w ? snprintf(msg, sizeof msg,
+                         "\n[%s] fault (signal %d) in case %lu isa=%s tier=%s plan=%s path=%s\n"
+                         "    state: %s\n",
+                         w->f->name, sig, w->tc->id, tg_isa_name(w->isa), ic_tier_name(w->tier),
+                         w->plan ? w->plan : "-", w->path ? w->path : "-", w->state)
+              : snprintf(msg, sizeof msg, "\nfault (signal %d) outside a case\n", sig);
+    if (l > 0) {
+        ssize_t r = write(2, msg, (size_t)l < sizeof msg ? (size_t)l : sizeof msg - 1);
+        (void)r;
+    }
+    int k = 0;
+    while (k < 3 && g_sigs[k] != sig)
+        k++;
+    struct sigaction old = g_old_act[k < 3 ? k : 0];
+    faults_restore();
+    if (old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN && old.sa_handler)
+        old.sa_handler(sig); /* cmocka's: fails the test */
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+static void faults_install(void)
+{
+    if (g_faults_on)
+        return;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = fault_handler;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_NODEFER;
+    for (int k = 0; k < 3; k++)
+        sigaction(g_sigs[k], &sa, &g_old_act[k]);
+    g_faults_on = 1;
 }
 
 static void print_vertex(const where *w, unsigned s, size_t i)
@@ -684,9 +759,19 @@ static void case_common(tu_rng *r, tcase *tc)
  * expectations
  */
 
+/* What the divisor's error can be: none (a texcoord copied, no matrix), float rounding in every
+ * tier (no estimate on its way: a texcoord through the matrix, the position, an unnormalized
+ * normal), or the tier's (a normalization, the reflection vector, a sphere map, DIVIDE_W's
+ * division: the approx tier's estimates). */
+enum { QK_EXACT, QK_ROUNDING, QK_TIER };
+
 typedef struct expect {
     double want[TG_MAX_STAGES][NMAX][4];
-    double mag[TG_MAX_STAGES][NMAX][4];
+    double mag[TG_MAX_STAGES][NMAX][4]; /* divided components: the numerator's part */
+    double qcond[TG_MAX_STAGES][NMAX];  /* PROJECTED DIVIDE: the divisor's condition, |q| */
+    double qabs[TG_MAX_STAGES][NMAX];
+    unsigned char dmask[TG_MAX_STAGES][NMAX]; /* components divided by q */
+    unsigned char qkind[TG_MAX_STAGES];       /* the divisor's error: QK_* */
     unsigned char loose[TG_MAX_STAGES][NMAX];
     unsigned char cmask[TG_MAX_STAGES][NMAX]; /* constant components: exactly cval's bits */
     unsigned char xmask[TG_MAX_STAGES][NMAX]; /* copies of an input: exactly want */
@@ -893,6 +978,12 @@ static int compute_expect(where *w, const tcase *tc, expect *e)
         } else {
             cmask = gl_const_comps(st, s, k, cval, &copies);
         }
+        e->qkind[s] = QK_TIER;
+        if (tci == TG_TCI_PASSTHRU)
+            e->qkind[s] = ncomp ? QK_ROUNDING : QK_EXACT;
+        else if ((tci == TG_TCI_CAMERASPACEPOSITION && st->position == TG_POSITION_RAW) ||
+                 (tci == TG_TCI_CAMERASPACENORMAL && !st->normalize_normals))
+            e->qkind[s] = QK_ROUNDING;
         double colsum[4];
         for (int c = 0; c < 4; c++)
             colsum[c] = fabs((double)ss->texture[c]) + fabs((double)ss->texture[4 + c]) +
@@ -925,21 +1016,31 @@ static int compute_expect(where *w, const tcase *tc, expect *e)
                 vmax = fmax(vmax, cond[c]);
             for (int c = 0; c < 4; c++)
                 tm[c] = mat ? vmax * colsum[c] : vmax;
+            unsigned dm = 0;
             if (proj && q > 0) {
                 if (oracle_eval_stage(&pre, s, &v, pr) != 0)
                     return -1;
                 double dq = pr[q - 1];
                 if (st->projected == TG_PROJECTED_DIVIDE) {
+                    /* t/q from t and q with errors up to B cond_t and B cond_q: within
+                     * B (cond_t + |t/q| cond_q) / (|q| - B cond_q); cmp_oracle applies it with
+                     * its tier's B (mag: the numerator) */
+                    e->qcond[s][i] = tm[q - 1];
+                    e->qabs[s][i] = fabs(dq);
                     for (uint32_t c = 0; c + 1 < q; c++)
-                        if (dq != 0.0)
-                            tm[c] = (tm[c] + fabs(pr[c] / dq) * tm[q - 1]) / fabs(dq);
+                        if (dq != 0.0) {
+                            tm[c] = tm[c] + fabs(pr[c] / dq) * tm[q - 1];
+                            dm |= 1u << c;
+                        }
                     tm[q - 1] = tm[3] = 1.0;
                 } else {
                     tm[3] = tm[q - 1];
                 }
             }
+            e->dmask[s][i] = (unsigned char)dm;
             for (int c = 0; c < 4; c++)
-                e->mag[s][i][c] = fmax(fmax(1.0, tm[c]), isfinite(want[c]) ? fabs(want[c]) : 0.0);
+                e->mag[s][i][c] = ((dm >> c) & 1u) ? tm[c]
+                                  : fmax(fmax(1.0, tm[c]), isfinite(want[c]) ? fabs(want[c]) : 0.0);
             /* no bound near the sphere map's singular direction or the legacy loop's z = 0 */
             e->loose[s][i] = 0;
             if (sphere) {
@@ -1205,7 +1306,20 @@ static void cmp_oracle(where *w, const tcase *tc, const res *r)
                 }
                 if (g_exp.loose[s][i])
                     continue;
-                const double err = tu_abs_err((double)got, want) / g_exp.mag[s][i][c];
+                double mag = g_exp.mag[s][i][c];
+                if ((g_exp.dmask[s][i] >> c) & 1u) {
+                    const int qk = g_exp.qkind[s];
+                    const double qb = qk == QK_EXACT      ? 0.0
+                                      : qk == QK_ROUNDING ? fmin(bound, bound_for(TG_TIER_EXACT, w->isa))
+                                                          : bound;
+                    const double dq = qb * g_exp.qcond[s][i], aq = g_exp.qabs[s][i];
+                    if (!(dq < 0.5 * aq)) { /* the divisor is within its error of 0 */
+                        f->unbounded_div++;
+                        continue;
+                    }
+                    mag = fmax(fmax(1.0, mag / (aq - dq)), isfinite(want) ? fabs(want) : 0.0);
+                }
+                const double err = tu_abs_err((double)got, want) / mag;
                 if (err / bound > f->max_ratio[w->tier]) {
                     f->max_ratio[w->tier] = err / bound;
                     snprintf(f->max_where[w->tier], sizeof f->max_where[0],
@@ -1217,7 +1331,7 @@ static void cmp_oracle(where *w, const tcase *tc, const res *r)
                            "stage %u vertex %zu component %u: expected %.9g (oracle), got %.9g "
                            "(0x%08x): error %.3g of magnitude %.3g, %.3g > %.3g",
                            s, i, (unsigned)c, want, (double)got, (unsigned)fbits(got),
-                           tu_abs_err((double)got, want), g_exp.mag[s][i][c], err, bound);
+                           tu_abs_err((double)got, want), mag, err, bound);
                     print_vertex(w, s, i);
                 }
             }
@@ -1316,6 +1430,7 @@ static void run_case(fam *f, tcase *tc)
     memset(&w, 0, sizeof w);
     w.f = f, w.tc = tc, w.isa = TG_ISA_SCALAR, w.tier = TG_TIER_EXACT;
     describe(tc, w.state, sizeof w.state);
+    g_cur = &w;
     f->states++;
     inbuf *b = &g_in[tc->ni];
     const size_t n = b->n;
@@ -1348,6 +1463,7 @@ static void run_case(fam *f, tcase *tc)
     }
     if (!valid) {
         f->refused++;
+        g_cur = NULL;
         return;
     }
     f->accepted++;
@@ -1361,8 +1477,10 @@ static void run_case(fam *f, tcase *tc)
     aos_in_of(b, tc->size, tc->k, &ain);
     const tg_status want_rc = expected_run_status(tc);
     if (want_rc == TG_OK) {
-        if (compute_expect(&w, tc, &g_exp) != 0)
+        if (compute_expect(&w, tc, &g_exp) != 0) {
+            g_cur = NULL;
             return;
+        }
         for (unsigned s = 0; s < tc->st.stage_count; s++)
             for (size_t i = 0; i < n; i++)
                 f->loose += g_exp.loose[s][i];
@@ -1440,6 +1558,7 @@ static void run_case(fam *f, tcase *tc)
             tg_plan_destroy(p);
         }
     }
+    g_cur = NULL;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -1452,6 +1571,8 @@ static void fam_begin(fam *f, const char *name)
     f->name = name;
     f->t0 = now_s();
     inbufs_alloc();
+    g_cur = NULL; /* (a case a fault left in the previous family is gone) */
+    faults_install();
     for (int k = 0; k < 4; k++)
         if (!tg_isa_supported(g_isas[k]))
             fprintf(stderr, "[%s] isa %s: skipped (the CPU lacks it)\n", name,
@@ -1460,6 +1581,7 @@ static void fam_begin(fam *f, const char *name)
 
 static void fam_end(fam *f)
 {
+    faults_restore();
     double dt = now_s() - f->t0;
     fprintf(stderr, "[%s] %lu states: %lu accepted, %lu refused (as texgen.h says); n:", f->name,
             f->states, f->accepted, f->refused);
@@ -1492,6 +1614,10 @@ static void fam_end(fam *f)
             "zero-sign differences general vs planned (allowed: identity texture matrix "
             "skipped)\n",
             f->name, f->vertices, f->loose, f->consts, f->copies, f->refused_runs, f->zero_sign);
+    fprintf(stderr,
+            "[%s] %lu run components without an error bound: PROJECTED's divisor within the "
+            "tier's error of 0\n",
+            f->name, f->unbounded_div);
     fprintf(stderr,
             "[%s] for information (no contract): AoS and SoA differ in %lu fast and %lu approx "
             "components\n",
