@@ -83,7 +83,10 @@
  * got (the first 12 per family; TEXGEN_REPORTS=N for more); a fault (a read past an input's
  * guard page) prints the case running before cmocka fails the test. Deterministic: tu_seed()
  * (TEXGEN_SEED; passes on other seeds too). TEXGEN_VERBOSE=1 adds where each largest error
- * occurred.
+ * occurred. Runtime: about 20 s natively (-O2 or -O3), 1.5 min under ASan+UBSan, 4.5-7.5 min
+ * under qemu-user. TEXGEN_PROGRAMS_SAMPLE=N runs 1 state in N (the same states a full sweep
+ * runs, chosen by a hash of the case); under valgrind (its LD_PRELOAD) N defaults to 8
+ * (2 min instead of about 20), and every family prints how many states it left out.
  *
  * The suite was checked to fail, each time in the families concerned, on 17 mutations of the
  * library made in a scratch copy: COUNT3|PROJECTED's 1 missing (SIMD), a zero-divisor
@@ -150,6 +153,9 @@ static const char *const g_mk_name[MK_COUNT] = {"identity", "affine", "zeros-one
 
 static int g_verbose;
 static unsigned long g_max_reports = 12;
+/* 1 state in g_sample runs (TEXGEN_PROGRAMS_SAMPLE; 8 under valgrind, whose memcheck of
+ * scripts/sanitize.sh would take half an hour over the whole product) */
+static unsigned long g_sample = 1;
 
 /* ---------------------------------------------------------------------------------------------
  * small helpers
@@ -432,7 +438,7 @@ static void describe(const tcase *tc, char *buf, size_t len)
 
 typedef struct fam {
     const char *name;
-    unsigned long states, accepted, refused, refused_runs;
+    unsigned long states, accepted, refused, refused_runs, sampled_out;
     unsigned long runs[4][4];  /* [isa][tier], each a checked tg_run_* call */
     unsigned long cases[4][4]; /* [isa][tier], states run there */
     unsigned long aos_soa_diff[4]; /* [tier] fast/approx: components where AoS != SoA (info) */
@@ -1424,6 +1430,27 @@ static tg_status expected_run_status(const tcase *tc)
     return TG_OK;
 }
 
+static int sampled_out(const fam *f, unsigned long id)
+{
+    if (g_sample <= 1)
+        return 0;
+    uint64_t h = UINT64_C(0x5A3B1E);
+    for (const char *c = f->name; *c; c++)
+        h = (h ^ (unsigned char)*c) * UINT64_C(0x100000001B3);
+    tu_rng r;
+    tu_rng_init(&r, h ^ (UINT64_C(0xD1B54A32D192ED03) * ((uint64_t)id + 1)));
+    return tu_next(&r) % g_sample != 0;
+}
+
+/* (the families ask before they generate a state: the same states run as in a full sweep) */
+static int skip_case(fam *f, unsigned long id)
+{
+    if (!sampled_out(f, id))
+        return 0;
+    f->sampled_out++;
+    return 1;
+}
+
 static void run_case(fam *f, tcase *tc)
 {
     where w;
@@ -1583,6 +1610,10 @@ static void fam_end(fam *f)
 {
     faults_restore();
     double dt = now_s() - f->t0;
+    if (f->sampled_out)
+        fprintf(stderr, "[%s] SAMPLED: %lu states of %lu not run (1 in %lu runs; "
+                        "TEXGEN_PROGRAMS_SAMPLE=1 runs every state)\n",
+                f->name, f->sampled_out, f->sampled_out + f->states, g_sample);
     fprintf(stderr, "[%s] %lu states: %lu accepted, %lu refused (as texgen.h says); n:", f->name,
             f->states, f->accepted, f->refused);
     for (size_t k = 0; k < NNS; k++)
@@ -1654,6 +1685,8 @@ static void d3d_family(const char *name, const uint32_t *tcis, unsigned ntci, ui
                         for (int lv = 0; lv < 2; lv++)
                             for (int nn = 0; nn < 2; nn++)
                                 for (unsigned bl = 0; bl < 5; bl++, id++) {
+                                    if (skip_case(&f, id))
+                                        continue;
                                     tu_rng r;
                                     tu_rng_init(&r, case_seed(salt, id));
                                     tcase tc;
@@ -1741,6 +1774,8 @@ static void gl_family(const char *name, int maps, uint64_t salt)
                     const uint32_t modes[4] = {g_gl_st[a], g_gl_st[bb], g_gl_r[c], g_gl_q[d]};
                     for (unsigned nrm = 0; nrm < 4; nrm++)
                         for (int tm = 0; tm < 2; tm++, id++) {
+                            if (skip_case(&f, id))
+                                continue;
                             tu_rng r;
                             tu_rng_init(&r, case_seed(salt, id));
                             tcase tc;
@@ -1790,6 +1825,8 @@ static void stages_family(const char *name, int gl, unsigned long count, uint64_
     fam f;
     fam_begin(&f, name);
     for (unsigned long id = 0; id < count; id++) {
+        if (skip_case(&f, id))
+            continue;
         tu_rng r;
         tu_rng_init(&r, case_seed(salt, id));
         tcase tc;
@@ -1858,6 +1895,15 @@ int main(void)
     const char *mr = getenv("TEXGEN_REPORTS");
     if (mr && *mr)
         g_max_reports = strtoul(mr, NULL, 10);
+    const char *pre = getenv("LD_PRELOAD"), *smp = getenv("TEXGEN_PROGRAMS_SAMPLE");
+    if (pre && strstr(pre, "vgpreload"))
+        g_sample = 8;
+    if (smp && *smp)
+        g_sample = strtoul(smp, NULL, 10);
+    if (g_sample > 1)
+        fprintf(stderr, "test_programs: 1 state in %lu runs (%s; TEXGEN_PROGRAMS_SAMPLE=1 for "
+                        "every state)\n",
+                g_sample, smp && *smp ? "TEXGEN_PROGRAMS_SAMPLE" : "under valgrind");
     (void)tu_seed();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_d3d_passthru),  cmocka_unit_test(test_d3d_normal),
