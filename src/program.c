@@ -985,8 +985,12 @@ static uint32_t alloc_scratch(tg_prog *g, uint32_t reserved, uint8_t *map, int l
             if (holder[a] != 0xff && last[holder[a]] < (int)i && !((reserved >> a) & 1u))
                 busy &= ~(1u << a), holder[a] = 0xff;
         for (uint32_t j = 0; j < o->nsrc; j++)
-            if (o->slot[j] >= TG_SL_SCRATCH && o->slot[j] < TG_SL_COUNT)
+            if (o->slot[j] >= TG_SL_SCRATCH && o->slot[j] < TG_SL_COUNT) {
+                if (map[o->slot[j]] == 0xff) /* (read before any write: not made by the
+                                                   compiler; the plan keeps the block path) */
+                    return UINT32_MAX;
                 o->slot[j] = (uint8_t)(TG_SL_SCRATCH + map[o->slot[j]]);
+            }
         for (uint32_t j = o->nsrc; j < (uint32_t)o->nsrc + o->ndst; j++) {
             uint32_t v = o->slot[j];
             if (v < TG_SL_SCRATCH || v >= TG_SL_COUNT)
@@ -1020,6 +1024,10 @@ static void alloc_plan(tg_plan *p)
                 uint8_t map[TG_SL_COUNT];
                 memset(map, 0xff, sizeof map);
                 p->prog[k]->nphys = alloc_scratch(p->prog[k], 0, map, 0);
+                if (p->prog[k]->nphys == UINT32_MAX) {
+                    tg_prog_free(p);
+                    return;
+                }
             }
         }
         return;
@@ -1027,6 +1035,11 @@ static void alloc_plan(tg_plan *p)
     uint8_t fmap[TG_SL_COUNT];
     memset(fmap, 0xff, sizeof fmap);
     uint32_t nf = alloc_scratch(p->front, 0, fmap, 1);
+    if (nf == UINT32_MAX) {
+        free(p->front);
+        p->front = NULL;
+        return;
+    }
     uint32_t reserved = nf ? (1u << nf) - 1u : 0u;
     p->front->nphys = nf;
     for (uint32_t i = 0; i < p->nout; i++) {
@@ -1045,6 +1058,11 @@ static void alloc_plan(tg_plan *p)
                 uint8_t map[TG_SL_COUNT];
                 memcpy(map, fmap, sizeof map); /* the shared results where the front put them */
                 g->nphys = alloc_scratch(g, reserved, map, 0);
+                if (g->nphys == UINT32_MAX) {
+                    free(p->front); /* (several stages: the block path) */
+                    p->front = NULL;
+                    return;
+                }
             }
     }
 }

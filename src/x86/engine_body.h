@@ -11,7 +11,9 @@
 
 /* The operation and its pointers, copied to the loop's frame: the vector stores (which may
  * alias anything) cannot reach a frame whose address nothing else has, so the coefficients
- * and pointers stay in registers across the loop. */
+ * and pointers stay in registers across the loop. (The copy is declared 64-byte aligned:
+ * GCC copies it with aligned vector moves, and AddressSanitizer's relocated frames
+ * (detect_stack_use_after_return) keep only the alignment a declaration asks for.) */
 #define TG_OPV(name)                                                                               \
     static inline __attribute__((always_inline)) void FN(opv_##name)(                             \
         const tg_op *o, float *const *s, float *const *d, size_t j, unsigned nh, unsigned sm,     \
@@ -19,7 +21,7 @@
 #define TG_OP_DRIVER(name)                                                                         \
     static void FN(op_##name)(const tg_op *op, float *const *s, size_t m, unsigned sm)            \
     {                                                                                              \
-        const tg_op o = *op;                                                                       \
+        _Alignas(64) const tg_op o = *op;                                                          \
         float *ls[9], *ld[4];                                                                      \
         size_t j = 0;                                                                              \
         const unsigned all = FN(split)(&o, s, ls, ld);                                             \
@@ -150,7 +152,7 @@ TG_OP_DRIVER(nrm)
 /* Blending: the matrices copied to the frame as well (k + 1 of them). */
 static void FN(op_blendpos)(const tg_op *op, float *const *s0, size_t m, unsigned sm)
 {
-    const tg_op oc = *op;
+    _Alignas(64) const tg_op oc = *op;
     const tg_op *o = &oc;
     float *s[9], *d[4];
     FN(split)(o, s0, s, d);
@@ -173,7 +175,7 @@ static void FN(op_blendpos)(const tg_op *op, float *const *s0, size_t m, unsigne
 
 static void FN(op_blendnrm)(const tg_op *op, float *const *s0, size_t m, unsigned sm)
 {
-    const tg_op oc = *op;
+    _Alignas(64) const tg_op oc = *op;
     const tg_op *o = &oc;
     float *s[9], *d[4];
     FN(split)(o, s0, s, d);
@@ -334,7 +336,7 @@ static inline __attribute__((always_inline)) void FN(affine_col)(const float *co
 
 static void FN(op_affine)(const tg_op *op, float *const *s, size_t m, unsigned sm)
 {
-    const tg_op o = *op;
+    _Alignas(64) const tg_op o = *op;
     int all = o.ndst >= 2 && !sm;
     for (uint32_t c = 0; c < o.ndst; c++)
         all &= s[o.nsrc + c] != NULL;

@@ -103,6 +103,9 @@ static __attribute__((noinline)) void FN(normalize3_robust)(const tg_v *v, tg_v 
     l[2] = v_sel(ok, l[2], v_mul(sz, rr));
 }
 
+/* ref.c's tg_normalize3: the lean formula where |v|^2 is in the lean range, the prescaled one
+ * in the other lanes (normalize3_robust, only when there are any). (IEEE square root and
+ * division in the fast tier, as sphere_lean_uv takes them, measured no faster here.) */
 static inline void FN(normalize3)(tg_v *x, tg_v *y, tg_v *z)
 {
     tg_v l2 = FN(dot3)(*x, *y, *z, *x, *y, *z);
