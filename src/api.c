@@ -506,11 +506,9 @@ tg_status tg_run_soa(const tg_plan *p, const tg_soa_in *in, const tg_soa_out *ou
     }
     tg_fused fu = p->fused;
     /* GL sphere maps take R and Q from the texcoord: the sphere kernel only while they are
-     * padding, the precise kernel otherwise (tg_plan.pipe is set for such plans; the float
-     * tiers' SIMD runs take the engine above, whose program for that texcoord size is not the
-     * sphere kernel) */
+     * padding, the stages otherwise (SIMD ISAs run the program for that texcoord size above) */
     if (p->sphere_fused_gl_tex && cnt > 2 && tg_in_tex_size(p, in) > 2)
-        fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;
+        fu = TG_FUSED_NONE;
     if (fu != TG_FUSED_NONE && kern->fused[fu]) {
         int stream = out->flags ? use_stream(out->flags, 0)
                                 : n * cnt >= TG_STREAM_MIN_BYTES / sizeof(float);

@@ -81,11 +81,6 @@ typedef enum tg_fused {
 } tg_fused;
 
 #define TG_MAX_PLAN_STAGES 16
-/* tg_plan.pipe: the plan reads the input texcoord / the object-space position (bits above
- * every stage's) */
-#define TG_PIPE_TEX (1u << 31)
-#define TG_PIPE_XYZ (1u << 30)
-
 /* tg_soa_in members a plan reads (positions, normals, weights) and the largest SoA count. */
 #define TG_MAX_SLOTS 9
 /* Block lanes past n are cleared up to a multiple of this (the widest vector). */
@@ -139,7 +134,6 @@ struct tg_plan {
     tg_tier tier;
     int forced_isa; /* -1, or the tg_isa this plan must run on */
     tg_fused fused; /* a fused kernel that replaces the stages for SoA runs */
-    uint32_t pipe;  /* TG_FUSED_PIPE: 1 << stage for each stage, | TG_PIPE_TEX | TG_PIPE_XYZ */
     uint32_t nslots;                     /* tg_soa_in pointers the plan reads ... */
     uint16_t slot_off[TG_MAX_SLOTS];     /* ... as offsets into tg_soa_in (tg_run_soa) */
     uint32_t nstages;

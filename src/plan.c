@@ -799,7 +799,8 @@ static void describe(tg_plan *p)
     }
 }
 
-/* The register pipeline's (TG_FUSED_PIPE) stages, by the order it runs them in (0: not one of
+/* The per-vertex stages (what the precise tier's TG_FUSED_PIPE kernel runs, and the camera-space
+ * values several stages share), by the order they run in (0: not one of
  * them): per-vertex arithmetic on positions, normals, weights and texcoords. EYE is only ever
  * followed by REFLECT, which the pipeline runs together with it. */
 static int pipe_rank(tg_stage s)
@@ -831,43 +832,6 @@ static int pipe_rank(tg_stage s)
     }
 }
 
-/* The register pipeline takes a plan whose stages all have a rank, in increasing rank (each
- * data dependency among them goes from a lower rank to a higher one, so running them in rank
- * order computes what the list computes), something that writes the output (rank 7 or the GL
- * coordinates), and EYE exactly when REFLECT. Nothing skipped;
- * TG_PIPE_TEX marks plans that read the texcoord (PASSTHRU, GL_NONE coordinates). */
-_Static_assert(TG_ST_COUNT_ <= 30, "tg_plan.pipe: a bit per stage below TG_PIPE_XYZ");
-
-/* tg_plan.pipe for a plan the pipeline takes (0 for the others). */
-static uint32_t pipe_bits(tg_plan *p)
-{
-    p->pipe = 0;
-    if (p->legacy)
-        return 0;
-    uint32_t bits = 0;
-    int last = 0, out = 0;
-    for (uint32_t k = 0; k < p->nstages; k++) {
-        int r = pipe_rank(p->stages[k]);
-        if (r == 0 || r <= last)
-            return 0;
-        last = r, out += r == 7 || r == 8;
-        bits |= 1u << p->stages[k];
-    }
-    if (out < 1 || !(bits & (1u << TG_ST_EYE)) != !(bits & (1u << TG_ST_REFLECT)))
-        return 0;
-    p->pipe = bits | (p->needs & TG_NEED_TEX ? TG_PIPE_TEX : 0u) |
-              (p->needs & TG_NEED_POSITION ? TG_PIPE_XYZ : 0u);
-    return p->pipe;
-}
-
-static int choose_pipe(tg_plan *p)
-{
-    if (!pipe_bits(p))
-        return 0;
-    p->fused = TG_FUSED_PIPE;
-    return 1;
-}
-
 static int choose_sphere(tg_plan *p);
 
 /* A fused kernel replaces the whole stage list where one exists for it. */
@@ -883,10 +847,9 @@ static void choose_fused(tg_plan *p)
         p->fused = TG_FUSED_SDK_LEGACY;
         return;
     }
-    if (!choose_sphere(p))
-        choose_pipe(p);
-    else if (p->sphere_fused_gl_tex) /* its fallback for texcoord R, Q: the pipeline's bits */
-        pipe_bits(p);
+    /* every other plan: its program (src/program.c) on SIMD ISAs, the stages on the scalar
+     * one */
+    choose_sphere(p);
 }
 
 /* position, normal, [normalize | rescale], sphere-local, [gl-coords: S, T sphere only] */

@@ -963,7 +963,7 @@ static void test_soa_components(void **state)
 }
 
 /* n * 4 overflows size_t, or the end of an array wraps the address space. */
-/* Output flags, SoA and AoS, for a fused kernel (SDK), the register pipeline and the block
+/* Output flags, SoA and AoS, for a fused kernel (SDK), a program (the engine) and the block
  * path (a general plan), n = NV and n = 0: unknown bits are TG_ERR_ENUM; CACHED with STREAM or
  * with WRITE_COMBINED (a write-combined destination takes streaming stores only) TG_ERR_STATE,
  * nothing written; every other combination is accepted. */

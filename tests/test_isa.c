@@ -996,7 +996,7 @@ static void test_sphere_boundaries(void **state)
     size_t nm = 0;
     for (size_t mi = 0; mi < g_modes.count; mi++) {
         const ic_mode *m = &g_modes.m[mi];
-        /* (GL with R, Q from a texcoord runs the register pipeline instead) */
+        /* (GL with R, Q from a texcoord runs the general program instead) */
         if (m->sphere <= 0 || (m->st.api == TG_API_GL && m->tex_count > 2 && m->ncomp > 2))
             continue;
         tg_plan *p = make_plan(m, TG_TIER_EXACT, isa);

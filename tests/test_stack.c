@@ -16,8 +16,9 @@
  *    frame), and the precise tier's register-path and plan calls;
  *  - STATED_PRECISE: the precise tier's block-path and one-shot calls (the block and the
  *    double kernel's frames);
- *  - STATED_REGISTER: runs on the fused kernels and the register pipeline (SIMD ISAs), the
- *    precise tier's SoA runs included.
+ *  - STATED_REGISTER: runs on the fused kernels and SIMD programs without intermediates (the
+ *    engine's whole-range passes), the precise tier's SoA runs included; SIMD programs with
+ *    intermediates (the engine's 14 KiB scratch) count as the block path.
  * Which path a run takes is read from the plan the way src/api.c dispatches.
  *
  * The bounds are the library's own: the dynamic linker's lazy binding, which the first call of
@@ -118,7 +119,7 @@ static const size_t counts[] = {1, 5, 19, 37, NMAX};
 enum path { P_BLOCK, P_REGISTER, P_PLAN, P_EVAL, P_PRECISE, P_COUNT };
 static const char *const path_names[P_COUNT] = {
     "block path (runs)",
-    "fused kernels and register pipeline (runs)",
+    "fused kernels and programs without intermediates (runs)",
     "tg_plan_create / tg_plan_create_general",
     "tg_eval_soa / tg_eval_aos (plan creation and run)",
     "precise tier, block path and one-shot calls",
@@ -263,7 +264,7 @@ static enum path soa_path(const tg_plan *p, const tg_soa_in *in, const tg_soa_ou
         return P_BLOCK;
     tg_fused fu = p->fused;
     if (p->sphere_fused_gl_tex && out->count > 2 && in->texcoord_size[0] > 2)
-        fu = p->pipe ? TG_FUSED_PIPE : TG_FUSED_NONE;
+        fu = TG_FUSED_NONE;
     return fu != TG_FUSED_NONE && k->fused[fu] ? P_REGISTER : P_BLOCK;
 }
 
