@@ -294,7 +294,7 @@ static void texmat(cc *x, const float *m, uint32_t cols, ref *o)
             out[c] = lin_ref(basis, 0, 0, 0, 0, 0);
             out[c].dep = 0;
             for (int r = 0; r < 4; r++) {
-                double t = m[4 * r + c];
+                double t = (double)m[4 * r + c];
                 if (o[r].kind == RF_CONST) {
                     out[c].lin[4] += (double)o[r].c * t;
                 } else {
@@ -390,7 +390,8 @@ static void gl_coords(cc *x)
         for (int c = 0; c < 4; c++) {
             const float *pl = p->planes[c];
             if (p->gl_mode[c] == TG_GL_OBJECT_LINEAR) {
-                x->o[c] = lin_ref(B_POS, pl[0], pl[1], pl[2], 0, pl[3]);
+                x->o[c] = lin_ref(B_POS, (double)pl[0], (double)pl[1], (double)pl[2], 0,
+                                  (double)pl[3]);
             } else if (p->gl_mode[c] == TG_GL_EYE_LINEAR && plin) {
                 ref r = lin_ref(B_POS, 0, 0, 0, 0, 0);
                 for (int q = 0; q < 4; q++)
@@ -479,7 +480,8 @@ static void compile_stages(cc *x)
             if (!x->exact && nx != TG_ST_DIVIDE_W) {
                 const float *m = p->wv[0];
                 for (int c = 0; c < 4; c++)
-                    x->P[c] = lin_ref(B_POS, m[c], m[4 + c], m[8 + c], 0, m[12 + c]);
+                    x->P[c] = lin_ref(B_POS, (double)m[c], (double)m[4 + c], (double)m[8 + c],
+                                      0, (double)m[12 + c]);
                 break;
             }
             o = emit(x, TG_OP_POS);
@@ -510,7 +512,8 @@ static void compile_stages(cc *x)
             if (st == TG_ST_NORMAL && !x->exact && nx != TG_ST_NORMALIZE && nx != TG_ST_RESCALE) {
                 const float *m = p->nm[0];
                 for (int c = 0; c < 3; c++)
-                    x->N[c] = lin_ref(B_NRM, m[c], m[3 + c], m[6 + c], 0, 0);
+                    x->N[c] = lin_ref(B_NRM, (double)m[c], (double)m[3 + c], (double)m[6 + c],
+                                      0, 0);
                 break;
             }
             o = emit(x, st == TG_ST_NORMAL ? TG_OP_NRM : TG_OP_BLENDNRM);
