@@ -275,12 +275,10 @@ static void texmat(cc *x, const float *m, uint32_t cols, ref *o)
 {
     ref out[4];
     /* fast and approx: a chain of linear forms of one basis (and constants) stays one */
-    int basis = -1, linear = !x->exact, nconst = 0;
+    int basis = -1, linear = !x->exact;
     for (int r = 0; r < 4 && linear; r++) {
-        if (o[r].kind == RF_CONST) {
-            nconst++;
+        if (o[r].kind == RF_CONST)
             continue;
-        }
         if (o[r].kind != RF_LIN || (basis >= 0 && o[r].basis != basis))
             linear = 0;
         basis = o[r].kind == RF_LIN ? o[r].basis : basis;
@@ -307,7 +305,6 @@ static void texmat(cc *x, const float *m, uint32_t cols, ref *o)
         memcpy(o, out, sizeof out);
         return;
     }
-    (void)nconst;
     /* leading slots, trailing constants: a constant before a slot becomes a slot */
     uint32_t k = 4;
     while (k > 0 && o[k - 1].kind == RF_CONST)
@@ -358,8 +355,6 @@ static void texmat(cc *x, const float *m, uint32_t cols, ref *o)
 static void gl_coords(cc *x)
 {
     const tg_plan *p = x->p;
-    ref prev[4];
-    memcpy(prev, x->o, sizeof prev);
     int nobj = 0, neye = 0;
     for (int c = 0; c < 4; c++) {
         switch (p->gl_mode[c]) {
@@ -441,7 +436,6 @@ static void gl_coords(cc *x)
             x->o[c] = slot_ref(t);
         }
     }
-    (void)prev;
 }
 
 /* The camera-space values: P, N and R, and the stages that compute each. */
